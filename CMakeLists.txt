@@ -1,0 +1,25 @@
+cmake_minimum_required(VERSION 3.25)
+project(lightwarp VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+option(LIGHTWARP_BUILD_TESTS "Build the test suite" ON)
+option(LIGHTWARP_BUILD_BENCHMARKS "Build the benchmarks" ON)
+
+include(cmake/Dependencies.cmake)
+include(cmake/Warnings.cmake)
+
+add_subdirectory(engine)
+add_subdirectory(passes)
+add_subdirectory(samples)
+if(LIGHTWARP_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

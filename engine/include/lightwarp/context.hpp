@@ -1,0 +1,140 @@
+#pragma once
+// The Vulkan context: instance, physical device, device and the one queue the engine
+// records on. Created headless by the engine, or wrapped around handles that a host
+// application owns (see docs/embedding.md for the features it must enable).
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <vulkan/vulkan.h>
+
+namespace lw {
+
+struct ContextOptions {
+    // Enables VK_LAYER_KHRONOS_validation with synchronization validation and counts
+    // every warning and error it reports.
+    bool validation = false;
+    // Substring of the device name (case-insensitive) or its index in `lightwarp info`.
+    // Empty: the LIGHTWARP_DEVICE environment variable, else automatic choice.
+    std::string deviceName;
+    // Echo validation messages to stderr as they arrive.
+    bool printValidationMessages = true;
+    // Called for every validation message, including those reported while the device is
+    // destroyed (leaked objects), when the context's own counters are gone.
+    std::function<void(const std::string&)> onValidationMessage;
+};
+
+// Handles a host application created; the engine uses them and never destroys them.
+struct ExternalDevice {
+    VkInstance instance = VK_NULL_HANDLE;
+    VkPhysicalDevice physicalDevice = VK_NULL_HANDLE;
+    VkDevice device = VK_NULL_HANDLE;
+    VkQueue queue = VK_NULL_HANDLE;
+    uint32_t queueFamily = 0;
+};
+
+struct PhysicalDeviceSummary {
+    uint32_t index = 0;
+    std::string name;
+    std::string type;  // "discrete", "integrated", "virtual", "cpu", "other"
+    std::string driver;
+    uint32_t apiVersion = 0;
+    bool meetsRequirements = false;
+    std::string missingRequirement;  // why not, when it does not
+};
+
+std::string versionString(uint32_t apiVersion);
+
+class Context {
+public:
+    explicit Context(const ContextOptions& options = {});
+    explicit Context(const ExternalDevice& external);
+    ~Context();
+    Context(const Context&) = delete;
+    Context& operator=(const Context&) = delete;
+
+    VkInstance instance() const { return instance_; }
+    VkPhysicalDevice physicalDevice() const { return physicalDevice_; }
+    VkDevice device() const { return device_; }
+    VkQueue queue() const { return queue_; }
+    uint32_t queueFamily() const { return queueFamily_; }
+
+    const VkPhysicalDeviceProperties& properties() const { return properties_; }
+    const std::string& driverName() const { return driverName_; }
+    // Nanoseconds per timestamp tick and the meaningful bits of a timestamp on the queue.
+    double timestampPeriodNs() const { return properties_.limits.timestampPeriod; }
+    uint32_t timestampValidBits() const { return timestampValidBits_; }
+    bool timestampsSupported() const { return timestampValidBits_ > 0; }
+
+    uint32_t findMemoryType(uint32_t typeBits, VkMemoryPropertyFlags required,
+                            VkMemoryPropertyFlags preferred = 0) const;
+
+    // Records with `record` into a fresh command buffer, submits it and waits.
+    void submitAndWait(const std::function<void(VkCommandBuffer)>& record) const;
+    void waitIdle() const;
+
+    // Debug utils (no-ops when the extension is absent).
+    void setObjectName(VkObjectType type, uint64_t handle, const std::string& name) const;
+    template <class Handle>
+    void setName(Handle handle, VkObjectType type, const std::string& name) const {
+        setObjectName(type, reinterpret_cast<uint64_t>(handle), name);
+    }
+    void beginLabel(VkCommandBuffer cmd, const std::string& name) const;
+    void endLabel(VkCommandBuffer cmd) const;
+
+    // Validation messages (warnings and errors) since creation or the last reset.
+    bool validationEnabled() const { return validationEnabled_; }
+    uint32_t validationMessageCount() const { return validationCount_.load(); }
+    std::vector<std::string> validationMessages() const;
+    void resetValidationMessages();
+
+    static std::vector<PhysicalDeviceSummary> listDevices();
+    // Features and extensions the engine requires, one per line, for `lightwarp info`.
+    static std::vector<std::string> requiredFeatures();
+
+private:
+    void destroy();
+    void createInstance(const ContextOptions& options);
+    void pickPhysicalDevice(const std::string& requested);
+    void createDevice();
+    void loadDebugFunctions();
+    void readDeviceProperties();
+    void onValidationMessage(const char* message);
+    static VKAPI_ATTR VkBool32 VKAPI_CALL debugCallback(VkDebugUtilsMessageSeverityFlagBitsEXT severity,
+                                                        VkDebugUtilsMessageTypeFlagsEXT types,
+                                                        const VkDebugUtilsMessengerCallbackDataEXT* data,
+                                                        void* user);
+
+    bool owned_ = true;
+    VkInstance instance_ = VK_NULL_HANDLE;
+    VkDebugUtilsMessengerEXT messenger_ = VK_NULL_HANDLE;
+    VkPhysicalDevice physicalDevice_ = VK_NULL_HANDLE;
+    VkDevice device_ = VK_NULL_HANDLE;
+    VkQueue queue_ = VK_NULL_HANDLE;
+    uint32_t queueFamily_ = 0;
+    VkCommandPool oneShotPool_ = VK_NULL_HANDLE;
+    mutable std::mutex oneShotMutex_;
+
+    VkPhysicalDeviceProperties properties_{};
+    VkPhysicalDeviceMemoryProperties memoryProperties_{};
+    std::string driverName_;
+    uint32_t timestampValidBits_ = 0;
+
+    bool validationEnabled_ = false;
+    bool printValidation_ = true;
+    std::function<void(const std::string&)> validationListener_;
+    std::atomic<uint32_t> validationCount_{0};
+    mutable std::mutex messageMutex_;
+    std::vector<std::string> messages_;
+
+    PFN_vkSetDebugUtilsObjectNameEXT setObjectName_ = nullptr;
+    PFN_vkCmdBeginDebugUtilsLabelEXT cmdBeginLabel_ = nullptr;
+    PFN_vkCmdEndDebugUtilsLabelEXT cmdEndLabel_ = nullptr;
+};
+
+}  // namespace lw

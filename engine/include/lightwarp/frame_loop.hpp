@@ -1,0 +1,54 @@
+#pragma once
+// Frames in flight: each slot has its command buffer, fence, descriptor arena and query
+// pool. Rendering a frame waits only for the frame that last used the same slot, then
+// reads that frame's timestamps, so the CPU records frame N+1 while the GPU runs frame N.
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include <vulkan/vulkan.h>
+
+#include "lightwarp/gpu_profiler.hpp"
+#include "lightwarp/pipeline.hpp"
+
+namespace lw {
+
+class Context;
+class RenderGraph;
+
+class FrameLoop {
+public:
+    FrameLoop(const Context& context, uint32_t framesInFlight = 2);
+    ~FrameLoop();
+    FrameLoop(const FrameLoop&) = delete;
+    FrameLoop& operator=(const FrameLoop&) = delete;
+
+    // Records and submits one frame of `graph` (compiling it first when needed).
+    void renderFrame(RenderGraph& graph);
+    // Waits for every frame in flight and collects its timings.
+    void finish();
+
+    uint32_t framesInFlight() const { return static_cast<uint32_t>(slots_.size()); }
+    uint64_t framesSubmitted() const { return frameCounter_; }
+    GpuProfiler& profiler() { return profiler_; }
+    // CPU time of the last renderFrame spent recording and submitting.
+    double lastCpuRecordMs() const { return lastCpuRecordMs_; }
+
+private:
+    struct Slot {
+        VkCommandPool pool = VK_NULL_HANDLE;
+        VkCommandBuffer cmd = VK_NULL_HANDLE;
+        VkFence fence = VK_NULL_HANDLE;
+        std::unique_ptr<DescriptorArena> arena;
+        bool inFlight = false;
+        double cpuRecordMs = 0;
+    };
+    void waitAndCollect(uint32_t slot);
+    const Context& context_;
+    std::vector<Slot> slots_;
+    GpuProfiler profiler_;
+    uint64_t frameCounter_ = 0;
+    double lastCpuRecordMs_ = 0;
+};
+
+}  // namespace lw

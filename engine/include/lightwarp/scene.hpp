@@ -1,0 +1,93 @@
+#pragma once
+// CPU-side scene input: triangle meshes flattened into world space, their materials and
+// base-color textures, from glTF files or from built-in procedural models.
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+namespace lw {
+
+struct Vertex {
+    glm::vec3 position;
+    glm::vec3 normal;  // unit length
+    glm::vec2 uv;      // glTF convention: (0,0) is the top-left texel
+};
+
+// Triangle list in world space; triangles wind counter-clockwise seen from the side
+// their normals point to.
+struct Mesh {
+    std::vector<Vertex> vertices;
+    std::vector<uint32_t> indices;  // always present, 3 per triangle
+    uint32_t material = 0;          // index into Scene::materials
+};
+
+// 8-bit RGBA, rows top to bottom; base-color texels are sRGB-encoded.
+struct TextureRGBA8 {
+    uint32_t width = 0;
+    uint32_t height = 0;
+    std::vector<uint8_t> texels;  // width * height * 4
+};
+
+// The metallic-roughness subset the renderer uses. The defaults describe the neutral
+// dielectric given to primitives without a material.
+struct Material {
+    glm::vec4 baseColorFactor{0.8f, 0.8f, 0.8f, 1.0f};
+    int baseColorTexture = -1;  // index into Scene::textures, -1 for none
+    float metallic = 0.0f;
+    float roughness = 0.5f;
+};
+
+struct Bounds {
+    glm::vec3 min{0.0f};
+    glm::vec3 max{0.0f};
+    glm::vec3 center() const { return 0.5f * (min + max); }
+    // Radius of the sphere around center() that encloses the box.
+    float radius() const { return 0.5f * glm::length(max - min); }
+};
+
+struct Scene {
+    std::vector<Mesh> meshes;
+    std::vector<Material> materials;  // never empty once loaded
+    std::vector<TextureRGBA8> textures;
+    Bounds bounds;
+    size_t triangleCount() const;
+};
+
+// Caps checked before anything is allocated for an untrusted file.
+struct SceneLimits {
+    uint64_t maxFileBytes = uint64_t(1) << 30;  // the model and each file it references
+    uint64_t maxVertices = 50'000'000;          // all meshes together, after instancing
+    uint64_t maxTriangles = 100'000'000;
+    uint32_t maxTextureDimension = 16384;
+    uint64_t maxTextureTexels = uint64_t(1) << 28;  // all textures together (1 GiB of RGBA8)
+};
+
+// Loads a .gltf (embedded data: URIs or files next to it) or .glb file. Only triangle
+// lists are kept. Throws lw::Error("<file>: <what>") for anything malformed, unsafe or
+// over the limits.
+Scene loadGltf(const std::filesystem::path& file, const SceneLimits& limits = {});
+
+// Built-in models that need no files: see proceduralModelNames() and docs/scene.md.
+Scene makeProceduralModel(std::string_view name);
+bool isProceduralModel(std::string_view name);
+std::vector<std::string> proceduralModelNames();
+
+// A procedural model name, or a path to a .gltf/.glb file.
+Scene loadModel(const std::string& nameOrPath);
+
+// Replaces the normals of a mesh by smooth area-weighted vertex normals; vertices that
+// share a position exactly share the normal, so seams and triangle soups shade smoothly.
+void computeSmoothNormals(Mesh& mesh);
+
+// Applies an affine transform: normals by the inverse transpose, renormalized; the
+// winding is flipped when the transform mirrors.
+void transformMesh(Mesh& mesh, const glm::mat4& transform);
+
+Bounds computeBounds(const std::vector<Mesh>& meshes);
+
+}  // namespace lw

@@ -1,0 +1,83 @@
+#pragma once
+// Run-time GLSL -> SPIR-V through the glslang C++ API, with #include resolution against
+// search paths, per-variant macro definitions, an on-disk SPIR-V cache, and reflection of
+// the descriptor bindings, push constants and workgroup size from the SPIR-V itself (so a
+// cached binary carries its layout too).
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <vulkan/vulkan.h>
+
+namespace lw {
+
+// Macro definitions of one shader variant: NAME -> value ("" defines NAME as 1).
+using ShaderDefines = std::map<std::string, std::string>;
+
+struct ShaderBinding {
+    std::string name;       // instance name, or the block name for an unnamed block instance
+    std::string blockName;  // block type name for buffers, else empty
+    uint32_t set = 0;
+    uint32_t binding = 0;
+    uint32_t count = 1;
+    VkDescriptorType type = VK_DESCRIPTOR_TYPE_MAX_ENUM;
+    VkFormat storageFormat = VK_FORMAT_UNDEFINED;  // format qualifier of a storage image
+    VkShaderStageFlags stages = 0;
+};
+
+struct ShaderReflection {
+    std::vector<ShaderBinding> bindings;  // sorted by (set, binding)
+    uint32_t pushConstantSize = 0;
+    VkShaderStageFlags pushConstantStages = 0;
+    std::array<uint32_t, 3> localSize{1, 1, 1};
+
+    const ShaderBinding* find(const std::string& name) const;
+    // Merges the bindings of another stage of the same program.
+    void merge(const ShaderReflection& other);
+};
+
+ShaderReflection reflectSpirv(const std::vector<uint32_t>& spirv, VkShaderStageFlagBits stage);
+
+struct ShaderBinary {
+    std::filesystem::path path;
+    VkShaderStageFlagBits stage = VK_SHADER_STAGE_COMPUTE_BIT;
+    std::vector<uint32_t> spirv;
+    ShaderReflection reflection;
+    std::vector<std::filesystem::path> includes;  // every file #included, resolved
+};
+
+// Stage from the file extension: .comp, .vert, .frag.
+VkShaderStageFlagBits shaderStageFromPath(const std::filesystem::path& path);
+
+class ShaderCompiler {
+public:
+    // `searchPaths` resolve both shader paths and #include "..." (after the including
+    // file's own folder). An empty `cacheDirectory` disables the on-disk cache.
+    ShaderCompiler(std::vector<std::filesystem::path> searchPaths, std::filesystem::path cacheDirectory);
+    // Search path from LIGHTWARP_SHADER_PATH (':'-separated) or the source tree's shaders/,
+    // cache in LIGHTWARP_SHADER_CACHE or $XDG_CACHE_HOME/lightwarp/spirv (~/.cache/...).
+    static ShaderCompiler fromEnvironment();
+    ~ShaderCompiler();
+    ShaderCompiler(ShaderCompiler&&) noexcept = default;
+    ShaderCompiler& operator=(ShaderCompiler&&) noexcept = default;
+
+    // Throws lw::Error "path:line: message" naming the file that holds the error.
+    ShaderBinary compile(const std::filesystem::path& shader, const ShaderDefines& defines = {});
+
+    std::filesystem::path resolve(const std::filesystem::path& shader) const;
+    const std::vector<std::filesystem::path>& searchPaths() const { return searchPaths_; }
+    const std::filesystem::path& cacheDirectory() const { return cacheDirectory_; }
+    uint64_t cacheHits() const { return cacheHits_; }
+    uint64_t compilations() const { return compilations_; }
+
+private:
+    std::vector<std::filesystem::path> searchPaths_;
+    std::filesystem::path cacheDirectory_;
+    uint64_t cacheHits_ = 0;
+    uint64_t compilations_ = 0;
+};
+
+}  // namespace lw

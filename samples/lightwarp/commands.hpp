@@ -1,0 +1,13 @@
+#pragma once
+// The subcommands of the `lightwarp` program. Each parses its own arguments and throws
+// lw::Error on bad input; main() prints the message as one line and exits non-zero.
+#include <string>
+#include <vector>
+
+namespace lw::cli {
+
+using Arguments = std::vector<std::string>;
+
+int runInfo(const Arguments& args);
+
+}  // namespace lw::cli

@@ -1,0 +1,40 @@
+// lightwarp: the sample program. Errors end as one line on stderr and exit code 1.
+#include <cstdio>
+#include <exception>
+#include <map>
+#include <string>
+
+#include "commands.hpp"
+#include "lightwarp/error.hpp"
+
+namespace {
+
+constexpr const char* kUsage =
+    "usage: lightwarp <command> [options]\n"
+    "commands:\n"
+    "  info      list Vulkan devices, the chosen one and the features the engine uses\n"
+    "run `lightwarp <command> --help` for its options\n";
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    using Command = int (*)(const lw::cli::Arguments&);
+    const std::map<std::string, Command> commands = {
+        {"info", lw::cli::runInfo},
+    };
+    if (argc < 2 || std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h") {
+        std::fputs(kUsage, argc < 2 ? stderr : stdout);
+        return argc < 2 ? 2 : 0;
+    }
+    const auto command = commands.find(argv[1]);
+    if (command == commands.end()) {
+        std::fprintf(stderr, "lightwarp: unknown command '%s' (try `lightwarp --help`)\n", argv[1]);
+        return 2;
+    }
+    try {
+        return command->second(lw::cli::Arguments(argv + 2, argv + argc));
+    } catch (const std::exception& error) {
+        std::fprintf(stderr, "lightwarp %s: %s\n", argv[1], error.what());
+        return 1;
+    }
+}

@@ -1,0 +1,308 @@
+// Render graph: results through barriers (RAW, WAR, WAW, layout changes) under
+// synchronization validation, a removed barrier that validation must catch, aliasing,
+// culling, ordering and the declaration errors.
+#include <cmath>
+#include <random>
+
+#include "gpu_test.hpp"
+#include "lightwarp/error.hpp"
+#include "lightwarp/render_graph.hpp"
+
+namespace lw {
+namespace {
+
+constexpr VkFormat kFormat = VK_FORMAT_R32G32B32A32_SFLOAT;
+
+struct Fill {
+    float a, b, c, d;
+    double at(int x, int y, int channel) const {
+        switch (channel) {
+            case 0: return x * double(a) + y * double(b) + c;
+            case 1: return x * double(d);
+            case 2: return y;
+            default: return 1.0;
+        }
+    }
+};
+
+class GraphTest : public test::GpuTest {
+protected:
+    void SetUp() override {
+        test::GpuTest::SetUp();
+        std::mt19937 random(test::freshSeed());
+        std::uniform_real_distribution<float> k(-2.0f, 2.0f);
+        fillA = {k(random), k(random), k(random), k(random)};
+        fillB = {k(random), k(random), k(random), k(random)};
+        scale = k(random);
+        width = std::uniform_int_distribution<uint32_t>(9, 40)(random);
+        height = std::uniform_int_distribution<uint32_t>(9, 40)(random);
+        graph = std::make_unique<RenderGraph>(context());
+        graph->setOutputExtent({width, height});
+    }
+    void TearDown() override {
+        graph.reset();
+        test::GpuTest::TearDown();
+    }
+
+    void addFill(const std::string& pass, const std::string& target, const Fill& fill) {
+        graph->addPass(pass, PassQueue::Compute,
+                       [&](PassBuilder& b) { b.createImage(target, {ImageSize::relative(1.0f), kFormat}, ResourceUse::StorageWrite); },
+                       [this, target, fill](PassContext& ctx) {
+                           fillPipeline.dispatch(ctx.cmd(), ctx.descriptors(), {ctx.storageImage("target", target)}, fill,
+                                                 ctx.outputExtent().width, ctx.outputExtent().height);
+                       });
+    }
+    void addCombine(const std::string& pass, const std::string& first, const std::string& second,
+                    const std::string& result, float factor, bool sampledSecond = false) {
+        graph->addPass(pass, PassQueue::Compute,
+                       [&](PassBuilder& b) {
+                           b.read(first, ResourceUse::StorageRead);
+                           b.read(second, sampledSecond ? ResourceUse::SampledRead : ResourceUse::StorageRead);
+                           b.createImage(result, {ImageSize::relative(1.0f), kFormat}, ResourceUse::StorageWrite);
+                       },
+                       [=, this](PassContext& ctx) {
+                           const ComputePipeline& pipeline = sampledSecond ? combineSampledPipeline : combinePipeline;
+                           pipeline.dispatch(ctx.cmd(), ctx.descriptors(),
+                                             {ctx.storageImage("first", first),
+                                              sampledSecond ? ctx.sampledImage("second", second, sampler.handle())
+                                                            : ctx.storageImage("second", second),
+                                              ctx.storageImage("result", result)},
+                                             factor, ctx.outputExtent().width, ctx.outputExtent().height);
+                       });
+    }
+    void addAccumulate(const std::string& pass, const std::string& input, const std::string& output, float factor) {
+        graph->addPass(pass, PassQueue::Compute, [&](PassBuilder& b) { b.modify(input, output); },
+                       [=, this](PassContext& ctx) {
+                           accumulatePipeline.dispatch(ctx.cmd(), ctx.descriptors(), {ctx.storageImage("value", output)},
+                                                       factor, ctx.outputExtent().width, ctx.outputExtent().height);
+                       });
+    }
+
+    std::vector<float> readOutput(const std::string& name) {
+        return fromBytes<float>(readImage(context(), graph->image(name), graph->finalLayout(name)));
+    }
+    template <class Expected>
+    void expectImage(const std::string& name, Expected expected) {
+        const auto texels = readOutput(name);
+        ASSERT_EQ(texels.size(), size_t(width) * height * 4);
+        for (uint32_t y = 0; y < height; ++y)
+            for (uint32_t x = 0; x < width; ++x)
+                for (int c = 0; c < 4; ++c) {
+                    const double want = expected(int(x), int(y), c);
+                    ASSERT_NEAR(texels[(y * width + x) * 4 + c], want, 1e-4 * (1 + std::abs(want)))
+                        << name << " at (" << x << ", " << y << ") channel " << c;
+                }
+    }
+
+    Fill fillA{}, fillB{};
+    float scale = 1;
+    uint32_t width = 0, height = 0;
+    ComputePipeline fillPipeline{context(), compiler(), "graph_fill.comp"};
+    ComputePipeline combinePipeline{context(), compiler(), "graph_combine.comp"};
+    ComputePipeline combineSampledPipeline{context(), compiler(), "graph_combine.comp", {{"SAMPLED_SECOND", ""}}};
+    ComputePipeline accumulatePipeline{context(), compiler(), "graph_accumulate.comp"};
+    Sampler sampler{context(), false, false, "nearest"};
+    std::unique_ptr<RenderGraph> graph;
+};
+
+TEST_F(GraphTest, ReadAfterWriteChainsGiveTheComposedFunction) {
+    addFill("fillA", "a", fillA);
+    addFill("fillB", "b", fillB);
+    addCombine("combine", "a", "b", "ab", scale, /*sampledSecond=*/true);
+    addCombine("final", "ab", "a", "result", 0.5f);
+    graph->markOutput("result");
+    graph->executeAndWait();
+    graph->executeAndWait();  // a second frame: hazards across frames are covered too
+    expectImage("result", [&](int x, int y, int c) {
+        const double ab = fillA.at(x, y, c) * scale + fillB.at(x, y, c);
+        return ab * 0.5 + fillA.at(x, y, c);
+    });
+}
+
+TEST_F(GraphTest, WriteAfterReadAndWriteAfterWriteKeepTheirOrder) {
+    addFill("fill", "v0", fillA);
+    // "copy" reads v0 before "accumulate" overwrites the same memory (WAR); the second
+    // accumulate writes it again (WAW).
+    addCombine("copy", "v0", "v0", "snapshot", 1.0f);
+    addAccumulate("accumulate1", "v0", "v1", scale);
+    addAccumulate("accumulate2", "v1", "v2", 2.0f);
+    addCombine("both", "v2", "snapshot", "result", 1.0f);
+    graph->markOutput("result");
+    graph->executeAndWait();
+    EXPECT_TRUE(graph->sharesMemory("v0", "v2"));
+    expectImage("result", [&](int x, int y, int c) {
+        const double v = fillA.at(x, y, c);
+        return ((v * scale + 1) * 2 + 1) + 2 * v;
+    });
+}
+
+TEST_F(GraphTest, RasterThenComputeTransitionsLayouts) {
+    const ShaderBinary vertex = compiler().compile("graph_raster.vert");
+    const ShaderBinary fragment = compiler().compile("graph_raster.frag");
+    GraphicsPipelineDesc desc{vertex, fragment, {}, {}, {kFormat}, VK_FORMAT_UNDEFINED, VK_CULL_MODE_NONE, "raster"};
+    GraphicsPipeline raster(context(), desc);
+    const float k = scale;
+    graph->addPass("raster", PassQueue::Graphics,
+                   [&](PassBuilder& b) { b.createImage("color", {ImageSize::relative(1.0f), kFormat}, ResourceUse::ColorAttachment); },
+                   [&](PassContext& ctx) {
+                       VkRenderingAttachmentInfo attachment{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
+                       attachment.imageView = ctx.image("color").view();
+                       attachment.imageLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+                       attachment.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
+                       attachment.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
+                       VkRenderingInfo rendering{VK_STRUCTURE_TYPE_RENDERING_INFO};
+                       rendering.renderArea = {{0, 0}, {width, height}};
+                       rendering.layerCount = 1;
+                       rendering.colorAttachmentCount = 1;
+                       rendering.pColorAttachments = &attachment;
+                       vkCmdBeginRendering(ctx.cmd(), &rendering);
+                       vkCmdBindPipeline(ctx.cmd(), VK_PIPELINE_BIND_POINT_GRAPHICS, raster.handle());
+                       VkViewport viewport{0, 0, float(width), float(height), 0, 1};
+                       VkRect2D scissor{{0, 0}, {width, height}};
+                       vkCmdSetViewport(ctx.cmd(), 0, 1, &viewport);
+                       vkCmdSetScissor(ctx.cmd(), 0, 1, &scissor);
+                       raster.layout().pushConstants(ctx.cmd(), &k, sizeof k);
+                       vkCmdDraw(ctx.cmd(), 3, 1, 0, 0);
+                       vkCmdEndRendering(ctx.cmd());
+                   });
+    addFill("fill", "a", fillA);
+    addCombine("sample", "a", "color", "sampled", 1.0f, /*sampledSecond=*/true);
+    addCombine("load", "sampled", "color", "result", scale);  // color again, now as a storage image
+    graph->markOutput("result");
+    graph->executeAndWait();
+    graph->executeAndWait();
+    expectImage("result", [&](int x, int y, int c) {
+        const double color = c == 0 ? x * double(k) : c == 1 ? y * double(k) : c == 2 ? k : 1.0;
+        return (fillA.at(x, y, c) + color) * scale + color;
+    });
+}
+
+TEST_F(GraphTest, RemovingADerivedBarrierIsCaughtBySynchronizationValidation) {
+    addFill("fill", "a", fillA);
+    addFill("fillB", "b", fillB);
+    addCombine("combine", "a", "b", "result", 1.0f);
+    graph->markOutput("result");
+    graph->compile();
+    graph->removePlannedBarrierForTesting("combine", "a");
+    graph->executeAndWait();
+    context().waitIdle();
+    EXPECT_GT(context().validationMessageCount(), 0u) << "a read-after-write without its barrier went unreported";
+    bool mentionsHazard = false;
+    for (const std::string& message : context().validationMessages())
+        mentionsHazard |= message.find("SYNC-HAZARD") != std::string::npos;
+    EXPECT_TRUE(mentionsHazard);
+    context().resetValidationMessages();  // the hazard was the point of this test
+}
+
+TEST_F(GraphTest, TransientsWithDisjointLifetimesShareMemoryAndStayCorrect) {
+    // t1 is dead once mid1 exists; t2 is born after that: they may share memory.
+    addFill("fill1", "t1", fillA);
+    addCombine("mid1", "t1", "t1", "m1", scale);
+    addFill("fill2", "t2", fillB);
+    addCombine("mid2", "m1", "t2", "m2", 1.0f);
+    addCombine("final", "m2", "m2", "result", 0.5f);
+    graph->markOutput("result");
+    graph->compile();
+    // Declaration order already puts fill2 after mid1: t1 dies before t2 is born.
+    EXPECT_TRUE(graph->sharesMemory("t1", "t2"));
+    EXPECT_FALSE(graph->sharesMemory("t1", "m1")) << "overlapping lifetimes must not alias";
+    EXPECT_FALSE(graph->sharesMemory("m1", "t2"));
+    EXPECT_FALSE(graph->sharesMemory("result", "t1")) << "an output outlives the frame";
+    EXPECT_LT(graph->statistics().allocatedBytes, graph->statistics().transientBytes);
+    graph->executeAndWait();
+    graph->executeAndWait();
+    expectImage("result", [&](int x, int y, int c) {
+        const double m1 = fillA.at(x, y, c) * scale + fillA.at(x, y, c);
+        const double m2 = m1 + fillB.at(x, y, c);
+        return m2 * 0.5 + m2;
+    });
+}
+
+TEST_F(GraphTest, CullsWhatNoOutputNeedsAndOrdersByDependencies) {
+    // Declared consumers-first: the graph must reorder them.
+    addCombine("final", "ab", "a", "result", 1.0f);
+    addCombine("combine", "a", "b", "ab", scale);
+    addFill("unused", "orphan", fillB);
+    addFill("fillB", "b", fillB);
+    addFill("fillA", "a", fillA);
+    graph->markOutput("result");
+    graph->compile();
+    std::vector<std::string> order;
+    for (const auto& pass : graph->orderedPasses()) order.push_back(pass.name);
+    EXPECT_EQ(order, (std::vector<std::string>{"fillB", "fillA", "combine", "final"}));
+    EXPECT_EQ(graph->culledPasses(), (std::vector<std::string>{"unused"}));
+    const std::string dot = graph->toDot();
+    EXPECT_NE(dot.find("unused\\n(culled)"), std::string::npos) << dot;
+    EXPECT_NE(dot.find("\"res:a\" -> \"pass:combine\""), std::string::npos) << dot;
+    graph->executeAndWait();
+    expectImage("result", [&](int x, int y, int c) {
+        return fillA.at(x, y, c) * scale + fillB.at(x, y, c) + fillA.at(x, y, c);
+    });
+}
+
+std::string compileError(RenderGraph& graph) {
+    try {
+        graph.compile();
+    } catch (const Error& error) {
+        return error.what();
+    }
+    return "";
+}
+
+TEST_F(GraphTest, DeclarationErrorsNameThePassAndTheResource) {
+    addCombine("loop1", "y", "y", "x", 1.0f);
+    addCombine("loop2", "x", "x", "y", 1.0f);
+    graph->markOutput("x");
+    EXPECT_NE(compileError(*graph).find("cycle between passes"), std::string::npos) << compileError(*graph);
+    EXPECT_NE(compileError(*graph).find("loop1"), std::string::npos);
+
+    graph->clear();
+    addCombine("reader", "missing", "missing", "x", 1.0f);
+    graph->markOutput("x");
+    EXPECT_NE(compileError(*graph).find("pass 'reader' reads 'missing', which no pass writes"), std::string::npos)
+        << compileError(*graph);
+
+    graph->clear();
+    addFill("one", "x", fillA);
+    addFill("two", "x", fillA);
+    graph->markOutput("x");
+    EXPECT_NE(compileError(*graph).find("pass 'two' creates 'x', which pass 'one' already writes"), std::string::npos)
+        << compileError(*graph);
+
+    graph->clear();
+    graph->addPass("depthAsColor", PassQueue::Graphics,
+                   [](PassBuilder& b) {
+                       b.createImage("d", {ImageSize::relative(1.0f), VK_FORMAT_D32_SFLOAT}, ResourceUse::ColorAttachment);
+                   },
+                   nullptr);
+    graph->markOutput("d");
+    EXPECT_NE(compileError(*graph).find("pass 'depthAsColor' uses 'd' as color attachment"), std::string::npos)
+        << compileError(*graph);
+
+    graph->clear();
+    addFill("fill", "x", fillA);
+    graph->markOutput("nothing");
+    EXPECT_NE(compileError(*graph).find("output 'nothing'"), std::string::npos) << compileError(*graph);
+}
+
+TEST_F(GraphTest, StorageFormatMismatchWithTheShaderIsReported) {
+    graph->addPass("wrongFormat", PassQueue::Compute,
+                   [](PassBuilder& b) {
+                       b.createImage("x", {ImageSize::relative(1.0f), VK_FORMAT_R16G16B16A16_SFLOAT}, ResourceUse::StorageWrite);
+                   },
+                   [this](PassContext& ctx) {
+                       fillPipeline.dispatch(ctx.cmd(), ctx.descriptors(), {ctx.storageImage("target", "x")}, fillA, 1, 1);
+                   });
+    graph->markOutput("x");
+    try {
+        graph->executeAndWait();
+        FAIL() << "expected a format error";
+    } catch (const Error& error) {
+        EXPECT_NE(std::string(error.what()).find("'target' is rgba32f in the shader but the bound image is rgba16f"),
+                  std::string::npos)
+            << error.what();
+    }
+}
+
+}  // namespace
+}  // namespace lw

@@ -33,8 +33,10 @@ using json = nlohmann::json;
 
 constexpr int kUnsignedByte = 5121, kUnsignedShort = 5123, kUnsignedInt = 5125, kFloat = 5126;
 
+// atan2 stays accurate for tiny angles, where acos of a float dot product does not.
 double angleDegrees(const glm::vec3& a, const glm::vec3& b) {
-    return glm::degrees(std::acos(std::clamp(double(glm::dot(glm::normalize(a), glm::normalize(b))), -1.0, 1.0)));
+    const glm::dvec3 da(a), db(b);
+    return glm::degrees(std::atan2(glm::length(glm::cross(da, db)), glm::dot(da, db)));
 }
 
 void writeBytes(const fs::path& path, const std::vector<uint8_t>& bytes) {

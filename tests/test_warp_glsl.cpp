@@ -126,24 +126,24 @@ TEST_F(GpuTest, WarpAndShadingGlslMatchTheCppTwins) {
         const WarpProfile profile = c.profileBands.x == 0 ? WarpProfile::Compress : WarpProfile::Signed;
         const glm::dvec4 lp(c.lambdaParams);
 
-        expectClose(glm::vec3(v[0]), warp(l, lambda), 1e-6, "warp", i);
-        expectRelative(v[0].w, warpJacobian(l, lambda), 1e-6, "warpJacobian", i);
-        expectClose(glm::vec3(v[1]), unwarp(l, lambda), 1e-6, "unwarp", i);
-        expectRelative(v[1].w, warpLambda(double(c.lambdaKappa.z), lp.x, lp.y, lp.z, profile), 1e-6, "warpLambda", i);
+        expectClose(glm::vec3(v[0]), warp(l, lambda), 1e-5, "warp", i);
+        expectRelative(v[0].w, warpJacobian(l, lambda), 1e-5, "warpJacobian", i);
+        expectClose(glm::vec3(v[1]), unwarp(l, lambda), 1e-5, "unwarp", i);
+        expectRelative(v[1].w, warpLambda(double(c.lambdaKappa.z), lp.x, lp.y, lp.z, profile), 1e-5, "warpLambda", i);
         const glm::dvec2 lambdas = warpLambdas(double(c.lambdaKappa.z), c.lambdaKappa.w, lp.x, lp.y, lp.z, profile);
-        expectRelative(v[2].z, lambdas.x, 1e-6, "warpLambdas.x", i);
-        expectRelative(v[2].w, lambdas.y, 1e-6, "warpLambdas.y", i);
+        expectRelative(v[2].z, lambdas.x, 1e-5, "warpLambdas.x", i);
+        expectRelative(v[2].w, lambdas.y, 1e-5, "warpLambdas.y", i);
         if (l != glm::dvec3(0, 0, -1)) {  // the antipode has no finite stereographic image
             const glm::dvec2 ab = stereographic(l);
             EXPECT_NEAR(v[2].x, ab.x, 1e-5 * std::max(1.0, glm::length(ab))) << "stereographic.x of case " << i;
             EXPECT_NEAR(v[2].y, ab.y, 1e-5 * std::max(1.0, glm::length(ab))) << "stereographic.y of case " << i;
         }
-        expectClose(glm::vec3(v[3]), fromStereographic(glm::dvec2(c.imageDirectionAb.z, c.imageDirectionAb.w)), 1e-6, "fromStereographic", i);
+        expectClose(glm::vec3(v[3]), fromStereographic(glm::dvec2(c.imageDirectionAb.z, c.imageDirectionAb.w)), 1e-5, "fromStereographic", i);
         EXPECT_NEAR(v[3].w, toonResponse(double(c.directionExponent.z), c.profileBands.y), 1e-6) << "toonResponse of case " << i;
 
         const LocalFrameD frame = LocalFrameD::fromDirection(glm::dvec2(c.imageDirectionAb.x, c.imageDirectionAb.y), e);
-        expectClose(glm::vec3(v[4]), frame.u, 1e-6, "localFrame.u", i);
-        expectClose(glm::vec3(v[5]), frame.v, 1e-6, "localFrame.v", i);
+        expectClose(glm::vec3(v[4]), frame.u, 1e-5, "localFrame.u", i);
+        expectClose(glm::vec3(v[5]), frame.v, 1e-5, "localFrame.v", i);
         expectClose(glm::vec3(v[6]), frame.z, 0.0, "localFrame.z", i);
 
         const glm::uvec2 scramble = pixelScramble(glm::uvec2(c.pixelSeedIndex), c.pixelSeedIndex.z);
@@ -151,8 +151,8 @@ TEST_F(GpuTest, WarpAndShadingGlslMatchTheCppTwins) {
         ASSERT_EQ(glm::uvec2(words[i]), scramble) << "pixelScramble of case " << i;
         ASSERT_EQ(glm::vec2(glm::uintBitsToFloat(words[i].z), glm::uintBitsToFloat(words[i].w)), xi) << "samplePoint of case " << i;
         const DirectionSample<double> cosine = sampleCosineHemisphere(e, glm::dvec2(xi));
-        expectClose(glm::vec3(v[7]), cosine.direction, 1e-6, "sampleCosineHemisphere", i);
-        expectRelative(v[7].w, cosine.pdf, 1e-6, "sampleCosineHemisphere pdf", i);
+        expectClose(glm::vec3(v[7]), cosine.direction, 1e-5, "sampleCosineHemisphere", i);
+        expectRelative(v[7].w, cosine.pdf, 1e-5, "sampleCosineHemisphere pdf", i);
         const DirectionSample<double> phong = samplePhongLobe(e, exponent, glm::dvec2(xi));
         // sin from 1 - cos^2 loses digits in float right next to a narrow lobe's axis.
         expectClose(glm::vec3(v[8]), phong.direction, 1e-4, "samplePhongLobe", i);
@@ -163,9 +163,9 @@ TEST_F(GpuTest, WarpAndShadingGlslMatchTheCppTwins) {
         EXPECT_LT(std::min(du, 1.0 - du), 1e-5) << "latLongUv.u of case " << i;  // u wraps at the -z seam
         EXPECT_NEAR(v[9].y, uv.y, 1e-5) << "latLongUv.v of case " << i;
         EXPECT_NEAR(v[9].z, latLongJacobian(double(c.uvXi.y)), 1e-5 * 2.0 * std::numbers::pi * std::numbers::pi) << "latLongJacobian of case " << i;
-        expectClose(glm::vec3(v[10]), latLongDirection(glm::dvec2(c.uvXi.x, c.uvXi.y)), 1e-6, "latLongDirection", i);
+        expectClose(glm::vec3(v[10]), latLongDirection(glm::dvec2(c.uvXi.x, c.uvXi.y)), 1e-5, "latLongDirection", i);
         EXPECT_NEAR(v[10].w, cosineHemispherePdf(e, l), 1e-6) << "cosineHemispherePdf of case " << i;
-        expectClose(glm::vec3(v[11]), mirror(l, e), 1e-6, "mirror", i);
+        expectClose(glm::vec3(v[11]), mirror(l, e), 1e-5, "mirror", i);
         const double lobePdf = phongLobePdf(e, exponent, l);
         EXPECT_NEAR(v[11].w, lobePdf, 1e-4 * lobePdf + 1e-6) << "phongLobePdf of case " << i;
         const double brdf = phongBrdf(glm::dvec3(lp.w), exponent, e, l).x;

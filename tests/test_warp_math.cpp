@@ -12,6 +12,7 @@
 
 #include <gtest/gtest.h>
 
+#include "gpu_test.hpp"
 #include "lightwarp/shading.hpp"
 #include "lightwarp/warp.hpp"
 
@@ -20,7 +21,7 @@ namespace {
 constexpr double kPi = std::numbers::pi;
 
 struct SeededRng {
-    unsigned seed = std::random_device{}();
+    uint32_t seed = lw::test::freshSeed();  // replay with LIGHTWARP_TEST_SEED
     std::mt19937 engine{seed};
     std::string trace() const { return "seed " + std::to_string(seed); }
 

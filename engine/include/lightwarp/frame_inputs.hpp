@@ -1,0 +1,37 @@
+#pragma once
+// Per-frame data that nodes read but no node owns: the scene's GPU geometry, the camera,
+// the environment map. The application fills it; nodes read it while recording.
+#include <cstdint>
+
+#include <glm/glm.hpp>
+
+#include "lightwarp/camera.hpp"
+
+namespace lw {
+
+class GpuScene;
+class EnvironmentMap;
+
+// What a screen-space pass needs to rebuild view-space positions from linear depth,
+// laid out for a push-constant block (std430): shaders/include/view.glsl is its twin.
+struct ViewUniforms {
+    glm::mat4 inverseProjection{1.0f};
+    glm::vec2 extent{1.0f};
+    int32_t orthographic = 0;
+    float padding = 0;
+
+    static ViewUniforms from(const Camera& camera, uint32_t width, uint32_t height);
+    // View-space position of the surface at `pixel` (row 0 = top) with linear depth.
+    glm::vec3 viewPosition(glm::ivec2 pixel, float depth) const;
+    // Unit vector from that surface point to the eye.
+    glm::vec3 toEye(glm::ivec2 pixel, float depth) const;
+};
+
+struct FrameInputs {
+    const GpuScene* scene = nullptr;
+    const EnvironmentMap* environment = nullptr;  // null: nodes use their fallback sky
+    Camera camera;
+    uint64_t frameNumber = 0;
+};
+
+}  // namespace lw

@@ -3,7 +3,7 @@
 // One edge-aware diffusion pass of the screen-plane normal s (docs/shape_analysis.md):
 // the 3x3 binomial kernel, weights of neighbours not connected to the centre zeroed and
 // the rest renormalized. Variance grows by 0.5 px^2 per axis per pass.
-#include "curvature.glsl"
+#include "include/curvature.glsl"
 
 layout(local_size_x = 8, local_size_y = 8) in;
 

@@ -3,7 +3,7 @@
 // One pyramid level from the next finer one (docs/shape_analysis.md): the parent of each
 // 2x2 block takes the depth of its front-most covered child and averages the children of
 // the 4x4 window around it connected to that depth, [1 3 3 1] / 8 weights per axis.
-#include "curvature.glsl"
+#include "include/curvature.glsl"
 
 layout(local_size_x = 8, local_size_y = 8) in;
 

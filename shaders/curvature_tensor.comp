@@ -2,7 +2,7 @@
 #extension GL_GOOGLE_include_directive : require
 // Finite-difference curvature tensor at one resolution (docs/shape_analysis.md): after
 // diffusion it writes the curvature itself, for a pyramid level the tensor.
-#include "curvature.glsl"
+#include "include/curvature.glsl"
 
 layout(local_size_x = 8, local_size_y = 8) in;
 

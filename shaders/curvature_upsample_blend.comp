@@ -3,7 +3,7 @@
 // Final full-resolution pass of the pyramid path (docs/shape_analysis.md): the tensors of
 // the two levels around sigma brought to full resolution by depth-guided bilinear
 // upsampling, mixed, and eigen-decomposed. Level 0 is computed here from the G-buffer.
-#include "curvature.glsl"
+#include "include/curvature.glsl"
 
 layout(local_size_x = 8, local_size_y = 8) in;
 

@@ -10,86 +10,16 @@
 #include <optional>
 #include <random>
 
+#include "curvature_scenes.hpp"
 #include "lightwarp/curvature_reference.hpp"
 
 namespace {
 
 using namespace lw::reference;
+using namespace lw::test;
 constexpr double kThreshold = 0.03;
 
-struct SurfacePoint {
-    glm::dvec3 normal;
-    double depth;
-};
-
-// Samples an analytic surface at pixel centres: (x, y) relative to the image centre,
-// x right and y up, in pixels.
-GBufferView makeGBuffer(uint32_t width, uint32_t height,
-                        const std::function<std::optional<SurfacePoint>(double x, double y)>& surface) {
-    GBufferView g{width, height, std::vector<glm::vec4>(size_t(width) * height, glm::vec4(0.0f)),
-                  std::vector<float>(size_t(width) * height, 0.0f)};
-    for (uint32_t j = 0; j < height; ++j)
-        for (uint32_t i = 0; i < width; ++i)
-            if (const auto point = surface(i + 0.5 - width * 0.5, height * 0.5 - (j + 0.5))) {
-                g.normalCoverage[size_t(j) * width + i] = glm::vec4(glm::vec3(point->normal), 1.0f);
-                g.depth[size_t(j) * width + i] = float(point->depth);
-            }
-    return g;
-}
-
-// Orthographic sphere (or, with `hollow`, the inside of one: normals point at the centre
-// and the middle is deepest), centre (cx, cy), nearest depth `front`.
-std::optional<SurfacePoint> spherePoint(double x, double y, double radius, double cx, double cy, double front,
-                                        bool hollow = false) {
-    const double dx = x - cx, dy = y - cy;
-    const double r2 = dx * dx + dy * dy;
-    if (r2 >= radius * radius) return std::nullopt;
-    const double z = std::sqrt(radius * radius - r2);
-    if (hollow) return SurfacePoint{glm::dvec3(-dx, -dy, z) / radius, front + z};
-    return SurfacePoint{glm::dvec3(dx, dy, z) / radius, front + radius - z};
-}
-
-// Height field z = h(x, y) (toward the viewer) with gradient (hx, hy).
-SurfacePoint heightPoint(double h, double hx, double hy, double base) {
-    return {glm::normalize(glm::dvec3(-hx, -hy, 1.0)), base - h};
-}
-
-double distanceToCircle(double x, double y, double radius, double cx, double cy) {
-    return radius - std::hypot(x - cx, y - cy);
-}
-
-double pixelX(uint32_t i, uint32_t width) { return i + 0.5 - width * 0.5; }
-double pixelY(uint32_t j, uint32_t height) { return height * 0.5 - (j + 0.5); }
-
-bool isZero(const CurvatureSample& c) { return c.kappaU == 0.0 && c.kappaV == 0.0 && c.ux == 0.0 && c.uy == 0.0; }
-
-double frobenius(const SymmetricTensor& t) { return std::sqrt(t.xx * t.xx + 2.0 * t.xy * t.xy + t.yy * t.yy); }
-
-SymmetricTensor difference(const SymmetricTensor& a, const SymmetricTensor& b) {
-    return {a.xx - b.xx, a.xy - b.xy, a.yy - b.yy};
-}
-
-// RMS over `pixels` of |a - b| / RMS of |b|, tensors compared as matrices.
-double relativeRms(const std::vector<CurvatureSample>& a, const std::vector<CurvatureSample>& b,
-                   const std::vector<size_t>& pixels) {
-    double diff = 0.0, signal = 0.0;
-    for (size_t p : pixels) {
-        diff += std::pow(frobenius(difference(tensorFromSample(a[p]), tensorFromSample(b[p]))), 2);
-        signal += std::pow(frobenius(tensorFromSample(b[p])), 2);
-    }
-    return std::sqrt(diff / signal);
-}
-
-struct Seeded {
-    uint32_t seed = std::random_device{}();
-    std::mt19937 rng{seed};
-    double uniform(double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(rng); }
-};
-
-// Both scale paths at analysis scale sigma, with the width of the band along silhouettes
-// and image borders where smoothing over one side only bends the result: 3 sigma + 2 for
-// diffusion; for the pyramid 5 * 2^L - 3 with L its coarsest level in use, whose
-// connectivity also breaks on the steep rim (measured, docs/shape_analysis.md).
+// Both scale paths at analysis scale sigma, with the width of their silhouette band.
 struct ScaleMethod {
     const char* name;
     std::vector<CurvatureSample> (*run)(const GBufferView&, double sigma);
@@ -100,12 +30,9 @@ const ScaleMethod kMethods[] = {
      [](const GBufferView& g, double sigma) {
          return curvatureDiffusion(g, diffusionPassesForSigma(sigma), kThreshold);
      },
-     [](double sigma) { return 3.0 * sigma + 2.0; }},
+     diffusionBand},
     {"pyramid", [](const GBufferView& g, double sigma) { return curvaturePyramid(g, sigma, kThreshold); },
-     [](double sigma) {
-         const LevelBlend blend = levelBlend(sigma, topPyramidLevel(4096, 4096));
-         return 5.0 * std::ldexp(1.0, blend.upperWeight > 0.0 ? blend.upper : blend.lower) - 3.0;
-     }},
+     pyramidBand},
 };
 
 TEST(CurvatureReference, EigenDecompositionReconstructsOrdersAndNormalizes) {
@@ -358,12 +285,7 @@ TEST(CurvatureReference, CylinderCurvesAcrossItsAxisOnly) {
     SCOPED_TRACE("seed " + std::to_string(random.seed));
     const double radius = random.uniform(50, 70), cx = random.uniform(-3, 3);
     const uint32_t width = 180, height = 160;
-    const GBufferView g = makeGBuffer(width, height, [&](double x, double) -> std::optional<SurfacePoint> {
-        const double dx = x - cx;
-        if (std::abs(dx) >= radius) return std::nullopt;
-        const double z = std::sqrt(radius * radius - dx * dx);
-        return SurfacePoint{glm::dvec3(dx, 0.0, z) / radius, 4.0 * radius - z};
-    });
+    const GBufferView g = makeGBuffer(width, height, [&](double x, double) { return cylinderPoint(x, radius, cx, 3.0 * radius); });
     for (const ScaleMethod& method : kMethods) {
         for (double sigma : {0.0, 1.5, 4.0}) {
             SCOPED_TRACE(std::string(method.name) + " sigma " + std::to_string(sigma));
@@ -406,29 +328,6 @@ TEST(CurvatureReference, BowlHasNegativeCurvature) {
                 }
         }
     }
-}
-
-// z = A1 sin(2 pi x / P1) + A2 sin(2 pi y / P2 + phase): small bumps curve along x
-// (H.xx), the large undulation along y (H.yy).
-struct TwoScaleField {
-    double smallAmplitude, smallPeriod, largeAmplitude, largePeriod, phase;
-
-    GBufferView render(uint32_t width, uint32_t height) const {
-        return makeGBuffer(width, height, [this](double x, double y) -> std::optional<SurfacePoint> {
-            const double ws = 2.0 * std::numbers::pi / smallPeriod, wl = 2.0 * std::numbers::pi / largePeriod;
-            return heightPoint(smallAmplitude * std::sin(ws * x) + largeAmplitude * std::sin(wl * y + phase),
-                               smallAmplitude * ws * std::cos(ws * x), largeAmplitude * wl * std::cos(wl * y + phase),
-                               1000.0);
-        });
-    }
-};
-
-TwoScaleField randomTwoScaleField(Seeded& random) {
-    // Slopes 0.05 (bumps) and 0.3 (undulation): the bumps' curvature is ~3 times the
-    // undulation's, and s stays within 2 % of linear in the height field's gradient.
-    const double smallPeriod = random.uniform(6, 8), largePeriod = random.uniform(110, 130);
-    return {0.05 * smallPeriod / (2 * std::numbers::pi), smallPeriod, 0.3 * largePeriod / (2 * std::numbers::pi),
-            largePeriod, random.uniform(0, 2 * std::numbers::pi)};
 }
 
 TEST(CurvatureReference, LargeScaleKeepsTheUndulationAndDropsTheBumps) {

@@ -604,11 +604,16 @@ TEST_F(SceneMalformed, RandomCorruptionNeverCrashes) {
     model.primitive()["attributes"]["TEXCOORD_0"] =
         model.addAccessor(std::vector<float>(12, 0.5f), kFloat, "VEC2", 2);
     const std::vector<uint8_t> bytes = readBytes(glb(model, "fuzz-source.glb"));
+    uint32_t jsonLength;
+    std::memcpy(&jsonLength, bytes.data() + 12, 4);
+    const size_t binStart = 20 + jsonLength + 8;
     int loaded = 0, rejected = 0;
     for (int round = 0; round < 400; ++round) {
         std::vector<uint8_t> mutated = bytes;
+        // Half the rounds corrupt only the binary chunk, which the JSON checks cannot see.
+        const size_t from = round % 2 == 0 ? 0 : binStart;
         const int flips = 1 + int(random() % 8);
-        for (int i = 0; i < flips; ++i) mutated[random() % mutated.size()] = uint8_t(random());
+        for (int i = 0; i < flips; ++i) mutated[from + random() % (mutated.size() - from)] = uint8_t(random());
         if (random() % 4 == 0) mutated.resize(random() % mutated.size());
         writeBytes(dir_ / "fuzz.glb", mutated);
         try {

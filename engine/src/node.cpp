@@ -120,8 +120,9 @@ bool Node::setParam(const std::string& name, const nlohmann::json& value) {
         throw Error("node '" + name_ + "': parameter '" + name + "' = " + describe(value) + " " +
                     (error.empty() ? "has the wrong type" : error));
     if (params_.contains(name) && params_[name] == canonical) return false;
+    const bool graphChangeBefore = changesGraph(*info);
     params_[name] = std::move(canonical);
-    return info->changesGraph;
+    return graphChangeBefore || changesGraph(*info);
 }
 
 bool Node::setParamFromText(const std::string& name, const std::string& text) {

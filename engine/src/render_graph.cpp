@@ -734,7 +734,13 @@ void RenderGraph::planBarriers() {
                 pass.barrierPhysical.push_back(p);
             }
         }
-        compiledPasses_.push_back({pass.name, pass.barriers});
+        uint64_t largestWrite = 0;
+        for (const Use& use : pass.uses) {
+            const PhysicalResource& physical = *physical_[resources_[use.resource]->physical];
+            if (isWriteUse(use.use) && physical.isImage)
+                largestWrite = std::max<uint64_t>(largestWrite, uint64_t(physical.image->width()) * physical.image->height());
+        }
+        compiledPasses_.push_back({pass.name, pass.barriers, largestWrite});
         statistics_.barriers += static_cast<uint32_t>(pass.barriers.size());
     }
 

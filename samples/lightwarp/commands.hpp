@@ -9,5 +9,8 @@ namespace lw::cli {
 using Arguments = std::vector<std::string>;
 
 int runInfo(const Arguments& args);
+int runGraph(const Arguments& args);
+int runRender(const Arguments& args);
+int runProfile(const Arguments& args);
 
 }  // namespace lw::cli

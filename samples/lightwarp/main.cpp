@@ -13,6 +13,9 @@ constexpr const char* kUsage =
     "usage: lightwarp <command> [options]\n"
     "commands:\n"
     "  info      list Vulkan devices, the chosen one and the features the engine uses\n"
+    "  render    render a model headless to an image, with a GPU timing report\n"
+    "  profile   GPU timing study: sweep passes, scale, lights, env_samples or resolution\n"
+    "  graph     print node types, a graph file, or its compiled render graph (--dot)\n"
     "run `lightwarp <command> --help` for its options\n";
 
 }  // namespace
@@ -21,6 +24,9 @@ int main(int argc, char** argv) {
     using Command = int (*)(const lw::cli::Arguments&);
     const std::map<std::string, Command> commands = {
         {"info", lw::cli::runInfo},
+        {"graph", lw::cli::runGraph},
+        {"render", lw::cli::runRender},
+        {"profile", lw::cli::runProfile},
     };
     if (argc < 2 || std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h") {
         std::fputs(kUsage, argc < 2 ? stderr : stdout);

@@ -86,7 +86,8 @@ vec4 eigenDecompose(vec3 tensor) {
         kappa = vec2(mean - radius, mean + radius);
         angle += angle > 0.0 ? -kHalfPi : kHalfPi;
     }
-    return vec4(kappa, cos(angle), sin(angle));
+    // cos is >= 0 on (-pi/2, pi/2]; abs() drops the -4e-8 that cos(float(pi / 2)) gives.
+    return vec4(kappa, abs(cos(angle)), sin(angle));
 }
 
 // Depth-guided bilinear upsampling of a tensor level (level >= 1) to full-resolution

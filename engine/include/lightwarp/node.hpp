@@ -93,6 +93,9 @@ class Node {
 public:
     virtual ~Node() = default;
     virtual void setup(NodeSetup& setup) = 0;
+    // Whether a change of this parameter, given the current values, changes the passes
+    // or resources (the default is ParamInfo::changesGraph).
+    virtual bool changesGraph(const ParamInfo& param) const { return param.changesGraph; }
 
     const std::string& name() const { return name_; }
     const NodeTypeInfo& typeInfo() const { return *info_; }

@@ -28,6 +28,7 @@ public:
     Node& addNode(const std::string& type, const std::string& name);
     void connect(const std::string& from, const std::string& to);
     void addOutput(const std::string& slot);
+    void clearOutputs() { outputs_.clear(); }
 
     Node& node(const std::string& name);
     const Node& node(const std::string& name) const;

@@ -143,6 +143,9 @@ struct PlannedBarrier {
 struct CompiledPassInfo {
     std::string name;
     std::vector<PlannedBarrier> barriersBefore;
+    // Pixels of the largest image the pass writes (0 if it writes only buffers): tells
+    // full-resolution passes, the unit of cost on a bandwidth-bound device.
+    uint64_t largestWrittenPixels = 0;
 };
 
 struct GraphStatistics {

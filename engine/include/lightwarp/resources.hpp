@@ -1,7 +1,7 @@
 #pragma once
 // GPU buffers and images with RAII ownership.
 //
-// Allocation strategy (docs/memory.md): a resource the application creates owns one
+// Allocation strategy (docs/render_graph.md, "Memory"): a resource the application creates owns one
 // dedicated VkDeviceMemory; the render graph creates its transients unbound and places
 // them in a few large blocks it owns, aliasing those whose lifetimes do not overlap.
 // Vulkan implementations allow thousands of allocations, and the engine's resources are

@@ -1,0 +1,67 @@
+#pragma once
+// A Scene on the GPU: every mesh in one vertex buffer and one index buffer, one draw per
+// mesh, the materials in a storage buffer and the base-color textures as sampled sRGB
+// images. Uploaded once (blocking); read-only afterwards, so passes that draw it need no
+// barriers for it.
+#include <cstdint>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "lightwarp/resources.hpp"
+#include "lightwarp/scene.hpp"
+
+namespace lw {
+
+class Context;
+
+// One element of materialBuffer(), std430; twin of GpuMaterial in shaders/gbuffer.frag.
+struct GpuMaterial {
+    glm::vec4 baseColorFactor{1.0f};
+    float roughness = 0.5f;
+    float metallic = 0.0f;
+    float padding[2]{};
+};
+static_assert(sizeof(GpuMaterial) == 32);
+
+// vkCmdDrawIndexed arguments of one mesh.
+struct GpuDraw {
+    uint32_t firstIndex = 0;
+    uint32_t indexCount = 0;
+    int32_t vertexOffset = 0;
+    uint32_t material = 0;
+};
+
+class GpuScene {
+public:
+    // Throws lw::Error for a scene without triangles or with an out-of-range material or
+    // texture index.
+    GpuScene(const Context& context, const Scene& scene);
+
+    // lw::Vertex records, tightly packed (position, normal, uv).
+    const Buffer& vertexBuffer() const { return vertices_; }
+    // uint32 indices relative to each draw's vertexOffset.
+    const Buffer& indexBuffer() const { return indices_; }
+    // GpuMaterial per scene material, in the scene's order.
+    const Buffer& materialBuffer() const { return materials_; }
+    // Sorted by base-color texture, so a pass rebinds the texture only when it changes.
+    const std::vector<GpuDraw>& draws() const { return draws_; }
+    const Bounds& bounds() const { return bounds_; }
+    uint32_t materialCount() const { return uint32_t(textureOfMaterial_.size()); }
+
+    // Base-color texture of a material in SHADER_READ_ONLY_OPTIMAL: its own, or a 1x1
+    // white one for a material without, so shaders always multiply factor by texture.
+    const Image& baseColorTexture(uint32_t material) const { return textures_[textureOfMaterial_.at(material)]; }
+    // Linear filtering, repeating in u and clamped in v (lw::Sampler offers no more).
+    VkSampler sampler() const { return sampler_.handle(); }
+
+private:
+    Buffer vertices_, indices_, materials_;
+    std::vector<GpuDraw> draws_;
+    Bounds bounds_;
+    std::vector<Image> textures_;              // the scene's, then the white fallback
+    std::vector<uint32_t> textureOfMaterial_;  // per material, into textures_
+    Sampler sampler_;
+};
+
+}  // namespace lw

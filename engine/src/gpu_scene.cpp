@@ -1,0 +1,75 @@
+#include "lightwarp/gpu_scene.hpp"
+
+#include <algorithm>
+#include <string>
+
+#include "lightwarp/context.hpp"
+#include "lightwarp/error.hpp"
+
+namespace lw {
+
+static_assert(sizeof(Vertex) == 32, "the vertex buffer holds lw::Vertex records as they are");
+
+namespace {
+
+Buffer deviceBuffer(const Context& context, std::span<const std::byte> bytes, VkBufferUsageFlags usage,
+                    const std::string& name) {
+    Buffer buffer(context, {bytes.size(), usage | VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryLocation::Device}, name);
+    uploadBuffer(context, buffer, bytes);
+    return buffer;
+}
+
+Image srgbTexture(const Context& context, const TextureRGBA8& texture, const std::string& name) {
+    if (texture.width == 0 || texture.height == 0 || texture.texels.size() != size_t(texture.width) * texture.height * 4)
+        throw Error(name + ": " + std::to_string(texture.width) + "x" + std::to_string(texture.height) + " with " +
+                    std::to_string(texture.texels.size()) + " bytes of texels");
+    Image image(context,
+                {texture.width, texture.height, VK_FORMAT_R8G8B8A8_SRGB,
+                 VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT, 1},
+                name);
+    uploadImage(context, image, std::as_bytes(std::span(texture.texels)), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
+    return image;
+}
+
+}  // namespace
+
+GpuScene::GpuScene(const Context& context, const Scene& scene)
+    : bounds_(scene.bounds), sampler_(context, true, true, "scene base color") {
+    std::vector<Vertex> vertices;
+    std::vector<uint32_t> indices;
+    for (size_t m = 0; m < scene.meshes.size(); ++m) {
+        const Mesh& mesh = scene.meshes[m];
+        if (mesh.material >= scene.materials.size())
+            throw Error("scene mesh " + std::to_string(m) + ": material " + std::to_string(mesh.material) +
+                        " of " + std::to_string(scene.materials.size()));
+        if (mesh.indices.empty()) continue;
+        draws_.push_back({uint32_t(indices.size()), uint32_t(mesh.indices.size()), int32_t(vertices.size()), mesh.material});
+        vertices.insert(vertices.end(), mesh.vertices.begin(), mesh.vertices.end());
+        indices.insert(indices.end(), mesh.indices.begin(), mesh.indices.end());
+    }
+    if (draws_.empty()) throw Error("scene: no triangles to upload");
+    vertices_ = deviceBuffer(context, asBytes(vertices), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT, "scene vertices");
+    indices_ = deviceBuffer(context, asBytes(indices), VK_BUFFER_USAGE_INDEX_BUFFER_BIT, "scene indices");
+
+    for (size_t t = 0; t < scene.textures.size(); ++t)
+        textures_.push_back(srgbTexture(context, scene.textures[t], "scene texture " + std::to_string(t)));
+    const uint32_t white = uint32_t(textures_.size());
+    textures_.push_back(srgbTexture(context, {1, 1, {255, 255, 255, 255}}, "scene texture (white)"));
+
+    std::vector<GpuMaterial> materials;
+    for (size_t m = 0; m < scene.materials.size(); ++m) {
+        const Material& material = scene.materials[m];
+        if (material.baseColorTexture >= int(scene.textures.size()))
+            throw Error("scene material " + std::to_string(m) + ": base-color texture " +
+                        std::to_string(material.baseColorTexture) + " of " + std::to_string(scene.textures.size()));
+        materials.push_back({material.baseColorFactor, material.roughness, material.metallic, {}});
+        textureOfMaterial_.push_back(material.baseColorTexture < 0 ? white : uint32_t(material.baseColorTexture));
+    }
+    materials_ = deviceBuffer(context, asBytes(materials), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, "scene materials");
+
+    std::stable_sort(draws_.begin(), draws_.end(), [&](const GpuDraw& a, const GpuDraw& b) {
+        return textureOfMaterial_[a.material] < textureOfMaterial_[b.material];
+    });
+}
+
+}  // namespace lw

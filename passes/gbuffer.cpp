@@ -1,0 +1,127 @@
+#include "gbuffer.hpp"
+
+#include <array>
+#include <memory>
+
+#include <glm/glm.hpp>
+
+#include "lightwarp/context.hpp"
+#include "lightwarp/frame_inputs.hpp"
+#include "lightwarp/gpu_scene.hpp"
+#include "lightwarp/pipeline.hpp"
+#include "lightwarp/render_graph.hpp"
+
+namespace lw {
+
+namespace {
+
+// Push constants of shaders/gbuffer.vert and .frag.
+struct CameraConstants {
+    glm::mat4 view;
+    glm::mat4 projection;
+};
+
+VkRenderingAttachmentInfo clearedAttachment(VkImageView view, VkImageLayout layout, VkClearValue clear) {
+    VkRenderingAttachmentInfo attachment{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
+    attachment.imageView = view;
+    attachment.imageLayout = layout;
+    attachment.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
+    attachment.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
+    attachment.clearValue = clear;
+    return attachment;
+}
+
+void drawScene(VkCommandBuffer cmd, DescriptorArena& arena, const GraphicsPipeline& pipeline, const GpuScene& scene,
+               const Camera& camera, Extent extent) {
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline.handle());
+    const VkViewport viewport{0, 0, float(extent.width), float(extent.height), 0, 1};
+    const VkRect2D scissor{{0, 0}, {extent.width, extent.height}};
+    vkCmdSetViewport(cmd, 0, 1, &viewport);
+    vkCmdSetScissor(cmd, 0, 1, &scissor);
+    const CameraConstants constants{camera.view(), camera.projectionMatrix(float(extent.width) / float(extent.height))};
+    pipeline.layout().pushConstants(cmd, &constants, sizeof constants);
+    const VkBuffer vertexBuffer = scene.vertexBuffer().handle();
+    const VkDeviceSize offset = 0;
+    vkCmdBindVertexBuffers(cmd, 0, 1, &vertexBuffer, &offset);
+    vkCmdBindIndexBuffer(cmd, scene.indexBuffer().handle(), 0, VK_INDEX_TYPE_UINT32);
+    const Image* bound = nullptr;
+    for (const GpuDraw& draw : scene.draws()) {
+        const Image& texture = scene.baseColorTexture(draw.material);
+        if (&texture != bound) {
+            pipeline.layout().bindDescriptors(
+                cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, arena,
+                {DescriptorResource::buffer("Materials", scene.materialBuffer().handle()),
+                 DescriptorResource::sampledImage("baseColorTexture", texture.view(), scene.sampler())});
+            bound = &texture;
+        }
+        // firstInstance is the material index the shaders read as gl_InstanceIndex.
+        vkCmdDrawIndexed(cmd, draw.indexCount, 1, draw.firstIndex, draw.vertexOffset, draw.material);
+    }
+}
+
+}  // namespace
+
+const NodeTypeInfo& GBufferNode::typeInfo() {
+    static const NodeTypeInfo info{
+        "GBuffer",
+        "Rasterizes the scene from the camera into view-space normals, linear depth and albedo",
+        {},
+        {{"normal", SlotKind::Image, "rgba16f: unit view-space normal facing the eye; w = coverage (0 on background)"},
+         {"depth", SlotKind::Image, "r32f: linear view depth (distance along -Z), 0 on background"},
+         {"albedo", SlotKind::Image, "rgba16f: linear base color (factor x texture); a = roughness"}},
+        {{"cull", ParamType::Enum, "none", {}, {}, {"none", "back"},
+          "Faces not drawn: none (open and double-sided meshes) or back (closed meshes)", true}},
+    };
+    return info;
+}
+
+void GBufferNode::setup(NodeSetup& setup) {
+    GraphicsPipelineDesc desc;
+    desc.vertex = setup.compiler().compile("gbuffer.vert");
+    desc.fragment = setup.compiler().compile("gbuffer.frag");
+    desc.vertexBindings = {{0, sizeof(Vertex), VK_VERTEX_INPUT_RATE_VERTEX}};
+    desc.vertexAttributes = {{0, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(Vertex, position)},
+                             {1, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(Vertex, normal)},
+                             {2, 0, VK_FORMAT_R32G32_SFLOAT, offsetof(Vertex, uv)}};
+    desc.colorFormats = {kNormalFormat, kDepthFormat, kAlbedoFormat};
+    desc.depthFormat = kZBufferFormat;
+    desc.cullMode = param<std::string>("cull") == "back" ? VK_CULL_MODE_BACK_BIT : VK_CULL_MODE_NONE;
+    desc.name = setup.scoped();
+    // Shared with the pass so the pipeline lives exactly as long as the graph records it.
+    auto pipeline = std::make_shared<const GraphicsPipeline>(setup.context(), desc);
+
+    const std::array<std::string, 3> colors{setup.output("normal"), setup.output("depth"), setup.output("albedo")};
+    const std::string zbuffer = setup.scoped("zbuffer");
+    const FrameInputs& inputs = setup.frameInputs();
+    setup.graph().addPass(
+        setup.scoped(), PassQueue::Graphics,
+        [&](PassBuilder& b) {
+            for (size_t i = 0; i < colors.size(); ++i)
+                b.createImage(colors[i], {ImageSize::relative(1.0f), desc.colorFormats[i]}, ResourceUse::ColorAttachment);
+            b.createImage(zbuffer, {ImageSize::relative(1.0f), kZBufferFormat}, ResourceUse::DepthAttachment);
+        },
+        [pipeline, colors, zbuffer, &inputs](PassContext& ctx) {
+            const Extent extent = ctx.outputExtent();
+            std::array<VkRenderingAttachmentInfo, 3> colorAttachments;
+            for (size_t i = 0; i < colors.size(); ++i)
+                colorAttachments[i] = clearedAttachment(ctx.image(colors[i]).view(), VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
+                                                        VkClearValue{.color = {{0.0f, 0.0f, 0.0f, 0.0f}}});
+            const VkRenderingAttachmentInfo depthAttachment = clearedAttachment(
+                ctx.image(zbuffer).view(), VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL, VkClearValue{.depthStencil = {1.0f, 0}});
+            VkRenderingInfo rendering{VK_STRUCTURE_TYPE_RENDERING_INFO};
+            rendering.renderArea = {{0, 0}, {extent.width, extent.height}};
+            rendering.layerCount = 1;
+            rendering.colorAttachmentCount = uint32_t(colorAttachments.size());
+            rendering.pColorAttachments = colorAttachments.data();
+            rendering.pDepthAttachment = &depthAttachment;
+            vkCmdBeginRendering(ctx.cmd(), &rendering);
+            // Without a scene every pixel stays background, and the outputs still exist
+            // for the passes that read them.
+            if (inputs.scene) drawScene(ctx.cmd(), ctx.descriptors(), *pipeline, *inputs.scene, inputs.camera, extent);
+            vkCmdEndRendering(ctx.cmd());
+        });
+}
+
+LW_REGISTER_NODE(GBufferNode)
+
+}  // namespace lw

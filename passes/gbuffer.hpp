@@ -1,0 +1,21 @@
+#pragma once
+// The GBuffer node: rasterizes FrameInputs::scene from FrameInputs::camera into the
+// per-pixel surface attributes the shape analysis reads (docs/gbuffer.md).
+#include <vulkan/vulkan.h>
+
+#include "lightwarp/node.hpp"
+
+namespace lw {
+
+class GBufferNode : public Node {
+public:
+    static constexpr VkFormat kNormalFormat = VK_FORMAT_R16G16B16A16_SFLOAT;
+    static constexpr VkFormat kDepthFormat = VK_FORMAT_R32_SFLOAT;
+    static constexpr VkFormat kAlbedoFormat = VK_FORMAT_R16G16B16A16_SFLOAT;
+    static constexpr VkFormat kZBufferFormat = VK_FORMAT_D32_SFLOAT;
+
+    static const NodeTypeInfo& typeInfo();
+    void setup(NodeSetup& setup) override;
+};
+
+}  // namespace lw

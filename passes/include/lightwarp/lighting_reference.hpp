@@ -1,0 +1,144 @@
+#pragma once
+// CPU twin of the per-pixel lighting estimator of shaders/include/lighting.glsl and
+// shaders/lighting.comp (docs/lighting.md), in double precision, same formulas, same
+// branches, same sample sequence. It is the reference the GPU nodes (Shade,
+// WarpedLighting) are tested against, and it also holds what only the CPU evaluates: the
+// (J) form of environment lighting with environment importance sampling, the cross-check of
+// the (F) form.
+#include <cstdint>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "lightwarp/frame_inputs.hpp"
+#include "lightwarp/image_io.hpp"
+#include "lightwarp/warp.hpp"
+
+namespace lw {
+
+class Context;
+class Image;
+
+enum class ShadingModel : int32_t { Lambert = 0, Glossy = 1, Mirror = 2, Toon = 3 };
+enum class LightType : int32_t { Directional = 0, Point = 1 };
+
+// std430 twin of LwLight (lighting.glsl), view space: `vector` is the unit direction toward a
+// directional light or a point light's position; `radiance` is the irradiance at normal
+// incidence (directional) or the intensity, divided by the squared distance (point).
+struct GpuLight {
+    glm::vec3 vector{0.0f, 0.0f, 1.0f};
+    LightType type = LightType::Directional;
+    glm::vec3 radiance{0.0f};
+    float padding = 0.0f;
+};
+static_assert(sizeof(GpuLight) == 32);
+
+struct MaterialParams {
+    ShadingModel kind = ShadingModel::Lambert;
+    double exponent = 32.0;  // glossy
+    int bands = 3;           // toon
+};
+
+struct WarpParams {
+    bool enabled = false;  // false: the curvature is not read, lambda = (1, 1)
+    double sigma = 2.0;
+    double alpha = 1.0;
+    double c0 = 0.25;
+    WarpProfile profile = WarpProfile::Compress;
+};
+
+// A mip chain as the GPU samples it, with EnvironmentMap's sampler emulated: textureLod with
+// linear filtering inside a level (u repeats, v clamps to the edge) and linearly between
+// floor(lod) and floor(lod) + 1, lod clamped to [0, levels - 1] (Vulkan 1.3, 16.6 and 16.8).
+class MipChain {
+public:
+    explicit MipChain(std::vector<ImageRGBA32F> levels);
+    // Every level of an RGBA16F image in SHADER_READ_ONLY_OPTIMAL (an EnvironmentMap's image).
+    static MipChain readBack(const Context& context, const Image& image);
+
+    glm::dvec3 sampleLod(glm::dvec2 uv, double lod) const;
+    glm::dvec3 bilinear(uint32_t level, glm::dvec2 uv) const;
+    uint32_t levels() const { return static_cast<uint32_t>(levels_.size()); }
+    const ImageRGBA32F& level(uint32_t index) const { return levels_.at(index); }
+
+private:
+    std::vector<ImageRGBA32F> levels_;
+};
+
+struct Surface {
+    glm::dvec3 p, n, e, r, albedo;
+    LocalFrameD frame{};
+    glm::dvec2 lambda{1.0};
+    bool warped = false;
+};
+
+// lw_makeSurface: position, eye vector, normal (e when the normal is zero), mirror direction
+// and the warp: lambda from the curvature, skipped unless some lambda differs from 1.
+Surface makeSurface(const ViewUniforms& view, glm::ivec2 pixel, float depth, glm::vec3 normal, glm::vec3 albedo,
+                    const WarpParams& warp, glm::vec4 curvature);
+
+// rho(e, l) times the cosine response (toon: the quantized response; mirror: 0).
+glm::dvec3 reflectance(const Surface& s, const MaterialParams& m, const glm::dvec3& l);
+// (J) form for light from l: rho(e, W^-1(l)) <n . W^-1(l)> J(l).
+glm::dvec3 warpedReflectance(const Surface& s, const MaterialParams& m, const glm::dvec3& l);
+// Radiance scale of a delta light at p and the unit direction `l` toward it.
+glm::dvec3 lightIrradiance(const GpuLight& light, const glm::dvec3& p, glm::dvec3& l);
+// W(d) in view space and J = dl/dl' at the warped direction (1 when not warped).
+glm::dvec3 warpDirection(const Surface& s, const glm::dvec3& d, double& jacobian);
+// lod = clamp(0.5 (log2(w h / (4 pi N)) - log2(pdf J)), 0, levels - 1).
+double environmentLod(uint32_t width, uint32_t height, int count, double pdf, double jacobian, uint32_t levels);
+
+// Sum over the delta lights of warpedReflectance * irradiance.
+glm::dvec3 deltaLighting(const Surface& s, const MaterialParams& m, const std::vector<GpuLight>& lights);
+
+// (F) form with `count` BRDF-lobe samples, point i = samplePoint(i, scramble). `filtered`
+// uses the GPU's explicit lod; false looks every sample up at lod 0 (the unfiltered map, the
+// function the (J) cross-check integrates).
+glm::dvec3 forwardEnvironment(const Surface& s, const MaterialParams& m, const MipChain& environment,
+                              const glm::dmat3& viewToWorld, int count, glm::uvec2 scramble, bool filtered = true);
+
+// Piecewise-constant importance-sampling density over the texels of a lat-long map,
+// proportional to (luminance + 1% of the mean luminance) times the texel's solid angle; the
+// floor keeps the density positive everywhere, so the estimator stays unbiased for lookups
+// that blur (bilinear) across dark texels.
+class EnvironmentDistribution {
+public:
+    explicit EnvironmentDistribution(const ImageRGBA32F& map);
+    struct Sample {
+        glm::dvec2 uv;
+        double pdf;  // per steradian
+    };
+    // Inverts the marginal (rows) and conditional (columns) CDFs continuously from xi in [0, 1)^2.
+    Sample sample(glm::dvec2 xi) const;
+    double pdf(glm::dvec2 uv) const;
+
+private:
+    uint32_t width_, height_;
+    std::vector<double> marginal_;     // height + 1 entries
+    std::vector<double> conditional_;  // height rows of width + 1 entries
+};
+
+// (J) form: L' = Integral rho(e, W^-1(l')) <n . W^-1(l')> L_i(l') J dl' with l' drawn from the
+// environment distribution (point i = samplePoint(i, scramble)), L_i the map's level 0 at lod 0.
+glm::dvec3 jacobianEnvironment(const Surface& s, const MaterialParams& m, const MipChain& environment,
+                               const EnvironmentDistribution& distribution, const glm::dmat3& viewToWorld, int count,
+                               glm::uvec2 scramble);
+
+// Everything lighting.comp reads besides the images: its push constants and frame buffer.
+struct LightingSettings {
+    ViewUniforms view;
+    glm::dmat3 viewToWorld{1.0};
+    std::vector<GpuLight> lights;
+    int environmentSamples = 0;
+    uint32_t seed = 0;
+    MaterialParams material;
+    double environmentIntensity = 1.0;
+    WarpParams warp;
+};
+
+// What lighting.comp writes at one pixel: RGB radiance, alpha 1 for a surface, 0 for the
+// background (the environment at lod 0 along the view ray).
+glm::dvec4 shadePixel(const LightingSettings& settings, const MipChain& environment, glm::ivec2 pixel, float depth,
+                      glm::vec3 normal, glm::vec3 albedo, glm::vec4 curvature);
+
+}  // namespace lw

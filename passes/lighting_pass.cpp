@@ -1,0 +1,214 @@
+#include "lighting_pass.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstring>
+
+#include "lightwarp/context.hpp"
+#include "lightwarp/error.hpp"
+#include "lightwarp/render_graph.hpp"
+
+namespace lw {
+namespace {
+
+constexpr std::array<const char*, 4> kMaterialNames{"lambert", "glossy", "mirror", "toon"};
+constexpr std::array<const char*, 2> kProfileNames{"compress", "signed"};
+constexpr VkDeviceSize kLightsOffset = sizeof(glm::mat4);
+
+template <size_t N>
+int32_t choiceIndex(const std::array<const char*, N>& names, const std::string& value) {
+    return static_cast<int32_t>(std::find_if(names.begin(), names.end(), [&](const char* n) { return value == n; }) -
+                                names.begin());
+}
+
+glm::vec3 finiteVec3(const nlohmann::json& entry, const char* key, glm::vec3 fallback, const std::string& where) {
+    if (!entry.contains(key)) return fallback;
+    const nlohmann::json& value = entry.at(key);
+    if (!value.is_array() || value.size() != 3 ||
+        !std::all_of(value.begin(), value.end(), [](const nlohmann::json& v) { return v.is_number() && std::isfinite(v.get<double>()); }))
+        throw Error(where + ": '" + key + "' must be an array of 3 finite numbers");
+    return {value[0].get<float>(), value[1].get<float>(), value[2].get<float>()};
+}
+
+nlohmann::json defaultLights() {
+    return nlohmann::json::array({
+        {{"type", "directional"}, {"direction", {-0.45, 0.7, 0.55}}, {"color", {1.0, 0.95, 0.85}}, {"intensity", 2.5}},
+        {{"type", "directional"}, {"direction", {0.7, 0.1, 0.35}}, {"color", {0.75, 0.85, 1.0}}, {"intensity", 0.6}},
+    });
+}
+
+}  // namespace
+
+std::vector<WorldLight> parseLights(const nlohmann::json& lights, const std::string& node) {
+    const std::string prefix = "node '" + node + "': parameter 'lights'";
+    if (!lights.is_array()) throw Error(prefix + " must be a JSON array of light objects");
+    if (lights.size() > kMaxLights) throw Error(prefix + " has " + std::to_string(lights.size()) + " lights, at most " + std::to_string(kMaxLights));
+    std::vector<WorldLight> parsed;
+    for (size_t i = 0; i < lights.size(); ++i) {
+        const nlohmann::json& entry = lights[i];
+        const std::string where = prefix + "[" + std::to_string(i) + "]";
+        if (!entry.is_object() || !entry.contains("type") || !entry.at("type").is_string())
+            throw Error(where + " must be an object with \"type\": \"directional\" or \"point\"");
+        WorldLight light;
+        const std::string type = entry.at("type").get<std::string>();
+        if (type == "directional") {
+            light.type = LightType::Directional;
+            const glm::vec3 direction = finiteVec3(entry, "direction", glm::vec3(0.0f), where);
+            if (!(glm::dot(direction, direction) > 0.0f)) throw Error(where + ": 'direction' must be a nonzero vector");
+            light.vector = glm::normalize(direction);
+        } else if (type == "point") {
+            light.type = LightType::Point;
+            if (!entry.contains("position")) throw Error(where + ": a point light needs 'position'");
+            light.vector = finiteVec3(entry, "position", glm::vec3(0.0f), where);
+        } else {
+            throw Error(where + ": unknown type '" + type + "' (directional or point)");
+        }
+        light.color = finiteVec3(entry, "color", glm::vec3(1.0f), where);
+        if (entry.contains("intensity")) {
+            const nlohmann::json& intensity = entry.at("intensity");
+            if (!intensity.is_number() || !std::isfinite(intensity.get<double>()))
+                throw Error(where + ": 'intensity' must be a finite number");
+            light.intensity = intensity.get<float>();
+        }
+        parsed.push_back(light);
+    }
+    return parsed;
+}
+
+GpuLight toViewSpace(const WorldLight& light, const glm::mat4& view) {
+    GpuLight gpu;
+    gpu.type = light.type;
+    gpu.vector = light.type == LightType::Point ? glm::vec3(view * glm::vec4(light.vector, 1.0f))
+                                                : glm::normalize(glm::mat3(view) * light.vector);
+    gpu.radiance = light.color * light.intensity;
+    return gpu;
+}
+
+std::vector<ParamInfo> shadingParams() {
+    return {
+        {"lights", ParamType::Json, defaultLights(), std::nullopt, std::nullopt, {},
+         "world-space delta lights: [{\"type\": \"directional\", \"direction\": [x, y, z] (toward the light), "
+         "\"color\": [r, g, b], \"intensity\": k} or {\"type\": \"point\", \"position\": [x, y, z], ...}]; a "
+         "directional light gives irradiance color * intensity, a point light color * intensity / d^2"},
+        {"env_samples", ParamType::Int, 16, 0.0, 256.0, {},
+         "environment directions per pixel drawn from the BRDF lobe (0: no environment lighting; the mirror uses one)"},
+        {"env_intensity", ParamType::Float, 1.0, 0.0, 1e4, {}, "scale of the environment radiance (background included)"},
+        {"material", ParamType::Enum, "lambert", std::nullopt, std::nullopt, {kMaterialNames.begin(), kMaterialNames.end()},
+         "BRDF: lambert (albedo / pi), glossy (normalized Phong, colored by albedo), mirror (albedo L_i(r)), toon "
+         "(albedo / pi times the banded cosine)"},
+        {"exponent", ParamType::Float, 32.0, 0.0, 1e4, {}, "Phong exponent of the glossy material"},
+        {"bands", ParamType::Int, 3, 1.0, 32.0, {}, "lit levels of the toon response"},
+    };
+}
+
+std::vector<ParamInfo> warpParams() {
+    return {
+        {"strength", ParamType::Float, 1.0, 0.0, 8.0, {}, "alpha: lambda = exp(alpha tanh(c / c0)); 0 switches warping off exactly"},
+        {"sensitivity", ParamType::Float, 0.25, 1e-3, 100.0, {},
+         "c0 > 0: the normalized curvature c = kappa max(scale, 1) at which the warp reaches 76% of its strength"},
+        {"profile", ParamType::Enum, "compress", std::nullopt, std::nullopt, {kProfileNames.begin(), kProfileNames.end()},
+         "compress (lambda >= 1 for any curvature) or signed (convex compresses, concave stretches)"},
+        {"warp", ParamType::Bool, true, std::nullopt, std::nullopt, {}, "apply the warp (false: exactly the Shade node)"},
+        {"scale", ParamType::Float, 2.0, 0.0, 256.0, {},
+         "sigma in pixels normalizing the curvature, c = kappa max(sigma, 1): set it to the ShapeAnalysis scale"},
+    };
+}
+
+const Buffer& LightingPass::frameBuffer(const Context& context, uint32_t slot, size_t lightCount) {
+    if (slot >= frameBuffers_.size()) frameBuffers_.resize(slot + 1);
+    const VkDeviceSize needed = kLightsOffset + sizeof(GpuLight) * std::max<size_t>(lightCount, 1);
+    Buffer& buffer = frameBuffers_[slot];
+    // Slot `slot` is recorded only after its previous frame completed (FrameLoop waits on the
+    // slot's fence; executeAndWait on the whole frame), so it may be rewritten or replaced.
+    if (buffer.handle() == VK_NULL_HANDLE || buffer.size() < needed) {
+        buffer = Buffer(context, {std::max(needed, 2 * buffer.size()), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryLocation::HostVisible},
+                        "lighting frame data " + std::to_string(slot));
+    }
+    return buffer;
+}
+
+void LightingPass::setup(NodeSetup& setup, const Node& node, bool warping) {
+    const Context& context = setup.context();
+    // Made once: a rebuilt graph may be declared while frames that use them are in flight.
+    if (!pipeline_) {
+        pipeline_ = std::make_unique<ComputePipeline>(context, setup.compiler(), "lighting.comp");
+        sampler_ = std::make_unique<Sampler>(context, /*linear=*/false, /*repeatU=*/false, setup.scoped("sampler"));
+    }
+    parseLights(node.params().at("lights"), node.name());  // report a bad parameter now rather than at the first frame
+
+    RenderGraph& graph = setup.graph();
+    const ExternalState sampled{VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, VK_ACCESS_2_SHADER_SAMPLED_READ_BIT,
+                                VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+    const EnvironmentMap* environment = setup.frameInputs().environment;
+    if (!environment) {
+        if (!fallbackSky_) fallbackSky_ = EnvironmentMap::proceduralSky(context, setup.compiler());
+        environment = fallbackSky_.get();
+    }
+    const std::string environmentName = setup.scoped("environment");
+    graph.importImage(environmentName, environment->image(), sampled, sampled);
+
+    std::string curvature = warping ? setup.input("curvature") : setup.scoped("flat_curvature");
+    if (!warping) {
+        if (!flatCurvature_) {
+            flatCurvature_ = std::make_unique<Image>(
+                context, ImageDesc{1, 1, VK_FORMAT_R32G32B32A32_SFLOAT, VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT, 1},
+                setup.scoped("flat curvature"));
+            const std::vector<float> zero(4, 0.0f);
+            uploadImage(context, *flatCurvature_, asBytes(zero), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
+        }
+        graph.importImage(curvature, *flatCurvature_, sampled, sampled);
+    }
+
+    const std::string normal = setup.input("normal");
+    const std::string depth = setup.input("depth");
+    const std::string albedo = setup.input("albedo");
+    const std::string output = setup.output("color");
+    graph.addPass(
+        setup.scoped(), PassQueue::Compute,
+        [&](PassBuilder& builder) {
+            for (const std::string& name : {normal, depth, albedo, curvature, environmentName})
+                builder.read(name, ResourceUse::SampledRead);
+            builder.createImage(output, {ImageSize::relative(1.0f), VK_FORMAT_R32G32B32A32_SFLOAT}, ResourceUse::StorageWrite);
+        },
+        [this, &node, warping, environment, inputs = &setup.frameInputs(), normal, depth, albedo, curvature, environmentName,
+         output](PassContext& ctx) {
+            const Extent extent = ctx.outputExtent();
+            const std::vector<WorldLight> lights = parseLights(node.params().at("lights"), node.name());
+            const glm::mat4 view = inputs->camera.view();
+            const Buffer& buffer = frameBuffer(ctx.context(), ctx.frameIndex(), lights.size());
+            auto* bytes = static_cast<std::byte*>(buffer.mapped());
+            const glm::mat4 viewToWorld(glm::transpose(glm::mat3(view)));
+            std::memcpy(bytes, &viewToWorld, sizeof viewToWorld);
+            for (size_t i = 0; i < lights.size(); ++i) {
+                const GpuLight light = toViewSpace(lights[i], view);
+                std::memcpy(bytes + kLightsOffset + i * sizeof(GpuLight), &light, sizeof light);
+            }
+
+            LightingConstants constants;
+            constants.view = ViewUniforms::from(inputs->camera, extent.width, extent.height);
+            constants.lightCount = static_cast<int32_t>(lights.size());
+            constants.environmentSamples = node.param<int32_t>("env_samples");
+            constants.seed = static_cast<uint32_t>(inputs->frameNumber);
+            constants.material = choiceIndex(kMaterialNames, node.param<std::string>("material"));
+            constants.exponent = node.param<float>("exponent");
+            constants.bands = node.param<int32_t>("bands");
+            constants.environmentIntensity = node.param<float>("env_intensity");
+            if (warping) {
+                constants.warp = node.param<bool>("warp") ? 1 : 0;
+                constants.alpha = node.param<float>("strength");
+                constants.c0 = node.param<float>("sensitivity");
+                constants.sigma = node.param<float>("scale");
+                constants.profile = choiceIndex(kProfileNames, node.param<std::string>("profile"));
+            }
+            const VkSampler texels = sampler_->handle();
+            pipeline_->dispatch(ctx.cmd(), ctx.descriptors(),
+                                {ctx.sampledImage("normals", normal, texels), ctx.sampledImage("depths", depth, texels),
+                                 ctx.sampledImage("albedos", albedo, texels), ctx.sampledImage("curvature", curvature, texels),
+                                 ctx.sampledImage("environment", environmentName, environment->sampler()),
+                                 ctx.storageImage("color", output), DescriptorResource::buffer("frameData", buffer.handle())},
+                                constants, extent.width, extent.height);
+        });
+}
+
+}  // namespace lw

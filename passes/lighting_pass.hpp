@@ -1,0 +1,81 @@
+#pragma once
+// The one lighting pass behind the Shade and WarpedLighting nodes (docs/lighting.md):
+// shaders/lighting.comp over the G-buffer, with the curvature-driven warp on or off. Both
+// nodes own a LightingPass and forward their setup to it; Shade is WarpedLighting with
+// warping off, so both run the same shader and the same code path.
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+#include <nlohmann/json.hpp>
+
+#include "lightwarp/environment_map.hpp"
+#include "lightwarp/frame_inputs.hpp"
+#include "lightwarp/lighting_reference.hpp"
+#include "lightwarp/node.hpp"
+#include "lightwarp/pipeline.hpp"
+#include "lightwarp/resources.hpp"
+
+namespace lw {
+
+// std430 twin of the push-constant block of shaders/lighting.comp.
+struct LightingConstants {
+    ViewUniforms view;
+    int32_t lightCount = 0;
+    int32_t environmentSamples = 0;
+    uint32_t seed = 0;
+    int32_t material = 0;
+    float exponent = 32.0f;
+    int32_t bands = 3;
+    float environmentIntensity = 1.0f;
+    float alpha = 0.0f;
+    float c0 = 0.25f;
+    float sigma = 2.0f;
+    int32_t profile = 0;
+    int32_t warp = 0;
+};
+static_assert(sizeof(LightingConstants) == 128, "lighting.comp push constants");
+
+// A light of the `lights` parameter, in world space.
+struct WorldLight {
+    LightType type = LightType::Directional;
+    glm::vec3 vector{0.0f, 0.0f, 1.0f};  // unit direction toward the light, or position
+    glm::vec3 color{1.0f};
+    float intensity = 1.0f;
+};
+
+constexpr uint32_t kMaxLights = 256;
+
+// Parses the `lights` parameter; throws lw::Error naming the node, the parameter and the entry.
+std::vector<WorldLight> parseLights(const nlohmann::json& lights, const std::string& node);
+// The light in the view space of `view` (the camera's world-to-view matrix).
+GpuLight toViewSpace(const WorldLight& light, const glm::mat4& view);
+// Parameters both nodes share: lights, env_samples, env_intensity, material, exponent, bands.
+std::vector<ParamInfo> shadingParams();
+// The WarpedLighting parameters: strength, sensitivity, profile, warp, scale.
+std::vector<ParamInfo> warpParams();
+
+// Owns what the pass needs across graph rebuilds: the pipeline, one light buffer per frame in
+// flight, a fallback sky (when FrameInputs has no environment) and, for Shade, a 1x1 flat
+// curvature image bound to the binding the shader never reads with warping off.
+class LightingPass {
+public:
+    // Declares the pass reading setup.input("normal" | "depth" | "albedo"), and
+    // setup.input("curvature") when `warping`, and writing setup.output("color"). Every
+    // parameter of `node` is read when the pass records, so changes need no recompile.
+    void setup(NodeSetup& setup, const Node& node, bool warping);
+
+private:
+    // The frame buffer for frame slot `slot`: viewToWorld then the lights (lw::GpuLight).
+    const Buffer& frameBuffer(const Context& context, uint32_t slot, size_t lightCount);
+
+    std::unique_ptr<ComputePipeline> pipeline_;
+    std::unique_ptr<Sampler> sampler_;
+    std::unique_ptr<EnvironmentMap> fallbackSky_;
+    std::unique_ptr<Image> flatCurvature_;
+    std::vector<Buffer> frameBuffers_;
+};
+
+}  // namespace lw

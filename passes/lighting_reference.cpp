@@ -1,0 +1,253 @@
+#include "lightwarp/lighting_reference.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include <glm/gtc/packing.hpp>
+
+#include "lightwarp/error.hpp"
+#include "lightwarp/resources.hpp"
+#include "lightwarp/shading.hpp"
+
+namespace lw {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+glm::dvec3 texel(const ImageRGBA32F& image, uint32_t x, uint32_t y) {
+    const float* t = &image.texels[(size_t(y) * image.width + x) * 4];
+    return {t[0], t[1], t[2]};
+}
+
+double luminance(const float* rgb) { return 0.2126 * rgb[0] + 0.7152 * rgb[1] + 0.0722 * rgb[2]; }
+
+// Continuous inversion of a CDF with n + 1 entries (cdf[0] = 0, cdf[n] = 1): the position in
+// [0, n) and the density of the piece it falls in.
+std::pair<double, double> invertCdf(const double* cdf, uint32_t n, double xi) {
+    const double* upper = std::upper_bound(cdf, cdf + n + 1, xi);
+    const uint32_t piece = std::min<uint32_t>(static_cast<uint32_t>(std::max<std::ptrdiff_t>(upper - cdf - 1, 0)), n - 1);
+    const double mass = cdf[piece + 1] - cdf[piece];
+    const double within = mass > 0.0 ? std::clamp((xi - cdf[piece]) / mass, 0.0, 1.0) : 0.5;
+    return {piece + within, mass * n};
+}
+
+std::vector<double> normalizedCdf(const double* weights, uint32_t n) {
+    std::vector<double> cdf(n + 1, 0.0);
+    for (uint32_t i = 0; i < n; ++i) cdf[i + 1] = cdf[i] + weights[i];
+    for (double& value : cdf) value /= cdf[n];
+    return cdf;
+}
+
+}  // namespace
+
+MipChain::MipChain(std::vector<ImageRGBA32F> levels) : levels_(std::move(levels)) {
+    if (levels_.empty()) throw Error("MipChain: no levels");
+}
+
+MipChain MipChain::readBack(const Context& context, const Image& image) {
+    if (image.format() != VK_FORMAT_R16G16B16A16_SFLOAT)
+        throw Error("MipChain::readBack: image '" + image.name() + "' is " + formatName(image.format()) + ", not RGBA16F");
+    std::vector<ImageRGBA32F> levels;
+    for (uint32_t level = 0; level < image.desc().mipLevels; ++level) {
+        const auto halves = fromBytes<uint16_t>(readImage(context, image, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, level));
+        ImageRGBA32F pixels{std::max(1u, image.width() >> level), std::max(1u, image.height() >> level), {}, 0};
+        pixels.texels.resize(halves.size());
+        std::transform(halves.begin(), halves.end(), pixels.texels.begin(), [](uint16_t h) { return glm::unpackHalf1x16(h); });
+        levels.push_back(std::move(pixels));
+    }
+    return MipChain(std::move(levels));
+}
+
+glm::dvec3 MipChain::bilinear(uint32_t levelIndex, glm::dvec2 uv) const {
+    const ImageRGBA32F& image = levels_.at(levelIndex);
+    const double x = uv.x * image.width - 0.5;
+    const double y = uv.y * image.height - 0.5;
+    const double x0 = std::floor(x);
+    const double y0 = std::floor(y);
+    const double fx = x - x0;
+    const double fy = y - y0;
+    const auto wrap = [&](double i) {
+        const auto n = static_cast<int64_t>(image.width);
+        return static_cast<uint32_t>(((static_cast<int64_t>(i) % n) + n) % n);
+    };
+    const auto clampRow = [&](double j) { return static_cast<uint32_t>(std::clamp(j, 0.0, double(image.height - 1))); };
+    const uint32_t xa = wrap(x0), xb = wrap(x0 + 1.0), ya = clampRow(y0), yb = clampRow(y0 + 1.0);
+    return (1.0 - fx) * (1.0 - fy) * texel(image, xa, ya) + fx * (1.0 - fy) * texel(image, xb, ya) +
+           (1.0 - fx) * fy * texel(image, xa, yb) + fx * fy * texel(image, xb, yb);
+}
+
+glm::dvec3 MipChain::sampleLod(glm::dvec2 uv, double lod) const {
+    const double clamped = std::clamp(lod, 0.0, double(levels() - 1));
+    const auto base = static_cast<uint32_t>(std::floor(clamped));
+    const double fraction = clamped - base;
+    const glm::dvec3 lower = bilinear(base, uv);
+    if (fraction == 0.0) return lower;
+    return (1.0 - fraction) * lower + fraction * bilinear(base + 1, uv);
+}
+
+Surface makeSurface(const ViewUniforms& view, glm::ivec2 pixel, float depth, glm::vec3 normal, glm::vec3 albedo,
+                    const WarpParams& warp, glm::vec4 curvature) {
+    Surface s;
+    s.p = view.viewPosition(pixel, depth);
+    s.e = view.toEye(pixel, depth);
+    const glm::dvec3 n(normal);
+    const double lengthSquared = glm::dot(n, n);
+    s.n = lengthSquared > 0.0 ? n / std::sqrt(lengthSquared) : s.e;
+    s.r = mirror(s.e, s.n);
+    s.albedo = glm::dvec3(albedo);
+    s.frame = LocalFrameD{{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+    if (warp.enabled) {
+        s.lambda = warpLambdas(double(curvature.x), curvature.y, warp.sigma, warp.alpha, warp.c0, warp.profile);
+        s.frame = LocalFrameD::fromDirection(glm::dvec2(curvature.z, curvature.w), s.e);
+    }
+    s.warped = s.lambda != glm::dvec2(1.0);
+    return s;
+}
+
+glm::dvec3 reflectance(const Surface& s, const MaterialParams& m, const glm::dvec3& l) {
+    const double cosTheta = glm::dot(s.n, l);
+    if (m.kind == ShadingModel::Toon) return lambertBrdf(s.albedo) * toonResponse(cosTheta, m.bands);
+    if (m.kind == ShadingModel::Mirror) return glm::dvec3(0.0);
+    const double response = std::max(cosTheta, 0.0);
+    if (m.kind == ShadingModel::Glossy) return phongBrdf(s.albedo, m.exponent, s.r, l) * response;
+    return lambertBrdf(s.albedo) * response;
+}
+
+glm::dvec3 warpedReflectance(const Surface& s, const MaterialParams& m, const glm::dvec3& l) {
+    if (!s.warped) return reflectance(s, m, l);
+    const glm::dvec3 local = s.frame.toLocal(l);
+    return reflectance(s, m, s.frame.toWorld(unwarp(local, s.lambda))) * warpJacobian(local, s.lambda);
+}
+
+glm::dvec3 lightIrradiance(const GpuLight& light, const glm::dvec3& p, glm::dvec3& l) {
+    if (light.type == LightType::Point) {
+        const glm::dvec3 d = glm::dvec3(light.vector) - p;
+        const double distanceSquared = glm::dot(d, d);
+        if (!(distanceSquared > 0.0)) {
+            l = {0.0, 0.0, 1.0};
+            return glm::dvec3(0.0);
+        }
+        l = d / std::sqrt(distanceSquared);
+        return glm::dvec3(light.radiance) / distanceSquared;
+    }
+    l = glm::dvec3(light.vector);
+    return glm::dvec3(light.radiance);
+}
+
+glm::dvec3 warpDirection(const Surface& s, const glm::dvec3& d, double& jacobian) {
+    jacobian = 1.0;
+    if (!s.warped) return d;
+    const glm::dvec3 warped = warp(s.frame.toLocal(d), s.lambda);
+    jacobian = warpJacobian(warped, s.lambda);
+    return s.frame.toWorld(warped);
+}
+
+double environmentLod(uint32_t width, uint32_t height, int count, double pdf, double jacobian, uint32_t levels) {
+    const double lodBase = std::log2(double(width) * double(height) / (4.0 * kPi * count));
+    return std::clamp(0.5 * (lodBase - std::log2(pdf * jacobian)), 0.0, double(levels - 1));
+}
+
+glm::dvec3 deltaLighting(const Surface& s, const MaterialParams& m, const std::vector<GpuLight>& lights) {
+    glm::dvec3 radiance(0.0);
+    for (const GpuLight& light : lights) {
+        glm::dvec3 l;
+        const glm::dvec3 irradiance = lightIrradiance(light, s.p, l);
+        radiance += warpedReflectance(s, m, l) * irradiance;
+    }
+    return radiance;
+}
+
+glm::dvec3 forwardEnvironment(const Surface& s, const MaterialParams& m, const MipChain& environment,
+                              const glm::dmat3& viewToWorld, int count, glm::uvec2 scramble, bool filtered) {
+    double jacobian;
+    if (m.kind == ShadingModel::Mirror) {
+        return s.albedo * environment.sampleLod(latLongUv(viewToWorld * warpDirection(s, s.r, jacobian)), 0.0);
+    }
+    const ImageRGBA32F& top = environment.level(0);
+    glm::dvec3 sum(0.0);
+    for (int i = 0; i < count; ++i) {
+        const glm::dvec2 xi(samplePoint(static_cast<uint32_t>(i), scramble));
+        const DirectionSample<double> sample =
+            m.kind == ShadingModel::Glossy ? samplePhongLobe(s.r, m.exponent, xi) : sampleCosineHemisphere(s.n, xi);
+        const glm::dvec3 weight = reflectance(s, m, sample.direction) / sample.pdf;
+        const glm::dvec3 lookup = warpDirection(s, sample.direction, jacobian);
+        const double lod =
+            filtered ? environmentLod(top.width, top.height, count, sample.pdf, jacobian, environment.levels()) : 0.0;
+        sum += weight * environment.sampleLod(latLongUv(viewToWorld * lookup), lod);
+    }
+    return sum / double(count);
+}
+
+EnvironmentDistribution::EnvironmentDistribution(const ImageRGBA32F& map)
+    : width_(map.width), height_(map.height), conditional_(size_t(map.height) * (map.width + 1)) {
+    requireLatLong(map, "EnvironmentDistribution");
+    double mean = 0.0;
+    for (size_t i = 0; i < size_t(width_) * height_; ++i) mean += luminance(&map.texels[i * 4]);
+    mean /= double(width_) * height_;
+    const double floor = mean > 0.0 ? 0.01 * mean : 1.0;
+    std::vector<double> rowWeights(height_);
+    std::vector<double> weights(width_);
+    for (uint32_t y = 0; y < height_; ++y) {
+        double rowSum = 0.0;
+        for (uint32_t x = 0; x < width_; ++x) {
+            weights[x] = luminance(&map.texels[(size_t(y) * width_ + x) * 4]) + floor;
+            rowSum += weights[x];
+        }
+        const std::vector<double> cdf = normalizedCdf(weights.data(), width_);
+        std::copy(cdf.begin(), cdf.end(), conditional_.begin() + ptrdiff_t(y) * (width_ + 1));
+        rowWeights[y] = rowSum * std::sin(kPi * (y + 0.5) / height_);
+    }
+    marginal_ = normalizedCdf(rowWeights.data(), height_);
+}
+
+EnvironmentDistribution::Sample EnvironmentDistribution::sample(glm::dvec2 xi) const {
+    const auto [y, rowDensity] = invertCdf(marginal_.data(), height_, xi.y);
+    const uint32_t row = std::min(static_cast<uint32_t>(y), height_ - 1);
+    const auto [x, columnDensity] = invertCdf(&conditional_[size_t(row) * (width_ + 1)], width_, xi.x);
+    const glm::dvec2 uv(x / width_, y / height_);
+    return {uv, rowDensity * columnDensity / latLongJacobian(uv.y)};
+}
+
+double EnvironmentDistribution::pdf(glm::dvec2 uv) const {
+    const uint32_t row = std::min(static_cast<uint32_t>(std::clamp(uv.y, 0.0, 1.0) * height_), height_ - 1);
+    const uint32_t column = std::min(static_cast<uint32_t>((uv.x - std::floor(uv.x)) * width_), width_ - 1);
+    const double* cdf = &conditional_[size_t(row) * (width_ + 1)];
+    const double rowDensity = (marginal_[row + 1] - marginal_[row]) * height_;
+    const double columnDensity = (cdf[column + 1] - cdf[column]) * width_;
+    return rowDensity * columnDensity / latLongJacobian(uv.y);
+}
+
+glm::dvec3 jacobianEnvironment(const Surface& s, const MaterialParams& m, const MipChain& environment,
+                               const EnvironmentDistribution& distribution, const glm::dmat3& viewToWorld, int count,
+                               glm::uvec2 scramble) {
+    const glm::dmat3 worldToView = glm::transpose(viewToWorld);
+    glm::dvec3 sum(0.0);
+    for (int i = 0; i < count; ++i) {
+        const EnvironmentDistribution::Sample sample =
+            distribution.sample(glm::dvec2(samplePoint(static_cast<uint32_t>(i), scramble)));
+        if (!(sample.pdf > 0.0) || !std::isfinite(sample.pdf)) continue;  // a pole: no solid angle
+        const glm::dvec3 l = worldToView * latLongDirection(sample.uv);
+        sum += warpedReflectance(s, m, l) * environment.sampleLod(sample.uv, 0.0) / sample.pdf;
+    }
+    return sum / double(count);
+}
+
+glm::dvec4 shadePixel(const LightingSettings& settings, const MipChain& environment, glm::ivec2 pixel, float depth,
+                      glm::vec3 normal, glm::vec3 albedo, glm::vec4 curvature) {
+    if (!(depth > 0.0f)) {
+        const glm::dvec3 ray = -glm::dvec3(settings.view.toEye(pixel, 1.0f));
+        return {settings.environmentIntensity * environment.sampleLod(latLongUv(settings.viewToWorld * ray), 0.0), 0.0};
+    }
+    const Surface s = makeSurface(settings.view, pixel, depth, normal, albedo, settings.warp, curvature);
+    glm::dvec3 radiance = deltaLighting(s, settings.material, settings.lights);
+    if (settings.environmentSamples > 0) {
+        const glm::uvec2 scramble = pixelScramble(glm::uvec2(pixel), settings.seed);
+        radiance += settings.environmentIntensity * forwardEnvironment(s, settings.material, environment,
+                                                                       settings.viewToWorld,
+                                                                       settings.environmentSamples, scramble);
+    }
+    return {radiance, 1.0};
+}
+
+}  // namespace lw

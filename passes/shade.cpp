@@ -1,0 +1,23 @@
+#include "shade.hpp"
+
+namespace lw {
+
+const NodeTypeInfo& Shade::typeInfo() {
+    static const NodeTypeInfo info{
+        "Shade",
+        "Reflected radiance of delta lights and the environment (no warp), linear HDR",
+        {{"normal", SlotKind::Image, "unit view-space normal (xyz), coverage (w)"},
+         {"depth", SlotKind::Image, "linear view depth, 0 = background"},
+         {"albedo", SlotKind::Image, "linear base color (rgb)"}},
+        {{"color", SlotKind::Image,
+          "R32G32B32A32_SFLOAT linear radiance; alpha 1 on surfaces, 0 on the background (the environment)"}},
+        shadingParams(),
+    };
+    return info;
+}
+
+void Shade::setup(NodeSetup& setup) { pass_.setup(setup, *this, /*warping=*/false); }
+
+LW_REGISTER_NODE(Shade)
+
+}  // namespace lw

@@ -1,0 +1,17 @@
+#pragma once
+// The Shade node (docs/lighting.md): unwarped reflected radiance of delta lights and the
+// environment over the G-buffer. It runs the WarpedLighting shader with warping off.
+#include "lighting_pass.hpp"
+
+namespace lw {
+
+class Shade : public Node {
+public:
+    static const NodeTypeInfo& typeInfo();
+    void setup(NodeSetup& setup) override;
+
+private:
+    LightingPass pass_;
+};
+
+}  // namespace lw

@@ -1,0 +1,45 @@
+#pragma once
+// ShapeAnalysis node: the view-centered curvature tensor of the G-buffer at analysis scale
+// `scale` (METHOD section 2; exact algorithm in docs/shape_analysis.md, CPU twin in
+// lw::reference). Output `curvature` (RGBA32F): kappa_u, kappa_v, u.x, u.y; 0 on the
+// background and on flagged pixels (covered, no connected neighbour: u = 0).
+//
+// method = diffusion: k passes "<node>/diffuse1..k" of the edge-aware binomial kernel
+// (k = `passes`, or round(2 scale^2) when passes = 0), then "<node>/tensor".
+// method = pyramid: every level of the edge-aware pyramid is built every frame
+// ("<node>/downsampleL", "<node>/tensorL"), then "<node>/blend" mixes the two levels around
+// `scale`: the cost is nearly flat in scale, and a scale change is only a push constant.
+#include <array>
+#include <memory>
+#include <string>
+
+#include "lightwarp/node.hpp"
+#include "lightwarp/pipeline.hpp"
+#include "lightwarp/resources.hpp"
+
+namespace lw {
+
+class PassContext;
+
+class ShapeAnalysis : public Node {
+public:
+    static const NodeTypeInfo& typeInfo();
+    void setup(NodeSetup& setup) override;
+    // `scale` recompiles only for diffusion with passes = 0 (it sets the pass count).
+    bool changesGraph(const ParamInfo& param) const override;
+
+private:
+    void createPipelines(NodeSetup& setup);
+    void setupDiffusion(NodeSetup& setup);
+    void setupPyramid(NodeSetup& setup);
+    float depthThreshold() const;
+    // The G-buffer inputs must have the graph's output extent (the size of `output`).
+    void checkInputs(const PassContext& ctx, const std::string& normal, const std::string& depth,
+                     const Image& output) const;
+
+    enum Kernel { Diffuse, Tensor, Downsample, UpsampleBlend, KernelCount };
+    std::array<std::unique_ptr<ComputePipeline>, KernelCount> pipelines_;
+    Sampler nearest_;
+};
+
+}  // namespace lw

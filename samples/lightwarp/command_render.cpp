@@ -1,0 +1,167 @@
+// `lightwarp render`: one model, headless, to an image with its GPU timing report.
+#include <cstdio>
+#include <filesystem>
+#include <map>
+
+#include "commands.hpp"
+#include "default_graph.hpp"
+#include "lightwarp/error.hpp"
+#include "lightwarp/frame_loop.hpp"
+#include "lightwarp/image_io.hpp"
+#include "lightwarp/profile_report.hpp"
+#include "lightwarp/readback.hpp"
+#include "lightwarp/timing_stats.hpp"
+#include "render_setup.hpp"
+
+namespace lw::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr const char* kHelp =
+    "usage: lightwarp render [options] [--out FILE] [--report FILE.json] [--frames N]\n"
+    "                        [--aov NAME=FILE.exr]... [--compare] [--validation]\n"
+    "  --out FILE        final image; .png/.jpg get the tone-mapped 8-bit output, .exr the linear\n"
+    "                    HDR color (default out/render.png)\n"
+    "  --aov NAME=FILE   intermediate image as float EXR; NAME is normal, depth, albedo, color\n"
+    "                    (linear HDR before tone mapping), curvature, or any node.slot of the graph\n"
+    "  --compare         write unwarped | warped | curvature side by side into --out\n"
+    "  --report FILE     profiler JSON (per-pass GPU times) for the frames rendered\n"
+    "  --frames N        frames to render (default 5); timings are over all of them\n"
+    "  --validation      run under the Khronos validation layer; any message fails the run\n";
+
+std::string aovSlot(const std::string& name) {
+    static const std::map<std::string, std::string> named = {
+        {"normal", DefaultSlots::normal},   {"depth", DefaultSlots::depth},         {"albedo", DefaultSlots::albedo},
+        {"color", DefaultSlots::color},     {"curvature", DefaultSlots::curvature},
+    };
+    auto it = named.find(name);
+    return it != named.end() ? it->second : name;
+}
+
+std::string lowerExtension(const fs::path& path) {
+    std::string extension = path.extension().string();
+    for (char& c : extension) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    return extension;
+}
+
+void requireExtension(const fs::path& path, std::initializer_list<const char*> allowed, const char* what) {
+    const std::string extension = lowerExtension(path);
+    for (const char* ok : allowed)
+        if (extension == ok) return;
+    std::string list;
+    for (const char* ok : allowed) list += (list.empty() ? "" : ", ") + std::string(ok);
+    throw Error(std::string(what) + " " + path.string() + ": unsupported extension (use " + list + ")");
+}
+
+// Whole-image side-by-side of equally sized RGBA float images.
+ImageRGBA32F sideBySide(const std::vector<ImageRGBA32F>& panels) {
+    ImageRGBA32F result;
+    result.width = 0;
+    result.height = panels.front().height;
+    for (const auto& panel : panels) result.width += panel.width;
+    result.texels.assign(size_t(result.width) * result.height * 4, 0.0f);
+    uint32_t x0 = 0;
+    for (const auto& panel : panels) {
+        for (uint32_t y = 0; y < panel.height; ++y)
+            std::copy_n(&panel.texels[size_t(y) * panel.width * 4], panel.width * 4,
+                        &result.texels[(size_t(y) * result.width + x0) * 4]);
+        x0 += panel.width;
+    }
+    return result;
+}
+
+void writeFloatImage(const fs::path& path, const ImageRGBA32F& image) {
+    writeImage(path, image.width, image.height, 4, image.texels, ImageEncoding::Float32);
+}
+
+std::string summaryLine(const ProfileCapture& capture, const RenderSetup& setup) {
+    std::string line = capture.device.name + ", " + std::to_string(setup.width) + "x" + std::to_string(setup.height) + ", " +
+                       std::to_string(capture.frames.size()) + " frames, GPU ms (median):";
+    char buffer[64];
+    for (size_t p = 0; p < capture.passNames.size(); ++p) {
+        std::vector<double> times;
+        for (const FrameTiming& frame : capture.frames) times.push_back(frame.passGpuMs[p]);
+        std::snprintf(buffer, sizeof buffer, " %s %.2f", capture.passNames[p].c_str(), summarize(times).median);
+        line += buffer;
+    }
+    std::vector<double> totals;
+    for (const FrameTiming& frame : capture.frames) totals.push_back(frame.frameGpuMs);
+    std::snprintf(buffer, sizeof buffer, " | frame %.2f", summarize(totals).median);
+    return line + buffer;
+}
+
+}  // namespace
+
+int runRender(const Arguments& args) {
+    std::set<std::string> valueOptions = sceneValueOptions();
+    valueOptions.insert({"--out", "--report", "--frames", "--aov"});
+    OptionReader options("render", args, valueOptions, {"--help", "--compare", "--validation"});
+    if (options.flag("--help")) {
+        std::printf("%s%s", kHelp, sceneOptionsHelp);
+        return 0;
+    }
+    const fs::path out = options.value("--out", "out/render.png");
+    requireExtension(out, {".png", ".jpg", ".jpeg", ".exr"}, "--out");
+    const uint32_t frames = options.positiveInt("--frames", 5);
+    std::vector<std::pair<std::string, fs::path>> aovs;
+    for (const std::string& request : options.values("--aov")) {
+        const size_t equals = request.find('=');
+        if (equals == std::string::npos || equals == 0 || equals + 1 == request.size())
+            throw Error("--aov needs NAME=FILE.exr, got '" + request + "'");
+        const fs::path file = request.substr(equals + 1);
+        requireExtension(file, {".exr"}, "--aov");
+        aovs.emplace_back(aovSlot(request.substr(0, equals)), file);
+    }
+    const bool compare = options.flag("--compare");
+    const bool validation = options.flag("--validation");
+
+    RenderSetup setup = RenderSetup::fromOptions(options, validation);
+    // The final image: the graph's first output, or for .exr its linear input color.
+    const std::string finalSlot = setup.nodes.outputs().front().text();
+    const bool hdrOut = lowerExtension(out) == ".exr" && finalSlot == DefaultSlots::finalColor;
+    if (hdrOut) setup.nodes.addOutput(DefaultSlots::color);
+    for (const auto& [slot, file] : aovs) setup.nodes.addOutput(slot);
+    if (compare) {
+        if (options.value("--graph")) throw Error("--compare needs the built-in graph (it shows its unwarped and curvature nodes)");
+        setup.nodes.addOutput(DefaultSlots::unwarpedColor);
+        setup.nodes.addOutput(DefaultSlots::curvaturePicture);
+    }
+
+    RenderGraph graph(*setup.context);
+    setup.build(graph);
+    FrameLoop loop(*setup.context);
+    for (uint32_t frame = 0; frame < frames; ++frame) {
+        setup.inputs.frameNumber = frame;
+        loop.renderFrame(graph);
+    }
+    loop.finish();
+    if (validation && setup.context->validationMessageCount() > 0)
+        throw Error(std::to_string(setup.context->validationMessageCount()) +
+                    " validation messages; first: " + setup.context->validationMessages().front());
+
+    auto read = [&](const std::string& slot) {
+        return readImageRGBA32F(*setup.context, graph.image(slot), graph.finalLayout(slot));
+    };
+    if (compare) {
+        const ImageRGBA32F panels = sideBySide({read(DefaultSlots::unwarpedColor), read(finalSlot), read(DefaultSlots::curvaturePicture)});
+        writeImage(out, panels.width, panels.height, 4, panels.texels);
+    } else if (hdrOut) {
+        writeFloatImage(out, read(DefaultSlots::color));
+    } else {
+        const ImageRGBA32F image = read(finalSlot);
+        writeImage(out, image.width, image.height, 4, image.texels);
+    }
+    for (const auto& [slot, file] : aovs) writeFloatImage(file, read(slot));
+
+    ProfileCapture capture = loop.profiler().capture();
+    capture.width = setup.width;
+    capture.height = setup.height;
+    capture.cpuCompileMs = graph.statistics().compileCpuMs;
+    if (const auto report = options.value("--report")) writeJsonAtomically(*report, toJson(capture));
+    if (!capture.frames.empty()) std::printf("%s\n", summaryLine(capture, setup).c_str());
+    std::printf("wrote %s\n", out.string().c_str());
+    return 0;
+}
+
+}  // namespace lw::cli

@@ -1,0 +1,31 @@
+#include "default_graph.hpp"
+
+namespace lw::cli {
+
+NodeGraph defaultGraph() {
+    NodeGraph graph;
+    graph.addNode("GBuffer", "gbuffer");
+    graph.addNode("ShapeAnalysis", "shape");
+    graph.addNode("WarpedLighting", "lighting");
+    graph.addNode("ToneMap", "tonemap");
+    graph.addNode("Shade", "unwarped");
+    graph.addNode("ToneMap", "unwarped_tonemap");
+    graph.addNode("CurvatureView", "curvature_view");
+    graph.addNode("ToneMap", "curvature_tonemap");
+    for (const char* slot : {"normal", "depth"}) {
+        graph.connect(std::string("gbuffer.") + slot, std::string("shape.") + slot);
+    }
+    for (const char* slot : {"normal", "depth", "albedo"}) {
+        graph.connect(std::string("gbuffer.") + slot, std::string("lighting.") + slot);
+        graph.connect(std::string("gbuffer.") + slot, std::string("unwarped.") + slot);
+    }
+    graph.connect("shape.curvature", "lighting.curvature");
+    graph.connect("lighting.color", "tonemap.color");
+    graph.connect("unwarped.color", "unwarped_tonemap.color");
+    graph.connect("shape.curvature", "curvature_view.curvature");
+    graph.connect("curvature_view.color", "curvature_tonemap.color");
+    graph.addOutput(DefaultSlots::finalColor);
+    return graph;
+}
+
+}  // namespace lw::cli

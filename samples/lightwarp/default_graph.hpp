@@ -1,0 +1,23 @@
+#pragma once
+#include "lightwarp/node_graph.hpp"
+
+namespace lw::cli {
+
+// The lightwarp pipeline of METHOD.md: G-buffer -> shape analysis -> warped lighting ->
+// tone map, plus the unwarped baseline and a curvature picture (culled unless asked for).
+// `lightwarp graph --save FILE` writes it out as a starting point for custom graphs.
+NodeGraph defaultGraph();
+
+// Names of the default graph's slots that `--aov NAME=FILE` and `--compare` refer to.
+struct DefaultSlots {
+    static constexpr const char* finalColor = "tonemap.color";
+    static constexpr const char* normal = "gbuffer.normal";
+    static constexpr const char* depth = "gbuffer.depth";
+    static constexpr const char* albedo = "gbuffer.albedo";
+    static constexpr const char* color = "lighting.color";
+    static constexpr const char* curvature = "shape.curvature";
+    static constexpr const char* unwarpedColor = "unwarped_tonemap.color";
+    static constexpr const char* curvaturePicture = "curvature_tonemap.color";
+};
+
+}  // namespace lw::cli

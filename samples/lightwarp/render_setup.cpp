@@ -1,0 +1,78 @@
+#include "render_setup.hpp"
+
+#include "default_graph.hpp"
+#include "lightwarp/error.hpp"
+#include "lightwarp/scene.hpp"
+
+namespace lw::cli {
+
+const char* const sceneOptionsHelp =
+    "  --model FILE|sphere|cylinder|torus|bumpy|default   glTF/GLB file or built-in model (default: default)\n"
+    "  --env FILE            lat-long environment map (.hdr, .exr, .png...); default: procedural sky\n"
+    "  --width W --height H  resolution (default 800x600)\n"
+    "  --camera perspective|ortho, --eye x,y,z, --target x,y,z, --fov DEG, --ortho-height H\n"
+    "  --graph FILE.json     node graph (default: the built-in lightwarp graph, `lightwarp graph --json`)\n"
+    "  --set node.param=value   set a node parameter (repeatable)\n"
+    "  --device NAME         Vulkan device (or LIGHTWARP_DEVICE)\n";
+
+std::set<std::string> sceneValueOptions() {
+    return {"--model", "--env", "--width", "--height", "--camera", "--eye", "--target", "--fov", "--ortho-height",
+            "--graph", "--set", "--device"};
+}
+
+RenderSetup RenderSetup::fromOptions(const OptionReader& options, bool validation) {
+    RenderSetup setup;
+    setup.width = options.positiveInt("--width", 800);
+    setup.height = options.positiveInt("--height", 600);
+    if (setup.width > 16384 || setup.height > 16384) throw Error("--width/--height: at most 16384");
+
+    const std::string projection = options.value("--camera", "perspective");
+    if (projection != "perspective" && projection != "ortho")
+        throw Error("--camera must be perspective or ortho, got '" + projection + "'");
+
+    // Parse every file and option before touching the GPU: bad input fails fast.
+    setup.nodes = options.value("--graph") ? NodeGraph::load(*options.value("--graph")) : defaultGraph();
+    for (const std::string& assignment : options.values("--set")) setup.nodes.setParam(assignment, "");
+    setup.modelName = options.value("--model", "default");
+    const Scene scene = loadModel(setup.modelName);
+
+    ContextOptions contextOptions;
+    contextOptions.deviceName = options.value("--device", "");
+    contextOptions.validation = validation;
+    setup.context = std::make_unique<Context>(contextOptions);
+    setup.compiler = std::make_unique<ShaderCompiler>(ShaderCompiler::fromEnvironment());
+    setup.scene = std::make_unique<GpuScene>(*setup.context, scene);
+    if (const auto env = options.value("--env")) setup.environment = EnvironmentMap::load(*setup.context, *setup.compiler, *env);
+    else setup.environment = EnvironmentMap::proceduralSky(*setup.context, *setup.compiler);
+
+    const float aspect = float(setup.width) / float(setup.height);
+    setup.inputs.camera = frameBounds(scene.bounds,
+                                      projection == "ortho" ? Camera::Projection::Orthographic : Camera::Projection::Perspective,
+                                      aspect);
+    CameraOverrides overrides;
+    if (const auto eye = options.value("--eye")) overrides.eye = parseVec3(*eye, "--eye");
+    if (const auto target = options.value("--target")) overrides.target = parseVec3(*target, "--target");
+    auto positiveFloat = [&](const char* name) -> std::optional<float> {
+        const auto text = options.value(name);
+        if (!text) return std::nullopt;
+        char* end = nullptr;
+        const float value = std::strtof(text->c_str(), &end);
+        if (text->empty() || *end != '\0' || !(value > 0.0f) || !std::isfinite(value))
+            throw Error(std::string(name) + " needs a positive number, got '" + *text + "'");
+        return value;
+    };
+    overrides.fovYDegrees = positiveFloat("--fov");
+    overrides.orthoHeight = positiveFloat("--ortho-height");
+    if (overrides.fovYDegrees && *overrides.fovYDegrees >= 180.0f) throw Error("--fov must be below 180 degrees");
+    applyOverrides(setup.inputs.camera, overrides);
+    setup.inputs.scene = setup.scene.get();
+    setup.inputs.environment = setup.environment.get();
+    return setup;
+}
+
+void RenderSetup::build(RenderGraph& graph) const {
+    graph.setOutputExtent({width, height});
+    nodes.build(graph, *context, *compiler, inputs);
+}
+
+}  // namespace lw::cli

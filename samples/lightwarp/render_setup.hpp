@@ -1,0 +1,39 @@
+#pragma once
+// What `render`, `profile` and `view` share: the scene, environment, camera and graph
+// built from the common command-line options.
+#include <memory>
+#include <string>
+
+#include "lightwarp/camera.hpp"
+#include "lightwarp/context.hpp"
+#include "lightwarp/environment_map.hpp"
+#include "lightwarp/frame_inputs.hpp"
+#include "lightwarp/gpu_scene.hpp"
+#include "lightwarp/node_graph.hpp"
+#include "lightwarp/render_graph.hpp"
+#include "lightwarp/shader.hpp"
+#include "options.hpp"
+
+namespace lw::cli {
+
+// Options every rendering command takes (see sceneOptionsHelp).
+std::set<std::string> sceneValueOptions();
+extern const char* const sceneOptionsHelp;
+
+struct RenderSetup {
+    std::unique_ptr<Context> context;
+    std::unique_ptr<ShaderCompiler> compiler;
+    std::unique_ptr<GpuScene> scene;
+    std::unique_ptr<EnvironmentMap> environment;
+    NodeGraph nodes;
+    FrameInputs inputs;
+    uint32_t width = 800, height = 600;
+    std::string modelName;
+
+    // Builds everything from the options; bad input throws lw::Error naming the option.
+    static RenderSetup fromOptions(const OptionReader& options, bool validation);
+    // (Re)declares the node graph's passes into `graph` at the chosen resolution.
+    void build(RenderGraph& graph) const;
+};
+
+}  // namespace lw::cli

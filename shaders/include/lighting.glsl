@@ -1,0 +1,154 @@
+// Per-pixel reflected radiance with light warping, GLSL twin of
+// passes/include/lightwarp/lighting_reference.hpp (docs/lighting.md): same formulas, same
+// order of operations and branches. Used by shaders/lighting.comp, which serves both the
+// Shade and the WarpedLighting nodes. Directions are view-space unit vectors pointing away
+// from the surface. The including shader enables GL_EXT_control_flow_attributes.
+#ifndef LW_LIGHTING_GLSL
+#define LW_LIGHTING_GLSL
+
+#include "shading.glsl"
+#include "view.glsl"
+
+const int LW_MATERIAL_LAMBERT = 0;
+const int LW_MATERIAL_GLOSSY = 1;
+const int LW_MATERIAL_MIRROR = 2;
+const int LW_MATERIAL_TOON = 3;
+
+const int LW_LIGHT_DIRECTIONAL = 0;
+const int LW_LIGHT_POINT = 1;
+
+// std430 twin of lw::GpuLight: `vector` is the unit direction toward a directional light or
+// the view-space position of a point light; `radiance` is the irradiance it delivers at
+// normal incidence (directional) or its intensity, divided by the squared distance (point).
+struct LwLight {
+    vec3 vector;
+    int type;
+    vec3 radiance;
+    float padding;
+};
+
+struct LwMaterial {
+    int kind;
+    float exponent;  // glossy
+    int bands;       // toon
+};
+
+struct LwSurface {
+    vec3 p;         // view-space position
+    vec3 n;         // unit normal
+    vec3 e;         // unit vector to the eye
+    vec3 r;         // mirror direction of e about n
+    vec3 albedo;
+    mat3 frame;     // warp frame (u, v, z = e)
+    vec2 lambda;    // (1, 1) exactly: no warp
+    bool warped;    // lambda != (1, 1)
+};
+
+// The warp applies only when some lambda differs from 1, so that lambda == (1, 1) (alpha = 0,
+// zero curvature, warping off) runs exactly the unwarped arithmetic.
+LwSurface lw_makeSurface(LwView view, ivec2 pixel, float depth, vec3 normal, vec3 albedo, bool warpOn, vec4 curvature,
+                         float sigma, float alpha, float c0, int profile) {
+    LwSurface s;
+    s.p = lw_viewPosition(view, pixel, depth);
+    s.e = lw_toEye(view, pixel, depth);
+    const float lengthSquared = dot(normal, normal);
+    s.n = lengthSquared > 0.0 ? normal * inversesqrt(lengthSquared) : s.e;
+    s.r = lw_mirror(s.e, s.n);
+    s.albedo = albedo;
+    s.lambda = vec2(1.0);
+    s.frame = mat3(1.0);
+    if (warpOn) {
+        s.lambda = lw_warpLambdas(curvature.x, curvature.y, sigma, alpha, c0, profile);
+        s.frame = lw_localFrame(curvature.zw, s.e);
+    }
+    s.warped = s.lambda != vec2(1.0);
+    return s;
+}
+
+// rho(e, l) times the cosine response for direction l: the cosine <n.l> for Lambert and
+// glossy (normalized Phong around r), the quantized toon response, 0 for the mirror (a delta
+// BRDF reflects nothing from other delta directions).
+vec3 lw_reflectance(LwSurface s, LwMaterial m, vec3 l) {
+    const float cosTheta = dot(s.n, l);
+    if (m.kind == LW_MATERIAL_TOON) return lw_lambertBrdf(s.albedo) * lw_toonResponse(cosTheta, m.bands);
+    if (m.kind == LW_MATERIAL_MIRROR) return vec3(0.0);
+    const float response = max(cosTheta, 0.0);
+    if (m.kind == LW_MATERIAL_GLOSSY) return lw_phongBrdf(s.albedo, m.exponent, s.r, l) * response;
+    return lw_lambertBrdf(s.albedo) * response;
+}
+
+// The (J) form for light arriving from l: rho(e, W^-1(l)) <n . W^-1(l)> J(l) (METHOD.md 3).
+vec3 lw_warpedReflectance(LwSurface s, LwMaterial m, vec3 l) {
+    if (!s.warped) return lw_reflectance(s, m, l);
+    const vec3 local = transpose(s.frame) * l;
+    return lw_reflectance(s, m, s.frame * lw_unwarp(local, s.lambda)) * lw_warpJacobian(local, s.lambda);
+}
+
+// Radiance scale of a delta light at p and the unit direction toward it (0 for a point
+// light at p itself).
+vec3 lw_lightIrradiance(LwLight light, vec3 p, out vec3 l) {
+    if (light.type == LW_LIGHT_POINT) {
+        const vec3 d = light.vector - p;
+        const float distanceSquared = dot(d, d);
+        if (!(distanceSquared > 0.0)) {
+            l = vec3(0.0, 0.0, 1.0);
+            return vec3(0.0);
+        }
+        l = d * inversesqrt(distanceSquared);
+        return light.radiance / distanceSquared;
+    }
+    l = light.vector;
+    return light.radiance;
+}
+
+// W(d) for a view-space d, with dl/dl' at the warped direction (1 when not warped).
+vec3 lw_warpDirection(LwSurface s, vec3 d, out float jacobian) {
+    jacobian = 1.0;
+    if (!s.warped) return d;
+    const vec3 warped = lw_warp(transpose(s.frame) * d, s.lambda);
+    jacobian = lw_warpJacobian(warped, s.lambda);
+    return s.frame * warped;
+}
+
+// Filtered importance sampling (Colbert and Krivanek 2007) with the footprint of a sample
+// taken literally: a sample of pdf `pdf` (per sr) out of N covers Omega_s = 1 / (N pdf); the
+// warp maps it to Omega_s / J at the lookup; a texel of level 0 covers on average
+// Omega_t = 4 pi / (w h). lod = 0.5 log2(Omega_s / (J Omega_t)) = 0.5 (lodBase - log2(pdf J))
+// with lodBase = log2(w h / (4 pi N)), clamped to the mip chain [0, levels - 1].
+float lw_environmentLodBase(ivec2 size, int count) {
+    return log2(float(size.x) * float(size.y) / (4.0 * LW_PI * float(count)));
+}
+
+float lw_environmentLod(float lodBase, float pdf, float jacobian, int levels) {
+    return clamp(0.5 * (lodBase - log2(pdf * jacobian)), 0.0, float(levels - 1));
+}
+
+vec3 lw_environment(sampler2D environment, mat3 viewToWorld, vec3 d, float lod) {
+    return textureLod(environment, lw_latLongUv(viewToWorld * d), lod).rgb;
+}
+
+// The (F) form, L' = Integral rho(e, l) <n.l> L_i(W(l)) dl, estimated with `count` directions
+// from the BRDF lobe (cosine for Lambert and toon, the Phong lobe around r for glossy),
+// point i = lw_samplePoint(i, scramble); the mirror takes its one direction, L_i(W(r)) at lod 0.
+vec3 lw_forwardEnvironment(LwSurface s, LwMaterial m, sampler2D environment, mat3 viewToWorld, int count,
+                           uvec2 scramble) {
+    float jacobian;
+    if (m.kind == LW_MATERIAL_MIRROR) {
+        return s.albedo * lw_environment(environment, viewToWorld, lw_warpDirection(s, s.r, jacobian), 0.0);
+    }
+    const int levels = textureQueryLevels(environment);
+    const float lodBase = lw_environmentLodBase(textureSize(environment, 0), count);
+    vec3 sum = vec3(0.0);
+    [[dont_unroll]] for (int i = 0; i < count; ++i) {
+        const vec2 xi = lw_samplePoint(uint(i), scramble);
+        const lw_DirectionSample smp = m.kind == LW_MATERIAL_GLOSSY ? lw_samplePhongLobe(s.r, m.exponent, xi)
+                                                                    : lw_sampleCosineHemisphere(s.n, xi);
+        const vec3 weight = lw_reflectance(s, m, smp.direction) / smp.pdf;
+        const vec3 lookup = lw_warpDirection(s, smp.direction, jacobian);
+        const float lod = lw_environmentLod(lodBase, smp.pdf, jacobian, levels);
+        sum += weight * lw_environment(environment, viewToWorld, lookup, lod);
+    }
+    return sum / float(count);
+}
+
+#endif  // LW_LIGHTING_GLSL

@@ -1,0 +1,472 @@
+// GBuffer node and GpuScene. Ground truth is a CPU ray caster in double over the very
+// triangles the GPU rasterizes, with the vertex attributes interpolated barycentrically:
+// what a rasterizer must produce at each pixel center. The tessellated unit sphere is
+// also checked against the analytic sphere, so a reference that agreed with a wrong GPU
+// result by sharing its mistake would be caught.
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <numbers>
+#include <optional>
+#include <random>
+
+#include <glm/gtc/matrix_transform.hpp>
+#include <glm/gtc/packing.hpp>
+
+#include "gbuffer.hpp"
+#include "gpu_test.hpp"
+#include "lightwarp/error.hpp"
+#include "lightwarp/frame_inputs.hpp"
+#include "lightwarp/gpu_scene.hpp"
+#include "lightwarp/node_graph.hpp"
+#include "lightwarp/render_graph.hpp"
+
+namespace lw {
+namespace {
+
+// What one pixel center sees.
+struct Hit {
+    bool covered = false;
+    glm::dvec3 position{0.0};  // view space
+    glm::dvec3 normal{0.0};    // unit, facing the eye
+    glm::dvec2 uv{0.0};
+    uint32_t material = 0;
+    // Largest change per pixel step over the hit triangle's plane: where a facet is seen at
+    // a grazing angle, a tiny offset in the rasterizer's sample position changes a lot.
+    double depthSlope = 0, normalSlope = 0;
+    double depth() const { return -position.z; }
+};
+
+double srgbToLinear(uint8_t value) {
+    const double c = value / 255.0;
+    return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4);
+}
+
+// Bilinear filtering of the sRGB-decoded texels, u repeating and v clamped like GpuScene's sampler.
+glm::dvec3 sampleBilinear(const TextureRGBA8& texture, glm::dvec2 uv) {
+    const int w = int(texture.width), h = int(texture.height);
+    const auto texel = [&](int i, int j) {
+        i = ((i % w) + w) % w;
+        j = std::clamp(j, 0, h - 1);
+        const uint8_t* t = &texture.texels[(size_t(j) * w + i) * 4];
+        return glm::dvec3(srgbToLinear(t[0]), srgbToLinear(t[1]), srgbToLinear(t[2]));
+    };
+    const double x = uv.x * w - 0.5, y = uv.y * h - 0.5;
+    const int i = int(std::floor(x)), j = int(std::floor(y));
+    const double fx = x - i, fy = y - j;
+    return glm::mix(glm::mix(texel(i, j), texel(i + 1, j), fx), glm::mix(texel(i, j + 1), texel(i + 1, j + 1), fx), fy);
+}
+
+glm::dvec3 expectedAlbedo(const Scene& scene, const Hit& hit) {
+    const Material& material = scene.materials[hit.material];
+    glm::dvec3 color = glm::dvec3(material.baseColorFactor);
+    if (material.baseColorTexture >= 0) color *= sampleBilinear(scene.textures[size_t(material.baseColorTexture)], hit.uv);
+    return color;
+}
+
+// Casts the ray of every pixel center through the scene's triangles in view space.
+// Triangles are binned by their projected bounding boxes so each ray tests only a few.
+class RayCaster {
+public:
+    RayCaster(const Scene& scene, const Camera& camera, uint32_t width, uint32_t height, bool cullBack)
+        : width_(width),
+          height_(height),
+          cullBack_(cullBack),
+          orthographic_(camera.projection == Camera::Projection::Orthographic),
+          inverseProjection_(glm::inverse(glm::dmat4(camera.projectionMatrix(float(width) / float(height))))),
+          bins_(size_t(width) * height) {
+        const glm::dmat4 view(camera.view());
+        const glm::dmat4 projection = glm::inverse(inverseProjection_);
+        for (const Mesh& mesh : scene.meshes) {
+            for (size_t i = 0; i < mesh.indices.size(); i += 3) {
+                Triangle t{};
+                t.material = mesh.material;
+                glm::dvec2 lo(std::numeric_limits<double>::max()), hi(std::numeric_limits<double>::lowest());
+                for (int k = 0; k < 3; ++k) {
+                    const Vertex& v = mesh.vertices[mesh.indices[i + size_t(k)]];
+                    t.p[k] = glm::dvec3(view * glm::dvec4(glm::dvec3(v.position), 1.0));
+                    t.n[k] = glm::dmat3(view) * glm::dvec3(v.normal);
+                    t.uv[k] = glm::dvec2(v.uv);
+                    const glm::dvec4 clip = projection * glm::dvec4(t.p[k], 1.0);
+                    const glm::dvec2 pixel = (glm::dvec2(clip) / clip.w * 0.5 + 0.5) * glm::dvec2(width, height) - 0.5;
+                    lo = glm::min(lo, pixel);
+                    hi = glm::max(hi, pixel);
+                }
+                const int x0 = std::max(0, int(std::floor(lo.x)) - 1), x1 = std::min(int(width) - 1, int(std::ceil(hi.x)) + 1);
+                const int y0 = std::max(0, int(std::floor(lo.y)) - 1), y1 = std::min(int(height) - 1, int(std::ceil(hi.y)) + 1);
+                for (int y = y0; y <= y1; ++y)
+                    for (int x = x0; x <= x1; ++x) bins_[size_t(y) * width + size_t(x)].push_back(uint32_t(triangles_.size()));
+                triangles_.push_back(t);
+            }
+        }
+    }
+
+    // What the ray through pixel (x, y) at `offset` from its center sees (|offset| < 1 px).
+    Hit castAt(uint32_t x, uint32_t y, glm::dvec2 offset = glm::dvec2(0.0)) const {
+        const glm::dvec2 center = glm::dvec2(x, y) + 0.5 + offset;
+        const Ray centerRay = ray(center);
+        const Triangle* nearest = nullptr;
+        PlaneHit best{std::numeric_limits<double>::max(), 0, 0};
+        for (const uint32_t index : bins_[size_t(y) * width_ + x]) {
+            const Triangle& t = triangles_[index];
+            if (cullBack_ && glm::dot(glm::cross(t.p[1] - t.p[0], t.p[2] - t.p[0]), centerRay.direction) > 0.0) continue;
+            const std::optional<PlaneHit> plane = intersectPlane(t, centerRay);
+            // A hair of slack so that shared edges are never missed by both sides.
+            constexpr double slack = 1e-12;
+            if (!plane || plane->b1 < -slack || plane->b2 < -slack || plane->b1 + plane->b2 > 1.0 + slack ||
+                plane->s <= 0.0 || plane->s >= best.s)
+                continue;
+            nearest = &t;
+            best = *plane;
+        }
+        if (!nearest) return {};
+        Hit hit = shade(*nearest, centerRay, best);
+        // How fast depth and normal change over the triangle's plane per pixel.
+        for (const glm::dvec2 step : {glm::dvec2(1, 0), glm::dvec2(0, 1)}) {
+            const Ray stepRay = ray(center + step);
+            const std::optional<PlaneHit> plane = intersectPlane(*nearest, stepRay);
+            if (!plane || plane->s <= 0.0) {
+                hit.depthSlope = hit.normalSlope = std::numeric_limits<double>::infinity();
+                continue;
+            }
+            const Hit next = shade(*nearest, stepRay, *plane);
+            hit.depthSlope = std::max(hit.depthSlope, std::abs(next.depth() - hit.depth()));
+            for (int c = 0; c < 3; ++c) hit.normalSlope = std::max(hit.normalSlope, std::abs(next.normal[c] - hit.normal[c]));
+        }
+        return hit;
+    }
+
+    std::vector<Hit> cast() const {
+        std::vector<Hit> hits(size_t(width_) * height_);
+        for (uint32_t y = 0; y < height_; ++y)
+            for (uint32_t x = 0; x < width_; ++x) hits[size_t(y) * width_ + x] = castAt(x, y);
+        return hits;
+    }
+
+private:
+    struct Triangle {
+        glm::dvec3 p[3], n[3];
+        glm::dvec2 uv[3];
+        uint32_t material;
+    };
+    struct Ray {
+        glm::dvec3 origin, direction;
+    };
+    struct PlaneHit {
+        double s, b1, b2;  // ray parameter, barycentrics of vertices 1 and 2
+    };
+
+    // `pixel` in pixel units, (0.5, 0.5) the center of the top-left pixel.
+    Ray ray(glm::dvec2 pixel) const {
+        const glm::dvec2 ndc = pixel / glm::dvec2(width_, height_) * 2.0 - 1.0;
+        const auto unproject = [&](double z) {
+            const glm::dvec4 p = inverseProjection_ * glm::dvec4(ndc, z, 1.0);
+            return glm::dvec3(p) / p.w;
+        };
+        const glm::dvec3 origin = unproject(0.0);
+        return {origin, unproject(1.0) - origin};
+    }
+
+    // Moller-Trumbore against the triangle's plane: barycentrics may lie outside.
+    static std::optional<PlaneHit> intersectPlane(const Triangle& t, const Ray& ray) {
+        const glm::dvec3 e1 = t.p[1] - t.p[0], e2 = t.p[2] - t.p[0];
+        const glm::dvec3 pv = glm::cross(ray.direction, e2);
+        const double det = glm::dot(e1, pv);
+        if (std::abs(det) < 1e-300) return std::nullopt;
+        const glm::dvec3 tv = ray.origin - t.p[0];
+        const glm::dvec3 qv = glm::cross(tv, e1);
+        return PlaneHit{glm::dot(e2, qv) / det, glm::dot(tv, pv) / det, glm::dot(ray.direction, qv) / det};
+    }
+
+    Hit shade(const Triangle& t, const Ray& ray, const PlaneHit& plane) const {
+        const double b0 = 1.0 - plane.b1 - plane.b2;
+        Hit hit;
+        hit.covered = true;
+        hit.position = ray.origin + plane.s * ray.direction;
+        hit.normal = glm::normalize(b0 * t.n[0] + plane.b1 * t.n[1] + plane.b2 * t.n[2]);
+        const glm::dvec3 toEye = orthographic_ ? glm::dvec3(0, 0, 1) : -hit.position;
+        if (glm::dot(hit.normal, toEye) < 0.0) hit.normal = -hit.normal;
+        hit.uv = b0 * t.uv[0] + plane.b1 * t.uv[1] + plane.b2 * t.uv[2];
+        hit.material = t.material;
+        return hit;
+    }
+
+    uint32_t width_, height_;
+    bool cullBack_, orthographic_;
+    glm::dmat4 inverseProjection_;
+    std::vector<Triangle> triangles_;
+    std::vector<std::vector<uint32_t>> bins_;
+};
+
+// The three outputs read back, halfs widened to float.
+struct GBufferImages {
+    std::vector<glm::vec4> normal, albedo;
+    std::vector<float> depth;
+};
+
+struct Tolerances {
+    double normal = 1e-3;         // per component
+    double relativeDepth = 1e-4;
+    double albedo = 1e-2;         // per channel, covers 8-bit filter weights and halfs
+    // How far from the pixel center the rasterizer may effectively sample: it snaps
+    // vertices to a sub-pixel grid (lavapipe: 1/256 px) and interpolates in float.
+    double sampleOffset = 1.0 / 128;  // pixels
+};
+
+class GBufferTest : public test::GpuTest {
+protected:
+    void SetUp() override {
+        test::GpuTest::SetUp();
+        random.seed(test::freshSeed());
+    }
+    void TearDown() override {
+        graph.reset();
+        gpuScene.reset();
+        test::GpuTest::TearDown();
+    }
+
+    // Builds the graph with one GBuffer node; inputs.camera may change between frames.
+    void build(const Scene& model, uint32_t w, uint32_t h, const std::string& cull) {
+        scene = model;
+        width = w;
+        height = h;
+        gpuScene = std::make_unique<GpuScene>(context(), scene);
+        inputs.scene = gpuScene.get();
+        nodes = NodeGraph();
+        nodes.addNode("GBuffer", "gbuffer").setParam("cull", cull);
+        for (const char* slot : {"gbuffer.normal", "gbuffer.depth", "gbuffer.albedo"}) nodes.addOutput(slot);
+        graph = std::make_unique<RenderGraph>(context());
+        graph->setOutputExtent({width, height});
+        nodes.build(*graph, context(), compiler(), inputs);
+    }
+
+    GBufferImages render() {
+        graph->executeAndWait();
+        const auto read = [&](const std::string& name) {
+            return readImage(context(), graph->image(name), graph->finalLayout(name));
+        };
+        const auto halfs = [](const std::vector<std::byte>& bytes) {
+            const auto raw = fromBytes<uint16_t>(bytes);
+            std::vector<glm::vec4> values(raw.size() / 4);
+            for (size_t i = 0; i < values.size(); ++i)
+                for (int c = 0; c < 4; ++c) values[i][c] = glm::unpackHalf1x16(raw[i * 4 + size_t(c)]);
+            return values;
+        };
+        return {halfs(read("gbuffer.normal")), halfs(read("gbuffer.albedo")), fromBytes<float>(read("gbuffer.depth"))};
+    }
+
+    RayCaster reference(bool cullBack) const { return RayCaster(scene, inputs.camera, width, height, cullBack); }
+
+    // Compares a frame with the ray-cast reference of the current camera. A pixel passes
+    // when it matches the exact result at its center, or, where that changes abruptly (a
+    // silhouette, a grazing facet), at a point within tolerance.sampleOffset of the center.
+    void expectMatches(const GBufferImages& images, const RayCaster& caster, const Tolerances& tolerance = {}) {
+        const bool orthographic = inputs.camera.projection == Camera::Projection::Orthographic;
+        double worstNormal = 0, worstDepth = 0, worstAlbedo = 0;
+        uint32_t covered = 0, offCenter = 0;
+        for (uint32_t y = 0; y < height; ++y) {
+            for (uint32_t x = 0; x < width; ++x) {
+                const size_t i = size_t(y) * width + x;
+                const glm::vec4 n = images.normal[i], a = images.albedo[i];
+                const float d = images.depth[i];
+                ASSERT_TRUE(n.w == 0.0f || n.w == 1.0f) << "coverage " << n.w << " at (" << x << ", " << y << ")";
+                const bool gpuCovered = n.w == 1.0f;
+                if (!gpuCovered)
+                    ASSERT_TRUE(n == glm::vec4(0.0f) && a == glm::vec4(0.0f) && d == 0.0f)
+                        << "background at (" << x << ", " << y << ") is not exactly 0";
+                covered += gpuCovered;
+                // Errors of the pixel against one exact sample; nullopt: a different surface.
+                struct Errors {
+                    double normal, relativeDepth, albedo;
+                };
+                const auto errorsAgainst = [&](const Hit& hit) -> std::optional<Errors> {
+                    if (hit.covered != gpuCovered) return std::nullopt;
+                    if (!hit.covered) return Errors{0, 0, 0};
+                    const glm::dvec3 toEye = orthographic ? glm::dvec3(0, 0, 1) : -hit.position;
+                    if (glm::dot(glm::dvec3(n), toEye) <= 0.0) return std::nullopt;
+                    Errors e{0, std::abs(d - hit.depth()) / hit.depth(), 0};
+                    const glm::dvec3 albedo = expectedAlbedo(scene, hit);
+                    for (int c = 0; c < 3; ++c) {
+                        e.normal = std::max(e.normal, std::abs(n[c] - hit.normal[c]));
+                        e.albedo = std::max(e.albedo, std::abs(a[c] - albedo[c]));
+                    }
+                    e.albedo = std::max(e.albedo, std::abs(a.w - double(scene.materials[hit.material].roughness)));
+                    // What exceeds the base tolerances must be explained by the sample
+                    // moving at most sampleOffset at the rate the value changes per pixel.
+                    const double slack = tolerance.sampleOffset;
+                    if (e.normal > tolerance.normal + slack * hit.normalSlope ||
+                        e.relativeDepth * hit.depth() > tolerance.relativeDepth * hit.depth() + slack * hit.depthSlope ||
+                        e.albedo > tolerance.albedo)
+                        return std::nullopt;
+                    return e;
+                };
+                const Hit center = caster.castAt(x, y);
+                std::optional<Errors> errors = errorsAgainst(center);
+                for (int k = 0; k < 8 && !errors; ++k) {
+                    const double angle = k * std::numbers::pi / 4;
+                    errors = errorsAgainst(caster.castAt(x, y, tolerance.sampleOffset * glm::dvec2(std::cos(angle), std::sin(angle))));
+                    offCenter += errors.has_value();
+                }
+                ASSERT_TRUE(errors) << "at (" << x << ", " << y << "): GPU normal (" << n.x << ", " << n.y << ", " << n.z
+                                    << ", " << n.w << ") depth " << d << ", exact at the center: covered " << center.covered
+                                    << " normal (" << center.normal.x << ", " << center.normal.y << ", " << center.normal.z
+                                    << ") depth " << center.depth();
+                worstNormal = std::max(worstNormal, errors->normal);
+                worstDepth = std::max(worstDepth, errors->relativeDepth);
+                worstAlbedo = std::max(worstAlbedo, errors->albedo);
+            }
+        }
+        std::printf("%u covered pixels, %u matched off center; worst normal %.2e, relative depth %.2e, albedo %.2e\n",
+                    covered, offCenter, worstNormal, worstDepth, worstAlbedo);
+        EXPECT_GT(covered, width * height / 8) << "the scene hardly shows: the test would prove little";
+        EXPECT_LE(offCenter, (width + height) / 4) << "too many pixels match only off center";
+    }
+
+    glm::vec3 randomUnit() {
+        std::normal_distribution<float> gauss;
+        return glm::normalize(glm::vec3(gauss(random), gauss(random), gauss(random)));
+    }
+    // Looking at the origin from `distance` in a random direction, with a random roll, so
+    // view space differs from world space.
+    Camera randomCamera(Camera::Projection projection, float distance) {
+        Camera camera;
+        camera.projection = projection;
+        camera.eye = distance * randomUnit();
+        camera.target = glm::vec3(0.0f);
+        do camera.up = randomUnit();
+        while (std::abs(glm::dot(camera.up, glm::normalize(camera.eye))) > 0.9f);
+        camera.nearPlane = 0.1f * distance;
+        camera.farPlane = 4.0f * distance;
+        return camera;
+    }
+    uint32_t randomSize(uint32_t lo, uint32_t hi) { return std::uniform_int_distribution<uint32_t>(lo, hi)(random); }
+
+    std::mt19937 random;
+    Scene scene;
+    uint32_t width = 0, height = 0;
+    FrameInputs inputs;
+    NodeGraph nodes;
+    std::unique_ptr<GpuScene> gpuScene;
+    std::unique_ptr<RenderGraph> graph;
+};
+
+TEST_F(GBufferTest, OrthographicSphereMatchesTheTessellationAndTheAnalyticSphere) {
+    build(makeProceduralModel("sphere"), randomSize(80, 112), randomSize(80, 112), "none");
+    inputs.camera = randomCamera(Camera::Projection::Orthographic, 3.0f);
+    inputs.camera.orthoHeight = 2.2f;
+    const RayCaster caster = reference(false);
+    expectMatches(render(), caster);
+    const std::vector<Hit> hits = caster.cast();
+
+    // The tessellated reference against the analytic unit sphere, centered at the view-space
+    // image of the origin: 256 x 128 facets are this close away from the silhouette.
+    const glm::dvec3 center = glm::dvec3(glm::dmat4(inputs.camera.view()) * glm::dvec4(0, 0, 0, 1));
+    const double pixel = inputs.camera.orthoHeight / height;
+    double worstNormal = 0, worstGap = 0;
+    for (uint32_t y = 0; y < height; ++y)
+        for (uint32_t x = 0; x < width; ++x) {
+            const glm::dvec2 p = glm::dvec2((x + 0.5) - 0.5 * width, 0.5 * height - (y + 0.5)) * pixel - glm::dvec2(center);
+            const double r2 = glm::dot(p, p);
+            const Hit& hit = hits[size_t(y) * width + x];
+            if (std::abs(std::sqrt(r2) - 1.0) > 1.5 * pixel) {
+                EXPECT_EQ(hit.covered, r2 < 1.0) << x << ", " << y;
+            }
+            if (!hit.covered || r2 > 0.9) continue;
+            const glm::dvec3 normal(p, std::sqrt(1.0 - r2));
+            worstNormal = std::max(worstNormal, glm::length(hit.normal - normal));
+            // Flat facets lie inside the sphere by up to 1 - cos(facet circumradius) ~ 1.5e-4
+            // along the normal; the ray meets them that much further along 1 / n.z.
+            worstGap = std::max(worstGap, std::abs(hit.depth() - (-center.z - normal.z)) * normal.z);
+        }
+    std::printf("analytic sphere vs tessellation (r^2 <= 0.9): worst normal %.2e, gap along the normal %.2e\n",
+                worstNormal, worstGap);
+    EXPECT_LT(worstNormal, 1e-3);
+    EXPECT_LT(worstGap, 2e-4);
+}
+
+TEST_F(GBufferTest, CameraChangesApplyWithoutRecompiling) {
+    build(makeProceduralModel("torus"), randomSize(80, 112), randomSize(64, 96), "none");
+    inputs.camera = randomCamera(Camera::Projection::Perspective, 3.5f);
+    inputs.camera.fovYDegrees = std::uniform_real_distribution<float>(35.0f, 50.0f)(random);
+    expectMatches(render(), reference(false));
+    // Another view and projection, same compiled graph.
+    inputs.camera = randomCamera(Camera::Projection::Orthographic, 4.0f);
+    inputs.camera.orthoHeight = 3.2f;
+    EXPECT_TRUE(graph->compiled());
+    expectMatches(render(), reference(false));
+}
+
+TEST_F(GBufferTest, MaterialsTexturesAndDepthOrderOfSeveralMeshes) {
+    // A textured unit sphere, a smaller untextured one in front of it, each its own
+    // material with random factors: albedo = factor x bilinear sRGB-decoded texture.
+    Scene model;
+    Mesh big = makeProceduralModel("sphere").meshes[0], small = big;
+    big.material = 0;
+    transformMesh(small, glm::scale(glm::translate(glm::mat4(1.0f), glm::vec3(0.5f, 0.3f, 0.9f)), glm::vec3(0.45f)));
+    small.material = 1;
+    model.meshes = {big, small};
+    std::uniform_real_distribution<float> unit(0.05f, 1.0f);
+    for (int m = 0; m < 2; ++m)
+        model.materials.push_back({{unit(random), unit(random), unit(random), 1.0f}, m == 0 ? 0 : -1, 0.0f, unit(random)});
+    TextureRGBA8 texture{4, 4, std::vector<uint8_t>(4 * 4 * 4)};
+    for (uint8_t& texel : texture.texels) texel = uint8_t(std::uniform_int_distribution<int>(0, 255)(random));
+    model.textures = {texture};
+    model.bounds = computeBounds(model.meshes);
+
+    build(model, randomSize(80, 112), randomSize(80, 112), "back");
+    Camera camera;  // on +Z, so the small sphere hides part of the big one
+    camera.eye = {0.2f, -0.1f, 4.0f};
+    camera.fovYDegrees = 40.0f;
+    camera.nearPlane = 0.5f;
+    inputs.camera = camera;
+    const RayCaster caster = reference(true);
+    expectMatches(render(), caster);
+    const std::vector<Hit> hits = caster.cast();
+    uint32_t seen[2] = {0, 0};
+    for (const Hit& hit : hits)
+        if (hit.covered) ++seen[hit.material];
+    EXPECT_GT(seen[0], 100u);
+    EXPECT_GT(seen[1], 100u);
+}
+
+TEST_F(GBufferTest, WithoutASceneEveryPixelIsBackground) {
+    build(makeProceduralModel("sphere"), 33, 17, "none");
+    inputs.scene = nullptr;
+    const GBufferImages images = render();
+    for (size_t i = 0; i < images.depth.size(); ++i) {
+        ASSERT_EQ(images.normal[i], glm::vec4(0.0f));
+        ASSERT_EQ(images.albedo[i], glm::vec4(0.0f));
+        ASSERT_EQ(images.depth[i], 0.0f);
+    }
+}
+
+TEST(GBufferNodeTest, RegistersItsTypeWithDescribedSlotsAndParams) {
+    const NodeTypeInfo* info = NodeRegistry::instance().find("GBuffer");
+    ASSERT_EQ(info, &GBufferNode::typeInfo());
+    EXPECT_TRUE(info->inputs.empty());
+    ASSERT_EQ(info->outputs.size(), 3u);
+    for (const char* slot : {"normal", "depth", "albedo"}) {
+        ASSERT_NE(info->output(slot), nullptr) << slot;
+        EXPECT_FALSE(info->output(slot)->description.empty()) << slot;
+    }
+    ASSERT_NE(info->param("cull"), nullptr);
+    EXPECT_FALSE(info->param("cull")->description.empty());
+    EXPECT_TRUE(info->param("cull")->changesGraph) << "culling is baked into the pipeline";
+}
+
+TEST(GpuSceneTest, RejectsMeshesWithUnknownMaterialsAndEmptyScenes) {
+    Scene scene = makeProceduralModel("sphere");
+    scene.meshes[0].material = 3;
+    try {
+        GpuScene gpu(test::gpuContext(), scene);
+        FAIL() << "no error for material 3 of 1";
+    } catch (const Error& error) {
+        EXPECT_NE(std::string(error.what()).find("material 3"), std::string::npos) << error.what();
+    }
+    scene.meshes.clear();
+    EXPECT_THROW(GpuScene(test::gpuContext(), scene), Error);
+}
+
+}  // namespace
+}  // namespace lw

@@ -1,0 +1,533 @@
+// The lighting shader (shaders/lighting.comp) behind the Shade and WarpedLighting nodes
+// against its CPU twin (lighting_reference.hpp), and the estimator's physics on the CPU:
+// the warp moves light and creates none, and the (F) and (J) forms agree.
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <numbers>
+#include <random>
+#include <string>
+#include <tuple>
+#include <vector>
+
+#include <glm/gtc/packing.hpp>
+
+#include "gpu_test.hpp"
+#include "lightwarp/environment_map.hpp"
+#include "lightwarp/error.hpp"
+#include "lightwarp/frame_inputs.hpp"
+#include "lightwarp/gpu_profiler.hpp"
+#include "lightwarp/lighting_reference.hpp"
+#include "lightwarp/node.hpp"
+#include "lightwarp/render_graph.hpp"
+#include "lightwarp/resources.hpp"
+#include "lightwarp/shading.hpp"
+#include "lighting_pass.hpp"
+#include "shade.hpp"
+#include "warped_lighting.hpp"
+
+namespace lw {
+namespace {
+
+using test::GpuTest;
+constexpr double kPi = std::numbers::pi;
+
+// A G-buffer and curvature image on the CPU, in the formats the nodes read.
+struct SyntheticFrame {
+    uint32_t width = 0, height = 0;
+    std::vector<glm::vec4> normal, albedo, curvature;
+    std::vector<float> depth;
+};
+
+glm::vec3 randomDirection(std::mt19937& rng) {
+    std::normal_distribution<float> gauss;
+    glm::vec3 d(gauss(rng), gauss(rng), gauss(rng));
+    return glm::length(d) > 1e-6f ? glm::normalize(d) : glm::vec3(0, 0, 1);
+}
+
+// A sphere patch in the middle (analytic normals, curvature 1/R), random normals around it
+// (grazing ones included), a background border, random curvatures and directions; `extreme`
+// adds zero and back-facing normals and huge or tiny curvatures.
+SyntheticFrame makeFrame(uint32_t width, uint32_t height, uint32_t seed, bool extreme) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+    SyntheticFrame f{width, height, {}, {}, {}, {}};
+    const float radius = 0.35f * float(std::min(width, height));
+    for (uint32_t y = 0; y < height; ++y) {
+        for (uint32_t x = 0; x < width; ++x) {
+            const glm::vec2 offset(float(x) + 0.5f - 0.5f * width, 0.5f * height - float(y) - 0.5f);
+            glm::vec3 n;
+            glm::vec4 curvature;
+            float depth = 2.0f + unit(rng);
+            if (glm::length(offset) < radius) {
+                const glm::vec2 s = offset / radius;
+                n = glm::vec3(s, std::sqrt(std::max(1.0f - glm::dot(s, s), 0.0f)));
+                curvature = {1.0f / radius, 1.0f / radius, 0.0f, 0.0f};
+                depth = 2.5f - n.z * 0.3f;
+            } else {
+                n = randomDirection(rng);
+                n.z = std::abs(n.z) * (unit(rng) < 0.2f ? 1e-3f : 1.0f);  // some grazing
+                n = glm::normalize(n);
+                const float angle = 2.0f * float(kPi) * unit(rng);
+                const float magnitude = std::exp(std::log(1e-3f) + unit(rng) * (std::log(2.0f) - std::log(1e-3f)));
+                const float ku = (unit(rng) < 0.5f ? -1.0f : 1.0f) * magnitude;
+                const float kv = ku * (2.0f * unit(rng) - 1.0f);
+                curvature = unit(rng) < 0.1f ? glm::vec4(0.0f) : glm::vec4(ku, kv, std::cos(angle), std::sin(angle));
+            }
+            if (extreme) {
+                const float pick = unit(rng);
+                if (pick < 0.1f) n = glm::vec3(0.0f);
+                else if (pick < 0.2f) n = -n;
+                else if (pick < 0.3f) n = glm::normalize(glm::vec3(n.x, n.y, 0.0f) + glm::vec3(1e-7f, 0.0f, 0.0f));
+                const float scale = unit(rng) < 0.5f ? 1e30f : 1e-30f;
+                curvature.x *= scale;
+                curvature.y *= scale;
+            }
+            if (x == 0 || y == 0 || x + 1 == width) depth = 0.0f;  // background border
+            f.normal.push_back(glm::vec4(n, depth > 0.0f ? 1.0f : 0.0f));
+            f.depth.push_back(depth);
+            f.albedo.push_back(glm::vec4(0.1f + 0.9f * unit(rng), 0.1f + 0.9f * unit(rng), 0.1f + 0.9f * unit(rng), 0.5f));
+            f.curvature.push_back(curvature);
+        }
+    }
+    return f;
+}
+
+// A smooth random environment with a few bright spots, as a lat-long map.
+ImageRGBA32F makeRandomEnvironment(uint32_t width, uint32_t seed) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+    ImageRGBA32F image{width, width / 2, std::vector<float>(size_t(width) * width / 2 * 4), 0};
+    std::vector<glm::vec3> spots;
+    for (int i = 0; i < 4; ++i) spots.push_back(randomDirection(rng));
+    const glm::vec3 tint(unit(rng), unit(rng), unit(rng));
+    for (uint32_t y = 0; y < image.height; ++y) {
+        for (uint32_t x = 0; x < width; ++x) {
+            const glm::vec3 d = latLongDirection(glm::vec2((x + 0.5f) / width, (y + 0.5f) / image.height));
+            glm::vec3 c = 0.3f + 0.2f * glm::vec3(std::sin(3.0f * d.x + 1.0f), std::cos(2.0f * d.y), std::sin(5.0f * d.z)) + 0.2f * tint;
+            for (const glm::vec3& spot : spots) c += glm::vec3(8.0f * std::pow(std::max(glm::dot(d, spot), 0.0f), 40.0f));
+            float* t = &image.texels[(size_t(y) * width + x) * 4];
+            t[0] = c.x, t[1] = c.y, t[2] = c.z, t[3] = 1.0f;
+        }
+    }
+    return image;
+}
+
+ImageRGBA32F constantEnvironment(uint32_t width, glm::vec3 value) {
+    ImageRGBA32F image{width, width / 2, {}, 0};
+    for (size_t i = 0; i < size_t(width) * width / 2; ++i) image.texels.insert(image.texels.end(), {value.x, value.y, value.z, 1.0f});
+    return image;
+}
+
+ImageRGBA32F boxDownsample(const ImageRGBA32F& image, uint32_t factor) {
+    ImageRGBA32F small{image.width / factor, image.height / factor, {}, 0};
+    small.texels.assign(size_t(small.width) * small.height * 4, 0.0f);
+    for (uint32_t y = 0; y < small.height * factor; ++y)
+        for (uint32_t x = 0; x < small.width * factor; ++x)
+            for (int c = 0; c < 4; ++c)
+                small.texels[(size_t(y / factor) * small.width + x / factor) * 4 + c] +=
+                    image.texels[(size_t(y) * image.width + x) * 4 + c] / float(factor * factor);
+    return small;
+}
+
+Camera testCamera() {
+    Camera camera;
+    camera.eye = {1.2f, 0.8f, 3.0f};
+    camera.target = {0.0f, 0.1f, 0.0f};
+    return camera;
+}
+
+nlohmann::json testLights() {
+    return nlohmann::json::parse(R"([
+        {"type": "directional", "direction": [-0.4, 0.7, 0.6], "color": [1.0, 0.9, 0.8], "intensity": 2.0},
+        {"type": "directional", "direction": [0.8, -0.2, 0.3], "color": [0.5, 0.6, 1.0], "intensity": 0.7},
+        {"type": "directional", "direction": [0.0, 0.1, -1.0], "intensity": 1.5},
+        {"type": "point", "position": [0.5, 1.0, 2.0], "color": [1.0, 0.5, 0.2], "intensity": 6.0},
+        {"type": "point", "position": [-1.0, -0.5, 1.0], "intensity": 3.0}
+    ])");
+}
+
+template <class T>
+Image uploadTexels(const Context& context, const SyntheticFrame& f, const std::vector<T>& texels, VkFormat format, const char* name) {
+    Image image(context, {f.width, f.height, format, VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT, 1}, name);
+    uploadImage(context, image, asBytes(texels), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
+    return image;
+}
+
+// The synthetic frame on the GPU (G-buffer formats of the GBuffer and ShapeAnalysis nodes).
+struct GpuFrame {
+    GpuFrame(const Context& context, const SyntheticFrame& f)
+        : frame(f),
+          normal(uploadTexels(context, f, toHalf4(f.normal), VK_FORMAT_R16G16B16A16_SFLOAT, "normal")),
+          depth(uploadTexels(context, f, f.depth, VK_FORMAT_R32_SFLOAT, "depth")),
+          albedo(uploadTexels(context, f, toHalf4(f.albedo), VK_FORMAT_R16G16B16A16_SFLOAT, "albedo")),
+          curvature(uploadTexels(context, f, f.curvature, VK_FORMAT_R32G32B32A32_SFLOAT, "curvature")) {
+        // The reference reads what the GPU reads: the half-float normals and albedos.
+        for (size_t i = 0; i < f.normal.size(); ++i) {
+            frame.normal[i] = halfRoundTrip(f.normal[i]);
+            frame.albedo[i] = halfRoundTrip(f.albedo[i]);
+        }
+    }
+    static glm::vec4 halfRoundTrip(glm::vec4 v) { return glm::unpackHalf4x16(glm::packHalf4x16(v)); }
+    static std::vector<uint64_t> toHalf4(const std::vector<glm::vec4>& values) {
+        std::vector<uint64_t> halves;
+        for (const glm::vec4& v : values) halves.push_back(glm::packHalf4x16(v));
+        return halves;
+    }
+    SyntheticFrame frame;
+    Image normal, depth, albedo, curvature;
+};
+
+class LightingTest : public GpuTest {
+protected:
+    std::vector<glm::vec4> run(const std::string& type, const nlohmann::json& params, const GpuFrame& frame,
+                               const EnvironmentMap* environment, uint32_t frameNumber, GpuProfiler* profiler = nullptr,
+                               int repeats = 1) {
+        std::unique_ptr<Node> node = NodeRegistry::instance().create(type, "lit");
+        for (const auto& [name, value] : params.items()) node->setParam(name, value);
+        FrameInputs inputs;
+        inputs.environment = environment;
+        inputs.camera = testCamera();
+        inputs.frameNumber = frameNumber;
+        RenderGraph graph(context());
+        graph.setOutputExtent({frame.frame.width, frame.frame.height});
+        const ExternalState sampled{VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, VK_ACCESS_2_SHADER_SAMPLED_READ_BIT,
+                                    VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+        graph.importImage("gb.normal", frame.normal, sampled, sampled);
+        graph.importImage("gb.depth", frame.depth, sampled, sampled);
+        graph.importImage("gb.albedo", frame.albedo, sampled, sampled);
+        graph.importImage("shape.curvature", frame.curvature, sampled, sampled);
+        NodeSetup setup(graph, context(), compiler(), inputs, "lit", [](const std::string& slot) {
+            return slot == "curvature" ? std::string("shape.curvature") : "gb." + slot;
+        });
+        node->setup(setup);
+        graph.markOutput("lit.color");
+        for (int i = 0; i < repeats; ++i) graph.executeAndWait(profiler);
+        return fromBytes<glm::vec4>(readImage(context(), graph.image("lit.color"), graph.finalLayout("lit.color")));
+    }
+
+    LightingSettings settingsFor(const nlohmann::json& params, uint32_t frameNumber, uint32_t width, uint32_t height) {
+        LightingSettings settings;
+        const Camera camera = testCamera();
+        settings.view = ViewUniforms::from(camera, width, height);
+        const glm::mat4 view = camera.view();
+        settings.viewToWorld = glm::dmat3(glm::transpose(glm::mat3(view)));
+        for (const WorldLight& light : parseLights(params.value("lights", nlohmann::json::array()), "test"))
+            settings.lights.push_back(toViewSpace(light, view));
+        settings.environmentSamples = params.value("env_samples", 16);
+        settings.seed = frameNumber;
+        const std::string material = params.value("material", "lambert");
+        settings.material.kind = material == "glossy" ? ShadingModel::Glossy
+                                 : material == "mirror" ? ShadingModel::Mirror
+                                 : material == "toon"   ? ShadingModel::Toon
+                                                        : ShadingModel::Lambert;
+        settings.material.exponent = double(float(params.value("exponent", 32.0)));
+        settings.material.bands = params.value("bands", 3);
+        settings.environmentIntensity = double(float(params.value("env_intensity", 1.0)));
+        settings.warp.enabled = params.value("warp", true);
+        settings.warp.alpha = double(float(params.value("strength", 1.0)));
+        settings.warp.c0 = double(float(params.value("sensitivity", 0.25)));
+        settings.warp.sigma = double(float(params.value("scale", 2.0)));
+        settings.warp.profile = params.value("profile", "compress") == std::string("signed") ? WarpProfile::Signed : WarpProfile::Compress;
+        return settings;
+    }
+};
+
+TEST(LightingNodes, AreRegisteredWithTheirSlotsAndParameters) {
+    ASSERT_EQ(NodeRegistry::instance().find("Shade"), &Shade::typeInfo());
+    ASSERT_EQ(NodeRegistry::instance().find("WarpedLighting"), &WarpedLighting::typeInfo());
+    for (const NodeTypeInfo* info : {&Shade::typeInfo(), &WarpedLighting::typeInfo()}) {
+        for (const char* slot : {"normal", "depth", "albedo"}) EXPECT_NE(info->input(slot), nullptr) << info->type << " " << slot;
+        EXPECT_NE(info->output("color"), nullptr);
+        for (const char* param : {"lights", "env_samples", "env_intensity", "material", "exponent", "bands"})
+            EXPECT_NE(info->param(param), nullptr) << info->type << " " << param;
+    }
+    EXPECT_EQ(Shade::typeInfo().input("curvature"), nullptr);
+    EXPECT_NE(WarpedLighting::typeInfo().input("curvature"), nullptr);
+    for (const char* param : {"strength", "sensitivity", "profile", "warp", "scale"})
+        EXPECT_NE(WarpedLighting::typeInfo().param(param), nullptr) << param;
+    // A bad light is reported naming the node and the parameter.
+    std::unique_ptr<Node> node = NodeRegistry::instance().create("Shade", "shade");
+    node->setParam("lights", nlohmann::json::parse(R"([{"type": "spot"}])"));
+    try {
+        parseLights(node->params().at("lights"), node->name());
+        ADD_FAILURE() << "no error for an unknown light type";
+    } catch (const Error& error) {
+        EXPECT_NE(std::string(error.what()).find("node 'shade': parameter 'lights'[0]"), std::string::npos) << error.what();
+    }
+}
+
+TEST_F(LightingTest, GpuMatchesTheCppReferenceForEveryMaterial) {
+    const uint32_t seed = test::freshSeed();
+    const GpuFrame frame(context(), makeFrame(24, 16, seed, false));
+    const EnvironmentMap environment(context(), compiler(), makeRandomEnvironment(64, seed + 1), "random");
+    const MipChain chain = MipChain::readBack(context(), environment.image());
+    ASSERT_EQ(chain.levels(), 7u);
+    int checked = 0;
+    for (const char* material : {"lambert", "glossy", "mirror", "toon"}) {
+        for (const char* profile : {"compress", "signed"}) {
+            const nlohmann::json params = {{"lights", testLights()}, {"env_samples", 8},     {"material", material},
+                                           {"exponent", 24.0},       {"bands", 4},           {"strength", 1.5},
+                                           {"sensitivity", 0.3},     {"profile", profile},   {"env_intensity", 0.8}};
+            const uint32_t frameNumber = seed + 7;
+            const std::vector<glm::vec4> gpu = run("WarpedLighting", params, frame, &environment, frameNumber);
+            const LightingSettings settings = settingsFor(params, frameNumber, frame.frame.width, frame.frame.height);
+            ASSERT_EQ(gpu.size(), frame.frame.depth.size());
+            for (uint32_t y = 0; y < frame.frame.height; ++y) {
+                for (uint32_t x = 0; x < frame.frame.width; ++x) {
+                    const size_t i = size_t(y) * frame.frame.width + x;
+                    const glm::dvec4 reference =
+                        shadePixel(settings, chain, glm::ivec2(x, y), frame.frame.depth[i], glm::vec3(frame.frame.normal[i]),
+                                   glm::vec3(frame.frame.albedo[i]), frame.frame.curvature[i]);
+                    for (int c = 0; c < 4; ++c) {
+                        ASSERT_NEAR(gpu[i][c], reference[c], 1e-3 * std::abs(reference[c]) + 1e-6)
+                            << material << " " << profile << " pixel (" << x << ", " << y << ") channel " << c;
+                    }
+                    ++checked;
+                }
+            }
+        }
+    }
+    EXPECT_EQ(checked, 8 * 24 * 16);
+}
+
+TEST_F(LightingTest, StrengthZeroAndWarpOffReproduceShadeBitExactly) {
+    const uint32_t seed = test::freshSeed();
+    const GpuFrame frame(context(), makeFrame(24, 16, seed, false));
+    const EnvironmentMap environment(context(), compiler(), makeRandomEnvironment(64, seed + 1), "random");
+    for (const char* material : {"lambert", "glossy", "mirror", "toon"}) {
+        const nlohmann::json shading = {{"lights", testLights()}, {"env_samples", 8}, {"material", material}};
+        const std::vector<glm::vec4> shade = run("Shade", shading, frame, &environment, seed);
+        nlohmann::json zero = shading;
+        zero["strength"] = 0.0;
+        nlohmann::json off = shading;
+        off["warp"] = false;
+        off["strength"] = 3.0;
+        nlohmann::json on = shading;
+        on["strength"] = 3.0;
+        for (const auto& [what, params, expectEqual] :
+             {std::tuple{"strength 0", zero, true}, std::tuple{"warp off", off, true}, std::tuple{"warped", on, false}}) {
+            const std::vector<glm::vec4> warped = run("WarpedLighting", params, frame, &environment, seed);
+            ASSERT_EQ(warped.size(), shade.size());
+            const bool equal = std::memcmp(warped.data(), shade.data(), shade.size() * sizeof(glm::vec4)) == 0;
+            EXPECT_EQ(equal, expectEqual) << material << ", " << what;  // warping does change the image
+        }
+    }
+}
+
+TEST_F(LightingTest, NoNanOrInfForExtremeInputs) {
+    const uint32_t seed = test::freshSeed();
+    const GpuFrame frame(context(), makeFrame(24, 16, seed, true));
+    const EnvironmentMap environment(context(), compiler(), makeRandomEnvironment(64, seed + 1), "random");
+    nlohmann::json lights = testLights();
+    lights.push_back({{"type", "point"}, {"position", {0.0, 0.0, 0.0}}, {"intensity", 1.0}});  // at the eye
+    for (const char* material : {"lambert", "glossy", "mirror", "toon"}) {
+        for (double exponent : {0.0, 1e4}) {
+            for (const char* profile : {"compress", "signed"}) {
+                const nlohmann::json params = {{"lights", lights},    {"env_samples", 3},   {"material", material},
+                                               {"exponent", exponent}, {"strength", 8.0},   {"sensitivity", 1e-3},
+                                               {"profile", profile},   {"scale", 256.0}};
+                for (const glm::vec4& texel : run("WarpedLighting", params, frame, &environment, seed)) {
+                    for (int c = 0; c < 4; ++c)
+                        ASSERT_TRUE(std::isfinite(texel[c])) << material << " exponent " << exponent << " " << profile;
+                }
+            }
+        }
+    }
+}
+
+// "The warp moves light, it creates none". (F) form: its samples and weights do not depend on
+// W, only the lookups do, so with a constant environment warped == unwarped on the GPU (up to
+// float rounding), and for Lambert both equal L * albedo. (J) form: the integral of
+// rho(W^-1 l) <n.W^-1 l> J over the sphere is the unwarped directional albedo; checked on the
+// CPU at high N, for constant environment lighting and for a dense set of directional lights.
+TEST_F(LightingTest, ConstantEnvironmentIsNotChangedByTheWarp) {
+    const uint32_t seed = test::freshSeed();
+    const GpuFrame frame(context(), makeFrame(24, 16, seed, false));
+    const glm::vec3 value(0.7f, 0.5f, 0.25f);
+    const EnvironmentMap environment(context(), compiler(), constantEnvironment(64, value), "constant");
+    for (const char* material : {"lambert", "glossy"}) {
+        const nlohmann::json base = {{"lights", nlohmann::json::array()}, {"env_samples", 16}, {"material", material}};
+        nlohmann::json warped = base;
+        warped["strength"] = 4.0;
+        const std::vector<glm::vec4> flat = run("Shade", base, frame, &environment, seed);
+        const std::vector<glm::vec4> bent = run("WarpedLighting", warped, frame, &environment, seed);
+        for (size_t i = 0; i < flat.size(); ++i) {
+            for (int c = 0; c < 3; ++c) {
+                ASSERT_NEAR(bent[i][c], flat[i][c], 1e-5 * std::abs(flat[i][c]) + 1e-7) << material << " pixel " << i;
+                if (std::string(material) == "lambert" && frame.frame.depth[i] > 0.0f) {
+                    const float stored = glm::unpackHalf1x16(glm::packHalf1x16(value[c]));  // RGBA16F map
+                    ASSERT_NEAR(flat[i][c], stored * frame.frame.albedo[i][c], 1e-5) << "pixel " << i;
+                }
+            }
+        }
+    }
+
+    // CPU, (J) form with uniform sphere sampling of a constant environment, and many lights.
+    const MipChain constant({constantEnvironment(16, glm::vec3(1.0f))});
+    const EnvironmentDistribution uniform(constantEnvironment(16, glm::vec3(1.0f)));
+    std::mt19937 rng(seed);
+    for (int trial = 0; trial < 6; ++trial) {
+        Surface s;
+        s.e = glm::dvec3(0, 0, 1);
+        glm::dvec3 n(randomDirection(rng));
+        n.z = std::abs(n.z) + 0.05;
+        s.n = glm::normalize(n);
+        s.r = mirror(s.e, s.n);
+        s.albedo = glm::dvec3(0.8, 0.6, 0.4);
+        const double angle = 0.7 * trial;
+        s.frame = LocalFrameD::fromDirection(glm::dvec2(std::cos(angle), std::sin(angle)), s.e);
+        const std::array<glm::dvec2, 6> lambdas{glm::dvec2(1.5, 1.0), {3.0, 2.0}, {0.5, 2.0}, {6.0, 6.0}, {0.3, 0.3}, {4.0, 0.25}};
+        for (const ShadingModel kind : {ShadingModel::Lambert, ShadingModel::Glossy}) {
+            const MaterialParams m{kind, 8.0, 3};
+            Surface unwarped = s;
+            unwarped.lambda = glm::dvec2(1.0);
+            unwarped.warped = false;
+            Surface warped = s;
+            warped.lambda = lambdas[trial];
+            warped.warped = true;
+            // Many independent scrambles give the estimator's mean and its standard error.
+            constexpr int runs = 32;
+            constexpr int count = 4096;
+            glm::dvec3 mean(0.0), meanSquare(0.0);
+            for (int k = 0; k < runs; ++k) {
+                const glm::uvec2 scramble = pixelScramble(glm::uvec2(k, trial), seed);
+                const glm::dvec3 value = jacobianEnvironment(warped, m, constant, uniform, glm::dmat3(1.0), count, scramble) -
+                                         jacobianEnvironment(unwarped, m, constant, uniform, glm::dmat3(1.0), count, scramble);
+                mean += value / double(runs);
+                meanSquare += value * value / double(runs);
+            }
+            const glm::dvec3 error = glm::sqrt(glm::max(meanSquare - mean * mean, 0.0) / double(runs - 1));
+            for (int c = 0; c < 3; ++c)
+                EXPECT_LE(std::abs(mean[c]), 5.0 * error[c] + 1e-3) << "trial " << trial << " channel " << c;
+
+            // Directional lights on a fine sphere quadrature, each weighted by its solid angle.
+            constexpr int rings = 400, segments = 800;
+            std::vector<GpuLight> lights;
+            for (int a = 0; a < rings; ++a) {
+                const double theta = kPi * (a + 0.5) / rings;
+                const double weight = 2.0 * kPi * kPi / (rings * double(segments)) * std::sin(theta);
+                for (int b = 0; b < segments; ++b) {
+                    const double phi = 2.0 * kPi * (b + 0.5) / segments;
+                    // Around the frame's z so the quadrature resolves the warp's pole at e.
+                    const glm::dvec3 local(std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi), std::cos(theta));
+                    lights.push_back({glm::vec3(s.frame.toWorld(local)), LightType::Directional, glm::vec3(float(weight))});
+                }
+            }
+            const glm::dvec3 warpedSum = deltaLighting(warped, m, lights);
+            const glm::dvec3 flatSum = deltaLighting(unwarped, m, lights);
+            for (int c = 0; c < 3; ++c) EXPECT_NEAR(warpedSum[c], flatSum[c], 2e-3 * flatSum[c]) << "lights, trial " << trial;
+            if (kind == ShadingModel::Lambert) {
+                for (int c = 0; c < 3; ++c) EXPECT_NEAR(flatSum[c], s.albedo[c], 1e-3);
+            }
+        }
+    }
+}
+
+// (F) with BRDF sampling and (J) with environment importance sampling estimate one integral:
+// on a real map, for several lambdas and both lobes, they agree within the measured MC error.
+TEST(LightingReference, ForwardAndJacobianFormsAgreeOnARealEnvironment) {
+    const std::filesystem::path file = test::sourceDir() / ".." / "shared" / "assets" / "env" / "grace_latlong_256.hdr";
+    if (!std::filesystem::exists(file)) GTEST_SKIP() << file << " is absent";
+    // Box-filtered to 64 x 32: the same kind of lighting with its brightest spots spread over
+    // enough solid angle that BRDF sampling finds them (the comparison needs the sample
+    // variance of both estimators to be a trustworthy error, i.e. no rare huge samples).
+    const ImageRGBA32F map = boxDownsample(loadImageRGBA32F(file), 4);
+    const MipChain chain({map});
+    const EnvironmentDistribution distribution(map);
+    const uint32_t seed = test::freshSeed();
+    std::mt19937 rng(seed);
+    const glm::dmat3 viewToWorld(glm::transpose(glm::mat3(testCamera().view())));
+    const std::array<glm::dvec2, 5> lambdas{glm::dvec2(1.0), {2.0, 1.0}, {3.0, 1.5}, {0.5, 2.0}, {5.0, 0.4}};
+    double worstSigma = 0.0;
+    for (const ShadingModel kind : {ShadingModel::Lambert, ShadingModel::Glossy}) {
+        for (const glm::dvec2& lambda : lambdas) {
+            Surface s;
+            s.e = glm::normalize(glm::dvec3(0.1, -0.2, 1.0));
+            glm::dvec3 n(randomDirection(rng));
+            n.z = std::abs(n.z) + 0.3;
+            s.n = glm::normalize(n);
+            s.r = mirror(s.e, s.n);
+            s.albedo = glm::dvec3(0.9, 0.7, 0.5);
+            s.frame = LocalFrameD::fromDirection(glm::dvec2(std::cos(lambda.x), std::sin(lambda.x)), s.e);
+            s.lambda = lambda;
+            s.warped = lambda != glm::dvec2(1.0);
+            const MaterialParams m{kind, 6.0, 3};
+            constexpr int runs = 32;
+            constexpr int count = 2048;
+            glm::dvec3 meanF(0.0), squareF(0.0), meanJ(0.0), squareJ(0.0);
+            for (int k = 0; k < runs; ++k) {
+                const glm::uvec2 scramble = pixelScramble(glm::uvec2(k, 1), seed);
+                const glm::dvec3 f = forwardEnvironment(s, m, chain, viewToWorld, count, scramble, /*filtered=*/false);
+                const glm::dvec3 j = jacobianEnvironment(s, m, chain, distribution, viewToWorld, count, scramble);
+                meanF += f / double(runs), squareF += f * f / double(runs);
+                meanJ += j / double(runs), squareJ += j * j / double(runs);
+            }
+            for (int c = 0; c < 3; ++c) {
+                const double variance = (std::max(squareF[c] - meanF[c] * meanF[c], 0.0) +
+                                         std::max(squareJ[c] - meanJ[c] * meanJ[c], 0.0)) / (runs - 1);
+                const double sigma = std::sqrt(variance) + 1e-4 * meanF[c];
+                worstSigma = std::max(worstSigma, std::abs(meanF[c] - meanJ[c]) / sigma);
+                EXPECT_LE(std::abs(meanF[c] - meanJ[c]), 5.0 * sigma)
+                    << "lambda (" << lambda.x << ", " << lambda.y << ") glossy " << (kind == ShadingModel::Glossy)
+                    << " channel " << c << ": F " << meanF[c] << " J " << meanJ[c];
+            }
+        }
+    }
+    std::printf("(F) vs (J): largest difference %.2f standard errors\n", worstSigma);
+}
+
+// Cost on the device at 800x600: a sphere G-buffer, delta lights 1..32 and environment samples
+// 1..64, warped and unwarped, with the least-squares slope. Set LIGHTWARP_LIGHTING_BENCH=1.
+TEST_F(LightingTest, CostScalesLinearly) {
+    if (!std::getenv("LIGHTWARP_LIGHTING_BENCH")) GTEST_SKIP() << "set LIGHTWARP_LIGHTING_BENCH=1 to measure";
+    const GpuFrame frame(context(), makeFrame(800, 600, 1, false));
+    const EnvironmentMap environment(context(), compiler(), makeRandomEnvironment(512, 2), "random");
+    const auto measure = [&](const std::string& type, nlohmann::json params) {
+        GpuProfiler profiler(context(), 1);
+        run(type, params, frame, &environment, 0, &profiler, 4);
+        std::vector<double> times;
+        const ProfileCapture& capture = profiler.capture();
+        for (size_t f = 1; f < capture.frames.size(); ++f) times.push_back(capture.frames[f].passGpuMs.at(0));
+        std::sort(times.begin(), times.end());
+        return times[times.size() / 2];
+    };
+    const auto slope = [](const std::vector<double>& x, const std::vector<double>& y) {
+        double mx = 0, my = 0, sxy = 0, sxx = 0;
+        for (size_t i = 0; i < x.size(); ++i) mx += x[i] / x.size(), my += y[i] / y.size();
+        for (size_t i = 0; i < x.size(); ++i) sxy += (x[i] - mx) * (y[i] - my), sxx += (x[i] - mx) * (x[i] - mx);
+        return std::pair{sxy / sxx, my - sxy / sxx * mx};
+    };
+    nlohmann::json oneLight = nlohmann::json::array({testLights()[0]});
+    for (const auto& [what, key, values] : {std::tuple{"delta lights", "lights", std::vector<int>{1, 2, 4, 8, 16, 24, 32}},
+                                            std::tuple{"env samples", "env_samples", std::vector<int>{1, 2, 4, 8, 16, 32, 64}}}) {
+        for (const char* type : {"Shade", "WarpedLighting"}) {
+            std::vector<double> x, y;
+            std::printf("%s, %s:", type, what);
+            for (int value : values) {
+                nlohmann::json params = {{"env_samples", 0}, {"lights", nlohmann::json::array()}};
+                if (std::string(key) == "lights") {
+                    for (int i = 0; i < value; ++i) params["lights"].push_back(testLights()[i % 5]);
+                } else {
+                    params["env_samples"] = value;
+                }
+                x.push_back(value);
+                y.push_back(measure(type, params));
+                std::printf(" %d: %.2f ms", value, y.back());
+                std::fflush(stdout);
+            }
+            const auto [perUnit, fixed] = slope(x, y);
+            double worstResidual = 0.0;
+            for (size_t i = 0; i < x.size(); ++i) worstResidual = std::max(worstResidual, std::abs(y[i] - (fixed + perUnit * x[i])));
+            std::printf("\n  fit: %.3f ms + %.3f ms per unit, worst residual %.2f ms\n", fixed, perUnit, worstResidual);
+            EXPECT_GT(perUnit, 0.0);
+        }
+    }
+}
+
+}  // namespace
+}  // namespace lw

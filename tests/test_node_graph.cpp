@@ -1,0 +1,215 @@
+// Pluggable nodes and the JSON graph format: registration from outside the engine,
+// parameter reflection and validation, the error messages for bad files, round trips,
+// and parameter changes that need no recompile.
+#include <fstream>
+#include <random>
+
+#include "gpu_test.hpp"
+#include "lightwarp/error.hpp"
+#include "lightwarp/frame_inputs.hpp"
+#include "lightwarp/node_graph.hpp"
+#include "lightwarp/render_graph.hpp"
+
+namespace lw {
+namespace {
+
+// Test nodes, registered here like any third-party node: no engine change.
+class FillNode : public Node {
+public:
+    static const NodeTypeInfo& typeInfo() {
+        static const NodeTypeInfo info{
+            "TestFill",
+            "fills an image with a known function",
+            {},
+            {{"image", SlotKind::Image, "rgba32f function of the pixel"}},
+            {{"gain", ParamType::Float, 1.0, -100.0, 100.0, {}, "multiplies the function", false},
+             {"size", ParamType::Int, 0, 0, 4096, {}, "absolute size; 0 = the output size", true},
+             {"mode", ParamType::Enum, "ramp", {}, {}, {"ramp", "flat"}, "which function", false},
+             {"enabled", ParamType::Bool, true, {}, {}, {}, "unused flag", false},
+             {"tint", ParamType::Vec3, nlohmann::json::array({1, 2, 3}), {}, {}, {}, "unused color", false}}};
+        return info;
+    }
+    void setup(NodeSetup& setup) override {
+        if (!pipeline) pipeline = std::make_unique<ComputePipeline>(setup.context(), setup.compiler(), "graph_fill.comp");
+        const std::string target = setup.output("image");
+        const int size = param<int>("size");
+        const ImageSize imageSize = size ? ImageSize::absolute(size, size) : ImageSize::relative(1.0f);
+        setup.graph().addPass(setup.scoped(), PassQueue::Compute,
+                              [&](PassBuilder& b) { b.createImage(target, {imageSize, VK_FORMAT_R32G32B32A32_SFLOAT}, ResourceUse::StorageWrite); },
+                              [this, target](PassContext& ctx) {
+                                  const float gain = param<double>("gain");
+                                  const float flat = param<std::string>("mode") == "flat" ? 0.0f : 1.0f;
+                                  const float k[4] = {gain * flat, gain * flat, gain, 0};
+                                  const auto& image = ctx.image(target);
+                                  pipeline->dispatchBytes(ctx.cmd(), ctx.descriptors(), {ctx.storageImage("target", target)},
+                                                          k, sizeof k, image.width(), image.height(), 1);
+                              });
+    }
+    std::unique_ptr<ComputePipeline> pipeline;
+};
+LW_REGISTER_NODE(FillNode)
+
+class SumNode : public Node {
+public:
+    static const NodeTypeInfo& typeInfo() {
+        static const NodeTypeInfo info{"TestSum",
+                                       "a * scale + b",
+                                       {{"a", SlotKind::Image, "first"}, {"b", SlotKind::Image, "second"}},
+                                       {{"sum", SlotKind::Image, "the result"}},
+                                       {{"scale", ParamType::Float, 1.0, {}, {}, {}, "scale of a", false}}};
+        return info;
+    }
+    void setup(NodeSetup& setup) override {
+        if (!pipeline) pipeline = std::make_unique<ComputePipeline>(setup.context(), setup.compiler(), "graph_combine.comp");
+        const std::string a = setup.input("a"), b = setup.input("b"), sum = setup.output("sum");
+        setup.graph().addPass(setup.scoped(), PassQueue::Compute,
+                              [&](PassBuilder& builder) {
+                                  builder.read(a, ResourceUse::StorageRead);
+                                  builder.read(b, ResourceUse::StorageRead);
+                                  builder.createImage(sum, {ImageSize::relative(1.0f), VK_FORMAT_R32G32B32A32_SFLOAT}, ResourceUse::StorageWrite);
+                              },
+                              [this, a, b, sum](PassContext& ctx) {
+                                  const float scale = param<double>("scale");
+                                  pipeline->dispatch(ctx.cmd(), ctx.descriptors(),
+                                                     {ctx.storageImage("first", a), ctx.storageImage("second", b), ctx.storageImage("result", sum)},
+                                                     scale, ctx.outputExtent().width, ctx.outputExtent().height);
+                              });
+    }
+    std::unique_ptr<ComputePipeline> pipeline;
+};
+LW_REGISTER_NODE(SumNode)
+
+namespace fs = std::filesystem;
+
+constexpr const char* kGraph = R"({
+  "lightwarp_graph": 1,
+  "nodes": [
+    {"name": "sum", "type": "TestSum", "params": {"scale": 2.5}},
+    {"name": "f1", "type": "TestFill", "params": {"gain": 3}},
+    {"name": "f2", "type": "TestFill", "params": {"mode": "flat", "gain": -1.5}},
+    {"name": "spare", "type": "TestFill"}
+  ],
+  "connections": ["f1.image -> sum.a", "f2.image -> sum.b"],
+  "outputs": ["sum.sum"]
+})";
+
+fs::path writeGraph(const std::string& text) {
+    static int counter = 0;
+    const fs::path file = test::makeTempDir("lightwarp-graphs") / ("graph" + std::to_string(counter++) + ".json");
+    std::ofstream(file) << text;
+    return file;
+}
+
+std::string loadError(const std::string& text) {
+    const fs::path file = writeGraph(text);
+    try {
+        NodeGraph::load(file);
+    } catch (const Error& error) {
+        const std::string message = error.what();
+        EXPECT_NE(message.find(file.string()), std::string::npos) << "the error names the file: " << message;
+        return message;
+    }
+    ADD_FAILURE() << "expected an error for " << text;
+    return "";
+}
+
+std::string replaced(std::string text, const std::string& from, const std::string& to) {
+    const size_t at = text.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    return at == std::string::npos ? text : text.replace(at, from.size(), to);
+}
+
+TEST(NodeGraphFile, RoundTripGivesTheSameGraph) {
+    const NodeGraph first = NodeGraph::load(writeGraph(kGraph));
+    EXPECT_EQ(first.node("f1").param<double>("gain"), 3.0);
+    EXPECT_EQ(first.node("spare").param<std::string>("mode"), "ramp") << "defaults fill missing parameters";
+    const fs::path saved = test::makeTempDir("lightwarp-saved") / "saved.json";
+    first.save(saved);
+    const NodeGraph second = NodeGraph::load(saved);
+    EXPECT_EQ(first.toJson(), second.toJson());
+    EXPECT_EQ(second.connections().size(), 2u);
+    EXPECT_EQ(second.outputs().front().text(), "sum.sum");
+}
+
+TEST(NodeGraphFile, BadFilesNameTheNodeSlotOrParameter) {
+    EXPECT_NE(loadError("{ \"nodes\": [ ").find("malformed JSON"), std::string::npos);
+    EXPECT_NE(loadError(replaced(kGraph, "\"TestSum\"", "\"NoSuchNode\"")).find("node 'sum': unknown node type 'NoSuchNode'"),
+              std::string::npos);
+    EXPECT_NE(loadError(replaced(kGraph, "f1.image -> sum.a", "f1.image -> sum.c")).find("node 'sum' (TestSum) has no input slot 'c'"),
+              std::string::npos);
+    EXPECT_NE(loadError(replaced(kGraph, "f1.image -> sum.a", "f1.picture -> sum.a")).find("has no output slot 'picture'"),
+              std::string::npos);
+    EXPECT_NE(loadError(replaced(kGraph, "{\"gain\": 3}", "{\"gain\": \"loud\"}")).find("node 'f1': parameter 'gain' = \"loud\""),
+              std::string::npos);
+    EXPECT_NE(loadError(replaced(kGraph, "{\"gain\": 3}", "{\"gain\": 300}")).find("parameter 'gain' = 300 out of range"),
+              std::string::npos);
+    EXPECT_NE(loadError(replaced(kGraph, "{\"gain\": 3}", "{\"volume\": 3}")).find("node 'f1' (TestFill) has no parameter 'volume'"),
+              std::string::npos);
+    EXPECT_NE(loadError(replaced(kGraph, "\"mode\": \"flat\"", "\"mode\": \"wavy\"")).find("is not one of ramp|flat"),
+              std::string::npos);
+    EXPECT_NE(loadError(replaced(kGraph, "\"f2.image -> sum.b\"", "\"f2.image -> sum.b\", \"sum.sum -> sum.a\""))
+                  .find("input 'sum.a' is connected twice"),
+              std::string::npos);
+    EXPECT_NE(loadError(replaced(kGraph, ", \"f2.image -> sum.b\"", "")).find("input 'sum.b' is not connected"),
+              std::string::npos);
+    EXPECT_NE(loadError(replaced(kGraph, "\"outputs\": [\"sum.sum\"]", "\"outputs\": []")).find("no outputs"), std::string::npos);
+}
+
+TEST(NodeGraphFile, CycleIsReportedWithTheNodes) {
+    const std::string cyclic = R"({"nodes": [{"name": "x", "type": "TestSum"}, {"name": "y", "type": "TestSum"},
+        {"name": "f", "type": "TestFill"}],
+      "connections": ["y.sum -> x.a", "f.image -> x.b", "x.sum -> y.a", "f.image -> y.b"], "outputs": ["x.sum"]})";
+    const std::string message = loadError(cyclic);
+    EXPECT_NE(message.find("cycle between nodes"), std::string::npos) << message;
+    EXPECT_NE(message.find("x -> y -> x"), std::string::npos) << message;
+}
+
+TEST(NodeParams, TextValuesAreParsedByType) {
+    NodeGraph graph = NodeGraph::load(writeGraph(kGraph));
+    EXPECT_FALSE(graph.setParam("f1.gain=0.25", ""));
+    EXPECT_EQ(graph.node("f1").param<double>("gain"), 0.25);
+    EXPECT_TRUE(graph.setParam("f1.size=16", "")) << "size changes resources";
+    graph.setParam("f1.tint=0.5,1,2", "");
+    EXPECT_EQ(graph.node("f1").params()["tint"], nlohmann::json::array({0.5, 1.0, 2.0}));
+    graph.setParam("f1.enabled=false", "");
+    EXPECT_FALSE(graph.node("f1").param<bool>("enabled"));
+    EXPECT_THROW(graph.setParam("f1.size=1.5", ""), Error);
+    EXPECT_THROW(graph.setParam("nobody.gain=1", ""), Error);
+    EXPECT_THROW(graph.setParam("f1.tint=1,2", ""), Error);
+}
+
+using NodeGraphGpu = test::GpuTest;
+
+TEST_F(NodeGraphGpu, BuildsCullsAndAppliesParametersWithoutRecompiling) {
+    NodeGraph nodes = NodeGraph::load(writeGraph(kGraph));
+    RenderGraph graph(context());
+    const uint32_t width = 19, height = 13;
+    graph.setOutputExtent({width, height});
+    FrameInputs inputs;
+    nodes.build(graph, context(), compiler(), inputs);
+    graph.compile();
+    EXPECT_EQ(graph.culledPasses(), (std::vector<std::string>{"spare"}));
+
+    auto check = [&](double gain1, double gain2, double scale) {
+        const auto texels = fromBytes<float>(readImage(context(), graph.image("sum.sum"), graph.finalLayout("sum.sum")));
+        for (uint32_t y = 0; y < height; ++y)
+            for (uint32_t x = 0; x < width; ++x) {
+                const double f1 = x * gain1 + y * gain1 + gain1;  // ramp
+                const double f2 = gain2;                          // flat
+                ASSERT_NEAR(texels[(y * width + x) * 4], f1 * scale + f2, 1e-4) << x << "," << y;
+            }
+    };
+    graph.executeAndWait();
+    check(3.0, -1.5, 2.5);
+
+    const double compileMs = graph.statistics().compileCpuMs;
+    EXPECT_FALSE(nodes.setParam("sum.scale=-0.75", ""));
+    EXPECT_FALSE(nodes.setParam("f1.gain=7", ""));
+    graph.executeAndWait();
+    EXPECT_TRUE(graph.compiled());
+    EXPECT_EQ(graph.statistics().compileCpuMs, compileMs) << "no recompile for a parameter that changes no resource";
+    check(7.0, -1.5, -0.75);
+}
+
+}  // namespace
+}  // namespace lw

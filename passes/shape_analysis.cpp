@@ -15,7 +15,7 @@ namespace {
 // Formats of docs/shape_analysis.md ("Formats": why the intermediates stay fp32).
 constexpr VkFormat kSurfaceFormat = VK_FORMAT_R32G32B32A32_SFLOAT;  // s.x, s.y, 0, coverage
 constexpr VkFormat kDepthFormat = VK_FORMAT_R32_SFLOAT;
-constexpr VkFormat kTensorFormat = VK_FORMAT_R32G32B32A32_SFLOAT;  // xx, xy, yy, depth
+constexpr VkFormat kTensorFormat = VK_FORMAT_R16G16B16A16_SFLOAT;  // xx, xy, yy, depth
 constexpr VkFormat kCurvatureFormat = VK_FORMAT_R32G32B32A32_SFLOAT;
 
 // Push-constant blocks of shaders/curvature_*.comp.

@@ -16,6 +16,9 @@ foreach(test_source ${TEST_SOURCES})
   target_link_libraries(${test_name} PRIVATE lightwarp_test_support GTest::gtest_main lightwarp_warnings)
   gtest_discover_tests(${test_name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
+# The program tests run the real binary.
+target_compile_definitions(test_cli PRIVATE LIGHTWARP_CLI="$<TARGET_FILE:lightwarp>")
+add_dependencies(test_cli lightwarp)
 
 if(LIGHTWARP_BUILD_BENCHMARKS)
   file(GLOB BENCHMARK_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/benchmarks/bench_*.cpp)

@@ -122,17 +122,20 @@ public:
         }
         if (!nearest) return {};
         Hit hit = shade(*nearest, centerRay, best);
-        // How fast depth and normal change over the triangle's plane per pixel.
-        for (const glm::dvec2 step : {glm::dvec2(1, 0), glm::dvec2(0, 1)}) {
-            const Ray stepRay = ray(center + step);
+        // How fast depth and normal change over the triangle's plane per pixel, from an
+        // eighth of a pixel away (a whole one may leave a grazing plane's visible side).
+        constexpr double step = 0.125;
+        for (const glm::dvec2 direction : {glm::dvec2(1, 0), glm::dvec2(0, 1)}) {
+            const Ray stepRay = ray(center + step * direction);
             const std::optional<PlaneHit> plane = intersectPlane(*nearest, stepRay);
             if (!plane || plane->s <= 0.0) {
                 hit.depthSlope = hit.normalSlope = std::numeric_limits<double>::infinity();
                 continue;
             }
             const Hit next = shade(*nearest, stepRay, *plane);
-            hit.depthSlope = std::max(hit.depthSlope, std::abs(next.depth() - hit.depth()));
-            for (int c = 0; c < 3; ++c) hit.normalSlope = std::max(hit.normalSlope, std::abs(next.normal[c] - hit.normal[c]));
+            hit.depthSlope = std::max(hit.depthSlope, std::abs(next.depth() - hit.depth()) / step);
+            for (int c = 0; c < 3; ++c)
+                hit.normalSlope = std::max(hit.normalSlope, std::abs(next.normal[c] - hit.normal[c]) / step);
         }
         return hit;
     }
@@ -272,9 +275,10 @@ protected:
                 const float d = images.depth[i];
                 ASSERT_TRUE(n.w == 0.0f || n.w == 1.0f) << "coverage " << n.w << " at (" << x << ", " << y << ")";
                 const bool gpuCovered = n.w == 1.0f;
-                if (!gpuCovered)
+                if (!gpuCovered) {
                     ASSERT_TRUE(n == glm::vec4(0.0f) && a == glm::vec4(0.0f) && d == 0.0f)
                         << "background at (" << x << ", " << y << ") is not exactly 0";
+                }
                 covered += gpuCovered;
                 // Errors of the pixel against one exact sample; nullopt: a different surface.
                 struct Errors {
@@ -303,8 +307,9 @@ protected:
                 };
                 const Hit center = caster.castAt(x, y);
                 std::optional<Errors> errors = errorsAgainst(center);
-                for (int k = 0; k < 8 && !errors; ++k) {
-                    const double angle = k * std::numbers::pi / 4;
+                // 16 directions: any edge within 0.98 sampleOffset of the center has a sample beyond it.
+                for (int k = 0; k < 16 && !errors; ++k) {
+                    const double angle = k * std::numbers::pi / 8;
                     errors = errorsAgainst(caster.castAt(x, y, tolerance.sampleOffset * glm::dvec2(std::cos(angle), std::sin(angle))));
                     offCenter += errors.has_value();
                 }

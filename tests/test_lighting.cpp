@@ -482,19 +482,19 @@ TEST(LightingReference, ForwardAndJacobianFormsAgreeOnARealEnvironment) {
 }
 
 // Cost on the device at 800x600: a sphere G-buffer, delta lights 1..32 and environment samples
-// 1..64, warped and unwarped, with the least-squares slope. Set LIGHTWARP_LIGHTING_BENCH=1.
+// 1..64, warped and unwarped, with the least-squares slope (the minimum of 5 frames after a
+// warm-up frame). Set LIGHTWARP_LIGHTING_BENCH=1.
 TEST_F(LightingTest, CostScalesLinearly) {
     if (!std::getenv("LIGHTWARP_LIGHTING_BENCH")) GTEST_SKIP() << "set LIGHTWARP_LIGHTING_BENCH=1 to measure";
     const GpuFrame frame(context(), makeFrame(800, 600, 1, false));
     const EnvironmentMap environment(context(), compiler(), makeRandomEnvironment(512, 2), "random");
     const auto measure = [&](const std::string& type, nlohmann::json params) {
         GpuProfiler profiler(context(), 1);
-        run(type, params, frame, &environment, 0, &profiler, 4);
+        run(type, params, frame, &environment, 0, &profiler, 6);
         std::vector<double> times;
         const ProfileCapture& capture = profiler.capture();
         for (size_t f = 1; f < capture.frames.size(); ++f) times.push_back(capture.frames[f].passGpuMs.at(0));
-        std::sort(times.begin(), times.end());
-        return times[times.size() / 2];
+        return *std::min_element(times.begin(), times.end());  // the least disturbed by other CPU work
     };
     const auto slope = [](const std::vector<double>& x, const std::vector<double>& y) {
         double mx = 0, my = 0, sxy = 0, sxx = 0;

@@ -15,7 +15,7 @@ namespace {
 // Formats of docs/shape_analysis.md ("Formats": why the intermediates stay fp32).
 constexpr VkFormat kSurfaceFormat = VK_FORMAT_R32G32B32A32_SFLOAT;  // s.x, s.y, 0, coverage
 constexpr VkFormat kDepthFormat = VK_FORMAT_R32_SFLOAT;
-constexpr VkFormat kTensorFormat = VK_FORMAT_R16G16B16A16_SFLOAT;  // xx, xy, yy, depth
+constexpr VkFormat kTensorFormat = VK_FORMAT_R32G32B32A32_SFLOAT;  // xx, xy, yy, depth
 constexpr VkFormat kCurvatureFormat = VK_FORMAT_R32G32B32A32_SFLOAT;
 
 // Push-constant blocks of shaders/curvature_*.comp.
@@ -203,7 +203,10 @@ void ShapeAnalysis::setupPyramid(NodeSetup& setup) {
             const Image& target = ctx.image(curvature);
             checkInputs(ctx, normal, depth, target);
             const reference::LevelBlend blend = reference::levelBlend(param<double>("scale"), top);
-            const auto levelImage = [&](int level) { return level >= 1 ? tensors[size_t(level - 1)] : tensors.empty() ? normal : tensors[0]; };
+            const auto levelImage = [&](int level) {
+                if (level >= 1) return tensors[size_t(level - 1)];
+                return tensors.empty() ? normal : tensors[0];
+            };
             pipelines_[UpsampleBlend]->dispatch(
                 ctx.cmd(), ctx.descriptors(),
                 {ctx.sampledImage("normal", normal, nearest_.handle()),

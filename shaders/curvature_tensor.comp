@@ -11,7 +11,7 @@ layout(set = 0, binding = 0) uniform sampler2D surfaceNormal;
 layout(set = 0, binding = 1) uniform sampler2D surfaceDepth;
 // outputCurvature != 0: (kappa_u, kappa_v, u.x, u.y), 0 where no tensor;
 // else the level's tensor (xx, xy, yy, depth), depth 0 where no tensor.
-layout(set = 0, binding = 2, rgba16f) uniform writeonly image2D result;
+layout(set = 0, binding = 2, rgba32f) uniform writeonly image2D result;
 
 layout(push_constant) uniform Params {
     float depthThreshold;

@@ -32,6 +32,7 @@ struct Hit {
     glm::dvec3 normal{0.0};    // unit, facing the eye
     glm::dvec2 uv{0.0};
     uint32_t material = 0;
+    uint32_t triangle = 0;
     // Largest change per pixel step over the hit triangle's plane: where a facet is seen at
     // a grazing angle, a tiny offset in the rasterizer's sample position changes a lot.
     double depthSlope = 0, normalSlope = 0;
@@ -65,7 +66,7 @@ glm::dvec3 expectedAlbedo(const Scene& scene, const Hit& hit) {
     return color;
 }
 
-// Casts the ray of every pixel center through the scene's triangles in view space.
+// Casts rays through pixel centers against the scene's triangles in view space.
 // Triangles are binned by their projected bounding boxes so each ray tests only a few.
 class RayCaster {
 public:
@@ -82,19 +83,22 @@ public:
             for (size_t i = 0; i < mesh.indices.size(); i += 3) {
                 Triangle t{};
                 t.material = mesh.material;
-                glm::dvec2 lo(std::numeric_limits<double>::max()), hi(std::numeric_limits<double>::lowest());
                 for (int k = 0; k < 3; ++k) {
                     const Vertex& v = mesh.vertices[mesh.indices[i + size_t(k)]];
                     t.p[k] = glm::dvec3(view * glm::dvec4(glm::dvec3(v.position), 1.0));
                     t.n[k] = glm::dmat3(view) * glm::dvec3(v.normal);
                     t.uv[k] = glm::dvec2(v.uv);
                     const glm::dvec4 clip = projection * glm::dvec4(t.p[k], 1.0);
-                    const glm::dvec2 pixel = (glm::dvec2(clip) / clip.w * 0.5 + 0.5) * glm::dvec2(width, height) - 0.5;
-                    lo = glm::min(lo, pixel);
-                    hi = glm::max(hi, pixel);
+                    t.screen[k] = (glm::dvec2(clip) / clip.w * 0.5 + 0.5) * glm::dvec2(width, height);
                 }
-                const int x0 = std::max(0, int(std::floor(lo.x)) - 1), x1 = std::min(int(width) - 1, int(std::ceil(hi.x)) + 1);
-                const int y0 = std::max(0, int(std::floor(lo.y)) - 1), y1 = std::min(int(height) - 1, int(std::ceil(hi.y)) + 1);
+                // Facing is per triangle, as the rasterizer decides it: seen from the eye
+                // (perspective) or along -Z (orthographic), not along each pixel's ray.
+                const glm::dvec3 toTriangle = orthographic_ ? glm::dvec3(0, 0, -1) : t.p[0];
+                if (cullBack && glm::dot(glm::cross(t.p[1] - t.p[0], t.p[2] - t.p[0]), toTriangle) > 0.0) continue;
+                const glm::dvec2 lo = glm::min(glm::min(t.screen[0], t.screen[1]), t.screen[2]);
+                const glm::dvec2 hi = glm::max(glm::max(t.screen[0], t.screen[1]), t.screen[2]);
+                const int x0 = std::max(0, int(std::floor(lo.x)) - 1), x1 = std::min(int(width) - 1, int(std::ceil(hi.x)));
+                const int y0 = std::max(0, int(std::floor(lo.y)) - 1), y1 = std::min(int(height) - 1, int(std::ceil(hi.y)));
                 for (int y = y0; y <= y1; ++y)
                     for (int x = x0; x <= x1; ++x) bins_[size_t(y) * width + size_t(x)].push_back(uint32_t(triangles_.size()));
                 triangles_.push_back(t);
@@ -102,55 +106,56 @@ public:
         }
     }
 
-    // What the ray through pixel (x, y) at `offset` from its center sees (|offset| < 1 px).
-    Hit castAt(uint32_t x, uint32_t y, glm::dvec2 offset = glm::dvec2(0.0)) const {
-        const glm::dvec2 center = glm::dvec2(x, y) + 0.5 + offset;
-        const Ray centerRay = ray(center);
+    // The nearest surface the ray through the center of pixel (x, y) meets.
+    Hit castPixel(uint32_t x, uint32_t y) const {
+        const Ray centerRay = ray(glm::dvec2(x, y) + 0.5);
         const Triangle* nearest = nullptr;
-        PlaneHit best{std::numeric_limits<double>::max(), 0, 0};
+        double nearestS = std::numeric_limits<double>::max();
         for (const uint32_t index : bins_[size_t(y) * width_ + x]) {
             const Triangle& t = triangles_[index];
-            if (cullBack_ && glm::dot(glm::cross(t.p[1] - t.p[0], t.p[2] - t.p[0]), centerRay.direction) > 0.0) continue;
             const std::optional<PlaneHit> plane = intersectPlane(t, centerRay);
             // A hair of slack so that shared edges are never missed by both sides.
             constexpr double slack = 1e-12;
-            if (!plane || plane->b1 < -slack || plane->b2 < -slack || plane->b1 + plane->b2 > 1.0 + slack ||
-                plane->s <= 0.0 || plane->s >= best.s)
-                continue;
-            nearest = &t;
-            best = *plane;
-        }
-        if (!nearest) return {};
-        Hit hit = shade(*nearest, centerRay, best);
-        // How fast depth and normal change over the triangle's plane per pixel, from an
-        // eighth of a pixel away (a whole one may leave a grazing plane's visible side).
-        constexpr double step = 0.125;
-        for (const glm::dvec2 direction : {glm::dvec2(1, 0), glm::dvec2(0, 1)}) {
-            const Ray stepRay = ray(center + step * direction);
-            const std::optional<PlaneHit> plane = intersectPlane(*nearest, stepRay);
-            if (!plane || plane->s <= 0.0) {
-                hit.depthSlope = hit.normalSlope = std::numeric_limits<double>::infinity();
-                continue;
+            if (plane && plane->b1 >= -slack && plane->b2 >= -slack && plane->b1 + plane->b2 <= 1.0 + slack &&
+                plane->s > 0.0 && plane->s < nearestS) {
+                nearest = &t;
+                nearestS = plane->s;
             }
-            const Hit next = shade(*nearest, stepRay, *plane);
-            hit.depthSlope = std::max(hit.depthSlope, std::abs(next.depth() - hit.depth()) / step);
-            for (int c = 0; c < 3; ++c)
-                hit.normalSlope = std::max(hit.normalSlope, std::abs(next.normal[c] - hit.normal[c]) / step);
         }
-        return hit;
+        return nearest ? evaluate(*nearest, x, y) : Hit{};
     }
 
     std::vector<Hit> cast() const {
         std::vector<Hit> hits(size_t(width_) * height_);
         for (uint32_t y = 0; y < height_; ++y)
-            for (uint32_t x = 0; x < width_; ++x) hits[size_t(y) * width_ + x] = castAt(x, y);
+            for (uint32_t x = 0; x < width_; ++x) hits[size_t(y) * width_ + x] = castPixel(x, y);
         return hits;
+    }
+
+    // Every triangle whose projection comes within `radius` pixels of the center of pixel
+    // (x, y), evaluated there on its plane: the surfaces a rasterizer that samples up to
+    // `radius` away from the center (snapped vertices) may show at that pixel.
+    std::vector<Hit> nearbySurfaces(uint32_t x, uint32_t y, double radius) const {
+        std::vector<Hit> hits;
+        const glm::dvec2 center = glm::dvec2(x, y) + 0.5;
+        for (const uint32_t index : bins_[size_t(y) * width_ + x]) {
+            const Triangle& t = triangles_[index];
+            if (!inside(t, center) && edgeDistance(t, center) > radius) continue;
+            if (Hit hit = evaluate(t, x, y); hit.covered) hits.push_back(hit);
+        }
+        return hits;
+    }
+
+    // The center of pixel (x, y) is within `radius` pixels of an edge of the triangle it sees.
+    bool nearEdge(const Hit& hit, uint32_t x, uint32_t y, double radius) const {
+        return hit.covered && edgeDistance(triangles_[hit.triangle], glm::dvec2(x, y) + 0.5) <= radius;
     }
 
 private:
     struct Triangle {
         glm::dvec3 p[3], n[3];
         glm::dvec2 uv[3];
+        glm::dvec2 screen[3];  // pixel units, (0, 0) the top-left corner of the image
         uint32_t material;
     };
     struct Ray {
@@ -179,26 +184,68 @@ private:
         if (std::abs(det) < 1e-300) return std::nullopt;
         const glm::dvec3 tv = ray.origin - t.p[0];
         const glm::dvec3 qv = glm::cross(tv, e1);
-        return PlaneHit{glm::dot(e2, qv) / det, glm::dot(tv, pv) / det, glm::dot(ray.direction, qv) / det};
+        const double s = glm::dot(e2, qv) / det;
+        if (s <= 0.0) return std::nullopt;
+        return PlaneHit{s, glm::dot(tv, pv) / det, glm::dot(ray.direction, qv) / det};
     }
 
-    Hit shade(const Triangle& t, const Ray& ray, const PlaneHit& plane) const {
-        const double b0 = 1.0 - plane.b1 - plane.b2;
+    static double cross2(glm::dvec2 a, glm::dvec2 b) { return a.x * b.y - a.y * b.x; }
+    static bool inside(const Triangle& t, glm::dvec2 p) {
+        double sides[3];
+        for (int k = 0; k < 3; ++k) sides[k] = cross2(t.screen[(k + 1) % 3] - t.screen[k], p - t.screen[k]);
+        return (sides[0] >= 0 && sides[1] >= 0 && sides[2] >= 0) || (sides[0] <= 0 && sides[1] <= 0 && sides[2] <= 0);
+    }
+    static double edgeDistance(const Triangle& t, glm::dvec2 p) {
+        double distance = std::numeric_limits<double>::max();
+        for (int k = 0; k < 3; ++k) {
+            const glm::dvec2 a = t.screen[k], edge = t.screen[(k + 1) % 3] - a;
+            const double along = std::clamp(glm::dot(p - a, edge) / std::max(glm::dot(edge, edge), 1e-300), 0.0, 1.0);
+            distance = std::min(distance, glm::length(p - (a + along * edge)));
+        }
+        return distance;
+    }
+
+    std::optional<Hit> shade(const Triangle& t, glm::dvec2 pixel) const {
+        const Ray r = ray(pixel);
+        const std::optional<PlaneHit> plane = intersectPlane(t, r);
+        if (!plane) return std::nullopt;
+        const double b0 = 1.0 - plane->b1 - plane->b2;
         Hit hit;
         hit.covered = true;
-        hit.position = ray.origin + plane.s * ray.direction;
-        hit.normal = glm::normalize(b0 * t.n[0] + plane.b1 * t.n[1] + plane.b2 * t.n[2]);
+        hit.position = r.origin + plane->s * r.direction;
+        hit.normal = glm::normalize(b0 * t.n[0] + plane->b1 * t.n[1] + plane->b2 * t.n[2]);
         const glm::dvec3 toEye = orthographic_ ? glm::dvec3(0, 0, 1) : -hit.position;
         if (glm::dot(hit.normal, toEye) < 0.0) hit.normal = -hit.normal;
-        hit.uv = b0 * t.uv[0] + plane.b1 * t.uv[1] + plane.b2 * t.uv[2];
+        hit.uv = b0 * t.uv[0] + plane->b1 * t.uv[1] + plane->b2 * t.uv[2];
         hit.material = t.material;
+        hit.triangle = uint32_t(&t - triangles_.data());
         return hit;
+    }
+
+    // The triangle's attributes at the center of pixel (x, y), and how fast they change.
+    Hit evaluate(const Triangle& t, uint32_t x, uint32_t y) const {
+        const glm::dvec2 center = glm::dvec2(x, y) + 0.5;
+        std::optional<Hit> hit = shade(t, center);
+        if (!hit) return {};
+        // From an eighth of a pixel away: a whole one may leave a grazing plane's visible side.
+        constexpr double step = 0.125;
+        for (const glm::dvec2 direction : {glm::dvec2(1, 0), glm::dvec2(0, 1)}) {
+            const std::optional<Hit> next = shade(t, center + step * direction);
+            if (!next) {
+                hit->depthSlope = hit->normalSlope = std::numeric_limits<double>::infinity();
+                continue;
+            }
+            hit->depthSlope = std::max(hit->depthSlope, std::abs(next->depth() - hit->depth()) / step);
+            for (int c = 0; c < 3; ++c)
+                hit->normalSlope = std::max(hit->normalSlope, std::abs(next->normal[c] - hit->normal[c]) / step);
+        }
+        return *hit;
     }
 
     uint32_t width_, height_;
     bool cullBack_, orthographic_;
     glm::dmat4 inverseProjection_;
-    std::vector<Triangle> triangles_;
+    std::vector<Triangle> triangles_;  // those the rasterizer may draw (culling applied)
     std::vector<std::vector<uint32_t>> bins_;
 };
 
@@ -262,12 +309,12 @@ protected:
     RayCaster reference(bool cullBack) const { return RayCaster(scene, inputs.camera, width, height, cullBack); }
 
     // Compares a frame with the ray-cast reference of the current camera. A pixel passes
-    // when it matches the exact result at its center, or, where that changes abruptly (a
-    // silhouette, a grazing facet), at a point within tolerance.sampleOffset of the center.
+    // when it matches the exact result at its center, or, at an edge, that of a triangle
+    // (or the background) within tolerance.sampleOffset of the center.
     void expectMatches(const GBufferImages& images, const RayCaster& caster, const Tolerances& tolerance = {}) {
         const bool orthographic = inputs.camera.projection == Camera::Projection::Orthographic;
         double worstNormal = 0, worstDepth = 0, worstAlbedo = 0;
-        uint32_t covered = 0, offCenter = 0;
+        uint32_t covered = 0, nearEdges = 0;
         for (uint32_t y = 0; y < height; ++y) {
             for (uint32_t x = 0; x < width; ++x) {
                 const size_t i = size_t(y) * width + x;
@@ -287,8 +334,9 @@ protected:
                 const auto errorsAgainst = [&](const Hit& hit) -> std::optional<Errors> {
                     if (hit.covered != gpuCovered) return std::nullopt;
                     if (!hit.covered) return Errors{0, 0, 0};
-                    const glm::dvec3 toEye = orthographic ? glm::dvec3(0, 0, 1) : -hit.position;
-                    if (glm::dot(glm::dvec3(n), toEye) <= 0.0) return std::nullopt;
+                    // Facing the eye, up to half-float rounding at grazing pixels.
+                    const glm::dvec3 toEye = orthographic ? glm::dvec3(0, 0, 1) : glm::normalize(-hit.position);
+                    if (glm::dot(glm::dvec3(n), toEye) < -tolerance.normal) return std::nullopt;
                     Errors e{0, std::abs(d - hit.depth()) / hit.depth(), 0};
                     const glm::dvec3 albedo = expectedAlbedo(scene, hit);
                     for (int c = 0; c < 3; ++c) {
@@ -305,13 +353,16 @@ protected:
                         return std::nullopt;
                     return e;
                 };
-                const Hit center = caster.castAt(x, y);
+                const Hit center = caster.castPixel(x, y);
                 std::optional<Errors> errors = errorsAgainst(center);
-                // 16 directions: any edge within 0.98 sampleOffset of the center has a sample beyond it.
-                for (int k = 0; k < 16 && !errors; ++k) {
-                    const double angle = k * std::numbers::pi / 8;
-                    errors = errorsAgainst(caster.castAt(x, y, tolerance.sampleOffset * glm::dvec2(std::cos(angle), std::sin(angle))));
-                    offCenter += errors.has_value();
+                if (!errors) {
+                    // Within sampleOffset of an edge the rasterizer may show no surface
+                    // or a neighbouring one.
+                    if (!gpuCovered && caster.nearEdge(center, x, y, tolerance.sampleOffset)) errors = Errors{0, 0, 0};
+                    if (gpuCovered)
+                        for (const Hit& nearby : caster.nearbySurfaces(x, y, tolerance.sampleOffset))
+                            if ((errors = errorsAgainst(nearby))) break;
+                    nearEdges += errors.has_value();
                 }
                 ASSERT_TRUE(errors) << "at (" << x << ", " << y << "): GPU normal (" << n.x << ", " << n.y << ", " << n.z
                                     << ", " << n.w << ") depth " << d << ", exact at the center: covered " << center.covered
@@ -322,10 +373,10 @@ protected:
                 worstAlbedo = std::max(worstAlbedo, errors->albedo);
             }
         }
-        std::printf("%u covered pixels, %u matched off center; worst normal %.2e, relative depth %.2e, albedo %.2e\n",
-                    covered, offCenter, worstNormal, worstDepth, worstAlbedo);
+        std::printf("%u covered pixels, %u matched only at an edge; worst normal %.2e, relative depth %.2e, albedo %.2e\n",
+                    covered, nearEdges, worstNormal, worstDepth, worstAlbedo);
         EXPECT_GT(covered, width * height / 8) << "the scene hardly shows: the test would prove little";
-        EXPECT_LE(offCenter, (width + height) / 4) << "too many pixels match only off center";
+        EXPECT_LE(nearEdges, (width + height) / 4) << "too many pixels match only at an edge";
     }
 
     glm::vec3 randomUnit() {

@@ -504,7 +504,7 @@ TEST_F(LightingTest, CostScalesLinearly) {
     };
     nlohmann::json oneLight = nlohmann::json::array({testLights()[0]});
     for (const auto& [what, key, values] : {std::tuple{"delta lights", "lights", std::vector<int>{1, 2, 4, 8, 16, 24, 32}},
-                                            std::tuple{"env samples", "env_samples", std::vector<int>{1, 2, 4, 8, 16, 32, 64}}}) {
+                                            std::tuple{"env samples", "env_samples", std::vector<int>{1, 2, 4, 8, 16, 32, 48, 64}}}) {
         for (const char* type : {"Shade", "WarpedLighting"}) {
             std::vector<double> x, y;
             std::printf("%s, %s:", type, what);

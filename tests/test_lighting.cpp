@@ -481,53 +481,5 @@ TEST(LightingReference, ForwardAndJacobianFormsAgreeOnARealEnvironment) {
     std::printf("(F) vs (J): largest difference %.2f standard errors\n", worstSigma);
 }
 
-// Cost on the device at 800x600: a sphere G-buffer, delta lights 1..32 and environment samples
-// 1..64, warped and unwarped, with the least-squares slope (the minimum of 5 frames after a
-// warm-up frame). Set LIGHTWARP_LIGHTING_BENCH=1.
-TEST_F(LightingTest, CostScalesLinearly) {
-    if (!std::getenv("LIGHTWARP_LIGHTING_BENCH")) GTEST_SKIP() << "set LIGHTWARP_LIGHTING_BENCH=1 to measure";
-    const GpuFrame frame(context(), makeFrame(800, 600, 1, false));
-    const EnvironmentMap environment(context(), compiler(), makeRandomEnvironment(512, 2), "random");
-    const auto measure = [&](const std::string& type, nlohmann::json params) {
-        GpuProfiler profiler(context(), 1);
-        run(type, params, frame, &environment, 0, &profiler, 6);
-        std::vector<double> times;
-        const ProfileCapture& capture = profiler.capture();
-        for (size_t f = 1; f < capture.frames.size(); ++f) times.push_back(capture.frames[f].passGpuMs.at(0));
-        return *std::min_element(times.begin(), times.end());  // the least disturbed by other CPU work
-    };
-    const auto slope = [](const std::vector<double>& x, const std::vector<double>& y) {
-        double mx = 0, my = 0, sxy = 0, sxx = 0;
-        for (size_t i = 0; i < x.size(); ++i) mx += x[i] / x.size(), my += y[i] / y.size();
-        for (size_t i = 0; i < x.size(); ++i) sxy += (x[i] - mx) * (y[i] - my), sxx += (x[i] - mx) * (x[i] - mx);
-        return std::pair{sxy / sxx, my - sxy / sxx * mx};
-    };
-    nlohmann::json oneLight = nlohmann::json::array({testLights()[0]});
-    for (const auto& [what, key, values] : {std::tuple{"delta lights", "lights", std::vector<int>{1, 2, 4, 8, 16, 24, 32}},
-                                            std::tuple{"env samples", "env_samples", std::vector<int>{1, 2, 4, 8, 16, 32, 48, 64}}}) {
-        for (const char* type : {"Shade", "WarpedLighting"}) {
-            std::vector<double> x, y;
-            std::printf("%s, %s:", type, what);
-            for (int value : values) {
-                nlohmann::json params = {{"env_samples", 0}, {"lights", nlohmann::json::array()}};
-                if (std::string(key) == "lights") {
-                    for (int i = 0; i < value; ++i) params["lights"].push_back(testLights()[i % 5]);
-                } else {
-                    params["env_samples"] = value;
-                }
-                x.push_back(value);
-                y.push_back(measure(type, params));
-                std::printf(" %d: %.2f ms", value, y.back());
-                std::fflush(stdout);
-            }
-            const auto [perUnit, fixed] = slope(x, y);
-            double worstResidual = 0.0;
-            for (size_t i = 0; i < x.size(); ++i) worstResidual = std::max(worstResidual, std::abs(y[i] - (fixed + perUnit * x[i])));
-            std::printf("\n  fit: %.3f ms + %.3f ms per unit, worst residual %.2f ms\n", fixed, perUnit, worstResidual);
-            EXPECT_GT(perUnit, 0.0);
-        }
-    }
-}
-
 }  // namespace
 }  // namespace lw

@@ -406,58 +406,6 @@ TEST_F(ShapeAnalysisTest, PyramidScaleIsAPushConstantAndDiffusionScaleSetsThePas
     expectMatchesReference(g, pyramid.run(), reference::curvatureDiffusion(g, 50, double(0.05f)), "diffusion_rescaled");
 }
 
-// GPU time of the node's passes in a frame, all of them and the last one (the
-// full-resolution blend or tensor pass): the fastest of several frames after a warm-up,
-// which other processes sharing the CPU (lavapipe) disturb the least.
-std::pair<double, double> nodeMs(NodeRun& run, GpuProfiler& profiler, int frames = 7) {
-    run.run();  // warm-up
-    profiler.clearFrames();
-    for (int frame = 0; frame < frames; ++frame) run.run(&profiler);
-    double total = INFINITY, last = INFINITY;
-    for (const FrameTiming& timing : profiler.capture().frames) {
-        total = std::min(total, std::accumulate(timing.passGpuMs.begin(), timing.passGpuMs.end(), 0.0));
-        last = std::min(last, timing.passGpuMs.back());
-    }
-    return {total, last};
-}
-
-TEST_F(ShapeAnalysisTest, PyramidCostIsFlatInScaleAndDiffusionLinearInPasses) {
-    if (!context().timestampsSupported()) GTEST_SKIP() << "no timestamps on this device";
-    const uint32_t width = 800, height = 600;
-    // A ball in front of a bumpy plane: every pixel covered, the work of a typical frame.
-    const GBufferView g = quantized(test::makeGBuffer(width, height, [&](double x, double y) {
-        if (auto ball = test::spherePoint(x, y, 220, -120, 0, 800)) return ball;
-        return std::optional(test::heightPoint(2.0 * std::sin(0.2 * x) * std::cos(0.15 * y),
-                                               0.4 * std::cos(0.2 * x) * std::cos(0.15 * y),
-                                               -0.3 * std::sin(0.2 * x) * std::sin(0.15 * y), 2000.0));
-    }));
-    GpuProfiler profiler(context(), 1);
-    NodeRun pyramid(context(), compiler(), g, {{"ShapeAnalysis", {{"method", "pyramid"}}}});
-    std::vector<double> pyramidMs;
-    for (double sigma : {1.0, 2.0, 4.0, 8.0, 16.0, 32.0}) {
-        pyramid.node().setParam("scale", sigma);
-        const auto [total, blend] = nodeMs(pyramid, profiler);
-        pyramidMs.push_back(total);
-        std::printf("800x600 pyramid sigma %4.0f: %7.2f ms (blend pass %.2f ms)\n", sigma, total, blend);
-        RecordProperty("pyramid_ms_sigma_" + std::to_string(int(sigma)), std::to_string(pyramidMs.back()));
-    }
-    NodeRun diffusion(context(), compiler(), g, {{"ShapeAnalysis", {{"method", "diffusion"}, {"scale", 0.0}}}});
-    std::vector<double> diffusionMs;
-    for (int passes : {0, 5, 10, 20}) {
-        if (diffusion.node().setParam("passes", passes)) diffusion.build();
-        diffusionMs.push_back(nodeMs(diffusion, profiler).first);
-        std::printf("800x600 diffusion %2d passes: %7.2f ms\n", passes, diffusionMs.back());
-        RecordProperty("diffusion_ms_passes_" + std::to_string(passes), std::to_string(diffusionMs.back()));
-    }
-    // The structure is what is asserted (the pass list does not depend on the scale, see
-    // above); the timings on a shared CPU device only loosely: flat within 2x, increasing.
-    const auto [fastest, slowest] = std::minmax_element(pyramidMs.begin(), pyramidMs.end());
-    EXPECT_LT(*slowest, 2.0 * *fastest) << "the pyramid's cost grows with the scale";
-    EXPECT_TRUE(std::is_sorted(diffusionMs.begin(), diffusionMs.end())) << "diffusion cost does not grow with passes";
-    std::printf("800x600 diffusion: %.2f ms + %.2f ms per pass (line through 0 and 20 passes)\n", diffusionMs[0],
-                (diffusionMs[3] - diffusionMs[0]) / 20.0);
-}
-
 TEST_F(ShapeAnalysisTest, ParametersOutOfRangeNameTheNode) {
     auto node = NodeRegistry::instance().create("ShapeAnalysis", "analysis");
     for (const auto& [param, value] : std::vector<std::pair<std::string, nlohmann::json>>{

@@ -53,10 +53,10 @@ void buildMips(const Context& context, ShaderCompiler& compiler, const Image& im
                     imageBarrier(image.handle(), image.aspect(), kMipWritten, kMipRead, level - 1, 1);
                 pipelineBarrier(cmd, &written, 1);
             }
-            downsample.dispatch(cmd, arena,
-                                {DescriptorResource::storageImage("source", image.mipView(level - 1), image.format()),
-                                 DescriptorResource::storageImage("destination", image.mipView(level), image.format())},
-                                std::max(1u, image.width() >> level), std::max(1u, image.height() >> level));
+            downsample.dispatchBytes(cmd, arena,
+                                     {DescriptorResource::storageImage("source", image.mipView(level - 1), image.format()),
+                                      DescriptorResource::storageImage("destination", image.mipView(level), image.format())},
+                                     nullptr, 0, std::max(1u, image.width() >> level), std::max(1u, image.height() >> level), 1);
         }
         // Every level was last touched by a compute dispatch (the last one written, the others read).
         const VkImageMemoryBarrier2 ready = imageBarrier(image.handle(), image.aspect(), kMipWritten, kReadyToSample);

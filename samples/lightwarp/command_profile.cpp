@@ -166,9 +166,9 @@ public:
                           b.createImage("target", {ImageSize::relative(1.0f), VK_FORMAT_R16G16B16A16_SFLOAT}, ResourceUse::StorageWrite);
                       },
                       [this](PassContext& ctx) {
-                          copyPipeline_->dispatch(ctx.cmd(), ctx.descriptors(),
-                                                  {ctx.storageImage("source", "source"), ctx.storageImage("target", "target")},
-                                                  ctx.outputExtent().width, ctx.outputExtent().height);
+                          copyPipeline_->dispatchBytes(ctx.cmd(), ctx.descriptors(),
+                                                       {ctx.storageImage("source", "source"), ctx.storageImage("target", "target")},
+                                                       nullptr, 0, ctx.outputExtent().width, ctx.outputExtent().height, 1);
                       });
         graph.markOutput("target");
         return run(graph).point.passes.front().stats.median;

@@ -87,15 +87,12 @@ public:
     const ShaderReflection& reflection() const { return layout_.reflection(); }
 
     // Binds the pipeline and its resources, pushes constants, and dispatches enough
-    // workgroups to cover width x height x depth invocations.
+    // workgroups to cover width x height x depth invocations. A shader without push
+    // constants goes through dispatchBytes(..., nullptr, 0, ...).
     template <class PushConstants>
     void dispatch(VkCommandBuffer cmd, DescriptorArena& arena, const std::vector<DescriptorResource>& resources,
                   const PushConstants& constants, uint32_t width, uint32_t height, uint32_t depth = 1) const {
         dispatchBytes(cmd, arena, resources, &constants, sizeof constants, width, height, depth);
-    }
-    void dispatch(VkCommandBuffer cmd, DescriptorArena& arena, const std::vector<DescriptorResource>& resources,
-                  uint32_t width, uint32_t height, uint32_t depth = 1) const {
-        dispatchBytes(cmd, arena, resources, nullptr, 0, width, height, depth);
     }
     void dispatchBytes(VkCommandBuffer cmd, DescriptorArena& arena, const std::vector<DescriptorResource>& resources,
                        const void* constants, uint32_t constantsSize, uint32_t width, uint32_t height,

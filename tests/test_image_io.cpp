@@ -1,7 +1,6 @@
 // Image loading (limits, conversion to linear RGBA, clamping), writing, lat-long checks
 // and the procedural sky.
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <array>
@@ -15,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "gpu_test.hpp"
 #include "lightwarp/error.hpp"
 #include "lightwarp/image_io.hpp"
 
@@ -23,12 +23,6 @@ namespace fs = std::filesystem;
 namespace {
 
 // Fresh inputs every run; the seed is printed so a failure can be replayed.
-std::mt19937_64 freshRng() {
-    const uint64_t seed = std::random_device{}() * 0x100000000ull + std::random_device{}();
-    std::printf("random seed %llu\n", static_cast<unsigned long long>(seed));
-    return std::mt19937_64(seed);
-}
-
 std::string errorMessageOf(const std::function<void()>& action) {
     try {
         action();
@@ -82,14 +76,7 @@ std::string radianceFile(const RgbeImage& image) {
 
 class ImageIo : public ::testing::Test {
 protected:
-    void SetUp() override {
-        directory_ = fs::temp_directory_path() /
-                     ("lightwarp_test_image_io_" + std::to_string(::getpid()) + "_" +
-                      ::testing::UnitTest::GetInstance()->current_test_info()->name());
-        fs::remove_all(directory_);
-        fs::create_directories(directory_);
-    }
-    void TearDown() override { fs::remove_all(directory_); }
+    void SetUp() override { directory_ = lw::test::makeTempDir("lightwarp-image-io"); }
     fs::path directory_;
 };
 
@@ -104,7 +91,7 @@ std::array<float, 4> expectedRgba(const float* sample, uint32_t channels, const 
 }
 
 TEST_F(ImageIo, Float32ExrRoundTripsExactly) {
-    auto rng = freshRng();
+    std::mt19937_64 rng(lw::test::freshSeed());
     std::uniform_real_distribution<float> radiance(0.0f, 1000.0f);
     for (uint32_t channels = 1; channels <= 4; ++channels) {
         const uint32_t width = 1 + rng() % 64, height = 1 + rng() % 64;
@@ -127,7 +114,7 @@ TEST_F(ImageIo, Float32ExrRoundTripsExactly) {
 }
 
 TEST_F(ImageIo, HalfExrRoundTripsWithinHalfPrecision) {
-    auto rng = freshRng();
+    std::mt19937_64 rng(lw::test::freshSeed());
     // Within the normal half range, where rounding is at most 2^-11 relative.
     std::uniform_real_distribution<float> exponent(-10.0f, 15.0f);
     const uint32_t width = 2 + rng() % 100, height = 1 + rng() % 50;
@@ -147,7 +134,7 @@ TEST_F(ImageIo, HalfExrRoundTripsWithinHalfPrecision) {
 }
 
 TEST_F(ImageIo, PngRoundTripsWithinQuantization) {
-    auto rng = freshRng();
+    std::mt19937_64 rng(lw::test::freshSeed());
     // Some values outside [0, 1] and NaN, which the writer clamps (NaN to 0).
     std::uniform_real_distribution<float> display(-0.2f, 1.2f);
     for (uint32_t channels = 1; channels <= 4; ++channels) {
@@ -175,7 +162,7 @@ TEST_F(ImageIo, PngRoundTripsWithinQuantization) {
 }
 
 TEST_F(ImageIo, Rgba8PngRoundTripsExactly) {
-    auto rng = freshRng();
+    std::mt19937_64 rng(lw::test::freshSeed());
     const uint32_t width = 1 + rng() % 64, height = 1 + rng() % 64;
     std::vector<uint8_t> rgba(size_t{width} * height * 4);
     for (uint8_t& value : rgba) value = static_cast<uint8_t>(rng() & 0xff);
@@ -192,7 +179,7 @@ TEST_F(ImageIo, Rgba8PngRoundTripsExactly) {
 }
 
 TEST_F(ImageIo, JpegDropsAlphaAndKeepsColourClose) {
-    auto rng = freshRng();
+    std::mt19937_64 rng(lw::test::freshSeed());
     std::uniform_real_distribution<float> display(0.1f, 0.9f);
     const float color[4] = {display(rng), display(rng), display(rng), display(rng)};
     const uint32_t width = 32, height = 16;
@@ -210,7 +197,7 @@ TEST_F(ImageIo, JpegDropsAlphaAndKeepsColourClose) {
 }
 
 TEST_F(ImageIo, NanNegativeAndInfiniteValuesAreClampedAndCounted) {
-    auto rng = freshRng();
+    std::mt19937_64 rng(lw::test::freshSeed());
     std::uniform_real_distribution<float> radiance(0.0f, 100.0f);
     const float inf = std::numeric_limits<float>::infinity();
     const float specials[] = {std::nanf(""), -1e-6f, -5.0f, -inf, inf};
@@ -237,7 +224,7 @@ TEST_F(ImageIo, NanNegativeAndInfiniteValuesAreClampedAndCounted) {
 }
 
 TEST_F(ImageIo, ReadsRadianceFilesTopRowFirst) {
-    auto rng = freshRng();
+    std::mt19937_64 rng(lw::test::freshSeed());
     const RgbeImage rgbe = randomRgbe(rng, 8 + rng() % 60, 1 + rng() % 30);
     const fs::path path = directory_ / "flat.hdr";
     writeBytes(path, radianceFile(rgbe));
@@ -255,7 +242,7 @@ TEST_F(ImageIo, ReadsRadianceFilesTopRowFirst) {
 }
 
 TEST_F(ImageIo, TruncatedFilesThrowNamingTheFile) {
-    auto rng = freshRng();
+    std::mt19937_64 rng(lw::test::freshSeed());
     const fs::path hdr = directory_ / "truncated.hdr";
     const std::string radiance = radianceFile(randomRgbe(rng, 64, 32));
     writeBytes(hdr, radiance.substr(0, radiance.size() / 2));
@@ -283,7 +270,7 @@ TEST_F(ImageIo, OversizedFilesFailTheLimitCheckBeforeReading) {
     expectErrorNaming(huge, [&] { lw::loadImageRGBA32F(huge); });
     EXPECT_NE(errorMessageOf([&] { lw::loadImageRGBA32F(huge); }).find("limit"), std::string::npos);
 
-    auto rng = freshRng();
+    std::mt19937_64 rng(lw::test::freshSeed());
     const uint32_t width = 8 + rng() % 60, height = 1 + rng() % 30;
     const fs::path small = directory_ / "small.hdr";
     writeBytes(small, radianceFile(randomRgbe(rng, width, height)));
@@ -294,7 +281,7 @@ TEST_F(ImageIo, OversizedFilesFailTheLimitCheckBeforeReading) {
 }
 
 TEST(RequireLatLong, AcceptsOnlyTwoToOneImages) {
-    auto rng = freshRng();
+    std::mt19937_64 rng(lw::test::freshSeed());
     for (int trial = 0; trial < 20; ++trial) {
         const uint32_t height = 1 + rng() % 4096;
         const uint32_t width = 2 * height + (trial % 2 == 0 ? 0 : 1 + rng() % 100) * (rng() % 2 ? 1 : -1);
@@ -348,7 +335,7 @@ TEST_F(ImageIo, FailedWritesThrowNamingThePathAndLeaveNoFile) {
 // ---------------------------------------------------------------------------------------
 
 TEST(ProceduralSky, HasTheDocumentedSunSkyAndGround) {
-    auto rng = freshRng();
+    std::mt19937_64 rng(lw::test::freshSeed());
     // Tall enough that the 2 degree horizon fade spans several rows.
     const uint32_t height = 512 + rng() % 512, width = 2 * height;
     const lw::ImageRGBA32F sky = lw::makeProceduralSky(width, height);

@@ -1,6 +1,5 @@
 // Timing statistics, the profile report writers and atomic file writes.
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -15,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "gpu_test.hpp"
 #include "lightwarp/atomic_file.hpp"
 #include "lightwarp/error.hpp"
 #include "lightwarp/profile_report.hpp"
@@ -25,12 +25,6 @@ namespace fs = std::filesystem;
 namespace {
 
 // Fresh inputs every run; the seed is printed so a failure can be replayed.
-std::mt19937_64 freshRng() {
-    const uint64_t seed = std::random_device{}() * 0x100000000ull + std::random_device{}();
-    std::printf("random seed %llu\n", static_cast<unsigned long long>(seed));
-    return std::mt19937_64(seed);
-}
-
 // The obvious sort-based computation that lw::summarize must agree with.
 // The mean is summed in the given order, as the order changes the rounding.
 lw::TimingStats referenceStats(std::vector<double> samples) {
@@ -65,21 +59,14 @@ std::string errorMessageOf(const std::function<void()>& action) {
 
 class ScratchDirectory : public ::testing::Test {
 protected:
-    void SetUp() override {
-        directory_ = fs::temp_directory_path() /
-                     ("lightwarp_test_reports_" + std::to_string(::getpid()) + "_" +
-                      ::testing::UnitTest::GetInstance()->current_test_info()->name());
-        fs::remove_all(directory_);
-        fs::create_directories(directory_);
-    }
-    void TearDown() override { fs::remove_all(directory_); }
+    void SetUp() override { directory_ = lw::test::makeTempDir("lightwarp-reports"); }
     fs::path directory_;
 };
 
 // ---------------------------------------------------------------------------------------
 
 TEST(Summarize, MatchesSortBasedComputationForOddAndEvenCounts) {
-    auto rng = freshRng();
+    std::mt19937_64 rng(lw::test::freshSeed());
     std::lognormal_distribution<double> milliseconds(0.0, 1.0);
     for (size_t count = 1; count <= 64; ++count) {
         std::vector<double> samples(count);
@@ -106,7 +93,7 @@ TEST(Summarize, RejectsEmptyAndNonFiniteSamples) {
 }
 
 TEST(FitLine, RecoversSlopeAndInterceptOfNoisyLines) {
-    auto rng = freshRng();
+    std::mt19937_64 rng(lw::test::freshSeed());
     std::uniform_real_distribution<double> slopeMagnitude(0.5, 5.0), intercept(-10.0, 10.0), xs(0.0, 100.0);
     std::normal_distribution<double> noise(0.0, 0.5);
     for (int line = 0; line < 20; ++line) {
@@ -140,7 +127,7 @@ TEST(FitLine, RecoversSlopeAndInterceptOfNoisyLines) {
 }
 
 TEST(FitLine, ExactLinesHaveR2One) {
-    auto rng = freshRng();
+    std::mt19937_64 rng(lw::test::freshSeed());
     std::uniform_real_distribution<double> coefficient(-100.0, 100.0), xs(-1000.0, 1000.0);
     for (int line = 0; line < 20; ++line) {
         const double slope = coefficient(rng), offset = coefficient(rng);
@@ -163,7 +150,7 @@ TEST(FitLine, ExactLinesHaveR2One) {
 }
 
 TEST(FitLine, UnrelatedNoiseHasR2NearZero) {
-    auto rng = freshRng();
+    std::mt19937_64 rng(lw::test::freshSeed());
     std::uniform_real_distribution<double> uniform(0.0, 1.0);
     std::vector<double> x(4000), y(4000);
     for (size_t i = 0; i < x.size(); ++i) {
@@ -236,7 +223,7 @@ std::vector<std::string> keysOf(const nlohmann::ordered_json& object) {
 }
 
 TEST(ProfileJson, HasTheDocumentedFieldsInOrder) {
-    auto rng = freshRng();
+    std::mt19937_64 rng(lw::test::freshSeed());
     for (int trial = 0; trial < 10; ++trial) {
         const lw::ProfileCapture capture = randomCapture(rng);
         // Through text and back, as a reader of the file sees it.
@@ -268,7 +255,7 @@ TEST(ProfileJson, HasTheDocumentedFieldsInOrder) {
 }
 
 TEST(ProfileJson, RejectsInconsistentCaptures) {
-    auto rng = freshRng();
+    std::mt19937_64 rng(lw::test::freshSeed());
     lw::ProfileCapture capture = randomCapture(rng);
 
     lw::ProfileCapture noFrames = capture;
@@ -329,7 +316,7 @@ std::vector<std::vector<std::string>> parseCsv(const std::string& text) {
 }
 
 TEST(ProfileCsv, HasOneRowPerPassThatParsesBack) {
-    auto rng = freshRng();
+    std::mt19937_64 rng(lw::test::freshSeed());
     for (int trial = 0; trial < 10; ++trial) {
         const lw::ProfileCapture capture = randomCapture(rng);
         const auto rows = parseCsv(lw::toCsv(capture));
@@ -349,7 +336,7 @@ TEST(ProfileCsv, HasOneRowPerPassThatParsesBack) {
 }
 
 TEST(ChromeTrace, HasOneGpuEventPerPassPerFrameAndNamedTracks) {
-    auto rng = freshRng();
+    std::mt19937_64 rng(lw::test::freshSeed());
     for (int trial = 0; trial < 10; ++trial) {
         const lw::ProfileCapture capture = randomCapture(rng);
         const auto trace = nlohmann::json::parse(lw::toChromeTrace(capture).dump());
@@ -411,7 +398,7 @@ std::string randomBytes(std::mt19937_64& rng, size_t size) {
 }
 
 TEST_F(AtomicFile, ReplacesTheTargetWhole) {
-    auto rng = freshRng();
+    std::mt19937_64 rng(lw::test::freshSeed());
     const fs::path target = directory_ / "report.bin";
     const std::string longer = randomBytes(rng, 100000 + rng() % 900000);
     lw::writeFileAtomically(target, longer);
@@ -488,7 +475,7 @@ TEST_F(AtomicFile, EnsureParentDirectoryCreatesMissingDirectories) {
 }
 
 TEST_F(AtomicFile, WriteJsonAtomicallyWritesParseableJson) {
-    auto rng = freshRng();
+    std::mt19937_64 rng(lw::test::freshSeed());
     const lw::ProfileCapture capture = randomCapture(rng);
     const fs::path target = directory_ / "profile.json";
     lw::writeJsonAtomically(target, lw::toJson(capture));

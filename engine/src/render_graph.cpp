@@ -6,6 +6,7 @@
 #include <set>
 #include <sstream>
 
+#include "lightwarp/barriers.hpp"
 #include "lightwarp/context.hpp"
 #include "lightwarp/error.hpp"
 #include "lightwarp/gpu_profiler.hpp"
@@ -800,17 +801,9 @@ void RenderGraph::appendBarrier(BarrierSink& sink, const PlannedBarrier& planned
     const PhysicalResource& physical = *physical_[physicalIndex];
     auto& batch = *static_cast<BarrierBatch*>(sink.batch);
     if (physical.isImage) {
-        VkImageMemoryBarrier2 barrier{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER_2};
-        barrier.srcStageMask = planned.srcStage;
-        barrier.srcAccessMask = planned.srcAccess;
-        barrier.dstStageMask = planned.dstStage;
-        barrier.dstAccessMask = planned.dstAccess;
-        barrier.oldLayout = planned.oldLayout;
-        barrier.newLayout = planned.newLayout;
-        barrier.srcQueueFamilyIndex = barrier.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-        barrier.image = physical.image->handle();
-        barrier.subresourceRange = {physical.image->aspect(), 0, VK_REMAINING_MIP_LEVELS, 0, 1};
-        batch.images.push_back(barrier);
+        batch.images.push_back(imageBarrier(physical.image->handle(), physical.image->aspect(),
+                                            {planned.srcStage, planned.srcAccess, planned.oldLayout},
+                                            {planned.dstStage, planned.dstAccess, planned.newLayout}));
     } else {
         VkBufferMemoryBarrier2 barrier{VK_STRUCTURE_TYPE_BUFFER_MEMORY_BARRIER_2};
         barrier.srcStageMask = planned.srcStage;

@@ -1,6 +1,7 @@
 // `lightwarp graph`: the node types, a graph as JSON, or its compiled render graph as DOT.
 #include <cstdio>
 #include <iostream>
+#include <sstream>
 
 #include "commands.hpp"
 #include "default_graph.hpp"
@@ -14,6 +15,12 @@
 namespace lw::cli {
 namespace {
 
+std::string compact(double value) {
+    std::ostringstream text;
+    text << value;
+    return text.str();
+}
+
 void printNodeTypes() {
     for (const NodeTypeInfo* info : NodeRegistry::instance().types()) {
         std::printf("%s: %s\n", info->type.c_str(), info->description.c_str());
@@ -23,7 +30,7 @@ void printNodeTypes() {
         for (const ParamInfo& param : info->params) {
             std::string range;
             if (param.min || param.max)
-                range = " [" + (param.min ? std::to_string(*param.min) : "") + ", " + (param.max ? std::to_string(*param.max) : "") + "]";
+                range = " [" + (param.min ? compact(*param.min) : "") + ", " + (param.max ? compact(*param.max) : "") + "]";
             for (const std::string& choice : param.choices) range += (range.empty() ? " " : "|") + choice;
             std::printf("  param %-14s %s = %s%s: %s\n", param.name.c_str(), paramTypeName(param.type),
                         param.defaultValue.dump().c_str(), range.c_str(), param.description.c_str());

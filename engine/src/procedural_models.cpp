@@ -82,8 +82,11 @@ struct BumpOctave {
 };
 constexpr std::array<BumpOctave, 2> bumpOctaves{{{0.06f, 6.0f, {0.3f, 0.7f, 1.1f}}, {0.015f, 24.0f, {0.5f, 1.3f, 0.2f}}}};
 
-Mesh bumpyMesh() {
-    return parametricGrid(512, 256, [](float u, float v) {
+// Grid sizes: the named models are fine enough for the curvature tests; the default
+// scene uses coarser grids (normals stay analytic) because a software rasterizer pays
+// per triangle, and sub-pixel triangles add nothing to an 800x600 image.
+Mesh bumpyMesh(uint32_t uSegments = 512, uint32_t vSegments = 256) {
+    return parametricGrid(uSegments, vSegments, [](float u, float v) {
         const glm::vec3 d = direction(u, v);
         float radius = 1.0f;
         glm::vec3 gradient(0.0f);  // of r as a function of Cartesian d
@@ -103,8 +106,8 @@ Mesh bumpyMesh() {
     });
 }
 
-Mesh torusMesh(float major, float minor) {
-    return parametricGrid(256, 128, [=](float u, float v) {
+Mesh torusMesh(float major, float minor, uint32_t uSegments = 256, uint32_t vSegments = 128) {
+    return parametricGrid(uSegments, vSegments, [=](float u, float v) {
         // The tube angle runs a full turn from the top of the tube, like a polar angle.
         const glm::vec2 tubeAngle = circle(v);
         const glm::vec3 tube = tubeAngle.y * around(u) + glm::vec3(0.0f, tubeAngle.x, 0.0f);
@@ -166,7 +169,7 @@ Scene defaultComposition() {
     const glm::mat4 ball = glm::scale(glm::translate(glm::mat4(1.0f), ballCenter), glm::vec3(0.8f));
     const glm::mat4 ring = glm::rotate(glm::translate(glm::mat4(1.0f), ballCenter), glm::radians(20.0f), glm::vec3(1, 0, 0));
     const glm::mat4 pedestal = glm::translate(glm::mat4(1.0f), glm::vec3(0.0f, -0.9f, 0.0f));
-    return sceneOf({transformed(bumpyMesh(), ball, 0), transformed(torusMesh(1.2f, 0.12f), ring, 1),
+    return sceneOf({transformed(bumpyMesh(256, 128), ball, 0), transformed(torusMesh(1.2f, 0.12f, 192, 24), ring, 1),
                     transformed(cylinderMesh(0.3f, 0.6f), pedestal, 2)},
                    {Material{{0.85f, 0.82f, 0.78f, 1.0f}, -1, 0.0f, 0.4f},
                     Material{{0.9f, 0.55f, 0.35f, 1.0f}, -1, 0.0f, 0.3f},

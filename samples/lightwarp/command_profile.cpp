@@ -256,19 +256,27 @@ void addTargets(SweepReport& report) {
         }
     }
     if (report.sweep == "lights" || report.sweep == "env_samples") {
+        // The lighting node's own cost: the frame total also carries the G-buffer, whose
+        // noise on a shared machine is larger than the effect measured here.
         const SweepSeries* warped = findSeries(report, "warped");
         const SweepSeries* unwarped = findSeries(report, "unwarped");
-        if (warped && unwarped && warped->fit() && unwarped->fit()) {
-            const double ratio = warped->fit()->slope / unwarped->fit()->slope;
+        auto nodeFit = [](const SweepSeries& series, const std::string& node) {
+            std::vector<double> x, y;
+            for (const SweepPoint& p : series.points) x.push_back(p.value), y.push_back(groupMs(p, node));
+            return fitLine(x, y);
+        };
+        if (warped && unwarped && warped->points.size() >= 2 && unwarped->points.size() >= 2) {
+            const LineFit w = nodeFit(*warped, "lighting"), u = nodeFit(*unwarped, "unwarped");
             const char* unit = report.sweep == "lights" ? "light" : "sample";
-            report.targets.push_back({std::string("warped per-") + unit + " slope at most 1.3x the unwarped slope",
-                                      format("%.4f vs %.4f ms (%.2fx)", warped->fit()->slope, unwarped->fit()->slope, ratio) + " per " + unit,
-                                      ratio <= 1.3});
+            report.targets.push_back({std::string("warped per-") + unit + " slope at most 1.3x the unwarped slope (lighting pass)",
+                                      format("%.4f vs %.4f ms (%.2fx)", w.slope, u.slope, w.slope / u.slope) + " per " + unit +
+                                          (u.slope > 0 ? "" : "; unwarped slope not positive: noise dominates"),
+                                      u.slope > 0 && w.slope <= 1.3 * u.slope});
             // A cliff: one step costing far more than the fit predicts (an unrolled loop).
             double worst = 0;
-            for (const SweepPoint& p : warped->points)
-                worst = std::max(worst, p.frame.median / (warped->fit()->intercept + warped->fit()->slope * p.value));
-            report.targets.push_back({"no cliff: every warped point within 1.5x of the fitted line", format("worst %.2fx", worst), worst <= 1.5});
+            for (const SweepPoint& p : warped->points) worst = std::max(worst, groupMs(p, "lighting") / (w.intercept + w.slope * p.value));
+            report.targets.push_back({"no cliff: every warped lighting-pass time within 1.5x of its fitted line",
+                                      format("worst %.2fx", worst), worst <= 1.5});
         }
     }
     if (report.sweep == "resolution" && !report.series.empty()) {

@@ -4,6 +4,8 @@
 #include "lightwarp/error.hpp"
 #include "lightwarp/scene.hpp"
 
+#include <algorithm>
+
 namespace lw::cli {
 
 const char* const sceneOptionsHelp =
@@ -20,6 +22,19 @@ std::set<std::string> sceneValueOptions() {
             "--graph", "--set", "--device"};
 }
 
+void followAnalysisScale(NodeGraph& nodes, const std::vector<std::string>& assignments) {
+    for (const Connection& connection : nodes.connections()) {
+        if (connection.to.slot != "curvature") continue;
+        Node& lighting = nodes.node(connection.to.node);
+        const Node& analysis = nodes.node(connection.from.node);
+        if (lighting.typeInfo().type != "WarpedLighting" || analysis.typeInfo().type != "ShapeAnalysis") continue;
+        const std::string own = lighting.name() + ".scale=";
+        const bool setExplicitly = std::any_of(assignments.begin(), assignments.end(),
+                                               [&](const std::string& a) { return a.rfind(own, 0) == 0; });
+        if (!setExplicitly) lighting.setParam("scale", analysis.params().at("scale"));
+    }
+}
+
 RenderSetup RenderSetup::fromOptions(const OptionReader& options, bool validation) {
     RenderSetup setup;
     setup.width = options.positiveInt("--width", 800);
@@ -33,6 +48,7 @@ RenderSetup RenderSetup::fromOptions(const OptionReader& options, bool validatio
     // Parse every file and option before touching the GPU: bad input fails fast.
     setup.nodes = options.value("--graph") ? NodeGraph::load(*options.value("--graph")) : defaultGraph();
     for (const std::string& assignment : options.values("--set")) setup.nodes.setParam(assignment, "");
+    followAnalysisScale(setup.nodes, options.values("--set"));
     setup.modelName = options.value("--model", "default");
     const Scene scene = loadModel(setup.modelName);
 

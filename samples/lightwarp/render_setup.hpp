@@ -20,6 +20,10 @@ namespace lw::cli {
 std::set<std::string> sceneValueOptions();
 extern const char* const sceneOptionsHelp;
 
+// The warp normalizes curvature by the analysis scale: a WarpedLighting node fed by a
+// ShapeAnalysis node takes that node's scale unless `--set <lighting>.scale=` says otherwise.
+void followAnalysisScale(NodeGraph& nodes, const std::vector<std::string>& assignments);
+
 struct RenderSetup {
     std::unique_ptr<Context> context;
     std::unique_ptr<ShaderCompiler> compiler;

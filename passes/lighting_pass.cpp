@@ -14,7 +14,8 @@ namespace {
 
 constexpr std::array<const char*, 4> kMaterialNames{"lambert", "glossy", "mirror", "toon"};
 constexpr std::array<const char*, 2> kProfileNames{"compress", "signed"};
-constexpr VkDeviceSize kLightsOffset = sizeof(glm::mat4);
+constexpr std::array<const char*, 2> kFormNames{"forward", "jacobian"};
+constexpr VkDeviceSize kLightsOffset = sizeof(LightingFrameHeader);
 
 template <size_t N>
 int32_t choiceIndex(const std::array<const char*, N>& names, const std::string& value) {
@@ -99,6 +100,10 @@ std::vector<ParamInfo> shadingParams() {
          "(albedo / pi times the banded cosine)"},
         {"exponent", ParamType::Float, 32.0, 0.0, 1e4, {}, "Phong exponent of the glossy material"},
         {"bands", ParamType::Int, 3, 1.0, 32.0, {}, "lit levels of the toon response"},
+        {"form", ParamType::Enum, "forward", std::nullopt, std::nullopt, {kFormNames.begin(), kFormNames.end()},
+         "environment estimator: forward ((F) form, BRDF-lobe samples, filtered lookups at W(l)) or jacobian ((J) "
+         "form, env_samples directions by environment importance sampling, lod-0 lookups, weighted by J; the "
+         "cross-check of forward). The mirror ignores it"},
     };
 }
 
@@ -113,6 +118,30 @@ std::vector<ParamInfo> warpParams() {
         {"scale", ParamType::Float, 2.0, 0.0, 256.0, {},
          "sigma in pixels normalizing the curvature, c = kappa max(sigma, 1): set it to the ShapeAnalysis scale"},
     };
+}
+
+std::vector<std::byte> environmentTableBytes(const EnvironmentDistribution& distribution) {
+    std::vector<float> values;
+    values.reserve(distribution.marginal().size() + distribution.conditional().size());
+    for (const double value : distribution.marginal()) values.push_back(static_cast<float>(value));
+    for (const double value : distribution.conditional()) values.push_back(static_cast<float>(value));
+    const uint32_t size[2] = {distribution.width(), distribution.height()};
+    std::vector<std::byte> bytes(sizeof size + values.size() * sizeof(float));
+    std::memcpy(bytes.data(), size, sizeof size);
+    std::memcpy(bytes.data() + sizeof size, values.data(), values.size() * sizeof(float));
+    return bytes;
+}
+
+VkBuffer LightingPass::environmentTables(const Context& context, const EnvironmentMap& environment) {
+    auto found = environmentTables_.find(&environment);
+    if (found == environmentTables_.end()) {
+        const std::vector<std::byte> bytes = environmentTableBytes(EnvironmentDistribution(environment.pixels()));
+        Buffer buffer(context, {bytes.size(), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryLocation::Device},
+                      "environment tables (" + environment.name() + ")");
+        uploadBuffer(context, buffer, bytes);
+        found = environmentTables_.emplace(&environment, std::move(buffer)).first;
+    }
+    return found->second.handle();
 }
 
 const Buffer& LightingPass::frameBuffer(const Context& context, uint32_t slot, size_t lightCount) {
@@ -145,6 +174,8 @@ void LightingPass::setup(NodeSetup& setup, const Node& node, bool warping) {
         if (!fallbackSky_) fallbackSky_ = EnvironmentMap::proceduralSky(context, setup.compiler());
         environment = fallbackSky_.get();
     }
+    // Built here, whatever `form` is: it changes without a graph rebuild.
+    const VkBuffer tables = environmentTables(context, *environment);
     const std::string environmentName = setup.scoped("environment");
     graph.importImage(environmentName, environment->image(), sampled, sampled);
 
@@ -171,15 +202,17 @@ void LightingPass::setup(NodeSetup& setup, const Node& node, bool warping) {
                 builder.read(name, ResourceUse::SampledRead);
             builder.createImage(output, {ImageSize::relative(1.0f), VK_FORMAT_R32G32B32A32_SFLOAT}, ResourceUse::StorageWrite);
         },
-        [this, &node, warping, environment, inputs = &setup.frameInputs(), normal, depth, albedo, curvature, environmentName,
+        [this, &node, warping, environment, tables, inputs = &setup.frameInputs(), normal, depth, albedo, curvature, environmentName,
          output](PassContext& ctx) {
             const Extent extent = ctx.outputExtent();
             const std::vector<WorldLight> lights = parseLights(node.params().at("lights"), node.name());
             const glm::mat4 view = inputs->camera.view();
             const Buffer& buffer = frameBuffer(ctx.context(), ctx.frameIndex(), lights.size());
             auto* bytes = static_cast<std::byte*>(buffer.mapped());
-            const glm::mat4 viewToWorld(glm::transpose(glm::mat3(view)));
-            std::memcpy(bytes, &viewToWorld, sizeof viewToWorld);
+            LightingFrameHeader header;
+            header.viewToWorld = glm::mat4(glm::transpose(glm::mat3(view)));
+            header.environmentForm = choiceIndex(kFormNames, node.param<std::string>("form"));
+            std::memcpy(bytes, &header, sizeof header);
             for (size_t i = 0; i < lights.size(); ++i) {
                 const GpuLight light = toViewSpace(lights[i], view);
                 std::memcpy(bytes + kLightsOffset + i * sizeof(GpuLight), &light, sizeof light);
@@ -206,7 +239,8 @@ void LightingPass::setup(NodeSetup& setup, const Node& node, bool warping) {
                                 {ctx.sampledImage("normals", normal, texels), ctx.sampledImage("depths", depth, texels),
                                  ctx.sampledImage("albedos", albedo, texels), ctx.sampledImage("curvature", curvature, texels),
                                  ctx.sampledImage("environment", environmentName, environment->sampler()),
-                                 ctx.storageImage("color", output), DescriptorResource::buffer("frameData", buffer.handle())},
+                                 ctx.storageImage("color", output), DescriptorResource::buffer("frameData", buffer.handle()),
+                                 DescriptorResource::buffer("environmentTables", tables)},
                                 constants, extent.width, extent.height);
         });
 }

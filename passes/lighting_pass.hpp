@@ -3,9 +3,11 @@
 // shaders/lighting.comp over the G-buffer, with the curvature-driven warp on or off. Both
 // nodes own a LightingPass and forward their setup to it; Shade is WarpedLighting with
 // warping off, so both run the same shader and the same code path.
+#include <cstddef>
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include <glm/glm.hpp>
@@ -38,6 +40,19 @@ struct LightingConstants {
 };
 static_assert(sizeof(LightingConstants) == 128, "lighting.comp push constants");
 
+// std430 twin of the head of lighting.comp's FrameData buffer; the lights (GpuLight) follow.
+// The environment form lives here, not in the push constants, which are full (128 bytes).
+struct LightingFrameHeader {
+    glm::mat4 viewToWorld{1.0f};
+    int32_t environmentForm = 0;  // EnvironmentForm
+    int32_t padding[3] = {0, 0, 0};
+};
+static_assert(sizeof(LightingFrameHeader) == 80, "lighting.comp FrameData head");
+
+// lighting.comp's EnvironmentTables buffer for `distribution`: width, height (uint32), then
+// the marginal and the conditional CDFs as floats.
+std::vector<std::byte> environmentTableBytes(const EnvironmentDistribution& distribution);
+
 // A light of the `lights` parameter, in world space.
 struct WorldLight {
     LightType type = LightType::Directional;
@@ -52,13 +67,13 @@ constexpr uint32_t kMaxLights = 256;
 std::vector<WorldLight> parseLights(const nlohmann::json& lights, const std::string& node);
 // The light in the view space of `view` (the camera's world-to-view matrix).
 GpuLight toViewSpace(const WorldLight& light, const glm::mat4& view);
-// Parameters both nodes share: lights, env_samples, env_intensity, material, exponent, bands.
+// Parameters both nodes share: lights, env_samples, env_intensity, material, exponent, bands, form.
 std::vector<ParamInfo> shadingParams();
 // The WarpedLighting parameters: strength, sensitivity, profile, warp, scale.
 std::vector<ParamInfo> warpParams();
 
 // Owns what the pass needs across graph rebuilds: the pipeline, one light buffer per frame in
-// flight, a fallback sky (when FrameInputs has no environment) and, for Shade, a 1x1 flat
+// flight, the environment sampling tables, a fallback sky (when FrameInputs has no environment) and, for Shade, a 1x1 flat
 // curvature image bound to the binding the shader never reads with warping off.
 class LightingPass {
 public:
@@ -70,12 +85,16 @@ public:
 private:
     // The frame buffer for frame slot `slot`: viewToWorld then the lights (lw::GpuLight).
     const Buffer& frameBuffer(const Context& context, uint32_t slot, size_t lightCount);
+    // The EnvironmentTables buffer of `environment`, built and uploaded on first use. Kept for
+    // the pass's lifetime, keyed by the map's address (a frame in flight may still read it).
+    VkBuffer environmentTables(const Context& context, const EnvironmentMap& environment);
 
     std::unique_ptr<ComputePipeline> pipeline_;
     std::unique_ptr<Sampler> sampler_;
     std::unique_ptr<EnvironmentMap> fallbackSky_;
     std::unique_ptr<Image> flatCurvature_;
     std::vector<Buffer> frameBuffers_;
+    std::unordered_map<const EnvironmentMap*, Buffer> environmentTables_;
 };
 
 }  // namespace lw

@@ -243,9 +243,16 @@ glm::dvec4 shadePixel(const LightingSettings& settings, const MipChain& environm
     glm::dvec3 radiance = deltaLighting(s, settings.material, settings.lights);
     if (settings.environmentSamples > 0) {
         const glm::uvec2 scramble = pixelScramble(glm::uvec2(pixel), settings.seed);
-        radiance += settings.environmentIntensity * forwardEnvironment(s, settings.material, environment,
-                                                                       settings.viewToWorld,
-                                                                       settings.environmentSamples, scramble);
+        if (settings.form == EnvironmentForm::Jacobian && settings.material.kind != ShadingModel::Mirror) {
+            if (!settings.distribution) throw Error("shadePixel: the Jacobian form needs an EnvironmentDistribution");
+            radiance += settings.environmentIntensity * jacobianEnvironment(s, settings.material, environment,
+                                                                            *settings.distribution, settings.viewToWorld,
+                                                                            settings.environmentSamples, scramble);
+        } else {
+            radiance += settings.environmentIntensity * forwardEnvironment(s, settings.material, environment,
+                                                                           settings.viewToWorld,
+                                                                           settings.environmentSamples, scramble);
+        }
     }
     return {radiance, 1.0};
 }

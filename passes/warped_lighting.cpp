@@ -8,7 +8,8 @@ const NodeTypeInfo& WarpedLighting::typeInfo() {
         for (ParamInfo& param : warpParams()) params.push_back(std::move(param));
         return NodeTypeInfo{
             "WarpedLighting",
-            "Light warping (Vergne et al. 2009): delta lights by the (J) form, the environment by the (F) form, "
+            "Light warping (Vergne et al. 2009): delta lights by the (J) form, the environment by the (F) form "
+            "(or the (J) form, `form`), "
             "compressed along the principal curvature directions; linear HDR",
             {{"normal", SlotKind::Image, "unit view-space normal (xyz), coverage (w)"},
              {"depth", SlotKind::Image, "linear view depth, 0 = background"},

@@ -7,7 +7,7 @@ cd "$(dirname "$0")/.."
 packages=(
   cmake ninja-build g++ pkg-config
   libvulkan-dev mesa-vulkan-drivers vulkan-validationlayers
-  glslang-dev libglm-dev libglfw3-dev libopenimageio-dev libtinygltf-dev nlohmann-json3-dev libstb-dev
+  glslang-dev glslang-tools libglm-dev libglfw3-dev libopenimageio-dev openimageio-tools libtinygltf-dev nlohmann-json3-dev libstb-dev
   libgtest-dev libbenchmark-dev
 )
 missing=()

@@ -117,6 +117,29 @@ ImageRGBA32F makeRandomEnvironment(uint32_t width, uint32_t seed) {
     return image;
 }
 
+// A smooth random environment for comparing the (F) form, whose lookups are filtered, with the
+// (J) form, whose are not: per channel linear in v (the mip chain's 2x2 box averages and the
+// trilinear lookups reproduce a linear function exactly, but for the clamped half texel at
+// the poles) plus a weak longitudinal wave (blurred by a fraction of a percent of its small
+// amplitude), so that filtering barely biases the (F) form.
+ImageRGBA32F makeSmoothEnvironment(uint32_t width, uint32_t seed) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+    ImageRGBA32F image{width, width / 2, std::vector<float>(size_t(width) * width / 2 * 4), 0};
+    glm::vec3 base, slope, phase;
+    for (int c = 0; c < 3; ++c) base[c] = 0.5f + 0.5f * unit(rng), slope[c] = 1.6f * unit(rng) - 0.8f, phase[c] = unit(rng);
+    for (uint32_t y = 0; y < image.height; ++y) {
+        for (uint32_t x = 0; x < width; ++x) {
+            const glm::vec2 uv((x + 0.5f) / width, (y + 0.5f) / image.height);
+            float* t = &image.texels[(size_t(y) * width + x) * 4];
+            for (int c = 0; c < 3; ++c)
+                t[c] = base[c] * (1.0f + slope[c] * (2.0f * uv.y - 1.0f) + 0.1f * std::cos(2.0f * float(kPi) * (uv.x + phase[c])));
+            t[3] = 1.0f;
+        }
+    }
+    return image;
+}
+
 ImageRGBA32F constantEnvironment(uint32_t width, glm::vec3 value) {
     ImageRGBA32F image{width, width / 2, {}, 0};
     for (size_t i = 0; i < size_t(width) * width / 2; ++i) image.texels.insert(image.texels.end(), {value.x, value.y, value.z, 1.0f});
@@ -243,7 +266,7 @@ TEST(LightingNodes, AreRegisteredWithTheirSlotsAndParameters) {
     for (const NodeTypeInfo* info : {&Shade::typeInfo(), &WarpedLighting::typeInfo()}) {
         for (const char* slot : {"normal", "depth", "albedo"}) EXPECT_NE(info->input(slot), nullptr) << info->type << " " << slot;
         EXPECT_NE(info->output("color"), nullptr);
-        for (const char* param : {"lights", "env_samples", "env_intensity", "material", "exponent", "bands"})
+        for (const char* param : {"lights", "env_samples", "env_intensity", "material", "exponent", "bands", "form"})
             EXPECT_NE(info->param(param), nullptr) << info->type << " " << param;
     }
     EXPECT_EQ(Shade::typeInfo().input("curvature"), nullptr);
@@ -295,6 +318,118 @@ TEST_F(LightingTest, GpuMatchesTheCppReferenceForEveryMaterial) {
     EXPECT_EQ(checked, 8 * 24 * 16);
 }
 
+// form = jacobian: environment importance sampling from the tables of EnvironmentMap::pixels(),
+// lod-0 lookups; the CPU reference (jacobianEnvironment) with the same distribution and sample
+// points reproduces it. Warped (WarpedLighting) and unwarped (Shade), Lambert and glossy; the
+// mirror ignores `form`.
+TEST_F(LightingTest, JacobianFormGpuMatchesTheCppReference) {
+    const uint32_t seed = test::freshSeed();
+    const GpuFrame frame(context(), makeFrame(24, 16, seed, false));
+    const EnvironmentMap environment(context(), compiler(), makeRandomEnvironment(64, seed + 1), "random");
+    const MipChain chain = MipChain::readBack(context(), environment.image());
+    const EnvironmentDistribution distribution(environment.pixels());
+    int checked = 0;
+    for (const char* material : {"lambert", "glossy", "mirror"}) {
+        for (const char* type : {"WarpedLighting", "Shade"}) {
+            const bool warped = std::string(type) == "WarpedLighting";
+            nlohmann::json params = {{"lights", testLights()}, {"env_samples", 8}, {"material", material},
+                                     {"exponent", 24.0},       {"form", "jacobian"}, {"env_intensity", 0.8}};
+            if (warped) params.update({{"strength", 1.5}, {"sensitivity", 0.3}, {"profile", "signed"}});
+            const uint32_t frameNumber = seed + 11;
+            const std::vector<glm::vec4> gpu = run(type, params, frame, &environment, frameNumber);
+            LightingSettings settings = settingsFor(params, frameNumber, frame.frame.width, frame.frame.height);
+            settings.warp.enabled = warped;
+            settings.form = EnvironmentForm::Jacobian;
+            settings.distribution = &distribution;
+            ASSERT_EQ(gpu.size(), frame.frame.depth.size());
+            for (uint32_t y = 0; y < frame.frame.height; ++y) {
+                for (uint32_t x = 0; x < frame.frame.width; ++x) {
+                    const size_t i = size_t(y) * frame.frame.width + x;
+                    const glm::dvec4 reference =
+                        shadePixel(settings, chain, glm::ivec2(x, y), frame.frame.depth[i], glm::vec3(frame.frame.normal[i]),
+                                   glm::vec3(frame.frame.albedo[i]), frame.frame.curvature[i]);
+                    for (int c = 0; c < 4; ++c) {
+                        ASSERT_NEAR(gpu[i][c], reference[c], 1e-3 * std::abs(reference[c]) + 1e-6)
+                            << material << " " << type << " pixel (" << x << ", " << y << ") channel " << c;
+                    }
+                    ++checked;
+                }
+            }
+            if (std::string(material) == "mirror") {  // the mirror ignores `form`
+                nlohmann::json forward = params;
+                forward["form"] = "forward";
+                const std::vector<glm::vec4> mirror = run(type, forward, frame, &environment, frameNumber);
+                EXPECT_EQ(std::memcmp(mirror.data(), gpu.data(), gpu.size() * sizeof(glm::vec4)), 0) << type;
+            }
+        }
+    }
+    EXPECT_EQ(checked, 6 * 24 * 16);
+}
+
+// On the GPU, (F) (BRDF sampling, filtered lookups) and (J) (environment sampling, lod 0)
+// estimate the same reflected radiance but for the blur of the filtered lookups (a bias of
+// the (F) form by design, up to ~1% here). That blur is measured with the CPU twin on the very
+// same samples, (F) filtered minus (F) at lod 0, and taken off: d = (F_gpu - J_gpu) - (F_cpu -
+// F_cpu,lod 0) has mean 0. Every pixel's estimate is independent (its own scramble), so over
+// the surface pixels of several frames the mean of d has a standard error measured from its
+// spread; it must be within 5 of them (plus 1e-4 of the mean for float rounding).
+TEST_F(LightingTest, ForwardAndJacobianFormsAgreeOnTheGpu) {
+    const uint32_t seed = test::freshSeed();
+    const GpuFrame frame(context(), makeFrame(24, 16, seed, false));
+    const EnvironmentMap environment(context(), compiler(), makeSmoothEnvironment(128, seed + 1), "smooth");
+    const MipChain chain = MipChain::readBack(context(), environment.image());
+    double worst = 0.0, worstBlur = 0.0;
+    for (const char* material : {"lambert", "glossy"}) {
+        for (const double strength : {0.0, 1.5}) {
+            nlohmann::json params = {{"lights", nlohmann::json::array()}, {"env_samples", 128}, {"material", material},
+                                     {"exponent", 8.0}, {"strength", strength}, {"sensitivity", 0.3}};
+            const LightingSettings settings = settingsFor(params, 0, frame.frame.width, frame.frame.height);
+            glm::dvec3 sum(0.0), sumSquares(0.0), sumForward(0.0), sumBlur(0.0);
+            size_t count = 0;
+            for (uint32_t k = 0; k < 4; ++k) {
+                params["form"] = "forward";
+                const std::vector<glm::vec4> forward = run("WarpedLighting", params, frame, &environment, seed + k);
+                params["form"] = "jacobian";
+                const std::vector<glm::vec4> jacobian = run("WarpedLighting", params, frame, &environment, seed + k);
+                for (uint32_t y = 0; y < frame.frame.height; ++y) {
+                    for (uint32_t x = 0; x < frame.frame.width; ++x) {
+                        const size_t i = size_t(y) * frame.frame.width + x;
+                        if (!(frame.frame.depth[i] > 0.0f)) continue;
+                        const Surface s = makeSurface(settings.view, glm::ivec2(x, y), frame.frame.depth[i],
+                                                      glm::vec3(frame.frame.normal[i]), glm::vec3(frame.frame.albedo[i]),
+                                                      settings.warp, frame.frame.curvature[i]);
+                        const glm::uvec2 scramble = pixelScramble(glm::uvec2(x, y), seed + k);
+                        const glm::dvec3 blur =
+                            forwardEnvironment(s, settings.material, chain, settings.viewToWorld, settings.environmentSamples,
+                                               scramble, /*filtered=*/true) -
+                            forwardEnvironment(s, settings.material, chain, settings.viewToWorld, settings.environmentSamples,
+                                               scramble, /*filtered=*/false);
+                        const glm::dvec3 d =
+                            glm::dvec3(glm::vec3(forward[i])) - glm::dvec3(glm::vec3(jacobian[i])) - blur;
+                        sum += d, sumSquares += d * d, sumBlur += blur;
+                        sumForward += glm::dvec3(glm::vec3(forward[i]));
+                        ++count;
+                    }
+                }
+            }
+            ASSERT_GT(count, 100u);
+            const double n = double(count);
+            for (int c = 0; c < 3; ++c) {
+                const double mean = sum[c] / n;
+                const double standardError = std::sqrt(std::max(sumSquares[c] / n - mean * mean, 0.0) / (n - 1.0));
+                worst = std::max(worst, std::abs(mean) / standardError);
+                worstBlur = std::max(worstBlur, std::abs(sumBlur[c] / sumForward[c]));
+                EXPECT_LE(std::abs(mean), 5.0 * standardError + 1e-4 * sumForward[c] / n)
+                    << material << " strength " << strength << " channel " << c << ": mean of d " << mean
+                    << ", standard error " << standardError << ", mean F " << sumForward[c] / n << ", mean blur "
+                    << sumBlur[c] / n;
+            }
+        }
+    }
+    std::printf("GPU (F) vs (J): largest mean difference %.2f standard errors (blur of the (F) lookups up to %.2f%%)\n",
+                worst, 100.0 * worstBlur);
+}
+
 TEST_F(LightingTest, StrengthZeroAndWarpOffReproduceShadeBitExactly) {
     const uint32_t seed = test::freshSeed();
     const GpuFrame frame(context(), makeFrame(24, 16, seed, false));
@@ -328,12 +463,15 @@ TEST_F(LightingTest, NoNanOrInfForExtremeInputs) {
     for (const char* material : {"lambert", "glossy", "mirror", "toon"}) {
         for (double exponent : {0.0, 1e4}) {
             for (const char* profile : {"compress", "signed"}) {
-                const nlohmann::json params = {{"lights", lights},    {"env_samples", 3},   {"material", material},
-                                               {"exponent", exponent}, {"strength", 8.0},   {"sensitivity", 1e-3},
-                                               {"profile", profile},   {"scale", 256.0}};
-                for (const glm::vec4& texel : run("WarpedLighting", params, frame, &environment, seed)) {
-                    for (int c = 0; c < 4; ++c)
-                        ASSERT_TRUE(std::isfinite(texel[c])) << material << " exponent " << exponent << " " << profile;
+                for (const char* form : {"forward", "jacobian"}) {
+                    const nlohmann::json params = {{"lights", lights},    {"env_samples", 3},   {"material", material},
+                                                   {"exponent", exponent}, {"strength", 8.0},   {"sensitivity", 1e-3},
+                                                   {"profile", profile},   {"scale", 256.0},    {"form", form}};
+                    for (const glm::vec4& texel : run("WarpedLighting", params, frame, &environment, seed)) {
+                        for (int c = 0; c < 4; ++c)
+                            ASSERT_TRUE(std::isfinite(texel[c]))
+                                << material << " exponent " << exponent << " " << profile << " " << form;
+                    }
                 }
             }
         }

@@ -2,9 +2,9 @@
 // CPU twin of the per-pixel lighting estimator of shaders/include/lighting.glsl and
 // shaders/lighting.comp (docs/lighting.md), in double precision, same formulas, same
 // branches, same sample sequence. It is the reference the GPU nodes (Shade,
-// WarpedLighting) are tested against, and it also holds what only the CPU evaluates: the
-// (J) form of environment lighting with environment importance sampling, the cross-check of
-// the (F) form.
+// WarpedLighting) are tested against, for both environment forms: (F) (BRDF-lobe sampling,
+// filtered lookups) and (J) (environment importance sampling, lod-0 lookups, `form = jacobian`),
+// the cross-check of the (F) form.
 #include <cstdint>
 #include <vector>
 
@@ -112,6 +112,13 @@ public:
     Sample sample(glm::dvec2 xi) const;
     double pdf(glm::dvec2 uv) const;
 
+    uint32_t width() const { return width_; }
+    uint32_t height() const { return height_; }
+    // The tables lighting.comp inverts (as floats): the marginal CDF over rows (height + 1
+    // entries, rows weighted by sin(theta)), then each row's conditional CDF (width + 1).
+    const std::vector<double>& marginal() const { return marginal_; }
+    const std::vector<double>& conditional() const { return conditional_; }
+
 private:
     uint32_t width_, height_;
     std::vector<double> marginal_;     // height + 1 entries
@@ -124,6 +131,9 @@ glm::dvec3 jacobianEnvironment(const Surface& s, const MaterialParams& m, const 
                                const EnvironmentDistribution& distribution, const glm::dmat3& viewToWorld, int count,
                                glm::uvec2 scramble);
 
+// The `form` parameter: how the environment term is estimated (the mirror ignores it).
+enum class EnvironmentForm : int32_t { Forward = 0, Jacobian = 1 };
+
 // Everything lighting.comp reads besides the images: its push constants and frame buffer.
 struct LightingSettings {
     ViewUniforms view;
@@ -134,6 +144,10 @@ struct LightingSettings {
     MaterialParams material;
     double environmentIntensity = 1.0;
     WarpParams warp;
+    EnvironmentForm form = EnvironmentForm::Forward;
+    // The sampling tables of the environment's level 0 (EnvironmentMap::pixels()); required
+    // by the Jacobian form.
+    const EnvironmentDistribution* distribution = nullptr;
 };
 
 // What lighting.comp writes at one pixel: RGB radiance, alpha 1 for a surface, 0 for the

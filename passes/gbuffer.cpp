@@ -2,6 +2,8 @@
 
 #include <array>
 #include <memory>
+#include <optional>
+#include <string>
 
 #include <glm/glm.hpp>
 
@@ -31,8 +33,16 @@ VkRenderingAttachmentInfo clearedAttachment(VkImageView view, VkImageLayout layo
     return attachment;
 }
 
+enum class CullRule { Material, None, Back };
+
+CullRule cullRule(const std::string& name) {
+    if (name == "none") return CullRule::None;
+    if (name == "back") return CullRule::Back;
+    return CullRule::Material;
+}
+
 void drawScene(VkCommandBuffer cmd, DescriptorArena& arena, const GraphicsPipeline& pipeline, const GpuScene& scene,
-               const Camera& camera, Extent extent) {
+               const Camera& camera, Extent extent, CullRule rule) {
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline.handle());
     const VkViewport viewport{0, 0, float(extent.width), float(extent.height), 0, 1};
     const VkRect2D scissor{{0, 0}, {extent.width, extent.height}};
@@ -45,7 +55,14 @@ void drawScene(VkCommandBuffer cmd, DescriptorArena& arena, const GraphicsPipeli
     vkCmdBindVertexBuffers(cmd, 0, 1, &vertexBuffer, &offset);
     vkCmdBindIndexBuffer(cmd, scene.indexBuffer().handle(), 0, VK_INDEX_TYPE_UINT32);
     const Image* bound = nullptr;
+    std::optional<VkCullModeFlags> cullMode;
     for (const GpuDraw& draw : scene.draws()) {
+        const bool cullBack = rule == CullRule::Back || (rule == CullRule::Material && !draw.doubleSided);
+        const VkCullModeFlags wanted = cullBack ? VK_CULL_MODE_BACK_BIT : VK_CULL_MODE_NONE;
+        if (cullMode != wanted) {
+            vkCmdSetCullMode(cmd, wanted);
+            cullMode = wanted;
+        }
         const Image& texture = scene.baseColorTexture(draw.material);
         if (&texture != bound) {
             pipeline.layout().bindDescriptors(
@@ -69,8 +86,9 @@ const NodeTypeInfo& GBufferNode::typeInfo() {
         {{"normal", SlotKind::Image, "rgba16f: unit view-space normal facing the eye; w = coverage (0 on background)"},
          {"depth", SlotKind::Image, "r32f: linear view depth (distance along -Z), 0 on background"},
          {"albedo", SlotKind::Image, "rgba16f: linear base color (factor x texture); a = roughness"}},
-        {{"cull", ParamType::Enum, "none", {}, {}, {"none", "back"},
-          "Faces not drawn: none (open and double-sided meshes) or back (closed meshes)", true}},
+        {{"cull", ParamType::Enum, "material", {}, {}, {"material", "none", "back"},
+          "Faces not drawn: material (back faces of materials not doubleSided, as glTF asks), none, or back "
+          "(every back face)"}},
     };
     return info;
 }
@@ -85,7 +103,7 @@ void GBufferNode::setup(NodeSetup& setup) {
                              {2, 0, VK_FORMAT_R32G32_SFLOAT, offsetof(Vertex, uv)}};
     desc.colorFormats = {kNormalFormat, kDepthFormat, kAlbedoFormat};
     desc.depthFormat = kZBufferFormat;
-    desc.cullMode = param<std::string>("cull") == "back" ? VK_CULL_MODE_BACK_BIT : VK_CULL_MODE_NONE;
+    desc.dynamicCullMode = true;  // per draw, and `cull` changes without a rebuild
     desc.name = setup.scoped();
     // Shared with the pass so the pipeline lives exactly as long as the graph records it.
     auto pipeline = std::make_shared<const GraphicsPipeline>(setup.context(), desc);
@@ -100,7 +118,7 @@ void GBufferNode::setup(NodeSetup& setup) {
                 b.createImage(colors[i], {ImageSize::relative(1.0f), desc.colorFormats[i]}, ResourceUse::ColorAttachment);
             b.createImage(zbuffer, {ImageSize::relative(1.0f), kZBufferFormat}, ResourceUse::DepthAttachment);
         },
-        [pipeline, colors, zbuffer, &inputs](PassContext& ctx) {
+        [this, pipeline, colors, zbuffer, &inputs](PassContext& ctx) {
             const Extent extent = ctx.outputExtent();
             std::array<VkRenderingAttachmentInfo, 3> colorAttachments;
             for (size_t i = 0; i < colors.size(); ++i)
@@ -117,7 +135,8 @@ void GBufferNode::setup(NodeSetup& setup) {
             vkCmdBeginRendering(ctx.cmd(), &rendering);
             // Without a scene every pixel stays background, and the outputs still exist
             // for the passes that read them.
-            if (inputs.scene) drawScene(ctx.cmd(), ctx.descriptors(), *pipeline, *inputs.scene, inputs.camera, extent);
+            if (inputs.scene) drawScene(ctx.cmd(), ctx.descriptors(), *pipeline, *inputs.scene, inputs.camera, extent,
+                                        cullRule(param<std::string>("cull")));
             vkCmdEndRendering(ctx.cmd());
         });
 }

@@ -4,12 +4,14 @@
 // also checked against the analytic sphere, so a reference that agreed with a wrong GPU
 // result by sharing its mistake would be caught.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <memory>
 #include <numbers>
 #include <optional>
 #include <random>
+#include <string>
 
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/packing.hpp>
@@ -70,10 +72,10 @@ glm::dvec3 expectedAlbedo(const Scene& scene, const Hit& hit) {
 // Triangles are binned by their projected bounding boxes so each ray tests only a few.
 class RayCaster {
 public:
-    RayCaster(const Scene& scene, const Camera& camera, uint32_t width, uint32_t height, bool cullBack)
+    // cull: the GBuffer node's rule (material | none | back).
+    RayCaster(const Scene& scene, const Camera& camera, uint32_t width, uint32_t height, const std::string& cull)
         : width_(width),
           height_(height),
-          cullBack_(cullBack),
           orthographic_(camera.projection == Camera::Projection::Orthographic),
           inverseProjection_(glm::inverse(glm::dmat4(camera.projectionMatrix(float(width) / float(height))))),
           bins_(size_t(width) * height) {
@@ -94,6 +96,7 @@ public:
                 // Facing is per triangle, as the rasterizer decides it: seen from the eye
                 // (perspective) or along -Z (orthographic), not along each pixel's ray.
                 const glm::dvec3 toTriangle = orthographic_ ? glm::dvec3(0, 0, -1) : t.p[0];
+                const bool cullBack = cull == "back" || (cull == "material" && !scene.materials[mesh.material].doubleSided);
                 if (cullBack && glm::dot(glm::cross(t.p[1] - t.p[0], t.p[2] - t.p[0]), toTriangle) > 0.0) continue;
                 const glm::dvec2 lo = glm::min(glm::min(t.screen[0], t.screen[1]), t.screen[2]);
                 const glm::dvec2 hi = glm::max(glm::max(t.screen[0], t.screen[1]), t.screen[2]);
@@ -243,7 +246,7 @@ private:
     }
 
     uint32_t width_, height_;
-    bool cullBack_, orthographic_;
+    bool orthographic_;
     glm::dmat4 inverseProjection_;
     std::vector<Triangle> triangles_;  // those the rasterizer may draw (culling applied)
     std::vector<std::vector<uint32_t>> bins_;
@@ -277,8 +280,9 @@ protected:
     }
 
     // Builds the graph with one GBuffer node; inputs.camera may change between frames.
-    void build(const Scene& model, uint32_t w, uint32_t h, const std::string& cull) {
+    void build(const Scene& model, uint32_t w, uint32_t h, const std::string& cullRule) {
         scene = model;
+        cull = cullRule;
         width = w;
         height = h;
         gpuScene = std::make_unique<GpuScene>(context(), scene);
@@ -306,7 +310,12 @@ protected:
         return {halfs(read("gbuffer.normal")), halfs(read("gbuffer.albedo")), fromBytes<float>(read("gbuffer.depth"))};
     }
 
-    RayCaster reference(bool cullBack) const { return RayCaster(scene, inputs.camera, width, height, cullBack); }
+    // Changes the node's `cull` between frames; returns whether that asks for a rebuild.
+    bool setCull(const std::string& cullRule) {
+        cull = cullRule;
+        return nodes.node("gbuffer").setParam("cull", cull);
+    }
+    RayCaster reference() const { return RayCaster(scene, inputs.camera, width, height, cull); }
 
     // Compares a frame with the ray-cast reference of the current camera. A pixel passes
     // when it matches the exact result at its center, or, at an edge, that of a triangle
@@ -400,6 +409,7 @@ protected:
 
     std::mt19937 random;
     Scene scene;
+    std::string cull;
     uint32_t width = 0, height = 0;
     FrameInputs inputs;
     NodeGraph nodes;
@@ -411,7 +421,7 @@ TEST_F(GBufferTest, OrthographicSphereMatchesTheTessellationAndTheAnalyticSphere
     build(makeProceduralModel("sphere"), randomSize(80, 112), randomSize(80, 112), "none");
     inputs.camera = randomCamera(Camera::Projection::Orthographic, 3.0f);
     inputs.camera.orthoHeight = 2.2f;
-    const RayCaster caster = reference(false);
+    const RayCaster caster = reference();
     expectMatches(render(), caster);
     const std::vector<Hit> hits = caster.cast();
 
@@ -445,12 +455,12 @@ TEST_F(GBufferTest, CameraChangesApplyWithoutRecompiling) {
     build(makeProceduralModel("torus"), randomSize(80, 112), randomSize(64, 96), "none");
     inputs.camera = randomCamera(Camera::Projection::Perspective, 3.5f);
     inputs.camera.fovYDegrees = std::uniform_real_distribution<float>(35.0f, 50.0f)(random);
-    expectMatches(render(), reference(false));
+    expectMatches(render(), reference());
     // Another view and projection, same compiled graph.
     inputs.camera = randomCamera(Camera::Projection::Orthographic, 4.0f);
     inputs.camera.orthoHeight = 3.2f;
     EXPECT_TRUE(graph->compiled());
-    expectMatches(render(), reference(false));
+    expectMatches(render(), reference());
 }
 
 TEST_F(GBufferTest, MaterialsTexturesAndDepthOrderOfSeveralMeshes) {
@@ -476,7 +486,7 @@ TEST_F(GBufferTest, MaterialsTexturesAndDepthOrderOfSeveralMeshes) {
     camera.fovYDegrees = 40.0f;
     camera.nearPlane = 0.5f;
     inputs.camera = camera;
-    const RayCaster caster = reference(true);
+    const RayCaster caster = reference();
     expectMatches(render(), caster);
     const std::vector<Hit> hits = caster.cast();
     uint32_t seen[2] = {0, 0};
@@ -497,6 +507,42 @@ TEST_F(GBufferTest, WithoutASceneEveryPixelIsBackground) {
     }
 }
 
+// The camera inside two overlapping spheres, where every face it sees is a back face: the
+// single-sided sphere (material 0) vanishes under `material` and `back`, the double-sided
+// one (material 1) only under `back`. `cull` changes between frames without a rebuild.
+TEST_F(GBufferTest, CullFollowsDoubleSidedMaterialsAndChangesBetweenFrames) {
+    Scene model;
+    const Mesh sphere = makeProceduralModel("sphere").meshes[0];
+    model.meshes = {sphere, sphere};
+    for (int m = 0; m < 2; ++m) {
+        const glm::vec3 center(m == 0 ? -0.5f : 0.5f, 0.0f, 0.0f);
+        transformMesh(model.meshes[m], glm::scale(glm::translate(glm::mat4(1.0f), center), glm::vec3(2.0f)));
+        model.meshes[m].material = uint32_t(m);
+    }
+    model.materials = {Material{}, Material{.doubleSided = true}};
+    model.bounds = computeBounds(model.meshes);
+    build(model, randomSize(64, 96), randomSize(48, 72), "material");
+    // Looking toward +X, the single-sided sphere's wall is the nearer one in every pixel.
+    std::uniform_real_distribution<float> off(-0.4f, 0.4f);
+    Camera camera;
+    camera.eye = glm::vec3(0.0f);
+    camera.target = glm::normalize(glm::vec3(1.0f, off(random), off(random)));
+    camera.up = glm::cross(camera.target, randomUnit());
+    camera.nearPlane = 0.05f;
+    camera.farPlane = 10.0f;
+    inputs.camera = camera;
+    for (const auto& [rule, shownMaterial] : {std::pair{"material", 1}, std::pair{"none", 0}}) {
+        EXPECT_FALSE(setCull(rule)) << rule;
+        const RayCaster caster = reference();
+        expectMatches(render(), caster);
+        std::array<uint32_t, 2> seen{0, 0};
+        for (const Hit& hit : caster.cast()) seen[hit.material] += hit.covered;
+        EXPECT_EQ(seen[size_t(shownMaterial)], width * height) << rule << ": material " << shownMaterial << " fills the view";
+    }
+    EXPECT_FALSE(setCull("back"));
+    for (const glm::vec4& normal : render().normal) ASSERT_EQ(normal.w, 0.0f) << "back: only back faces in view";
+}
+
 TEST(GBufferNodeTest, RegistersItsTypeWithDescribedSlotsAndParams) {
     const NodeTypeInfo* info = NodeRegistry::instance().find("GBuffer");
     ASSERT_EQ(info, &GBufferNode::typeInfo());
@@ -508,7 +554,8 @@ TEST(GBufferNodeTest, RegistersItsTypeWithDescribedSlotsAndParams) {
     }
     ASSERT_NE(info->param("cull"), nullptr);
     EXPECT_FALSE(info->param("cull")->description.empty());
-    EXPECT_TRUE(info->param("cull")->changesGraph) << "culling is baked into the pipeline";
+    EXPECT_FALSE(info->param("cull")->changesGraph) << "the cull mode is dynamic state";
+    EXPECT_EQ(info->param("cull")->defaultValue, "material");
 }
 
 TEST(GpuSceneTest, RejectsMeshesWithUnknownMaterialsAndEmptyScenes) {

@@ -139,7 +139,7 @@ TEST_F(GraphTest, WriteAfterReadAndWriteAfterWriteKeepTheirOrder) {
 TEST_F(GraphTest, RasterThenComputeTransitionsLayouts) {
     const ShaderBinary vertex = compiler().compile("graph_raster.vert");
     const ShaderBinary fragment = compiler().compile("graph_raster.frag");
-    GraphicsPipelineDesc desc{vertex, fragment, {}, {}, {kFormat}, VK_FORMAT_UNDEFINED, VK_CULL_MODE_NONE, "raster"};
+    GraphicsPipelineDesc desc{vertex, fragment, {}, {}, {kFormat}, VK_FORMAT_UNDEFINED, VK_CULL_MODE_NONE, false, "raster"};
     GraphicsPipeline raster(context(), desc);
     const float k = scale;
     graph->addPass("raster", PassQueue::Graphics,

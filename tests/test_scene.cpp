@@ -389,13 +389,17 @@ TEST(SceneGltf, BaseColorTextureAndMaterialFactorsLoad) {
                                 {{"baseColorFactor", {0.25, 0.5, 0.75, 1.0}},
                                  {"baseColorTexture", {{"index", 0}}},
                                  {"metallicFactor", 0.125},
-                                 {"roughnessFactor", 0.375}}}}};
+                                 {"roughnessFactor", 0.375}}},
+                               {"doubleSided", true}},
+                              nlohmann::json::object()};
     model.primitive()["material"] = 0;
     const fs::path file = lw::test::makeTempDir("lightwarp-scene") / "textured.glb";
     model.writeGlb(file);
     const lw::Scene scene = lw::loadGltf(file);
-    ASSERT_EQ(scene.materials.size(), 1u);
+    ASSERT_EQ(scene.materials.size(), 2u);
     const lw::Material& material = scene.materials[0];
+    EXPECT_TRUE(material.doubleSided);
+    EXPECT_FALSE(scene.materials[1].doubleSided) << "glTF's default is single-sided";
     EXPECT_EQ(material.baseColorFactor, glm::vec4(0.25f, 0.5f, 0.75f, 1.0f));
     EXPECT_EQ(material.metallic, 0.125f);
     EXPECT_EQ(material.roughness, 0.375f);

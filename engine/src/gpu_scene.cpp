@@ -43,7 +43,8 @@ GpuScene::GpuScene(const Context& context, const Scene& scene)
             throw Error("scene mesh " + std::to_string(m) + ": material " + std::to_string(mesh.material) +
                         " of " + std::to_string(scene.materials.size()));
         if (mesh.indices.empty()) continue;
-        draws_.push_back({uint32_t(indices.size()), uint32_t(mesh.indices.size()), int32_t(vertices.size()), mesh.material});
+        draws_.push_back({uint32_t(indices.size()), uint32_t(mesh.indices.size()), int32_t(vertices.size()), mesh.material,
+                          scene.materials[mesh.material].doubleSided});
         vertices.insert(vertices.end(), mesh.vertices.begin(), mesh.vertices.end());
         indices.insert(indices.end(), mesh.indices.begin(), mesh.indices.end());
     }

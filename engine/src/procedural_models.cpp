@@ -187,7 +187,8 @@ constexpr std::array<ProceduralModel, 6> proceduralModels{{
     {"bumpy", [] { return sceneOf({bumpyMesh()}, {Material{}}); }},
     {"torus", [] { return sceneOf({torusMesh(1.0f, 0.4f)}, {Material{}}); }},
     {"cylinder", [] { return sceneOf({cylinderMesh(1.0f, 4.0f)}, {Material{}}); }},
-    {"bowl", [] { return sceneOf({bowlMesh()}, {Material{}}); }},
+    // Open: its outside shows at the rim.
+    {"bowl", [] { return sceneOf({bowlMesh()}, {Material{.doubleSided = true}}); }},
 }};
 
 }  // namespace

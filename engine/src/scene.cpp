@@ -714,6 +714,7 @@ private:
         material.baseColorFactor = glm::vec4(glm::make_vec4(pbr.baseColorFactor.data()));
         material.metallic = float(pbr.metallicFactor);
         material.roughness = float(pbr.roughnessFactor);
+        material.doubleSided = model_.materials[index].doubleSided;
         const glm::vec4 all(material.baseColorFactor + glm::vec4(material.metallic + material.roughness));
         if (!std::isfinite(all.x + all.y + all.z + all.w)) throw fail(where + " has a non-finite factor");
         material.baseColorFactor = glm::clamp(material.baseColorFactor, 0.0f, 1.0f);

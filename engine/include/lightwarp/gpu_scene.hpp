@@ -30,6 +30,7 @@ struct GpuDraw {
     uint32_t indexCount = 0;
     int32_t vertexOffset = 0;
     uint32_t material = 0;
+    bool doubleSided = false;  // the material's
 };
 
 class GpuScene {

@@ -112,6 +112,9 @@ struct GraphicsPipelineDesc {
     std::vector<VkFormat> colorFormats;
     VkFormat depthFormat = VK_FORMAT_UNDEFINED;
     VkCullModeFlags cullMode = VK_CULL_MODE_NONE;
+    // When set, cullMode is ignored and the pass sets it per draw with vkCmdSetCullMode
+    // (core 1.3 dynamic state) before drawing.
+    bool dynamicCullMode = false;
     std::string name;
 };
 

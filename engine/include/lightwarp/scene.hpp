@@ -40,6 +40,8 @@ struct Material {
     int baseColorTexture = -1;  // index into Scene::textures, -1 for none
     float metallic = 0.0f;
     float roughness = 0.5f;
+    // glTF's doubleSided: false means back faces are culled (GBuffer's default `cull`).
+    bool doubleSided = false;
 };
 
 struct Bounds {

@@ -233,6 +233,31 @@ protected:
         return fromBytes<glm::vec4>(readImage(context(), graph.image("lit.color"), graph.finalLayout("lit.color")));
     }
 
+    // How many pixels of `gpu` match shadePixel's reference within 1e-3 relative (+1e-6), every
+    // channel; a failure names `what`, the pixel and the channel.
+    static size_t matchingPixels(const std::vector<glm::vec4>& gpu, const LightingSettings& settings,
+                                 const MipChain& chain, const GpuFrame& frame, const std::string& what) {
+        const SyntheticFrame& f = frame.frame;
+        EXPECT_EQ(gpu.size(), f.depth.size()) << what;
+        size_t matching = 0;
+        for (uint32_t y = 0; y < f.height && gpu.size() == f.depth.size(); ++y) {
+            for (uint32_t x = 0; x < f.width; ++x) {
+                const size_t i = size_t(y) * f.width + x;
+                const glm::dvec4 reference = shadePixel(settings, chain, glm::ivec2(x, y), f.depth[i], glm::vec3(f.normal[i]),
+                                                        glm::vec3(f.albedo[i]), f.curvature[i]);
+                bool close = true;
+                for (int c = 0; c < 4 && close; ++c) {
+                    close = std::abs(gpu[i][c] - reference[c]) <= 1e-3 * std::abs(reference[c]) + 1e-6;
+                    EXPECT_TRUE(close) << what << " pixel (" << x << ", " << y << ") channel " << c << ": GPU " << gpu[i][c]
+                                       << ", reference " << reference[c];
+                }
+                if (!close) return matching;  // one report, not thousands
+                ++matching;
+            }
+        }
+        return matching;
+    }
+
     LightingSettings settingsFor(const nlohmann::json& params, uint32_t frameNumber, uint32_t width, uint32_t height) {
         LightingSettings settings;
         const Camera camera = testCamera();
@@ -290,7 +315,7 @@ TEST_F(LightingTest, GpuMatchesTheCppReferenceForEveryMaterial) {
     const EnvironmentMap environment(context(), compiler(), makeRandomEnvironment(64, seed + 1), "random");
     const MipChain chain = MipChain::readBack(context(), environment.image());
     ASSERT_EQ(chain.levels(), 7u);
-    int checked = 0;
+    size_t checked = 0;
     for (const char* material : {"lambert", "glossy", "mirror", "toon"}) {
         for (const char* profile : {"compress", "signed"}) {
             const nlohmann::json params = {{"lights", testLights()}, {"env_samples", 8},     {"material", material},
@@ -299,23 +324,10 @@ TEST_F(LightingTest, GpuMatchesTheCppReferenceForEveryMaterial) {
             const uint32_t frameNumber = seed + 7;
             const std::vector<glm::vec4> gpu = run("WarpedLighting", params, frame, &environment, frameNumber);
             const LightingSettings settings = settingsFor(params, frameNumber, frame.frame.width, frame.frame.height);
-            ASSERT_EQ(gpu.size(), frame.frame.depth.size());
-            for (uint32_t y = 0; y < frame.frame.height; ++y) {
-                for (uint32_t x = 0; x < frame.frame.width; ++x) {
-                    const size_t i = size_t(y) * frame.frame.width + x;
-                    const glm::dvec4 reference =
-                        shadePixel(settings, chain, glm::ivec2(x, y), frame.frame.depth[i], glm::vec3(frame.frame.normal[i]),
-                                   glm::vec3(frame.frame.albedo[i]), frame.frame.curvature[i]);
-                    for (int c = 0; c < 4; ++c) {
-                        ASSERT_NEAR(gpu[i][c], reference[c], 1e-3 * std::abs(reference[c]) + 1e-6)
-                            << material << " " << profile << " pixel (" << x << ", " << y << ") channel " << c;
-                    }
-                    ++checked;
-                }
-            }
+            checked += matchingPixels(gpu, settings, chain, frame, std::string(material) + " " + profile);
         }
     }
-    EXPECT_EQ(checked, 8 * 24 * 16);
+    EXPECT_EQ(checked, 8u * 24 * 16);
 }
 
 // form = jacobian: environment importance sampling from the tables of EnvironmentMap::pixels(),
@@ -328,7 +340,7 @@ TEST_F(LightingTest, JacobianFormGpuMatchesTheCppReference) {
     const EnvironmentMap environment(context(), compiler(), makeRandomEnvironment(64, seed + 1), "random");
     const MipChain chain = MipChain::readBack(context(), environment.image());
     const EnvironmentDistribution distribution(environment.pixels());
-    int checked = 0;
+    size_t checked = 0;
     for (const char* material : {"lambert", "glossy", "mirror"}) {
         for (const char* type : {"WarpedLighting", "Shade"}) {
             const bool warped = std::string(type) == "WarpedLighting";
@@ -341,20 +353,7 @@ TEST_F(LightingTest, JacobianFormGpuMatchesTheCppReference) {
             settings.warp.enabled = warped;
             settings.form = EnvironmentForm::Jacobian;
             settings.distribution = &distribution;
-            ASSERT_EQ(gpu.size(), frame.frame.depth.size());
-            for (uint32_t y = 0; y < frame.frame.height; ++y) {
-                for (uint32_t x = 0; x < frame.frame.width; ++x) {
-                    const size_t i = size_t(y) * frame.frame.width + x;
-                    const glm::dvec4 reference =
-                        shadePixel(settings, chain, glm::ivec2(x, y), frame.frame.depth[i], glm::vec3(frame.frame.normal[i]),
-                                   glm::vec3(frame.frame.albedo[i]), frame.frame.curvature[i]);
-                    for (int c = 0; c < 4; ++c) {
-                        ASSERT_NEAR(gpu[i][c], reference[c], 1e-3 * std::abs(reference[c]) + 1e-6)
-                            << material << " " << type << " pixel (" << x << ", " << y << ") channel " << c;
-                    }
-                    ++checked;
-                }
-            }
+            checked += matchingPixels(gpu, settings, chain, frame, std::string(material) + " " + type);
             if (std::string(material) == "mirror") {  // the mirror ignores `form`
                 nlohmann::json forward = params;
                 forward["form"] = "forward";
@@ -363,7 +362,7 @@ TEST_F(LightingTest, JacobianFormGpuMatchesTheCppReference) {
             }
         }
     }
-    EXPECT_EQ(checked, 6 * 24 * 16);
+    EXPECT_EQ(checked, 6u * 24 * 16);
 }
 
 // On the GPU, (F) (BRDF sampling, filtered lookups) and (J) (environment sampling, lod 0)

@@ -75,5 +75,39 @@ TEST_F(ProfilerTest, PassesOfKnownCostAreRankedAndTraced) {
     EXPECT_EQ(gpuEvents, frames * capture.passNames.size());
 }
 
+// The same ranking when no barrier separates the passes: three independent passes, each on
+// its own image, recorded back to back.
+TEST_F(ProfilerTest, IndependentPassesAreEachTimed) {
+    if (!context().timestampsSupported()) GTEST_SKIP() << "the device has no timestamps";
+    ComputePipeline busy(context(), compiler(), "graph_busy.comp");
+    RenderGraph graph(context());
+    graph.setOutputExtent({128, 128});
+    const uint32_t work[] = {100, 400, 200};
+    for (const uint32_t iterations : work) {
+        const std::string out = "s" + std::to_string(iterations);
+        graph.addPass(
+            "solo" + std::to_string(iterations), PassQueue::Compute,
+            [&](PassBuilder& b) { b.createImage(out, {ImageSize::relative(1.0f), VK_FORMAT_R32G32B32A32_SFLOAT}, ResourceUse::StorageWrite); },
+            [&busy, out, iterations](PassContext& ctx) {
+                busy.dispatch(ctx.cmd(), ctx.descriptors(), {ctx.storageImage("value", out)}, iterations, 128, 128);
+            });
+        graph.markOutput(out);
+    }
+    FrameLoop loop(context());
+    for (int i = 0; i < 7; ++i) loop.renderFrame(graph);
+    loop.finish();
+    const ProfileCapture& capture = loop.profiler().capture();
+    std::vector<double> medians;
+    for (size_t pass = 0; pass < capture.passNames.size(); ++pass) {
+        std::vector<double> times;
+        for (const FrameTiming& frame : capture.frames) times.push_back(frame.passGpuMs[pass]);
+        medians.push_back(summarize(times).median);
+    }
+    ASSERT_EQ(capture.passNames, (std::vector<std::string>{"solo100", "solo400", "solo200"}));
+    EXPECT_LT(medians[0], medians[2]) << "2x the work must take longer than 1x";
+    EXPECT_LT(medians[2], medians[1]) << "4x the work must take longer than 2x";
+    EXPECT_GT(medians[1] / medians[0], 2.0) << "x1 " << medians[0] << " ms, x4 " << medians[1] << " ms";
+}
+
 }  // namespace
 }  // namespace lw

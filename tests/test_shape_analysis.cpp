@@ -3,6 +3,8 @@
 // spheres, cylinders and bowls, occluding contours, pyramid against diffusion at matched
 // scale, scale changes without recompiling, and the cost at 800x600 (docs/shape_analysis.md).
 #include <algorithm>
+#include <cmath>
+#include <filesystem>
 #include <cstdio>
 #include <memory>
 #include <numeric>
@@ -13,9 +15,13 @@
 #include "gpu_test.hpp"
 #include "lightwarp/error.hpp"
 #include "lightwarp/frame_inputs.hpp"
+#include "lightwarp/gpu_scene.hpp"
 #include "lightwarp/gpu_profiler.hpp"
 #include "lightwarp/node.hpp"
+#include "lightwarp/node_graph.hpp"
+#include "lightwarp/readback.hpp"
 #include "lightwarp/render_graph.hpp"
+#include "lightwarp/scene.hpp"
 
 namespace lw {
 namespace {
@@ -360,6 +366,64 @@ TEST_F(ShapeAnalysisTest, PyramidMatchesDiffusionAtTheSameScale) {
         RecordProperty("bumps_sigma_" + std::to_string(sigma), std::to_string(bumpError));
         std::printf("sigma %.3f (%d passes): RMS(pyramid - diffusion) / RMS(diffusion) sphere %.3f, bumps %.3f\n", matched,
                     passes, sphereError, bumpError);
+    }
+}
+
+// The same agreement on the shared scanned models (real G-buffers, with self-occlusion
+// contours inside the silhouette) at sigma 2 (8 passes), over the covered pixels farther than
+// the diffusion band from the background; the test fails above 0.5 and prints each model's value.
+TEST_F(ShapeAnalysisTest, PyramidMatchesDiffusionOnTheSharedModels) {
+    const std::filesystem::path models = test::sourceDir().parent_path() / "shared" / "assets" / "models";
+    if (!std::filesystem::exists(models)) GTEST_SKIP() << "../shared/assets is absent: no shared models";
+    const nlohmann::json graphJson = nlohmann::json::parse(R"({
+      "nodes": [{"name": "gbuffer", "type": "GBuffer"},
+                {"name": "pyramid", "type": "ShapeAnalysis", "params": {"method": "pyramid", "scale": 2}},
+                {"name": "diffusion", "type": "ShapeAnalysis", "params": {"method": "diffusion", "passes": 8}}],
+      "connections": ["gbuffer.normal -> pyramid.normal", "gbuffer.depth -> pyramid.depth",
+                      "gbuffer.normal -> diffusion.normal", "gbuffer.depth -> diffusion.depth"],
+      "outputs": ["pyramid.curvature", "diffusion.curvature", "gbuffer.normal"]})");
+    const uint32_t width = 320, height = 240;
+    const int band = int(std::ceil(test::diffusionBand(2.0)));
+    std::vector<std::filesystem::path> files;
+    for (const auto& entry : std::filesystem::directory_iterator(models)) files.push_back(entry.path());
+    std::sort(files.begin(), files.end());
+    ASSERT_FALSE(files.empty());
+    NodeGraph nodes = NodeGraph::fromJson(graphJson, "pyramid vs diffusion graph");
+    for (const std::filesystem::path& file : files) {
+        SCOPED_TRACE(file.filename().string());
+        const Scene scene = loadModel(file.string());
+        GpuScene gpuScene(context(), scene);
+        FrameInputs inputs;
+        inputs.scene = &gpuScene;
+        inputs.camera = frameBounds(scene.bounds, Camera::Projection::Perspective, float(width) / height);
+        RenderGraph graph(context());
+        graph.setOutputExtent({width, height});
+        nodes.build(graph, context(), compiler(), inputs);
+        graph.executeAndWait();
+        const auto read = [&](const char* slot) { return readImageRGBA32F(context(), graph.image(slot), graph.finalLayout(slot)); };
+        const ImageRGBA32F pyramid = read("pyramid.curvature"), diffusion = read("diffusion.curvature"),
+                           normal = read("gbuffer.normal");
+        // Covered pixels whose (2 band + 1)^2 neighbourhood is covered.
+        std::vector<size_t> pixels;
+        for (int y = band; y < int(height) - band; ++y)
+            for (int x = band; x < int(width) - band; ++x) {
+                bool inside = true;
+                for (int dy = -band; dy <= band && inside; ++dy)
+                    for (int dx = -band; dx <= band && inside; ++dx)
+                        inside = normal.texels[(size_t(y + dy) * width + size_t(x + dx)) * 4 + 3] > 0.5f;
+                if (inside) pixels.push_back(size_t(y) * width + size_t(x));
+            }
+        ASSERT_GT(pixels.size(), 1000u) << "the model covers the image";
+        const auto curvatures = [](const ImageRGBA32F& image) {
+            std::vector<CurvatureSample> result;
+            for (size_t p = 0; p < image.texels.size(); p += 4)
+                result.push_back({image.texels[p], image.texels[p + 1], image.texels[p + 2], image.texels[p + 3]});
+            return result;
+        };
+        const double error = test::relativeRms(curvatures(pyramid), curvatures(diffusion), pixels);
+        std::printf("%s, sigma 2 (8 passes), %zu pixels: RMS(pyramid - diffusion) / RMS(diffusion) %.3f\n",
+                    file.filename().string().c_str(), pixels.size(), error);
+        EXPECT_LT(error, 0.5);
     }
 }
 

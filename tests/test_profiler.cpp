@@ -109,5 +109,53 @@ TEST_F(ProfilerTest, IndependentPassesAreEachTimed) {
     EXPECT_GT(medians[1] / medians[0], 2.0) << "x1 " << medians[0] << " ms, x4 " << medians[1] << " ms";
 }
 
+// The pattern of the curvature pyramid: a pass, then two passes that both read its output
+// (one barrier before the pair, none between them), then a pass reading both. Each pass's
+// work must show in its own time, and the passes must account for the frame: no work may fall
+// between the timestamps. (With a raster pass in the frame, see
+// ShapeAnalysisTest.EveryPyramidPassShowsItsWorkInTheProfile.)
+TEST_F(ProfilerTest, PassesAccountForTheFrame) {
+    if (!context().timestampsSupported()) GTEST_SKIP() << "the device has no timestamps";
+    ComputePipeline busy(context(), compiler(), "graph_busy.comp");
+    RenderGraph graph(context());
+    graph.setOutputExtent({128, 128});
+    const TransientImageDesc desc{ImageSize::relative(1.0f), VK_FORMAT_R32G32B32A32_SFLOAT};
+    const auto addBusy = [&](const std::string& name, std::vector<std::string> reads, const std::string& out, uint32_t iterations) {
+        graph.addPass(
+            name, PassQueue::Compute,
+            [&, reads](PassBuilder& b) {
+                for (const std::string& read : reads) b.read(read, ResourceUse::StorageRead);
+                b.createImage(out, desc, ResourceUse::StorageWrite);
+            },
+            [&busy, out, iterations](PassContext& ctx) {
+                busy.dispatch(ctx.cmd(), ctx.descriptors(), {ctx.storageImage("value", out)}, iterations, 128, 128);
+            });
+    };
+    addBusy("lead", {}, "a", 50);
+    addBusy("heavy", {"a"}, "h", 400);
+    addBusy("light", {"a"}, "l", 100);
+    addBusy("join", {"h", "l"}, "j", 50);
+    graph.markOutput("j");
+    FrameLoop loop(context());
+    for (int i = 0; i < 7; ++i) loop.renderFrame(graph);
+    loop.finish();
+    const ProfileCapture& capture = loop.profiler().capture();
+    ASSERT_EQ(capture.passNames, (std::vector<std::string>{"lead", "heavy", "light", "join"}));
+    std::vector<double> medians(capture.passNames.size()), covered;
+    for (size_t pass = 0; pass < medians.size(); ++pass) {
+        std::vector<double> times;
+        for (const FrameTiming& frame : capture.frames) times.push_back(frame.passGpuMs[pass]);
+        medians[pass] = summarize(times).median;
+    }
+    for (const FrameTiming& frame : capture.frames) {
+        double sum = 0;
+        for (const double ms : frame.passGpuMs) sum += ms;
+        covered.push_back(sum / frame.frameGpuMs);
+    }
+    EXPECT_GT(medians[1] / medians[2], 2.0) << "heavy " << medians[1] << " ms, light " << medians[2] << " ms";
+    EXPECT_GT(medians[2] / medians[0], 1.2) << "light " << medians[2] << " ms, lead " << medians[0] << " ms";
+    EXPECT_GT(summarize(covered).median, 0.9) << "share of the frame inside the passes' timestamps";
+}
+
 }  // namespace
 }  // namespace lw

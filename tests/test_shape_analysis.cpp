@@ -22,6 +22,7 @@
 #include "lightwarp/readback.hpp"
 #include "lightwarp/render_graph.hpp"
 #include "lightwarp/scene.hpp"
+#include "lightwarp/timing_stats.hpp"
 
 namespace lw {
 namespace {
@@ -425,6 +426,42 @@ TEST_F(ShapeAnalysisTest, PyramidMatchesDiffusionOnTheSharedModels) {
                     file.filename().string().c_str(), pixels.size(), error);
         EXPECT_LT(error, 0.5);
     }
+}
+
+// Each pyramid pass's work shows in its own timestamps, behind a raster G-buffer pass as in
+// every real graph: the level-1 tensor and the level-2 downsample (a quarter and a sixteenth
+// of the pixels) cost a visible share of the full-resolution blend. On lavapipe they read
+// ~0.02 ms whatever their work while a pass's first timestamp followed its barriers
+// (docs/render_graph.md, Profiling).
+TEST_F(ShapeAnalysisTest, EveryPyramidPassShowsItsWorkInTheProfile) {
+    if (!context().timestampsSupported()) GTEST_SKIP() << "the device has no timestamps";
+    NodeGraph nodes = NodeGraph::fromJson(nlohmann::json::parse(R"({
+      "nodes": [{"name": "gbuffer", "type": "GBuffer"},
+                {"name": "shape", "type": "ShapeAnalysis", "params": {"method": "pyramid", "scale": 4}}],
+      "connections": ["gbuffer.normal -> shape.normal", "gbuffer.depth -> shape.depth"],
+      "outputs": ["shape.curvature"]})"), "profiled pyramid graph");
+    const Scene scene = makeProceduralModel("default");
+    GpuScene gpuScene(context(), scene);
+    FrameInputs inputs;
+    inputs.scene = &gpuScene;
+    inputs.camera = frameBounds(scene.bounds, Camera::Projection::Perspective, 320.0f / 240.0f);
+    RenderGraph graph(context());
+    graph.setOutputExtent({320, 240});
+    nodes.build(graph, context(), compiler(), inputs);
+    GpuProfiler profiler(context(), 1);
+    for (int frame = 0; frame < 5; ++frame) graph.executeAndWait(&profiler);
+    const ProfileCapture& capture = profiler.capture();
+    const auto median = [&](const std::string& name) {
+        const auto found = std::find(capture.passNames.begin(), capture.passNames.end(), name);
+        EXPECT_NE(found, capture.passNames.end()) << name;
+        if (found == capture.passNames.end()) return 0.0;
+        std::vector<double> times;
+        for (const FrameTiming& frame : capture.frames) times.push_back(frame.passGpuMs[size_t(found - capture.passNames.begin())]);
+        return summarize(times).median;
+    };
+    const double blend = median("shape/blend");
+    for (const char* pass : {"shape/tensor1", "shape/downsample2"})
+        EXPECT_GT(median(pass), 0.02 * blend) << pass << " " << median(pass) << " ms, blend " << blend << " ms";
 }
 
 std::vector<std::string> passNames(const RenderGraph& graph) {

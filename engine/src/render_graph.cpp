@@ -825,9 +825,12 @@ void RenderGraph::record(VkCommandBuffer cmd, DescriptorArena& arena, GpuProfile
         BarrierBatch batch;
         BarrierSink sink{&batch};
         for (size_t b = 0; b < pass.barriers.size(); ++b) appendBarrier(sink, pass.barriers[b], pass.barrierPhysical[b]);
+        // A pass's time spans its barriers: their waits and layout changes exist for it. On
+        // lavapipe a timestamp right after the barriers (with a raster pass earlier in the
+        // frame) read the pass's end, so compute passes showed ~0 ms (docs/render_graph.md).
+        if (profiler) profiler->beginPass(cmd, frame, position);
         batch.record(cmd);
         context_.beginLabel(cmd, pass.name);
-        if (profiler) profiler->beginPass(cmd, frame, position);
         PassContext passContext(*this, order_[position], cmd, context_, arena, outputExtent_, frame);
         if (pass.execute) pass.execute(passContext);
         if (profiler) profiler->endPass(cmd, frame, position);

@@ -133,13 +133,13 @@ std::vector<std::byte> environmentTableBytes(const EnvironmentDistribution& dist
 }
 
 VkBuffer LightingPass::environmentTables(const Context& context, const EnvironmentMap& environment) {
-    auto found = environmentTables_.find(&environment);
+    auto found = environmentTables_.find(environment.id());
     if (found == environmentTables_.end()) {
         const std::vector<std::byte> bytes = environmentTableBytes(EnvironmentDistribution(environment.pixels()));
         Buffer buffer(context, {bytes.size(), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryLocation::Device},
                       "environment tables (" + environment.name() + ")");
         uploadBuffer(context, buffer, bytes);
-        found = environmentTables_.emplace(&environment, std::move(buffer)).first;
+        found = environmentTables_.emplace(environment.id(), std::move(buffer)).first;
     }
     return found->second.handle();
 }

@@ -86,7 +86,7 @@ private:
     // The frame buffer for frame slot `slot`: viewToWorld then the lights (lw::GpuLight).
     const Buffer& frameBuffer(const Context& context, uint32_t slot, size_t lightCount);
     // The EnvironmentTables buffer of `environment`, built and uploaded on first use. Kept for
-    // the pass's lifetime, keyed by the map's address (a frame in flight may still read it).
+    // the pass's lifetime (a frame in flight may still read it).
     VkBuffer environmentTables(const Context& context, const EnvironmentMap& environment);
 
     std::unique_ptr<ComputePipeline> pipeline_;
@@ -94,7 +94,7 @@ private:
     std::unique_ptr<EnvironmentMap> fallbackSky_;
     std::unique_ptr<Image> flatCurvature_;
     std::vector<Buffer> frameBuffers_;
-    std::unordered_map<const EnvironmentMap*, Buffer> environmentTables_;
+    std::unordered_map<uint64_t, Buffer> environmentTables_;  // by EnvironmentMap::id()
 };
 
 }  // namespace lw

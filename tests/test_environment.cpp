@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <set>
 
 #include <glm/gtc/packing.hpp>
 
@@ -138,6 +139,16 @@ TEST_F(EnvironmentTest, ProceduralSkyHasAFullChainWithTheSkysMean) {
     EXPECT_EQ(sky->image().height(), 64u);
     const std::vector<Level> levels = expectBoxChain(*sky);
     expectMeansPreserved(levels);
+}
+
+// Caches of per-map data (the lighting nodes' sampling tables) key on id(): a map made
+// after another is freed, even at the same address, must not share its id.
+TEST_F(EnvironmentTest, IdsAreNeverReused) {
+    std::set<uint64_t> ids;
+    for (int i = 0; i < 4; ++i) {
+        const auto sky = EnvironmentMap::proceduralSky(context(), compiler(), 16);
+        EXPECT_TRUE(ids.insert(sky->id()).second) << "map " << i << " reuses id " << sky->id();
+    }
 }
 
 TEST_F(EnvironmentTest, RefusesTruncatedAndNonLatLongFiles) {

@@ -1,6 +1,7 @@
 #include "lightwarp/environment_map.hpp"
 
 #include <algorithm>
+#include <atomic>
 
 #include <glm/gtc/packing.hpp>
 
@@ -11,6 +12,11 @@
 
 namespace lw {
 namespace {
+
+uint64_t nextId() {
+    static std::atomic<uint64_t> counter{0};
+    return ++counter;
+}
 
 constexpr float kLargestHalf = 65504.0f;
 constexpr VkImageUsageFlags kUsage = VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_STORAGE_BIT |
@@ -77,7 +83,8 @@ std::unique_ptr<EnvironmentMap> EnvironmentMap::proceduralSky(const Context& con
 }
 
 EnvironmentMap::EnvironmentMap(const Context& context, ShaderCompiler& compiler, ImageRGBA32F pixels, std::string name)
-    : pixels_(checkedLatLong(std::move(pixels), name)),
+    : id_(nextId()),
+      pixels_(checkedLatLong(std::move(pixels), name)),
       name_(std::move(name)),
       image_(context,
              {pixels_.width, pixels_.height, VK_FORMAT_R16G16B16A16_SFLOAT, kUsage, fullMipCount(pixels_.width, pixels_.height)},

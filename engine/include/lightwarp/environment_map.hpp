@@ -2,6 +2,7 @@
 // A lat-long environment map on the GPU: RGBA16F with a full mip chain (built on the GPU),
 // left in SHADER_READ_ONLY_OPTIMAL for sampling, plus the CPU copy of level 0 for
 // importance-sampling tables. Created from a file (through image_io) or the procedural sky.
+#include <cstdint>
 #include <filesystem>
 #include <memory>
 
@@ -28,8 +29,12 @@ public:
     uint32_t mipLevels() const { return image_.desc().mipLevels; }
     const ImageRGBA32F& pixels() const { return pixels_; }
     const std::string& name() const { return name_; }
+    // Unique among the maps of this process, never reused: a cache key that a new map
+    // created at a freed map's address cannot collide with.
+    uint64_t id() const { return id_; }
 
 private:
+    uint64_t id_;
     ImageRGBA32F pixels_;
     std::string name_;
     Image image_;

@@ -42,6 +42,7 @@ void CurvatureView::setup(NodeSetup& setup) {
             b.createImage(color, {ImageSize::relative(1.0f), VK_FORMAT_R16G16B16A16_SFLOAT}, ResourceUse::StorageWrite);
         },
         [this, curvature, color](PassContext& ctx) {
+            ctx.requireOutputExtent(curvature, "node '" + name() + "' (CurvatureView)");
             const Image& target = ctx.image(color);
             pipeline_->dispatch(ctx.cmd(), ctx.descriptors(),
                                 {ctx.sampledImage("curvature", curvature, nearest_.handle()),

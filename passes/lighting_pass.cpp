@@ -204,6 +204,9 @@ void LightingPass::setup(NodeSetup& setup, const Node& node, bool warping) {
         },
         [this, &node, warping, environment, tables, inputs = &setup.frameInputs(), normal, depth, albedo, curvature, environmentName,
          output](PassContext& ctx) {
+            const std::string who = "node '" + node.name() + "' (" + node.typeInfo().type + ")";
+            for (const std::string& input : {normal, depth, albedo}) ctx.requireOutputExtent(input, who);
+            if (warping) ctx.requireOutputExtent(curvature, who);  // Shade binds a 1x1 stand-in
             const Extent extent = ctx.outputExtent();
             const std::vector<WorldLight> lights = parseLights(node.params().at("lights"), node.name());
             const glm::mat4 view = inputs->camera.view();

@@ -60,15 +60,8 @@ bool ShapeAnalysis::changesGraph(const ParamInfo& info) const {
 
 float ShapeAnalysis::depthThreshold() const { return float(param<double>("depth_threshold")); }
 
-void ShapeAnalysis::checkInputs(const PassContext& ctx, const std::string& normal, const std::string& depth,
-                                const Image& output) const {
-    for (const std::string& input : {normal, depth}) {
-        const Image& image = ctx.image(input);
-        if (image.width() != output.width() || image.height() != output.height())
-            throw Error("node '" + name() + "' (ShapeAnalysis): input '" + input + "' is " + std::to_string(image.width()) +
-                        "x" + std::to_string(image.height()) + " but the graph's output extent is " +
-                        std::to_string(output.width()) + "x" + std::to_string(output.height()));
-    }
+void ShapeAnalysis::checkInputs(const PassContext& ctx, const std::string& normal, const std::string& depth) const {
+    for (const std::string& input : {normal, depth}) ctx.requireOutputExtent(input, "node '" + name() + "' (ShapeAnalysis)");
 }
 
 void ShapeAnalysis::createPipelines(NodeSetup& setup) {
@@ -106,7 +99,7 @@ void ShapeAnalysis::setupDiffusion(NodeSetup& setup) {
             },
             [this, normal, surface, depth, smoothed, step](PassContext& ctx) {
                 const Image& target = ctx.image(smoothed);
-                if (step == 1) checkInputs(ctx, normal, depth, target);
+                if (step == 1) checkInputs(ctx, normal, depth);
                 pipelines_[Diffuse]->dispatch(ctx.cmd(), ctx.descriptors(),
                                               {ctx.sampledImage("sourceNormal", surface, nearest_.handle()),
                                                ctx.sampledImage("depth", depth, nearest_.handle()),
@@ -125,7 +118,7 @@ void ShapeAnalysis::setupDiffusion(NodeSetup& setup) {
         },
         [this, normal, surface, depth, curvature](PassContext& ctx) {
             const Image& target = ctx.image(curvature);
-            if (surface == normal) checkInputs(ctx, normal, depth, target);
+            if (surface == normal) checkInputs(ctx, normal, depth);
             pipelines_[Tensor]->dispatch(ctx.cmd(), ctx.descriptors(),
                                          {ctx.sampledImage("surfaceNormal", surface, nearest_.handle()),
                                           ctx.sampledImage("surfaceDepth", depth, nearest_.handle()),
@@ -201,7 +194,7 @@ void ShapeAnalysis::setupPyramid(NodeSetup& setup) {
         },
         [this, normal, depth, tensors, curvature, top](PassContext& ctx) {
             const Image& target = ctx.image(curvature);
-            checkInputs(ctx, normal, depth, target);
+            checkInputs(ctx, normal, depth);
             const reference::LevelBlend blend = reference::levelBlend(param<double>("scale"), top);
             const auto levelImage = [&](int level) {
                 if (level >= 1) return tensors[size_t(level - 1)];

@@ -33,9 +33,8 @@ private:
     void setupDiffusion(NodeSetup& setup);
     void setupPyramid(NodeSetup& setup);
     float depthThreshold() const;
-    // The G-buffer inputs must have the graph's output extent (the size of `output`).
-    void checkInputs(const PassContext& ctx, const std::string& normal, const std::string& depth,
-                     const Image& output) const;
+    // The G-buffer inputs must have the graph's output extent.
+    void checkInputs(const PassContext& ctx, const std::string& normal, const std::string& depth) const;
 
     enum Kernel { Diffuse, Tensor, Downsample, UpsampleBlend, KernelCount };
     std::array<std::unique_ptr<ComputePipeline>, KernelCount> pipelines_;

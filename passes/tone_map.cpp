@@ -50,6 +50,7 @@ void ToneMap::setup(NodeSetup& setup) {
         },
         // Parameters are read while recording, so a change shows on the next frame.
         [this, input, output](PassContext& ctx) {
+            ctx.requireOutputExtent(input, "node '" + name() + "' (ToneMap)");
             const auto op = std::find(kToneOperatorNames.begin(), kToneOperatorNames.end(), param<std::string>("operator"));
             const ToneMapConstants constants{static_cast<float>(std::exp2(param<double>("exposure"))),
                                              static_cast<int32_t>(op - kToneOperatorNames.begin())};

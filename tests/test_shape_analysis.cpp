@@ -507,6 +507,23 @@ TEST_F(ShapeAnalysisTest, PyramidScaleIsAPushConstantAndDiffusionScaleSetsThePas
     expectMatchesReference(g, pyramid.run(), reference::curvatureDiffusion(g, 50, double(0.05f)), "diffusion_rescaled");
 }
 
+TEST_F(ShapeAnalysisTest, AGBufferOfAnotherSizeIsAnErrorNamingTheNode) {
+    Seeded random(test::freshSeed());
+    const GBufferView g = quantized(test::randomTwoScaleField(random).render(40, 32));
+    for (const char* method : {"pyramid", "diffusion"}) {
+        NodeRun run(context(), compiler(), g, {{"ShapeAnalysis", {{"method", method}, {"scale", 2.0}}}});
+        run.graph().setOutputExtent({48, 32});
+        try {
+            run.run();
+            ADD_FAILURE() << method << ": a 40x32 G-buffer was analysed at 48x32";
+        } catch (const Error& error) {
+            const std::string message = error.what();
+            EXPECT_NE(message.find("node 'shape' (ShapeAnalysis)"), std::string::npos) << message;
+            EXPECT_NE(message.find("40x32"), std::string::npos) << message;
+        }
+    }
+}
+
 TEST_F(ShapeAnalysisTest, ParametersOutOfRangeNameTheNode) {
     auto node = NodeRegistry::instance().create("ShapeAnalysis", "analysis");
     for (const auto& [param, value] : std::vector<std::pair<std::string, nlohmann::json>>{

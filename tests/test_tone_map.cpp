@@ -91,6 +91,20 @@ TEST_F(ToneMapTest, DefaultsAreAcesAtZeroExposure) {
     EXPECT_THROW(node->setParam("operator", "filmic"), Error);
 }
 
+TEST_F(ToneMapTest, AnInputOfAnotherSizeIsAnErrorNamingTheNodeAndTheInput) {
+    RenderGraph graph(context());
+    build(graph, VK_FORMAT_R16G16B16A16_SFLOAT);
+    graph.setOutputExtent({width + 1, height});
+    try {
+        graph.executeAndWait();
+        ADD_FAILURE() << "a " << width << "x" << height << " input was tone mapped at " << width + 1 << "x" << height;
+    } catch (const Error& error) {
+        const std::string message = error.what();
+        EXPECT_NE(message.find("node 'tonemap' (ToneMap)"), std::string::npos) << message;
+        EXPECT_NE(message.find("'hdr'"), std::string::npos) << message;
+    }
+}
+
 TEST_F(ToneMapTest, EveryByteMatchesTheReferenceForEachOperatorAndFormat) {
     for (VkFormat format : {VK_FORMAT_R32G32B32A32_SFLOAT, VK_FORMAT_R16G16B16A16_SFLOAT}) {
         SCOPED_TRACE(formatName(format));

@@ -965,6 +965,14 @@ const Image& PassContext::image(const std::string& name) const {
     return graph_.image(name);
 }
 
+void PassContext::requireOutputExtent(const std::string& name, const std::string& who) const {
+    const Image& input = image(name);
+    if (input.width() != outputExtent_.width || input.height() != outputExtent_.height)
+        throw Error(who + ": input '" + name + "' is " + std::to_string(input.width()) + "x" + std::to_string(input.height()) +
+                    " but the graph's output extent is " + std::to_string(outputExtent_.width) + "x" +
+                    std::to_string(outputExtent_.height));
+}
+
 const Buffer& PassContext::buffer(const std::string& name) const {
     declaredUse(name);
     return graph_.buffer(name);

@@ -112,6 +112,9 @@ public:
 
     const Image& image(const std::string& name) const;
     const Buffer& buffer(const std::string& name) const;
+    // Throws lw::Error naming `who` and the image unless it has the graph's output extent:
+    // for per-pixel inputs that may have been imported at another size.
+    void requireOutputExtent(const std::string& image, const std::string& who) const;
     // Descriptor for a shader variable, checked against the declared use and format.
     DescriptorResource storageImage(const std::string& shaderName, const std::string& resource) const;
     DescriptorResource sampledImage(const std::string& shaderName, const std::string& resource, VkSampler sampler) const;

@@ -4,6 +4,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 
 #include <glm/glm.hpp>
 
@@ -54,7 +55,7 @@ void drawScene(VkCommandBuffer cmd, DescriptorArena& arena, const GraphicsPipeli
     const VkDeviceSize offset = 0;
     vkCmdBindVertexBuffers(cmd, 0, 1, &vertexBuffer, &offset);
     vkCmdBindIndexBuffer(cmd, scene.indexBuffer().handle(), 0, VK_INDEX_TYPE_UINT32);
-    const Image* bound = nullptr;
+    std::optional<std::pair<const Image*, VkSampler>> bound;
     std::optional<VkCullModeFlags> cullMode;
     for (const GpuDraw& draw : scene.draws()) {
         const bool cullBack = rule == CullRule::Back || (rule == CullRule::Material && !draw.doubleSided);
@@ -64,12 +65,13 @@ void drawScene(VkCommandBuffer cmd, DescriptorArena& arena, const GraphicsPipeli
             cullMode = wanted;
         }
         const Image& texture = scene.baseColorTexture(draw.material);
-        if (&texture != bound) {
+        const std::pair binding{&texture, scene.sampler(draw.material)};
+        if (bound != binding) {
             pipeline.layout().bindDescriptors(
                 cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, arena,
                 {DescriptorResource::buffer("Materials", scene.materialBuffer().handle()),
-                 DescriptorResource::sampledImage("baseColorTexture", texture.view(), scene.sampler())});
-            bound = &texture;
+                 DescriptorResource::sampledImage("baseColorTexture", texture.view(), binding.second)});
+            bound = binding;
         }
         // firstInstance is the material index the shaders read as gl_InstanceIndex.
         vkCmdDrawIndexed(cmd, draw.indexCount, 1, draw.firstIndex, draw.vertexOffset, draw.material);

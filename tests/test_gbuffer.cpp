@@ -47,11 +47,24 @@ double srgbToLinear(uint8_t value) {
 }
 
 // Bilinear filtering of the sRGB-decoded texels, u repeating and v clamped like GpuScene's sampler.
-glm::dvec3 sampleBilinear(const TextureRGBA8& texture, glm::dvec2 uv) {
+// A texel index outside [0, n) under a wrap mode, as Vulkan's address modes define it.
+int wrapIndex(int i, int n, TextureWrap wrap) {
+    switch (wrap) {
+        case TextureWrap::ClampToEdge: return std::clamp(i, 0, n - 1);
+        case TextureWrap::MirroredRepeat: {
+            const int m = ((i % (2 * n)) + 2 * n) % (2 * n);
+            return m < n ? m : 2 * n - 1 - m;
+        }
+        case TextureWrap::Repeat: break;
+    }
+    return ((i % n) + n) % n;
+}
+
+glm::dvec3 sampleBilinear(const TextureRGBA8& texture, glm::dvec2 uv, TextureWrap wrapU, TextureWrap wrapV) {
     const int w = int(texture.width), h = int(texture.height);
     const auto texel = [&](int i, int j) {
-        i = ((i % w) + w) % w;
-        j = std::clamp(j, 0, h - 1);
+        i = wrapIndex(i, w, wrapU);
+        j = wrapIndex(j, h, wrapV);
         const uint8_t* t = &texture.texels[(size_t(j) * w + i) * 4];
         return glm::dvec3(srgbToLinear(t[0]), srgbToLinear(t[1]), srgbToLinear(t[2]));
     };
@@ -64,7 +77,8 @@ glm::dvec3 sampleBilinear(const TextureRGBA8& texture, glm::dvec2 uv) {
 glm::dvec3 expectedAlbedo(const Scene& scene, const Hit& hit) {
     const Material& material = scene.materials[hit.material];
     glm::dvec3 color = glm::dvec3(material.baseColorFactor);
-    if (material.baseColorTexture >= 0) color *= sampleBilinear(scene.textures[size_t(material.baseColorTexture)], hit.uv);
+    if (material.baseColorTexture >= 0)
+        color *= sampleBilinear(scene.textures[size_t(material.baseColorTexture)], hit.uv, material.wrapU, material.wrapV);
     return color;
 }
 
@@ -464,17 +478,30 @@ TEST_F(GBufferTest, CameraChangesApplyWithoutRecompiling) {
 }
 
 TEST_F(GBufferTest, MaterialsTexturesAndDepthOrderOfSeveralMeshes) {
-    // A textured unit sphere, a smaller untextured one in front of it, each its own
-    // material with random factors: albedo = factor x bilinear sRGB-decoded texture.
+    // A unit sphere and a smaller one in front of it, each its own material with random
+    // factors and random wrap modes (two different pairs, so two samplers) over one texture,
+    // texture coordinates in [-1, 2] so that the wraps show: albedo = factor x bilinear
+    // sRGB-decoded texture. A third, untextured sphere reads the white fallback.
     Scene model;
-    Mesh big = makeProceduralModel("sphere").meshes[0], small = big;
+    Mesh big = makeProceduralModel("sphere").meshes[0], small = big, plain = big;
+    for (Vertex& vertex : big.vertices) vertex.uv = vertex.uv * 3.0f - 1.0f;
+    for (Vertex& vertex : small.vertices) vertex.uv = vertex.uv * 3.0f - 1.0f;
     big.material = 0;
     transformMesh(small, glm::scale(glm::translate(glm::mat4(1.0f), glm::vec3(0.5f, 0.3f, 0.9f)), glm::vec3(0.45f)));
     small.material = 1;
-    model.meshes = {big, small};
+    transformMesh(plain, glm::scale(glm::translate(glm::mat4(1.0f), glm::vec3(-0.5f, -0.4f, 0.9f)), glm::vec3(0.3f)));
+    plain.material = 2;
+    model.meshes = {big, small, plain};
     std::uniform_real_distribution<float> unit(0.05f, 1.0f);
-    for (int m = 0; m < 2; ++m)
-        model.materials.push_back({{unit(random), unit(random), unit(random), 1.0f}, m == 0 ? 0 : -1, 0.0f, unit(random)});
+    for (int m = 0; m < 3; ++m)
+        model.materials.push_back({{unit(random), unit(random), unit(random), 1.0f}, m < 2 ? 0 : -1, 0.0f, unit(random)});
+    const auto randomWrap = [&] { return TextureWrap(std::uniform_int_distribution<int>(0, 2)(random)); };
+    model.materials[0].wrapU = randomWrap();
+    model.materials[0].wrapV = randomWrap();
+    do {
+        model.materials[1].wrapU = randomWrap();
+        model.materials[1].wrapV = randomWrap();
+    } while (model.materials[1].wrapU == model.materials[0].wrapU && model.materials[1].wrapV == model.materials[0].wrapV);
     TextureRGBA8 texture{4, 4, std::vector<uint8_t>(4 * 4 * 4)};
     for (uint8_t& texel : texture.texels) texel = uint8_t(std::uniform_int_distribution<int>(0, 255)(random));
     model.textures = {texture};
@@ -489,11 +516,12 @@ TEST_F(GBufferTest, MaterialsTexturesAndDepthOrderOfSeveralMeshes) {
     const RayCaster caster = reference();
     expectMatches(render(), caster);
     const std::vector<Hit> hits = caster.cast();
-    uint32_t seen[2] = {0, 0};
+    uint32_t seen[3] = {0, 0, 0};
     for (const Hit& hit : hits)
         if (hit.covered) ++seen[hit.material];
     EXPECT_GT(seen[0], 100u);
     EXPECT_GT(seen[1], 100u);
+    EXPECT_GT(seen[2], 30u);
 }
 
 TEST_F(GBufferTest, WithoutASceneEveryPixelIsBackground) {

@@ -384,7 +384,8 @@ TEST(SceneGltf, BaseColorTextureAndMaterialFactorsLoad) {
     GltfModel model = octahedron();
     const std::vector<uint8_t> png = encodePng(width, height, texels);
     model.doc["images"] = {{{"bufferView", model.addView(png.data(), png.size())}, {"mimeType", "image/png"}}};
-    model.doc["textures"] = {{{"source", 0}}};
+    model.doc["textures"] = {{{"source", 0}, {"sampler", 0}}};
+    model.doc["samplers"] = {{{"wrapS", 33648}, {"wrapT", 33071}}};
     model.doc["materials"] = {{{"pbrMetallicRoughness",
                                 {{"baseColorFactor", {0.25, 0.5, 0.75, 1.0}},
                                  {"baseColorTexture", {{"index", 0}}},
@@ -400,6 +401,9 @@ TEST(SceneGltf, BaseColorTextureAndMaterialFactorsLoad) {
     const lw::Material& material = scene.materials[0];
     EXPECT_TRUE(material.doubleSided);
     EXPECT_FALSE(scene.materials[1].doubleSided) << "glTF's default is single-sided";
+    EXPECT_EQ(material.wrapU, lw::TextureWrap::MirroredRepeat);
+    EXPECT_EQ(material.wrapV, lw::TextureWrap::ClampToEdge);
+    EXPECT_EQ(scene.materials[1].wrapU, lw::TextureWrap::Repeat) << "glTF's default wrap";
     EXPECT_EQ(material.baseColorFactor, glm::vec4(0.25f, 0.5f, 0.75f, 1.0f));
     EXPECT_EQ(material.metallic, 0.125f);
     EXPECT_EQ(material.roughness, 0.375f);
@@ -588,6 +592,18 @@ TEST_F(SceneMalformed, StructuralAttacksAndLimits) {
     const std::vector<uint8_t> text{'h', 'e', 'l', 'l', 'o'};
     notImage.doc["images"] = {{{"bufferView", notImage.addView(text.data(), text.size())}, {"mimeType", "image/png"}}};
     expectLoadError(glb(notImage, "not-an-image.glb"), "neither a PNG nor a JPEG");
+
+    for (const auto& [sampler, word] : {std::pair{nlohmann::json{{"wrapS", 12345}}, "wrapS is 12345"},
+                                        std::pair{nlohmann::json{{"wrapT", -1}}, "wrapT is -1"}}) {
+        GltfModel badWrap = octahedron();
+        const std::vector<uint8_t> png = encodePng(1, 1, {1, 2, 3, 4});
+        badWrap.doc["images"] = {{{"bufferView", badWrap.addView(png.data(), png.size())}, {"mimeType", "image/png"}}};
+        badWrap.doc["textures"] = {{{"source", 0}, {"sampler", 0}}};
+        badWrap.doc["samplers"] = {sampler};
+        badWrap.doc["materials"] = {{{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}}};
+        badWrap.primitive()["material"] = 0;
+        expectLoadError(glb(badWrap, "bad-wrap.glb"), word);
+    }
 
     GltfModel imageView = octahedron();
     imageView.doc["images"] = {{{"bufferView", 17}, {"mimeType", "image/png"}}};

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <string>
+#include <utility>
 
 #include "lightwarp/context.hpp"
 #include "lightwarp/error.hpp"
@@ -31,10 +32,19 @@ Image srgbTexture(const Context& context, const TextureRGBA8& texture, const std
     return image;
 }
 
+VkSamplerAddressMode addressMode(TextureWrap wrap) {
+    switch (wrap) {
+        case TextureWrap::ClampToEdge: return VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
+        case TextureWrap::MirroredRepeat: return VK_SAMPLER_ADDRESS_MODE_MIRRORED_REPEAT;
+        case TextureWrap::Repeat: break;
+    }
+    return VK_SAMPLER_ADDRESS_MODE_REPEAT;
+}
+
 }  // namespace
 
 GpuScene::GpuScene(const Context& context, const Scene& scene)
-    : bounds_(scene.bounds), sampler_(context, true, true, "scene base color") {
+    : bounds_(scene.bounds) {
     std::vector<Vertex> vertices;
     std::vector<uint32_t> indices;
     for (size_t m = 0; m < scene.meshes.size(); ++m) {
@@ -58,6 +68,7 @@ GpuScene::GpuScene(const Context& context, const Scene& scene)
     textures_.push_back(srgbTexture(context, {1, 1, {255, 255, 255, 255}}, "scene texture (white)"));
 
     std::vector<GpuMaterial> materials;
+    std::vector<std::pair<TextureWrap, TextureWrap>> samplerWraps;  // of samplers_
     for (size_t m = 0; m < scene.materials.size(); ++m) {
         const Material& material = scene.materials[m];
         if (material.baseColorTexture >= int(scene.textures.size()))
@@ -65,11 +76,20 @@ GpuScene::GpuScene(const Context& context, const Scene& scene)
                         std::to_string(material.baseColorTexture) + " of " + std::to_string(scene.textures.size()));
         materials.push_back({material.baseColorFactor, material.roughness, material.metallic, {}});
         textureOfMaterial_.push_back(material.baseColorTexture < 0 ? white : uint32_t(material.baseColorTexture));
+        const std::pair wraps{material.wrapU, material.wrapV};
+        const auto known = std::find(samplerWraps.begin(), samplerWraps.end(), wraps);
+        samplerOfMaterial_.push_back(uint32_t(known - samplerWraps.begin()));
+        if (known == samplerWraps.end()) {
+            samplerWraps.push_back(wraps);
+            samplers_.emplace_back(context, true, addressMode(wraps.first), addressMode(wraps.second),
+                                   "scene base color sampler " + std::to_string(samplers_.size()));
+        }
     }
     materials_ = deviceBuffer(context, asBytes(materials), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, "scene materials");
 
     std::stable_sort(draws_.begin(), draws_.end(), [&](const GpuDraw& a, const GpuDraw& b) {
-        return textureOfMaterial_[a.material] < textureOfMaterial_[b.material];
+        return std::pair(textureOfMaterial_[a.material], samplerOfMaterial_[a.material]) <
+               std::pair(textureOfMaterial_[b.material], samplerOfMaterial_[b.material]);
     });
 }
 

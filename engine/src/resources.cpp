@@ -272,12 +272,17 @@ void Image::createViews() {
 }
 
 Sampler::Sampler(const Context& context, bool linear, bool repeatU, const std::string& name)
+    : Sampler(context, linear, repeatU ? VK_SAMPLER_ADDRESS_MODE_REPEAT : VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE,
+              VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE, name) {}
+
+Sampler::Sampler(const Context& context, bool linear, VkSamplerAddressMode u, VkSamplerAddressMode v, const std::string& name)
     : device_(context.device()) {
     VkSamplerCreateInfo info{VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
     info.magFilter = info.minFilter = linear ? VK_FILTER_LINEAR : VK_FILTER_NEAREST;
     info.mipmapMode = linear ? VK_SAMPLER_MIPMAP_MODE_LINEAR : VK_SAMPLER_MIPMAP_MODE_NEAREST;
-    info.addressModeU = repeatU ? VK_SAMPLER_ADDRESS_MODE_REPEAT : VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
-    info.addressModeV = info.addressModeW = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
+    info.addressModeU = u;
+    info.addressModeV = v;
+    info.addressModeW = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
     info.maxLod = VK_LOD_CLAMP_NONE;
     check(vkCreateSampler(device_, &info, nullptr, &sampler_), "creating sampler '" + name + "'");
     context.setName(sampler_, VK_OBJECT_TYPE_SAMPLER, name);

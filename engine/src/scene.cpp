@@ -729,10 +729,27 @@ private:
             return material;
         }
         if (size_t(textureInfo.index) >= model_.textures.size()) throw fail(where + " refers to a missing texture");
-        const int image = model_.textures[size_t(textureInfo.index)].source;
+        const tinygltf::Texture& gltfTexture = model_.textures[size_t(textureInfo.index)];
+        const int image = gltfTexture.source;
         if (image < 0 || size_t(image) >= model_.images.size()) throw fail(where + " refers to a texture without an image");
+        if (gltfTexture.sampler >= 0) {
+            if (size_t(gltfTexture.sampler) >= model_.samplers.size()) throw fail(where + " refers to a missing sampler");
+            const tinygltf::Sampler& sampler = model_.samplers[size_t(gltfTexture.sampler)];
+            const std::string samplerName = "sampler " + std::to_string(gltfTexture.sampler);
+            material.wrapU = wrapMode(sampler.wrapS, samplerName + " wrapS");
+            material.wrapV = wrapMode(sampler.wrapT, samplerName + " wrapT");
+        }
         material.baseColorTexture = texture(size_t(image));
         return material;
+    }
+
+    TextureWrap wrapMode(int gltfWrap, const std::string& where) const {
+        switch (gltfWrap) {
+            case TINYGLTF_TEXTURE_WRAP_REPEAT: return TextureWrap::Repeat;
+            case TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE: return TextureWrap::ClampToEdge;
+            case TINYGLTF_TEXTURE_WRAP_MIRRORED_REPEAT: return TextureWrap::MirroredRepeat;
+            default: throw fail(where + " is " + std::to_string(gltfWrap) + ", not a glTF wrap mode");
+        }
     }
 
     int texture(size_t imageIndex) {

@@ -45,7 +45,7 @@ public:
     const Buffer& indexBuffer() const { return indices_; }
     // GpuMaterial per scene material, in the scene's order.
     const Buffer& materialBuffer() const { return materials_; }
-    // Sorted by base-color texture, so a pass rebinds the texture only when it changes.
+    // Sorted by base-color texture and sampler, so a pass rebinds them only when they change.
     const std::vector<GpuDraw>& draws() const { return draws_; }
     const Bounds& bounds() const { return bounds_; }
     uint32_t materialCount() const { return uint32_t(textureOfMaterial_.size()); }
@@ -53,8 +53,8 @@ public:
     // Base-color texture of a material in SHADER_READ_ONLY_OPTIMAL: its own, or a 1x1
     // white one for a material without, so shaders always multiply factor by texture.
     const Image& baseColorTexture(uint32_t material) const { return textures_[textureOfMaterial_.at(material)]; }
-    // Linear filtering, repeating in u and clamped in v (lw::Sampler offers no more).
-    VkSampler sampler() const { return sampler_.handle(); }
+    // Linear filtering with the material's wrap modes (Material::wrapU, wrapV).
+    VkSampler sampler(uint32_t material) const { return samplers_[samplerOfMaterial_.at(material)].handle(); }
 
 private:
     Buffer vertices_, indices_, materials_;
@@ -62,7 +62,8 @@ private:
     Bounds bounds_;
     std::vector<Image> textures_;              // the scene's, then the white fallback
     std::vector<uint32_t> textureOfMaterial_;  // per material, into textures_
-    Sampler sampler_;
+    std::vector<Sampler> samplers_;            // one per wrap-mode pair in use
+    std::vector<uint32_t> samplerOfMaterial_;  // per material, into samplers_
 };
 
 }  // namespace lw

@@ -136,6 +136,7 @@ public:
     Sampler() = default;
     // Linear filtering, trilinear mips; `repeatU` wraps u (lat-long maps), else clamps.
     Sampler(const Context& context, bool linear, bool repeatU, const std::string& name);
+    Sampler(const Context& context, bool linear, VkSamplerAddressMode u, VkSamplerAddressMode v, const std::string& name);
     ~Sampler();
     Sampler(Sampler&& other) noexcept;
     Sampler& operator=(Sampler&& other) noexcept;

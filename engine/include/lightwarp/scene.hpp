@@ -33,6 +33,9 @@ struct TextureRGBA8 {
     std::vector<uint8_t> texels;  // width * height * 4
 };
 
+// How a texture coordinate outside [0, 1] reads (glTF sampler wrapS / wrapT).
+enum class TextureWrap { Repeat, ClampToEdge, MirroredRepeat };
+
 // The metallic-roughness subset the renderer uses. The defaults describe the neutral
 // dielectric given to primitives without a material.
 struct Material {
@@ -40,6 +43,8 @@ struct Material {
     int baseColorTexture = -1;  // index into Scene::textures, -1 for none
     float metallic = 0.0f;
     float roughness = 0.5f;
+    // Of baseColorTexture, from its glTF sampler (glTF's default: repeat).
+    TextureWrap wrapU = TextureWrap::Repeat, wrapV = TextureWrap::Repeat;
     // glTF's doubleSided: false means back faces are culled (GBuffer's default `cull`).
     bool doubleSided = false;
 };

@@ -41,8 +41,8 @@ void CurvatureView::setup(NodeSetup& setup) {
             b.read(curvature, ResourceUse::SampledRead);
             b.createImage(color, {ImageSize::relative(1.0f), VK_FORMAT_R16G16B16A16_SFLOAT}, ResourceUse::StorageWrite);
         },
-        [this, curvature, color](PassContext& ctx) {
-            ctx.requireOutputExtent(curvature, "node '" + name() + "' (CurvatureView)");
+        [this, curvature, color, nodeLabel = label()](PassContext& ctx) {
+            ctx.requireOutputExtent(curvature, nodeLabel);
             const Image& target = ctx.image(color);
             pipeline_->dispatch(ctx.cmd(), ctx.descriptors(),
                                 {ctx.sampledImage("curvature", curvature, nearest_.handle()),

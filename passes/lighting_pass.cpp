@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstddef>
 #include <cstring>
 
 #include "lightwarp/context.hpp"
@@ -16,6 +17,20 @@ constexpr std::array<const char*, 4> kMaterialNames{"lambert", "glossy", "mirror
 constexpr std::array<const char*, 2> kProfileNames{"compress", "signed"};
 constexpr std::array<const char*, 2> kFormNames{"forward", "jacobian"};
 constexpr VkDeviceSize kLightsOffset = sizeof(LightingFrameHeader);
+
+// lighting.comp's EnvironmentTables buffer for `distribution`: width, height (uint32), then
+// the marginal and the conditional CDFs as floats.
+std::vector<std::byte> environmentTableBytes(const EnvironmentDistribution& distribution) {
+    std::vector<float> values;
+    values.reserve(distribution.marginal().size() + distribution.conditional().size());
+    for (const double value : distribution.marginal()) values.push_back(static_cast<float>(value));
+    for (const double value : distribution.conditional()) values.push_back(static_cast<float>(value));
+    const uint32_t size[2] = {distribution.width(), distribution.height()};
+    std::vector<std::byte> bytes(sizeof size + values.size() * sizeof(float));
+    std::memcpy(bytes.data(), size, sizeof size);
+    std::memcpy(bytes.data() + sizeof size, values.data(), values.size() * sizeof(float));
+    return bytes;
+}
 
 template <size_t N>
 int32_t choiceIndex(const std::array<const char*, N>& names, const std::string& value) {
@@ -120,18 +135,6 @@ std::vector<ParamInfo> warpParams() {
     };
 }
 
-std::vector<std::byte> environmentTableBytes(const EnvironmentDistribution& distribution) {
-    std::vector<float> values;
-    values.reserve(distribution.marginal().size() + distribution.conditional().size());
-    for (const double value : distribution.marginal()) values.push_back(static_cast<float>(value));
-    for (const double value : distribution.conditional()) values.push_back(static_cast<float>(value));
-    const uint32_t size[2] = {distribution.width(), distribution.height()};
-    std::vector<std::byte> bytes(sizeof size + values.size() * sizeof(float));
-    std::memcpy(bytes.data(), size, sizeof size);
-    std::memcpy(bytes.data() + sizeof size, values.data(), values.size() * sizeof(float));
-    return bytes;
-}
-
 VkBuffer LightingPass::environmentTables(const Context& context, const EnvironmentMap& environment) {
     auto found = environmentTables_.find(environment.id());
     if (found == environmentTables_.end()) {
@@ -203,10 +206,9 @@ void LightingPass::setup(NodeSetup& setup, const Node& node, bool warping) {
             builder.createImage(output, {ImageSize::relative(1.0f), VK_FORMAT_R32G32B32A32_SFLOAT}, ResourceUse::StorageWrite);
         },
         [this, &node, warping, environment, tables, inputs = &setup.frameInputs(), normal, depth, albedo, curvature, environmentName,
-         output](PassContext& ctx) {
-            const std::string who = "node '" + node.name() + "' (" + node.typeInfo().type + ")";
-            for (const std::string& input : {normal, depth, albedo}) ctx.requireOutputExtent(input, who);
-            if (warping) ctx.requireOutputExtent(curvature, who);  // Shade binds a 1x1 stand-in
+         output, nodeLabel = node.label()](PassContext& ctx) {
+            for (const std::string& input : {normal, depth, albedo}) ctx.requireOutputExtent(input, nodeLabel);
+            if (warping) ctx.requireOutputExtent(curvature, nodeLabel);  // Shade binds a 1x1 stand-in
             const Extent extent = ctx.outputExtent();
             const std::vector<WorldLight> lights = parseLights(node.params().at("lights"), node.name());
             const glm::mat4 view = inputs->camera.view();

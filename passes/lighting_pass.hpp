@@ -3,7 +3,6 @@
 // shaders/lighting.comp over the G-buffer, with the curvature-driven warp on or off. Both
 // nodes own a LightingPass and forward their setup to it; Shade is WarpedLighting with
 // warping off, so both run the same shader and the same code path.
-#include <cstddef>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -48,10 +47,6 @@ struct LightingFrameHeader {
     int32_t padding[3] = {0, 0, 0};
 };
 static_assert(sizeof(LightingFrameHeader) == 80, "lighting.comp FrameData head");
-
-// lighting.comp's EnvironmentTables buffer for `distribution`: width, height (uint32), then
-// the marginal and the conditional CDFs as floats.
-std::vector<std::byte> environmentTableBytes(const EnvironmentDistribution& distribution);
 
 // A light of the `lights` parameter, in world space.
 struct WorldLight {

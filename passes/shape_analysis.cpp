@@ -61,7 +61,7 @@ bool ShapeAnalysis::changesGraph(const ParamInfo& info) const {
 float ShapeAnalysis::depthThreshold() const { return float(param<double>("depth_threshold")); }
 
 void ShapeAnalysis::checkInputs(const PassContext& ctx, const std::string& normal, const std::string& depth) const {
-    for (const std::string& input : {normal, depth}) ctx.requireOutputExtent(input, "node '" + name() + "' (ShapeAnalysis)");
+    for (const std::string& input : {normal, depth}) ctx.requireOutputExtent(input, label());
 }
 
 void ShapeAnalysis::createPipelines(NodeSetup& setup) {

@@ -49,8 +49,8 @@ void ToneMap::setup(NodeSetup& setup) {
             builder.createImage(output, {ImageSize::relative(1.0f), VK_FORMAT_R8G8B8A8_UNORM}, ResourceUse::StorageWrite);
         },
         // Parameters are read while recording, so a change shows on the next frame.
-        [this, input, output](PassContext& ctx) {
-            ctx.requireOutputExtent(input, "node '" + name() + "' (ToneMap)");
+        [this, input, output, nodeLabel = label()](PassContext& ctx) {
+            ctx.requireOutputExtent(input, nodeLabel);
             const auto op = std::find(kToneOperatorNames.begin(), kToneOperatorNames.end(), param<std::string>("operator"));
             const ToneMapConstants constants{static_cast<float>(std::exp2(param<double>("exposure"))),
                                              static_cast<int32_t>(op - kToneOperatorNames.begin())};

@@ -106,12 +106,14 @@ nlohmann::json checked(const ParamInfo& info, const nlohmann::json& value, std::
 
 }  // namespace
 
+std::string Node::label() const { return "node '" + name_ + "' (" + info_->type + ")"; }
+
 bool Node::setParam(const std::string& name, const nlohmann::json& value) {
     const ParamInfo* info = info_->param(name);
     if (!info) {
         std::string known;
         for (const ParamInfo& p : info_->params) known += (known.empty() ? "" : ", ") + p.name;
-        throw Error("node '" + name_ + "' (" + info_->type + ") has no parameter '" + name + "' (parameters: " +
+        throw Error(label() + " has no parameter '" + name + "' (parameters: " +
                     (known.empty() ? "none" : known) + ")");
     }
     std::string error;

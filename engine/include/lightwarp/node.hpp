@@ -98,6 +98,8 @@ public:
     virtual bool changesGraph(const ParamInfo& param) const { return param.changesGraph; }
 
     const std::string& name() const { return name_; }
+    // "node 'NAME' (TYPE)": how errors name this node.
+    std::string label() const;
     const NodeTypeInfo& typeInfo() const { return *info_; }
 
     // Parameter values, always complete (defaults filled) and valid.

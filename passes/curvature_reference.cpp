@@ -32,11 +32,12 @@ bool axisDerivative(const SurfaceField& field, size_t centre, long forward, long
     return hasForward || hasBackward;
 }
 
+// Only full tensors (depth > 0) enter averages.
+bool isFull(const TensorField& field, size_t p) { return field.depth[p] > 0.0; }
+
 SymmetricTensor weighted(const SymmetricTensor& t, double w) { return {t.xx * w, t.xy * w, t.yy * w}; }
 
-SymmetricTensor added(const SymmetricTensor& a, const SymmetricTensor& b) {
-    return {a.xx + b.xx, a.xy + b.xy, a.yy + b.yy};
-}
+SymmetricTensor added(const SymmetricTensor& a, const SymmetricTensor& b) { return {a.xx + b.xx, a.xy + b.xy, a.yy + b.yy}; }
 
 }  // namespace
 
@@ -65,40 +66,12 @@ bool connected(const SurfaceField& field, size_t a, size_t b, double depthThresh
     return field.covered[a] && field.covered[b] && depthsConnected(field.depth[a], field.depth[b], depthThreshold);
 }
 
-SurfaceField diffusionPass(const SurfaceField& field, double depthThreshold) {
-    checkThreshold(depthThreshold);
-    constexpr double kBinomial[3] = {1.0, 2.0, 1.0};
-    SurfaceField result = field;
-    for (uint32_t j = 0; j < field.height; ++j) {
-        for (uint32_t i = 0; i < field.width; ++i) {
-            const size_t centre = field.index(i, j);
-            if (!field.covered[centre]) continue;
-            glm::dvec2 sum(0.0);
-            double weightSum = 0.0;
-            for (int dj = -1; dj <= 1; ++dj) {
-                for (int di = -1; di <= 1; ++di) {
-                    const long ni = long(i) + di;
-                    const long nj = long(j) + dj;
-                    if (ni < 0 || nj < 0 || ni >= long(field.width) || nj >= long(field.height)) continue;
-                    const size_t neighbour = field.index(uint32_t(ni), uint32_t(nj));
-                    if (!connected(field, centre, neighbour, depthThreshold)) continue;
-                    const double weight = kBinomial[di + 1] * kBinomial[dj + 1];
-                    sum += weight * field.s[neighbour];
-                    weightSum += weight;
-                }
-            }
-            result.s[centre] = sum / weightSum;  // the centre always connects to itself
-        }
-    }
-    return result;
-}
-
 int diffusionPassesForSigma(double sigma) {
     if (!(sigma >= 0.0)) throw Error("curvature reference: sigma must be >= 0");
     return int(std::lround(2.0 * sigma * sigma));
 }
 
-TensorField curvatureTensor(const SurfaceField& field, double depthThreshold, double unitScale) {
+TensorField curvatureTensor(const SurfaceField& field, double depthThreshold) {
     checkThreshold(depthThreshold);
     const size_t count = size_t(field.width) * field.height;
     TensorField result{field.width, field.height, std::vector<SymmetricTensor>(count), std::vector<double>(count, 0.0)};
@@ -114,8 +87,42 @@ TensorField curvatureTensor(const SurfaceField& field, double depthThreshold, do
             const bool hasX = axisDerivative(field, centre, right, left, depthThreshold, dsdx);
             const bool hasY = axisDerivative(field, centre, up, down, depthThreshold, dsdy);
             if (!hasX && !hasY) continue;
-            result.tensor[centre] = {dsdx.x * unitScale, 0.5 * (dsdy.x + dsdx.y) * unitScale, dsdy.y * unitScale};
-            result.depth[centre] = field.depth[centre];
+            result.tensor[centre] = {dsdx.x, 0.5 * (dsdy.x + dsdx.y), dsdy.y};
+            result.depth[centre] = hasX && hasY ? field.depth[centre] : -field.depth[centre];
+        }
+    }
+    return result;
+}
+
+TensorField diffusionPass(const TensorField& field, double depthThreshold) {
+    checkThreshold(depthThreshold);
+    constexpr double kBinomial[3] = {1.0, 2.0, 1.0};
+    TensorField result = field;
+    for (uint32_t j = 0; j < field.height; ++j) {
+        for (uint32_t i = 0; i < field.width; ++i) {
+            const size_t centre = field.index(i, j);
+            if (field.depth[centre] == 0.0) continue;
+            const double centreDepth = std::abs(field.depth[centre]);
+            SymmetricTensor sum;
+            double weightSum = 0.0;
+            for (int dj = -1; dj <= 1; ++dj) {
+                for (int di = -1; di <= 1; ++di) {
+                    const long ni = long(i) + di;
+                    const long nj = long(j) + dj;
+                    if (ni < 0 || nj < 0 || ni >= long(field.width) || nj >= long(field.height)) continue;
+                    const size_t neighbour = field.index(uint32_t(ni), uint32_t(nj));
+                    if (!isFull(field, neighbour) || !depthsConnected(centreDepth, field.depth[neighbour], depthThreshold))
+                        continue;
+                    const double weight = kBinomial[di + 1] * kBinomial[dj + 1];
+                    sum = added(sum, weighted(field.tensor[neighbour], weight));
+                    weightSum += weight;
+                }
+            }
+            // A full centre always counts itself; a partial one without full
+            // neighbour stays as it is.
+            if (!(weightSum > 0.0)) continue;
+            result.tensor[centre] = weighted(sum, 1.0 / weightSum);
+            result.depth[centre] = centreDepth;
         }
     }
     return result;
@@ -154,11 +161,11 @@ SymmetricTensor tensorFromSample(const CurvatureSample& c) {
 std::vector<CurvatureSample> curvatureSamples(const TensorField& field) {
     std::vector<CurvatureSample> samples(field.tensor.size());
     for (size_t p = 0; p < samples.size(); ++p)
-        if (field.depth[p] > 0.0) samples[p] = eigenDecompose(field.tensor[p]);
+        if (field.depth[p] != 0.0) samples[p] = eigenDecompose(field.tensor[p]);
     return samples;
 }
 
-SurfaceField downsample(const SurfaceField& fine, double depthThreshold) {
+TensorField downsample(const TensorField& fine, double depthThreshold) {
     checkThreshold(depthThreshold);
     // [1 3 3 1] / 8 per axis over the 4x4 children around the parent's centre: a box filter
     // would leave half the amplitude of 3-4 pixel features to alias into the coarse levels.
@@ -166,20 +173,19 @@ SurfaceField downsample(const SurfaceField& fine, double depthThreshold) {
     const uint32_t width = (fine.width + 1) / 2;
     const uint32_t height = (fine.height + 1) / 2;
     const size_t count = size_t(width) * height;
-    SurfaceField coarse{width, height, std::vector<glm::dvec2>(count, glm::dvec2(0.0)), std::vector<double>(count, 0.0),
-                        std::vector<uint8_t>(count, 0)};
+    TensorField coarse{width, height, std::vector<SymmetricTensor>(count), std::vector<double>(count, 0.0)};
     for (uint32_t j = 0; j < height; ++j) {
         for (uint32_t i = 0; i < width; ++i) {
-            // The front-most covered child of the 2x2 block the parent stands for.
+            // The front-most full child of the 2x2 block the parent stands for.
             double front = 0.0;
             for (uint32_t b = 0; b < 2; ++b)
                 for (uint32_t a = 0; a < 2; ++a)
                     if (2 * i + a < fine.width && 2 * j + b < fine.height) {
                         const size_t child = fine.index(2 * i + a, 2 * j + b);
-                        if (fine.covered[child] && (front == 0.0 || fine.depth[child] < front)) front = fine.depth[child];
+                        if (isFull(fine, child) && (front == 0.0 || fine.depth[child] < front)) front = fine.depth[child];
                     }
             if (front == 0.0) continue;
-            glm::dvec2 s(0.0);
+            SymmetricTensor tensor;
             double depth = 0.0;
             double weightSum = 0.0;
             for (int b = 0; b < 4; ++b) {
@@ -188,17 +194,16 @@ SurfaceField downsample(const SurfaceField& fine, double depthThreshold) {
                     const long cj = 2 * long(j) - 1 + b;
                     if (ci < 0 || cj < 0 || ci >= long(fine.width) || cj >= long(fine.height)) continue;
                     const size_t child = fine.index(uint32_t(ci), uint32_t(cj));
-                    if (!fine.covered[child] || !depthsConnected(fine.depth[child], front, depthThreshold)) continue;
+                    if (!isFull(fine, child) || !depthsConnected(fine.depth[child], front, depthThreshold)) continue;
                     const double weight = kTent[a] * kTent[b];
-                    s += weight * fine.s[child];
+                    tensor = added(tensor, weighted(fine.tensor[child], weight));
                     depth += weight * fine.depth[child];
                     weightSum += weight;
                 }
             }
             const size_t parent = coarse.index(i, j);
-            coarse.s[parent] = s / weightSum;
+            coarse.tensor[parent] = weighted(tensor, 1.0 / weightSum);
             coarse.depth[parent] = depth / weightSum;
-            coarse.covered[parent] = 1;
         }
     }
     return coarse;
@@ -213,7 +218,7 @@ int topPyramidLevel(uint32_t width, uint32_t height) {
 
 double levelSigma(int level) {
     if (level <= 0) return 0.0;
-    return std::sqrt((9.0 * std::ldexp(1.0, 2 * level) - 7.0) / 12.0);
+    return std::sqrt((5.0 * std::ldexp(1.0, 2 * level) - 3.0) / 12.0);
 }
 
 LevelBlend levelBlend(double sigma, int topLevel) {
@@ -227,8 +232,8 @@ LevelBlend levelBlend(double sigma, int topLevel) {
     return {lower, lower + 1, (sigma * sigma - lowerVariance) / (upperVariance - lowerVariance)};
 }
 
-bool upsampleTensor(const TensorField& level, int levelIndex, uint32_t i, uint32_t j, double pixelDepth,
-                    double depthThreshold, SymmetricTensor& result) {
+bool upsampleTensor(const TensorField& level, int levelIndex, uint32_t i, uint32_t j, double pixelDepth, double depthThreshold,
+                    SymmetricTensor& result) {
     // Level pixel I covers full-resolution pixels [I * 2^l, (I + 1) * 2^l): centres line up
     // at (i + 0.5) / 2^l = I + 0.5.
     const double scale = std::ldexp(1.0, -levelIndex);
@@ -246,8 +251,7 @@ bool upsampleTensor(const TensorField& level, int levelIndex, uint32_t i, uint32
             const long tj = long(y0) + b;
             if (ti < 0 || tj < 0 || ti >= long(level.width) || tj >= long(level.height)) continue;
             const size_t tap = size_t(tj) * level.width + size_t(ti);
-            const double tapDepth = level.depth[tap];
-            if (!(tapDepth > 0.0) || !depthsConnected(tapDepth, pixelDepth, depthThreshold)) continue;
+            if (!isFull(level, tap) || !depthsConnected(level.depth[tap], pixelDepth, depthThreshold)) continue;
             const double weight = (a ? fx : 1.0 - fx) * (b ? fy : 1.0 - fy);
             sum = added(sum, weighted(level.tensor[tap], weight));
             weightSum += weight;
@@ -260,39 +264,40 @@ bool upsampleTensor(const TensorField& level, int levelIndex, uint32_t i, uint32
 
 std::vector<CurvatureSample> curvatureDiffusion(const GBufferView& gbuffer, int passes, double depthThreshold) {
     if (passes < 0) throw Error("curvature reference: diffusion passes must be >= 0");
-    SurfaceField field = surfaceFromGBuffer(gbuffer);
+    TensorField field = curvatureTensor(surfaceFromGBuffer(gbuffer), depthThreshold);
     for (int pass = 0; pass < passes; ++pass) field = diffusionPass(field, depthThreshold);
-    return curvatureSamples(curvatureTensor(field, depthThreshold, 1.0));
+    return curvatureSamples(field);
 }
 
 std::vector<CurvatureSample> curvaturePyramid(const GBufferView& gbuffer, double sigma, double depthThreshold) {
     const LevelBlend blend = levelBlend(sigma, topPyramidLevel(gbuffer.width, gbuffer.height));
-    std::vector<SurfaceField> surfaces{surfaceFromGBuffer(gbuffer)};
-    while (int(surfaces.size()) <= blend.upper) surfaces.push_back(downsample(surfaces.back(), depthThreshold));
-    const TensorField base = curvatureTensor(surfaces[0], depthThreshold, 1.0);
-    const auto levelTensor = [&](int level) {
-        return level == 0 ? base : curvatureTensor(surfaces[size_t(level)], depthThreshold, std::ldexp(1.0, -level));
+    std::vector<TensorField> levels{curvatureTensor(surfaceFromGBuffer(gbuffer), depthThreshold)};
+    while (int(levels.size()) <= blend.upper) levels.push_back(downsample(levels.back(), depthThreshold));
+    const TensorField& base = levels[0];
+    // A level >= 1 through upsampleTensor; level 0 is the pixel's own tensor when
+    // full.
+    const auto levelTensor = [&](int level, uint32_t i, uint32_t j, double depth, SymmetricTensor& result) {
+        if (level >= 1) return upsampleTensor(levels[size_t(level)], level, i, j, depth, depthThreshold, result);
+        result = base.tensor[base.index(i, j)];
+        return isFull(base, base.index(i, j));
     };
-    const TensorField lower = levelTensor(blend.lower);
-    const TensorField upper = levelTensor(blend.upper);
 
     std::vector<CurvatureSample> samples(base.tensor.size());
     for (uint32_t j = 0; j < gbuffer.height; ++j) {
         for (uint32_t i = 0; i < gbuffer.width; ++i) {
-            const size_t p = size_t(j) * gbuffer.width + i;
-            if (!surfaces[0].covered[p]) continue;
-            const double depth = surfaces[0].depth[p];
+            const size_t p = base.index(i, j);
+            if (base.depth[p] == 0.0) continue;
+            const double depth = std::abs(base.depth[p]);
             SymmetricTensor lowerTensor, upperTensor;
-            const bool hasLower = upsampleTensor(lower, blend.lower, i, j, depth, depthThreshold, lowerTensor);
-            const bool hasUpper = blend.upperWeight > 0.0 &&
-                                  upsampleTensor(upper, blend.upper, i, j, depth, depthThreshold, upperTensor);
+            const bool hasLower = levelTensor(blend.lower, i, j, depth, lowerTensor);
+            const bool hasUpper = blend.upperWeight > 0.0 && levelTensor(blend.upper, i, j, depth, upperTensor);
             const double lowerWeight = hasLower ? 1.0 - blend.upperWeight : 0.0;
             const double upperWeight = hasUpper ? blend.upperWeight : 0.0;
             if (lowerWeight + upperWeight > 0.0) {
-                samples[p] = eigenDecompose(weighted(
-                    added(weighted(lowerTensor, lowerWeight), weighted(upperTensor, upperWeight)),
-                    1.0 / (lowerWeight + upperWeight)));
-            } else if (base.depth[p] > 0.0) {
+                samples[p] =
+                    eigenDecompose(weighted(added(weighted(lowerTensor, lowerWeight), weighted(upperTensor, upperWeight)),
+                                            1.0 / (lowerWeight + upperWeight)));
+            } else {
                 samples[p] = eigenDecompose(base.tensor[p]);
             }
         }

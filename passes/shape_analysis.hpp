@@ -1,14 +1,19 @@
 #pragma once
-// ShapeAnalysis node: the view-centered curvature tensor of the G-buffer at analysis scale
-// `scale` (METHOD section 2; exact algorithm in docs/shape_analysis.md, CPU twin in
-// lw::reference). Output `curvature` (RGBA32F): kappa_u, kappa_v, u.x, u.y; 0 on the
-// background and on flagged pixels (covered, no connected neighbour: u = 0).
+// ShapeAnalysis node: the view-centered curvature tensor of the G-buffer at
+// analysis scale `scale` (METHOD section 2; exact algorithm in
+// docs/shape_analysis.md, CPU twin in lw::reference). Output `curvature`
+// (RGBA32F): kappa_u, kappa_v, u.x, u.y; 0 on the background and on flagged
+// pixels (covered, no connected neighbour: u = 0).
 //
-// method = diffusion: k passes "<node>/diffuse1..k" of the edge-aware binomial kernel
-// (k = `passes`, or round(2 scale^2) when passes = 0), then "<node>/tensor".
-// method = pyramid: every level of the edge-aware pyramid is built every frame
-// ("<node>/downsampleL", "<node>/tensorL"), then "<node>/blend" mixes the two levels around
-// `scale`: the cost is nearly flat in scale, and a scale change is only a push constant.
+// Both methods start with "<node>/tensor", the finite-difference tensor of the
+// G-buffer, and smooth that tensor (never s), which keeps a linear s exact up
+// to every contour. method = diffusion: k passes "<node>/diffuse1..k" of the
+// edge-aware binomial kernel (k = `passes`, or round(2 scale^2) when passes =
+// 0); the last one (or the tensor pass when k = 0) writes the curvature. method
+// = pyramid: every level of the edge-aware tensor pyramid is built every frame
+// ("<node>/downsampleL"), then "<node>/blend" mixes the two levels around
+// `scale`: the cost is nearly flat in scale, and a scale change is only a push
+// constant.
 #include <array>
 #include <memory>
 #include <string>
@@ -32,6 +37,9 @@ private:
     void createPipelines(NodeSetup& setup);
     void setupDiffusion(NodeSetup& setup);
     void setupPyramid(NodeSetup& setup);
+    // "<node>/tensor": the G-buffer's tensor into `result` (or its curvature);
+    // returns result.
+    std::string addTensorPass(NodeSetup& setup, const std::string& result, bool outputCurvature);
     float depthThreshold() const;
     // The G-buffer inputs must have the graph's output extent.
     void checkInputs(const PassContext& ctx, const std::string& normal, const std::string& depth) const;

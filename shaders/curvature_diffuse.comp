@@ -1,43 +1,47 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
-// One edge-aware diffusion pass of the screen-plane normal s (docs/shape_analysis.md):
-// the 3x3 binomial kernel, weights of neighbours not connected to the centre zeroed and
-// the rest renormalized. Variance grows by 0.5 px^2 per axis per pass.
+// One edge-aware diffusion pass of the curvature tensor (docs/shape_analysis.md): the 3x3
+// binomial kernel over the full tensors connected to the centre, renormalized, so a
+// constant tensor stays exact up to every contour. Variance grows by 0.5 px^2 per axis
+// per pass. The last pass writes the curvature.
 #include "include/curvature.glsl"
 
 layout(local_size_x = 8, local_size_y = 8) in;
 
-// The G-buffer normal on the first pass, the previous pass's output after: xy = s, w = coverage.
-layout(set = 0, binding = 0) uniform sampler2D sourceNormal;
-layout(set = 0, binding = 1) uniform sampler2D depth;
-// (s.x, s.y, 0, coverage); fp32 so that k passes do not accumulate k roundings.
-layout(set = 0, binding = 2, rgba32f) uniform writeonly image2D smoothedNormal;
+// The finite-difference tensor on the first pass, the previous pass's output after.
+layout(set = 0, binding = 0) uniform sampler2D sourceTensor;
+// (xx, xy, yy, signed depth), fp32 so that k passes do not accumulate k roundings; with
+// outputCurvature (kappa_u, kappa_v, u.x, u.y).
+layout(set = 0, binding = 1, rgba32f) uniform writeonly image2D result;
 
 layout(push_constant) uniform Params {
     float depthThreshold;
+    uint outputCurvature;
 } params;
 
 void main() {
     const ivec2 p = ivec2(gl_GlobalInvocationID.xy);
-    const ivec2 size = imageSize(smoothedNormal);
+    const ivec2 size = imageSize(result);
     if (!insideImage(p, size)) return;
-    vec2 centreS;
-    float centreDepth;
-    if (!surfaceSample(sourceNormal, depth, p, centreS, centreDepth)) {
-        imageStore(smoothedNormal, p, vec4(0.0));
-        return;
-    }
-    const float binomial[3] = float[3](1.0, 2.0, 1.0);
-    vec2 sum = vec2(0.0);
-    float weightSum = 0.0;
-    for (int dj = -1; dj <= 1; ++dj) {
-        for (int di = -1; di <= 1; ++di) {
-            vec2 s;
-            if (!connectedSample(sourceNormal, depth, p + ivec2(di, dj), centreDepth, params.depthThreshold, s)) continue;
-            const float weight = binomial[di + 1] * binomial[dj + 1];
-            sum += weight * s;
-            weightSum += weight;
+    vec4 centre = texelFetch(sourceTensor, p, 0);
+    if (centre.w != 0.0) {
+        const float centreDepth = abs(centre.w);
+        const float binomial[3] = float[3](1.0, 2.0, 1.0);
+        vec3 sum = vec3(0.0);
+        float weightSum = 0.0;
+        for (int dj = -1; dj <= 1; ++dj) {
+            for (int di = -1; di <= 1; ++di) {
+                const ivec2 q = p + ivec2(di, dj);
+                if (!insideImage(q, size)) continue;
+                const vec4 texel = texelFetch(sourceTensor, q, 0);
+                if (!connectedFullTensor(texel, centreDepth, params.depthThreshold)) continue;
+                const float weight = binomial[di + 1] * binomial[dj + 1];
+                sum += weight * texel.xyz;
+                weightSum += weight;
+            }
         }
+        // A full centre always counts itself; a partial one without full neighbour stays as it is.
+        if (weightSum > 0.0) centre = vec4(sum / weightSum, centreDepth);
     }
-    imageStore(smoothedNormal, p, vec4(sum / weightSum, 0.0, 1.0));
+    imageStore(result, p, params.outputCurvature != 0u ? curvatureOf(centre) : centre);
 }

@@ -19,28 +19,22 @@ using namespace lw::reference;
 using namespace lw::test;
 constexpr double kThreshold = 0.03;
 
-// Both scale paths at analysis scale sigma, with the width of their silhouette band.
+// Both scale paths at analysis scale sigma.
 struct ScaleMethod {
     const char* name;
     std::vector<CurvatureSample> (*run)(const GBufferView&, double sigma);
-    double (*band)(double sigma);
 };
 const ScaleMethod kMethods[] = {
     {"diffusion",
-     [](const GBufferView& g, double sigma) {
-         return curvatureDiffusion(g, diffusionPassesForSigma(sigma), kThreshold);
-     },
-     diffusionBand},
-    {"pyramid", [](const GBufferView& g, double sigma) { return curvaturePyramid(g, sigma, kThreshold); },
-     pyramidBand},
+     [](const GBufferView& g, double sigma) { return curvatureDiffusion(g, diffusionPassesForSigma(sigma), kThreshold); }},
+    {"pyramid", [](const GBufferView& g, double sigma) { return curvaturePyramid(g, sigma, kThreshold); }},
 };
 
 TEST(CurvatureReference, EigenDecompositionReconstructsOrdersAndNormalizes) {
     Seeded random;
     SCOPED_TRACE("seed " + std::to_string(random.seed));
     std::vector<SymmetricTensor> tensors{{0, 0, 0}, {1, 0, 1}, {-2, 0, -2}, {0, 0, 3}, {-1, 0, 2}, {2, 0, -3}, {0, 1, 0}};
-    for (int n = 0; n < 20000; ++n)
-        tensors.push_back({random.uniform(-1, 1), random.uniform(-1, 1), random.uniform(-1, 1)});
+    for (int n = 0; n < 20000; ++n) tensors.push_back({random.uniform(-1, 1), random.uniform(-1, 1), random.uniform(-1, 1)});
     for (const SymmetricTensor& t : tensors) {
         const CurvatureSample c = eigenDecompose(t);
         EXPECT_GE(std::abs(c.kappaU), std::abs(c.kappaV));
@@ -75,7 +69,7 @@ TEST(CurvatureReference, TensorIsExactOnLinearFieldsWithContoursAndHoles) {
             g.depth[j * width + i] = random.uniform(0, 1) < 0.5 ? 10.0f : 20.0f;
         }
     const SurfaceField field = surfaceFromGBuffer(g);
-    const TensorField tensors = curvatureTensor(field, kThreshold, 0.5);
+    const TensorField tensors = curvatureTensor(field, kThreshold);
     int isolated = 0;
     for (uint32_t j = 0; j < height; ++j)
         for (uint32_t i = 0; i < width; ++i) {
@@ -86,8 +80,8 @@ TEST(CurvatureReference, TensorIsExactOnLinearFieldsWithContoursAndHoles) {
             }
             const auto connects = [&](int di, int dj) {
                 const long ni = long(i) + di, nj = long(j) + dj;
-                return ni >= 0 && nj >= 0 && ni < long(width) && nj < long(height) &&
-                       field.covered[nj * width + ni] && field.depth[nj * width + ni] == field.depth[p];
+                return ni >= 0 && nj >= 0 && ni < long(width) && nj < long(height) && field.covered[nj * width + ni] &&
+                       field.depth[nj * width + ni] == field.depth[p];
             };
             const bool hasX = connects(1, 0) || connects(-1, 0), hasY = connects(0, 1) || connects(0, -1);
             if (!hasX && !hasY) {
@@ -95,34 +89,42 @@ TEST(CurvatureReference, TensorIsExactOnLinearFieldsWithContoursAndHoles) {
                 EXPECT_EQ(tensors.depth[p], 0.0);
                 continue;
             }
-            // An axis without connected neighbour has derivative 0. Inputs are floats: 1e-6
-            // covers their rounding over a difference of 1 pixel.
-            EXPECT_NEAR(tensors.tensor[p].xx, hasX ? 0.5 * a : 0.0, 1e-6);
-            EXPECT_NEAR(tensors.tensor[p].xy, 0.5 * 0.5 * ((hasY ? b : 0.0) + (hasX ? c : 0.0)), 1e-6);
-            EXPECT_NEAR(tensors.tensor[p].yy, hasY ? 0.5 * d : 0.0, 1e-6);
+            // An axis without connected neighbour has derivative 0 and makes the
+            // tensor partial (negative depth). Inputs are floats: 1e-6 covers their
+            // rounding over 1 pixel.
+            EXPECT_EQ(tensors.depth[p], hasX && hasY ? field.depth[p] : -field.depth[p]);
+            EXPECT_NEAR(tensors.tensor[p].xx, hasX ? a : 0.0, 1e-6);
+            EXPECT_NEAR(tensors.tensor[p].xy, 0.5 * ((hasY ? b : 0.0) + (hasX ? c : 0.0)), 1e-6);
+            EXPECT_NEAR(tensors.tensor[p].yy, hasY ? d : 0.0, 1e-6);
         }
     const auto samples = curvatureSamples(tensors);
-    for (size_t p = 0; p < samples.size(); ++p) EXPECT_TRUE(tensors.depth[p] > 0.0 || isZero(samples[p]));
+    for (size_t p = 0; p < samples.size(); ++p) EXPECT_NE(tensors.depth[p] == 0.0, !isZero(samples[p]));
     RecordProperty("isolated_pixels", isolated);
+}
+
+// A tensor field of `width` x `height` with no tensor anywhere.
+TensorField emptyTensors(uint32_t width, uint32_t height) {
+    return {width, height, std::vector<SymmetricTensor>(size_t(width) * height),
+            std::vector<double>(size_t(width) * height, 0.0)};
 }
 
 TEST(CurvatureReference, DiffusionGrowsVarianceByHalfPixelPerAxisPerPass) {
     Seeded random;
     SCOPED_TRACE("seed " + std::to_string(random.seed));
-    // An impulse of s.x on a connected plane: after k passes its spread is the k-fold
-    // binomial, variance k / 2 per axis, mean at the impulse, total preserved.
+    // An impulse of H.xx on a connected plane of full tensors: after k passes its
+    // spread is the k-fold binomial, variance k / 2 per axis, mean at the
+    // impulse, total preserved.
     const int passes = 1 + int(random.uniform(0, 12));
     const uint32_t size = 41;
     const uint32_t ci = 20 + uint32_t(random.uniform(-3, 3)), cj = 20 + uint32_t(random.uniform(-3, 3));
-    GBufferView g{size, size, std::vector<glm::vec4>(size * size, glm::vec4(0, 0, 1, 1)),
-                  std::vector<float>(size * size, 5.0f)};
-    g.normalCoverage[cj * size + ci].x = 1.0f;
-    SurfaceField field = surfaceFromGBuffer(g);
+    TensorField field = emptyTensors(size, size);
+    std::fill(field.depth.begin(), field.depth.end(), 5.0);
+    field.tensor[field.index(ci, cj)].xx = 1.0;
     for (int k = 0; k < passes; ++k) field = diffusionPass(field, kThreshold);
     double total = 0, mi = 0, mj = 0, vi = 0, vj = 0, cov = 0;
     for (uint32_t j = 0; j < size; ++j)
         for (uint32_t i = 0; i < size; ++i) {
-            const double w = field.s[j * size + i].x;
+            const double w = field.tensor[field.index(i, j)].xx;
             total += w;
             mi += w * (double(i) - ci);
             mj += w * (double(j) - cj);
@@ -138,60 +140,89 @@ TEST(CurvatureReference, DiffusionGrowsVarianceByHalfPixelPerAxisPerPass) {
     EXPECT_NEAR(cov, 0.0, 1e-12);
 }
 
-TEST(CurvatureReference, DiffusionNeverMixesAcrossContours) {
-    Seeded random;
-    SCOPED_TRACE("seed " + std::to_string(random.seed));
-    // Two constant regions on different depth layers in a random pattern: each keeps its
-    // own value exactly, whatever the number of passes.
-    const glm::dvec2 front(random.uniform(-1, 1), random.uniform(-1, 1));
-    const glm::dvec2 back(random.uniform(-1, 1), random.uniform(-1, 1));
-    const uint32_t width = 31, height = 23;
-    GBufferView g{width, height, std::vector<glm::vec4>(width * height, glm::vec4(0.0f)),
-                  std::vector<float>(width * height, 0.0f)};
-    for (size_t p = 0; p < g.depth.size(); ++p) {
+// Two depth layers in a random pattern with holes; each covered pixel holds a
+// random tensor, full or (one in five) partial.
+struct LayeredTensors {
+    TensorField field;
+    std::vector<int> layer;  // -1: no tensor
+
+    int at(long i, long j) const {
+        return i < 0 || j < 0 || i >= long(field.width) || j >= long(field.height) ? -1
+                                                                                   : layer[field.index(uint32_t(i), uint32_t(j))];
+    }
+    bool full(long i, long j) const { return at(i, j) >= 0 && field.depth[field.index(uint32_t(i), uint32_t(j))] > 0.0; }
+};
+
+LayeredTensors randomLayeredTensors(Seeded& random, uint32_t width, uint32_t height,
+                                    const std::function<SymmetricTensor(int layer)>& tensorOfLayer) {
+    LayeredTensors result{emptyTensors(width, height), std::vector<int>(size_t(width) * height, -1)};
+    for (size_t p = 0; p < result.layer.size(); ++p) {
         const double u = random.uniform(0, 1);
         if (u < 0.15) continue;
-        const bool isFront = u < 0.6;
-        const glm::dvec2 s = isFront ? front : back;
-        g.normalCoverage[p] = glm::vec4(float(s.x), float(s.y), 0.0f, 1.0f);
-        g.depth[p] = isFront ? 3.0f : 3.3f;  // relative gap 10 %, threshold 3 %
+        result.layer[p] = u < 0.55 ? 0 : 1;
+        // Depths within 1 % on a layer (connected at 3 %), layers 2x apart (never
+        // connected).
+        const double depth = (result.layer[p] + 1) * random.uniform(1.0, 1.01);
+        const bool partial = random.uniform(0, 1) < 0.2;
+        result.field.depth[p] = partial ? -depth : depth;
+        result.field.tensor[p] = partial ? SymmetricTensor{random.uniform(-1, 1), random.uniform(-1, 1), random.uniform(-1, 1)}
+                                         : tensorOfLayer(result.layer[p]);
     }
-    SurfaceField field = surfaceFromGBuffer(g);
-    for (int k = 0; k < 7; ++k) field = diffusionPass(field, kThreshold);
-    for (size_t p = 0; p < g.depth.size(); ++p) {
-        if (!field.covered[p]) {
-            EXPECT_EQ(field.s[p], glm::dvec2(0.0));
-            continue;
-        }
-        const glm::dvec2 expected = glm::dvec2(glm::vec2(field.depth[p] < 3.1 ? front : back));
-        EXPECT_NEAR(field.s[p].x, expected.x, 1e-12);
-        EXPECT_NEAR(field.s[p].y, expected.y, 1e-12);
-    }
+    return result;
 }
 
-TEST(CurvatureReference, DownsampleAveragesTheFrontLayerOfEachBlock) {
+bool sameTensor(const SymmetricTensor& a, const SymmetricTensor& b, double tolerance) {
+    return std::abs(a.xx - b.xx) <= tolerance && std::abs(a.xy - b.xy) <= tolerance && std::abs(a.yy - b.yy) <= tolerance;
+}
+
+TEST(CurvatureReference, DiffusionNeverMixesAcrossContoursAndKeepsAConstantTensor) {
     Seeded random;
     SCOPED_TRACE("seed " + std::to_string(random.seed));
-    // Each pixel is uncovered, on a front layer (depth ~1) or a back layer (depth ~2). The
-    // parent of a 2x2 block takes the layer of its front-most child and averages that
-    // layer's pixels of the 4x4 children around it with [1 3 3 1] / 8 weights per axis.
-    // Odd sizes exercise the ceil edge.
+    // A constant full tensor per layer, partial pixels holding junk: every pass
+    // keeps each layer's constant exactly on whatever one-sided support a pixel
+    // has, never mixes the layers, and never averages a partial tensor. A partial
+    // pixel takes its layer's constant once a full connected neighbour reaches it
+    // and keeps its own tensor before.
+    const SymmetricTensor constants[2] = {{random.uniform(-1, 1), random.uniform(-1, 1), random.uniform(-1, 1)},
+                                          {random.uniform(-1, 1), random.uniform(-1, 1), random.uniform(-1, 1)}};
+    const uint32_t width = 31, height = 23;
+    const LayeredTensors start = randomLayeredTensors(random, width, height, [&](int layer) { return constants[layer]; });
+    TensorField field = start.field;
+    for (int k = 0; k < 7; ++k) field = diffusionPass(field, kThreshold);
+    for (uint32_t j = 0; j < height; ++j)
+        for (uint32_t i = 0; i < width; ++i) {
+            const size_t p = field.index(i, j);
+            const int layer = start.at(i, j);
+            if (layer < 0) {
+                EXPECT_EQ(field.depth[p], 0.0);
+                continue;
+            }
+            bool fullNeighbour = false;
+            for (int dj = -1; dj <= 1; ++dj)
+                for (int di = -1; di <= 1; ++di)
+                    fullNeighbour |= start.full(long(i) + di, long(j) + dj) && start.at(long(i) + di, long(j) + dj) == layer;
+            EXPECT_EQ(std::abs(field.depth[p]), std::abs(start.field.depth[p]));
+            if (field.depth[p] > 0.0) {
+                EXPECT_TRUE(sameTensor(field.tensor[p], constants[layer], 1e-12)) << i << "," << j;
+            } else {
+                EXPECT_FALSE(fullNeighbour) << i << "," << j;
+                EXPECT_TRUE(sameTensor(field.tensor[p], start.field.tensor[p], 0.0)) << i << "," << j;
+            }
+        }
+}
+
+TEST(CurvatureReference, DownsampleAveragesTheFullTensorsOfTheFrontLayerOfEachBlock) {
+    Seeded random;
+    SCOPED_TRACE("seed " + std::to_string(random.seed));
+    // The parent of a 2x2 block takes the layer of its front-most full child and
+    // averages that layer's full tensors of the 4x4 children around it with [1 3
+    // 3 1] / 8 weights per axis; partial tensors never count. Odd sizes exercise
+    // the ceil edge.
     const uint32_t width = 33, height = 19;
-    GBufferView g{width, height, std::vector<glm::vec4>(width * height, glm::vec4(0.0f)),
-                  std::vector<float>(width * height, 0.0f)};
-    std::vector<int> layer(width * height, -1);
-    for (size_t p = 0; p < layer.size(); ++p) {
-        const double u = random.uniform(0, 1);
-        if (u < 0.2) continue;
-        layer[p] = u < 0.5 ? 0 : 1;
-        g.normalCoverage[p] = glm::vec4(float(random.uniform(-1, 1)), float(random.uniform(-1, 1)), 0.0f, 1.0f);
-        g.depth[p] = float((layer[p] + 1) * random.uniform(1.0, 1.01));
-    }
-    const auto layerAt = [&](long i, long j) {
-        return i < 0 || j < 0 || i >= long(width) || j >= long(height) ? -1 : layer[size_t(j) * width + size_t(i)];
-    };
-    const SurfaceField fine = surfaceFromGBuffer(g);
-    const SurfaceField coarse = downsample(fine, kThreshold);
+    const LayeredTensors fine = randomLayeredTensors(random, width, height, [&](int) {
+        return SymmetricTensor{random.uniform(-1, 1), random.uniform(-1, 1), random.uniform(-1, 1)};
+    });
+    const TensorField coarse = downsample(fine.field, kThreshold);
     ASSERT_EQ(coarse.width, 17u);
     ASSERT_EQ(coarse.height, 10u);
     const double tent[4] = {1, 3, 3, 1};
@@ -200,26 +231,27 @@ TEST(CurvatureReference, DownsampleAveragesTheFrontLayerOfEachBlock) {
             int frontLayer = 2;
             for (long b = 0; b < 2; ++b)
                 for (long a = 0; a < 2; ++a)
-                    if (layerAt(2 * i + a, 2 * j + b) >= 0) frontLayer = std::min(frontLayer, layerAt(2 * i + a, 2 * j + b));
+                    if (fine.full(2 * i + a, 2 * j + b)) frontLayer = std::min(frontLayer, fine.at(2 * i + a, 2 * j + b));
             const size_t parent = coarse.index(i, j);
             if (frontLayer == 2) {
-                EXPECT_FALSE(coarse.covered[parent]);
+                EXPECT_EQ(coarse.depth[parent], 0.0);
                 continue;
             }
-            glm::dvec2 s(0.0);
+            SymmetricTensor sum;
             double depth = 0.0, weights = 0.0;
             for (long b = 0; b < 4; ++b)
                 for (long a = 0; a < 4; ++a) {
                     const long ci = 2 * long(i) - 1 + a, cj = 2 * long(j) - 1 + b;
-                    if (layerAt(ci, cj) != frontLayer) continue;
-                    const size_t child = fine.index(uint32_t(ci), uint32_t(cj));
-                    s += tent[a] * tent[b] * fine.s[child];
-                    depth += tent[a] * tent[b] * fine.depth[child];
-                    weights += tent[a] * tent[b];
+                    if (!fine.full(ci, cj) || fine.at(ci, cj) != frontLayer) continue;
+                    const size_t child = fine.field.index(uint32_t(ci), uint32_t(cj));
+                    const double w = tent[a] * tent[b];
+                    sum = {sum.xx + w * fine.field.tensor[child].xx, sum.xy + w * fine.field.tensor[child].xy,
+                           sum.yy + w * fine.field.tensor[child].yy};
+                    depth += w * fine.field.depth[child];
+                    weights += w;
                 }
-            ASSERT_TRUE(coarse.covered[parent]);
-            EXPECT_NEAR(coarse.s[parent].x, s.x / weights, 1e-12);
-            EXPECT_NEAR(coarse.s[parent].y, s.y / weights, 1e-12);
+            ASSERT_GT(coarse.depth[parent], 0.0);
+            EXPECT_TRUE(sameTensor(coarse.tensor[parent], {sum.xx / weights, sum.xy / weights, sum.yy / weights}, 1e-12));
             EXPECT_NEAR(coarse.depth[parent], depth / weights, 1e-12);
         }
 }
@@ -248,84 +280,39 @@ TEST(CurvatureReference, LevelBlendMatchesTheRequestedVariance) {
     EXPECT_EQ(clamped.upperWeight, 0.0);
 }
 
-TEST(CurvatureReference, SphereHasCurvatureOneOverRadiusAtEveryScale) {
+TEST(CurvatureReference, ConstantTensorIsExactUpToTheSilhouetteAtEveryScale) {
     Seeded random;
     SCOPED_TRACE("seed " + std::to_string(random.seed));
-    const double radius = random.uniform(60, 80), cx = random.uniform(-3, 3), cy = random.uniform(-3, 3);
+    // Sphere, bowl and cylinder: s is linear, so H is constant and the finite
+    // differences (central or one-sided) are exact at every pixel; every average
+    // of H is then exact too, however one-sided its support
+    // (docs/shape_analysis.md). Checked at every covered pixel at least 2 px
+    // inside the silhouette, in bands: with float normals the errors are the
+    // inputs' rounding (1e-4 would be a 0.01 % bias); with the GPU's RGBA16F
+    // normals, within the 5 % that the warp needs.
     const uint32_t width = 200, height = 190;
-    const GBufferView g = makeGBuffer(width, height, [&](double x, double y) {
-        return spherePoint(x, y, radius, cx, cy, 4.0 * radius);
-    });
+    const ConstantTensorScenes floats = ConstantTensorScenes::random(random, width, height);
+    const ConstantTensorScenes halves = floats.withHalfPrecisionNormals();
     for (const ScaleMethod& method : kMethods) {
-        for (double sigma : {0.0, 1.0, 2.5, 5.0}) {
-            SCOPED_TRACE(std::string(method.name) + " sigma " + std::to_string(sigma));
-            const auto curvature = method.run(g, sigma);
-            const double band = method.band(sigma);
-            double worst = 0.0;
-            for (uint32_t j = 0; j < height; ++j)
-                for (uint32_t i = 0; i < width; ++i) {
-                    const size_t p = size_t(j) * width + i;
-                    const double inside = distanceToCircle(pixelX(i, width), pixelY(j, height), radius, cx, cy);
-                    if (inside <= 0.0) {
-                        EXPECT_TRUE(isZero(curvature[p]));
-                        continue;
+        for (double sigma : {0.0, 1.0, 2.0, 4.0, 8.0}) {
+            for (const ConstantTensorScenes* scenes : {&floats, &halves}) {
+                const bool half = scenes == &halves;
+                const std::string what =
+                    std::string(method.name) + "_sigma_" + std::to_string(int(sigma)) + (half ? "_rgba16f" : "_float");
+                SCOPED_TRACE(what);
+                const auto sphere = method.run(scenes->sphere, sigma), bowl = method.run(scenes->bowl, sigma),
+                           cylinder = method.run(scenes->cylinder, sigma);
+                for (size_t p = 0; p < sphere.size(); ++p) {
+                    if (scenes->sphere.normalCoverage[p].w == 0.0f) {
+                        ASSERT_TRUE(isZero(sphere[p]));
                     }
-                    if (inside < band) continue;
-                    worst = std::max({worst, std::abs(curvature[p].kappaU * radius - 1.0),
-                                      std::abs(curvature[p].kappaV * radius - 1.0)});
                 }
-            EXPECT_LT(worst, 0.02);
-            RecordProperty(std::string(method.name) + "_sigma_" + std::to_string(sigma), std::to_string(worst));
-        }
-    }
-}
-
-TEST(CurvatureReference, CylinderCurvesAcrossItsAxisOnly) {
-    Seeded random;
-    SCOPED_TRACE("seed " + std::to_string(random.seed));
-    const double radius = random.uniform(50, 70), cx = random.uniform(-3, 3);
-    const uint32_t width = 180, height = 160;
-    const GBufferView g = makeGBuffer(width, height, [&](double x, double) { return cylinderPoint(x, radius, cx, 3.0 * radius); });
-    for (const ScaleMethod& method : kMethods) {
-        for (double sigma : {0.0, 1.5, 4.0}) {
-            SCOPED_TRACE(std::string(method.name) + " sigma " + std::to_string(sigma));
-            const auto curvature = method.run(g, sigma);
-            const double band = method.band(sigma);
-            for (uint32_t j = 0; j < height; ++j)
-                for (uint32_t i = 0; i < width; ++i) {
-                    // The image's top and bottom rows are boundaries too, and the corners where
-                    // they meet the silhouette bend the result further.
-                    if (radius - std::abs(pixelX(i, width) - cx) < band || std::min(j, height - 1 - j) < 2 * band)
-                        continue;
-                    const CurvatureSample& c = curvature[size_t(j) * width + i];
-                    ASSERT_NEAR(c.kappaU * radius, 1.0, 0.02) << i << "," << j;
-                    ASSERT_NEAR(c.kappaV * radius, 0.0, 0.02) << i << "," << j;
-                    ASSERT_GT(std::abs(c.ux), std::cos(2.0 * std::numbers::pi / 180.0)) << i << "," << j;
-                }
-        }
-    }
-}
-
-TEST(CurvatureReference, BowlHasNegativeCurvature) {
-    Seeded random;
-    SCOPED_TRACE("seed " + std::to_string(random.seed));
-    const double radius = random.uniform(60, 80), cx = random.uniform(-3, 3), cy = random.uniform(-3, 3);
-    const uint32_t width = 180, height = 180;
-    const GBufferView g = makeGBuffer(width, height, [&](double x, double y) {
-        return spherePoint(x, y, radius, cx, cy, 3.0 * radius, true);
-    });
-    for (const ScaleMethod& method : kMethods) {
-        for (double sigma : {0.0, 3.0}) {
-            SCOPED_TRACE(std::string(method.name) + " sigma " + std::to_string(sigma));
-            const auto curvature = method.run(g, sigma);
-            for (uint32_t j = 0; j < height; ++j)
-                for (uint32_t i = 0; i < width; ++i) {
-                    if (distanceToCircle(pixelX(i, width), pixelY(j, height), radius, cx, cy) < method.band(sigma))
-                        continue;
-                    const CurvatureSample& c = curvature[size_t(j) * width + i];
-                    ASSERT_NEAR(c.kappaU * radius, -1.0, 0.02) << i << "," << j;
-                    ASSERT_NEAR(c.kappaV * radius, -1.0, 0.02) << i << "," << j;
-                }
+                const ConstantTensorErrors errors(*scenes, sphere, bowl, cylinder);
+                EXPECT_LT(errors.max(), half ? 0.05 : 1e-4) << errors.text();
+                EXPECT_LT(errors.worstDirectionDegrees, half ? 1.0 : 1e-3);
+                RecordProperty(what, std::to_string(errors.max()));
+                if (half) std::printf("%s:\n  %s\n", what.c_str(), errors.text().c_str());
+            }
         }
     }
 }
@@ -386,13 +373,14 @@ TEST(CurvatureReference, OccludingContourCreatesNoCurvature) {
                     const double x = pixelX(i, width), y = pixelY(j, height);
                     // Along the front sphere's outline where it occludes the back sphere.
                     const double toContour = std::abs(distanceToCircle(x, y, frontRadius, fx, cy));
-                    if (toContour > method.band(sigma) || distanceToCircle(x, y, backRadius, bx, cy) < method.band(sigma))
+                    if (toContour > smoothingReach(sigma) || distanceToCircle(x, y, backRadius, bx, cy) < smoothingReach(sigma))
                         continue;
                     worst = std::max(worst, std::abs(curvature[size_t(j) * width + i].kappaU) / bound);
                 }
-            // The front sphere's own staircase rim is in the band and bends its curvature by
-            // up to ~15 %; a difference across the contour would give ~1 / pixel, R times more.
-            EXPECT_LT(worst, 1.25);
+            // A difference across the contour would give ~1 / pixel, R times the front
+            // sphere's curvature; both spheres keep theirs exactly up to the contour
+            // (measured 1.000 with float normals, 1.005 with RGBA16F ones).
+            EXPECT_LT(worst, 1.05);
             RecordProperty(std::string(method.name) + "_sigma_" + std::to_string(sigma), std::to_string(worst));
         }
     }
@@ -403,9 +391,8 @@ TEST(CurvatureReference, PyramidMatchesDiffusionAtTheSameScale) {
     SCOPED_TRACE("seed " + std::to_string(random.seed));
     const uint32_t width = 160, height = 160;
     const double radius = random.uniform(55, 70);
-    const GBufferView sphere = makeGBuffer(width, height, [&](double x, double y) {
-        return spherePoint(x, y, radius, 0.0, 0.0, 4.0 * radius);
-    });
+    const GBufferView sphere =
+        makeGBuffer(width, height, [&](double x, double y) { return spherePoint(x, y, radius, 0.0, 0.0, 4.0 * radius); });
     const GBufferView bumps = randomTwoScaleField(random).render(width, height);
     for (double sigma : {1.0, 2.0, 3.0, 6.0}) {
         SCOPED_TRACE("sigma " + std::to_string(sigma));
@@ -416,18 +403,20 @@ TEST(CurvatureReference, PyramidMatchesDiffusionAtTheSameScale) {
             for (uint32_t i = 0; i < width; ++i) {
                 if (distanceToCircle(pixelX(i, width), pixelY(j, height), radius, 0, 0) > 0)
                     spherePixels.push_back(j * width + i);
-                if (std::min({i, j, width - 1 - i, height - 1 - j}) >= 3.0 * sigma + 2.0)
-                    bumpPixels.push_back(j * width + i);
+                if (std::min({i, j, width - 1 - i, height - 1 - j}) >= 3.0 * sigma + 2.0) bumpPixels.push_back(j * width + i);
             }
         const double sphereError = relativeRms(curvaturePyramid(sphere, matchedSigma, kThreshold),
                                                curvatureDiffusion(sphere, passes, kThreshold), spherePixels);
         const double bumpError = relativeRms(curvaturePyramid(bumps, matchedSigma, kThreshold),
                                              curvatureDiffusion(bumps, passes, kThreshold), bumpPixels);
-        // Measured 0.01-0.21: the rims (sphere, all pixels kept) and, between two levels,
-        // the mix of two kernels, which lets more of a feature much smaller than sigma
-        // through than a Gaussian does (bumps at sigma 2-3).
-        EXPECT_LT(sphereError, 0.25);
-        EXPECT_LT(bumpError, 0.25);
+        // Sphere (constant tensor): both exact but for the few rim pixels that keep a partial
+        // tensor, measured 0.00-0.04. Bumps: between two levels the mix of two kernels lets
+        // more of a feature much smaller than sigma through than a Gaussian does; worst over
+        // 40 seeds 0.09 / 0.32 / 0.25 / 0.02 at these four scales, and over a sweep of sigma
+        // 1-6 about as bad as with the s pyramid before (0.30 vs 0.28; docs/shape_analysis.md,
+        // "Limits").
+        EXPECT_LT(sphereError, 0.1);
+        EXPECT_LT(bumpError, 0.4);
         RecordProperty("sphere_sigma_" + std::to_string(sigma), std::to_string(sphereError));
         RecordProperty("bumps_sigma_" + std::to_string(sigma), std::to_string(bumpError));
     }

@@ -4,8 +4,8 @@
 // scale, scale changes without recompiling, and the cost at 800x600 (docs/shape_analysis.md).
 #include <algorithm>
 #include <cmath>
-#include <filesystem>
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <numeric>
 
@@ -15,8 +15,8 @@
 #include "gpu_test.hpp"
 #include "lightwarp/error.hpp"
 #include "lightwarp/frame_inputs.hpp"
-#include "lightwarp/gpu_scene.hpp"
 #include "lightwarp/gpu_profiler.hpp"
+#include "lightwarp/gpu_scene.hpp"
 #include "lightwarp/node.hpp"
 #include "lightwarp/node_graph.hpp"
 #include "lightwarp/readback.hpp"
@@ -36,10 +36,7 @@ using test::Seeded;
 const double kThreshold = double(0.03f);
 
 // The G-buffer as the GPU reads it: the normal is stored as RGBA16F.
-GBufferView quantized(GBufferView g) {
-    for (glm::vec4& n : g.normalCoverage) n = glm::unpackHalf4x16(glm::packHalf4x16(n));
-    return g;
-}
+GBufferView quantized(const GBufferView& g) { return test::halfPrecisionNormals(g); }
 
 CurvatureSample sample(const glm::vec4& c) { return {c.x, c.y, c.z, c.w}; }
 std::vector<CurvatureSample> samples(const std::vector<glm::vec4>& texels) {
@@ -63,11 +60,11 @@ public:
         : context_(context),
           compiler_(compiler),
           graph_(context),
-          normal_(context, {g.width, g.height, VK_FORMAT_R16G16B16A16_SFLOAT,
-                            VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT},
-                  "gbuffer.normal"),
-          depth_(context, {g.width, g.height, VK_FORMAT_R32_SFLOAT,
-                           VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT},
+          normal_(
+              context,
+              {g.width, g.height, VK_FORMAT_R16G16B16A16_SFLOAT, VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT},
+              "gbuffer.normal"),
+          depth_(context, {g.width, g.height, VK_FORMAT_R32_SFLOAT, VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT},
                  "gbuffer.depth") {
         std::vector<uint64_t> packed;
         for (const glm::vec4& n : g.normalCoverage) packed.push_back(glm::packHalf4x16(n));
@@ -91,9 +88,8 @@ public:
         graph_.importImage("gbuffer.depth", depth_, sampled, sampled);
         std::string previous;
         for (const auto& node : nodes_) {
-            NodeSetup setup(graph_, context_, compiler_, inputs_, node->name(), [&](const std::string& slot) {
-                return previous.empty() ? "gbuffer." + slot : previous;
-            });
+            NodeSetup setup(graph_, context_, compiler_, inputs_, node->name(),
+                            [&](const std::string& slot) { return previous.empty() ? "gbuffer." + slot : previous; });
             node->setup(setup);
             previous = node->name() + "." + node->typeInfo().outputs.front().name;
         }
@@ -134,9 +130,6 @@ struct Method {
                    ? reference::curvatureDiffusion(g, reference::diffusionPassesForSigma(sigma), kThreshold)
                    : reference::curvaturePyramid(g, sigma, kThreshold);
     }
-    double band(double sigma) const {
-        return std::string(name) == "diffusion" ? test::diffusionBand(sigma) : test::pyramidBand(sigma);
-    }
 };
 const Method kMethods[] = {{"diffusion"}, {"pyramid"}};
 
@@ -148,8 +141,8 @@ protected:
 
     // GPU against reference: background and flags exactly, tensors H = k_u u u^T + k_v v v^T
     // to 1e-3 of |H| (of 1 % of the image's RMS |H| where |H| is smaller than that).
-    void expectMatchesReference(const GBufferView& g, const std::vector<glm::vec4>& gpu,
-                                const std::vector<CurvatureSample>& cpu, const std::string& what) {
+    void expectMatchesReference(const GBufferView& g, const std::vector<glm::vec4>& gpu, const std::vector<CurvatureSample>& cpu,
+                                const std::string& what) {
         SCOPED_TRACE(what);
         ASSERT_EQ(gpu.size(), cpu.size());
         double signal = 0.0;
@@ -181,9 +174,9 @@ protected:
             const double error = test::frobenius(test::difference(tensorFromSample(sample(gpu[p])), want)) /
                                  std::max(test::frobenius(want), floor);
             worst = std::max(worst, error);
-            ASSERT_LT(error, 1e-3) << i << "," << j << ": gpu (" << gpu[p].x << ", " << gpu[p].y << ", " << gpu[p].z
-                                   << ", " << gpu[p].w << ") reference (" << cpu[p].kappaU << ", " << cpu[p].kappaV
-                                   << ", " << cpu[p].ux << ", " << cpu[p].uy << ")";
+            ASSERT_LT(error, 1e-3) << i << "," << j << ": gpu (" << gpu[p].x << ", " << gpu[p].y << ", " << gpu[p].z << ", "
+                                   << gpu[p].w << ") reference (" << cpu[p].kappaU << ", " << cpu[p].kappaV << ", " << cpu[p].ux
+                                   << ", " << cpu[p].uy << ")";
         }
         RecordProperty(what, std::to_string(worst));
         std::printf("%-28s worst relative tensor error %.2e, %zu flagged pixels\n", what.c_str(), worst, flagged);
@@ -232,7 +225,8 @@ GBufferView randomScene(Seeded& random, uint32_t width, uint32_t height) {
 
 TEST_F(ShapeAnalysisTest, MatchesTheReferenceOnRandomScenes) {
     Seeded random(test::freshSeed());
-    const uint32_t width = 97, height = 75;  // odd sides: ceil halving at every level
+    const uint32_t width = 97,
+                   height = 75;  // odd sides: ceil halving at every level
     const GBufferView g = randomScene(random, width, height);
     // Explicit passes (the scale is then unused), or passes = 0 and the count from the
     // scale: round(2 sigma^2) = 0 at sigma 0, 3 at sigma 1.2.
@@ -259,49 +253,30 @@ TEST_F(ShapeAnalysisTest, DepthThresholdReachesTheShaders) {
         nlohmann::json params = method.params(2.0);
         params["depth_threshold"] = 0.2;  // merges the two depth layers of the height field
         expectMatchesReference(g, analyse(g, params),
-                               std::string(method.name) == "diffusion"
-                                   ? reference::curvatureDiffusion(g, 8, double(0.2f))
-                                   : reference::curvaturePyramid(g, 2.0, double(0.2f)),
+                               std::string(method.name) == "diffusion" ? reference::curvatureDiffusion(g, 8, double(0.2f))
+                                                                       : reference::curvaturePyramid(g, 2.0, double(0.2f)),
                                std::string(method.name) + "_threshold_0.2");
     }
 }
 
-TEST_F(ShapeAnalysisTest, SphereCylinderAndBowlHaveTheirAnalyticCurvature) {
+// Sphere, bowl and cylinder (constant tensor): the analytic curvature within 5
+// % at every pixel at least 2 px inside the silhouette, in bands
+// (docs/shape_analysis.md, "Limits"); the CPU reference checks every scale, the
+// GPU the smallest and the largest required.
+TEST_F(ShapeAnalysisTest, SphereCylinderAndBowlHaveTheirAnalyticCurvatureUpToTheSilhouette) {
     Seeded random(test::freshSeed());
-    const double radius = random.uniform(60, 70), cx = random.uniform(-3, 3), cy = random.uniform(-3, 3);
-    const uint32_t width = 180, height = 170;
-    const GBufferView sphere = quantized(test::makeGBuffer(
-        width, height, [&](double x, double y) { return test::spherePoint(x, y, radius, cx, cy, 4.0 * radius); }));
-    const GBufferView bowl = quantized(test::makeGBuffer(
-        width, height, [&](double x, double y) { return test::spherePoint(x, y, radius, cx, cy, 3.0 * radius, true); }));
-    const GBufferView cylinder = quantized(
-        test::makeGBuffer(width, height, [&](double x, double) { return test::cylinderPoint(x, radius, cx, 3.0 * radius); }));
+    const test::ConstantTensorScenes scenes = test::ConstantTensorScenes::random(random, 180, 170).withHalfPrecisionNormals();
     for (const Method& method : kMethods) {
-        for (double sigma : {0.0, 2.0, 4.0}) {
-            SCOPED_TRACE(std::string(method.name) + " sigma " + std::to_string(sigma));
-            const double band = method.band(sigma);
-            const auto sphereK = analyse(sphere, method.params(sigma));
-            const auto bowlK = analyse(bowl, method.params(sigma));
-            const auto cylinderK = analyse(cylinder, method.params(sigma));
-            double worst = 0.0;
-            for (uint32_t j = 0; j < height; ++j)
-                for (uint32_t i = 0; i < width; ++i) {
-                    const size_t p = size_t(j) * width + i;
-                    const double x = test::pixelX(i, width), y = test::pixelY(j, height);
-                    if (test::distanceToCircle(x, y, radius, cx, cy) >= band) {
-                        worst = std::max({worst, std::abs(sphereK[p].x * radius - 1.0), std::abs(sphereK[p].y * radius - 1.0),
-                                          std::abs(bowlK[p].x * radius + 1.0), std::abs(bowlK[p].y * radius + 1.0)});
-                    }
-                    // The cylinder's image top and bottom rows are boundaries too.
-                    if (radius - std::abs(x - cx) >= band && std::min(j, height - 1 - j) >= 2 * band) {
-                        const glm::vec4 c = cylinderK[p];
-                        ASSERT_NEAR(c.x * radius, 1.0, 0.02) << i << "," << j;
-                        ASSERT_NEAR(c.y * radius, 0.0, 0.02) << i << "," << j;
-                        ASSERT_GT(std::abs(c.z), std::cos(2.0 * std::numbers::pi / 180.0)) << i << "," << j;
-                    }
-                }
-            EXPECT_LT(worst, 0.02);
-            RecordProperty(std::string(method.name) + "_sigma_" + std::to_string(sigma), std::to_string(worst));
+        for (double sigma : {2.0, 8.0}) {
+            const std::string what = std::string(method.name) + "_sigma_" + std::to_string(int(sigma));
+            SCOPED_TRACE(what);
+            const test::ConstantTensorErrors errors(scenes, samples(analyse(scenes.sphere, method.params(sigma))),
+                                                    samples(analyse(scenes.bowl, method.params(sigma))),
+                                                    samples(analyse(scenes.cylinder, method.params(sigma))));
+            EXPECT_LT(errors.max(), 0.05) << errors.text();
+            EXPECT_LT(errors.worstDirectionDegrees, 1.0);
+            RecordProperty(what, std::to_string(errors.max()));
+            std::printf("%s:\n  %s\n", what.c_str(), errors.text().c_str());
         }
     }
 }
@@ -319,7 +294,7 @@ TEST_F(ShapeAnalysisTest, OccludingContourCreatesNoCurvature) {
         for (double sigma : {0.0, 2.0, 5.0}) {
             SCOPED_TRACE(std::string(method.name) + " sigma " + std::to_string(sigma));
             const auto curvature = analyse(g, method.params(sigma));
-            const double band = method.band(sigma);
+            const double band = test::smoothingReach(sigma);
             double worst = 0.0;
             for (uint32_t j = 0; j < height; ++j)
                 for (uint32_t i = 0; i < width; ++i) {
@@ -329,9 +304,10 @@ TEST_F(ShapeAnalysisTest, OccludingContourCreatesNoCurvature) {
                         continue;
                     worst = std::max(worst, std::abs(curvature[size_t(j) * width + i].x) * frontRadius);
                 }
-            // A difference across the contour would give ~1 / pixel, R times the sphere's
-            // curvature; the front sphere's staircase rim bends it by up to ~15 %.
-            EXPECT_LT(worst, 1.25);
+            // A difference across the contour would give ~1 / pixel, R times the front
+            // sphere's curvature; both spheres keep theirs exactly up to the contour
+            // (measured 1.000 with float normals, 1.005 with RGBA16F ones).
+            EXPECT_LT(worst, 1.05);
             RecordProperty(std::string(method.name) + "_sigma_" + std::to_string(sigma), std::to_string(worst));
         }
     }
@@ -353,7 +329,7 @@ TEST_F(ShapeAnalysisTest, PyramidMatchesDiffusionAtTheSameScale) {
             for (uint32_t i = 0; i < width; ++i) {
                 if (test::distanceToCircle(test::pixelX(i, width), test::pixelY(j, height), radius, 0, 0) > 0)
                     spherePixels.push_back(j * width + i);
-                if (std::min({i, j, width - 1 - i, height - 1 - j}) >= test::diffusionBand(sigma))
+                if (std::min({i, j, width - 1 - i, height - 1 - j}) >= test::smoothingReach(sigma))
                     bumpPixels.push_back(j * width + i);
             }
         const auto error = [&](const GBufferView& g, const std::vector<size_t>& pixels) {
@@ -361,12 +337,15 @@ TEST_F(ShapeAnalysisTest, PyramidMatchesDiffusionAtTheSameScale) {
                                      samples(analyse(g, {{"method", "diffusion"}, {"passes", passes}})), pixels);
         };
         const double sphereError = error(sphere, spherePixels), bumpError = error(bumps, bumpPixels);
-        EXPECT_LT(sphereError, 0.25);
-        EXPECT_LT(bumpError, 0.25);
+        // As the reference (tests/test_curvature_reference.cpp, the same measurement).
+        EXPECT_LT(sphereError, 0.1);
+        EXPECT_LT(bumpError, 0.4);
         RecordProperty("sphere_sigma_" + std::to_string(sigma), std::to_string(sphereError));
         RecordProperty("bumps_sigma_" + std::to_string(sigma), std::to_string(bumpError));
-        std::printf("sigma %.3f (%d passes): RMS(pyramid - diffusion) / RMS(diffusion) sphere %.3f, bumps %.3f\n", matched,
-                    passes, sphereError, bumpError);
+        std::printf(
+            "sigma %.3f (%d passes): RMS(pyramid - diffusion) / "
+            "RMS(diffusion) sphere %.3f, bumps %.3f\n",
+            matched, passes, sphereError, bumpError);
     }
 }
 
@@ -384,7 +363,7 @@ TEST_F(ShapeAnalysisTest, PyramidMatchesDiffusionOnTheSharedModels) {
                       "gbuffer.normal -> diffusion.normal", "gbuffer.depth -> diffusion.depth"],
       "outputs": ["pyramid.curvature", "diffusion.curvature", "gbuffer.normal"]})");
     const uint32_t width = 320, height = 240;
-    const int band = int(std::ceil(test::diffusionBand(2.0)));
+    const int band = int(std::ceil(test::smoothingReach(2.0)));
     std::vector<std::filesystem::path> files;
     for (const auto& entry : std::filesystem::directory_iterator(models)) files.push_back(entry.path());
     std::sort(files.begin(), files.end());
@@ -401,7 +380,9 @@ TEST_F(ShapeAnalysisTest, PyramidMatchesDiffusionOnTheSharedModels) {
         graph.setOutputExtent({width, height});
         nodes.build(graph, context(), compiler(), inputs);
         graph.executeAndWait();
-        const auto read = [&](const char* slot) { return readImageRGBA32F(context(), graph.image(slot), graph.finalLayout(slot)); };
+        const auto read = [&](const char* slot) {
+            return readImageRGBA32F(context(), graph.image(slot), graph.finalLayout(slot));
+        };
         const ImageRGBA32F pyramid = read("pyramid.curvature"), diffusion = read("diffusion.curvature"),
                            normal = read("gbuffer.normal");
         // Covered pixels whose (2 band + 1)^2 neighbourhood is covered.
@@ -422,24 +403,28 @@ TEST_F(ShapeAnalysisTest, PyramidMatchesDiffusionOnTheSharedModels) {
             return result;
         };
         const double error = test::relativeRms(curvatures(pyramid), curvatures(diffusion), pixels);
-        std::printf("%s, sigma 2 (8 passes), %zu pixels: RMS(pyramid - diffusion) / RMS(diffusion) %.3f\n",
-                    file.filename().string().c_str(), pixels.size(), error);
+        std::printf(
+            "%s, sigma 2 (8 passes), %zu pixels: RMS(pyramid - diffusion) "
+            "/ RMS(diffusion) %.3f\n",
+            file.filename().string().c_str(), pixels.size(), error);
         EXPECT_LT(error, 0.5);
     }
 }
 
-// Each pyramid pass's work shows in its own timestamps, behind a raster G-buffer pass as in
-// every real graph: the level-1 tensor and the level-2 downsample (a quarter and a sixteenth
-// of the pixels) cost a visible share of the full-resolution blend. On lavapipe they read
-// ~0.02 ms whatever their work while a pass's first timestamp followed its barriers
-// (docs/render_graph.md, Profiling).
+// Each pyramid pass's work shows in its own timestamps, behind a raster
+// G-buffer pass as in every real graph: the level-1 and level-2 downsamples (a
+// quarter and a sixteenth of the pixels) cost a visible share of the
+// full-resolution blend. On lavapipe they read ~0.02 ms whatever their work
+// while a pass's first timestamp followed its barriers (docs/render_graph.md,
+// Profiling).
 TEST_F(ShapeAnalysisTest, EveryPyramidPassShowsItsWorkInTheProfile) {
     if (!context().timestampsSupported()) GTEST_SKIP() << "the device has no timestamps";
     NodeGraph nodes = NodeGraph::fromJson(nlohmann::json::parse(R"({
       "nodes": [{"name": "gbuffer", "type": "GBuffer"},
                 {"name": "shape", "type": "ShapeAnalysis", "params": {"method": "pyramid", "scale": 4}}],
       "connections": ["gbuffer.normal -> shape.normal", "gbuffer.depth -> shape.depth"],
-      "outputs": ["shape.curvature"]})"), "profiled pyramid graph");
+      "outputs": ["shape.curvature"]})"),
+                                          "profiled pyramid graph");
     const Scene scene = makeProceduralModel("default");
     GpuScene gpuScene(context(), scene);
     FrameInputs inputs;
@@ -456,11 +441,12 @@ TEST_F(ShapeAnalysisTest, EveryPyramidPassShowsItsWorkInTheProfile) {
         EXPECT_NE(found, capture.passNames.end()) << name;
         if (found == capture.passNames.end()) return 0.0;
         std::vector<double> times;
-        for (const FrameTiming& frame : capture.frames) times.push_back(frame.passGpuMs[size_t(found - capture.passNames.begin())]);
+        for (const FrameTiming& frame : capture.frames)
+            times.push_back(frame.passGpuMs[size_t(found - capture.passNames.begin())]);
         return summarize(times).median;
     };
     const double blend = median("shape/blend");
-    for (const char* pass : {"shape/tensor1", "shape/downsample2"})
+    for (const char* pass : {"shape/downsample1", "shape/downsample2"})
         EXPECT_GT(median(pass), 0.02 * blend) << pass << " " << median(pass) << " ms, blend " << blend << " ms";
 }
 
@@ -475,14 +461,18 @@ TEST_F(ShapeAnalysisTest, PyramidScaleIsAPushConstantAndDiffusionScaleSetsThePas
     const GBufferView g = randomScene(random, 90, 70);
     NodeRun pyramid(context(), compiler(), g, {{"ShapeAnalysis", {{"method", "pyramid"}, {"scale", 1.0}}}});
     const std::vector<std::string> passes = passNames(pyramid.graph());
-    // Levels 1..5 (70 px: top level 5), a downsample and a tensor pass each, and the blend.
-    EXPECT_EQ(passes.size(), 2u * 5u + 1u);
+    // The full-resolution tensor, a downsample per level 1..5 (70 px: top level
+    // 5), the blend.
+    ASSERT_EQ(passes.size(), 5u + 2u);
+    EXPECT_EQ(passes.front(), "shape/tensor");
+    for (int level = 1; level <= 5; ++level) EXPECT_EQ(passes[size_t(level)], "shape/downsample" + std::to_string(level));
     EXPECT_EQ(passes.back(), "shape/blend");
     std::vector<glm::vec4> previous = pyramid.run();
+    const uint64_t compiles = pyramid.graph().statistics().compileCount;
     for (double sigma : {3.0, 9.0, 30.0}) {
         EXPECT_FALSE(pyramid.node().setParam("scale", sigma));
         const std::vector<glm::vec4> now = pyramid.run();  // no build(): the compiled graph runs on
-        EXPECT_TRUE(pyramid.graph().compiled());
+        EXPECT_EQ(pyramid.graph().statistics().compileCount, compiles) << "scale " << sigma << " recompiled";
         EXPECT_EQ(passNames(pyramid.graph()), passes);
         EXPECT_NE(now, previous) << "scale " << sigma << " changed nothing";
         expectMatchesReference(g, now, reference::curvaturePyramid(g, sigma, kThreshold),
@@ -498,8 +488,8 @@ TEST_F(ShapeAnalysisTest, PyramidScaleIsAPushConstantAndDiffusionScaleSetsThePas
     pyramid.build();
     const std::vector<std::string> diffusion = passNames(pyramid.graph());
     ASSERT_EQ(diffusion.size(), 9u);
-    for (int step = 1; step <= 8; ++step) EXPECT_EQ(diffusion[size_t(step - 1)], "shape/diffuse" + std::to_string(step));
-    EXPECT_EQ(diffusion.back(), "shape/tensor");
+    EXPECT_EQ(diffusion.front(), "shape/tensor");
+    for (int step = 1; step <= 8; ++step) EXPECT_EQ(diffusion[size_t(step)], "shape/diffuse" + std::to_string(step));
     EXPECT_TRUE(pyramid.node().setParam("passes", 4));
     EXPECT_FALSE(pyramid.node().setParam("scale", 5.0));  // explicit passes: the scale is unused
     EXPECT_TRUE(pyramid.node().setParam("passes", 0));
@@ -541,15 +531,16 @@ TEST_F(ShapeAnalysisTest, ParametersOutOfRangeNameTheNode) {
 TEST_F(ShapeAnalysisTest, CurvatureViewTintsConvexWarmAndConcaveCool) {
     const uint32_t width = 96, height = 64;
     // A ball on the left, a bowl on the right, a flat plane between, background at the top.
-    const GBufferView g = quantized(test::makeGBuffer(width, height, [&](double x, double y) -> std::optional<test::SurfacePoint> {
-        if (y > 26) return std::nullopt;
-        if (auto ball = test::spherePoint(x, y, 18, -26, 0, 200)) return ball;
-        if (auto bowl = test::spherePoint(x, y, 18, 26, 0, 200, true)) return bowl;
-        return test::SurfacePoint{{0, 0, 1}, 300};
-    }));
-    const auto colour = NodeRun(context(), compiler(), g,
-                                {{"ShapeAnalysis", {{"scale", 0.0}}}, {"CurvatureView", {{"range", 1.0 / 18.0}}}})
-                            .run();
+    const GBufferView g =
+        quantized(test::makeGBuffer(width, height, [&](double x, double y) -> std::optional<test::SurfacePoint> {
+            if (y > 26) return std::nullopt;
+            if (auto ball = test::spherePoint(x, y, 18, -26, 0, 200)) return ball;
+            if (auto bowl = test::spherePoint(x, y, 18, 26, 0, 200, true)) return bowl;
+            return test::SurfacePoint{{0, 0, 1}, 300};
+        }));
+    const auto colour =
+        NodeRun(context(), compiler(), g, {{"ShapeAnalysis", {{"scale", 0.0}}}, {"CurvatureView", {{"range", 1.0 / 18.0}}}})
+            .run();
     const auto at = [&](uint32_t i, uint32_t j) { return colour[j * width + i]; };
     const glm::vec4 ball = at(22, 32), bowl = at(74, 32), flat = at(48, 50);
     EXPECT_GT(ball.r, 0.9f);
@@ -565,8 +556,8 @@ TEST_F(ShapeAnalysisTest, CurvatureViewTintsConvexWarmAndConcaveCool) {
 TEST_F(ShapeAnalysisTest, CurvatureViewGlyphsFollowThePrincipalDirection) {
     const uint32_t width = 96, height = 48;
     const double radius = 40;  // axis along y: u = x, kappa_u = 1 / radius
-    const GBufferView g = quantized(
-        test::makeGBuffer(width, height, [&](double x, double) { return test::cylinderPoint(x, radius, 0, 100); }));
+    const GBufferView g =
+        quantized(test::makeGBuffer(width, height, [&](double x, double) { return test::cylinderPoint(x, radius, 0, 100); }));
     const auto colour = NodeRun(context(), compiler(), g,
                                 {{"ShapeAnalysis", {{"scale", 0.0}}},
                                  {"CurvatureView", {{"range", 1.0 / radius}, {"glyphs", true}, {"glyph_spacing", 16}}}})

@@ -1,9 +1,10 @@
 // Shape analysis math shared by the curvature_*.comp passes, the same operations in the
 // same order as passes/curvature_reference.cpp (see docs/shape_analysis.md).
 // Pixel (i, j) has j counted from the top; tensors are in x right, y UP: d/dy = -d/dj.
-// Surfaces are read as a "normal" image (xy = s, w = coverage) plus a depth image;
-// texelFetch reads any format and never filters. Tensor levels are rgba32f
-// (xx, xy, yy, depth), depth 0 where the pixel holds no tensor.
+// The surface is read from the G-buffer (normal: xy = s, w = coverage; depth); texelFetch
+// reads any format and never filters. Tensor images are rgba32f (xx, xy, yy, signed
+// depth): depth > 0 a full tensor (the only kind any average uses), < 0 a partial one at
+// -depth (one axis without connected neighbour), 0 none.
 #ifndef LIGHTWARP_CURVATURE_GLSL
 #define LIGHTWARP_CURVATURE_GLSL
 
@@ -55,20 +56,23 @@ bool axisDerivative(sampler2D normalImage, sampler2D depthImage, ivec2 p, ivec2 
     return hasForward || hasBackward;
 }
 
-// H = sym(J(s)) at p times unitScale (1 / 2^level), as (xx, xy, yy); false when p is
-// uncovered or has no connected neighbour on either axis. depth receives p's depth.
-bool curvatureTensor(sampler2D normalImage, sampler2D depthImage, ivec2 p, float depthThreshold, float unitScale,
-                     out vec3 tensor, out float depth) {
-    tensor = vec3(0.0);
+// H = sym(J(s)) at p as (xx, xy, yy) and its signed depth: -depth when one axis has no
+// connected neighbour (partial), 0 when p is uncovered or neither axis has one.
+vec4 curvatureTensor(sampler2D normalImage, sampler2D depthImage, ivec2 p, float depthThreshold) {
     vec2 s;
-    if (!surfaceSample(normalImage, depthImage, p, s, depth)) return false;
+    float depth;
+    if (!surfaceSample(normalImage, depthImage, p, s, depth)) return vec4(0.0);
     vec2 dsdx, dsdy;
     const bool hasX = axisDerivative(normalImage, depthImage, p, ivec2(1, 0), s, depth, depthThreshold, dsdx);
     // +y is the row above.
     const bool hasY = axisDerivative(normalImage, depthImage, p, ivec2(0, -1), s, depth, depthThreshold, dsdy);
-    if (!hasX && !hasY) return false;
-    tensor = vec3(dsdx.x, 0.5 * (dsdy.x + dsdx.y), dsdy.y) * unitScale;
-    return true;
+    if (!hasX && !hasY) return vec4(0.0);
+    return vec4(dsdx.x, 0.5 * (dsdy.x + dsdx.y), dsdy.y, hasX && hasY ? depth : -depth);
+}
+
+// A full tensor texel (depth > 0) whose depth connects to centreDepth.
+bool connectedFullTensor(vec4 texel, float centreDepth, float depthThreshold) {
+    return texel.w > 0.0 && depthsConnected(texel.w, centreDepth, depthThreshold);
 }
 
 // (kappa_u, kappa_v, u.x, u.y): |kappa_u| >= |kappa_v|, u unit with u.x >= 0.
@@ -90,8 +94,11 @@ vec4 eigenDecompose(vec3 tensor) {
     return vec4(kappa, abs(cos(angle)), sin(angle));
 }
 
+// The curvature of a tensor texel (full or partial), 0 where it holds none.
+vec4 curvatureOf(vec4 texel) { return texel.w != 0.0 ? eigenDecompose(texel.xyz) : vec4(0.0); }
+
 // Depth-guided bilinear upsampling of a tensor level (level >= 1) to full-resolution
-// pixel p of depth pixelDepth: the 2x2 bilinear taps holding a tensor whose depth
+// pixel p of depth pixelDepth: the 2x2 bilinear taps holding a full tensor whose depth
 // connects to pixelDepth, renormalized; false when none does.
 bool upsampleTensor(sampler2D tensorLevel, int level, ivec2 p, float pixelDepth, float depthThreshold,
                     out vec3 tensor) {
@@ -106,7 +113,7 @@ bool upsampleTensor(sampler2D tensorLevel, int level, ivec2 p, float pixelDepth,
             const ivec2 tap = ivec2(origin) + ivec2(a, b);
             if (!insideImage(tap, size)) continue;
             const vec4 texel = texelFetch(tensorLevel, tap, 0);
-            if (!(texel.w > 0.0) || !depthsConnected(texel.w, pixelDepth, depthThreshold)) continue;
+            if (!connectedFullTensor(texel, pixelDepth, depthThreshold)) continue;
             const float weight = (a == 1 ? fraction.x : 1.0 - fraction.x) * (b == 1 ? fraction.y : 1.0 - fraction.y);
             sum += texel.xyz * weight;
             weightSum += weight;

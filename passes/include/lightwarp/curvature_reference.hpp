@@ -1,12 +1,16 @@
 #pragma once
-// Double-precision CPU reference of the shape analysis (METHOD section 2, exact rules in
-// docs/shape_analysis.md): the view-centered curvature tensor H = sym(J(s)), s = n.xy,
-// reached at scale sigma either by edge-aware diffusion or by an edge-aware pyramid.
-// Every stage is exposed so tests and the GPU comparison can check them one by one; the
-// shaders in shaders/curvature_*.comp follow these functions operation by operation.
+// Double-precision CPU reference of the shape analysis (METHOD section 2, exact
+// rules in docs/shape_analysis.md): the view-centered curvature tensor H =
+// sym(J(s)), s = n.xy, by finite differences once at full resolution, then
+// smoothed to scale sigma as a tensor (never s) either by edge-aware diffusion
+// or by an edge-aware pyramid: renormalized averages of H keep a linear s
+// (constant H) exact up to every contour. Every stage is exposed so tests and
+// the GPU comparison can check them one by one; the shaders in
+// shaders/curvature_*.comp follow these functions operation by operation.
 //
-// Pixel (i, j): i = column (x right), j = row from the top. The analysis uses METHOD's
-// image coordinates, x right and y UP, so d/dy = -d/dj; tensors and u are in (x, y).
+// Pixel (i, j): i = column (x right), j = row from the top. The analysis uses
+// METHOD's image coordinates, x right and y UP, so d/dy = -d/dj; tensors and u
+// are in (x, y).
 #include <cstdint>
 #include <vector>
 
@@ -24,7 +28,7 @@ struct GBufferView {
     std::vector<float> depth;
 };
 
-// One resolution of the analysed surface (a diffusion state or a pyramid level).
+// The analysed surface at full resolution.
 struct SurfaceField {
     uint32_t width = 0;
     uint32_t height = 0;
@@ -42,14 +46,25 @@ struct SymmetricTensor {
     double yy = 0.0;
 };
 
-// Tensor of every pixel of one resolution. depth is the pixel's depth where it holds a
-// tensor and 0 where it does not (uncovered, or no connected neighbour): this is the
-// GPU layout rgba32f (xx, xy, yy, depth).
+// Tensor of every pixel of one resolution, in the GPU layout rgba32f (xx, xy,
+// yy, depth) with a signed depth that says what the pixel holds:
+//   depth > 0: a full tensor (both axes had a connected neighbour, or an
+//   average of full
+//              tensors): the only kind that enters any smoothing, downsampling
+//              or upsampling;
+//   depth < 0: a partial tensor at -depth (one axis had no connected neighbour,
+//   its
+//              derivative is 0): kept as the pixel's own answer when nothing
+//              full reaches it;
+//   depth = 0: no tensor (background, or a covered pixel without connected
+//   neighbour).
 struct TensorField {
     uint32_t width = 0;
     uint32_t height = 0;
     std::vector<SymmetricTensor> tensor;
     std::vector<double> depth;
+
+    size_t index(uint32_t i, uint32_t j) const { return size_t(j) * width + i; }
 };
 
 // (kappa_u, kappa_v, u): |kappa_u| >= |kappa_v|, u unit with u.x >= 0 (the sign of an
@@ -75,57 +90,65 @@ SurfaceField surfaceFromGBuffer(const GBufferView& gbuffer);
 bool depthsConnected(double depthA, double depthB, double depthThreshold);
 bool connected(const SurfaceField& field, size_t a, size_t b, double depthThreshold);
 
-// One edge-aware pass of the 3x3 binomial kernel ([1 2 1]/4 outer product) on s:
-// neighbours not connected to the centre get weight 0 and the rest are renormalized;
-// depth and coverage are copied, uncovered pixels stay s = 0. Variance +0.5 px^2 per axis.
-SurfaceField diffusionPass(const SurfaceField& field, double depthThreshold);
+// H = sym(J(s)) at full resolution by central differences where both axis
+// neighbours connect, one-sided where one does (both exact on a linear s, so H
+// is exact up to the contour), 0 along an axis where none does (a partial
+// tensor); no connected neighbour on either axis: no tensor.
+TensorField curvatureTensor(const SurfaceField& field, double depthThreshold);
+
+// One edge-aware pass of the 3x3 binomial kernel ([1 2 1]/4 outer product) on
+// the tensor: the full tensors of the 3x3 neighbours connected to the centre,
+// renormalized (so a constant tensor stays exact on any support). A partial
+// centre takes its full neighbours' average and becomes full; with none it,
+// like a pixel without tensor, is unchanged. Variance +0.5 px^2 per axis on a
+// connected region.
+TensorField diffusionPass(const TensorField& field, double depthThreshold);
 
 // Passes of diffusion for an analysis scale: k = round(2 sigma^2) (sigma = sqrt(k / 2)).
 int diffusionPassesForSigma(double sigma);
-
-// H = sym(J(s)) by central differences where both axis neighbours connect, one-sided where
-// one does, 0 along an axis where none does; multiplied by unitScale (1 / 2^level turns a
-// pyramid level's 1/level-pixel into 1/full-resolution-pixel). A pixel with no connected
-// neighbour on either axis holds no tensor (depth 0 in the result).
-TensorField curvatureTensor(const SurfaceField& field, double depthThreshold, double unitScale);
 
 // Eigen-decomposition with the ordering and sign convention of CurvatureSample.
 CurvatureSample eigenDecompose(const SymmetricTensor& tensor);
 // kappa_u u u^T + kappa_v v v^T, the inverse of eigenDecompose (for tests and comparison).
 SymmetricTensor tensorFromSample(const CurvatureSample& sample);
-// Eigen-decomposition of every pixel; pixels without a tensor give the zero sample.
+// Eigen-decomposition of every pixel that holds a tensor (full or partial); the
+// others give the zero sample.
 std::vector<CurvatureSample> curvatureSamples(const TensorField& field);
 
-// The next pyramid level, ceil(width / 2) x ceil(height / 2). The parent of each 2x2 block
-// takes the depth of its front-most covered child and averages s and depth of the 4x4
-// children around it that connect to that depth, weights [1 3 3 1] / 8 per axis; a block
-// without covered child is uncovered.
-SurfaceField downsample(const SurfaceField& fine, double depthThreshold);
+// The next pyramid level of tensors, ceil(width / 2) x ceil(height / 2). The
+// parent of each 2x2 block takes the depth of its front-most full child and
+// averages tensor and depth of the full children of the 4x4 window around it
+// that connect to that depth, weights [1 3 3 1] / 8 per axis; a block without
+// full child holds no tensor. The result holds full tensors only.
+TensorField downsample(const TensorField& fine, double depthThreshold);
 
 // Highest pyramid level used for a width x height image: floor(log2(min side)) - 1, so the
 // coarsest level is at least 2 pixels on each side (never below 0).
 int topPyramidLevel(uint32_t width, uint32_t height);
 // Analysis scale of pyramid level l, matched to diffusion: sigma_0 = 0 and
-// sigma_l^2 = (9 * 4^l - 7) / 12 for l >= 1 (derivation in docs/shape_analysis.md).
+// sigma_l^2 = (5 * 4^l - 3) / 12 for l >= 1 (derivation in
+// docs/shape_analysis.md).
 double levelSigma(int level);
 // The two levels around sigma, weights linear in sigma^2 (so the blended effective
 // variance is sigma^2); clamped to level topLevel above its scale.
 LevelBlend levelBlend(double sigma, int topLevel);
 
-// Depth-guided bilinear upsampling of a level's tensor to full-resolution pixel (i, j)
-// whose depth is pixelDepth: the 2x2 bilinear taps that hold a tensor and whose depth is
-// connected to pixelDepth, renormalized. Returns false when no tap qualifies. At level 0
-// the only tap with weight is the pixel itself.
-bool upsampleTensor(const TensorField& level, int levelIndex, uint32_t i, uint32_t j, double pixelDepth,
-                    double depthThreshold, SymmetricTensor& result);
+// Depth-guided bilinear upsampling of a level's tensor (level >= 1) to
+// full-resolution pixel (i, j) whose depth is pixelDepth: the 2x2 bilinear taps
+// that hold a full tensor and whose depth is connected to pixelDepth,
+// renormalized. Returns false when no tap qualifies.
+bool upsampleTensor(const TensorField& level, int levelIndex, uint32_t i, uint32_t j, double pixelDepth, double depthThreshold,
+                    SymmetricTensor& result);
 
-// Full-resolution curvature after `passes` diffusion passes.
+// Full-resolution curvature after `passes` diffusion passes of the tensor.
 std::vector<CurvatureSample> curvatureDiffusion(const GBufferView& gbuffer, int passes, double depthThreshold);
 
-// Full-resolution curvature at scale sigma from the pyramid: the tensors of the two levels
-// of levelBlend(sigma) brought to full resolution by upsampleTensor and mixed (tensor
-// components, before the eigen-decomposition). A level without a qualifying tap drops
-// out and the other takes its weight; with neither, the level-0 tensor of the pixel is used.
+// Full-resolution curvature at scale sigma from the pyramid: the tensors of the
+// two levels of levelBlend(sigma) at full resolution (level 0: the pixel's own
+// tensor when full; level >= 1: upsampleTensor) mixed by components before the
+// eigen-decomposition. A level without a qualifying tap drops out and the other
+// takes its weight; with neither, the pixel's own (full or partial) tensor is
+// used; a pixel without tensor stays 0.
 std::vector<CurvatureSample> curvaturePyramid(const GBufferView& gbuffer, double sigma, double depthThreshold);
 
 }  // namespace lw::reference

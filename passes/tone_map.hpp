@@ -1,6 +1,9 @@
 #pragma once
 // ToneMap node (docs/tone_map.md): linear HDR radiance -> display-ready sRGB-encoded
-// R8G8B8A8_UNORM. Exposure and operator apply on the next frame without a recompile.
+// R8G8B8A8_UNORM, at an automatic exposure metered on the GPU (the log-average luminance of
+// the covered pixels) or a manual one, or at the exposure of another ToneMap connected to
+// the `exposure` input. Every parameter applies on the next frame without a recompile.
+#include <cstdint>
 #include <memory>
 
 #include "lightwarp/node.hpp"
@@ -9,13 +12,24 @@
 
 namespace lw {
 
+// The `exposure` buffer slot's content (std430; GLSL twin LwExposureRecord in
+// shaders/include/tone_map.glsl).
+struct ExposureRecord {
+    float ev;                // exposure applied: radiance x 2^ev
+    float logAverage;        // exp(mean ln L) over the metered pixels; 0 in manual mode
+    uint32_t meteredPixels;  // pixels that average is over; 0 in manual mode
+    uint32_t source;         // ExposureSource
+};
+static_assert(sizeof(ExposureRecord) == 16);
+enum class ExposureSource : uint32_t { Manual = 0, CoveredPixels = 1, AllPixels = 2 };
+
 class ToneMap : public Node {
 public:
     static const NodeTypeInfo& typeInfo();
     void setup(NodeSetup& setup) override;
 
 private:
-    std::unique_ptr<ComputePipeline> pipeline_;
+    std::unique_ptr<ComputePipeline> meter_, exposure_, toneMap_;
     std::unique_ptr<Sampler> sampler_;
 };
 

@@ -11,7 +11,8 @@ NodeGraph defaultGraph() {
     graph.addNode("Shade", "unwarped");
     graph.addNode("ToneMap", "unwarped_tonemap");
     graph.addNode("CurvatureView", "curvature_view");
-    graph.addNode("ToneMap", "curvature_tonemap");
+    // A false-colour picture: its colours are the legend, so no metering.
+    graph.addNode("ToneMap", "curvature_tonemap").setParam("exposure_mode", "manual");
     for (const char* slot : {"normal", "depth"}) {
         graph.connect(std::string("gbuffer.") + slot, std::string("shape.") + slot);
     }

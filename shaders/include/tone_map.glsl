@@ -1,5 +1,5 @@
-// Tone curves and the sRGB encode, GLSL twin of passes/include/lightwarp/tone_map_math.hpp
-// (docs/tone_map.md).
+// Tone curves, the sRGB encode and the automatic exposure, GLSL twin of
+// passes/include/lightwarp/tone_map_math.hpp (docs/tone_map.md).
 #ifndef LW_TONE_MAP_GLSL
 #define LW_TONE_MAP_GLSL
 
@@ -32,6 +32,51 @@ vec3 lw_toneMap(vec3 radiance, float exposureScale, int op) {
         display[c] = lw_srgbEncode(curve);
     }
     return display;
+}
+
+// --- automatic exposure -----------------------------------------------------------------
+
+const float LW_METERED_LUMINANCE_FLOOR = 1e-4;
+const float LW_METERED_LUMINANCE_CEILING = 1e8;
+const float LW_LOG2E = 1.4426950408889634;
+
+// Rec. 709 / linear sRGB luminance.
+float lw_luminance(vec3 radiance) {
+    return 0.2126 * radiance.r + 0.7152 * radiance.g + 0.0722 * radiance.b;
+}
+
+// ln of the clamped luminance (NaN counts as the floor): what the meter averages.
+float lw_meteredLogLuminance(vec3 radiance) {
+    const float l = lw_luminance(radiance);
+    return log(l >= LW_METERED_LUMINANCE_FLOOR ? min(l, LW_METERED_LUMINANCE_CEILING) : LW_METERED_LUMINANCE_FLOOR);
+}
+
+// log2(key / exp(meanLog)) + compensation.
+float lw_autoExposureEv(float meanLog, float key, float compensation) {
+    return log2(key) - meanLog * LW_LOG2E + compensation;
+}
+
+// The node's `exposure` buffer (std430), twin of lw::ExposureRecord in passes/tone_map.hpp.
+struct LwExposureRecord {
+    float ev;               // exposure applied: radiance x 2^ev
+    float logAverage;       // exp(mean ln L) of the metered pixels; 0 in manual mode
+    uint meteredPixels;     // pixels the average is over; 0 in manual mode
+    uint source;            // LW_EXPOSURE_*
+};
+const uint LW_EXPOSURE_MANUAL = 0u;
+const uint LW_EXPOSURE_COVERED = 1u;     // metered over the covered (surface) pixels
+const uint LW_EXPOSURE_ALL_PIXELS = 2u;  // no pixel covered: metered over the whole image
+
+// One meter workgroup's partial sums (std430, 12 bytes).
+struct LwMeterPartial {
+    float coveredLogSum;  // sum of ln L over covered pixels
+    float allLogSum;      // sum of ln L over every pixel
+    uint coveredCount;
+};
+
+// A pixel is a surface pixel when the lighting pass wrote alpha 1 (background: 0).
+bool lw_isCovered(float alpha) {
+    return alpha > 0.5;
 }
 
 #endif

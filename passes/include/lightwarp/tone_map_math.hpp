@@ -1,10 +1,12 @@
 #pragma once
-// Tone curves and the sRGB encode of the ToneMap node (docs/tone_map.md). GLSL twin:
-// shaders/include/tone_map.glsl (same formulas, same operation order, `lw_` prefix).
+// Tone curves, the sRGB encode and the automatic exposure of the ToneMap node
+// (docs/tone_map.md). GLSL twin: shaders/include/tone_map.glsl (same formulas, same
+// operation order, `lw_` prefix).
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <concepts>
+#include <numbers>
 
 #include <glm/glm.hpp>
 
@@ -43,6 +45,35 @@ glm::vec<3, T> toneMap(const glm::vec<3, T>& radiance, T exposureScale, ToneOper
         display[c] = srgbEncode(curve);
     }
     return display;
+}
+
+// --- automatic exposure -----------------------------------------------------------------
+
+// Metered luminance is clamped to [floor, ceiling] before its log is averaged: the floor
+// keeps black pixels (log 0 = -inf) from dragging the average to -inf; 1e-4 is ~11 stops
+// under the default key, already black on an 8-bit display. The ceiling only catches
+// +inf; NaN counts as the floor.
+inline constexpr double kMeteredLuminanceFloor = 1e-4;
+inline constexpr double kMeteredLuminanceCeiling = 1e8;
+
+// Rec. 709 / linear sRGB luminance.
+template <std::floating_point T>
+T luminance(const glm::vec<3, T>& radiance) {
+    return T(0.2126) * radiance.r + T(0.7152) * radiance.g + T(0.0722) * radiance.b;
+}
+
+// ln of the clamped luminance: what the meter averages.
+template <std::floating_point T>
+T meteredLogLuminance(const glm::vec<3, T>& radiance) {
+    const T l = luminance(radiance);
+    return std::log(l >= T(kMeteredLuminanceFloor) ? std::min(l, T(kMeteredLuminanceCeiling)) : T(kMeteredLuminanceFloor));
+}
+
+// EV that maps the log-average luminance exp(meanLog) to `key`, plus `compensation` EV:
+// log2(key / exp(meanLog)) + compensation.
+template <std::floating_point T>
+T autoExposureEv(T meanLog, T key, T compensation) {
+    return std::log2(key) - meanLog * T(std::numbers::log2e) + compensation;
 }
 
 }  // namespace lw

@@ -15,16 +15,33 @@ namespace {
 
 constexpr std::array<const char*, 4> kMaterialNames{"lambert", "glossy", "mirror", "toon"};
 constexpr std::array<const char*, 2> kProfileNames{"compress", "signed"};
-constexpr std::array<const char*, 2> kFormNames{"forward", "jacobian"};
+constexpr std::array<const char*, 2> kWarpWeightNames{"brightness", "jacobian"};  // WarpWeight
+constexpr std::array<const char*, 3> kFormNames{"forward", "jacobian", "mis"};
 constexpr VkDeviceSize kLightsOffset = sizeof(LightingFrameHeader);
 
+// The guide table of a CDF of n pieces (Chen and Asau 1974): entry j is the first piece whose
+// upper end exceeds (j - 1/2) / n, so the search for xi in [j / n, (j + 1) / n) starts there
+// (the half bin absorbs the rounding of xi n) and takes O(1) steps on average.
+void appendGuide(std::vector<float>& values, const float* cdf, uint32_t n) {
+    uint32_t piece = 0;
+    for (uint32_t j = 0; j < n; ++j) {
+        const double start = (j - 0.5) / n;
+        while (piece + 1 < n && !(double(cdf[piece + 1]) > start)) ++piece;
+        values.push_back(static_cast<float>(piece));  // < 2^24: exact as a float
+    }
+}
+
 // lighting.comp's EnvironmentTables buffer for `distribution`: width, height (uint32), then
-// the marginal and the conditional CDFs as floats.
+// as floats the marginal and the conditional CDFs, then their guide tables (the marginal's,
+// then each row's).
 std::vector<std::byte> environmentTableBytes(const EnvironmentDistribution& distribution) {
-    std::vector<float> values;
-    values.reserve(distribution.marginal().size() + distribution.conditional().size());
-    for (const double value : distribution.marginal()) values.push_back(static_cast<float>(value));
-    for (const double value : distribution.conditional()) values.push_back(static_cast<float>(value));
+    const uint32_t width = distribution.width(), height = distribution.height();
+    std::vector<float> cdfs;
+    for (const double value : distribution.marginal()) cdfs.push_back(static_cast<float>(value));
+    for (const double value : distribution.conditional()) cdfs.push_back(static_cast<float>(value));
+    std::vector<float> values = cdfs;
+    appendGuide(values, cdfs.data(), height);
+    for (uint32_t row = 0; row < height; ++row) appendGuide(values, cdfs.data() + height + 1 + size_t(row) * (width + 1), width);
     const uint32_t size[2] = {distribution.width(), distribution.height()};
     std::vector<std::byte> bytes(sizeof size + values.size() * sizeof(float));
     std::memcpy(bytes.data(), size, sizeof size);
@@ -41,10 +58,25 @@ int32_t choiceIndex(const std::array<const char*, N>& names, const std::string& 
 glm::vec3 finiteVec3(const nlohmann::json& entry, const char* key, glm::vec3 fallback, const std::string& where) {
     if (!entry.contains(key)) return fallback;
     const nlohmann::json& value = entry.at(key);
-    if (!value.is_array() || value.size() != 3 ||
-        !std::all_of(value.begin(), value.end(), [](const nlohmann::json& v) { return v.is_number() && std::isfinite(v.get<double>()); }))
+    if (!value.is_array() || value.size() != 3 || !std::all_of(value.begin(), value.end(), [](const nlohmann::json& v) {
+            return v.is_number() && std::isfinite(v.get<double>());
+        }))
         throw Error(where + ": '" + key + "' must be an array of 3 finite numbers");
     return {value[0].get<float>(), value[1].get<float>(), value[2].get<float>()};
+}
+
+// What a lighting frame depends on besides the frame number and the graph (whose rebuild
+// resets the accumulation anyway): the camera as the pass sees it, the node's parameters and
+// the identities of the scene and the environment.
+std::string accumulationKey(const ViewUniforms& view, const glm::mat4& worldToView, const nlohmann::json& params,
+                            const FrameInputs& inputs, uint64_t environmentId) {
+    std::string key(sizeof view + sizeof worldToView + sizeof(uint64_t) + sizeof inputs.scene, '\0');
+    char* out = key.data();
+    std::memcpy(out, &view, sizeof view);
+    std::memcpy(out += sizeof view, &worldToView, sizeof worldToView);
+    std::memcpy(out += sizeof worldToView, &environmentId, sizeof environmentId);
+    std::memcpy(out + sizeof environmentId, &inputs.scene, sizeof inputs.scene);
+    return key + params.dump();
 }
 
 nlohmann::json defaultLights() {
@@ -59,7 +91,8 @@ nlohmann::json defaultLights() {
 std::vector<WorldLight> parseLights(const nlohmann::json& lights, const std::string& node) {
     const std::string prefix = "node '" + node + "': parameter 'lights'";
     if (!lights.is_array()) throw Error(prefix + " must be a JSON array of light objects");
-    if (lights.size() > kMaxLights) throw Error(prefix + " has " + std::to_string(lights.size()) + " lights, at most " + std::to_string(kMaxLights));
+    if (lights.size() > kMaxLights)
+        throw Error(prefix + " has " + std::to_string(lights.size()) + " lights, at most " + std::to_string(kMaxLights));
     std::vector<WorldLight> parsed;
     for (size_t i = 0; i < lights.size(); ++i) {
         const nlohmann::json& entry = lights[i];
@@ -103,34 +136,101 @@ GpuLight toViewSpace(const WorldLight& light, const glm::mat4& view) {
 
 std::vector<ParamInfo> shadingParams() {
     return {
-        {"lights", ParamType::Json, defaultLights(), std::nullopt, std::nullopt, {},
+        {"lights",
+         ParamType::Json,
+         defaultLights(),
+         std::nullopt,
+         std::nullopt,
+         {},
          "world-space delta lights: [{\"type\": \"directional\", \"direction\": [x, y, z] (toward the light), "
          "\"color\": [r, g, b], \"intensity\": k} or {\"type\": \"point\", \"position\": [x, y, z], ...}]; a "
          "directional light gives irradiance color * intensity, a point light color * intensity / d^2"},
-        {"env_samples", ParamType::Int, 16, 0.0, 256.0, {},
+        {"env_samples",
+         ParamType::Int,
+         16,
+         0.0,
+         256.0,
+         {},
          "environment directions per pixel drawn from the BRDF lobe (0: no environment lighting; the mirror uses one)"},
         {"env_intensity", ParamType::Float, 1.0, 0.0, 1e4, {}, "scale of the environment radiance (background included)"},
-        {"material", ParamType::Enum, "lambert", std::nullopt, std::nullopt, {kMaterialNames.begin(), kMaterialNames.end()},
+        {"material",
+         ParamType::Enum,
+         "lambert",
+         std::nullopt,
+         std::nullopt,
+         {kMaterialNames.begin(), kMaterialNames.end()},
          "BRDF: lambert (albedo / pi), glossy (normalized Phong, colored by albedo), mirror (albedo L_i(r)), toon "
          "(albedo / pi times the banded cosine)"},
         {"exponent", ParamType::Float, 32.0, 0.0, 1e4, {}, "Phong exponent of the glossy material"},
         {"bands", ParamType::Int, 3, 1.0, 32.0, {}, "lit levels of the toon response"},
-        {"form", ParamType::Enum, "forward", std::nullopt, std::nullopt, {kFormNames.begin(), kFormNames.end()},
-         "environment estimator: forward ((F) form, BRDF-lobe samples, filtered lookups at W(l)) or jacobian ((J) "
-         "form, env_samples directions by environment importance sampling, lod-0 lookups, weighted by J; the "
-         "cross-check of forward). The mirror ignores it"},
+        {"form",
+         ParamType::Enum,
+         "mis",
+         std::nullopt,
+         std::nullopt,
+         {kFormNames.begin(), kFormNames.end()},
+         "environment estimator: mis (half the samples from the BRDF lobe, half from the environment, combined by "
+         "multiple importance sampling, lod-0 lookups: unbiased), forward ((F) form, BRDF-lobe samples, filtered "
+         "lookups at W(l)) or jacobian ((J) form, environment importance sampling, lod-0 lookups, weighted by J). "
+         "The mirror ignores it"},
+        {"seed",
+         ParamType::Int,
+         0,
+         0.0,
+         2147483647.0,
+         {},
+         "added to the frame number that seeds the per-pixel sample scramble: renders with different seeds are "
+         "independent estimates"},
+        {"accumulate",
+         ParamType::Bool,
+         true,
+         std::nullopt,
+         std::nullopt,
+         {},
+         "progressive accumulation: while the camera, the parameters, the scene and the environment stay the same, "
+         "frame k continues the sample sequence and the output is the mean of the frames since the last change "
+         "(false: every frame alone, seeded by the frame number)"},
     };
 }
 
 std::vector<ParamInfo> warpParams() {
     return {
-        {"strength", ParamType::Float, 1.0, 0.0, 8.0, {}, "alpha: lambda = exp(alpha tanh(c / c0)); 0 switches warping off exactly"},
-        {"sensitivity", ParamType::Float, 0.25, 1e-3, 100.0, {},
+        {"strength",
+         ParamType::Float,
+         1.0,
+         0.0,
+         8.0,
+         {},
+         "alpha: lambda = exp(alpha tanh(c / c0)); 0 switches warping off exactly"},
+        {"sensitivity",
+         ParamType::Float,
+         0.25,
+         1e-3,
+         100.0,
+         {},
          "c0 > 0: the normalized curvature c = kappa max(scale, 1) at which the warp reaches 76% of its strength"},
-        {"profile", ParamType::Enum, "compress", std::nullopt, std::nullopt, {kProfileNames.begin(), kProfileNames.end()},
-         "compress (lambda >= 1 for any curvature) or signed (convex compresses, concave stretches)"},
+        {"profile",
+         ParamType::Enum,
+         "signed",
+         std::nullopt,
+         std::nullopt,
+         {kProfileNames.begin(), kProfileNames.end()},
+         "signed (convex compresses, concave stretches) or compress (lambda >= 1 for any curvature)"},
+        {"warp_weight",
+         ParamType::Enum,
+         "brightness",
+         std::nullopt,
+         std::nullopt,
+         {kWarpWeightNames.begin(), kWarpWeightNames.end()},
+         "weight of warped light: brightness (Phi(l') / Phi(W^-1 l'), keeps an average surface's brightness) or "
+         "jacobian (J = dl/dl', the exact change of variables, which darkens point-lit images)"},
         {"warp", ParamType::Bool, true, std::nullopt, std::nullopt, {}, "apply the warp (false: exactly the Shade node)"},
-        {"scale", ParamType::Float, 2.0, 0.0, 256.0, {},
+        {"scale",
+         ParamType::Float,
+         2.0,
+         0.0,
+         256.0,
+         {},
          "sigma in pixels normalizing the curvature, c = kappa max(sigma, 1): set it to the ShapeAnalysis scale"},
     };
 }
@@ -139,8 +239,10 @@ VkBuffer LightingPass::environmentTables(const Context& context, const Environme
     auto found = environmentTables_.find(environment.id());
     if (found == environmentTables_.end()) {
         const std::vector<std::byte> bytes = environmentTableBytes(EnvironmentDistribution(environment.pixels()));
-        Buffer buffer(context, {bytes.size(), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryLocation::Device},
-                      "environment tables (" + environment.name() + ")");
+        Buffer buffer(
+            context,
+            {bytes.size(), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryLocation::Device},
+            "environment tables (" + environment.name() + ")");
         uploadBuffer(context, buffer, bytes);
         found = environmentTables_.emplace(environment.id(), std::move(buffer)).first;
     }
@@ -154,7 +256,8 @@ const Buffer& LightingPass::frameBuffer(const Context& context, uint32_t slot, s
     // Slot `slot` is recorded only after its previous frame completed (FrameLoop waits on the
     // slot's fence; executeAndWait on the whole frame), so it may be rewritten or replaced.
     if (buffer.handle() == VK_NULL_HANDLE || buffer.size() < needed) {
-        buffer = Buffer(context, {std::max(needed, 2 * buffer.size()), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryLocation::HostVisible},
+        buffer = Buffer(context,
+                        {std::max(needed, 2 * buffer.size()), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryLocation::HostVisible},
                         "lighting frame data " + std::to_string(slot));
     }
     return buffer;
@@ -182,11 +285,22 @@ void LightingPass::setup(NodeSetup& setup, const Node& node, bool warping) {
     const std::string environmentName = setup.scoped("environment");
     graph.importImage(environmentName, environment->image(), sampled, sampled);
 
+    // A rebuilt graph (scene, environment, extent or graph changed) restarts the accumulation.
+    accumulation_.reset();
+    const Extent historyExtent = graph.outputExtent();
+    const Image& history = accumulation_.history(context, historyExtent.width, historyExtent.height, setup.scoped("history"));
+    const ExternalState kept{VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT,
+                             VK_ACCESS_2_SHADER_STORAGE_READ_BIT | VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT, VK_IMAGE_LAYOUT_GENERAL};
+    const std::string historyIn = setup.scoped("history_in");
+    const std::string historyOut = setup.scoped("history");
+    graph.importImage(historyIn, history, kept, kept);
+
     std::string curvature = warping ? setup.input("curvature") : setup.scoped("flat_curvature");
     if (!warping) {
         if (!flatCurvature_) {
             flatCurvature_ = std::make_unique<Image>(
-                context, ImageDesc{1, 1, VK_FORMAT_R32G32B32A32_SFLOAT, VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT, 1},
+                context,
+                ImageDesc{1, 1, VK_FORMAT_R32G32B32A32_SFLOAT, VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT, 1},
                 setup.scoped("flat curvature"));
             const std::vector<float> zero(4, 0.0f);
             uploadImage(context, *flatCurvature_, asBytes(zero), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
@@ -203,10 +317,11 @@ void LightingPass::setup(NodeSetup& setup, const Node& node, bool warping) {
         [&](PassBuilder& builder) {
             for (const std::string& name : {normal, depth, albedo, curvature, environmentName})
                 builder.read(name, ResourceUse::SampledRead);
+            builder.modify(historyIn, historyOut, ResourceUse::StorageReadWrite);
             builder.createImage(output, {ImageSize::relative(1.0f), VK_FORMAT_R32G32B32A32_SFLOAT}, ResourceUse::StorageWrite);
         },
-        [this, &node, warping, environment, tables, inputs = &setup.frameInputs(), normal, depth, albedo, curvature, environmentName,
-         output, nodeLabel = node.label()](PassContext& ctx) {
+        [this, &node, warping, environment, tables, inputs = &setup.frameInputs(), normal, depth, albedo, curvature,
+         environmentName, output, historyIn, historyExtent, nodeLabel = node.label()](PassContext& ctx) {
             for (const std::string& input : {normal, depth, albedo}) ctx.requireOutputExtent(input, nodeLabel);
             if (warping) ctx.requireOutputExtent(curvature, nodeLabel);  // Shade binds a 1x1 stand-in
             const Extent extent = ctx.outputExtent();
@@ -217,17 +332,24 @@ void LightingPass::setup(NodeSetup& setup, const Node& node, bool warping) {
             LightingFrameHeader header;
             header.viewToWorld = glm::mat4(glm::transpose(glm::mat3(view)));
             header.environmentForm = choiceIndex(kFormNames, node.param<std::string>("form"));
+            if (warping) header.warpWeight = choiceIndex(kWarpWeightNames, node.param<std::string>("warp_weight"));
+            LightingConstants constants;
+            constants.view = ViewUniforms::from(inputs->camera, extent.width, extent.height);
+            // A resize without a rebuild leaves the history at its old size: no accumulation then.
+            const bool accumulate = node.param<bool>("accumulate") && extent == historyExtent;
+            const ProgressiveAccumulation::Frame frame =
+                accumulation_.next(accumulate, accumulationKey(constants.view, view, node.params(), *inputs, environment->id()),
+                                   inputs->frameNumber + static_cast<uint64_t>(node.param<int32_t>("seed")));
+            header.accumulationIndex = frame.index;
             std::memcpy(bytes, &header, sizeof header);
             for (size_t i = 0; i < lights.size(); ++i) {
                 const GpuLight light = toViewSpace(lights[i], view);
                 std::memcpy(bytes + kLightsOffset + i * sizeof(GpuLight), &light, sizeof light);
             }
 
-            LightingConstants constants;
-            constants.view = ViewUniforms::from(inputs->camera, extent.width, extent.height);
             constants.lightCount = static_cast<int32_t>(lights.size());
             constants.environmentSamples = node.param<int32_t>("env_samples");
-            constants.seed = static_cast<uint32_t>(inputs->frameNumber);
+            constants.seed = frame.seed;
             constants.material = choiceIndex(kMaterialNames, node.param<std::string>("material"));
             constants.exponent = node.param<float>("exponent");
             constants.bands = node.param<int32_t>("bands");
@@ -245,7 +367,7 @@ void LightingPass::setup(NodeSetup& setup, const Node& node, bool warping) {
                                  ctx.sampledImage("albedos", albedo, texels), ctx.sampledImage("curvature", curvature, texels),
                                  ctx.sampledImage("environment", environmentName, environment->sampler()),
                                  ctx.storageImage("color", output), DescriptorResource::buffer("frameData", buffer.handle()),
-                                 DescriptorResource::buffer("environmentTables", tables)},
+                                 DescriptorResource::buffer("environmentTables", tables), ctx.storageImage("history", historyIn)},
                                 constants, extent.width, extent.height);
         });
 }

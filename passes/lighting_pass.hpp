@@ -18,6 +18,7 @@
 #include "lightwarp/node.hpp"
 #include "lightwarp/pipeline.hpp"
 #include "lightwarp/resources.hpp"
+#include "progressive_accumulation.hpp"
 
 namespace lw {
 
@@ -43,8 +44,10 @@ static_assert(sizeof(LightingConstants) == 128, "lighting.comp push constants");
 // The environment form lives here, not in the push constants, which are full (128 bytes).
 struct LightingFrameHeader {
     glm::mat4 viewToWorld{1.0f};
-    int32_t environmentForm = 0;  // EnvironmentForm
-    int32_t padding[3] = {0, 0, 0};
+    int32_t environmentForm = 0;     // EnvironmentForm
+    int32_t warpWeight = 0;          // WarpWeight
+    int32_t accumulationIndex = -1;  // ProgressiveAccumulation::Frame::index
+    int32_t padding2 = 0;
 };
 static_assert(sizeof(LightingFrameHeader) == 80, "lighting.comp FrameData head");
 
@@ -62,13 +65,14 @@ constexpr uint32_t kMaxLights = 256;
 std::vector<WorldLight> parseLights(const nlohmann::json& lights, const std::string& node);
 // The light in the view space of `view` (the camera's world-to-view matrix).
 GpuLight toViewSpace(const WorldLight& light, const glm::mat4& view);
-// Parameters both nodes share: lights, env_samples, env_intensity, material, exponent, bands, form.
+// Parameters both nodes share: lights, env_samples, env_intensity, material, exponent, bands, form, seed, accumulate.
 std::vector<ParamInfo> shadingParams();
 // The WarpedLighting parameters: strength, sensitivity, profile, warp, scale.
 std::vector<ParamInfo> warpParams();
 
 // Owns what the pass needs across graph rebuilds: the pipeline, one light buffer per frame in
-// flight, the environment sampling tables, a fallback sky (when FrameInputs has no environment) and, for Shade, a 1x1 flat
+// flight, the environment sampling tables, a fallback sky (when FrameInputs has no environment),
+// the progressive accumulation (its history images and reset rule) and, for Shade, a 1x1 flat
 // curvature image bound to the binding the shader never reads with warping off.
 class LightingPass {
 public:
@@ -88,6 +92,7 @@ private:
     std::unique_ptr<Sampler> sampler_;
     std::unique_ptr<EnvironmentMap> fallbackSky_;
     std::unique_ptr<Image> flatCurvature_;
+    ProgressiveAccumulation accumulation_;
     std::vector<Buffer> frameBuffers_;
     std::unordered_map<uint64_t, Buffer> environmentTables_;  // by EnvironmentMap::id()
 };

@@ -102,6 +102,7 @@ Surface makeSurface(const ViewUniforms& view, glm::ivec2 pixel, float depth, glm
         s.frame = LocalFrameD::fromDirection(glm::dvec2(curvature.z, curvature.w), s.e);
     }
     s.warped = s.lambda != glm::dvec2(1.0);
+    s.weight = warp.weight;
     return s;
 }
 
@@ -117,7 +118,14 @@ glm::dvec3 reflectance(const Surface& s, const MaterialParams& m, const glm::dve
 glm::dvec3 warpedReflectance(const Surface& s, const MaterialParams& m, const glm::dvec3& l) {
     if (!s.warped) return reflectance(s, m, l);
     const glm::dvec3 local = s.frame.toLocal(l);
-    return reflectance(s, m, s.frame.toWorld(unwarp(local, s.lambda))) * warpJacobian(local, s.lambda);
+    const glm::dvec3 seenFrom = unwarp(local, s.lambda);
+    const double weight = s.weight == WarpWeight::Jacobian ? warpJacobian(local, s.lambda) : brightnessWeight(local, seenFrom);
+    return reflectance(s, m, s.frame.toWorld(seenFrom)) * weight;
+}
+
+double forwardWeight(const Surface& s, const glm::dvec3& l, const glm::dvec3& lookup, double jacobian) {
+    if (!s.warped || s.weight == WarpWeight::Jacobian) return 1.0;
+    return brightnessWeight(s.frame.toLocal(lookup), s.frame.toLocal(l)) / jacobian;
 }
 
 glm::dvec3 lightIrradiance(const GpuLight& light, const glm::dvec3& p, glm::dvec3& l) {
@@ -143,6 +151,22 @@ glm::dvec3 warpDirection(const Surface& s, const glm::dvec3& d, double& jacobian
     return s.frame.toWorld(warped);
 }
 
+glm::dvec3 unwarpDirection(const Surface& s, const glm::dvec3& d, double& jacobian) {
+    jacobian = 1.0;
+    if (!s.warped) return d;
+    const glm::dvec3 local = s.frame.toLocal(d);
+    jacobian = warpJacobian(local, s.lambda);
+    return s.frame.toWorld(unwarp(local, s.lambda));
+}
+
+DirectionSample<double> sampleBrdf(const Surface& s, const MaterialParams& m, glm::dvec2 xi) {
+    return m.kind == ShadingModel::Glossy ? samplePhongLobe(s.r, m.exponent, xi) : sampleCosineHemisphere(s.n, xi);
+}
+
+double brdfPdf(const Surface& s, const MaterialParams& m, const glm::dvec3& l) {
+    return m.kind == ShadingModel::Glossy ? phongLobePdf(s.r, m.exponent, l) : cosineHemispherePdf(s.n, l);
+}
+
 double environmentLod(uint32_t width, uint32_t height, int count, double pdf, double jacobian, uint32_t levels) {
     const double lodBase = std::log2(double(width) * double(height) / (4.0 * kPi * count));
     return std::clamp(0.5 * (lodBase - std::log2(pdf * jacobian)), 0.0, double(levels - 1));
@@ -159,19 +183,21 @@ glm::dvec3 deltaLighting(const Surface& s, const MaterialParams& m, const std::v
 }
 
 glm::dvec3 forwardEnvironment(const Surface& s, const MaterialParams& m, const MipChain& environment,
-                              const glm::dmat3& viewToWorld, int count, glm::uvec2 scramble, bool filtered) {
+                              const glm::dmat3& viewToWorld, int count, glm::uvec2 scramble, bool filtered,
+                              uint32_t accumulationIndex) {
     double jacobian;
     if (m.kind == ShadingModel::Mirror) {
         return s.albedo * environment.sampleLod(latLongUv(viewToWorld * warpDirection(s, s.r, jacobian)), 0.0);
     }
     const ImageRGBA32F& top = environment.level(0);
+    const uint32_t first = accumulationIndex * static_cast<uint32_t>(count);
     glm::dvec3 sum(0.0);
     for (int i = 0; i < count; ++i) {
-        const glm::dvec2 xi(samplePoint(static_cast<uint32_t>(i), scramble));
-        const DirectionSample<double> sample =
-            m.kind == ShadingModel::Glossy ? samplePhongLobe(s.r, m.exponent, xi) : sampleCosineHemisphere(s.n, xi);
-        const glm::dvec3 weight = reflectance(s, m, sample.direction) / sample.pdf;
+        const glm::dvec2 xi(samplePoint(first + static_cast<uint32_t>(i), scramble));
+        const DirectionSample<double> sample = sampleBrdf(s, m, xi);
         const glm::dvec3 lookup = warpDirection(s, sample.direction, jacobian);
+        const glm::dvec3 weight =
+            reflectance(s, m, sample.direction) * forwardWeight(s, sample.direction, lookup, jacobian) / sample.pdf;
         const double lod =
             filtered ? environmentLod(top.width, top.height, count, sample.pdf, jacobian, environment.levels()) : 0.0;
         sum += weight * environment.sampleLod(latLongUv(viewToWorld * lookup), lod);
@@ -220,17 +246,57 @@ double EnvironmentDistribution::pdf(glm::dvec2 uv) const {
 
 glm::dvec3 jacobianEnvironment(const Surface& s, const MaterialParams& m, const MipChain& environment,
                                const EnvironmentDistribution& distribution, const glm::dmat3& viewToWorld, int count,
-                               glm::uvec2 scramble) {
+                               glm::uvec2 scramble, uint32_t accumulationIndex) {
     const glm::dmat3 worldToView = glm::transpose(viewToWorld);
+    const uint32_t first = accumulationIndex * static_cast<uint32_t>(count);
     glm::dvec3 sum(0.0);
     for (int i = 0; i < count; ++i) {
         const EnvironmentDistribution::Sample sample =
-            distribution.sample(glm::dvec2(samplePoint(static_cast<uint32_t>(i), scramble)));
+            distribution.sample(glm::dvec2(samplePoint(first + static_cast<uint32_t>(i), scramble)));
         if (!(sample.pdf > 0.0) || !std::isfinite(sample.pdf)) continue;  // a pole: no solid angle
         const glm::dvec3 l = worldToView * latLongDirection(sample.uv);
         sum += warpedReflectance(s, m, l) * environment.sampleLod(sample.uv, 0.0) / sample.pdf;
     }
     return sum / double(count);
+}
+
+MisSampleCounts misSampleCounts(int count) { return {count / 2, count - count / 2}; }
+
+glm::uvec2 environmentScramble(glm::uvec2 scramble) { return {pcgHash(scramble.x ^ 0x5bd1e995u), pcgHash(scramble.y)}; }
+
+glm::dvec3 misEnvironment(const Surface& s, const MaterialParams& m, const MipChain& environment,
+                          const EnvironmentDistribution& distribution, const glm::dmat3& viewToWorld, int count,
+                          glm::uvec2 scramble, uint32_t accumulationIndex) {
+    const MisSampleCounts counts = misSampleCounts(count);
+    const double brdfCount = counts.brdf, environmentCount = counts.environment;
+    glm::dvec3 sum(0.0);
+    // BRDF samples: l from the lobe, looked up at l' = W(l).
+    const uint32_t firstBrdf = accumulationIndex * static_cast<uint32_t>(counts.brdf);
+    for (int i = 0; i < counts.brdf; ++i) {
+        const DirectionSample<double> sample =
+            sampleBrdf(s, m, glm::dvec2(samplePoint(firstBrdf + static_cast<uint32_t>(i), scramble)));
+        double jacobian;
+        const glm::dvec3 lookup = warpDirection(s, sample.direction, jacobian);
+        const glm::dvec2 uv = latLongUv(viewToWorld * lookup);
+        const double density = brdfCount * sample.pdf + environmentCount * distribution.pdf(uv) / jacobian;
+        sum += reflectance(s, m, sample.direction) * forwardWeight(s, sample.direction, lookup, jacobian) *
+               environment.sampleLod(uv, 0.0) / density;
+    }
+    // Environment samples: l' from the tables, l = W^-1(l').
+    const glm::dmat3 worldToView = glm::transpose(viewToWorld);
+    const glm::uvec2 shifted = environmentScramble(scramble);
+    const uint32_t firstEnvironment = accumulationIndex * static_cast<uint32_t>(counts.environment);
+    for (int i = 0; i < counts.environment; ++i) {
+        const EnvironmentDistribution::Sample sample =
+            distribution.sample(glm::dvec2(samplePoint(firstEnvironment + static_cast<uint32_t>(i), shifted)));
+        if (!(sample.pdf > 0.0) || !std::isfinite(sample.pdf)) continue;  // a pole: no solid angle
+        double jacobian;
+        const glm::dvec3 lookup = worldToView * latLongDirection(sample.uv);
+        const glm::dvec3 l = unwarpDirection(s, lookup, jacobian);
+        const double density = brdfCount * brdfPdf(s, m, l) + environmentCount * sample.pdf / jacobian;
+        sum += reflectance(s, m, l) * forwardWeight(s, l, lookup, jacobian) * environment.sampleLod(sample.uv, 0.0) / density;
+    }
+    return sum;
 }
 
 glm::dvec4 shadePixel(const LightingSettings& settings, const MipChain& environment, glm::ivec2 pixel, float depth,
@@ -243,16 +309,23 @@ glm::dvec4 shadePixel(const LightingSettings& settings, const MipChain& environm
     glm::dvec3 radiance = deltaLighting(s, settings.material, settings.lights);
     if (settings.environmentSamples > 0) {
         const glm::uvec2 scramble = pixelScramble(glm::uvec2(pixel), settings.seed);
-        if (settings.form == EnvironmentForm::Jacobian && settings.material.kind != ShadingModel::Mirror) {
-            if (!settings.distribution) throw Error("shadePixel: the Jacobian form needs an EnvironmentDistribution");
-            radiance += settings.environmentIntensity * jacobianEnvironment(s, settings.material, environment,
-                                                                            *settings.distribution, settings.viewToWorld,
-                                                                            settings.environmentSamples, scramble);
+        const bool sampled = settings.material.kind != ShadingModel::Mirror;
+        if (sampled && settings.form != EnvironmentForm::Forward && !settings.distribution)
+            throw Error("shadePixel: the Jacobian and MIS forms need an EnvironmentDistribution");
+        const int count = settings.environmentSamples;
+        const uint32_t block = settings.accumulationIndex;
+        glm::dvec3 environmentTerm;
+        if (sampled && settings.form == EnvironmentForm::Jacobian) {
+            environmentTerm = jacobianEnvironment(s, settings.material, environment, *settings.distribution, settings.viewToWorld,
+                                                  count, scramble, block);
+        } else if (sampled && settings.form == EnvironmentForm::Mis) {
+            environmentTerm = misEnvironment(s, settings.material, environment, *settings.distribution, settings.viewToWorld,
+                                             count, scramble, block);
         } else {
-            radiance += settings.environmentIntensity * forwardEnvironment(s, settings.material, environment,
-                                                                           settings.viewToWorld,
-                                                                           settings.environmentSamples, scramble);
+            environmentTerm =
+                forwardEnvironment(s, settings.material, environment, settings.viewToWorld, count, scramble, true, block);
         }
+        radiance += settings.environmentIntensity * environmentTerm;
     }
     return {radiance, 1.0};
 }

@@ -1,8 +1,9 @@
 #version 450
 #extension GL_EXT_control_flow_attributes : require
 // Shade and WarpedLighting (docs/lighting.md): reflected radiance of delta lights ((J) form,
-// exact per light) and of the environment ((F) form, filtered importance sampling; with
-// form = jacobian the (J) form, environment importance sampling) at every G-buffer pixel,
+// exact per light) and of the environment (by default BRDF and environment samples combined
+// by multiple importance sampling; form = forward: the (F) form, filtered importance
+// sampling; form = jacobian: the (J) form, environment importance sampling) at every G-buffer pixel,
 // warped by the curvature when warping is on. Background pixels show the environment seen
 // through the pixel (alpha 0); surfaces have alpha 1.
 #include "include/lighting.glsl"
@@ -19,19 +20,27 @@ layout(set = 0, binding = 5, rgba32f) uniform writeonly image2D color;
 // Host-written each frame (one buffer per frame in flight): lw::LightingFrameHeader, then
 // the lights (lw::GpuLight).
 layout(set = 0, binding = 6, std430) readonly buffer FrameData {
-    mat4 viewToWorld;     // rotation part used
-    int environmentForm;  // lw::EnvironmentForm: 0 forward, 1 jacobian
-    LwLight lights[];     // at byte 80
+    mat4 viewToWorld;       // rotation part used
+    int environmentForm;    // lw::EnvironmentForm: 0 forward, 1 jacobian, 2 mis
+    int warpWeight;         // LW_WARP_WEIGHT_*
+    int accumulationIndex;  // frames accumulated in `history` before this one; -1: accumulation off
+    int padding2;
+    LwLight lights[];       // at byte 80
 } frameData;
 
 // The importance-sampling tables of the environment's level 0 (lw::EnvironmentDistribution,
 // as floats), built once per EnvironmentMap: the marginal CDF over rows (height + 1 entries),
-// then one conditional CDF per row (width + 1 entries each).
+// then one conditional CDF per row (width + 1 entries each), then their guide tables (height
+// entries, then width per row: where the search for xi starts, lighting_pass.cpp's appendGuide).
 layout(set = 0, binding = 7, std430) readonly buffer EnvironmentTables {
     uint width;
     uint height;
     float cdf[];
 } environmentTables;
+
+// The running mean of the frames accumulated since the last reset (lw::ProgressiveAccumulation),
+// read and written only while accumulationIndex >= 0.
+layout(set = 0, binding = 8, rgba32f) uniform image2D history;
 
 // lw::LightingConstants (passes/lighting_pass.hpp), 128 bytes.
 layout(push_constant) uniform Params {
@@ -51,21 +60,14 @@ layout(push_constant) uniform Params {
 } params;
 
 // Continuous inversion of the CDF of n pieces at cdf[offset .. offset + n] (cdf[offset] = 0,
-// cdf[offset + n] = 1), as lighting_reference.cpp's invertCdf: std::upper_bound, the piece
-// before it, the position in [0, n) and the density of the piece.
-float lw_invertCdf(uint offset, uint n, float xi, out float density) {
-    uint first = 0u;
-    uint count = n + 1u;
-    [[dont_unroll]] while (count > 0u) {
-        const uint step = count / 2u;
-        if (!(xi < environmentTables.cdf[offset + first + step])) {
-            first += step + 1u;
-            count -= step + 1u;
-        } else {
-            count = step;
-        }
-    }
-    const uint piece = min(uint(max(int(first) - 1, 0)), n - 1u);
+// cdf[offset + n] = 1) with its guide table at cdf[guide .. guide + n - 1], as
+// lighting_reference.cpp's invertCdf: the piece std::upper_bound finds (the first whose upper
+// end exceeds xi, searched upward from the guide's entry: O(1) steps on average, and monotone
+// in xi like the binary search, so the sequence's stratification carries over), the position
+// in [0, n) and the density of the piece.
+float lw_invertCdf(uint offset, uint guide, uint n, float xi, out float density) {
+    uint piece = uint(environmentTables.cdf[guide + min(uint(xi * float(n)), n - 1u)]);
+    [[dont_unroll]] while (piece + 1u < n && !(xi < environmentTables.cdf[offset + piece + 1u])) ++piece;
     const float lower = environmentTables.cdf[offset + piece];
     const float mass = environmentTables.cdf[offset + piece + 1u] - lower;
     const float within = mass > 0.0 ? clamp((xi - lower) / mass, 0.0, 1.0) : 0.5;
@@ -73,29 +75,99 @@ float lw_invertCdf(uint offset, uint n, float xi, out float density) {
     return float(piece) + within;
 }
 
-// The (J) form, L' = Integral rho(e, W^-1(l')) <n . W^-1(l')> L_i(l') J(l') dl', with `count`
-// directions l' drawn from the environment tables (point i = lw_samplePoint(i, scramble)),
-// L_i at lod 0: lighting_reference.cpp's jacobianEnvironment.
-vec3 lw_jacobianEnvironment(LwSurface s, LwMaterial m, sampler2D environment, mat3 viewToWorld, int count,
-                            uvec2 scramble) {
+// lw::EnvironmentDistribution::sample: uv from the tables by continuous inversion, and its pdf
+// per steradian.
+vec2 lw_sampleEnvironment(vec2 xi, out float pdf) {
     const uint width = environmentTables.width;
     const uint height = environmentTables.height;
+    const uint guides = height * (width + 2u) + 1u;  // after (height + 1) + height (width + 1) CDF entries
+    float rowDensity;
+    float columnDensity;
+    const float y = lw_invertCdf(0u, guides, height, xi.y, rowDensity);
+    const uint row = min(uint(y), height - 1u);
+    const float x = lw_invertCdf(height + 1u + row * (width + 1u), guides + height + row * width, width, xi.x, columnDensity);
+    const vec2 uv = vec2(x / float(width), y / float(height));
+    pdf = rowDensity * columnDensity / lw_latLongJacobian(uv.y);
+    return uv;
+}
+
+// lw::EnvironmentDistribution::pdf: the density lw_sampleEnvironment draws uv with, O(1).
+float lw_environmentPdf(vec2 uv) {
+    const uint width = environmentTables.width;
+    const uint height = environmentTables.height;
+    const uint row = min(uint(clamp(uv.y, 0.0, 1.0) * float(height)), height - 1u);
+    const uint column = min(uint(fract(uv.x) * float(width)), width - 1u);
+    const uint rowStart = height + 1u + row * (width + 1u);
+    const float rowDensity = (environmentTables.cdf[row + 1u] - environmentTables.cdf[row]) * float(height);
+    const float columnDensity =
+        (environmentTables.cdf[rowStart + column + 1u] - environmentTables.cdf[rowStart + column]) * float(width);
+    return rowDensity * columnDensity / lw_latLongJacobian(uv.y);
+}
+
+// The (J) form, L' = Integral rho(e, W^-1(l')) <n . W^-1(l')> L_i(l') J(l') dl', with `count`
+// directions l' drawn from the environment tables (point i = lw_samplePoint(first + i, scramble)),
+// L_i at lod 0: lighting_reference.cpp's jacobianEnvironment.
+vec3 lw_jacobianEnvironment(LwSurface s, LwMaterial m, sampler2D environment, mat3 viewToWorld, int count,
+                            uvec2 scramble, uint first) {
     const mat3 worldToView = transpose(viewToWorld);
     vec3 sum = vec3(0.0);
     [[dont_unroll]] for (int i = 0; i < count; ++i) {
-        const vec2 xi = lw_samplePoint(uint(i), scramble);
-        float rowDensity;
-        float columnDensity;
-        const float y = lw_invertCdf(0u, height, xi.y, rowDensity);
-        const uint row = min(uint(y), height - 1u);
-        const float x = lw_invertCdf(height + 1u + row * (width + 1u), width, xi.x, columnDensity);
-        const vec2 uv = vec2(x / float(width), y / float(height));
-        const float pdf = rowDensity * columnDensity / lw_latLongJacobian(uv.y);
+        float pdf;
+        const vec2 uv = lw_sampleEnvironment(lw_samplePoint(first + uint(i), scramble), pdf);
         if (!(pdf > 0.0) || isinf(pdf)) continue;  // a pole: no solid angle
         const vec3 l = worldToView * lw_latLongDirection(uv);
         sum += lw_warpedReflectance(s, m, l) * textureLod(environment, uv, 0.0).rgb / pdf;
     }
     return sum / float(count);
+}
+
+// The MIS form (lighting_reference.cpp's misEnvironment): floor(count / 2) BRDF samples and the
+// rest from the environment tables, combined by the balance heuristic in the lookup space
+// l' = W(l); every sample adds rho <n.l> L_i(l') / (n_b p_brdf(l) + n_e p_env(l') / J(l')).
+vec3 lw_misEnvironment(LwSurface s, LwMaterial m, sampler2D environment, mat3 viewToWorld, int count, uvec2 scramble,
+                       uint block) {
+    const int brdfCount = count / 2;
+    const int environmentCount = count - brdfCount;
+    vec3 sum = vec3(0.0);
+    const uint firstBrdf = block * uint(brdfCount);
+    [[dont_unroll]] for (int i = 0; i < brdfCount; ++i) {
+        const lw_DirectionSample smp = lw_sampleBrdf(s, m, lw_samplePoint(firstBrdf + uint(i), scramble));
+        float jacobian;
+        const vec3 lookup = lw_warpDirection(s, smp.direction, jacobian);
+        const vec2 uv = lw_latLongUv(viewToWorld * lookup);
+        const float density = float(brdfCount) * smp.pdf + float(environmentCount) * lw_environmentPdf(uv) / jacobian;
+        sum += lw_reflectance(s, m, smp.direction) * lw_forwardWeight(s, smp.direction, lookup, jacobian) *
+               textureLod(environment, uv, 0.0).rgb / density;
+    }
+    const mat3 worldToView = transpose(viewToWorld);
+    const uvec2 shifted = lw_environmentScramble(scramble);
+    const uint firstEnvironment = block * uint(environmentCount);
+    [[dont_unroll]] for (int i = 0; i < environmentCount; ++i) {
+        float pdf;
+        const vec2 uv = lw_sampleEnvironment(lw_samplePoint(firstEnvironment + uint(i), shifted), pdf);
+        if (!(pdf > 0.0) || isinf(pdf)) continue;  // a pole: no solid angle
+        float jacobian;
+        const vec3 lookup = worldToView * lw_latLongDirection(uv);
+        const vec3 l = lw_unwarpDirection(s, lookup, jacobian);
+        const float density = float(brdfCount) * lw_brdfPdf(s, m, l) + float(environmentCount) * pdf / jacobian;
+        sum += lw_reflectance(s, m, l) * lw_forwardWeight(s, l, lookup, jacobian) * textureLod(environment, uv, 0.0).rgb /
+               density;
+    }
+    return sum;
+}
+
+// Writes `value` (this frame's estimate) to `color`, or, while accumulating, the running mean
+// of the frames since the reset: mean_k = mean_(k-1) + (value - mean_(k-1)) / (k + 1).
+void lw_store(ivec2 pixel, vec4 value) {
+    const int index = frameData.accumulationIndex;
+    if (index >= 0) {
+        if (index > 0) {
+            const vec4 previous = imageLoad(history, pixel);
+            value = previous + (value - previous) / float(index + 1);
+        }
+        imageStore(history, pixel, value);
+    }
+    imageStore(color, pixel, value);
 }
 
 void main() {
@@ -105,14 +177,14 @@ void main() {
     const float depth = texelFetch(depths, pixel, 0).r;
     if (!(depth > 0.0)) {
         const vec3 ray = -lw_toEye(params.view, pixel, 1.0);
-        imageStore(color, pixel, vec4(params.environmentIntensity * lw_environment(environment, viewToWorld, ray, 0.0), 0.0));
+        lw_store(pixel, vec4(params.environmentIntensity * lw_environment(environment, viewToWorld, ray, 0.0), 0.0));
         return;
     }
     const bool warpOn = params.warp != 0;
     const vec4 curvatureTexel = warpOn ? texelFetch(curvature, pixel, 0) : vec4(0.0);
     const LwSurface s = lw_makeSurface(params.view, pixel, depth, texelFetch(normals, pixel, 0).xyz,
                                        texelFetch(albedos, pixel, 0).rgb, warpOn, curvatureTexel, params.sigma,
-                                       params.alpha, params.c0, params.profile);
+                                       params.alpha, params.c0, params.profile, frameData.warpWeight);
     const LwMaterial m = LwMaterial(params.material, params.exponent, params.bands);
 
     vec3 radiance = vec3(0.0);
@@ -123,13 +195,17 @@ void main() {
     }
     if (params.environmentSamples > 0) {
         const uvec2 scramble = lw_pixelScramble(uvec2(pixel), params.seed);
+        const uint block = uint(max(frameData.accumulationIndex, 0));
+        const int count = params.environmentSamples;
+        vec3 environmentTerm;
         if (frameData.environmentForm == 1 && m.kind != LW_MATERIAL_MIRROR) {
-            radiance += params.environmentIntensity *
-                        lw_jacobianEnvironment(s, m, environment, viewToWorld, params.environmentSamples, scramble);
+            environmentTerm = lw_jacobianEnvironment(s, m, environment, viewToWorld, count, scramble, block * uint(count));
+        } else if (frameData.environmentForm == 2 && m.kind != LW_MATERIAL_MIRROR) {
+            environmentTerm = lw_misEnvironment(s, m, environment, viewToWorld, count, scramble, block);
         } else {
-            radiance += params.environmentIntensity *
-                        lw_forwardEnvironment(s, m, environment, viewToWorld, params.environmentSamples, scramble);
+            environmentTerm = lw_forwardEnvironment(s, m, environment, viewToWorld, count, scramble, block * uint(count));
         }
+        radiance += params.environmentIntensity * environmentTerm;
     }
-    imageStore(color, pixel, vec4(radiance, 1.0));
+    lw_store(pixel, vec4(radiance, 1.0));
 }

@@ -133,8 +133,8 @@ public:
             const std::optional<PlaneHit> plane = intersectPlane(t, centerRay);
             // A hair of slack so that shared edges are never missed by both sides.
             constexpr double slack = 1e-12;
-            if (plane && plane->b1 >= -slack && plane->b2 >= -slack && plane->b1 + plane->b2 <= 1.0 + slack &&
-                plane->s > 0.0 && plane->s < nearestS) {
+            if (plane && plane->b1 >= -slack && plane->b2 >= -slack && plane->b1 + plane->b2 <= 1.0 + slack && plane->s > 0.0 &&
+                plane->s < nearestS) {
                 nearest = &t;
                 nearestS = plane->s;
             }
@@ -273,9 +273,9 @@ struct GBufferImages {
 };
 
 struct Tolerances {
-    double normal = 1e-3;         // per component
+    double normal = 1e-3;  // per component
     double relativeDepth = 1e-4;
-    double albedo = 1e-2;         // per channel, covers 8-bit filter weights and halfs
+    double albedo = 1e-2;  // per channel, covers 8-bit filter weights and halfs
     // How far from the pixel center the rasterizer may effectively sample: it snaps
     // vertices to a sub-pixel grid (lavapipe: 1/256 px) and interpolates in float.
     double sampleOffset = 1.0 / 128;  // pixels
@@ -387,8 +387,8 @@ protected:
                             if ((errors = errorsAgainst(nearby))) break;
                     nearEdges += errors.has_value();
                 }
-                ASSERT_TRUE(errors) << "at (" << x << ", " << y << "): GPU normal (" << n.x << ", " << n.y << ", " << n.z
-                                    << ", " << n.w << ") depth " << d << ", exact at the center: covered " << center.covered
+                ASSERT_TRUE(errors) << "at (" << x << ", " << y << "): GPU normal (" << n.x << ", " << n.y << ", " << n.z << ", "
+                                    << n.w << ") depth " << d << ", exact at the center: covered " << center.covered
                                     << " normal (" << center.normal.x << ", " << center.normal.y << ", " << center.normal.z
                                     << ") depth " << center.depth();
                 worstNormal = std::max(worstNormal, errors->normal);
@@ -459,8 +459,8 @@ TEST_F(GBufferTest, OrthographicSphereMatchesTheTessellationAndTheAnalyticSphere
             // along the normal; the ray meets them that much further along 1 / n.z.
             worstGap = std::max(worstGap, std::abs(hit.depth() - (-center.z - normal.z)) * normal.z);
         }
-    std::printf("analytic sphere vs tessellation (r^2 <= 0.9): worst normal %.2e, gap along the normal %.2e\n",
-                worstNormal, worstGap);
+    std::printf("analytic sphere vs tessellation (r^2 <= 0.9): worst normal %.2e, gap along the normal %.2e\n", worstNormal,
+                worstGap);
     EXPECT_LT(worstNormal, 1e-3);
     EXPECT_LT(worstGap, 2e-4);
 }
@@ -470,11 +470,12 @@ TEST_F(GBufferTest, CameraChangesApplyWithoutRecompiling) {
     inputs.camera = randomCamera(Camera::Projection::Perspective, 3.5f);
     inputs.camera.fovYDegrees = std::uniform_real_distribution<float>(35.0f, 50.0f)(random);
     expectMatches(render(), reference());
+    const uint64_t compiles = graph->statistics().compileCount;
     // Another view and projection, same compiled graph.
     inputs.camera = randomCamera(Camera::Projection::Orthographic, 4.0f);
     inputs.camera.orthoHeight = 3.2f;
-    EXPECT_TRUE(graph->compiled());
     expectMatches(render(), reference());
+    EXPECT_EQ(graph->statistics().compileCount, compiles) << "a camera change recompiled the graph";
 }
 
 TEST_F(GBufferTest, MaterialsTexturesAndDepthOrderOfSeveralMeshes) {

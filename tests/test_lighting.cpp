@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <functional>
 #include <numbers>
 #include <random>
 #include <string>
@@ -17,16 +18,15 @@
 #include <glm/gtc/packing.hpp>
 
 #include "gpu_test.hpp"
+#include "lighting_pass.hpp"
 #include "lightwarp/environment_map.hpp"
 #include "lightwarp/error.hpp"
 #include "lightwarp/frame_inputs.hpp"
-#include "lightwarp/gpu_profiler.hpp"
 #include "lightwarp/lighting_reference.hpp"
 #include "lightwarp/node.hpp"
 #include "lightwarp/render_graph.hpp"
 #include "lightwarp/resources.hpp"
 #include "lightwarp/shading.hpp"
-#include "lighting_pass.hpp"
 #include "shade.hpp"
 #include "warped_lighting.hpp"
 
@@ -80,9 +80,12 @@ SyntheticFrame makeFrame(uint32_t width, uint32_t height, uint32_t seed, bool ex
             }
             if (extreme) {
                 const float pick = unit(rng);
-                if (pick < 0.1f) n = glm::vec3(0.0f);
-                else if (pick < 0.2f) n = -n;
-                else if (pick < 0.3f) n = glm::normalize(glm::vec3(n.x, n.y, 0.0f) + glm::vec3(1e-7f, 0.0f, 0.0f));
+                if (pick < 0.1f)
+                    n = glm::vec3(0.0f);
+                else if (pick < 0.2f)
+                    n = -n;
+                else if (pick < 0.3f)
+                    n = glm::normalize(glm::vec3(n.x, n.y, 0.0f) + glm::vec3(1e-7f, 0.0f, 0.0f));
                 const float scale = unit(rng) < 0.5f ? 1e30f : 1e-30f;
                 curvature.x *= scale;
                 curvature.y *= scale;
@@ -108,7 +111,8 @@ ImageRGBA32F makeRandomEnvironment(uint32_t width, uint32_t seed) {
     for (uint32_t y = 0; y < image.height; ++y) {
         for (uint32_t x = 0; x < width; ++x) {
             const glm::vec3 d = latLongDirection(glm::vec2((x + 0.5f) / width, (y + 0.5f) / image.height));
-            glm::vec3 c = 0.3f + 0.2f * glm::vec3(std::sin(3.0f * d.x + 1.0f), std::cos(2.0f * d.y), std::sin(5.0f * d.z)) + 0.2f * tint;
+            glm::vec3 c =
+                0.3f + 0.2f * glm::vec3(std::sin(3.0f * d.x + 1.0f), std::cos(2.0f * d.y), std::sin(5.0f * d.z)) + 0.2f * tint;
             for (const glm::vec3& spot : spots) c += glm::vec3(8.0f * std::pow(std::max(glm::dot(d, spot), 0.0f), 40.0f));
             float* t = &image.texels[(size_t(y) * width + x) * 4];
             t[0] = c.x, t[1] = c.y, t[2] = c.z, t[3] = 1.0f;
@@ -133,7 +137,8 @@ ImageRGBA32F makeSmoothEnvironment(uint32_t width, uint32_t seed) {
             const glm::vec2 uv((x + 0.5f) / width, (y + 0.5f) / image.height);
             float* t = &image.texels[(size_t(y) * width + x) * 4];
             for (int c = 0; c < 3; ++c)
-                t[c] = base[c] * (1.0f + slope[c] * (2.0f * uv.y - 1.0f) + 0.1f * std::cos(2.0f * float(kPi) * (uv.x + phase[c])));
+                t[c] =
+                    base[c] * (1.0f + slope[c] * (2.0f * uv.y - 1.0f) + 0.1f * std::cos(2.0f * float(kPi) * (uv.x + phase[c])));
             t[3] = 1.0f;
         }
     }
@@ -142,7 +147,8 @@ ImageRGBA32F makeSmoothEnvironment(uint32_t width, uint32_t seed) {
 
 ImageRGBA32F constantEnvironment(uint32_t width, glm::vec3 value) {
     ImageRGBA32F image{width, width / 2, {}, 0};
-    for (size_t i = 0; i < size_t(width) * width / 2; ++i) image.texels.insert(image.texels.end(), {value.x, value.y, value.z, 1.0f});
+    for (size_t i = 0; i < size_t(width) * width / 2; ++i)
+        image.texels.insert(image.texels.end(), {value.x, value.y, value.z, 1.0f});
     return image;
 }
 
@@ -175,7 +181,8 @@ nlohmann::json testLights() {
 }
 
 template <class T>
-Image uploadTexels(const Context& context, const SyntheticFrame& f, const std::vector<T>& texels, VkFormat format, const char* name) {
+Image uploadTexels(const Context& context, const SyntheticFrame& f, const std::vector<T>& texels, VkFormat format,
+                   const char* name) {
     Image image(context, {f.width, f.height, format, VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT, 1}, name);
     uploadImage(context, image, asBytes(texels), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
     return image;
@@ -207,15 +214,17 @@ struct GpuFrame {
 
 class LightingTest : public GpuTest {
 protected:
-    std::vector<glm::vec4> run(const std::string& type, const nlohmann::json& params, const GpuFrame& frame,
-                               const EnvironmentMap* environment, uint32_t frameNumber, GpuProfiler* profiler = nullptr,
-                               int repeats = 1) {
+    // Renders `frames` frames numbered firstFrame, firstFrame + 1, ... with one node in one
+    // graph (so the node accumulates when `accumulate` is on); `between(k, inputs, node)` runs
+    // before frame k (k > 0). Returns every frame's image.
+    std::vector<std::vector<glm::vec4>> runFrames(const std::string& type, const nlohmann::json& params, const GpuFrame& frame,
+                                                  const EnvironmentMap* environment, uint32_t firstFrame, uint32_t frames,
+                                                  const std::function<void(uint32_t, FrameInputs&, Node&)>& between = {}) {
         std::unique_ptr<Node> node = NodeRegistry::instance().create(type, "lit");
         for (const auto& [name, value] : params.items()) node->setParam(name, value);
         FrameInputs inputs;
         inputs.environment = environment;
         inputs.camera = testCamera();
-        inputs.frameNumber = frameNumber;
         RenderGraph graph(context());
         graph.setOutputExtent({frame.frame.width, frame.frame.height});
         const ExternalState sampled{VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, VK_ACCESS_2_SHADER_SAMPLED_READ_BIT,
@@ -229,14 +238,26 @@ protected:
         });
         node->setup(setup);
         graph.markOutput("lit.color");
-        for (int i = 0; i < repeats; ++i) graph.executeAndWait(profiler);
-        return fromBytes<glm::vec4>(readImage(context(), graph.image("lit.color"), graph.finalLayout("lit.color")));
+        std::vector<std::vector<glm::vec4>> images;
+        for (uint32_t k = 0; k < frames; ++k) {
+            if (k > 0 && between) between(k, inputs, *node);
+            inputs.frameNumber = firstFrame + k;
+            graph.executeAndWait();
+            images.push_back(
+                fromBytes<glm::vec4>(readImage(context(), graph.image("lit.color"), graph.finalLayout("lit.color"))));
+        }
+        return images;
+    }
+
+    std::vector<glm::vec4> run(const std::string& type, const nlohmann::json& params, const GpuFrame& frame,
+                               const EnvironmentMap* environment, uint32_t frameNumber) {
+        return runFrames(type, params, frame, environment, frameNumber, 1).front();
     }
 
     // How many pixels of `gpu` match shadePixel's reference within 1e-3 relative (+1e-6), every
     // channel; a failure names `what`, the pixel and the channel.
-    static size_t matchingPixels(const std::vector<glm::vec4>& gpu, const LightingSettings& settings,
-                                 const MipChain& chain, const GpuFrame& frame, const std::string& what) {
+    static size_t matchingPixels(const std::vector<glm::vec4>& gpu, const LightingSettings& settings, const MipChain& chain,
+                                 const GpuFrame& frame, const std::string& what) {
         const SyntheticFrame& f = frame.frame;
         EXPECT_EQ(gpu.size(), f.depth.size()) << what;
         size_t matching = 0;
@@ -258,18 +279,21 @@ protected:
         return matching;
     }
 
-    LightingSettings settingsFor(const nlohmann::json& params, uint32_t frameNumber, uint32_t width, uint32_t height) {
+    // shadePixel's settings for the node parameters `params`; `form` as the node reads it
+    // (default mis), `distribution` the environment's tables (the Jacobian and MIS forms).
+    static LightingSettings settingsFor(const nlohmann::json& params, uint32_t frameNumber, uint32_t width, uint32_t height,
+                                        const EnvironmentDistribution* distribution = nullptr,
+                                        const Camera& camera = testCamera()) {
         LightingSettings settings;
-        const Camera camera = testCamera();
         settings.view = ViewUniforms::from(camera, width, height);
         const glm::mat4 view = camera.view();
         settings.viewToWorld = glm::dmat3(glm::transpose(glm::mat3(view)));
         for (const WorldLight& light : parseLights(params.value("lights", nlohmann::json::array()), "test"))
             settings.lights.push_back(toViewSpace(light, view));
         settings.environmentSamples = params.value("env_samples", 16);
-        settings.seed = frameNumber;
+        settings.seed = frameNumber + uint32_t(params.value("seed", 0));
         const std::string material = params.value("material", "lambert");
-        settings.material.kind = material == "glossy" ? ShadingModel::Glossy
+        settings.material.kind = material == "glossy"   ? ShadingModel::Glossy
                                  : material == "mirror" ? ShadingModel::Mirror
                                  : material == "toon"   ? ShadingModel::Toon
                                                         : ShadingModel::Lambert;
@@ -280,7 +304,15 @@ protected:
         settings.warp.alpha = double(float(params.value("strength", 1.0)));
         settings.warp.c0 = double(float(params.value("sensitivity", 0.25)));
         settings.warp.sigma = double(float(params.value("scale", 2.0)));
-        settings.warp.profile = params.value("profile", "compress") == std::string("signed") ? WarpProfile::Signed : WarpProfile::Compress;
+        settings.warp.profile =
+            params.value("profile", "signed") == std::string("compress") ? WarpProfile::Compress : WarpProfile::Signed;
+        settings.warp.weight =
+            params.value("warp_weight", "brightness") == std::string("jacobian") ? WarpWeight::Jacobian : WarpWeight::Brightness;
+        const std::string form = params.value("form", "mis");
+        settings.form = form == "forward"    ? EnvironmentForm::Forward
+                        : form == "jacobian" ? EnvironmentForm::Jacobian
+                                             : EnvironmentForm::Mis;
+        settings.distribution = distribution;
         return settings;
     }
 };
@@ -291,7 +323,8 @@ TEST(LightingNodes, AreRegisteredWithTheirSlotsAndParameters) {
     for (const NodeTypeInfo* info : {&Shade::typeInfo(), &WarpedLighting::typeInfo()}) {
         for (const char* slot : {"normal", "depth", "albedo"}) EXPECT_NE(info->input(slot), nullptr) << info->type << " " << slot;
         EXPECT_NE(info->output("color"), nullptr);
-        for (const char* param : {"lights", "env_samples", "env_intensity", "material", "exponent", "bands", "form"})
+        for (const char* param :
+             {"lights", "env_samples", "env_intensity", "material", "exponent", "bands", "form", "accumulate"})
             EXPECT_NE(info->param(param), nullptr) << info->type << " " << param;
     }
     EXPECT_EQ(Shade::typeInfo().input("curvature"), nullptr);
@@ -314,20 +347,116 @@ TEST_F(LightingTest, GpuMatchesTheCppReferenceForEveryMaterial) {
     const GpuFrame frame(context(), makeFrame(24, 16, seed, false));
     const EnvironmentMap environment(context(), compiler(), makeRandomEnvironment(64, seed + 1), "random");
     const MipChain chain = MipChain::readBack(context(), environment.image());
+    const EnvironmentDistribution distribution(environment.pixels());
     ASSERT_EQ(chain.levels(), 7u);
     size_t checked = 0;
-    for (const char* material : {"lambert", "glossy", "mirror", "toon"}) {
-        for (const char* profile : {"compress", "signed"}) {
-            const nlohmann::json params = {{"lights", testLights()}, {"env_samples", 8},     {"material", material},
-                                           {"exponent", 24.0},       {"bands", 4},           {"strength", 1.5},
-                                           {"sensitivity", 0.3},     {"profile", profile},   {"env_intensity", 0.8}};
-            const uint32_t frameNumber = seed + 7;
-            const std::vector<glm::vec4> gpu = run("WarpedLighting", params, frame, &environment, frameNumber);
-            const LightingSettings settings = settingsFor(params, frameNumber, frame.frame.width, frame.frame.height);
-            checked += matchingPixels(gpu, settings, chain, frame, std::string(material) + " " + profile);
+    for (const char* form : {"mis", "forward"}) {
+        for (const char* material : {"lambert", "glossy", "mirror", "toon"}) {
+            for (const char* profile : {"compress", "signed"}) {
+                // Both warp weights, one with each profile.
+                const char* weight = std::string(profile) == "compress" ? "jacobian" : "brightness";
+                const nlohmann::json params = {{"lights", testLights()}, {"env_samples", 9},     {"material", material},
+                                               {"exponent", 24.0},       {"bands", 4},           {"strength", 1.5},
+                                               {"sensitivity", 0.3},     {"profile", profile},   {"env_intensity", 0.8},
+                                               {"form", form},           {"warp_weight", weight}};
+                const uint32_t frameNumber = seed + 7;
+                const std::vector<glm::vec4> gpu = run("WarpedLighting", params, frame, &environment, frameNumber);
+                const LightingSettings settings =
+                    settingsFor(params, frameNumber, frame.frame.width, frame.frame.height, &distribution);
+                checked += matchingPixels(gpu, settings, chain, frame, std::string(form) + " " + material + " " + profile);
+            }
         }
     }
-    EXPECT_EQ(checked, 8u * 24 * 16);
+    // The MIS form unwarped (Shade): the same estimator with lambda = (1, 1).
+    for (const char* material : {"lambert", "glossy"}) {
+        const nlohmann::json params = {{"lights", testLights()}, {"env_samples", 8}, {"material", material}, {"exponent", 24.0}};
+        const std::vector<glm::vec4> gpu = run("Shade", params, frame, &environment, seed + 3);
+        LightingSettings settings = settingsFor(params, seed + 3, frame.frame.width, frame.frame.height, &distribution);
+        settings.warp.enabled = false;
+        checked += matchingPixels(gpu, settings, chain, frame, std::string("Shade mis ") + material);
+    }
+    EXPECT_EQ(checked, 18u * 24 * 16);
+}
+
+// Progressive accumulation: K frames with a still camera are the mean of the K per-frame
+// estimates of the sample blocks 0 .. K-1, all with the scramble of the first frame's number
+// (the CPU twin computes each); a changed parameter and a changed camera each restart it (the
+// frame after the change is that frame's estimate alone, block 0, its own seed), and with
+// accumulate = false every frame is its own estimate.
+TEST_F(LightingTest, AccumulatedFramesAreTheMeanOfTheFrameEstimatesAndRestartOnChanges) {
+    const uint32_t seed = test::freshSeed();
+    const GpuFrame frame(context(), makeFrame(24, 16, seed, false));
+    const EnvironmentMap environment(context(), compiler(), makeRandomEnvironment(64, seed + 1), "random");
+    const MipChain chain = MipChain::readBack(context(), environment.image());
+    const EnvironmentDistribution distribution(environment.pixels());
+    const SyntheticFrame& f = frame.frame;
+    // The CPU mean of shadePixel over the sample blocks of `blocks` (settings' seed fixed).
+    const auto meanOfBlocks = [&](LightingSettings settings, std::vector<uint32_t> blocks) {
+        std::vector<glm::dvec4> mean(f.depth.size(), glm::dvec4(0.0));
+        for (const uint32_t block : blocks) {
+            settings.accumulationIndex = block;
+            for (uint32_t y = 0; y < f.height; ++y)
+                for (uint32_t x = 0; x < f.width; ++x) {
+                    const size_t i = size_t(y) * f.width + x;
+                    mean[i] += shadePixel(settings, chain, glm::ivec2(x, y), f.depth[i], glm::vec3(f.normal[i]),
+                                          glm::vec3(f.albedo[i]), f.curvature[i]) /
+                               double(blocks.size());
+                }
+        }
+        return mean;
+    };
+    // Every channel of every pixel within 1e-3 relative (+1e-6).
+    const auto expectClose = [&](const std::vector<glm::vec4>& gpu, const std::vector<glm::dvec4>& cpu, const std::string& what) {
+        ASSERT_EQ(gpu.size(), cpu.size());
+        for (size_t i = 0; i < gpu.size(); ++i)
+            for (int c = 0; c < 4; ++c)
+                ASSERT_NEAR(gpu[i][c], cpu[i][c], 1e-3 * std::abs(cpu[i][c]) + 1e-6)
+                    << what << ", pixel " << i << " channel " << c;
+    };
+    for (const char* material : {"lambert", "glossy"}) {
+        const nlohmann::json params = {{"lights", testLights()}, {"env_samples", 6}, {"material", material},
+                                       {"exponent", 24.0},       {"strength", 1.5},  {"sensitivity", 0.3}};
+        const LightingSettings settings = settingsFor(params, seed, f.width, f.height, &distribution);
+
+        // A still camera: frame k is the mean of blocks 0 .. k.
+        const auto still = runFrames("WarpedLighting", params, frame, &environment, seed, 4);
+        for (uint32_t k = 0; k < 4; ++k) {
+            std::vector<uint32_t> blocks(k + 1);
+            for (uint32_t b = 0; b <= k; ++b) blocks[b] = b;
+            expectClose(still[k], meanOfBlocks(settings, blocks),
+                        std::string(material) + " accumulated frame " + std::to_string(k));
+        }
+        // Accumulation is not the same as one frame alone (else the test above proves nothing).
+        const std::vector<glm::dvec4> alone = meanOfBlocks(settings, {0});
+        double change = 0.0;
+        for (size_t i = 0; i < alone.size(); ++i) change = std::max(change, double(std::abs(still[3][i].x - alone[i].x)));
+        EXPECT_GT(change, 1e-3) << material;
+
+        // env_intensity changes before frame 2, the camera before frame 4: each restarts.
+        Camera moved = testCamera();
+        moved.eye += glm::vec3(0.05f, 0.0f, 0.0f);
+        const auto changed =
+            runFrames("WarpedLighting", params, frame, &environment, seed, 6, [&](uint32_t k, FrameInputs& inputs, Node& node) {
+                if (k == 2) node.setParam("env_intensity", 0.7);
+                if (k == 4) inputs.camera = moved;
+            });
+        nlohmann::json dimmer = params;
+        dimmer["env_intensity"] = 0.7;
+        expectClose(changed[1], meanOfBlocks(settings, {0, 1}), std::string(material) + " before the change");
+        expectClose(changed[2], meanOfBlocks(settingsFor(dimmer, seed + 2, f.width, f.height, &distribution), {0}),
+                    std::string(material) + " after a parameter change");
+        expectClose(changed[3], meanOfBlocks(settingsFor(dimmer, seed + 2, f.width, f.height, &distribution), {0, 1}),
+                    std::string(material) + " accumulating again");
+        expectClose(changed[4], meanOfBlocks(settingsFor(dimmer, seed + 4, f.width, f.height, &distribution, moved), {0}),
+                    std::string(material) + " after a camera change");
+
+        // accumulate = false: frame k is block 0 seeded by its own frame number.
+        nlohmann::json single = params;
+        single["accumulate"] = false;
+        const auto independent = runFrames("WarpedLighting", single, frame, &environment, seed, 2);
+        expectClose(independent[1], meanOfBlocks(settingsFor(single, seed + 1, f.width, f.height, &distribution), {0}),
+                    std::string(material) + " without accumulation");
+    }
 }
 
 // form = jacobian: environment importance sampling from the tables of EnvironmentMap::pixels(),
@@ -344,7 +473,7 @@ TEST_F(LightingTest, JacobianFormGpuMatchesTheCppReference) {
     for (const char* material : {"lambert", "glossy", "mirror"}) {
         for (const char* type : {"WarpedLighting", "Shade"}) {
             const bool warped = std::string(type) == "WarpedLighting";
-            nlohmann::json params = {{"lights", testLights()}, {"env_samples", 8}, {"material", material},
+            nlohmann::json params = {{"lights", testLights()}, {"env_samples", 8},   {"material", material},
                                      {"exponent", 24.0},       {"form", "jacobian"}, {"env_intensity", 0.8}};
             if (warped) params.update({{"strength", 1.5}, {"sensitivity", 0.3}, {"profile", "signed"}});
             const uint32_t frameNumber = seed + 11;
@@ -365,68 +494,106 @@ TEST_F(LightingTest, JacobianFormGpuMatchesTheCppReference) {
     EXPECT_EQ(checked, 6u * 24 * 16);
 }
 
-// On the GPU, (F) (BRDF sampling, filtered lookups) and (J) (environment sampling, lod 0)
-// estimate the same reflected radiance but for the blur of the filtered lookups (a bias of
-// the (F) form by design, up to ~1% here). That blur is measured with the CPU twin on the very
-// same samples, (F) filtered minus (F) at lod 0, and taken off: d = (F_gpu - J_gpu) - (F_cpu -
-// F_cpu,lod 0) has mean 0. Every pixel's estimate is independent (its own scramble), so over
-// the surface pixels of several frames the mean of d has a standard error measured from its
-// spread; it must be within 5 of them (plus 1e-4 of the mean for float rounding).
-TEST_F(LightingTest, ForwardAndJacobianFormsAgreeOnTheGpu) {
+// The reflected radiance Integral rho(e, l) <n.l> L_i(W(l)) N(l) dl (N = 1 for the exact
+// Jacobian weight, P(W(l)) / J(W(l)) for the brightness weight) by the midpoint rule over the
+// hemisphere around the lobe's axis (n for Lambert, r for glossy: the integrand is 0 beyond
+// it), L_i the bilinear level 0 of `chain`: no sampling and no filtering, and none of the
+// twin's estimators, only the BRDFs (shading.hpp), the warp (warp.hpp) and the lat-long lookup.
+glm::dvec3 quadrature(const Surface& s, const MaterialParams& m, const MipChain& chain, const glm::dmat3& viewToWorld,
+                      int rings) {
+    const bool glossy = m.kind == ShadingModel::Glossy;
+    const BasicLocalFrame<double> axis = BasicLocalFrame<double>::fromAxis(glossy ? s.r : s.n);
+    const int segments = 2 * rings;
+    glm::dvec3 sum(0.0);
+    for (int a = 0; a < rings; ++a) {
+        const double theta = 0.5 * kPi * (a + 0.5) / rings;
+        const double weight = 0.5 * kPi / rings * (2.0 * kPi / segments) * std::sin(theta);
+        for (int b = 0; b < segments; ++b) {
+            const double phi = 2.0 * kPi * (b + 0.5) / segments;
+            const glm::dvec3 l =
+                axis.toWorld(glm::dvec3(std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi), std::cos(theta)));
+            const double cosine = std::max(glm::dot(s.n, l), 0.0);
+            const glm::dvec3 rho = glossy ? phongBrdf(s.albedo, m.exponent, s.r, l) : lambertBrdf(s.albedo);
+            glm::dvec3 lookup = l;
+            double warpWeight = 1.0;
+            if (s.warped) {
+                const glm::dvec3 warped = warp(s.frame.toLocal(l), s.lambda);
+                lookup = s.frame.toWorld(warped);
+                // The (F) integrand of the brightness-weighted (J) form: P(W(l)) / J(W(l)) (docs/warp.md).
+                if (s.weight == WarpWeight::Brightness)
+                    warpWeight = brightnessWeight(warped, s.frame.toLocal(l)) / warpJacobian(warped, s.lambda);
+            }
+            sum += weight * warpWeight * cosine * rho * chain.bilinear(0, latLongUv(viewToWorld * lookup));
+        }
+    }
+    return sum;
+}
+
+// Every form on the GPU against the independent quadrature above, per pixel, on a smooth map:
+// d = estimate - quadrature over the surface pixels of 4 frames (each pixel has its own
+// scramble, so the d are independent) has a mean within 5 of its standard errors measured from
+// its spread (+2e-4 of the mean for the quadrature and float rounding) for the unbiased forms,
+// (J) and MIS; the (F) form's filtered lookups blur, a bias by design that must stay below
+// 0.5% of the mean here (measured ~0.1%).
+TEST_F(LightingTest, EveryFormAgreesWithAnIndependentQuadratureOnTheGpu) {
     const uint32_t seed = test::freshSeed();
     const GpuFrame frame(context(), makeFrame(24, 16, seed, false));
     const EnvironmentMap environment(context(), compiler(), makeSmoothEnvironment(128, seed + 1), "smooth");
     const MipChain chain = MipChain::readBack(context(), environment.image());
-    double worst = 0.0, worstBlur = 0.0;
+    double worstSigma = 0.0, worstBias = 0.0;
     for (const char* material : {"lambert", "glossy"}) {
         for (const double strength : {0.0, 1.5}) {
-            nlohmann::json params = {{"lights", nlohmann::json::array()}, {"env_samples", 128}, {"material", material},
-                                     {"exponent", 8.0}, {"strength", strength}, {"sensitivity", 0.3}};
+            nlohmann::json params = {{"lights", nlohmann::json::array()},
+                                     {"env_samples", 128},
+                                     {"material", material},
+                                     {"exponent", 8.0},
+                                     {"strength", strength},
+                                     {"sensitivity", 0.3}};
             const LightingSettings settings = settingsFor(params, 0, frame.frame.width, frame.frame.height);
-            glm::dvec3 sum(0.0), sumSquares(0.0), sumForward(0.0), sumBlur(0.0);
-            size_t count = 0;
-            for (uint32_t k = 0; k < 4; ++k) {
-                params["form"] = "forward";
-                const std::vector<glm::vec4> forward = run("WarpedLighting", params, frame, &environment, seed + k);
-                params["form"] = "jacobian";
-                const std::vector<glm::vec4> jacobian = run("WarpedLighting", params, frame, &environment, seed + k);
-                for (uint32_t y = 0; y < frame.frame.height; ++y) {
-                    for (uint32_t x = 0; x < frame.frame.width; ++x) {
-                        const size_t i = size_t(y) * frame.frame.width + x;
+            std::vector<glm::dvec3> exact(frame.frame.depth.size());
+            for (uint32_t y = 0; y < frame.frame.height; ++y) {
+                for (uint32_t x = 0; x < frame.frame.width; ++x) {
+                    const size_t i = size_t(y) * frame.frame.width + x;
+                    if (!(frame.frame.depth[i] > 0.0f)) continue;
+                    const Surface s =
+                        makeSurface(settings.view, glm::ivec2(x, y), frame.frame.depth[i], glm::vec3(frame.frame.normal[i]),
+                                    glm::vec3(frame.frame.albedo[i]), settings.warp, frame.frame.curvature[i]);
+                    exact[i] = quadrature(s, settings.material, chain, settings.viewToWorld, 128);
+                }
+            }
+            for (const char* form : {"forward", "jacobian", "mis"}) {
+                params["form"] = form;
+                glm::dvec3 sum(0.0), sumSquares(0.0), sumExact(0.0);
+                size_t count = 0;
+                for (uint32_t k = 0; k < 4; ++k) {
+                    const std::vector<glm::vec4> estimate = run("WarpedLighting", params, frame, &environment, seed + k);
+                    for (size_t i = 0; i < exact.size(); ++i) {
                         if (!(frame.frame.depth[i] > 0.0f)) continue;
-                        const Surface s = makeSurface(settings.view, glm::ivec2(x, y), frame.frame.depth[i],
-                                                      glm::vec3(frame.frame.normal[i]), glm::vec3(frame.frame.albedo[i]),
-                                                      settings.warp, frame.frame.curvature[i]);
-                        const glm::uvec2 scramble = pixelScramble(glm::uvec2(x, y), seed + k);
-                        const glm::dvec3 blur =
-                            forwardEnvironment(s, settings.material, chain, settings.viewToWorld, settings.environmentSamples,
-                                               scramble, /*filtered=*/true) -
-                            forwardEnvironment(s, settings.material, chain, settings.viewToWorld, settings.environmentSamples,
-                                               scramble, /*filtered=*/false);
-                        const glm::dvec3 d =
-                            glm::dvec3(glm::vec3(forward[i])) - glm::dvec3(glm::vec3(jacobian[i])) - blur;
-                        sum += d, sumSquares += d * d, sumBlur += blur;
-                        sumForward += glm::dvec3(glm::vec3(forward[i]));
+                        const glm::dvec3 d = glm::dvec3(glm::vec3(estimate[i])) - exact[i];
+                        sum += d, sumSquares += d * d, sumExact += exact[i];
                         ++count;
                     }
                 }
-            }
-            ASSERT_GT(count, 100u);
-            const double n = double(count);
-            for (int c = 0; c < 3; ++c) {
-                const double mean = sum[c] / n;
-                const double standardError = std::sqrt(std::max(sumSquares[c] / n - mean * mean, 0.0) / (n - 1.0));
-                worst = std::max(worst, std::abs(mean) / standardError);
-                worstBlur = std::max(worstBlur, std::abs(sumBlur[c] / sumForward[c]));
-                EXPECT_LE(std::abs(mean), 5.0 * standardError + 1e-4 * sumForward[c] / n)
-                    << material << " strength " << strength << " channel " << c << ": mean of d " << mean
-                    << ", standard error " << standardError << ", mean F " << sumForward[c] / n << ", mean blur "
-                    << sumBlur[c] / n;
+                ASSERT_GT(count, 100u);
+                const double n = double(count);
+                const bool filtered = std::string(form) == "forward";
+                for (int c = 0; c < 3; ++c) {
+                    const double mean = sum[c] / n;
+                    const double standardError = std::sqrt(std::max(sumSquares[c] / n - mean * mean, 0.0) / (n - 1.0));
+                    const double tolerance = (filtered ? 5e-3 : 2e-4) * sumExact[c] / n;
+                    if (filtered)
+                        worstBias = std::max(worstBias, std::abs(mean) / (sumExact[c] / n));
+                    else
+                        worstSigma = std::max(worstSigma, std::abs(mean) / standardError);
+                    EXPECT_LE(std::abs(mean), 5.0 * standardError + tolerance)
+                        << form << " " << material << " strength " << strength << " channel " << c << ": mean of d " << mean
+                        << ", standard error " << standardError << ", mean radiance " << sumExact[c] / n;
+                }
             }
         }
     }
-    std::printf("GPU (F) vs (J): largest mean difference %.2f standard errors (blur of the (F) lookups up to %.2f%%)\n",
-                worst, 100.0 * worstBlur);
+    std::printf("GPU vs quadrature: (J) and MIS within %.2f standard errors; (F) blur bias up to %.3f%%\n", worstSigma,
+                100.0 * worstBias);
 }
 
 TEST_F(LightingTest, StrengthZeroAndWarpOffReproduceShadeBitExactly) {
@@ -462,10 +629,10 @@ TEST_F(LightingTest, NoNanOrInfForExtremeInputs) {
     for (const char* material : {"lambert", "glossy", "mirror", "toon"}) {
         for (double exponent : {0.0, 1e4}) {
             for (const char* profile : {"compress", "signed"}) {
-                for (const char* form : {"forward", "jacobian"}) {
-                    const nlohmann::json params = {{"lights", lights},    {"env_samples", 3},   {"material", material},
-                                                   {"exponent", exponent}, {"strength", 8.0},   {"sensitivity", 1e-3},
-                                                   {"profile", profile},   {"scale", 256.0},    {"form", form}};
+                for (const char* form : {"forward", "jacobian", "mis"}) {
+                    const nlohmann::json params = {{"lights", lights},     {"env_samples", 3}, {"material", material},
+                                                   {"exponent", exponent}, {"strength", 8.0},  {"sensitivity", 1e-3},
+                                                   {"profile", profile},   {"scale", 256.0},   {"form", form}};
                     for (const glm::vec4& texel : run("WarpedLighting", params, frame, &environment, seed)) {
                         for (int c = 0; c < 4; ++c)
                             ASSERT_TRUE(std::isfinite(texel[c]))
@@ -488,9 +655,11 @@ TEST_F(LightingTest, ConstantEnvironmentIsNotChangedByTheWarp) {
     const glm::vec3 value(0.7f, 0.5f, 0.25f);
     const EnvironmentMap environment(context(), compiler(), constantEnvironment(64, value), "constant");
     for (const char* material : {"lambert", "glossy"}) {
-        const nlohmann::json base = {{"lights", nlohmann::json::array()}, {"env_samples", 16}, {"material", material}};
+        const nlohmann::json base = {
+            {"lights", nlohmann::json::array()}, {"env_samples", 16}, {"material", material}, {"form", "forward"}};
         nlohmann::json warped = base;
         warped["strength"] = 4.0;
+        warped["warp_weight"] = "jacobian";  // the exact change of variables: moves light, creates none
         const std::vector<glm::vec4> flat = run("Shade", base, frame, &environment, seed);
         const std::vector<glm::vec4> bent = run("WarpedLighting", warped, frame, &environment, seed);
         for (size_t i = 0; i < flat.size(); ++i) {
@@ -516,9 +685,11 @@ TEST_F(LightingTest, ConstantEnvironmentIsNotChangedByTheWarp) {
         s.n = glm::normalize(n);
         s.r = mirror(s.e, s.n);
         s.albedo = glm::dvec3(0.8, 0.6, 0.4);
+        s.weight = WarpWeight::Jacobian;
         const double angle = 0.7 * trial;
         s.frame = LocalFrameD::fromDirection(glm::dvec2(std::cos(angle), std::sin(angle)), s.e);
-        const std::array<glm::dvec2, 6> lambdas{glm::dvec2(1.5, 1.0), {3.0, 2.0}, {0.5, 2.0}, {6.0, 6.0}, {0.3, 0.3}, {4.0, 0.25}};
+        const std::array<glm::dvec2, 6> lambdas{glm::dvec2(1.5, 1.0), {3.0, 2.0}, {0.5, 2.0},
+                                                {6.0, 6.0},           {0.3, 0.3}, {4.0, 0.25}};
         for (const ShadingModel kind : {ShadingModel::Lambert, ShadingModel::Glossy}) {
             const MaterialParams m{kind, 8.0, 3};
             Surface unwarped = s;
@@ -565,6 +736,60 @@ TEST_F(LightingTest, ConstantEnvironmentIsNotChangedByTheWarp) {
     }
 }
 
+// A surface facing the camera with a random normal, its warp frame turned by lambda.x, warped by lambda.
+Surface randomWarpedSurface(std::mt19937& rng, const glm::dvec2& lambda) {
+    Surface s;
+    s.e = glm::normalize(glm::dvec3(0.1, -0.2, 1.0));
+    glm::dvec3 n(randomDirection(rng));
+    n.z = std::abs(n.z) + 0.3;
+    s.n = glm::normalize(n);
+    s.r = mirror(s.e, s.n);
+    s.albedo = glm::dvec3(0.9, 0.7, 0.5);
+    s.frame = LocalFrameD::fromDirection(glm::dvec2(std::cos(lambda.x), std::sin(lambda.x)), s.e);
+    s.lambda = lambda;
+    s.warped = lambda != glm::dvec2(1.0);
+    return s;
+}
+
+// The MIS estimator is unbiased: its mean over many scrambles equals the independent
+// quadrature of the (F) integral for strong, anisotropic and stretching lambdas, Lambert and
+// glossy, both warp weights, on a small map with bright spots. A BRDF sample's density in the lookup space is
+// p_brdf(l) J(W(l)); a wrong transform (dividing by J instead) misweights both techniques and
+// fails this by many standard errors.
+TEST(LightingReference, MisEstimatorMatchesAnIndependentQuadrature) {
+    const uint32_t seed = test::freshSeed();
+    const ImageRGBA32F map = makeRandomEnvironment(32, seed);
+    const MipChain chain({map});
+    const EnvironmentDistribution distribution(map);
+    std::mt19937 rng(seed);
+    const glm::dmat3 viewToWorld(glm::transpose(glm::mat3(testCamera().view())));
+    const std::array<glm::dvec2, 6> lambdas{glm::dvec2(1.0), {2.5, 1.0}, {3.0, 1.5}, {0.5, 2.0}, {6.0, 6.0}, {4.0, 0.25}};
+    double worstSigma = 0.0;
+    for (const ShadingModel kind : {ShadingModel::Lambert, ShadingModel::Glossy}) {
+        for (const glm::dvec2& lambda : lambdas) {
+            Surface s = randomWarpedSurface(rng, lambda);
+            s.weight = &lambda - lambdas.data() < 3 ? WarpWeight::Jacobian : WarpWeight::Brightness;
+            const MaterialParams m{kind, 12.0, 3};
+            const glm::dvec3 exact = quadrature(s, m, chain, viewToWorld, 256);
+            constexpr int runs = 64;
+            glm::dvec3 mean(0.0), meanSquare(0.0);
+            for (int k = 0; k < runs; ++k) {
+                const glm::dvec3 value =
+                    misEnvironment(s, m, chain, distribution, viewToWorld, 64, pixelScramble(glm::uvec2(k, 3), seed));
+                mean += value / double(runs), meanSquare += value * value / double(runs);
+            }
+            for (int c = 0; c < 3; ++c) {
+                const double standardError = std::sqrt(std::max(meanSquare[c] - mean[c] * mean[c], 0.0) / (runs - 1));
+                worstSigma = std::max(worstSigma, std::abs(mean[c] - exact[c]) / standardError);
+                EXPECT_LE(std::abs(mean[c] - exact[c]), 5.0 * standardError + 2e-4 * exact[c])
+                    << "lambda (" << lambda.x << ", " << lambda.y << ") glossy " << (kind == ShadingModel::Glossy) << " channel "
+                    << c << ": MIS " << mean[c] << ", quadrature " << exact[c] << ", standard error " << standardError;
+            }
+        }
+    }
+    std::printf("MIS vs quadrature: largest difference %.2f standard errors\n", worstSigma);
+}
+
 // (F) with BRDF sampling and (J) with environment importance sampling estimate one integral:
 // on a real map, for several lambdas and both lobes, they agree within the measured MC error.
 TEST(LightingReference, ForwardAndJacobianFormsAgreeOnARealEnvironment) {
@@ -583,16 +808,7 @@ TEST(LightingReference, ForwardAndJacobianFormsAgreeOnARealEnvironment) {
     double worstSigma = 0.0;
     for (const ShadingModel kind : {ShadingModel::Lambert, ShadingModel::Glossy}) {
         for (const glm::dvec2& lambda : lambdas) {
-            Surface s;
-            s.e = glm::normalize(glm::dvec3(0.1, -0.2, 1.0));
-            glm::dvec3 n(randomDirection(rng));
-            n.z = std::abs(n.z) + 0.3;
-            s.n = glm::normalize(n);
-            s.r = mirror(s.e, s.n);
-            s.albedo = glm::dvec3(0.9, 0.7, 0.5);
-            s.frame = LocalFrameD::fromDirection(glm::dvec2(std::cos(lambda.x), std::sin(lambda.x)), s.e);
-            s.lambda = lambda;
-            s.warped = lambda != glm::dvec2(1.0);
+            Surface s = randomWarpedSurface(rng, lambda);
             const MaterialParams m{kind, 6.0, 3};
             constexpr int runs = 32;
             constexpr int count = 2048;
@@ -605,13 +821,14 @@ TEST(LightingReference, ForwardAndJacobianFormsAgreeOnARealEnvironment) {
                 meanJ += j / double(runs), squareJ += j * j / double(runs);
             }
             for (int c = 0; c < 3; ++c) {
-                const double variance = (std::max(squareF[c] - meanF[c] * meanF[c], 0.0) +
-                                         std::max(squareJ[c] - meanJ[c] * meanJ[c], 0.0)) / (runs - 1);
+                const double variance =
+                    (std::max(squareF[c] - meanF[c] * meanF[c], 0.0) + std::max(squareJ[c] - meanJ[c] * meanJ[c], 0.0)) /
+                    (runs - 1);
                 const double sigma = std::sqrt(variance) + 1e-4 * meanF[c];
                 worstSigma = std::max(worstSigma, std::abs(meanF[c] - meanJ[c]) / sigma);
                 EXPECT_LE(std::abs(meanF[c] - meanJ[c]), 5.0 * sigma)
-                    << "lambda (" << lambda.x << ", " << lambda.y << ") glossy " << (kind == ShadingModel::Glossy)
-                    << " channel " << c << ": F " << meanF[c] << " J " << meanJ[c];
+                    << "lambda (" << lambda.x << ", " << lambda.y << ") glossy " << (kind == ShadingModel::Glossy) << " channel "
+                    << c << ": F " << meanF[c] << " J " << meanJ[c];
             }
         }
     }

@@ -34,16 +34,19 @@ public:
         const std::string target = setup.output("image");
         const int size = param<int>("size");
         const ImageSize imageSize = size ? ImageSize::absolute(size, size) : ImageSize::relative(1.0f);
-        setup.graph().addPass(setup.scoped(), PassQueue::Compute,
-                              [&](PassBuilder& b) { b.createImage(target, {imageSize, VK_FORMAT_R32G32B32A32_SFLOAT}, ResourceUse::StorageWrite); },
-                              [this, target](PassContext& ctx) {
-                                  const float gain = param<double>("gain");
-                                  const float flat = param<std::string>("mode") == "flat" ? 0.0f : 1.0f;
-                                  const float k[4] = {gain * flat, gain * flat, gain, 0};
-                                  const auto& image = ctx.image(target);
-                                  pipeline->dispatchBytes(ctx.cmd(), ctx.descriptors(), {ctx.storageImage("target", target)},
-                                                          k, sizeof k, image.width(), image.height(), 1);
-                              });
+        setup.graph().addPass(
+            setup.scoped(), PassQueue::Compute,
+            [&](PassBuilder& b) {
+                b.createImage(target, {imageSize, VK_FORMAT_R32G32B32A32_SFLOAT}, ResourceUse::StorageWrite);
+            },
+            [this, target](PassContext& ctx) {
+                const float gain = param<double>("gain");
+                const float flat = param<std::string>("mode") == "flat" ? 0.0f : 1.0f;
+                const float k[4] = {gain * flat, gain * flat, gain, 0};
+                const auto& image = ctx.image(target);
+                pipeline->dispatchBytes(ctx.cmd(), ctx.descriptors(), {ctx.storageImage("target", target)}, k, sizeof k,
+                                        image.width(), image.height(), 1);
+            });
     }
     std::unique_ptr<ComputePipeline> pipeline;
 };
@@ -62,18 +65,19 @@ public:
     void setup(NodeSetup& setup) override {
         if (!pipeline) pipeline = std::make_unique<ComputePipeline>(setup.context(), setup.compiler(), "graph_combine.comp");
         const std::string a = setup.input("a"), b = setup.input("b"), sum = setup.output("sum");
-        setup.graph().addPass(setup.scoped(), PassQueue::Compute,
-                              [&](PassBuilder& builder) {
-                                  builder.read(a, ResourceUse::StorageRead);
-                                  builder.read(b, ResourceUse::StorageRead);
-                                  builder.createImage(sum, {ImageSize::relative(1.0f), VK_FORMAT_R32G32B32A32_SFLOAT}, ResourceUse::StorageWrite);
-                              },
-                              [this, a, b, sum](PassContext& ctx) {
-                                  const float scale = param<double>("scale");
-                                  pipeline->dispatch(ctx.cmd(), ctx.descriptors(),
-                                                     {ctx.storageImage("first", a), ctx.storageImage("second", b), ctx.storageImage("result", sum)},
-                                                     scale, ctx.outputExtent().width, ctx.outputExtent().height);
-                              });
+        setup.graph().addPass(
+            setup.scoped(), PassQueue::Compute,
+            [&](PassBuilder& builder) {
+                builder.read(a, ResourceUse::StorageRead);
+                builder.read(b, ResourceUse::StorageRead);
+                builder.createImage(sum, {ImageSize::relative(1.0f), VK_FORMAT_R32G32B32A32_SFLOAT}, ResourceUse::StorageWrite);
+            },
+            [this, a, b, sum](PassContext& ctx) {
+                const float scale = param<double>("scale");
+                pipeline->dispatch(ctx.cmd(), ctx.descriptors(),
+                                   {ctx.storageImage("first", a), ctx.storageImage("second", b), ctx.storageImage("result", sum)},
+                                   scale, ctx.outputExtent().width, ctx.outputExtent().height);
+            });
     }
     std::unique_ptr<ComputePipeline> pipeline;
 };
@@ -135,16 +139,18 @@ TEST(NodeGraphFile, BadFilesNameTheNodeSlotOrParameter) {
     EXPECT_NE(loadError("{ \"nodes\": [ ").find("malformed JSON"), std::string::npos);
     EXPECT_NE(loadError(replaced(kGraph, "\"TestSum\"", "\"NoSuchNode\"")).find("node 'sum': unknown node type 'NoSuchNode'"),
               std::string::npos);
-    EXPECT_NE(loadError(replaced(kGraph, "f1.image -> sum.a", "f1.image -> sum.c")).find("node 'sum' (TestSum) has no input slot 'c'"),
-              std::string::npos);
+    EXPECT_NE(
+        loadError(replaced(kGraph, "f1.image -> sum.a", "f1.image -> sum.c")).find("node 'sum' (TestSum) has no input slot 'c'"),
+        std::string::npos);
     EXPECT_NE(loadError(replaced(kGraph, "f1.image -> sum.a", "f1.picture -> sum.a")).find("has no output slot 'picture'"),
               std::string::npos);
     EXPECT_NE(loadError(replaced(kGraph, "{\"gain\": 3}", "{\"gain\": \"loud\"}")).find("node 'f1': parameter 'gain' = \"loud\""),
               std::string::npos);
     EXPECT_NE(loadError(replaced(kGraph, "{\"gain\": 3}", "{\"gain\": 300}")).find("parameter 'gain' = 300 out of range"),
               std::string::npos);
-    EXPECT_NE(loadError(replaced(kGraph, "{\"gain\": 3}", "{\"volume\": 3}")).find("node 'f1' (TestFill) has no parameter 'volume'"),
-              std::string::npos);
+    EXPECT_NE(
+        loadError(replaced(kGraph, "{\"gain\": 3}", "{\"volume\": 3}")).find("node 'f1' (TestFill) has no parameter 'volume'"),
+        std::string::npos);
     EXPECT_NE(loadError(replaced(kGraph, "\"mode\": \"flat\"", "\"mode\": \"wavy\"")).find("is not one of ramp|flat"),
               std::string::npos);
     EXPECT_NE(loadError(replaced(kGraph, "\"f2.image -> sum.b\"", "\"f2.image -> sum.b\", \"sum.sum -> sum.a\""))
@@ -202,12 +208,11 @@ TEST_F(NodeGraphGpu, BuildsCullsAndAppliesParametersWithoutRecompiling) {
     graph.executeAndWait();
     check(3.0, -1.5, 2.5);
 
-    const double compileMs = graph.statistics().compileCpuMs;
+    const uint64_t compiles = graph.statistics().compileCount;
     EXPECT_FALSE(nodes.setParam("sum.scale=-0.75", ""));
     EXPECT_FALSE(nodes.setParam("f1.gain=7", ""));
     graph.executeAndWait();
-    EXPECT_TRUE(graph.compiled());
-    EXPECT_EQ(graph.statistics().compileCpuMs, compileMs) << "no recompile for a parameter that changes no resource";
+    EXPECT_EQ(graph.statistics().compileCount, compiles) << "no recompile for a parameter that changes no resource";
     check(7.0, -1.5, -0.75);
 }
 

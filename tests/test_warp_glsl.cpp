@@ -28,7 +28,7 @@ struct WarpCase {
     glm::uvec4 pixelSeedIndex;
     glm::ivec4 profileBands;
 };
-constexpr uint32_t kValuesPerCase = 13;
+constexpr uint32_t kValuesPerCase = 14;
 
 struct WarpMathParams {
     uint32_t count;
@@ -98,9 +98,14 @@ TEST_F(GpuTest, WarpAndShadingGlslMatchTheCppTwins) {
     std::vector<WarpCase> cases;
     for (uint32_t i = 0; i < count; ++i) cases.push_back(generator.next(i));
 
-    Buffer caseBuffer(context(), {count * sizeof(WarpCase), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT}, "cases");
-    Buffer valueBuffer(context(), {count * kValuesPerCase * sizeof(glm::vec4), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT}, "values");
-    Buffer wordBuffer(context(), {count * sizeof(glm::uvec4), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT}, "words");
+    Buffer caseBuffer(context(),
+                      {count * sizeof(WarpCase), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT}, "cases");
+    Buffer valueBuffer(
+        context(),
+        {count * kValuesPerCase * sizeof(glm::vec4), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT},
+        "values");
+    Buffer wordBuffer(
+        context(), {count * sizeof(glm::uvec4), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT}, "words");
     uploadBuffer(context(), caseBuffer, asBytes(cases));
     ComputePipeline pipeline(context(), compiler(), "warp_math.comp");
     DescriptorArena arena(context());
@@ -138,7 +143,8 @@ TEST_F(GpuTest, WarpAndShadingGlslMatchTheCppTwins) {
             EXPECT_NEAR(v[2].x, ab.x, 1e-5 * std::max(1.0, glm::length(ab))) << "stereographic.x of case " << i;
             EXPECT_NEAR(v[2].y, ab.y, 1e-5 * std::max(1.0, glm::length(ab))) << "stereographic.y of case " << i;
         }
-        expectClose(glm::vec3(v[3]), fromStereographic(glm::dvec2(c.imageDirectionAb.z, c.imageDirectionAb.w)), 1e-5, "fromStereographic", i);
+        expectClose(glm::vec3(v[3]), fromStereographic(glm::dvec2(c.imageDirectionAb.z, c.imageDirectionAb.w)), 1e-5,
+                    "fromStereographic", i);
         EXPECT_NEAR(v[3].w, toonResponse(double(c.directionExponent.z), c.profileBands.y), 1e-6) << "toonResponse of case " << i;
 
         const LocalFrameD frame = LocalFrameD::fromDirection(glm::dvec2(c.imageDirectionAb.x, c.imageDirectionAb.y), e);
@@ -149,7 +155,8 @@ TEST_F(GpuTest, WarpAndShadingGlslMatchTheCppTwins) {
         const glm::uvec2 scramble = pixelScramble(glm::uvec2(c.pixelSeedIndex), c.pixelSeedIndex.z);
         const glm::vec2 xi = samplePoint(c.pixelSeedIndex.w, scramble);
         ASSERT_EQ(glm::uvec2(words[i]), scramble) << "pixelScramble of case " << i;
-        ASSERT_EQ(glm::vec2(glm::uintBitsToFloat(words[i].z), glm::uintBitsToFloat(words[i].w)), xi) << "samplePoint of case " << i;
+        ASSERT_EQ(glm::vec2(glm::uintBitsToFloat(words[i].z), glm::uintBitsToFloat(words[i].w)), xi)
+            << "samplePoint of case " << i;
         const DirectionSample<double> cosine = sampleCosineHemisphere(e, glm::dvec2(xi));
         expectClose(glm::vec3(v[7]), cosine.direction, 1e-5, "sampleCosineHemisphere", i);
         expectRelative(v[7].w, cosine.pdf, 1e-5, "sampleCosineHemisphere pdf", i);
@@ -162,7 +169,8 @@ TEST_F(GpuTest, WarpAndShadingGlslMatchTheCppTwins) {
         const double du = std::abs(v[9].x - uv.x);
         EXPECT_LT(std::min(du, 1.0 - du), 1e-5) << "latLongUv.u of case " << i;  // u wraps at the -z seam
         EXPECT_NEAR(v[9].y, uv.y, 1e-5) << "latLongUv.v of case " << i;
-        EXPECT_NEAR(v[9].z, latLongJacobian(double(c.uvXi.y)), 1e-5 * 2.0 * std::numbers::pi * std::numbers::pi) << "latLongJacobian of case " << i;
+        EXPECT_NEAR(v[9].z, latLongJacobian(double(c.uvXi.y)), 1e-5 * 2.0 * std::numbers::pi * std::numbers::pi)
+            << "latLongJacobian of case " << i;
         expectClose(glm::vec3(v[10]), latLongDirection(glm::dvec2(c.uvXi.x, c.uvXi.y)), 1e-5, "latLongDirection", i);
         EXPECT_NEAR(v[10].w, cosineHemispherePdf(e, l), 1e-6) << "cosineHemispherePdf of case " << i;
         expectClose(glm::vec3(v[11]), mirror(l, e), 1e-5, "mirror", i);
@@ -171,6 +179,9 @@ TEST_F(GpuTest, WarpAndShadingGlslMatchTheCppTwins) {
         const double brdf = phongBrdf(glm::dvec3(lp.w), exponent, e, l).x;
         EXPECT_NEAR(v[12].x, brdf, 1e-4 * brdf + 1e-6) << "phongBrdf of case " << i;
         EXPECT_NEAR(v[12].w, lambertBrdf(glm::dvec3(lp.w)).x, 1e-7) << "lambertBrdf of case " << i;
+        // Mesa's atan errs by ~2e-5 relative and sin d - d cos d cancels ~40x at d = 1/4.
+        expectRelative(v[13].x, lambertPhase(l), 1e-4, "lambertPhase", i);
+        expectRelative(v[13].y, brightnessWeight(l, unwarp(l, lambda)), 1e-4, "brightnessWeight", i);
     }
 }
 

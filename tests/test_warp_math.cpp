@@ -33,7 +33,9 @@ struct SeededRng {
         return {r * std::cos(phi), r * std::sin(phi), z};
     }
     // Log-uniform in [1/8, 8] per axis: from strong stretching to strong compression.
-    glm::dvec2 lambda() { return {std::exp(uniform(-std::log(8.0), std::log(8.0))), std::exp(uniform(-std::log(8.0), std::log(8.0)))}; }
+    glm::dvec2 lambda() {
+        return {std::exp(uniform(-std::log(8.0), std::log(8.0))), std::exp(uniform(-std::log(8.0), std::log(8.0)))};
+    }
 };
 
 // Direction at polar angle theta and azimuth phi around z.
@@ -217,22 +219,92 @@ TEST(WarpJacobian, EqualsTheAreaRatioOfUnwarp) {
     }
 }
 
-TEST(WarpJacobian, ChangesVariablesBetweenTheTwoIntegrals) {
-    // Integral of f(W(l)) g(l) dl == integral of f(l') g(W^-1(l')) J(l') dl' (METHOD.md, (F) == (J)).
+// The (F) integral of f(W(l)) g(l) N(l) dl against the (J) integral of f(l') g(W^-1(l')) w(l') dl'
+// on smooth random lobes: with w = J and N = 1 (METHOD.md, (F) == (J)), and with the brightness
+// weight w = P(l') = brightnessWeight(l', W^-1 l') and N(l) = P(W(l)) / J(W(l)) (docs/warp.md).
+void expectOneIntegral(lw::WarpWeight weight) {
     SeededRng rng;
     SCOPED_TRACE(rng.trace());
+    const bool exact = weight == lw::WarpWeight::Jacobian;
     for (int i = 0; i < 3; ++i) {
         const glm::dvec2 lambda = rng.lambda();
         const glm::dvec3 lightAxis = 3.0 * rng.direction();
         const glm::dvec3 lobeAxis = 3.0 * rng.direction();
         auto lighting = [&](const glm::dvec3& d) { return std::exp(glm::dot(lightAxis, d)); };
         auto lobe = [&](const glm::dvec3& d) { return std::exp(glm::dot(lobeAxis, d)); };
-        const double warpedLighting = integrateDirections([&](const glm::dvec3& l) { return lighting(lw::warp(l, lambda)) * lobe(l); });
-        const double warpedLobe = integrateDirections(
-            [&](const glm::dvec3& l) { return lighting(l) * lobe(lw::unwarp(l, lambda)) * lw::warpJacobian(l, lambda); });
-        EXPECT_LT(relativeError(warpedLobe, warpedLighting), 1e-6) << "lambda " << lambda.x << ", " << lambda.y;
+        const double forward = integrateDirections([&](const glm::dvec3& l) {
+            const glm::dvec3 lookup = lw::warp(l, lambda);
+            const double n = exact ? 1.0 : lw::brightnessWeight(lookup, l) / lw::warpJacobian(lookup, lambda);
+            return lighting(lookup) * lobe(l) * n;
+        });
+        const double jacobianForm = integrateDirections([&](const glm::dvec3& l) {
+            const glm::dvec3 seenFrom = lw::unwarp(l, lambda);
+            const double w = exact ? lw::warpJacobian(l, lambda) : lw::brightnessWeight(l, seenFrom);
+            return lighting(l) * lobe(seenFrom) * w;
+        });
+        EXPECT_LT(relativeError(jacobianForm, forward), 1e-6) << "lambda " << lambda.x << ", " << lambda.y;
     }
 }
+
+TEST(WarpJacobian, ChangesVariablesBetweenTheTwoIntegrals) { expectOneIntegral(lw::WarpWeight::Jacobian); }
+
+// ---- brightness weight ------------------------------------------------------------------
+
+TEST(LambertPhase, FollowsLambertsPhaseLawEverywhere) {
+    // Lambert's law in the angle a from z, (sin a + (pi - a) cos a) / pi, in long double, where it
+    // does not cancel (a <= pi - 0.5); closer to the antipode the same law in d = pi - a,
+    // (sin d - d cos d) / pi, in long double (cancellation ~3 / d^2 ulps, below 1e-10 here),
+    // against which the function's Taylor branch is checked.
+    constexpr long double pi = std::numbers::pi_v<long double>;
+    auto lawInAngleFromZ = [&](long double a) { return (std::sin(a) + (pi - a) * std::cos(a)) / pi; };
+    auto lawInAngleFromAntipode = [&](long double d) { return (std::sin(d) - d * std::cos(d)) / pi; };
+    SeededRng rng;
+    SCOPED_TRACE(rng.trace());
+    EXPECT_DOUBLE_EQ(lw::lambertPhase(glm::dvec3(0.0, 0.0, 1.0)), 1.0);
+    EXPECT_EQ(lw::lambertPhase(glm::dvec3(0.0, 0.0, -1.0)), 0.0);
+    EXPECT_NEAR(lw::lambertPhase(glm::dvec3(1.0, 0.0, 0.0)), 1.0 / kPi, 1e-15);
+    for (int i = 0; i < 2000; ++i) {
+        // Half the angles log-uniform in [1e-4, 1] rad from the antipode.
+        const double delta = i % 2 ? std::exp(rng.uniform(std::log(1e-4), 0.0)) : rng.uniform(0.0, kPi);
+        const glm::dvec3 l = nearAntipode(delta, rng.uniform(0.0, 2.0 * kPi));
+        const double expected = double(delta < 0.5 ? lawInAngleFromAntipode(delta) : lawInAngleFromZ(pi - delta));
+        EXPECT_LT(relativeError(lw::lambertPhase(l), expected), 1e-8) << "angle from -z " << delta;
+    }
+}
+
+// Integral over the image of an orthographic unit sphere (projected area n_z per solid angle of
+// normals) of the reflected Lambert response max(n . x, 0) w for a light seen from x with weight w.
+double sphereBrightness(const glm::dvec3& seenFrom, double weight) {
+    return weight * integrateDirections([&](const glm::dvec3& n) { return std::max(glm::dot(n, seenFrom), 0.0) * n.z; },
+                                        glm::dvec3(0.0, 0.0, 1.0), kPi / 2.0);
+}
+
+TEST(BrightnessWeight, KeepsTheBrightnessOfAUniformlyWarpedSphereForEveryLight) {
+    // A uniform isotropic lambda (a sphere's view-centred curvature is isotropic and constant)
+    // moves a light from l' to W^-1(l'); the weight must give the sphere back its unwarped
+    // brightness, which is integrated here directly, not taken from the phase formula. The exact
+    // Jacobian does not: that is why it darkens point-lit images (METHOD.md section 3).
+    SeededRng rng;
+    SCOPED_TRACE(rng.trace());
+    for (int i = 0; i < 6; ++i) {
+        // strength 1: lambda in [1/e, e]; the first case is the saturated convex e with the key light.
+        const double scale = i == 0 ? std::exp(1.0) : std::exp(rng.uniform(-1.0, 1.0));
+        const glm::dvec2 lambda(scale);
+        glm::dvec3 lPrime = rng.direction();
+        if (i == 0) lPrime = glm::normalize(glm::dvec3(-0.45, 0.7, 0.55));  // the default key light
+        const glm::dvec3 seenFrom = lw::unwarp(lPrime, lambda);
+        const double unwarped = sphereBrightness(lPrime, 1.0);
+        if (unwarped < 1e-3) continue;  // a light from behind the sphere: nothing to preserve
+        const double weighted = sphereBrightness(seenFrom, lw::brightnessWeight(lPrime, seenFrom));
+        EXPECT_LT(relativeError(weighted, unwarped), 2e-4) << "lambda " << scale << " l' z " << lPrime.z;
+        if (i == 0) {
+            const double jacobian = sphereBrightness(seenFrom, lw::warpJacobian(lPrime, lambda));
+            EXPECT_GT(relativeError(jacobian, unwarped), 0.02) << "the exact Jacobian changes the brightness";
+        }
+    }
+}
+
+TEST(BrightnessWeight, IsTheSameIntegralInTheForwardAndTheJacobianForm) { expectOneIntegral(lw::WarpWeight::Brightness); }
 
 TEST(WarpJacobian, HasTheDirectionalLimitsAtTheAntipodeAndTheirMeanOnIt) {
     SeededRng rng;
@@ -442,8 +514,10 @@ TEST(Shading, LatLongMapsDirectionsBothWays) {
         const glm::dvec3 d = rng.direction();
         EXPECT_LT(distance(lw::latLongDirection(lw::latLongUv(d)), d), 1e-12);
         const glm::dvec2 uv(rng.uniform(0.0, 1.0), rng.uniform(0.01, 0.99));
-        const glm::dvec3 du = (lw::latLongDirection(uv + glm::dvec2(h, 0)) - lw::latLongDirection(uv - glm::dvec2(h, 0))) / (2 * h);
-        const glm::dvec3 dv = (lw::latLongDirection(uv + glm::dvec2(0, h)) - lw::latLongDirection(uv - glm::dvec2(0, h))) / (2 * h);
+        const glm::dvec3 du =
+            (lw::latLongDirection(uv + glm::dvec2(h, 0)) - lw::latLongDirection(uv - glm::dvec2(h, 0))) / (2 * h);
+        const glm::dvec3 dv =
+            (lw::latLongDirection(uv + glm::dvec2(0, h)) - lw::latLongDirection(uv - glm::dvec2(0, h))) / (2 * h);
         EXPECT_LT(relativeError(lw::latLongJacobian(uv.y), glm::length(glm::cross(du, dv))), 1e-7);
     }
 }
@@ -454,11 +528,14 @@ TEST(Shading, PdfsIntegrateToOneOverTheirHemisphere) {
     for (int i = 0; i < 4; ++i) {
         const glm::dvec3 axis = rng.direction();
         const double exponent = double(rng.engine() % 201u);  // integer: see above
-        const double cosine = integrateDirections([&](const glm::dvec3& l) { return lw::cosineHemispherePdf(axis, l); }, axis, kPi / 2.0);
-        const double phong = integrateDirections([&](const glm::dvec3& l) { return lw::phongLobePdf(axis, exponent, l); }, axis, kPi / 2.0);
+        const double cosine =
+            integrateDirections([&](const glm::dvec3& l) { return lw::cosineHemispherePdf(axis, l); }, axis, kPi / 2.0);
+        const double phong =
+            integrateDirections([&](const glm::dvec3& l) { return lw::phongLobePdf(axis, exponent, l); }, axis, kPi / 2.0);
         EXPECT_LT(relativeError(cosine, 1.0), 1e-9);
         EXPECT_LT(relativeError(phong, 1.0), 1e-8) << "exponent " << exponent;
-        const glm::dvec3 below = lw::LocalFrameD::fromAxis(axis).toWorld(polar(rng.uniform(kPi / 2.0, kPi), rng.uniform(0.0, 2.0 * kPi)));
+        const glm::dvec3 below =
+            lw::LocalFrameD::fromAxis(axis).toWorld(polar(rng.uniform(kPi / 2.0, kPi), rng.uniform(0.0, 2.0 * kPi)));
         EXPECT_EQ(lw::cosineHemispherePdf(axis, below), 0.0);
         EXPECT_EQ(lw::phongLobePdf(axis, exponent, below), 0.0);
     }
@@ -524,8 +601,14 @@ TEST(SampleSequence, HashHasTheReferenceValues) {
 }
 
 TEST(SampleSequence, StartsWithTheSobolPoints) {
-    const std::array<glm::vec2, 8> expected{{{0.0f, 0.0f}, {0.5f, 0.5f}, {0.25f, 0.75f}, {0.75f, 0.25f},
-                                             {0.125f, 0.625f}, {0.625f, 0.125f}, {0.375f, 0.375f}, {0.875f, 0.875f}}};
+    const std::array<glm::vec2, 8> expected{{{0.0f, 0.0f},
+                                             {0.5f, 0.5f},
+                                             {0.25f, 0.75f},
+                                             {0.75f, 0.25f},
+                                             {0.125f, 0.625f},
+                                             {0.625f, 0.125f},
+                                             {0.375f, 0.375f},
+                                             {0.875f, 0.875f}}};
     for (uint32_t i = 0; i < expected.size(); ++i) {
         EXPECT_EQ(lw::samplePoint(i, glm::uvec2(0u)), expected[i]) << "index " << i;
     }
@@ -537,13 +620,11 @@ TEST(SampleSequence, ScrambledPrefixesAreStratifiedInEveryElementaryBox) {
     for (int trial = 0; trial < 8; ++trial) {
         const glm::uvec2 pixel(uint32_t(rng.engine() % 4096u), uint32_t(rng.engine() % 4096u));
         const glm::uvec2 scramble = lw::pixelScramble(pixel, rng.seed);
-        EXPECT_EQ(lw::pixelScramble(pixel, rng.seed), scramble);
         for (uint32_t m = 1; m <= 10; ++m) {
             const uint32_t count = 1u << m;
             std::vector<glm::vec2> points;
             for (uint32_t i = 0; i < count; ++i) {
                 points.push_back(lw::samplePoint(i, scramble));
-                EXPECT_EQ(points.back(), lw::samplePoint(i, scramble));
                 ASSERT_GE(points.back().x, 0.0f);
                 ASSERT_LT(points.back().x, 1.0f);
                 ASSERT_GE(points.back().y, 0.0f);

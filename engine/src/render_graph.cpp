@@ -118,15 +118,15 @@ VkPipelineStageFlags2 defaultStages(ResourceUse use, PassQueue queue) {
         case ResourceUse::TransferWrite: return VK_PIPELINE_STAGE_2_COPY_BIT;
         case ResourceUse::VertexRead: return VK_PIPELINE_STAGE_2_VERTEX_INPUT_BIT;
         default:
-            if (queue == PassQueue::Graphics) return VK_PIPELINE_STAGE_2_VERTEX_SHADER_BIT | VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT;
+            if (queue == PassQueue::Graphics)
+                return VK_PIPELINE_STAGE_2_VERTEX_SHADER_BIT | VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT;
             if (queue == PassQueue::Transfer) return VK_PIPELINE_STAGE_2_COPY_BIT;
             return VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT;
     }
 }
 
-constexpr VkAccessFlags2 kWriteAccesses =
-    VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT | VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT |
-    VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT | VK_ACCESS_2_TRANSFER_WRITE_BIT;
+constexpr VkAccessFlags2 kWriteAccesses = VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT | VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT |
+                                          VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT | VK_ACCESS_2_TRANSFER_WRITE_BIT;
 
 // Where a transient output is left after each frame: ready to be copied out.
 constexpr ResourceUse kOutputFinalUse = ResourceUse::TransferRead;
@@ -169,8 +169,8 @@ struct RenderGraph::ResourceRecord {
     const Image* importedImage = nullptr;
     const Buffer* importedBuffer = nullptr;
     ExternalState initial, final;
-    int writer = -1;       // pass index
-    int aliasOf = -1;      // resource whose memory a modify() output reuses
+    int writer = -1;   // pass index
+    int aliasOf = -1;  // resource whose memory a modify() output reuses
     bool output = false;
     uint32_t physical = 0;
 };
@@ -233,8 +233,7 @@ void PassBuilder::write(const std::string& name, ResourceUse use, VkPipelineStag
     graph_.passes_[pass_]->uses.back().kind = RenderGraph::Use::Kind::Write;
 }
 
-void PassBuilder::modify(const std::string& input, const std::string& output, ResourceUse use,
-                         VkPipelineStageFlags2 stages) {
+void PassBuilder::modify(const std::string& input, const std::string& output, ResourceUse use, VkPipelineStageFlags2 stages) {
     if (!isWriteUse(use)) throw Error("pass '" + graph_.passes_[pass_]->name + "' modifies '" + input + "' with a read use");
     graph_.declareUse(pass_, input, use, stages, false);
     auto& declared = graph_.passes_[pass_]->uses.back();
@@ -244,8 +243,7 @@ void PassBuilder::modify(const std::string& input, const std::string& output, Re
 
 void PassBuilder::keepAlive() { graph_.passes_[pass_]->keepAlive = true; }
 
-RenderGraph::RenderGraph(const Context& context, uint32_t framesInFlight)
-    : context_(context), framesInFlight_(framesInFlight) {}
+RenderGraph::RenderGraph(const Context& context, uint32_t framesInFlight) : context_(context), framesInFlight_(framesInFlight) {}
 
 RenderGraph::~RenderGraph() = default;
 
@@ -285,8 +283,8 @@ void RenderGraph::declareUse(uint32_t pass, const std::string& name, ResourceUse
         const bool sameRead = existing.name == name && existing.use == use && !creates && existing.kind == Use::Kind::Read;
         if (sameRead) return;  // binding one resource to two shader variables is fine
         if (existing.name == name || existing.modifyOutput == name)
-            throw Error("pass '" + record.name + "' declares '" + name + "' twice (" + resourceUseName(existing.use) +
-                        ", " + resourceUseName(use) + ")");
+            throw Error("pass '" + record.name + "' declares '" + name + "' twice (" + resourceUseName(existing.use) + ", " +
+                        resourceUseName(use) + ")");
     }
     record.uses.push_back({creates ? Use::Kind::Create : Use::Kind::Read, name, use, stages, {}, 0});
 }
@@ -345,7 +343,7 @@ void RenderGraph::compile() {
     order_.clear();
     compiledPasses_.clear();
     finalBarriers_.clear();
-    statistics_ = {};
+    statistics_ = {.compileCount = statistics_.compileCount + 1};
 
     resolveResources();
     buildDependencies();
@@ -390,8 +388,10 @@ void RenderGraph::resolveResources() {
                 const TransientImageDesc& desc = pass.createdImages.at(created++);
                 ResourceRecord& record = addResource(use.name);
                 record.isImage = desc.format != VK_FORMAT_UNDEFINED;
-                if (record.isImage) record.imageDesc = desc;
-                else record.bufferSize = desc.size.width;
+                if (record.isImage)
+                    record.imageDesc = desc;
+                else
+                    record.bufferSize = desc.size.width;
             } else if (use.kind == Use::Kind::ModifyInput) {
                 addResource(use.modifyOutput);
             }
@@ -427,7 +427,8 @@ void RenderGraph::resolveResources() {
             // Uses that cannot apply to the kind or format of the resource.
             const char* kind = resource.isImage ? "an image" : "a buffer";
             if ((resource.isImage && isBufferOnlyUse(use.use)) || (!resource.isImage && isImageOnlyUse(use.use)))
-                throw Error("pass '" + pass.name + "' uses '" + use.name + "' as " + resourceUseName(use.use) + ", but it is " + kind);
+                throw Error("pass '" + pass.name + "' uses '" + use.name + "' as " + resourceUseName(use.use) + ", but it is " +
+                            kind);
             if (resource.isImage) {
                 const VkFormat format = resource.imageDesc.format;
                 if (use.use == ResourceUse::DepthAttachment && !isDepthFormat(format))
@@ -448,12 +449,12 @@ void RenderGraph::resolveResources() {
                     throw Error("pass '" + pass.name + "' samples '" + use.name + "', but format " + formatName(format) +
                                 " cannot be sampled on this device");
                 if (resource.imported && (resource.importedImage->desc().usage & imageUsageOf(use.use)) != imageUsageOf(use.use))
-                    throw Error("pass '" + pass.name + "' uses imported image '" + use.name + "' as " +
-                                resourceUseName(use.use) + ", but it was created without that usage");
+                    throw Error("pass '" + pass.name + "' uses imported image '" + use.name + "' as " + resourceUseName(use.use) +
+                                ", but it was created without that usage");
             } else if (resource.imported &&
                        (resource.importedBuffer->desc().usage & bufferUsageOf(use.use)) != bufferUsageOf(use.use)) {
-                throw Error("pass '" + pass.name + "' uses imported buffer '" + use.name + "' as " +
-                            resourceUseName(use.use) + ", but it was created without that usage");
+                throw Error("pass '" + pass.name + "' uses imported buffer '" + use.name + "' as " + resourceUseName(use.use) +
+                            ", but it was created without that usage");
             }
             if (use.stages == 0) use.stages = defaultStages(use.use, pass.queue);
         }
@@ -602,10 +603,9 @@ void RenderGraph::allocateMemory() {
         if (physical.imported || physical.first < 0) continue;
         if (physical.isImage) {
             const Extent size = resolvedSize(physical.imageDesc.size);
-            physical.ownedImage = Image::unbound(context_,
-                                                 {size.width, size.height, physical.imageDesc.format, physical.imageUsage,
-                                                  physical.imageDesc.mipLevels},
-                                                 physical.name);
+            physical.ownedImage = Image::unbound(
+                context_, {size.width, size.height, physical.imageDesc.format, physical.imageUsage, physical.imageDesc.mipLevels},
+                physical.name);
             physical.image = &physical.ownedImage;
         } else {
             physical.ownedBuffer = Buffer::unbound(context_, {physical.bufferSize, physical.bufferUsage}, physical.name);
@@ -647,8 +647,10 @@ void RenderGraph::allocateMemory() {
         statistics_.allocatedBytes += block->size;
         for (uint32_t o : block->occupants) {
             PhysicalResource& physical = *physical_[o];
-            if (physical.isImage) physical.ownedImage.bind(block->memory.handle(), 0);
-            else physical.ownedBuffer.bind(block->memory.handle(), 0);
+            if (physical.isImage)
+                physical.ownedImage.bind(block->memory.handle(), 0);
+            else
+                physical.ownedBuffer.bind(block->memory.handle(), 0);
         }
     }
     statistics_.transientResources = static_cast<uint32_t>(transients.size());
@@ -679,10 +681,15 @@ void RenderGraph::planBarriers() {
         return source;
     };
 
-    auto transition = [&](uint32_t p, State& state, VkPipelineStageFlags2 stages, VkAccessFlags2 access, VkImageLayout layout)
-        -> std::optional<PlannedBarrier> {
+    auto transition = [&](uint32_t p, State& state, VkPipelineStageFlags2 stages, VkAccessFlags2 access,
+                          VkImageLayout layout) -> std::optional<PlannedBarrier> {
         const PhysicalResource& physical = *physical_[p];
-        PlannedBarrier barrier{physical.name, 0, stages, 0, access, VK_IMAGE_LAYOUT_UNDEFINED,
+        PlannedBarrier barrier{physical.name,
+                               0,
+                               stages,
+                               0,
+                               access,
+                               VK_IMAGE_LAYOUT_UNDEFINED,
                                physical.isImage ? layout : VK_IMAGE_LAYOUT_UNDEFINED};
         const bool writes = (access & kWriteAccesses) != 0;
         if (!state.touched) {
@@ -922,7 +929,8 @@ std::string RenderGraph::toDot() const {
     };
     dot << "digraph render_graph {\n  rankdir=LR;\n  node [fontname=\"Helvetica\"];\n";
     for (const auto& pass : passes_) {
-        dot << "  " << quoted("pass:" + pass->name) << " [shape=box, style=" << (pass->live ? "\"rounded,filled\", fillcolor=\"#cfe2ff\"" : "dashed, fontcolor=gray")
+        dot << "  " << quoted("pass:" + pass->name)
+            << " [shape=box, style=" << (pass->live ? "\"rounded,filled\", fillcolor=\"#cfe2ff\"" : "dashed, fontcolor=gray")
             << ", label=" << quoted(pass->name + (pass->live ? "" : "\\n(culled)")) << "];\n";
     }
     for (const auto& resource : resources_) {
@@ -999,8 +1007,8 @@ DescriptorResource PassContext::sampledImage(const std::string& shaderName, cons
 DescriptorResource PassContext::storageBuffer(const std::string& shaderName, const std::string& resource) const {
     const ResourceUse use = declaredUse(resource);
     if (use != ResourceUse::StorageRead && use != ResourceUse::StorageWrite && use != ResourceUse::StorageReadWrite)
-        throw Error("pass '" + graph_.passes_[pass_]->name + "' binds '" + resource + "' as a storage buffer but declared it as " +
-                    resourceUseName(use));
+        throw Error("pass '" + graph_.passes_[pass_]->name + "' binds '" + resource +
+                    "' as a storage buffer but declared it as " + resourceUseName(use));
     return DescriptorResource::buffer(shaderName, graph_.buffer(resource).handle());
 }
 

@@ -42,12 +42,13 @@ struct LwSurface {
     mat3 frame;     // warp frame (u, v, z = e)
     vec2 lambda;    // (1, 1) exactly: no warp
     bool warped;    // lambda != (1, 1)
+    int weight;     // LW_WARP_WEIGHT_*: how a warped light is weighted (docs/warp.md)
 };
 
 // The warp applies only when some lambda differs from 1, so that lambda == (1, 1) (alpha = 0,
 // zero curvature, warping off) runs exactly the unwarped arithmetic.
 LwSurface lw_makeSurface(LwView view, ivec2 pixel, float depth, vec3 normal, vec3 albedo, bool warpOn, vec4 curvature,
-                         float sigma, float alpha, float c0, int profile) {
+                         float sigma, float alpha, float c0, int profile, int weight) {
     LwSurface s;
     s.p = lw_viewPosition(view, pixel, depth);
     s.e = lw_toEye(view, pixel, depth);
@@ -62,6 +63,7 @@ LwSurface lw_makeSurface(LwView view, ivec2 pixel, float depth, vec3 normal, vec
         s.frame = lw_localFrame(curvature.zw, s.e);
     }
     s.warped = s.lambda != vec2(1.0);
+    s.weight = weight;
     return s;
 }
 
@@ -77,11 +79,15 @@ vec3 lw_reflectance(LwSurface s, LwMaterial m, vec3 l) {
     return lw_lambertBrdf(s.albedo) * response;
 }
 
-// The (J) form for light arriving from l: rho(e, W^-1(l)) <n . W^-1(l)> J(l) (METHOD.md 3).
+// The (J) form for light arriving from l: rho(e, W^-1(l)) <n . W^-1(l)> times the warp's weight,
+// J(l) (exact) or the brightness weight Phi(l) / Phi(W^-1(l)) (METHOD.md 3, docs/warp.md).
 vec3 lw_warpedReflectance(LwSurface s, LwMaterial m, vec3 l) {
     if (!s.warped) return lw_reflectance(s, m, l);
     const vec3 local = transpose(s.frame) * l;
-    return lw_reflectance(s, m, s.frame * lw_unwarp(local, s.lambda)) * lw_warpJacobian(local, s.lambda);
+    const vec3 seenFrom = lw_unwarp(local, s.lambda);
+    const float weight = s.weight == LW_WARP_WEIGHT_JACOBIAN ? lw_warpJacobian(local, s.lambda)
+                                                             : lw_brightnessWeight(local, seenFrom);
+    return lw_reflectance(s, m, s.frame * seenFrom) * weight;
 }
 
 // Radiance scale of a delta light at p and the unit direction toward it (0 for a point
@@ -110,6 +116,41 @@ vec3 lw_warpDirection(LwSurface s, vec3 d, out float jacobian) {
     return s.frame * warped;
 }
 
+// W^-1(d) for a view-space d, with dl/dl' at d (1 when not warped).
+vec3 lw_unwarpDirection(LwSurface s, vec3 d, out float jacobian) {
+    jacobian = 1.0;
+    if (!s.warped) return d;
+    const vec3 local = transpose(s.frame) * d;
+    jacobian = lw_warpJacobian(local, s.lambda);
+    return s.frame * lw_unwarp(local, s.lambda);
+}
+
+// The factor the warp's weight puts on the (F) integrand rho <n.l> L_i(W(l)) at a direction l
+// whose lookup is W(l) (view space), J = dl/dl' at W(l): 1 for the exact weight (the (F) form
+// is the exact integral), P(W(l)) / J(W(l)) with P(l') = Phi(l') / Phi(W^-1(l')) for the
+// brightness weight, which makes every estimator of (F) estimate the brightness-weighted (J)
+// integral (docs/warp.md).
+float lw_forwardWeight(LwSurface s, vec3 l, vec3 lookup, float jacobian) {
+    if (!s.warped || s.weight == LW_WARP_WEIGHT_JACOBIAN) return 1.0;
+    const mat3 toLocal = transpose(s.frame);
+    return lw_brightnessWeight(toLocal * lookup, toLocal * l) / jacobian;
+}
+
+// A direction from the BRDF lobe (cosine around n for Lambert and toon, the Phong lobe around
+// r for glossy) and its density; lw_brdfPdf is that density at any l.
+lw_DirectionSample lw_sampleBrdf(LwSurface s, LwMaterial m, vec2 xi) {
+    return m.kind == LW_MATERIAL_GLOSSY ? lw_samplePhongLobe(s.r, m.exponent, xi) : lw_sampleCosineHemisphere(s.n, xi);
+}
+
+float lw_brdfPdf(LwSurface s, LwMaterial m, vec3 l) {
+    return m.kind == LW_MATERIAL_GLOSSY ? lw_phongLobePdf(s.r, m.exponent, l) : lw_cosineHemispherePdf(s.n, l);
+}
+
+// The scramble of the MIS form's environment samples (lw::environmentScramble).
+uvec2 lw_environmentScramble(uvec2 scramble) {
+    return uvec2(lw_pcgHash(scramble.x ^ 0x5bd1e995u), lw_pcgHash(scramble.y));
+}
+
 // Filtered importance sampling (Colbert and Krivanek 2007) with the footprint of a sample
 // taken literally: a sample of pdf `pdf` (per sr) out of N covers Omega_s = 1 / (N pdf); the
 // warp maps it to Omega_s / J at the lookup; a texel of level 0 covers on average
@@ -129,9 +170,9 @@ vec3 lw_environment(sampler2D environment, mat3 viewToWorld, vec3 d, float lod) 
 
 // The (F) form, L' = Integral rho(e, l) <n.l> L_i(W(l)) dl, estimated with `count` directions
 // from the BRDF lobe (cosine for Lambert and toon, the Phong lobe around r for glossy),
-// point i = lw_samplePoint(i, scramble); the mirror takes its one direction, L_i(W(r)) at lod 0.
+// point i = lw_samplePoint(first + i, scramble); the mirror takes its one direction, L_i(W(r)) at lod 0.
 vec3 lw_forwardEnvironment(LwSurface s, LwMaterial m, sampler2D environment, mat3 viewToWorld, int count,
-                           uvec2 scramble) {
+                           uvec2 scramble, uint first) {
     float jacobian;
     if (m.kind == LW_MATERIAL_MIRROR) {
         return s.albedo * lw_environment(environment, viewToWorld, lw_warpDirection(s, s.r, jacobian), 0.0);
@@ -140,11 +181,9 @@ vec3 lw_forwardEnvironment(LwSurface s, LwMaterial m, sampler2D environment, mat
     const float lodBase = lw_environmentLodBase(textureSize(environment, 0), count);
     vec3 sum = vec3(0.0);
     [[dont_unroll]] for (int i = 0; i < count; ++i) {
-        const vec2 xi = lw_samplePoint(uint(i), scramble);
-        const lw_DirectionSample smp = m.kind == LW_MATERIAL_GLOSSY ? lw_samplePhongLobe(s.r, m.exponent, xi)
-                                                                    : lw_sampleCosineHemisphere(s.n, xi);
-        const vec3 weight = lw_reflectance(s, m, smp.direction) / smp.pdf;
+        const lw_DirectionSample smp = lw_sampleBrdf(s, m, lw_samplePoint(first + uint(i), scramble));
         const vec3 lookup = lw_warpDirection(s, smp.direction, jacobian);
+        const vec3 weight = lw_reflectance(s, m, smp.direction) * lw_forwardWeight(s, smp.direction, lookup, jacobian) / smp.pdf;
         const float lod = lw_environmentLod(lodBase, smp.pdf, jacobian, levels);
         sum += weight * lw_environment(environment, viewToWorld, lookup, lod);
     }

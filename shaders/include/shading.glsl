@@ -5,8 +5,6 @@
 
 #include "warp.glsl"
 
-const float LW_PI = 3.14159265358979323846;
-
 // Lambert BRDF: albedo / pi.
 vec3 lw_lambertBrdf(vec3 albedo) {
     return albedo / LW_PI;

@@ -4,6 +4,8 @@
 #ifndef LW_WARP_GLSL
 #define LW_WARP_GLSL
 
+const float LW_PI = 3.14159265358979323846;
+
 const int LW_PROFILE_COMPRESS = 0;
 const int LW_PROFILE_SIGNED = 1;
 
@@ -66,6 +68,30 @@ float lw_warpJacobian(vec3 lPrime, vec2 lambda) {
     vec2 terms = lw_stereoTerms(lPrime, 1.0 / lambda);
     float denominator = terms.x + terms.y;
     return 4.0 / (lambda.x * lambda.y * denominator * denominator);
+}
+
+// Lambert's phase law Phi(l) (lw::lambertPhase): (sin d - d cos d) / pi with d the angle from -z;
+// near -z (r = |l.xy| < 1/4) its series in r, which needs no atan.
+float lw_lambertPhase(vec3 l) {
+    const float r = length(l.xy);
+    if (l.z < 0.0 && r < 0.25) {
+        const float r2 = r * r;
+        return r * r2 *
+               (1.0 / 3.0 +
+                r2 * (2.0 / 15.0 + r2 * (8.0 / 105.0 + r2 * (16.0 / 315.0 + r2 * (128.0 / 3465.0 + r2 * (256.0 / 9009.0)))))) /
+               LW_PI;
+    }
+    const float d = atan(r, -l.z);
+    return (sin(d) - d * cos(d)) / LW_PI;
+}
+
+const int LW_WARP_WEIGHT_BRIGHTNESS = 0;
+const int LW_WARP_WEIGHT_JACOBIAN = 1;
+
+// Phi(l') / Phi(l) for light from l' seen from l = W^-1(l') (lw::brightnessWeight); 1 where Phi(l) is 0.
+float lw_brightnessWeight(vec3 lPrime, vec3 l) {
+    const float phase = lw_lambertPhase(l);
+    return phase > 0.0 ? lw_lambertPhase(lPrime) / phase : 1.0;
 }
 
 // Frame (columns u, v, z) around a unit axis, u by Duff et al. 2017.

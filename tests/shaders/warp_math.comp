@@ -16,7 +16,7 @@ struct WarpCase {
     ivec4 profileBands;      // warp profile, toon bands, unused
 };
 
-const uint VALUES_PER_CASE = 13u;
+const uint VALUES_PER_CASE = 14u;
 
 layout(set = 0, binding = 0) readonly buffer Cases { WarpCase cases[]; } inputs;
 layout(set = 0, binding = 1) writeonly buffer Values { vec4 values[]; } outputs;
@@ -62,4 +62,5 @@ void main() {
     outputs.values[base + 11u] = vec4(lw_mirror(l, e), lw_phongLobePdf(e, exponent, l));
     outputs.values[base + 12u] = vec4(lw_phongBrdf(vec3(c.lambdaParams.w), exponent, e, l),
                                       lw_lambertBrdf(vec3(c.lambdaParams.w)).x);
+    outputs.values[base + 13u] = vec4(lw_lambertPhase(l), lw_brightnessWeight(l, lw_unwarp(l, lambda)), 0.0, 0.0);
 }

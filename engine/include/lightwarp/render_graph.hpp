@@ -33,16 +33,16 @@ class GpuProfiler;
 // How a pass uses a resource. Each use implies its access flags, image layout and the
 // usage flags the resource needs.
 enum class ResourceUse {
-    SampledRead,          // texture() in a shader
-    StorageRead,          // imageLoad / readonly buffer
-    StorageWrite,         // imageStore / writeonly buffer (previous content not kept)
-    StorageReadWrite,     // read-modify-write (only through modify())
-    ColorAttachment,      // raster color output
-    DepthAttachment,      // raster depth output (tested and written)
-    TransferRead,         // copy source
-    TransferWrite,        // copy destination
-    UniformRead,          // uniform buffer
-    VertexRead,           // vertex or index buffer
+    SampledRead,       // texture() in a shader
+    StorageRead,       // imageLoad / readonly buffer
+    StorageWrite,      // imageStore / writeonly buffer (previous content not kept)
+    StorageReadWrite,  // read-modify-write (only through modify())
+    ColorAttachment,   // raster color output
+    DepthAttachment,   // raster depth output (tested and written)
+    TransferRead,      // copy source
+    TransferWrite,     // copy destination
+    UniformRead,       // uniform buffer
+    VertexRead,        // vertex or index buffer
 };
 const char* resourceUseName(ResourceUse use);
 bool isWriteUse(ResourceUse use);
@@ -157,6 +157,9 @@ struct GraphStatistics {
     VkDeviceSize transientBytes = 0;  // sum of the transients' sizes
     VkDeviceSize allocatedBytes = 0;  // what the aliased blocks actually take
     double compileCpuMs = 0;
+    // compile() calls over the graph's lifetime (kept across compiles): tests use it to
+    // prove that a change did or did not recompile.
+    uint64_t compileCount = 0;
 };
 
 class RenderGraph {
@@ -173,8 +176,7 @@ public:
     Extent outputExtent() const { return outputExtent_; }
 
     // `setup` declares the pass's resources now; `execute` records it every frame.
-    void addPass(const std::string& name, PassQueue queue, const std::function<void(PassBuilder&)>& setup,
-                 PassExecute execute);
+    void addPass(const std::string& name, PassQueue queue, const std::function<void(PassBuilder&)>& setup, PassExecute execute);
     void importImage(const std::string& name, const Image& image, ExternalState initial, ExternalState final);
     void importBuffer(const std::string& name, const Buffer& buffer, ExternalState initial, ExternalState final);
     // An output keeps its producers alive; after a frame it is left readable by transfers

@@ -12,6 +12,7 @@
 
 #include "lightwarp/frame_inputs.hpp"
 #include "lightwarp/image_io.hpp"
+#include "lightwarp/shading.hpp"
 #include "lightwarp/warp.hpp"
 
 namespace lw {
@@ -44,7 +45,8 @@ struct WarpParams {
     double sigma = 2.0;
     double alpha = 1.0;
     double c0 = 0.25;
-    WarpProfile profile = WarpProfile::Compress;
+    WarpProfile profile = WarpProfile::Signed;
+    WarpWeight weight = WarpWeight::Brightness;
 };
 
 // A mip chain as the GPU samples it, with EnvironmentMap's sampler emulated: textureLod with
@@ -70,6 +72,7 @@ struct Surface {
     LocalFrameD frame{};
     glm::dvec2 lambda{1.0};
     bool warped = false;
+    WarpWeight weight = WarpWeight::Brightness;
 };
 
 // lw_makeSurface: position, eye vector, normal (e when the normal is zero), mirror direction
@@ -79,23 +82,39 @@ Surface makeSurface(const ViewUniforms& view, glm::ivec2 pixel, float depth, glm
 
 // rho(e, l) times the cosine response (toon: the quantized response; mirror: 0).
 glm::dvec3 reflectance(const Surface& s, const MaterialParams& m, const glm::dvec3& l);
-// (J) form for light from l: rho(e, W^-1(l)) <n . W^-1(l)> J(l).
+// (J) form for light from l: rho(e, W^-1(l)) <n . W^-1(l)> times the warp's weight, J(l) or
+// brightnessWeight(l, W^-1(l)).
 glm::dvec3 warpedReflectance(const Surface& s, const MaterialParams& m, const glm::dvec3& l);
+// The factor the warp's weight puts on the (F) integrand at l with lookup W(l), J = dl/dl' there:
+// 1 for WarpWeight::Jacobian, brightnessWeight(W(l), l) / J for WarpWeight::Brightness.
+double forwardWeight(const Surface& s, const glm::dvec3& l, const glm::dvec3& lookup, double jacobian);
 // Radiance scale of a delta light at p and the unit direction `l` toward it.
 glm::dvec3 lightIrradiance(const GpuLight& light, const glm::dvec3& p, glm::dvec3& l);
 // W(d) in view space and J = dl/dl' at the warped direction (1 when not warped).
 glm::dvec3 warpDirection(const Surface& s, const glm::dvec3& d, double& jacobian);
+// W^-1(d) in view space and J = dl/dl' at d (1 when not warped).
+glm::dvec3 unwarpDirection(const Surface& s, const glm::dvec3& d, double& jacobian);
+// A direction from the BRDF lobe (cosine around n for Lambert and toon, the Phong lobe around
+// r for glossy) and its density.
+DirectionSample<double> sampleBrdf(const Surface& s, const MaterialParams& m, glm::dvec2 xi);
+// The density sampleBrdf draws l with.
+double brdfPdf(const Surface& s, const MaterialParams& m, const glm::dvec3& l);
 // lod = clamp(0.5 (log2(w h / (4 pi N)) - log2(pdf J)), 0, levels - 1).
 double environmentLod(uint32_t width, uint32_t height, int count, double pdf, double jacobian, uint32_t levels);
 
 // Sum over the delta lights of warpedReflectance * irradiance.
 glm::dvec3 deltaLighting(const Surface& s, const MaterialParams& m, const std::vector<GpuLight>& lights);
 
-// (F) form with `count` BRDF-lobe samples, point i = samplePoint(i, scramble). `filtered`
+// Every environment estimator takes `count` points of the scrambled sequence starting at
+// point `accumulationIndex * count`: frame k of a progressive accumulation continues the
+// sequence of frames 0 .. k-1 (docs/lighting.md, "Progressive accumulation").
+
+// (F) form with `count` BRDF-lobe samples, point i = samplePoint(first + i, scramble). `filtered`
 // uses the GPU's explicit lod; false looks every sample up at lod 0 (the unfiltered map, the
 // function the (J) cross-check integrates).
 glm::dvec3 forwardEnvironment(const Surface& s, const MaterialParams& m, const MipChain& environment,
-                              const glm::dmat3& viewToWorld, int count, glm::uvec2 scramble, bool filtered = true);
+                              const glm::dmat3& viewToWorld, int count, glm::uvec2 scramble, bool filtered = true,
+                              uint32_t accumulationIndex = 0);
 
 // Piecewise-constant importance-sampling density over the texels of a lat-long map,
 // proportional to (luminance + 1% of the mean luminance) times the texel's solid angle; the
@@ -110,6 +129,7 @@ public:
     };
     // Inverts the marginal (rows) and conditional (columns) CDFs continuously from xi in [0, 1)^2.
     Sample sample(glm::dvec2 xi) const;
+    // The density sample() draws uv with, per steradian (O(1): two differences of each CDF).
     double pdf(glm::dvec2 uv) const;
 
     uint32_t width() const { return width_; }
@@ -126,13 +146,32 @@ private:
 };
 
 // (J) form: L' = Integral rho(e, W^-1(l')) <n . W^-1(l')> L_i(l') J dl' with l' drawn from the
-// environment distribution (point i = samplePoint(i, scramble)), L_i the map's level 0 at lod 0.
+// environment distribution (point i = samplePoint(first + i, scramble)), L_i the map's level 0 at lod 0.
 glm::dvec3 jacobianEnvironment(const Surface& s, const MaterialParams& m, const MipChain& environment,
                                const EnvironmentDistribution& distribution, const glm::dmat3& viewToWorld, int count,
-                               glm::uvec2 scramble);
+                               glm::uvec2 scramble, uint32_t accumulationIndex = 0);
+
+// How the MIS form splits `count` samples: floor(count / 2) from the BRDF lobe, the rest
+// from the environment.
+struct MisSampleCounts {
+    int brdf, environment;
+};
+MisSampleCounts misSampleCounts(int count);
+// The scramble of the MIS form's environment samples, independent of the BRDF samples' one.
+glm::uvec2 environmentScramble(glm::uvec2 scramble);
+
+// The MIS form (the default): the (F) and (J) estimators combined by the balance heuristic
+// in the lookup space l' = W(l), where a BRDF sample l has density p_brdf(l) J(W(l)) and an
+// environment sample l' has p_env(l') (docs/lighting.md). Each sample contributes
+// rho <n.l> L_i(l') / (n_brdf p_brdf(l) + n_env p_env(l') / J(l')), l = W^-1(l'); L_i the
+// level 0 at lod 0 (unbiased). BRDF point i = samplePoint(first_b + i, scramble), environment
+// point i = samplePoint(first_e + i, environmentScramble(scramble)).
+glm::dvec3 misEnvironment(const Surface& s, const MaterialParams& m, const MipChain& environment,
+                          const EnvironmentDistribution& distribution, const glm::dmat3& viewToWorld, int count,
+                          glm::uvec2 scramble, uint32_t accumulationIndex = 0);
 
 // The `form` parameter: how the environment term is estimated (the mirror ignores it).
-enum class EnvironmentForm : int32_t { Forward = 0, Jacobian = 1 };
+enum class EnvironmentForm : int32_t { Forward = 0, Jacobian = 1, Mis = 2 };
 
 // Everything lighting.comp reads besides the images: its push constants and frame buffer.
 struct LightingSettings {
@@ -144,10 +183,13 @@ struct LightingSettings {
     MaterialParams material;
     double environmentIntensity = 1.0;
     WarpParams warp;
-    EnvironmentForm form = EnvironmentForm::Forward;
+    EnvironmentForm form = EnvironmentForm::Mis;
     // The sampling tables of the environment's level 0 (EnvironmentMap::pixels()); required
-    // by the Jacobian form.
+    // by the Jacobian and MIS forms.
     const EnvironmentDistribution* distribution = nullptr;
+    // Frames accumulated before this one (its sample block, above); the GPU's accumulated
+    // image after K frames is the mean of the estimates for indices 0 .. K-1.
+    uint32_t accumulationIndex = 0;
 };
 
 // What lighting.comp writes at one pixel: RGB radiance, alpha 1 for a surface, 0 for the

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <concepts>
+#include <numbers>
 #include <type_traits>
 
 #include <glm/glm.hpp>
@@ -97,6 +98,45 @@ T warpJacobian(const glm::vec<3, T>& lPrime, const glm::vec<2, T>& lambda) {
     return T(4) / (lambda.x * lambda.y * denominator * denominator);
 }
 
+// Lambert's phase law: the light a Lambertian sphere reflects toward a distant viewer on z, lit
+// by a directional light from the unit direction l (frame with z toward the eye), relative to a
+// light at the eye: Phi = (sin a + (pi - a) cos a) / pi, a = the angle between l and z. Written
+// with d = pi - a, the angle from -z, as (sin d - d cos d) / pi, which cancels as d -> 0; there
+// (r = |l_xy| = sin d < 1/4, l_z < 0) it is the series in r, sum of positive terms
+// r^3 / 3 + 2 r^5 / 15 + 8 r^7 / 105 + ... (truncation < 1e-8 relative), which needs no angle:
+// GPU atan errs by ~2e-5 relative near 0. Phi(z) = 1, Phi(-z) = 0, decreasing in a
+// (docs/warp.md, "Brightness weight").
+template <std::floating_point T>
+T lambertPhase(const glm::vec<3, T>& l) {
+    const T r = std::sqrt(l.x * l.x + l.y * l.y);
+    if (l.z < T(0) && r < T(0.25)) {
+        const T r2 = r * r;
+        return r * r2 *
+               (T(1) / T(3) +
+                r2 * (T(2) / T(15) +
+                      r2 * (T(8) / T(105) + r2 * (T(16) / T(315) + r2 * (T(128) / T(3465) + r2 * (T(256) / T(9009))))))) /
+               std::numbers::pi_v<T>;
+    }
+    const T d = std::atan2(r, -l.z);
+    return (std::sin(d) - d * std::cos(d)) / std::numbers::pi_v<T>;
+}
+
+// How a warped light is weighted (METHOD.md section 3; docs/warp.md).
+enum class WarpWeight {
+    Brightness,  // Phi(l') / Phi(W^-1(l')): an average (spherical) surface keeps its brightness.
+    Jacobian,    // J = dl/dl': the exact change of variables, (F) == (J).
+};
+
+// The brightness weight of light arriving from lPrime that the warped surface sees from
+// l = W^-1(lPrime): Phi(lPrime) / Phi(l). Under a uniform isotropic warp, a Lambertian sphere
+// then reflects exactly as much of any light as without the warp. 1 where Phi(l) is 0 (l at the
+// antipode, which the warp fixes).
+template <std::floating_point T>
+T brightnessWeight(const glm::vec<3, T>& lPrime, const glm::vec<3, T>& l) {
+    const T phase = lambertPhase(l);
+    return phase > T(0) ? lambertPhase(lPrime) / phase : T(1);
+}
+
 // Orthonormal right-handed frame {u, v, z} of a pixel; toLocal gives (l_u, l_v, l_z).
 template <std::floating_point T>
 struct BasicLocalFrame {
@@ -155,8 +195,8 @@ T warpLambda(T kappa, std::type_identity_t<T> sigma, std::type_identity_t<T> alp
 
 // (lambda_u, lambda_v) for the principal curvatures (kappa_u, kappa_v), see warpLambda.
 template <std::floating_point T>
-glm::vec<2, T> warpLambdas(T kappaU, std::type_identity_t<T> kappaV, std::type_identity_t<T> sigma,
-                           std::type_identity_t<T> alpha, std::type_identity_t<T> c0, WarpProfile profile) {
+glm::vec<2, T> warpLambdas(T kappaU, std::type_identity_t<T> kappaV, std::type_identity_t<T> sigma, std::type_identity_t<T> alpha,
+                           std::type_identity_t<T> c0, WarpProfile profile) {
     return glm::vec<2, T>(warpLambda(kappaU, sigma, alpha, c0, profile), warpLambda(kappaV, sigma, alpha, c0, profile));
 }
 

@@ -44,12 +44,11 @@ void CurvatureView::setup(NodeSetup& setup) {
         [this, curvature, color, nodeLabel = label()](PassContext& ctx) {
             ctx.requireOutputExtent(curvature, nodeLabel);
             const Image& target = ctx.image(color);
-            pipeline_->dispatch(ctx.cmd(), ctx.descriptors(),
-                                {ctx.sampledImage("curvature", curvature, nearest_.handle()),
-                                 ctx.storageImage("color", color)},
-                                ViewConstants{float(param<double>("range")), param<bool>("glyphs") ? 1u : 0u,
-                                              param<int>("glyph_spacing")},
-                                target.width(), target.height());
+            pipeline_->dispatch(
+                ctx.cmd(), ctx.descriptors(),
+                {ctx.sampledImage("curvature", curvature, nearest_.handle()), ctx.storageImage("color", color)},
+                ViewConstants{float(param<double>("range")), param<bool>("glyphs") ? 1u : 0u, param<int>("glyph_spacing")},
+                target.width(), target.height());
         });
 }
 

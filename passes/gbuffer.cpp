@@ -88,7 +88,12 @@ const NodeTypeInfo& GBufferNode::typeInfo() {
         {{"normal", SlotKind::Image, "rgba16f: unit view-space normal facing the eye; w = coverage (0 on background)"},
          {"depth", SlotKind::Image, "r32f: linear view depth (distance along -Z), 0 on background"},
          {"albedo", SlotKind::Image, "rgba16f: linear base color (factor x texture); a = roughness"}},
-        {{"cull", ParamType::Enum, "material", {}, {}, {"material", "none", "back"},
+        {{"cull",
+          ParamType::Enum,
+          "material",
+          {},
+          {},
+          {"material", "none", "back"},
           "Faces not drawn: material (back faces of materials not doubleSided, as glTF asks), none, or back "
           "(every back face)"}},
     };
@@ -137,8 +142,9 @@ void GBufferNode::setup(NodeSetup& setup) {
             vkCmdBeginRendering(ctx.cmd(), &rendering);
             // Without a scene every pixel stays background, and the outputs still exist
             // for the passes that read them.
-            if (inputs.scene) drawScene(ctx.cmd(), ctx.descriptors(), *pipeline, *inputs.scene, inputs.camera, extent,
-                                        cullRule(param<std::string>("cull")));
+            if (inputs.scene)
+                drawScene(ctx.cmd(), ctx.descriptors(), *pipeline, *inputs.scene, inputs.camera, extent,
+                          cullRule(param<std::string>("cull")));
             vkCmdEndRendering(ctx.cmd());
         });
 }

@@ -30,9 +30,13 @@ TEST_F(GpuTest, ComputeShaderMatchesCpuOnRandomInputs) {
     std::vector<float> inputs(count);
     for (float& x : inputs) x = value(random);
 
-    Buffer inputBuffer(context(), {count * sizeof(float), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT}, "inputs");
-    Buffer outputBuffer(context(), {count * sizeof(float), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT}, "outputs");
-    Image field(context(), {width, height, VK_FORMAT_R32G32B32A32_SFLOAT, VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT}, "field");
+    Buffer inputBuffer(context(), {count * sizeof(float), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT},
+                       "inputs");
+    Buffer outputBuffer(context(), {count * sizeof(float), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT},
+                        "outputs");
+    Image field(context(),
+                {width, height, VK_FORMAT_R32G32B32A32_SFLOAT, VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT},
+                "field");
     uploadBuffer(context(), inputBuffer, asBytes(inputs));
 
     ComputePipeline pipeline(context(), compiler(), "known_function.comp");

@@ -69,8 +69,8 @@ void expectErrorNaming(const fs::path& file, const std::function<void()>& action
 class EnvironmentTest : public test::GpuTest {
 protected:
     Level readLevel(const EnvironmentMap& map, uint32_t level) {
-        const auto halves = fromBytes<uint16_t>(
-            readImage(context(), map.image(), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, level));
+        const auto halves =
+            fromBytes<uint16_t>(readImage(context(), map.image(), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, level));
         Level result{std::max(1u, map.image().width() >> level), std::max(1u, map.image().height() >> level), {}};
         EXPECT_EQ(halves.size(), size_t(result.width) * result.height * 4);
         for (uint16_t half : halves) result.texels.push_back(glm::unpackHalf1x16(half));
@@ -90,8 +90,8 @@ protected:
             EXPECT_EQ(actual.height, expected.height);
             for (size_t i = 0; i < expected.texels.size(); ++i)
                 if (std::abs(actual.texels[i] - expected.texels[i]) > kHalfUlp * expected.texels[i] + 1e-7) {
-                    ADD_FAILURE() << map.name() << " mip " << level << " value " << i << ": " << actual.texels[i]
-                                  << ", expected " << expected.texels[i];
+                    ADD_FAILURE() << map.name() << " mip " << level << " value " << i << ": " << actual.texels[i] << ", expected "
+                                  << expected.texels[i];
                     return levels;
                 }
         }
@@ -104,8 +104,7 @@ protected:
         for (int c = 0; c < 4; ++c) {
             const double mean0 = levels[0].mean(c);
             for (size_t level = 1; level < levels.size(); ++level)
-                EXPECT_NEAR(levels[level].mean(c), mean0, level * kHalfUlp * mean0 + 1e-7)
-                    << "mip " << level << " channel " << c;
+                EXPECT_NEAR(levels[level].mean(c), mean0, level * kHalfUlp * mean0 + 1e-7) << "mip " << level << " channel " << c;
         }
     }
 };

@@ -46,14 +46,10 @@ std::vector<fs::path> directoryEntries(const fs::path& directory) {
     return entries;
 }
 
-void writeBytes(const fs::path& path, const std::string& bytes) {
-    std::ofstream(path, std::ios::binary) << bytes;
-}
+void writeBytes(const fs::path& path, const std::string& bytes) { std::ofstream(path, std::ios::binary) << bytes; }
 
 // The IEC 61966-2-1 decoding, for checking the loader's.
-float srgbToLinear(float value) {
-    return value <= 0.04045f ? value / 12.92f : std::pow((value + 0.055f) / 1.055f, 2.4f);
-}
+float srgbToLinear(float value) { return value <= 0.04045f ? value / 12.92f : std::pow((value + 0.055f) / 1.055f, 2.4f); }
 
 // A Radiance file with flat (not run-length encoded) scanlines; mantissas of 128 and
 // up are what an encoder writes and keep clear of the bytes that mark runs.
@@ -70,8 +66,8 @@ RgbeImage randomRgbe(std::mt19937_64& rng, uint32_t width, uint32_t height) {
 }
 
 std::string radianceFile(const RgbeImage& image) {
-    return "#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y " + std::to_string(image.height) + " +X " +
-           std::to_string(image.width) + "\n" + std::string(image.rgbe.begin(), image.rgbe.end());
+    return "#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y " + std::to_string(image.height) + " +X " + std::to_string(image.width) +
+           "\n" + std::string(image.rgbe.begin(), image.rgbe.end());
 }
 
 class ImageIo : public ::testing::Test {
@@ -304,8 +300,7 @@ TEST(SharedEnvironmentMaps, LoadAsFiniteNonNegativeLatLongMaps) {
         const lw::ImageRGBA32F image = lw::loadImageRGBA32F(entry.path());
         EXPECT_NO_THROW(lw::requireLatLong(image, entry.path()));
         ASSERT_EQ(image.texels.size(), size_t{image.width} * image.height * 4);
-        EXPECT_TRUE(std::all_of(image.texels.begin(), image.texels.end(),
-                                [](float v) { return std::isfinite(v) && v >= 0.0f; }));
+        EXPECT_TRUE(std::all_of(image.texels.begin(), image.texels.end(), [](float v) { return std::isfinite(v) && v >= 0.0f; }));
         // Its DWAB compression decodes a few slightly negative texels.
         if (entry.path().filename() == "courtyard.exr") {
             EXPECT_GT(image.clampedValueCount, 0u);
@@ -342,8 +337,8 @@ TEST(ProceduralSky, HasTheDocumentedSunSkyAndGround) {
     ASSERT_EQ(sky.width, width);
     ASSERT_EQ(sky.height, height);
     ASSERT_EQ(sky.texels.size(), size_t{width} * height * 4);
-    EXPECT_TRUE(std::all_of(sky.texels.begin(), sky.texels.end(),
-                            [](float v) { return std::isfinite(v) && v > 0.0f && v < 65504.0f; }));
+    EXPECT_TRUE(
+        std::all_of(sky.texels.begin(), sky.texels.end(), [](float v) { return std::isfinite(v) && v > 0.0f && v < 65504.0f; }));
     const auto texel = [&](uint32_t x, uint32_t y) { return &sky.texels[(size_t{y} * width + x) * 4]; };
 
     // The brightest texel is the sun: 30 degrees up (row height / 3 - 0.5), at column width / 4.

@@ -45,37 +45,42 @@ protected:
     }
 
     void addFill(const std::string& pass, const std::string& target, const Fill& fill) {
-        graph->addPass(pass, PassQueue::Compute,
-                       [&](PassBuilder& b) { b.createImage(target, {ImageSize::relative(1.0f), kFormat}, ResourceUse::StorageWrite); },
-                       [this, target, fill](PassContext& ctx) {
-                           fillPipeline.dispatch(ctx.cmd(), ctx.descriptors(), {ctx.storageImage("target", target)}, fill,
-                                                 ctx.outputExtent().width, ctx.outputExtent().height);
-                       });
+        graph->addPass(
+            pass, PassQueue::Compute,
+            [&](PassBuilder& b) {
+                b.createImage(target, {ImageSize::relative(1.0f), kFormat}, ResourceUse::StorageWrite);
+            },
+            [this, target, fill](PassContext& ctx) {
+                fillPipeline.dispatch(ctx.cmd(), ctx.descriptors(), {ctx.storageImage("target", target)}, fill,
+                                      ctx.outputExtent().width, ctx.outputExtent().height);
+            });
     }
-    void addCombine(const std::string& pass, const std::string& first, const std::string& second,
-                    const std::string& result, float factor, bool sampledSecond = false) {
-        graph->addPass(pass, PassQueue::Compute,
-                       [&](PassBuilder& b) {
-                           b.read(first, ResourceUse::StorageRead);
-                           b.read(second, sampledSecond ? ResourceUse::SampledRead : ResourceUse::StorageRead);
-                           b.createImage(result, {ImageSize::relative(1.0f), kFormat}, ResourceUse::StorageWrite);
-                       },
-                       [=, this](PassContext& ctx) {
-                           const ComputePipeline& pipeline = sampledSecond ? combineSampledPipeline : combinePipeline;
-                           pipeline.dispatch(ctx.cmd(), ctx.descriptors(),
-                                             {ctx.storageImage("first", first),
-                                              sampledSecond ? ctx.sampledImage("second", second, sampler.handle())
-                                                            : ctx.storageImage("second", second),
-                                              ctx.storageImage("result", result)},
-                                             factor, ctx.outputExtent().width, ctx.outputExtent().height);
-                       });
+    void addCombine(const std::string& pass, const std::string& first, const std::string& second, const std::string& result,
+                    float factor, bool sampledSecond = false) {
+        graph->addPass(
+            pass, PassQueue::Compute,
+            [&](PassBuilder& b) {
+                b.read(first, ResourceUse::StorageRead);
+                b.read(second, sampledSecond ? ResourceUse::SampledRead : ResourceUse::StorageRead);
+                b.createImage(result, {ImageSize::relative(1.0f), kFormat}, ResourceUse::StorageWrite);
+            },
+            [=, this](PassContext& ctx) {
+                const ComputePipeline& pipeline = sampledSecond ? combineSampledPipeline : combinePipeline;
+                pipeline.dispatch(
+                    ctx.cmd(), ctx.descriptors(),
+                    {ctx.storageImage("first", first),
+                     sampledSecond ? ctx.sampledImage("second", second, sampler.handle()) : ctx.storageImage("second", second),
+                     ctx.storageImage("result", result)},
+                    factor, ctx.outputExtent().width, ctx.outputExtent().height);
+            });
     }
     void addAccumulate(const std::string& pass, const std::string& input, const std::string& output, float factor) {
-        graph->addPass(pass, PassQueue::Compute, [&](PassBuilder& b) { b.modify(input, output); },
-                       [=, this](PassContext& ctx) {
-                           accumulatePipeline.dispatch(ctx.cmd(), ctx.descriptors(), {ctx.storageImage("value", output)},
-                                                       factor, ctx.outputExtent().width, ctx.outputExtent().height);
-                       });
+        graph->addPass(
+            pass, PassQueue::Compute, [&](PassBuilder& b) { b.modify(input, output); },
+            [=, this](PassContext& ctx) {
+                accumulatePipeline.dispatch(ctx.cmd(), ctx.descriptors(), {ctx.storageImage("value", output)}, factor,
+                                            ctx.outputExtent().width, ctx.outputExtent().height);
+            });
     }
 
     std::vector<float> readOutput(const std::string& name) {
@@ -142,29 +147,32 @@ TEST_F(GraphTest, RasterThenComputeTransitionsLayouts) {
     GraphicsPipelineDesc desc{vertex, fragment, {}, {}, {kFormat}, VK_FORMAT_UNDEFINED, VK_CULL_MODE_NONE, false, "raster"};
     GraphicsPipeline raster(context(), desc);
     const float k = scale;
-    graph->addPass("raster", PassQueue::Graphics,
-                   [&](PassBuilder& b) { b.createImage("color", {ImageSize::relative(1.0f), kFormat}, ResourceUse::ColorAttachment); },
-                   [&](PassContext& ctx) {
-                       VkRenderingAttachmentInfo attachment{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
-                       attachment.imageView = ctx.image("color").view();
-                       attachment.imageLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
-                       attachment.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
-                       attachment.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
-                       VkRenderingInfo rendering{VK_STRUCTURE_TYPE_RENDERING_INFO};
-                       rendering.renderArea = {{0, 0}, {width, height}};
-                       rendering.layerCount = 1;
-                       rendering.colorAttachmentCount = 1;
-                       rendering.pColorAttachments = &attachment;
-                       vkCmdBeginRendering(ctx.cmd(), &rendering);
-                       vkCmdBindPipeline(ctx.cmd(), VK_PIPELINE_BIND_POINT_GRAPHICS, raster.handle());
-                       VkViewport viewport{0, 0, float(width), float(height), 0, 1};
-                       VkRect2D scissor{{0, 0}, {width, height}};
-                       vkCmdSetViewport(ctx.cmd(), 0, 1, &viewport);
-                       vkCmdSetScissor(ctx.cmd(), 0, 1, &scissor);
-                       raster.layout().pushConstants(ctx.cmd(), &k, sizeof k);
-                       vkCmdDraw(ctx.cmd(), 3, 1, 0, 0);
-                       vkCmdEndRendering(ctx.cmd());
-                   });
+    graph->addPass(
+        "raster", PassQueue::Graphics,
+        [&](PassBuilder& b) {
+            b.createImage("color", {ImageSize::relative(1.0f), kFormat}, ResourceUse::ColorAttachment);
+        },
+        [&](PassContext& ctx) {
+            VkRenderingAttachmentInfo attachment{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
+            attachment.imageView = ctx.image("color").view();
+            attachment.imageLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+            attachment.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
+            attachment.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
+            VkRenderingInfo rendering{VK_STRUCTURE_TYPE_RENDERING_INFO};
+            rendering.renderArea = {{0, 0}, {width, height}};
+            rendering.layerCount = 1;
+            rendering.colorAttachmentCount = 1;
+            rendering.pColorAttachments = &attachment;
+            vkCmdBeginRendering(ctx.cmd(), &rendering);
+            vkCmdBindPipeline(ctx.cmd(), VK_PIPELINE_BIND_POINT_GRAPHICS, raster.handle());
+            VkViewport viewport{0, 0, float(width), float(height), 0, 1};
+            VkRect2D scissor{{0, 0}, {width, height}};
+            vkCmdSetViewport(ctx.cmd(), 0, 1, &viewport);
+            vkCmdSetScissor(ctx.cmd(), 0, 1, &scissor);
+            raster.layout().pushConstants(ctx.cmd(), &k, sizeof k);
+            vkCmdDraw(ctx.cmd(), 3, 1, 0, 0);
+            vkCmdEndRendering(ctx.cmd());
+        });
     addFill("fill", "a", fillA);
     addCombine("sample", "a", "color", "sampled", 1.0f, /*sampledSecond=*/true);
     addCombine("load", "sampled", "color", "result", scale);  // color again, now as a storage image
@@ -235,9 +243,7 @@ TEST_F(GraphTest, CullsWhatNoOutputNeedsAndOrdersByDependencies) {
     EXPECT_NE(dot.find("unused\\n(culled)"), std::string::npos) << dot;
     EXPECT_NE(dot.find("\"res:a\" -> \"pass:combine\""), std::string::npos) << dot;
     graph->executeAndWait();
-    expectImage("result", [&](int x, int y, int c) {
-        return fillA.at(x, y, c) * scale + fillB.at(x, y, c) + fillA.at(x, y, c);
-    });
+    expectImage("result", [&](int x, int y, int c) { return fillA.at(x, y, c) * scale + fillB.at(x, y, c) + fillA.at(x, y, c); });
 }
 
 std::string compileError(RenderGraph& graph) {
@@ -270,11 +276,12 @@ TEST_F(GraphTest, DeclarationErrorsNameThePassAndTheResource) {
         << compileError(*graph);
 
     graph->clear();
-    graph->addPass("depthAsColor", PassQueue::Graphics,
-                   [](PassBuilder& b) {
-                       b.createImage("d", {ImageSize::relative(1.0f), VK_FORMAT_D32_SFLOAT}, ResourceUse::ColorAttachment);
-                   },
-                   nullptr);
+    graph->addPass(
+        "depthAsColor", PassQueue::Graphics,
+        [](PassBuilder& b) {
+            b.createImage("d", {ImageSize::relative(1.0f), VK_FORMAT_D32_SFLOAT}, ResourceUse::ColorAttachment);
+        },
+        nullptr);
     graph->markOutput("d");
     EXPECT_NE(compileError(*graph).find("pass 'depthAsColor' uses 'd' as color attachment"), std::string::npos)
         << compileError(*graph);
@@ -286,13 +293,14 @@ TEST_F(GraphTest, DeclarationErrorsNameThePassAndTheResource) {
 }
 
 TEST_F(GraphTest, StorageFormatMismatchWithTheShaderIsReported) {
-    graph->addPass("wrongFormat", PassQueue::Compute,
-                   [](PassBuilder& b) {
-                       b.createImage("x", {ImageSize::relative(1.0f), VK_FORMAT_R16G16B16A16_SFLOAT}, ResourceUse::StorageWrite);
-                   },
-                   [this](PassContext& ctx) {
-                       fillPipeline.dispatch(ctx.cmd(), ctx.descriptors(), {ctx.storageImage("target", "x")}, fillA, 1, 1);
-                   });
+    graph->addPass(
+        "wrongFormat", PassQueue::Compute,
+        [](PassBuilder& b) {
+            b.createImage("x", {ImageSize::relative(1.0f), VK_FORMAT_R16G16B16A16_SFLOAT}, ResourceUse::StorageWrite);
+        },
+        [this](PassContext& ctx) {
+            fillPipeline.dispatch(ctx.cmd(), ctx.descriptors(), {ctx.storageImage("target", "x")}, fillA, 1, 1);
+        });
     graph->markOutput("x");
     try {
         graph->executeAndWait();

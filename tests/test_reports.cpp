@@ -174,8 +174,8 @@ TEST(FitLine, RejectsDegenerateInput) {
 
 // Passes back to back on the GPU with random gaps, frames one after another.
 lw::ProfileCapture randomCapture(std::mt19937_64& rng) {
-    std::vector<std::string> names = {"gbuffer",      "curvature, view space", "warp \"lights\"", "shade",
-                                      "tone_map",     "bloom",                 "present"};
+    std::vector<std::string> names = {"gbuffer", "curvature, view space", "warp \"lights\"", "shade", "tone_map", "bloom",
+                                      "present"};
     std::shuffle(names.begin(), names.end(), rng);
     names.resize(1 + rng() % names.size());
     std::uniform_real_distribution<double> duration(0.01, 3.0), gap(0.0, 0.05);

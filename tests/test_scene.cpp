@@ -16,9 +16,9 @@
 #include <string>
 #include <vector>
 
+#include <gtest/gtest.h>
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/quaternion.hpp>
-#include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
 #include "gpu_test.hpp"
@@ -53,8 +53,8 @@ std::string base64(const std::vector<uint8_t>& bytes) {
     std::string text;
     for (size_t i = 0; i < bytes.size(); i += 3) {
         const size_t count = std::min<size_t>(3, bytes.size() - i);
-        const uint32_t chunk = uint32_t(bytes[i]) << 16 | (count > 1 ? uint32_t(bytes[i + 1]) << 8 : 0u) |
-                               (count > 2 ? uint32_t(bytes[i + 2]) : 0u);
+        const uint32_t chunk =
+            uint32_t(bytes[i]) << 16 | (count > 1 ? uint32_t(bytes[i + 1]) << 8 : 0u) | (count > 2 ? uint32_t(bytes[i + 2]) : 0u);
         text += alphabet[chunk >> 18 & 63];
         text += alphabet[chunk >> 12 & 63];
         text += count > 1 ? alphabet[chunk >> 6 & 63] : '=';
@@ -84,8 +84,8 @@ std::vector<uint8_t> encodePng(uint32_t width, uint32_t height, const std::vecto
     std::vector<uint8_t> zlib{0x78, 0x01};
     for (size_t at = 0; at < raw.size(); at += 65535) {
         const uint16_t length = uint16_t(std::min<size_t>(65535, raw.size() - at));
-        zlib.insert(zlib.end(), {uint8_t(at + length == raw.size()), uint8_t(length), uint8_t(length >> 8),
-                                 uint8_t(~length), uint8_t(~length >> 8)});
+        zlib.insert(zlib.end(), {uint8_t(at + length == raw.size()), uint8_t(length), uint8_t(length >> 8), uint8_t(~length),
+                                 uint8_t(~length >> 8)});
         zlib.insert(zlib.end(), raw.begin() + at, raw.begin() + at + length);
     }
     uint32_t a = 1, b = 0;
@@ -111,9 +111,13 @@ std::vector<uint8_t> encodePng(uint32_t width, uint32_t height, const std::vecto
 
 // A glTF document with one binary buffer, built up accessor by accessor.
 struct GltfModel {
-    json doc = {{"asset", {{"version", "2.0"}}}, {"scene", 0}, {"scenes", {{{"nodes", {0}}}}},
-                {"nodes", {{{"mesh", 0}}}}, {"meshes", {{{"name", "shape"}, {"primitives", json::array()}}}},
-                {"bufferViews", json::array()}, {"accessors", json::array()}};
+    json doc = {{"asset", {{"version", "2.0"}}},
+                {"scene", 0},
+                {"scenes", {{{"nodes", {0}}}}},
+                {"nodes", {{{"mesh", 0}}}},
+                {"meshes", {{{"name", "shape"}, {"primitives", json::array()}}}},
+                {"bufferViews", json::array()},
+                {"accessors", json::array()}};
     std::vector<uint8_t> bin;
 
     int addView(const void* data, size_t size) {
@@ -127,8 +131,8 @@ struct GltfModel {
     template <typename T>
     int addAccessor(const std::vector<T>& values, int componentType, const char* type, size_t components) {
         const int view = addView(values.data(), values.size() * sizeof(T));
-        doc["accessors"].push_back({{"bufferView", view}, {"componentType", componentType},
-                                    {"count", values.size() / components}, {"type", type}});
+        doc["accessors"].push_back(
+            {{"bufferView", view}, {"componentType", componentType}, {"count", values.size() / components}, {"type", type}});
         return int(doc["accessors"].size()) - 1;
     }
     json& primitive(size_t index = 0) { return doc["meshes"][0]["primitives"][index]; }
@@ -186,9 +190,11 @@ GltfModel octahedron(int indexComponentType = kUnsignedShort, bool withNormals =
     if (withNormals) attributes["NORMAL"] = model.addAccessor(flatten(kOctahedronPositions), kFloat, "VEC3", 3);
     int indices;
     if (indexComponentType == kUnsignedByte) {
-        indices = model.addAccessor(std::vector<uint8_t>(kOctahedronIndices.begin(), kOctahedronIndices.end()), kUnsignedByte, "SCALAR", 1);
+        indices = model.addAccessor(std::vector<uint8_t>(kOctahedronIndices.begin(), kOctahedronIndices.end()), kUnsignedByte,
+                                    "SCALAR", 1);
     } else if (indexComponentType == kUnsignedShort) {
-        indices = model.addAccessor(std::vector<uint16_t>(kOctahedronIndices.begin(), kOctahedronIndices.end()), kUnsignedShort, "SCALAR", 1);
+        indices = model.addAccessor(std::vector<uint16_t>(kOctahedronIndices.begin(), kOctahedronIndices.end()), kUnsignedShort,
+                                    "SCALAR", 1);
     } else {
         indices = model.addAccessor(kOctahedronIndices, kUnsignedInt, "SCALAR", 1);
     }
@@ -224,8 +230,8 @@ TEST(SceneAssets, EveryModelLoadsWithItsTriangleCount) {
     const fs::path folder = std::string(LIGHTWARP_SOURCE_DIR) + "/../shared/assets/models";
     if (!fs::is_directory(folder)) GTEST_SKIP() << "no shared assets at " << folder;
     const std::vector<std::pair<std::string, size_t>> models{
-        {"bunny.glb", 69451},      {"armadillo.glb", 86482}, {"dragon.glb", 100000}, {"nefertiti.glb", 99938},
-        {"teapot.glb", 6320},      {"max-planck.glb", 10540}, {"venus.gltf", 31398}, {"suzanne.gltf", 15744}};
+        {"bunny.glb", 69451}, {"armadillo.glb", 86482},  {"dragon.glb", 100000}, {"nefertiti.glb", 99938},
+        {"teapot.glb", 6320}, {"max-planck.glb", 10540}, {"venus.gltf", 31398},  {"suzanne.gltf", 15744}};
     for (const auto& [name, triangles] : models) {
         SCOPED_TRACE(name);
         const lw::Scene scene = lw::loadGltf(folder / name);
@@ -236,9 +242,8 @@ TEST(SceneAssets, EveryModelLoadsWithItsTriangleCount) {
             ASSERT_LT(mesh.material, scene.materials.size());
             for (const lw::Vertex& vertex : mesh.vertices) farthest = std::max(farthest, glm::length(vertex.position));
         }
-        std::printf("%s: %zu triangles, farthest vertex %.4f from the origin, bounds center (%.3f, %.3f, %.3f)\n",
-                    name.c_str(), scene.triangleCount(), farthest, scene.bounds.center().x, scene.bounds.center().y,
-                    scene.bounds.center().z);
+        std::printf("%s: %zu triangles, farthest vertex %.4f from the origin, bounds center (%.3f, %.3f, %.3f)\n", name.c_str(),
+                    scene.triangleCount(), farthest, scene.bounds.center().x, scene.bounds.center().y, scene.bounds.center().z);
         EXPECT_GE(scene.bounds.radius(), 0.99f * farthest - glm::length(scene.bounds.center()));
         // The README's conversion (centered, bounding radius 1) covers the GLB files; the
         // two .gltf files are kept as their source shipped them.
@@ -565,8 +570,8 @@ TEST_F(SceneMalformed, StructuralAttacksAndLimits) {
     expectLoadError(glb(cycle, "node-cycle.glb"), "reached twice");
 
     GltfModel deep = octahedron();
-    std::string nested = "{\"asset\":{\"version\":\"2.0\",\"extras\":" + std::string(100000, '[') +
-                         std::string(100000, ']') + "}}";
+    std::string nested =
+        "{\"asset\":{\"version\":\"2.0\",\"extras\":" + std::string(100000, '[') + std::string(100000, ']') + "}}";
     std::ofstream(dir_ / "deep.gltf") << nested;
     expectLoadError(dir_ / "deep.gltf", "nesting");
 
@@ -621,8 +626,7 @@ TEST_F(SceneMalformed, RandomCorruptionNeverCrashes) {
     std::mt19937 random(seed);
     GltfModel model = octahedron();
     model.doc["accessors"].push_back(model.doc["accessors"][0]);
-    model.primitive()["attributes"]["TEXCOORD_0"] =
-        model.addAccessor(std::vector<float>(12, 0.5f), kFloat, "VEC2", 2);
+    model.primitive()["attributes"]["TEXCOORD_0"] = model.addAccessor(std::vector<float>(12, 0.5f), kFloat, "VEC2", 2);
     const std::vector<uint8_t> bytes = readBytes(glb(model, "fuzz-source.glb"));
     uint32_t jsonLength;
     std::memcpy(&jsonLength, bytes.data() + 12, 4);
@@ -733,7 +737,8 @@ TEST(SceneProcedural, AnalyticNormalsMatchTheTessellation) {
             worst = std::max(worst, angle);
             sum += angle;
         }
-        std::printf("%s: analytic vs tessellated normals: mean %.3f, worst %.3f degrees\n", name.c_str(), sum / double(analytic.size()), worst);
+        std::printf("%s: analytic vs tessellated normals: mean %.3f, worst %.3f degrees\n", name.c_str(),
+                    sum / double(analytic.size()), worst);
         EXPECT_LT(sum / double(analytic.size()), 0.5);
         EXPECT_LT(worst, name == "bumpy" ? 2.5 : 1.0);
     }
@@ -765,7 +770,8 @@ TEST(Camera, FramingKeepsTheWholeBoundingSphereInView) {
     for (int round = 0; round < 50; ++round) {
         lw::Bounds bounds;
         const glm::vec3 center(5.0f * uniform(random), 5.0f * uniform(random), 5.0f * uniform(random));
-        const glm::vec3 half(0.1f + std::abs(uniform(random)), 0.1f + std::abs(uniform(random)), 0.1f + std::abs(uniform(random)));
+        const glm::vec3 half(0.1f + std::abs(uniform(random)), 0.1f + std::abs(uniform(random)),
+                             0.1f + std::abs(uniform(random)));
         bounds.min = center - half;
         bounds.max = center + half;
         for (const auto projection : {lw::Camera::Projection::Perspective, lw::Camera::Projection::Orthographic}) {

@@ -20,9 +20,7 @@ std::string compileError(ShaderCompiler& compiler, const fs::path& shader) {
     return "";
 }
 
-void writeText(const fs::path& path, const std::string& text) {
-    std::ofstream(path) << text;
-}
+void writeText(const fs::path& path, const std::string& text) { std::ofstream(path) << text; }
 
 TEST(ShaderCompiler, ErrorInIncludedFileNamesThatFileAndLine) {
     ShaderCompiler& compiler = test::shaderCompiler();

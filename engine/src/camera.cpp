@@ -62,8 +62,7 @@ void applyOverrides(Camera& camera, const CameraOverrides& overrides) {
 
 glm::vec3 parseVec3(std::string_view text, std::string_view what) {
     const auto fail = [&] {
-        return Error(std::string(what) + ": expected three comma-separated numbers \"x,y,z\", got '" +
-                     std::string(text) + "'");
+        return Error(std::string(what) + ": expected three comma-separated numbers \"x,y,z\", got '" + std::string(text) + "'");
     };
     glm::vec3 value;
     const char* at = text.data();

@@ -159,8 +159,8 @@ PhysicalDeviceSummary summarize(VkPhysicalDevice device, uint32_t index) {
 }  // namespace
 
 std::string versionString(uint32_t apiVersion) {
-    return std::to_string(VK_API_VERSION_MAJOR(apiVersion)) + "." + std::to_string(VK_API_VERSION_MINOR(apiVersion)) +
-           "." + std::to_string(VK_API_VERSION_PATCH(apiVersion));
+    return std::to_string(VK_API_VERSION_MAJOR(apiVersion)) + "." + std::to_string(VK_API_VERSION_MINOR(apiVersion)) + "." +
+           std::to_string(VK_API_VERSION_PATCH(apiVersion));
 }
 
 std::vector<PhysicalDeviceSummary> Context::listDevices() {
@@ -263,8 +263,7 @@ void Context::createInstance(const ContextOptions& options) {
     VkDebugUtilsMessengerCreateInfoEXT messengerInfo{VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT};
     messengerInfo.messageSeverity =
         VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT;
-    messengerInfo.messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT |
-                                VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT |
+    messengerInfo.messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT |
                                 VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT;
     messengerInfo.pfnUserCallback = &Context::debugCallback;
     messengerInfo.pUserData = this;
@@ -306,8 +305,7 @@ void Context::pickPhysicalDevice(const std::string& requested) {
         for (uint32_t i = 0; i < devices.size(); ++i) {
             PhysicalDeviceSummary summary = summarize(devices[i], i);
             if (wanted != std::to_string(i) && lowercase(summary.name).find(wanted) == std::string::npos) continue;
-            if (!summary.meetsRequirements)
-                throw Error("device '" + summary.name + "' lacks " + summary.missingRequirement);
+            if (!summary.meetsRequirements) throw Error("device '" + summary.name + "' lacks " + summary.missingRequirement);
             physicalDevice_ = devices[i];
             return;
         }
@@ -362,12 +360,12 @@ void Context::createDevice() {
 }
 
 void Context::loadDebugFunctions() {
-    setObjectName_ = reinterpret_cast<PFN_vkSetDebugUtilsObjectNameEXT>(
-        vkGetInstanceProcAddr(instance_, "vkSetDebugUtilsObjectNameEXT"));
-    cmdBeginLabel_ = reinterpret_cast<PFN_vkCmdBeginDebugUtilsLabelEXT>(
-        vkGetInstanceProcAddr(instance_, "vkCmdBeginDebugUtilsLabelEXT"));
-    cmdEndLabel_ = reinterpret_cast<PFN_vkCmdEndDebugUtilsLabelEXT>(
-        vkGetInstanceProcAddr(instance_, "vkCmdEndDebugUtilsLabelEXT"));
+    setObjectName_ =
+        reinterpret_cast<PFN_vkSetDebugUtilsObjectNameEXT>(vkGetInstanceProcAddr(instance_, "vkSetDebugUtilsObjectNameEXT"));
+    cmdBeginLabel_ =
+        reinterpret_cast<PFN_vkCmdBeginDebugUtilsLabelEXT>(vkGetInstanceProcAddr(instance_, "vkCmdBeginDebugUtilsLabelEXT"));
+    cmdEndLabel_ =
+        reinterpret_cast<PFN_vkCmdEndDebugUtilsLabelEXT>(vkGetInstanceProcAddr(instance_, "vkCmdEndDebugUtilsLabelEXT"));
 }
 
 void Context::readDeviceProperties() {
@@ -381,8 +379,7 @@ void Context::readDeviceProperties() {
     timestampValidBits_ = queueFamily_ < count ? families[queueFamily_].timestampValidBits : 0;
 }
 
-uint32_t Context::findMemoryType(uint32_t typeBits, VkMemoryPropertyFlags required,
-                                 VkMemoryPropertyFlags preferred) const {
+uint32_t Context::findMemoryType(uint32_t typeBits, VkMemoryPropertyFlags required, VkMemoryPropertyFlags preferred) const {
     std::optional<uint32_t> fallback;
     for (uint32_t i = 0; i < memoryProperties_.memoryTypeCount; ++i) {
         if (!(typeBits & (1u << i))) continue;
@@ -472,8 +469,7 @@ void Context::onValidationMessage(const char* message) {
     if (validationListener_) validationListener_(message);
 }
 
-VKAPI_ATTR VkBool32 VKAPI_CALL Context::debugCallback(VkDebugUtilsMessageSeverityFlagBitsEXT,
-                                                      VkDebugUtilsMessageTypeFlagsEXT,
+VKAPI_ATTR VkBool32 VKAPI_CALL Context::debugCallback(VkDebugUtilsMessageSeverityFlagBitsEXT, VkDebugUtilsMessageTypeFlagsEXT,
                                                       const VkDebugUtilsMessengerCallbackDataEXT* data, void* user) {
     static_cast<Context*>(user)->onValidationMessage(data && data->pMessage ? data->pMessage : "(no message)");
     return VK_FALSE;

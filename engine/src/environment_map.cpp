@@ -19,8 +19,8 @@ uint64_t nextId() {
 }
 
 constexpr float kLargestHalf = 65504.0f;
-constexpr VkImageUsageFlags kUsage = VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_STORAGE_BIT |
-                                     VK_IMAGE_USAGE_TRANSFER_SRC_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT;
+constexpr VkImageUsageFlags kUsage =
+    VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT;
 
 constexpr ImageAccessState kMipWritten{VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT,
                                        VK_IMAGE_LAYOUT_GENERAL};
@@ -77,8 +77,7 @@ std::unique_ptr<EnvironmentMap> EnvironmentMap::load(const Context& context, Sha
     return std::make_unique<EnvironmentMap>(context, compiler, loadImageRGBA32F(file), file.string());
 }
 
-std::unique_ptr<EnvironmentMap> EnvironmentMap::proceduralSky(const Context& context, ShaderCompiler& compiler,
-                                                              uint32_t width) {
+std::unique_ptr<EnvironmentMap> EnvironmentMap::proceduralSky(const Context& context, ShaderCompiler& compiler, uint32_t width) {
     return std::make_unique<EnvironmentMap>(context, compiler, makeProceduralSky(width, width / 2), "procedural sky");
 }
 

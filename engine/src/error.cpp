@@ -5,8 +5,7 @@ namespace lw {
 const char* resultName(VkResult result) {
     switch (result) {
 #define LW_RESULT_CASE(name) \
-    case name:               \
-        return #name;
+    case name: return #name;
         LW_RESULT_CASE(VK_SUCCESS)
         LW_RESULT_CASE(VK_NOT_READY)
         LW_RESULT_CASE(VK_TIMEOUT)
@@ -28,8 +27,7 @@ const char* resultName(VkResult result) {
         LW_RESULT_CASE(VK_SUBOPTIMAL_KHR)
         LW_RESULT_CASE(VK_ERROR_OUT_OF_DATE_KHR)
 #undef LW_RESULT_CASE
-        default:
-            return "VK_ERROR_UNKNOWN";
+        default: return "VK_ERROR_UNKNOWN";
     }
 }
 

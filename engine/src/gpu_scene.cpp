@@ -13,8 +13,7 @@ static_assert(sizeof(Vertex) == 32, "the vertex buffer holds lw::Vertex records 
 
 namespace {
 
-Buffer deviceBuffer(const Context& context, std::span<const std::byte> bytes, VkBufferUsageFlags usage,
-                    const std::string& name) {
+Buffer deviceBuffer(const Context& context, std::span<const std::byte> bytes, VkBufferUsageFlags usage, const std::string& name) {
     Buffer buffer(context, {bytes.size(), usage | VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryLocation::Device}, name);
     uploadBuffer(context, buffer, bytes);
     return buffer;
@@ -24,10 +23,10 @@ Image srgbTexture(const Context& context, const TextureRGBA8& texture, const std
     if (texture.width == 0 || texture.height == 0 || texture.texels.size() != size_t(texture.width) * texture.height * 4)
         throw Error(name + ": " + std::to_string(texture.width) + "x" + std::to_string(texture.height) + " with " +
                     std::to_string(texture.texels.size()) + " bytes of texels");
-    Image image(context,
-                {texture.width, texture.height, VK_FORMAT_R8G8B8A8_SRGB,
-                 VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT, 1},
-                name);
+    Image image(
+        context,
+        {texture.width, texture.height, VK_FORMAT_R8G8B8A8_SRGB, VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT, 1},
+        name);
     uploadImage(context, image, std::as_bytes(std::span(texture.texels)), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
     return image;
 }
@@ -43,15 +42,14 @@ VkSamplerAddressMode addressMode(TextureWrap wrap) {
 
 }  // namespace
 
-GpuScene::GpuScene(const Context& context, const Scene& scene)
-    : bounds_(scene.bounds) {
+GpuScene::GpuScene(const Context& context, const Scene& scene) : bounds_(scene.bounds) {
     std::vector<Vertex> vertices;
     std::vector<uint32_t> indices;
     for (size_t m = 0; m < scene.meshes.size(); ++m) {
         const Mesh& mesh = scene.meshes[m];
         if (mesh.material >= scene.materials.size())
-            throw Error("scene mesh " + std::to_string(m) + ": material " + std::to_string(mesh.material) +
-                        " of " + std::to_string(scene.materials.size()));
+            throw Error("scene mesh " + std::to_string(m) + ": material " + std::to_string(mesh.material) + " of " +
+                        std::to_string(scene.materials.size()));
         if (mesh.indices.empty()) continue;
         draws_.push_back({uint32_t(indices.size()), uint32_t(mesh.indices.size()), int32_t(vertices.size()), mesh.material,
                           scene.materials[mesh.material].doubleSided});

@@ -43,17 +43,15 @@ Transfer transferOf(const OIIO::ImageSpec& spec) {
     return spec.format.is_floating_point() ? Transfer::Linear : Transfer::Srgb;
 }
 
-float srgbToLinear(float value) {
-    return value <= 0.04045f ? value / 12.92f : std::pow((value + 0.055f) / 1.055f, 2.4f);
-}
+float srgbToLinear(float value) { return value <= 0.04045f ? value / 12.92f : std::pow((value + 0.055f) / 1.055f, 2.4f); }
 
 void checkLimits(const OIIO::ImageSpec& spec, const ImageLoadLimits& limits, const std::filesystem::path& path) {
     const std::string size = std::to_string(spec.width) + " x " + std::to_string(spec.height);
     if (spec.width <= 0 || spec.height <= 0) throwLoadError(path, "empty image (" + size + ")");
     if (spec.depth != 1 || spec.deep) throwLoadError(path, "volume and deep images are not supported");
     if (static_cast<uint64_t>(spec.width) > limits.maxWidth || static_cast<uint64_t>(spec.height) > limits.maxHeight)
-        throwLoadError(path, size + " exceeds the limit of " + std::to_string(limits.maxWidth) + " x " +
-                                 std::to_string(limits.maxHeight));
+        throwLoadError(
+            path, size + " exceeds the limit of " + std::to_string(limits.maxWidth) + " x " + std::to_string(limits.maxHeight));
     const uint64_t texels = static_cast<uint64_t>(spec.width) * static_cast<uint64_t>(spec.height);
     if (texels > limits.maxTexels)
         throwLoadError(path, size + " has " + std::to_string(texels) + " texels, more than the limit of " +
@@ -79,26 +77,25 @@ FileFormat formatOf(const std::filesystem::path& path) {
     throwWriteError(path, "unknown image format \"" + path.extension().string() + "\" (use .exr, .png, .jpg or .jpeg)");
 }
 
-void checkImageSize(const std::filesystem::path& path, uint32_t width, uint32_t height, uint32_t channels,
-                    size_t valueCount) {
+void checkImageSize(const std::filesystem::path& path, uint32_t width, uint32_t height, uint32_t channels, size_t valueCount) {
     if (width == 0 || height == 0) throwWriteError(path, "empty image");
     if (channels < 1 || channels > 4) throwWriteError(path, std::to_string(channels) + " channels (1 to 4 are supported)");
     const uint64_t expected = uint64_t{width} * height * channels;
     if (valueCount != expected)
         throwWriteError(path, std::to_string(valueCount) + " values for a " + std::to_string(width) + " x " +
-                                  std::to_string(height) + " image of " + std::to_string(channels) +
-                                  " channels (expected " + std::to_string(expected) + ")");
+                                  std::to_string(height) + " image of " + std::to_string(channels) + " channels (expected " +
+                                  std::to_string(expected) + ")");
 }
 
 // data holds width * height pixels of `channels` samples of dataType; a JPEG, which
 // has no alpha, stores only the colour channels of each pixel.
-void writeWithOiio(const std::filesystem::path& path, uint32_t width, uint32_t height, uint32_t channels,
-                   OIIO::TypeDesc dataType, const void* data, OIIO::TypeDesc fileType) {
+void writeWithOiio(const std::filesystem::path& path, uint32_t width, uint32_t height, uint32_t channels, OIIO::TypeDesc dataType,
+                   const void* data, OIIO::TypeDesc fileType) {
     const bool hasAlpha = channels == 2 || channels == 4;
     const uint32_t storedChannels = formatOf(path) == FileFormat::Jpeg && hasAlpha ? channels - 1 : channels;
     OIIO::ImageSpec spec(static_cast<int>(width), static_cast<int>(height), static_cast<int>(storedChannels), fileType);
-    if (storedChannels <= 2) spec.channelnames = storedChannels == 1 ? std::vector<std::string>{"Y"}
-                                                                      : std::vector<std::string>{"Y", "A"};
+    if (storedChannels <= 2)
+        spec.channelnames = storedChannels == 1 ? std::vector<std::string>{"Y"} : std::vector<std::string>{"Y", "A"};
     spec.alpha_channel = storedChannels == 2 || storedChannels == 4 ? static_cast<int>(storedChannels) - 1 : -1;
     // Store the samples as given; OpenImageIO would otherwise divide PNG colour by alpha.
     spec.attribute("oiio:UnassociatedAlpha", 1);
@@ -107,8 +104,7 @@ void writeWithOiio(const std::filesystem::path& path, uint32_t width, uint32_t h
     writeFileAtomically(path, [&](const std::filesystem::path& temporaryPath) {
         std::unique_ptr<OIIO::ImageOutput> output = OIIO::ImageOutput::create(temporaryPath.string());
         if (!output) throwWriteError(path, oneLine(OIIO::geterror()));
-        if (!output->open(temporaryPath.string(), spec) || !output->write_image(dataType, data, pixelStride) ||
-            !output->close())
+        if (!output->open(temporaryPath.string(), spec) || !output->write_image(dataType, data, pixelStride) || !output->close())
             throwWriteError(path, oneLine(output->geterror()));
     });
 }
@@ -136,12 +132,9 @@ ImageRGBA32F loadImageRGBA32F(const std::filesystem::path& path, const ImageLoad
     const float gamma = spec.get_float_attribute("oiio:Gamma", 2.2f);
     const auto toLinear = [&](float value) {
         switch (transfer) {
-            case Transfer::Srgb:
-                return srgbToLinear(value);
-            case Transfer::Gamma:
-                return std::pow(std::max(value, 0.0f), gamma);
-            case Transfer::Linear:
-                break;
+            case Transfer::Srgb: return srgbToLinear(value);
+            case Transfer::Gamma: return std::pow(std::max(value, 0.0f), gamma);
+            case Transfer::Linear: break;
         }
         return value;
     };

@@ -71,7 +71,8 @@ nlohmann::json checked(const ParamInfo& info, const nlohmann::json& value, std::
             if (value.is_boolean()) return value;
             break;
         case ParamType::Int:
-            if (value.is_number_integer() || (value.is_number_float() && std::floor(value.get<double>()) == value.get<double>())) {
+            if (value.is_number_integer() ||
+                (value.is_number_float() && std::floor(value.get<double>()) == value.get<double>())) {
                 const double x = value.get<double>();
                 if (!inRange(x)) return {};
                 return static_cast<int64_t>(x);
@@ -85,7 +86,8 @@ nlohmann::json checked(const ParamInfo& info, const nlohmann::json& value, std::
             break;
         case ParamType::Enum:
             if (value.is_string()) {
-                if (std::find(info.choices.begin(), info.choices.end(), value.get<std::string>()) != info.choices.end()) return value;
+                if (std::find(info.choices.begin(), info.choices.end(), value.get<std::string>()) != info.choices.end())
+                    return value;
                 std::string choices;
                 for (const auto& choice : info.choices) choices += (choices.empty() ? "" : "|") + choice;
                 error = "is not one of " + choices;
@@ -93,12 +95,12 @@ nlohmann::json checked(const ParamInfo& info, const nlohmann::json& value, std::
             }
             break;
         case ParamType::Vec3:
-            if (value.is_array() && value.size() == 3 &&
-                std::all_of(value.begin(), value.end(), [](const nlohmann::json& v) { return v.is_number() && std::isfinite(v.get<double>()); }))
+            if (value.is_array() && value.size() == 3 && std::all_of(value.begin(), value.end(), [](const nlohmann::json& v) {
+                    return v.is_number() && std::isfinite(v.get<double>());
+                }))
                 return value;
             break;
-        case ParamType::Json:
-            return value;
+        case ParamType::Json: return value;
     }
     error = "must be " + std::string(info.type == ParamType::Vec3 ? "an array of 3 numbers" : paramTypeName(info.type));
     return {};
@@ -113,8 +115,7 @@ bool Node::setParam(const std::string& name, const nlohmann::json& value) {
     if (!info) {
         std::string known;
         for (const ParamInfo& p : info_->params) known += (known.empty() ? "" : ", ") + p.name;
-        throw Error(label() + " has no parameter '" + name + "' (parameters: " +
-                    (known.empty() ? "none" : known) + ")");
+        throw Error(label() + " has no parameter '" + name + "' (parameters: " + (known.empty() ? "none" : known) + ")");
     }
     std::string error;
     nlohmann::json canonical = checked(*info, value, error);

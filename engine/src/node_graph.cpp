@@ -71,7 +71,8 @@ std::vector<Node*> NodeGraph::validate(const std::string& source) const {
             std::string known;
             for (const SlotInfo& s : isInput ? info.inputs : info.outputs) known += (known.empty() ? "" : ", ") + s.name;
             throw Error(source + ": node '" + ref.node + "' (" + info.type + ") has no " + (isInput ? "input" : "output") +
-                        " slot '" + ref.slot + "' (" + (isInput ? "inputs" : "outputs") + ": " + (known.empty() ? "none" : known) + ")");
+                        " slot '" + ref.slot + "' (" + (isInput ? "inputs" : "outputs") + ": " +
+                        (known.empty() ? "none" : known) + ")");
         }
         return *slot;
     };
@@ -83,8 +84,7 @@ std::vector<Node*> NodeGraph::validate(const std::string& source) const {
         if (from.kind != to.kind)
             throw Error(source + ": '" + c.from.text() + "' is " + (from.kind == SlotKind::Image ? "an image" : "a buffer") +
                         " but '" + c.to.text() + "' takes " + (to.kind == SlotKind::Image ? "an image" : "a buffer"));
-        if (!connectedInputs.insert(c.to.text()).second)
-            throw Error(source + ": input '" + c.to.text() + "' is connected twice");
+        if (!connectedInputs.insert(c.to.text()).second) throw Error(source + ": input '" + c.to.text() + "' is connected twice");
         dependsOn[c.to.node].insert(c.from.node);
     }
     for (const auto& node : nodes_)

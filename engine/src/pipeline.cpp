@@ -17,8 +17,7 @@ DescriptorResource DescriptorResource::sampledImage(std::string name, VkImageVie
     return {std::move(name), VkDescriptorImageInfo{sampler, view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL}};
 }
 
-DescriptorResource DescriptorResource::buffer(std::string name, VkBuffer buffer, VkDeviceSize offset,
-                                              VkDeviceSize range) {
+DescriptorResource DescriptorResource::buffer(std::string name, VkBuffer buffer, VkDeviceSize offset, VkDeviceSize range) {
     return {std::move(name), VkDescriptorBufferInfo{buffer, offset, range}};
 }
 
@@ -31,12 +30,9 @@ DescriptorArena::~DescriptorArena() {
 VkDescriptorPool DescriptorArena::newPool() {
     constexpr uint32_t kSetsPerPool = 256;
     const VkDescriptorPoolSize sizes[] = {
-        {VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, kSetsPerPool * 4},
-        {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, kSetsPerPool * 4},
-        {VK_DESCRIPTOR_TYPE_SAMPLED_IMAGE, kSetsPerPool},
-        {VK_DESCRIPTOR_TYPE_SAMPLER, kSetsPerPool},
-        {VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, kSetsPerPool * 2},
-        {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, kSetsPerPool * 4},
+        {VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, kSetsPerPool * 4},  {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, kSetsPerPool * 4},
+        {VK_DESCRIPTOR_TYPE_SAMPLED_IMAGE, kSetsPerPool},      {VK_DESCRIPTOR_TYPE_SAMPLER, kSetsPerPool},
+        {VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, kSetsPerPool * 2}, {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, kSetsPerPool * 4},
     };
     VkDescriptorPoolCreateInfo info{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
     info.maxSets = kSetsPerPool;
@@ -112,8 +108,7 @@ PipelineLayout::~PipelineLayout() {
 void PipelineLayout::bindDescriptors(VkCommandBuffer cmd, VkPipelineBindPoint bindPoint, DescriptorArena& arena,
                                      const std::vector<DescriptorResource>& resources) const {
     for (const DescriptorResource& resource : resources)
-        if (!reflection_.find(resource.name))
-            throw Error(name_ + ": the shader has no resource named '" + resource.name + "'");
+        if (!reflection_.find(resource.name)) throw Error(name_ + ": the shader has no resource named '" + resource.name + "'");
     std::vector<VkDescriptorSet> sets(setLayouts_.size());
     std::vector<VkWriteDescriptorSet> writes;
     writes.reserve(reflection_.bindings.size());
@@ -126,11 +121,14 @@ void PipelineLayout::bindDescriptors(VkCommandBuffer cmd, VkPipelineBindPoint bi
         write.dstBinding = binding.binding;
         write.descriptorCount = 1;
         write.descriptorType = binding.type;
-        const bool isBuffer = binding.type == VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER || binding.type == VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+        const bool isBuffer =
+            binding.type == VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER || binding.type == VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
         if (isBuffer != std::holds_alternative<VkDescriptorBufferInfo>(resource->info))
             throw Error(name_ + ": '" + binding.name + "' is a " + (isBuffer ? "buffer" : "image") + " in the shader");
-        if (isBuffer) write.pBufferInfo = &std::get<VkDescriptorBufferInfo>(resource->info);
-        else write.pImageInfo = &std::get<VkDescriptorImageInfo>(resource->info);
+        if (isBuffer)
+            write.pBufferInfo = &std::get<VkDescriptorBufferInfo>(resource->info);
+        else
+            write.pImageInfo = &std::get<VkDescriptorImageInfo>(resource->info);
         if (binding.type == VK_DESCRIPTOR_TYPE_STORAGE_IMAGE && binding.storageFormat != VK_FORMAT_UNDEFINED &&
             resource->format != VK_FORMAT_UNDEFINED && resource->format != binding.storageFormat)
             throw Error(name_ + ": storage image '" + binding.name + "' is " + formatName(binding.storageFormat) +
@@ -195,9 +193,9 @@ ComputePipeline::ComputePipeline(const Context& context, ShaderCompiler& compile
 
 ComputePipeline::~ComputePipeline() { vkDestroyPipeline(context_.device(), pipeline_, nullptr); }
 
-void ComputePipeline::dispatchBytes(VkCommandBuffer cmd, DescriptorArena& arena,
-                                    const std::vector<DescriptorResource>& resources, const void* constants,
-                                    uint32_t constantsSize, uint32_t width, uint32_t height, uint32_t depth) const {
+void ComputePipeline::dispatchBytes(VkCommandBuffer cmd, DescriptorArena& arena, const std::vector<DescriptorResource>& resources,
+                                    const void* constants, uint32_t constantsSize, uint32_t width, uint32_t height,
+                                    uint32_t depth) const {
     // Descriptors first: they validate every resource before anything is recorded.
     layout_.bindDescriptors(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, arena, resources);
     layout_.pushConstants(cmd, constants, constantsSize);
@@ -252,7 +250,8 @@ GraphicsPipeline::GraphicsPipeline(const Context& context, const GraphicsPipelin
     depth.depthCompareOp = VK_COMPARE_OP_LESS;
     std::vector<VkPipelineColorBlendAttachmentState> blends(desc.colorFormats.size());
     for (auto& blend : blends)
-        blend.colorWriteMask = VK_COLOR_COMPONENT_R_BIT | VK_COLOR_COMPONENT_G_BIT | VK_COLOR_COMPONENT_B_BIT | VK_COLOR_COMPONENT_A_BIT;
+        blend.colorWriteMask =
+            VK_COLOR_COMPONENT_R_BIT | VK_COLOR_COMPONENT_G_BIT | VK_COLOR_COMPONENT_B_BIT | VK_COLOR_COMPONENT_A_BIT;
     VkPipelineColorBlendStateCreateInfo blend{VK_STRUCTURE_TYPE_PIPELINE_COLOR_BLEND_STATE_CREATE_INFO};
     blend.attachmentCount = static_cast<uint32_t>(blends.size());
     blend.pAttachments = blends.data();

@@ -127,8 +127,8 @@ Mesh cylinderMesh(float radius, float height) {
         // The top cap runs center to rim, the bottom rim to center, so both face outward.
         const Mesh cap = parametricGrid(256, 4, [=](float u, float v) {
             const float fromCenter = side > 0.0f ? v : 1.0f - v;
-            return Vertex{fromCenter * radius * around(u) + glm::vec3(0.0f, side * halfHeight, 0.0f),
-                          glm::vec3(0.0f, side, 0.0f), {}};
+            return Vertex{
+                fromCenter * radius * around(u) + glm::vec3(0.0f, side * halfHeight, 0.0f), glm::vec3(0.0f, side, 0.0f), {}};
         });
         const uint32_t base = uint32_t(mesh.vertices.size());
         mesh.vertices.insert(mesh.vertices.end(), cap.vertices.begin(), cap.vertices.end());
@@ -171,8 +171,7 @@ Scene defaultComposition() {
     const glm::mat4 pedestal = glm::translate(glm::mat4(1.0f), glm::vec3(0.0f, -0.9f, 0.0f));
     return sceneOf({transformed(bumpyMesh(256, 128), ball, 0), transformed(torusMesh(1.2f, 0.12f, 192, 24), ring, 1),
                     transformed(cylinderMesh(0.3f, 0.6f), pedestal, 2)},
-                   {Material{{0.85f, 0.82f, 0.78f, 1.0f}, -1, 0.0f, 0.4f},
-                    Material{{0.9f, 0.55f, 0.35f, 1.0f}, -1, 0.0f, 0.3f},
+                   {Material{{0.85f, 0.82f, 0.78f, 1.0f}, -1, 0.0f, 0.4f}, Material{{0.9f, 0.55f, 0.35f, 1.0f}, -1, 0.0f, 0.3f},
                     Material{{0.35f, 0.5f, 0.8f, 1.0f}, -1, 0.0f, 0.6f}});
 }
 

@@ -17,8 +17,7 @@ void validate(const ProfileCapture& capture) {
         if (!seen.insert(name).second) throw Error("profile report: pass name \"" + name + "\" appears twice");
     for (size_t f = 0; f < capture.frames.size(); ++f) {
         const FrameTiming& frame = capture.frames[f];
-        if (frame.passGpuMs.size() != capture.passNames.size() ||
-            frame.passGpuStartMs.size() != capture.passNames.size())
+        if (frame.passGpuMs.size() != capture.passNames.size() || frame.passGpuStartMs.size() != capture.passNames.size())
             throw Error("profile report: frame " + std::to_string(f) + " does not have one time per pass (" +
                         std::to_string(capture.passNames.size()) + " passes)");
     }
@@ -66,8 +65,7 @@ nlohmann::ordered_json trackName(int tid, const char* name) {
     return {{"name", "thread_name"}, {"ph", "M"}, {"pid", kTracePid}, {"tid", tid}, {"args", {{"name", name}}}};
 }
 
-nlohmann::ordered_json completeEvent(const std::string& name, int tid, double startMs, double durationMs,
-                                     size_t frame) {
+nlohmann::ordered_json completeEvent(const std::string& name, int tid, double startMs, double durationMs, size_t frame) {
     return {{"name", name},
             {"ph", "X"},
             {"pid", kTracePid},
@@ -118,8 +116,8 @@ nlohmann::ordered_json toChromeTrace(const ProfileCapture& capture) {
     for (size_t f = 0; f < capture.frames.size(); ++f) {
         const FrameTiming& frame = capture.frames[f];
         for (size_t pass = 0; pass < capture.passNames.size(); ++pass)
-            events.push_back(completeEvent(capture.passNames[pass], kGpuTrack,
-                                           frame.gpuStartMs + frame.passGpuStartMs[pass], frame.passGpuMs[pass], f));
+            events.push_back(completeEvent(capture.passNames[pass], kGpuTrack, frame.gpuStartMs + frame.passGpuStartMs[pass],
+                                           frame.passGpuMs[pass], f));
         // The CPU and GPU clocks are not correlated; the recording is drawn where its
         // frame starts on the GPU so that the two tracks line up frame by frame.
         events.push_back(completeEvent("record", kCpuTrack, frame.gpuStartMs, frame.cpuRecordMs, f));

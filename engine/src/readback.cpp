@@ -32,7 +32,8 @@ std::vector<float> texelsToRGBA32F(VkFormat format, std::span<const std::byte> t
         float value[4] = {0, 0, 0, 1};
         for (uint32_t c = 0; c < channels; ++c) {
             const size_t at = t * channels + c;
-            if (kind == Kind::Float32) std::memcpy(&value[c], texels.data() + at * 4, 4);
+            if (kind == Kind::Float32)
+                std::memcpy(&value[c], texels.data() + at * 4, 4);
             else if (kind == Kind::Float16) {
                 uint16_t half;
                 std::memcpy(&half, texels.data() + at * 2, 2);

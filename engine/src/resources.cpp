@@ -58,9 +58,8 @@ void DeviceMemory::release() {
 namespace {
 
 VkMemoryPropertyFlags requiredProperties(MemoryLocation location) {
-    return location == MemoryLocation::HostVisible
-               ? VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT
-               : VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT;
+    return location == MemoryLocation::HostVisible ? VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT
+                                                   : VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT;
 }
 
 }  // namespace
@@ -189,8 +188,8 @@ Image Image::unbound(const Context& context, const ImageDesc& desc, const std::s
     info.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
     info.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
     VkImageFormatProperties formatProperties;
-    if (vkGetPhysicalDeviceImageFormatProperties(context.physicalDevice(), info.format, info.imageType, info.tiling,
-                                                 info.usage, 0, &formatProperties) != VK_SUCCESS)
+    if (vkGetPhysicalDeviceImageFormatProperties(context.physicalDevice(), info.format, info.imageType, info.tiling, info.usage,
+                                                 0, &formatProperties) != VK_SUCCESS)
         throw Error("image '" + name + "': format " + formatName(desc.format) +
                     " does not support the requested usage on this device");
     check(vkCreateImage(context.device(), &info, nullptr, &image.image_), "creating image '" + name + "'");
@@ -292,8 +291,7 @@ Sampler::~Sampler() {
     if (sampler_) vkDestroySampler(device_, sampler_, nullptr);
 }
 
-Sampler::Sampler(Sampler&& other) noexcept
-    : device_(other.device_), sampler_(std::exchange(other.sampler_, VK_NULL_HANDLE)) {}
+Sampler::Sampler(Sampler&& other) noexcept : device_(other.device_), sampler_(std::exchange(other.sampler_, VK_NULL_HANDLE)) {}
 
 Sampler& Sampler::operator=(Sampler&& other) noexcept {
     if (this != &other) {
@@ -370,8 +368,7 @@ std::vector<std::byte> readBuffer(const Context& context, const Buffer& buffer) 
     return bytes;
 }
 
-void uploadImage(const Context& context, const Image& image, std::span<const std::byte> texels,
-                 VkImageLayout finalLayout) {
+void uploadImage(const Context& context, const Image& image, std::span<const std::byte> texels, VkImageLayout finalLayout) {
     const size_t expected = size_t(image.width()) * image.height() * formatTexelSize(image.format());
     if (texels.size() != expected)
         throw Error("upload to image '" + image.name() + "' has " + std::to_string(texels.size()) + " bytes, expected " +
@@ -388,11 +385,11 @@ void uploadImage(const Context& context, const Image& image, std::span<const std
     });
 }
 
-std::vector<std::byte> readImage(const Context& context, const Image& image, VkImageLayout currentLayout,
-                                 uint32_t mipLevel) {
+std::vector<std::byte> readImage(const Context& context, const Image& image, VkImageLayout currentLayout, uint32_t mipLevel) {
     if (mipLevel >= image.desc().mipLevels) throw Error("image '" + image.name() + "' has no mip " + std::to_string(mipLevel));
     VkBufferImageCopy region = mipCopy(image, mipLevel);
-    const VkDeviceSize size = VkDeviceSize(region.imageExtent.width) * region.imageExtent.height * formatTexelSize(image.format());
+    const VkDeviceSize size =
+        VkDeviceSize(region.imageExtent.width) * region.imageExtent.height * formatTexelSize(image.format());
     Buffer staging = makeStaging(context, size, VK_BUFFER_USAGE_TRANSFER_DST_BIT, image.name() + " (readback)");
     context.submitAndWait([&](VkCommandBuffer cmd) {
         VkImageMemoryBarrier2 toTransfer =

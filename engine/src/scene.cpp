@@ -18,11 +18,11 @@
 #include <span>
 #include <unordered_map>
 
+#include <tiny_gltf.h>
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/quaternion.hpp>
 #include <glm/gtc/type_ptr.hpp>
 #include <nlohmann/json.hpp>
-#include <tiny_gltf.h>
 
 #include "lightwarp/error.hpp"
 
@@ -53,8 +53,7 @@ void computeSmoothNormals(Mesh& mesh) {
     std::vector<glm::dvec3> sums(groupOfPosition.size(), glm::dvec3(0.0));
     for (size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
         const uint32_t a = mesh.indices[t], b = mesh.indices[t + 1], c = mesh.indices[t + 2];
-        const glm::dvec3 pa(mesh.vertices[a].position), pb(mesh.vertices[b].position),
-            pc(mesh.vertices[c].position);
+        const glm::dvec3 pa(mesh.vertices[a].position), pb(mesh.vertices[b].position), pc(mesh.vertices[c].position);
         const glm::dvec3 faceNormal = glm::cross(pb - pa, pc - pa);
         sums[group[a]] += faceNormal;
         sums[group[b]] += faceNormal;
@@ -104,8 +103,7 @@ Bounds computeBounds(const std::vector<Mesh>& meshes) {
 Scene loadModel(const std::string& nameOrPath) {
     if (isProceduralModel(nameOrPath)) return makeProceduralModel(nameOrPath);
     std::string extension = std::filesystem::path(nameOrPath).extension().string();
-    std::transform(extension.begin(), extension.end(), extension.begin(),
-                   [](unsigned char c) { return char(std::tolower(c)); });
+    std::transform(extension.begin(), extension.end(), extension.begin(), [](unsigned char c) { return char(std::tolower(c)); });
     if (extension == ".gltf" || extension == ".glb") return loadGltf(nameOrPath);
     std::string names;
     for (const std::string& name : proceduralModelNames()) names += (names.empty() ? "" : ", ") + name;
@@ -136,15 +134,14 @@ std::string oneLine(std::string text) {
     return text;
 }
 
-std::vector<unsigned char> readBoundedFile(const std::filesystem::path& path, uint64_t maxBytes,
-                                           const std::string& label) {
+std::vector<unsigned char> readBoundedFile(const std::filesystem::path& path, uint64_t maxBytes, const std::string& label) {
     std::error_code error;
     if (!std::filesystem::is_regular_file(path, error)) throw Error(label + ": cannot open: not a regular file");
     const uint64_t size = std::filesystem::file_size(path, error);
     if (error) throw Error(label + ": cannot read size: " + error.message());
     if (size > maxBytes) {
-        throw Error(label + ": file of " + std::to_string(size) + " bytes exceeds the limit of " +
-                    std::to_string(maxBytes) + " bytes");
+        throw Error(label + ": file of " + std::to_string(size) + " bytes exceeds the limit of " + std::to_string(maxBytes) +
+                    " bytes");
     }
     std::ifstream stream(path, std::ios::binary);
     std::vector<unsigned char> bytes(size);
@@ -174,8 +171,7 @@ void checkUri(const std::string& uri, const std::string& label) {
     if (decoded.empty()) return;
     if (decoded.find('\0') != std::string::npos) throw Error(label + ": " + quoted + " contains a NUL byte");
     const size_t colon = decoded.find(':');
-    const size_t schemeEnd = decoded.find_first_not_of(
-        "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789+-.");
+    const size_t schemeEnd = decoded.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789+-.");
     if (colon != std::string::npos && colon == schemeEnd && colon > 0) {
         throw Error(label + ": " + quoted + " has scheme '" + decoded.substr(0, colon + 1) +
                     "'; only data: URIs and relative file names are allowed");
@@ -193,8 +189,8 @@ void checkUri(const std::string& uri, const std::string& label) {
     }
 }
 
-uint64_t unsignedMember(const json& object, const char* key, std::optional<uint64_t> fallback,
-                        const std::string& where, const std::string& label) {
+uint64_t unsignedMember(const json& object, const char* key, std::optional<uint64_t> fallback, const std::string& where,
+                        const std::string& label) {
     const auto found = object.find(key);
     if (found == object.end()) {
         if (fallback) return *fallback;
@@ -256,8 +252,10 @@ void checkNestingDepth(std::span<const unsigned char> text, const std::string& l
     for (size_t i = 0; i < text.size(); ++i) {
         const unsigned char c = text[i];
         if (inString) {
-            if (c == '\\') ++i;
-            else if (c == '"') inString = false;
+            if (c == '\\')
+                ++i;
+            else if (c == '"')
+                inString = false;
         } else if (c == '"') {
             inString = true;
         } else if (c == '[' || c == '{') {
@@ -320,8 +318,8 @@ bool fileExistsInFolder(const std::string& path, void* userData) {
     if (const auto resolved = insideFolder(path, access)) return std::filesystem::is_regular_file(*resolved, error);
     // tinygltf also probes the working directory; only a name inside the folder that
     // resolves elsewhere (a symbolic link) is worth reporting.
-    if (startsWith(std::filesystem::path(path).lexically_normal(), access.folder) &&
-        std::filesystem::exists(path, error) && access.error.empty()) {
+    if (startsWith(std::filesystem::path(path).lexically_normal(), access.folder) && std::filesystem::exists(path, error) &&
+        access.error.empty()) {
         access.error = "'" + path + "' resolves outside the model's folder";
     }
     return false;
@@ -383,9 +381,8 @@ std::optional<std::pair<uint32_t, uint32_t>> imageDimensions(const unsigned char
     return std::nullopt;
 }
 
-bool loadImageWithinLimits(tinygltf::Image* image, const int imageIndex, std::string* err, std::string* warn,
-                           int requiredWidth, int requiredHeight, const unsigned char* bytes, int size,
-                           void* userData) {
+bool loadImageWithinLimits(tinygltf::Image* image, const int imageIndex, std::string* err, std::string* warn, int requiredWidth,
+                           int requiredHeight, const unsigned char* bytes, int size, void* userData) {
     ImageBudget& budget = *static_cast<ImageBudget*>(userData);
     const std::string where = "image " + std::to_string(imageIndex);
     const auto dimensions = imageDimensions(bytes, size_t(std::max(size, 0)));
@@ -393,17 +390,15 @@ bool loadImageWithinLimits(tinygltf::Image* image, const int imageIndex, std::st
     if (!dimensions) {
         problem = where + " is neither a PNG nor a JPEG file";
     } else if (const auto [width, height] = *dimensions; width == 0 || height == 0 ||
-                                                       width > budget.limits->maxTextureDimension ||
-                                                       height > budget.limits->maxTextureDimension) {
+                                                         width > budget.limits->maxTextureDimension ||
+                                                         height > budget.limits->maxTextureDimension) {
         problem = where + " is " + std::to_string(width) + "x" + std::to_string(height) +
                   ", outside the texture dimension limit of 1.." + std::to_string(budget.limits->maxTextureDimension);
     } else if (budget.texels + uint64_t(width) * height > budget.limits->maxTextureTexels) {
-        problem = where + " exceeds the limit of " + std::to_string(budget.limits->maxTextureTexels) +
-                  " texels for all textures";
+        problem = where + " exceeds the limit of " + std::to_string(budget.limits->maxTextureTexels) + " texels for all textures";
     } else {
         budget.texels += uint64_t(width) * height;
-        return tinygltf::LoadImageData(image, imageIndex, err, warn, requiredWidth, requiredHeight, bytes, size,
-                                       nullptr);
+        return tinygltf::LoadImageData(image, imageIndex, err, warn, requiredWidth, requiredHeight, bytes, size, nullptr);
     }
     if (budget.error.empty()) budget.error = problem;
     if (err) *err += problem;
@@ -493,7 +488,8 @@ private:
         std::vector<int> roots;
         if (!model_.scenes.empty()) {
             const int sceneIndex = model_.defaultScene >= 0 ? model_.defaultScene : 0;
-            if (size_t(sceneIndex) >= model_.scenes.size()) throw fail("default scene " + std::to_string(sceneIndex) + " does not exist");
+            if (size_t(sceneIndex) >= model_.scenes.size())
+                throw fail("default scene " + std::to_string(sceneIndex) + " does not exist");
             roots = model_.scenes[size_t(sceneIndex)].nodes;
         } else {
             std::vector<bool> isChild(model_.nodes.size(), false);
@@ -513,7 +509,8 @@ private:
         while (!pending.empty()) {
             const auto [nodeIndex, parent] = pending.back();
             pending.pop_back();
-            if (nodeIndex < 0 || size_t(nodeIndex) >= model_.nodes.size()) throw fail("node " + std::to_string(nodeIndex) + " does not exist");
+            if (nodeIndex < 0 || size_t(nodeIndex) >= model_.nodes.size())
+                throw fail("node " + std::to_string(nodeIndex) + " does not exist");
             if (visited[size_t(nodeIndex)]) {
                 throw fail("node " + std::to_string(nodeIndex) + " is reached twice; the node graph must be a tree");
             }
@@ -525,7 +522,8 @@ private:
                 throw fail("node " + std::to_string(nodeIndex) + " has a non-finite transform");
             }
             if (node.mesh >= 0) {
-                if (size_t(node.mesh) >= model_.meshes.size()) throw fail("node " + std::to_string(nodeIndex) + " refers to a missing mesh");
+                if (size_t(node.mesh) >= model_.meshes.size())
+                    throw fail("node " + std::to_string(nodeIndex) + " refers to a missing mesh");
                 // A node scaled to nothing (a common way to hide it) shows nothing.
                 if (determinant != 0.0) found.emplace_back(size_t(nodeIndex), glm::mat4(world));
             }
@@ -537,7 +535,8 @@ private:
     }
 
     AccessorData accessor(int index, const std::string& role) const {
-        if (index < 0 || size_t(index) >= model_.accessors.size()) throw fail(role + " accessor " + std::to_string(index) + " does not exist");
+        if (index < 0 || size_t(index) >= model_.accessors.size())
+            throw fail(role + " accessor " + std::to_string(index) + " does not exist");
         const tinygltf::Accessor& accessor = model_.accessors[size_t(index)];
         const std::string where = "accessor " + std::to_string(index) + " (" + role + ")";
         if (accessor.sparse.isSparse) throw fail(where + " is sparse, which is not supported");
@@ -591,18 +590,21 @@ private:
 
     std::vector<glm::vec2> readTexcoords(int index, const std::string& role) const {
         const AccessorData data = accessor(index, role);
-        expectType(index, role, TINYGLTF_TYPE_VEC2,
-                   {TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE,
-                    TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT});
+        expectType(
+            index, role, TINYGLTF_TYPE_VEC2,
+            {TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT});
         if (data.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT && !data.normalized) {
-            throw fail("accessor " + std::to_string(index) + " (" + role + ") has integer texture coordinates that are not normalized");
+            throw fail("accessor " + std::to_string(index) + " (" + role +
+                       ") has integer texture coordinates that are not normalized");
         }
         std::vector<glm::vec2> values(data.count);
         for (size_t i = 0; i < data.count; ++i) {
             for (int c = 0; c < 2; ++c) {
                 switch (data.componentType) {
                     case TINYGLTF_COMPONENT_TYPE_FLOAT: values[i][c] = data.element<float>(i, size_t(c)); break;
-                    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: values[i][c] = data.element<uint8_t>(i, size_t(c)) / 255.0f; break;
+                    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
+                        values[i][c] = data.element<uint8_t>(i, size_t(c)) / 255.0f;
+                        break;
                     default: values[i][c] = data.element<uint16_t>(i, size_t(c)) / 65535.0f; break;
                 }
             }
@@ -669,11 +671,11 @@ private:
         std::vector<glm::vec2> texcoords;
         if (const int texcoordAccessor = attribute("TEXCOORD_0"); texcoordAccessor >= 0) {
             texcoords = readTexcoords(texcoordAccessor, name + " TEXCOORD_0");
-            if (texcoords.size() != vertexCount) throw fail(name + " has a TEXCOORD_0 count that differs from its POSITION count");
+            if (texcoords.size() != vertexCount)
+                throw fail(name + " has a TEXCOORD_0 count that differs from its POSITION count");
         }
-        const bool normalsUsable = !normals.empty() && std::all_of(normals.begin(), normals.end(), [](const glm::vec3& n) {
-            return glm::dot(n, n) > 1e-20f;
-        });
+        const bool normalsUsable = !normals.empty() && std::all_of(normals.begin(), normals.end(),
+                                                                   [](const glm::vec3& n) { return glm::dot(n, n) > 1e-20f; });
         mesh.vertices.resize(vertexCount);
         for (size_t i = 0; i < vertexCount; ++i) {
             mesh.vertices[i] = {positions[i], normalsUsable ? normals[i] : glm::vec3(0.0f),
@@ -696,7 +698,8 @@ private:
 
     uint32_t materialIndex(int gltfMaterial) {
         if (gltfMaterial >= 0) {
-            if (size_t(gltfMaterial) >= model_.materials.size()) throw fail("material " + std::to_string(gltfMaterial) + " does not exist");
+            if (size_t(gltfMaterial) >= model_.materials.size())
+                throw fail("material " + std::to_string(gltfMaterial) + " does not exist");
             return uint32_t(gltfMaterial);
         }
         if (!defaultMaterial_) {
@@ -723,9 +726,8 @@ private:
         const tinygltf::TextureInfo& textureInfo = pbr.baseColorTexture;
         if (textureInfo.index < 0) return material;
         if (textureInfo.texCoord != 0) {
-            std::cerr << "lightwarp: " << label_ << ": " << where
-                      << " samples its base color with TEXCOORD_" << textureInfo.texCoord
-                      << ", which is not loaded; texture ignored\n";
+            std::cerr << "lightwarp: " << label_ << ": " << where << " samples its base color with TEXCOORD_"
+                      << textureInfo.texCoord << ", which is not loaded; texture ignored\n";
             return material;
         }
         if (size_t(textureInfo.index) >= model_.textures.size()) throw fail(where + " refers to a missing texture");
@@ -790,8 +792,7 @@ private:
 Scene loadGltf(const std::filesystem::path& file, const SceneLimits& limits) {
     const std::string label = file.string();
     std::string extension = file.extension().string();
-    std::transform(extension.begin(), extension.end(), extension.begin(),
-                   [](unsigned char c) { return char(std::tolower(c)); });
+    std::transform(extension.begin(), extension.end(), extension.begin(), [](unsigned char c) { return char(std::tolower(c)); });
     const bool binary = extension == ".glb";
     if (!binary && extension != ".gltf") throw Error(label + ": expected a .gltf or .glb file");
     // tinygltf takes 32-bit lengths.
@@ -804,8 +805,7 @@ Scene loadGltf(const std::filesystem::path& file, const SceneLimits& limits) {
     checkReferences(document, label);
 
     std::error_code error;
-    const std::filesystem::path folder =
-        std::filesystem::canonical(file.has_parent_path() ? file.parent_path() : ".", error);
+    const std::filesystem::path folder = std::filesystem::canonical(file.has_parent_path() ? file.parent_path() : ".", error);
     if (error) throw Error(label + ": cannot resolve its folder: " + error.message());
     FolderAccess access{folder, maxBytes, {}};
     ImageBudget images{&limits};
@@ -815,8 +815,7 @@ Scene loadGltf(const std::filesystem::path& file, const SceneLimits& limits) {
     tinygltf::Model model;
     std::string errors, warnings;
     const bool loaded =
-        binary ? loader.LoadBinaryFromMemory(&model, &errors, &warnings, bytes.data(), unsigned(bytes.size()),
-                                             folder.string())
+        binary ? loader.LoadBinaryFromMemory(&model, &errors, &warnings, bytes.data(), unsigned(bytes.size()), folder.string())
                : loader.LoadASCIIFromString(&model, &errors, &warnings, reinterpret_cast<const char*>(bytes.data()),
                                             unsigned(bytes.size()), folder.string());
     if (!access.error.empty()) throw Error(label + ": " + access.error);

@@ -187,7 +187,8 @@ bool includesUnchanged(const CacheEntry& entry) {
 
 void writeCacheEntry(const fs::path& file, const ShaderBinary& binary) {
     std::string bytes;
-    for (const fs::path& include : binary.includes) bytes += "include " + hashHex(readText(include)) + " " + include.string() + "\n";
+    for (const fs::path& include : binary.includes)
+        bytes += "include " + hashHex(readText(include)) + " " + include.string() + "\n";
     bytes += "spirv " + std::to_string(binary.spirv.size()) + "\n";
     bytes.append(reinterpret_cast<const char*>(binary.spirv.data()), binary.spirv.size() * 4);
     try {
@@ -224,9 +225,12 @@ ShaderCompiler ShaderCompiler::fromEnvironment() {
     }
     paths.emplace_back(LIGHTWARP_DEFAULT_SHADER_DIR);
     fs::path cache;
-    if (const char* dir = std::getenv("LIGHTWARP_SHADER_CACHE")) cache = dir;
-    else if (const char* xdg = std::getenv("XDG_CACHE_HOME"); xdg && *xdg) cache = fs::path(xdg) / "lightwarp" / "spirv";
-    else if (const char* home = std::getenv("HOME"); home && *home) cache = fs::path(home) / ".cache" / "lightwarp" / "spirv";
+    if (const char* dir = std::getenv("LIGHTWARP_SHADER_CACHE"))
+        cache = dir;
+    else if (const char* xdg = std::getenv("XDG_CACHE_HOME"); xdg && *xdg)
+        cache = fs::path(xdg) / "lightwarp" / "spirv";
+    else if (const char* home = std::getenv("HOME"); home && *home)
+        cache = fs::path(home) / ".cache" / "lightwarp" / "spirv";
     return ShaderCompiler(std::move(paths), std::move(cache));
 }
 
@@ -250,9 +254,9 @@ ShaderBinary ShaderCompiler::compile(const fs::path& shader, const ShaderDefines
 
     fs::path cacheFile;
     if (!cacheDirectory_.empty()) {
-        cacheFile = cacheDirectory_ /
-                    (hashHex(std::string(kCompileSettingsTag) + '\0' + binary.path.string() + '\0' + source + '\0' + preamble) +
-                     ".spvc");
+        cacheFile =
+            cacheDirectory_ /
+            (hashHex(std::string(kCompileSettingsTag) + '\0' + binary.path.string() + '\0' + source + '\0' + preamble) + ".spvc");
         if (auto entry = readCacheEntry(cacheFile); entry && includesUnchanged(*entry)) {
             ++cacheHits_;
             binary.spirv = std::move(entry->spirv);
@@ -278,8 +282,7 @@ ShaderBinary ShaderCompiler::compile(const fs::path& shader, const ShaderDefines
     const auto messages = static_cast<EShMessages>(EShMsgSpvRules | EShMsgVulkanRules);
     Includer includer(searchPaths_);
     if (!glsl.parse(GetDefaultResources(), 450, false, messages, includer)) {
-        if (!includer.missing().empty())
-            throw Error(mainName + ": include file not found: \"" + includer.missing() + "\"");
+        if (!includer.missing().empty()) throw Error(mainName + ": include file not found: \"" + includer.missing() + "\"");
         throw Error(firstErrorLine(glsl.getInfoLog(), binary.path));
     }
     glslang::TProgram program;

@@ -150,7 +150,8 @@ Module parse(const std::vector<uint32_t>& spirv) {
                 module.decorations[ins.operands[0]][ins.operands[1]] = ins.operandCount > 2 ? ins.operands[2] : 1;
                 break;
             case OpMemberDecorate:
-                if (ins.operandCount > 3) module.memberDecorations[ins.operands[0]][ins.operands[1]][ins.operands[2]] = ins.operands[3];
+                if (ins.operandCount > 3)
+                    module.memberDecorations[ins.operands[0]][ins.operands[1]][ins.operands[2]] = ins.operands[3];
                 break;
             case OpTypeInt:
             case OpTypeFloat:
@@ -184,9 +185,8 @@ const ShaderBinding* ShaderReflection::find(const std::string& name) const {
 
 void ShaderReflection::merge(const ShaderReflection& other) {
     for (const ShaderBinding& incoming : other.bindings) {
-        auto same = std::find_if(bindings.begin(), bindings.end(), [&](const ShaderBinding& b) {
-            return b.set == incoming.set && b.binding == incoming.binding;
-        });
+        auto same = std::find_if(bindings.begin(), bindings.end(),
+                                 [&](const ShaderBinding& b) { return b.set == incoming.set && b.binding == incoming.binding; });
         if (same == bindings.end()) {
             bindings.push_back(incoming);
         } else {
@@ -196,8 +196,9 @@ void ShaderReflection::merge(const ShaderReflection& other) {
             same->stages |= incoming.stages;
         }
     }
-    std::sort(bindings.begin(), bindings.end(),
-              [](const ShaderBinding& a, const ShaderBinding& b) { return std::tie(a.set, a.binding) < std::tie(b.set, b.binding); });
+    std::sort(bindings.begin(), bindings.end(), [](const ShaderBinding& a, const ShaderBinding& b) {
+        return std::tie(a.set, a.binding) < std::tie(b.set, b.binding);
+    });
     pushConstantSize = std::max(pushConstantSize, other.pushConstantSize);
     pushConstantStages |= other.pushConstantStages;
 }
@@ -233,9 +234,9 @@ ShaderReflection reflectSpirv(const std::vector<uint32_t>& spirv, VkShaderStageF
             case OpTypeImage: {
                 const bool storage = type->operands[6] == 2;
                 const bool texelBuffer = type->operands[2] == kDimBuffer;
-                binding.type = texelBuffer ? (storage ? VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER
-                                                      : VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER)
-                                           : (storage ? VK_DESCRIPTOR_TYPE_STORAGE_IMAGE : VK_DESCRIPTOR_TYPE_SAMPLED_IMAGE);
+                binding.type = texelBuffer
+                                   ? (storage ? VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER : VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER)
+                                   : (storage ? VK_DESCRIPTOR_TYPE_STORAGE_IMAGE : VK_DESCRIPTOR_TYPE_SAMPLED_IMAGE);
                 if (storage) binding.storageFormat = vkFormatOf(type->operands[7]);
                 break;
             }

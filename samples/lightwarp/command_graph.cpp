@@ -44,12 +44,13 @@ int runGraph(const Arguments& args) {
     OptionReader options("graph", args, {"--graph", "--save", "--set", "--output", "--width", "--height", "--device"},
                          {"--help", "--dot", "--json", "--nodes"});
     if (options.flag("--help")) {
-        std::puts("usage: lightwarp graph [--graph FILE.json] [--set node.param=value]... [--output node.slot]...\n"
-                  "                       [--json | --dot [--width W --height H] | --nodes | --save FILE.json]\n"
-                  "  --json   the graph file (default: the built-in lightwarp graph)\n"
-                  "  --dot    the compiled render graph in Graphviz DOT: passes, resources, accesses, culled passes\n"
-                  "  --nodes  every registered node type with its slots and parameters\n"
-                  "  --save   write the graph file");
+        std::puts(
+            "usage: lightwarp graph [--graph FILE.json] [--set node.param=value]... [--output node.slot]...\n"
+            "                       [--json | --dot [--width W --height H] | --nodes | --save FILE.json]\n"
+            "  --json   the graph file (default: the built-in lightwarp graph)\n"
+            "  --dot    the compiled render graph in Graphviz DOT: passes, resources, accesses, culled passes\n"
+            "  --nodes  every registered node type with its slots and parameters\n"
+            "  --save   write the graph file");
         return 0;
     }
     if (options.flag("--nodes")) {

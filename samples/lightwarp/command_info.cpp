@@ -10,8 +10,9 @@ namespace lw::cli {
 int runInfo(const Arguments& args) {
     OptionReader options("info", args, {"--device"}, {"--help", "--validation"});
     if (options.flag("--help")) {
-        std::puts("usage: lightwarp info [--device NAME|INDEX] [--validation]\n"
-                  "  the device can also be chosen with LIGHTWARP_DEVICE");
+        std::puts(
+            "usage: lightwarp info [--device NAME|INDEX] [--validation]\n"
+            "  the device can also be chosen with LIGHTWARP_DEVICE");
         return 0;
     }
     std::puts("Vulkan devices:");
@@ -27,8 +28,8 @@ int runInfo(const Arguments& args) {
     const auto& properties = context.properties();
     std::printf("chosen: %s\n", properties.deviceName);
     std::printf("  Vulkan %s, driver %s\n", versionString(properties.apiVersion).c_str(), context.driverName().c_str());
-    std::printf("  timestamps: %s, timestampPeriod %.3f ns, %u valid bits\n",
-                context.timestampsSupported() ? "yes" : "no", context.timestampPeriodNs(), context.timestampValidBits());
+    std::printf("  timestamps: %s, timestampPeriod %.3f ns, %u valid bits\n", context.timestampsSupported() ? "yes" : "no",
+                context.timestampPeriodNs(), context.timestampValidBits());
     std::printf("  queue family %u (graphics + compute)\n", context.queueFamily());
     std::printf("  validation: %s\n", context.validationEnabled() ? "on (synchronization validation)" : "off");
     std::puts("features the engine requires:");

@@ -28,8 +28,8 @@ constexpr const char* kHelp =
 
 struct SeriesPlan {
     std::string name;
-    std::string output;                                        // graph output the series renders
-    std::function<void(NodeGraph&, double value)> configure;   // sets the swept parameter
+    std::string output;                                       // graph output the series renders
+    std::function<void(NodeGraph&, double value)> configure;  // sets the swept parameter
     std::function<bool(double value)> applies = [](double) { return true; };
 };
 
@@ -82,7 +82,9 @@ SweepPlan planFor(const std::string& sweep, uint32_t maxDiffusionPasses) {
     };
     auto noChange = [](NodeGraph&, double) {};
     if (sweep == "passes")
-        return {"diffusion passes", "baseline", "0:20:2",
+        return {"diffusion passes",
+                "baseline",
+                "0:20:2",
                 {{"diffusion", warped,
                   [=](NodeGraph& g, double v) {
                       set(g, "shape.method", "diffusion");
@@ -92,7 +94,9 @@ SweepPlan planFor(const std::string& sweep, uint32_t maxDiffusionPasses) {
                   }},
                  {"baseline", unwarped, noChange}}};
     if (sweep == "scale")
-        return {"analysis scale sigma (px)", "baseline", "1:32:x2",
+        return {"analysis scale sigma (px)",
+                "baseline",
+                "1:32:x2",
                 {{"pyramid", warped,
                   [=](NodeGraph& g, double v) {
                       set(g, "shape.method", "pyramid");
@@ -109,7 +113,9 @@ SweepPlan planFor(const std::string& sweep, uint32_t maxDiffusionPasses) {
                   [=](double v) { return std::round(2 * v * v) <= maxDiffusionPasses; }},
                  {"baseline", unwarped, noChange}}};
     if (sweep == "lights")
-        return {"delta lights", "unwarped", "1:32:x2",
+        return {"delta lights",
+                "unwarped",
+                "1:32:x2",
                 {{"warped", warped,
                   [=](NodeGraph& g, double v) {
                       set(g, "lighting.lights", lightList(int(v)));
@@ -120,7 +126,9 @@ SweepPlan planFor(const std::string& sweep, uint32_t maxDiffusionPasses) {
                       set(g, "unwarped.env_samples", 0);
                   }}}};
     if (sweep == "env_samples")
-        return {"environment samples per pixel", "unwarped", "1:64:x2",
+        return {"environment samples per pixel",
+                "unwarped",
+                "1:64:x2",
                 {{"warped", warped, [=](NodeGraph& g, double v) { set(g, "lighting.env_samples", int(v)); }},
                  {"unwarped", unwarped, [=](NodeGraph& g, double v) { set(g, "unwarped.env_samples", int(v)); }}}};
     if (sweep == "resolution") return {"megapixels", "", "0.25:8:x2", {{"default", warped, noChange}}};
@@ -151,25 +159,27 @@ public:
     double copyFloorMs() {
         if (!copyPipeline_) copyPipeline_ = std::make_unique<ComputePipeline>(*setup_.context, *setup_.compiler, "copy.comp");
         Image source(*setup_.context,
-                     {setup_.width, setup_.height, VK_FORMAT_R16G16B16A16_SFLOAT, VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT},
+                     {setup_.width, setup_.height, VK_FORMAT_R16G16B16A16_SFLOAT,
+                      VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT},
                      "copy source");
         std::vector<std::byte> zeros(size_t(setup_.width) * setup_.height * 8);
         uploadImage(*setup_.context, source, zeros, VK_IMAGE_LAYOUT_GENERAL);
         RenderGraph graph(*setup_.context);
         graph.setOutputExtent({setup_.width, setup_.height});
-        const ExternalState general{VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, VK_ACCESS_2_MEMORY_READ_BIT | VK_ACCESS_2_MEMORY_WRITE_BIT,
-                                    VK_IMAGE_LAYOUT_GENERAL};
+        const ExternalState general{VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT,
+                                    VK_ACCESS_2_MEMORY_READ_BIT | VK_ACCESS_2_MEMORY_WRITE_BIT, VK_IMAGE_LAYOUT_GENERAL};
         graph.importImage("source", source, general, general);
-        graph.addPass("copy", PassQueue::Compute,
-                      [](PassBuilder& b) {
-                          b.read("source", ResourceUse::StorageRead);
-                          b.createImage("target", {ImageSize::relative(1.0f), VK_FORMAT_R16G16B16A16_SFLOAT}, ResourceUse::StorageWrite);
-                      },
-                      [this](PassContext& ctx) {
-                          copyPipeline_->dispatchBytes(ctx.cmd(), ctx.descriptors(),
-                                                       {ctx.storageImage("source", "source"), ctx.storageImage("target", "target")},
-                                                       nullptr, 0, ctx.outputExtent().width, ctx.outputExtent().height, 1);
-                      });
+        graph.addPass(
+            "copy", PassQueue::Compute,
+            [](PassBuilder& b) {
+                b.read("source", ResourceUse::StorageRead);
+                b.createImage("target", {ImageSize::relative(1.0f), VK_FORMAT_R16G16B16A16_SFLOAT}, ResourceUse::StorageWrite);
+            },
+            [this](PassContext& ctx) {
+                copyPipeline_->dispatchBytes(ctx.cmd(), ctx.descriptors(),
+                                             {ctx.storageImage("source", "source"), ctx.storageImage("target", "target")},
+                                             nullptr, 0, ctx.outputExtent().width, ctx.outputExtent().height, 1);
+            });
         graph.markOutput("target");
         return run(graph).point.passes.front().stats.median;
     }
@@ -240,9 +250,10 @@ void addTargets(SweepReport& report) {
             const SweepPoint& d = diffusion->points.back();
             for (const SweepPoint& p : pyramid->points)
                 if (p.value == d.value)
-                    report.targets.push_back({format("pyramid faster than diffusion at sigma %g (%g passes)", d.value, std::round(2 * d.value * d.value)),
-                                              format("%.3f ms vs %.3f ms (%.1fx faster)", groupMs(p, "shape"), groupMs(d, "shape"),
-                                                     groupMs(d, "shape") / groupMs(p, "shape")),
+                    report.targets.push_back({format("pyramid faster than diffusion at sigma %g (%g passes)", d.value,
+                                                     std::round(2 * d.value * d.value)),
+                                              format("%.3f ms vs %.3f ms (%.1fx faster)", groupMs(p, "shape"),
+                                                     groupMs(d, "shape"), groupMs(d, "shape") / groupMs(p, "shape")),
                                               groupMs(p, "shape") < groupMs(d, "shape")});
         }
     }
@@ -252,7 +263,8 @@ void addTargets(SweepReport& report) {
             for (const SweepPoint& p : diffusion->points) x.push_back(p.value), y.push_back(groupMs(p, "shape"));
             const LineFit fit = fitLine(x, y);
             report.targets.push_back({"diffusion analysis cost linear in passes (r2 >= 0.98)",
-                                      format("%.3f ms + %.3f ms per pass, r2 = %.4f", fit.intercept, fit.slope, fit.r2), fit.r2 >= 0.98});
+                                      format("%.3f ms + %.3f ms per pass, r2 = %.4f", fit.intercept, fit.slope, fit.r2),
+                                      fit.r2 >= 0.98});
         }
     }
     if (report.sweep == "lights" || report.sweep == "env_samples") {
@@ -268,13 +280,15 @@ void addTargets(SweepReport& report) {
         if (warped && unwarped && warped->points.size() >= 2 && unwarped->points.size() >= 2) {
             const LineFit w = nodeFit(*warped, "lighting"), u = nodeFit(*unwarped, "unwarped");
             const char* unit = report.sweep == "lights" ? "light" : "sample";
-            report.targets.push_back({std::string("warped per-") + unit + " slope at most 1.3x the unwarped slope (lighting pass)",
-                                      format("%.4f vs %.4f ms (%.2fx)", w.slope, u.slope, w.slope / u.slope) + " per " + unit +
-                                          (u.slope > 0 ? "" : "; unwarped slope not positive: noise dominates"),
-                                      u.slope > 0 && w.slope <= 1.3 * u.slope});
+            report.targets.push_back(
+                {std::string("warped per-") + unit + " slope at most 1.3x the unwarped slope (lighting pass)",
+                 format("%.4f vs %.4f ms (%.2fx)", w.slope, u.slope, w.slope / u.slope) + " per " + unit +
+                     (u.slope > 0 ? "" : "; unwarped slope not positive: noise dominates"),
+                 u.slope > 0 && w.slope <= 1.3 * u.slope});
             // A cliff: one step costing far more than the fit predicts (an unrolled loop).
             double worst = 0;
-            for (const SweepPoint& p : warped->points) worst = std::max(worst, groupMs(p, "lighting") / (w.intercept + w.slope * p.value));
+            for (const SweepPoint& p : warped->points)
+                worst = std::max(worst, groupMs(p, "lighting") / (w.intercept + w.slope * p.value));
             report.targets.push_back({"no cliff: every warped lighting-pass time within 1.5x of its fitted line",
                                       format("worst %.2fx", worst), worst <= 1.5});
         }
@@ -298,9 +312,9 @@ void addTargets(SweepReport& report) {
                 s.points.push_back(point);
             }
             if (auto fit = s.fit())
-                report.targets.push_back({"pass '" + group + "' linear in pixel count (r2 >= 0.99)",
-                                          format("%.3f ms + %.3f ms per megapixel, r2 = %.4f", fit->intercept, fit->slope, fit->r2),
-                                          fit->r2 >= 0.99});
+                report.targets.push_back(
+                    {"pass '" + group + "' linear in pixel count (r2 >= 0.99)",
+                     format("%.3f ms + %.3f ms per megapixel, r2 = %.4f", fit->intercept, fit->slope, fit->r2), fit->r2 >= 0.99});
             perGroup.push_back(std::move(s));
         }
         report.series = std::move(perGroup);
@@ -352,8 +366,8 @@ int runProfile(const Arguments& args) {
     auto progress = [&](const std::string& what) {
         ++done;
         const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-        std::fprintf(stderr, "lightwarp profile: [%zu/%zu] %s, %.1f s elapsed, ~%.0f s left\n", done, total, what.c_str(), elapsed,
-                     elapsed / done * (total - done));
+        std::fprintf(stderr, "lightwarp profile: [%zu/%zu] %s, %.1f s elapsed, ~%.0f s left\n", done, total, what.c_str(),
+                     elapsed, elapsed / done * (total - done));
     };
 
     report.copyFloorMs = profiler.copyFloorMs();
@@ -364,10 +378,11 @@ int runProfile(const Arguments& args) {
         for (const CompiledPassInfo& pass : defaults.passes)
             fullResolution += pass.largestWrittenPixels == uint64_t(baseWidth) * baseHeight ? 1 : 0;
         const double bound = 4.0 * fullResolution * report.copyFloorMs;
-        report.targets.push_back({format("default graph within 4x the copy floors of its %g full-resolution passes", fullResolution),
-                                  format("%.2f ms vs %.2f ms (%.2f floors)", defaults.point.frame.median, bound,
-                                         defaults.point.frame.median / report.copyFloorMs),
-                                  defaults.point.frame.median <= bound});
+        report.targets.push_back(
+            {format("default graph within 4x the copy floors of its %g full-resolution passes", fullResolution),
+             format("%.2f ms vs %.2f ms (%.2f floors)", defaults.point.frame.median, bound,
+                    defaults.point.frame.median / report.copyFloorMs),
+             defaults.point.frame.median <= bound});
         progress("default graph " + format("%.2f ms", defaults.point.frame.median));
     }
 
@@ -392,7 +407,8 @@ int runProfile(const Arguments& args) {
             measurement.point.value = value;
             report.series[s].points.push_back(measurement.point);
             lastCapture = std::move(measurement.capture);
-            progress(series.name + " at " + format("%g", value) + ": " + format("%.2f ms", report.series[s].points.back().frame.median));
+            progress(series.name + " at " + format("%g", value) + ": " +
+                     format("%.2f ms", report.series[s].points.back().frame.median));
         }
     }
     setup.width = baseWidth;

@@ -2,15 +2,16 @@
 #include <cstdio>
 #include <filesystem>
 #include <map>
+#include <optional>
 
 #include "commands.hpp"
+#include "comparison.hpp"
 #include "default_graph.hpp"
 #include "lightwarp/error.hpp"
-#include "lightwarp/frame_loop.hpp"
 #include "lightwarp/image_io.hpp"
 #include "lightwarp/profile_report.hpp"
-#include "lightwarp/readback.hpp"
 #include "lightwarp/timing_stats.hpp"
+#include "render_run.hpp"
 #include "render_setup.hpp"
 
 namespace lw::cli {
@@ -25,15 +26,17 @@ constexpr const char* kHelp =
     "                    HDR color (default out/render.png)\n"
     "  --aov NAME=FILE   intermediate image as float EXR; NAME is normal, depth, albedo, color\n"
     "                    (linear HDR before tone mapping), curvature, or any node.slot of the graph\n"
-    "  --compare         write unwarped | warped | curvature side by side into --out\n"
+    "  --compare         write unwarped | warped | curvature side by side, labelled, into --out, and\n"
+    "                    measure warped against unwarped (local contrast, mean luminance; in the\n"
+    "                    summary line and the report's \"compare\" section, docs/reports.md)\n"
     "  --report FILE     profiler JSON (per-pass GPU times) for the frames rendered\n"
     "  --frames N        frames to render (default 5); timings are over all of them\n"
     "  --validation      run under the Khronos validation layer; any message fails the run\n";
 
 std::string aovSlot(const std::string& name) {
     static const std::map<std::string, std::string> named = {
-        {"normal", DefaultSlots::normal},   {"depth", DefaultSlots::depth},         {"albedo", DefaultSlots::albedo},
-        {"color", DefaultSlots::color},     {"curvature", DefaultSlots::curvature},
+        {"normal", DefaultSlots::normal}, {"depth", DefaultSlots::depth},         {"albedo", DefaultSlots::albedo},
+        {"color", DefaultSlots::color},   {"curvature", DefaultSlots::curvature},
     };
     auto it = named.find(name);
     return it != named.end() ? it->second : name;
@@ -52,23 +55,6 @@ void requireExtension(const fs::path& path, std::initializer_list<const char*> a
     std::string list;
     for (const char* ok : allowed) list += (list.empty() ? "" : ", ") + std::string(ok);
     throw Error(std::string(what) + " " + path.string() + ": unsupported extension (use " + list + ")");
-}
-
-// Whole-image side-by-side of equally sized RGBA float images.
-ImageRGBA32F sideBySide(const std::vector<ImageRGBA32F>& panels) {
-    ImageRGBA32F result;
-    result.width = 0;
-    result.height = panels.front().height;
-    for (const auto& panel : panels) result.width += panel.width;
-    result.texels.assign(size_t(result.width) * result.height * 4, 0.0f);
-    uint32_t x0 = 0;
-    for (const auto& panel : panels) {
-        for (uint32_t y = 0; y < panel.height; ++y)
-            std::copy_n(&panel.texels[size_t(y) * panel.width * 4], panel.width * 4,
-                        &result.texels[(size_t(y) * result.width + x0) * 4]);
-        x0 += panel.width;
-    }
-    return result;
 }
 
 void writeFloatImage(const fs::path& path, const ImageRGBA32F& image) {
@@ -120,46 +106,34 @@ int runRender(const Arguments& args) {
     // The final image: the graph's first output, or for .exr its linear input color.
     const std::string finalSlot = setup.nodes.outputs().front().text();
     const bool hdrOut = lowerExtension(out) == ".exr" && finalSlot == DefaultSlots::finalColor;
-    if (hdrOut) setup.nodes.addOutput(DefaultSlots::color);
-    for (const auto& [slot, file] : aovs) setup.nodes.addOutput(slot);
+    std::vector<std::string> slots{hdrOut ? DefaultSlots::color : finalSlot};
+    for (const auto& [slot, file] : aovs) slots.push_back(slot);
     if (compare) {
-        if (options.value("--graph")) throw Error("--compare needs the built-in graph (it shows its unwarped and curvature nodes)");
-        setup.nodes.addOutput(DefaultSlots::unwarpedColor);
-        setup.nodes.addOutput(DefaultSlots::curvaturePicture);
+        if (options.value("--graph"))
+            throw Error("--compare needs the built-in graph (it shows its unwarped and curvature nodes)");
+        for (const std::string& slot : compareSlots()) slots.push_back(slot);
+        // Unwarped and warped panels at one exposure, the unwarped image's (docs/tone_map.md).
+        setup.nodes.connect(DefaultSlots::unwarpedExposure, DefaultSlots::finalExposureInput);
     }
 
-    RenderGraph graph(*setup.context);
-    setup.build(graph);
-    FrameLoop loop(*setup.context);
-    for (uint32_t frame = 0; frame < frames; ++frame) {
-        setup.inputs.frameNumber = frame;
-        loop.renderFrame(graph);
-    }
-    loop.finish();
-    if (validation && setup.context->validationMessageCount() > 0)
-        throw Error(std::to_string(setup.context->validationMessageCount()) +
-                    " validation messages; first: " + setup.context->validationMessages().front());
-
-    auto read = [&](const std::string& slot) {
-        return readImageRGBA32F(*setup.context, graph.image(slot), graph.finalLayout(slot));
-    };
-    if (compare) {
-        const ImageRGBA32F panels = sideBySide({read(DefaultSlots::unwarpedColor), read(finalSlot), read(DefaultSlots::curvaturePicture)});
-        writeImage(out, panels.width, panels.height, 4, panels.texels);
-    } else if (hdrOut) {
-        writeFloatImage(out, read(DefaultSlots::color));
-    } else {
-        const ImageRGBA32F image = read(finalSlot);
+    const RenderResult result = renderAndRead(setup, frames, slots);
+    std::optional<Comparison> comparison;
+    if (compare) comparison = makeComparison(result.images);
+    const ImageRGBA32F& image = comparison ? comparison->picture : result.images.at(slots.front());
+    if (hdrOut)
+        writeFloatImage(out, image);
+    else
         writeImage(out, image.width, image.height, 4, image.texels);
-    }
-    for (const auto& [slot, file] : aovs) writeFloatImage(file, read(slot));
+    for (const auto& [slot, file] : aovs) writeFloatImage(file, result.images.at(slot));
 
-    ProfileCapture capture = loop.profiler().capture();
-    capture.width = setup.width;
-    capture.height = setup.height;
-    capture.cpuCompileMs = graph.statistics().compileCpuMs;
-    if (const auto report = options.value("--report")) writeJsonAtomically(*report, toJson(capture));
-    if (!capture.frames.empty()) std::printf("%s\n", summaryLine(capture, setup).c_str());
+    if (const auto report = options.value("--report")) {
+        nlohmann::ordered_json json = toJson(result.capture);
+        if (comparison) json["compare"] = toJson(comparison->measures);
+        writeJsonAtomically(*report, json);
+    }
+    if (!result.capture.frames.empty())
+        std::printf("%s%s\n", summaryLine(result.capture, setup).c_str(),
+                    comparison ? (" | warped/unwarped " + ratiosText(comparison->measures)).c_str() : "");
     std::printf("wrote %s\n", out.string().c_str());
     return 0;
 }

@@ -12,5 +12,6 @@ int runInfo(const Arguments& args);
 int runGraph(const Arguments& args);
 int runRender(const Arguments& args);
 int runProfile(const Arguments& args);
+int runGallery(const Arguments& args);
 
 }  // namespace lw::cli

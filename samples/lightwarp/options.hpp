@@ -12,8 +12,7 @@ namespace lw::cli {
 
 class OptionReader {
 public:
-    OptionReader(std::string command, const Arguments& args, std::set<std::string> valueOptions,
-                 std::set<std::string> flags);
+    OptionReader(std::string command, const Arguments& args, std::set<std::string> valueOptions, std::set<std::string> flags);
 
     bool flag(const std::string& name) const;
     std::optional<std::string> value(const std::string& name) const;

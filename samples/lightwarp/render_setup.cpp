@@ -18,8 +18,8 @@ const char* const sceneOptionsHelp =
     "  --device NAME         Vulkan device (or LIGHTWARP_DEVICE)\n";
 
 std::set<std::string> sceneValueOptions() {
-    return {"--model", "--env", "--width", "--height", "--camera", "--eye", "--target", "--fov", "--ortho-height",
-            "--graph", "--set", "--device"};
+    return {"--model",  "--env", "--width",        "--height", "--camera", "--eye",
+            "--target", "--fov", "--ortho-height", "--graph",  "--set",    "--device"};
 }
 
 void followAnalysisScale(NodeGraph& nodes, const std::vector<std::string>& assignments) {
@@ -29,8 +29,8 @@ void followAnalysisScale(NodeGraph& nodes, const std::vector<std::string>& assig
         const Node& analysis = nodes.node(connection.from.node);
         if (lighting.typeInfo().type != "WarpedLighting" || analysis.typeInfo().type != "ShapeAnalysis") continue;
         const std::string own = lighting.name() + ".scale=";
-        const bool setExplicitly = std::any_of(assignments.begin(), assignments.end(),
-                                               [&](const std::string& a) { return a.rfind(own, 0) == 0; });
+        const bool setExplicitly =
+            std::any_of(assignments.begin(), assignments.end(), [&](const std::string& a) { return a.rfind(own, 0) == 0; });
         if (!setExplicitly) lighting.setParam("scale", analysis.params().at("scale"));
     }
 }
@@ -44,28 +44,26 @@ RenderSetup RenderSetup::fromOptions(const OptionReader& options, bool validatio
     const std::string projection = options.value("--camera", "perspective");
     if (projection != "perspective" && projection != "ortho")
         throw Error("--camera must be perspective or ortho, got '" + projection + "'");
+    setup.projection = projection == "ortho" ? Camera::Projection::Orthographic : Camera::Projection::Perspective;
 
     // Parse every file and option before touching the GPU: bad input fails fast.
     setup.nodes = options.value("--graph") ? NodeGraph::load(*options.value("--graph")) : defaultGraph();
     for (const std::string& assignment : options.values("--set")) setup.nodes.setParam(assignment, "");
     followAnalysisScale(setup.nodes, options.values("--set"));
-    setup.modelName = options.value("--model", "default");
-    const Scene scene = loadModel(setup.modelName);
+    const std::string modelName = options.value("--model", "default");
+    const Scene scene = loadModel(modelName);
 
     ContextOptions contextOptions;
     contextOptions.deviceName = options.value("--device", "");
     contextOptions.validation = validation;
     setup.context = std::make_unique<Context>(contextOptions);
     setup.compiler = std::make_unique<ShaderCompiler>(ShaderCompiler::fromEnvironment());
-    setup.scene = std::make_unique<GpuScene>(*setup.context, scene);
-    if (const auto env = options.value("--env")) setup.environment = EnvironmentMap::load(*setup.context, *setup.compiler, *env);
-    else setup.environment = EnvironmentMap::proceduralSky(*setup.context, *setup.compiler);
+    if (const auto env = options.value("--env"))
+        setup.environment = EnvironmentMap::load(*setup.context, *setup.compiler, *env);
+    else
+        setup.environment = EnvironmentMap::proceduralSky(*setup.context, *setup.compiler);
 
-    const float aspect = float(setup.width) / float(setup.height);
-    setup.inputs.camera = frameBounds(scene.bounds,
-                                      projection == "ortho" ? Camera::Projection::Orthographic : Camera::Projection::Perspective,
-                                      aspect);
-    CameraOverrides overrides;
+    CameraOverrides& overrides = setup.cameraOverrides;
     if (const auto eye = options.value("--eye")) overrides.eye = parseVec3(*eye, "--eye");
     if (const auto target = options.value("--target")) overrides.target = parseVec3(*target, "--target");
     auto positiveFloat = [&](const char* name) -> std::optional<float> {
@@ -80,10 +78,17 @@ RenderSetup RenderSetup::fromOptions(const OptionReader& options, bool validatio
     overrides.fovYDegrees = positiveFloat("--fov");
     overrides.orthoHeight = positiveFloat("--ortho-height");
     if (overrides.fovYDegrees && *overrides.fovYDegrees >= 180.0f) throw Error("--fov must be below 180 degrees");
-    applyOverrides(setup.inputs.camera, overrides);
-    setup.inputs.scene = setup.scene.get();
     setup.inputs.environment = setup.environment.get();
+    setup.setModel(scene, modelName);
     return setup;
+}
+
+void RenderSetup::setModel(const Scene& model, std::string name) {
+    scene = std::make_unique<GpuScene>(*context, model);
+    inputs.scene = scene.get();
+    inputs.camera = frameBounds(model.bounds, projection, float(width) / float(height));
+    applyOverrides(inputs.camera, cameraOverrides);
+    modelName = std::move(name);
 }
 
 void RenderSetup::build(RenderGraph& graph) const {

@@ -1,5 +1,5 @@
 #pragma once
-// What `render`, `profile` and `view` share: the scene, environment, camera and graph
+// What `render`, `profile` and `gallery` share: the scene, environment, camera and graph
 // built from the common command-line options.
 #include <memory>
 #include <string>
@@ -11,6 +11,7 @@
 #include "lightwarp/gpu_scene.hpp"
 #include "lightwarp/node_graph.hpp"
 #include "lightwarp/render_graph.hpp"
+#include "lightwarp/scene.hpp"
 #include "lightwarp/shader.hpp"
 #include "options.hpp"
 
@@ -33,9 +34,14 @@ struct RenderSetup {
     FrameInputs inputs;
     uint32_t width = 800, height = 600;
     std::string modelName;
+    Camera::Projection projection = Camera::Projection::Perspective;
+    CameraOverrides cameraOverrides;
 
     // Builds everything from the options; bad input throws lw::Error naming the option.
     static RenderSetup fromOptions(const OptionReader& options, bool validation);
+    // Replaces the model and frames the camera on it (with the options' overrides). No frame
+    // that draws the previous model may still be in flight.
+    void setModel(const Scene& model, std::string name);
     // (Re)declares the node graph's passes into `graph` at the chosen resolution.
     void build(RenderGraph& graph) const;
 };

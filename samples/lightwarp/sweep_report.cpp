@@ -18,20 +18,6 @@ nlohmann::ordered_json fitJson(const std::optional<LineFit>& fit) {
     return {{"slope_ms", fit->slope}, {"intercept_ms", fit->intercept}, {"r2", fit->r2}};
 }
 
-std::string escapeXml(const std::string& text) {
-    std::string out;
-    for (char c : text) {
-        switch (c) {
-            case '<': out += "&lt;"; break;
-            case '>': out += "&gt;"; break;
-            case '&': out += "&amp;"; break;
-            case '"': out += "&quot;"; break;
-            default: out += c;
-        }
-    }
-    return out;
-}
-
 std::string number(double value, int precision = 3) {
     std::ostringstream text;
     text.precision(precision);
@@ -74,8 +60,8 @@ std::string lineChart(const std::string& title, const std::string& xLabel, const
             << "\" stroke=\"black\"/><text x=\"" << px(x) << "\" y=\"" << py(yMin) + 18 << "\" text-anchor=\"middle\">"
             << number(x) << "</text>\n";
         svg << "<line x1=\"" << left << "\" y1=\"" << py(y) << "\" x2=\"" << width - right << "\" y2=\"" << py(y)
-            << "\" stroke=\"#e5e5e5\"/><text x=\"" << left - 6 << "\" y=\"" << py(y) + 4 << "\" text-anchor=\"end\">"
-            << number(y) << "</text>\n";
+            << "\" stroke=\"#e5e5e5\"/><text x=\"" << left - 6 << "\" y=\"" << py(y) + 4 << "\" text-anchor=\"end\">" << number(y)
+            << "</text>\n";
     }
     svg << "<line x1=\"" << left << "\" y1=\"" << py(yMin) << "\" x2=\"" << width - right << "\" y2=\"" << py(yMin)
         << "\" stroke=\"black\"/><line x1=\"" << left << "\" y1=\"" << top << "\" x2=\"" << left << "\" y2=\"" << py(yMin)
@@ -108,6 +94,20 @@ std::string lineChart(const std::string& title, const std::string& xLabel, const
 
 }  // namespace
 
+std::string escapeXml(const std::string& text) {
+    std::string out;
+    for (char c : text) {
+        switch (c) {
+            case '<': out += "&lt;"; break;
+            case '>': out += "&gt;"; break;
+            case '&': out += "&amp;"; break;
+            case '"': out += "&quot;"; break;
+            default: out += c;
+        }
+    }
+    return out;
+}
+
 std::optional<LineFit> SweepSeries::fit() const {
     if (points.size() < 2) return std::nullopt;
     std::vector<double> x, y;
@@ -119,7 +119,9 @@ std::optional<LineFit> SweepSeries::fit() const {
 nlohmann::ordered_json SweepReport::toJson() const {
     nlohmann::ordered_json document;
     document["schema_version"] = schemaVersion;
-    document["device"] = {{"name", device.name}, {"driver", device.driver}, {"api_version", device.apiVersion},
+    document["device"] = {{"name", device.name},
+                          {"driver", device.driver},
+                          {"api_version", device.apiVersion},
                           {"timestamp_period_ns", device.timestampPeriodNs}};
     document["resolution"] = {width, height};
     document["model"] = model;
@@ -190,10 +192,11 @@ void SweepReport::writePlotsAndPage(const std::filesystem::path& directory, cons
         for (const SweepPoint& point : s.points) curve.points.emplace_back(point.value, point.frame.median);
         cost.push_back(std::move(curve));
     }
-    writeFileAtomically(directory / "cost.svg",
-                        lineChart("GPU frame time vs " + valueLabel + " (" + subtitle + ")", valueLabel, "GPU ms per frame (median)", cost));
+    writeFileAtomically(directory / "cost.svg", lineChart("GPU frame time vs " + valueLabel + " (" + subtitle + ")", valueLabel,
+                                                          "GPU ms per frame (median)", cost));
 
-    const auto baseline = std::find_if(series.begin(), series.end(), [&](const SweepSeries& s) { return s.name == baselineSeries; });
+    const auto baseline =
+        std::find_if(series.begin(), series.end(), [&](const SweepSeries& s) { return s.name == baselineSeries; });
     const bool haveLoss = baseline != series.end() && !baseline->points.empty();
     if (haveLoss) {
         std::vector<Curve> loss;
@@ -204,9 +207,9 @@ void SweepReport::writePlotsAndPage(const std::filesystem::path& directory, cons
                 curve.points.emplace_back(s.points[i].value, baseline->points[i].fps() - s.points[i].fps());
             loss.push_back(std::move(curve));
         }
-        writeFileAtomically(directory / "fps_loss.svg",
-                            lineChart("Frame-rate loss against '" + baselineSeries + "' (" + subtitle + ")", valueLabel,
-                                      "fps lost", loss));
+        writeFileAtomically(
+            directory / "fps_loss.svg",
+            lineChart("Frame-rate loss against '" + baselineSeries + "' (" + subtitle + ")", valueLabel, "fps lost", loss));
     }
 
     std::ostringstream html;
@@ -217,7 +220,8 @@ void SweepReport::writePlotsAndPage(const std::filesystem::path& directory, cons
     html << "<h1>lightwarp profile: " << escapeXml(sweep) << " sweep</h1>\n<p>" << escapeXml(device.name) << " (driver "
          << escapeXml(device.driver) << ", Vulkan " << escapeXml(device.apiVersion) << "), " << width << "x" << height
          << ", model " << escapeXml(model) << ", " << frames << " timed frames after " << warmup
-         << " warm-up frames per point. Copy floor (one full-resolution rgba16f copy pass): " << number(copyFloorMs) << " ms.</p>\n";
+         << " warm-up frames per point. Copy floor (one full-resolution rgba16f copy pass): " << number(copyFloorMs)
+         << " ms.</p>\n";
     html << "<img src=\"cost.svg\" alt=\"cost plot\">\n";
     if (haveLoss) html << "<img src=\"fps_loss.svg\" alt=\"frame-rate loss plot\">\n";
     html << "<h2>Targets</h2>\n<table><tr><th>target</th><th>measured</th><th>met</th></tr>\n";
@@ -228,8 +232,8 @@ void SweepReport::writePlotsAndPage(const std::filesystem::path& directory, cons
          << "<table><tr><th>series</th><th>slope ms</th><th>intercept ms</th><th>r&sup2;</th></tr>\n";
     for (const SweepSeries& s : series)
         if (auto fit = s.fit())
-            html << "<tr><td style=\"text-align:left\">" << escapeXml(s.name) << "</td><td>" << number(fit->slope, 4) << "</td><td>"
-                 << number(fit->intercept, 4) << "</td><td>" << number(fit->r2, 4) << "</td></tr>\n";
+            html << "<tr><td style=\"text-align:left\">" << escapeXml(s.name) << "</td><td>" << number(fit->slope, 4)
+                 << "</td><td>" << number(fit->intercept, 4) << "</td><td>" << number(fit->r2, 4) << "</td></tr>\n";
     html << "</table>\n<h2>The paper's numbers (GeForce 8800 GTX, 800x600, its hardware, not this run)</h2>\n<ul>\n";
     for (const std::string& note : paperNotes) html << "<li>" << escapeXml(note) << "</li>\n";
     html << "</ul>\n";
@@ -246,7 +250,8 @@ void SweepReport::writePlotsAndPage(const std::filesystem::path& directory, cons
             html << "<tr><td>" << number(point.value) << "</td><td>" << number(point.frame.median) << "</td><td>"
                  << number(point.fps()) << "</td>";
             for (const std::string& name : names) {
-                auto pass = std::find_if(point.passes.begin(), point.passes.end(), [&](const PassTiming& p) { return p.name == name; });
+                auto pass =
+                    std::find_if(point.passes.begin(), point.passes.end(), [&](const PassTiming& p) { return p.name == name; });
                 html << "<td>" << (pass == point.passes.end() ? "" : number(pass->stats.median)) << "</td>";
             }
             html << "</tr>\n";

@@ -14,6 +14,9 @@
 
 namespace lw::cli {
 
+// Text for an XML/HTML element or attribute value: < > & " escaped.
+std::string escapeXml(const std::string& text);
+
 struct PassTiming {
     std::string name;
     TimingStats stats;

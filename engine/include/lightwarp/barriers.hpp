@@ -12,8 +12,7 @@ struct ImageAccessState {
 };
 
 VkImageMemoryBarrier2 imageBarrier(VkImage image, VkImageAspectFlags aspect, const ImageAccessState& from,
-                                   const ImageAccessState& to, uint32_t baseMip = 0,
-                                   uint32_t mipCount = VK_REMAINING_MIP_LEVELS);
+                                   const ImageAccessState& to, uint32_t baseMip = 0, uint32_t mipCount = VK_REMAINING_MIP_LEVELS);
 void pipelineBarrier(VkCommandBuffer cmd, const VkImageMemoryBarrier2* imageBarriers, uint32_t imageBarrierCount,
                      const VkMemoryBarrier2* memoryBarriers = nullptr, uint32_t memoryBarrierCount = 0);
 

@@ -17,8 +17,8 @@ struct Camera {
     glm::vec3 eye{0.0f, 0.0f, 3.0f};
     glm::vec3 target{0.0f};
     glm::vec3 up{0.0f, 1.0f, 0.0f};
-    float fovYDegrees = 40.0f;   // perspective only
-    float orthoHeight = 2.0f;    // orthographic only: world-space height of the view
+    float fovYDegrees = 40.0f;  // perspective only
+    float orthoHeight = 2.0f;   // orthographic only: world-space height of the view
     float nearPlane = 0.01f;
     float farPlane = 100.0f;
 

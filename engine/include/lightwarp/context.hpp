@@ -71,8 +71,7 @@ public:
     uint32_t timestampValidBits() const { return timestampValidBits_; }
     bool timestampsSupported() const { return timestampValidBits_ > 0; }
 
-    uint32_t findMemoryType(uint32_t typeBits, VkMemoryPropertyFlags required,
-                            VkMemoryPropertyFlags preferred = 0) const;
+    uint32_t findMemoryType(uint32_t typeBits, VkMemoryPropertyFlags required, VkMemoryPropertyFlags preferred = 0) const;
 
     // Records with `record` into a fresh command buffer, submits it and waits.
     void submitAndWait(const std::function<void(VkCommandBuffer)>& record) const;
@@ -107,8 +106,7 @@ private:
     void onValidationMessage(const char* message);
     static VKAPI_ATTR VkBool32 VKAPI_CALL debugCallback(VkDebugUtilsMessageSeverityFlagBitsEXT severity,
                                                         VkDebugUtilsMessageTypeFlagsEXT types,
-                                                        const VkDebugUtilsMessengerCallbackDataEXT* data,
-                                                        void* user);
+                                                        const VkDebugUtilsMessengerCallbackDataEXT* data, void* user);
 
     bool owned_ = true;
     VkInstance instance_ = VK_NULL_HANDLE;

@@ -19,8 +19,7 @@ public:
     // Throws lw::Error naming the file for unreadable, truncated, huge or non-2:1 maps.
     static std::unique_ptr<EnvironmentMap> load(const Context& context, ShaderCompiler& compiler,
                                                 const std::filesystem::path& file);
-    static std::unique_ptr<EnvironmentMap> proceduralSky(const Context& context, ShaderCompiler& compiler,
-                                                         uint32_t width = 512);
+    static std::unique_ptr<EnvironmentMap> proceduralSky(const Context& context, ShaderCompiler& compiler, uint32_t width = 512);
     EnvironmentMap(const Context& context, ShaderCompiler& compiler, ImageRGBA32F pixels, std::string name);
 
     const Image& image() const { return image_; }

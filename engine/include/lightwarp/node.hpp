@@ -32,8 +32,8 @@ struct ParamInfo {
     std::string name;
     ParamType type = ParamType::Float;
     nlohmann::json defaultValue;
-    std::optional<double> min, max;   // Int and Float
-    std::vector<std::string> choices; // Enum
+    std::optional<double> min, max;    // Int and Float
+    std::vector<std::string> choices;  // Enum
     std::string description;
     // Changing it changes the passes or resources: the graph recompiles. Others apply
     // on the next frame without recompiling.
@@ -147,7 +147,6 @@ struct NodeRegistrar {
     }
 };
 
-#define LW_REGISTER_NODE(NodeClass) \
-    [[maybe_unused]] static const ::lw::NodeRegistrar<NodeClass> lwNodeRegistrar##NodeClass;
+#define LW_REGISTER_NODE(NodeClass) [[maybe_unused]] static const ::lw::NodeRegistrar<NodeClass> lwNodeRegistrar##NodeClass;
 
 }  // namespace lw

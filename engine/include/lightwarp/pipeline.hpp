@@ -95,8 +95,7 @@ public:
         dispatchBytes(cmd, arena, resources, &constants, sizeof constants, width, height, depth);
     }
     void dispatchBytes(VkCommandBuffer cmd, DescriptorArena& arena, const std::vector<DescriptorResource>& resources,
-                       const void* constants, uint32_t constantsSize, uint32_t width, uint32_t height,
-                       uint32_t depth) const;
+                       const void* constants, uint32_t constantsSize, uint32_t width, uint32_t height, uint32_t depth) const;
 
 private:
     const Context& context_;

@@ -13,15 +13,15 @@ namespace lw {
 struct DeviceDescription {
     std::string name;
     std::string driver;
-    std::string apiVersion;   // "1.3.255"
-    double timestampPeriodNs; // VkPhysicalDeviceLimits::timestampPeriod
+    std::string apiVersion;    // "1.3.255"
+    double timestampPeriodNs;  // VkPhysicalDeviceLimits::timestampPeriod
 };
 
 struct FrameTiming {
     std::vector<double> passGpuMs;  // one per ProfileCapture::passNames entry
     double frameGpuMs;
-    double cpuRecordMs;             // time spent recording the command buffer
-    double gpuStartMs;              // start of the frame on the GPU time line, relative to the first frame
+    double cpuRecordMs;                  // time spent recording the command buffer
+    double gpuStartMs;                   // start of the frame on the GPU time line, relative to the first frame
     std::vector<double> passGpuStartMs;  // start of each pass relative to gpuStartMs
 };
 
@@ -31,7 +31,7 @@ struct ProfileCapture {
     uint32_t height;
     std::vector<std::string> passNames;  // unique, in execution order
     std::vector<FrameTiming> frames;
-    double cpuCompileMs;                 // shader and pipeline compilation
+    double cpuCompileMs;  // shader and pipeline compilation
 };
 
 // The writers throw lw::Error when the capture has no frames, repeats a pass name, or

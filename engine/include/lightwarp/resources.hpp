@@ -151,11 +151,9 @@ private:
 void uploadBuffer(const Context& context, const Buffer& buffer, std::span<const std::byte> bytes);
 std::vector<std::byte> readBuffer(const Context& context, const Buffer& buffer);
 // Uploads mip 0 (tightly packed rows) and leaves the image in `finalLayout`.
-void uploadImage(const Context& context, const Image& image, std::span<const std::byte> texels,
-                 VkImageLayout finalLayout);
+void uploadImage(const Context& context, const Image& image, std::span<const std::byte> texels, VkImageLayout finalLayout);
 // Reads one mip level of an image that is in `currentLayout`; the layout is restored.
-std::vector<std::byte> readImage(const Context& context, const Image& image, VkImageLayout currentLayout,
-                                 uint32_t mipLevel = 0);
+std::vector<std::byte> readImage(const Context& context, const Image& image, VkImageLayout currentLayout, uint32_t mipLevel = 0);
 
 template <class T>
 std::span<const std::byte> asBytes(const std::vector<T>& values) {

@@ -33,7 +33,7 @@ glm::vec<3, T> phongBrdf(const glm::vec<3, T>& albedoSpec, T exponent, const glm
     // The test, not max(c, 0), keeps exponent 0 at zero beyond the lobe's hemisphere (pow(0, 0) = 1).
     const T cosToMirror = glm::dot(mirrorDirection, l);
     const T lobe = cosToMirror > T(0) ? std::pow(cosToMirror, exponent) : T(0);
-    return albedoSpec * ((exponent + T(2)) / (T(2) * std::numbers::pi_v<T>) * lobe);
+    return albedoSpec * ((exponent + T(2)) / (T(2) * std::numbers::pi_v<T>)*lobe);
 }
 
 // Toon replacement for the cosine n.l: ceil(bands clamp(n.l, 0, 1)) / bands, i.e. 0 when unlit and
@@ -97,7 +97,7 @@ namespace detail {
 
 template <std::floating_point T>
 T phongLobeDensity(T cosAlpha, T exponent) {
-    return (exponent + T(1)) / (T(2) * std::numbers::pi_v<T>) * std::pow(cosAlpha, exponent);
+    return (exponent + T(1)) / (T(2) * std::numbers::pi_v<T>)*std::pow(cosAlpha, exponent);
 }
 
 }  // namespace detail
@@ -156,9 +156,7 @@ inline std::uint32_t sobol2(std::uint32_t index) {
 }
 
 // The top 24 bits of a 32-bit fraction as a float in [0, 1): exact, hence identical on any device.
-inline float unitFloat(std::uint32_t bits) {
-    return float(bits >> 8u) * 5.9604644775390625e-8f;
-}
+inline float unitFloat(std::uint32_t bits) { return float(bits >> 8u) * 5.9604644775390625e-8f; }
 
 }  // namespace detail
 

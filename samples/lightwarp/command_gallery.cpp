@@ -1,0 +1,226 @@
+// `lightwarp gallery`: every model of a folder under a few looks, as labelled compare
+// pictures with their measures, on one HTML page.
+#include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <optional>
+#include <sstream>
+
+#include "commands.hpp"
+#include "comparison.hpp"
+#include "default_graph.hpp"
+#include "lightwarp/atomic_file.hpp"
+#include "lightwarp/error.hpp"
+#include "lightwarp/image_io.hpp"
+#include "lightwarp/scene.hpp"
+#include "render_run.hpp"
+#include "render_setup.hpp"
+#include "sweep_report.hpp"
+
+namespace lw::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr const char* kHelp =
+    "usage: lightwarp gallery --out DIR [--models DIR|FILE|NAME]... [--env FILE] [--width W --height H]\n"
+    "                         [--frames N] [--device NAME] [--validation]\n"
+    "  Renders every .gltf/.glb of the --models folders (and the files or built-in models named)\n"
+    "  under four looks, writing DIR/<model>_<look>.png (unwarped | warped | curvature, labelled)\n"
+    "  and DIR/index.html, a table of the pictures with their compare measures (docs/reports.md).\n"
+    "  --models   default: shared/assets/models in the nearest folder above the executable or the\n"
+    "             current directory that has one (../shared/assets/models of a source checkout)\n"
+    "  --env      lat-long environment map (default: the procedural sky)\n"
+    "  --width W --height H   panel size (default 400x300); --frames N (default 1)\n";
+
+// The looks: the built-in light rig under four BRDFs; the "delta lights" looks switch the
+// environment lighting off (env_samples 0) on both the warped and the unwarped side.
+struct Look {
+    const char* name;
+    const char* title;
+    const char* material;
+    bool environment;
+};
+constexpr Look kLooks[] = {
+    {"lambert", "Lambert, delta lights", "lambert", false},
+    {"glossy", "glossy, environment", "glossy", true},
+    {"mirror", "mirror, environment", "mirror", true},
+    {"toon", "toon, delta lights", "toon", false},
+};
+
+struct Cell {
+    std::string image;  // file name in the output folder
+    ImageComparison measures;
+};
+
+struct Row {
+    std::string model;
+    std::string error;  // why the model did not load; empty when it did
+    std::vector<Cell> cells;
+};
+
+bool isModelFile(const fs::path& path) {
+    std::string extension = path.extension().string();
+    for (char& c : extension) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    return extension == ".gltf" || extension == ".glb";
+}
+
+std::optional<fs::path> defaultModelsFolder() {
+    std::vector<fs::path> starts;
+    std::error_code error;
+    if (const fs::path executable = fs::read_symlink("/proc/self/exe", error); !error) starts.push_back(executable.parent_path());
+    if (const fs::path current = fs::current_path(error); !error) starts.push_back(current);
+    for (const fs::path& start : starts)
+        for (fs::path dir = start;; dir = dir.parent_path()) {
+            const fs::path models = dir / "shared" / "assets" / "models";
+            if (fs::is_directory(models, error)) return models;
+            if (dir == dir.parent_path()) break;
+        }
+    return std::nullopt;
+}
+
+// Every model asked for: the glTF/GLB files of folders (sorted), files and built-in names as
+// given (loading reports a bad one on its row).
+std::vector<std::string> collectModels(const std::vector<std::string>& requests) {
+    std::vector<std::string> models;
+    for (const std::string& request : requests) {
+        if (!fs::is_directory(request)) {
+            models.push_back(request);
+            continue;
+        }
+        std::vector<std::string> found;
+        for (const auto& entry : fs::directory_iterator(request))
+            if (entry.is_regular_file() && isModelFile(entry.path())) found.push_back(entry.path().string());
+        if (found.empty()) throw Error("--models " + request + ": no .gltf or .glb file in this folder");
+        std::sort(found.begin(), found.end());
+        models.insert(models.end(), found.begin(), found.end());
+    }
+    return models;
+}
+
+// Fails before any rendering when the folder cannot be created or written to.
+void requireWritableFolder(const fs::path& dir) {
+    std::error_code error;
+    fs::create_directories(dir, error);
+    if (error) throw Error("--out " + dir.string() + ": cannot create the folder: " + error.message());
+    const fs::path probe = dir / ".lightwarp-gallery-write-test";
+    if (!std::ofstream(probe)) throw Error("--out " + dir.string() + ": the folder is not writable: " + std::strerror(errno));
+    fs::remove(probe, error);
+}
+
+std::string times(double ratio) {
+    char buffer[32];
+    std::snprintf(buffer, sizeof buffer, "&times;%.3f", ratio);
+    return buffer;
+}
+
+void writeIndex(const fs::path& dir, const std::vector<Row>& rows, const RenderSetup& setup, const std::string& environment,
+                uint32_t frames, double seconds) {
+    std::ostringstream html;
+    html << "<!doctype html>\n<html><head><meta charset=\"utf-8\"><title>lightwarp gallery</title>\n"
+            "<style>body{font-family:Helvetica,Arial,sans-serif;margin:2em}table{border-collapse:collapse}"
+            "td,th{border:1px solid #ccc;padding:4px;vertical-align:top}th{background:#f0f0f0}"
+            "img{display:block;max-width:100%}.error{color:#b00}</style></head><body>\n<h1>lightwarp gallery</h1>\n<p>"
+         << setup.width << "x" << setup.height << " panels, " << frames << " frame(s), environment " << escapeXml(environment)
+         << ", " << escapeXml(setup.context->properties().deviceName) << ", rendered in ";
+    html.precision(3);
+    html << seconds
+         << " s. Each picture: unwarped | warped | curvature. Measures, warped / unwarped on the linear images before "
+            "tone mapping (docs/reports.md): local contrast (standard deviation of log luminance in 5x5 and 11x11 "
+            "windows) and mean luminance.</p>\n<table>\n<tr><th>model</th>";
+    for (const Look& look : kLooks) html << "<th>" << look.title << "</th>";
+    html << "</tr>\n";
+    for (const Row& row : rows) {
+        html << "<tr><th>" << escapeXml(fs::path(row.model).filename().string()) << "</th>";
+        if (!row.error.empty())
+            html << "<td class=\"error\" colspan=\"" << std::size(kLooks) << "\">failed: " << escapeXml(row.error) << "</td>";
+        for (const Cell& cell : row.cells) {
+            const std::string image = escapeXml(cell.image);
+            html << "<td><a href=\"" << image << "\"><img src=\"" << image << "\" alt=\"" << image << "\"></a>contrast";
+            for (const ContrastComparison& c : cell.measures.contrast) html << " r" << c.radius << " " << times(c.ratio);
+            html << ", luminance " << times(cell.measures.luminanceRatio) << "</td>";
+        }
+        html << "</tr>\n";
+    }
+    html << "</table>\n</body></html>\n";
+    writeFileAtomically(dir / "index.html", html.str());
+}
+
+}  // namespace
+
+int runGallery(const Arguments& args) {
+    OptionReader options("gallery", args, {"--out", "--models", "--env", "--width", "--height", "--frames", "--device"},
+                         {"--help", "--validation"});
+    if (options.flag("--help")) {
+        std::fputs(kHelp, stdout);
+        return 0;
+    }
+    const auto out = options.value("--out");
+    if (!out) throw Error("--out DIR is required (try `lightwarp gallery --help`)");
+    const uint32_t frames = options.positiveInt("--frames", 1);
+    std::vector<std::string> requests = options.values("--models");
+    if (requests.empty()) {
+        const auto folder = defaultModelsFolder();
+        if (!folder)
+            throw Error("no models: no shared/assets/models above the executable or the current directory; use --models");
+        requests.push_back(folder->string());
+    }
+    const std::vector<std::string> models = collectModels(requests);
+    const fs::path dir = *out;
+    requireWritableFolder(dir);
+
+    // The scene options of render, at the gallery's default panel size.
+    Arguments sceneArgs{"--width", std::to_string(options.positiveInt("--width", 400)), "--height",
+                        std::to_string(options.positiveInt("--height", 300))};
+    for (const char* name : {"--env", "--device"})
+        if (const auto value = options.value(name)) sceneArgs.insert(sceneArgs.end(), {name, *value});
+    RenderSetup setup =
+        RenderSetup::fromOptions(OptionReader("gallery", sceneArgs, sceneValueOptions(), {}), options.flag("--validation"));
+    // Every panel at one exposure, the unwarped image's (docs/tone_map.md), as in render --compare.
+    setup.nodes.connect(DefaultSlots::unwarpedExposure, DefaultSlots::finalExposureInput);
+    const nlohmann::json environmentSamples = setup.nodes.node("lighting").params().at("env_samples");
+    const std::vector<std::string> slots = compareSlots();
+
+    const auto start = std::chrono::steady_clock::now();
+    std::vector<Row> rows;
+    size_t failed = 0;
+    for (const std::string& model : models) {
+        Row& row = rows.emplace_back(Row{model, {}, {}});
+        try {
+            setup.setModel(loadModel(model), model);
+        } catch (const Error& error) {
+            row.error = error.what();
+            std::printf("%s: failed: %s\n", model.c_str(), error.what());
+            ++failed;
+            continue;
+        }
+        std::string line = fs::path(model).filename().string() + ":";
+        for (const Look& look : kLooks) {
+            for (const char* node : {"lighting", "unwarped"}) {
+                setup.nodes.node(node).setParam("material", look.material);
+                setup.nodes.node(node).setParam("env_samples", look.environment ? environmentSamples : nlohmann::json(0));
+            }
+            const RenderResult result = renderAndRead(setup, frames, slots);
+            Comparison comparison = makeComparison(result.images);
+            const std::string image = fs::path(model).stem().string() + "_" + look.name + ".png";
+            writeImage(dir / image, comparison.picture.width, comparison.picture.height, 4, comparison.picture.texels);
+            line += std::string(" ") + look.name + " (" + ratiosText(comparison.measures) + ")";
+            row.cells.push_back({image, std::move(comparison.measures)});
+        }
+        std::printf("%s\n", line.c_str());
+    }
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    writeIndex(dir, rows, setup, options.value("--env", "procedural sky"), frames, seconds);
+    if (failed == models.size()) throw Error("no model could be loaded (" + (dir / "index.html").string() + " lists why)");
+    std::printf("wrote %s: %zu models x %zu looks in %.1f s%s\n", (dir / "index.html").string().c_str(), models.size() - failed,
+                std::size(kLooks), seconds, failed ? (", " + std::to_string(failed) + " failed to load").c_str() : "");
+    return 0;
+}
+
+}  // namespace lw::cli

@@ -338,6 +338,21 @@ TEST(Cli, GalleryRejectsAnUnwritableFolderAndAFolderWithoutModels) {
     EXPECT_FALSE(fs::exists(dir / "site"));
 }
 
+// Every command exits 0 with its output in a file, not a terminal or a pipe: an object destroyed
+// after the device makes the Vulkan loader abort at exit (134), and the DOT text was cut at 8 KiB.
+TEST(Cli, EveryCommandExitsCleanlyWithItsOutputInAFile) {
+    const fs::path dir = test::makeTempDir("cli_exit");
+    const RunResult dot = runLightwarpToFile("graph --dot", dir / "dot.txt");
+    EXPECT_EQ(dot.exitCode, 0) << dot.output.substr(dot.output.size() > 300 ? dot.output.size() - 300 : 0);
+    EXPECT_GT(dot.output.size(), 8192u) << "the whole graph, not the first buffer";
+    EXPECT_NE(dot.output.find("shape/blend"), std::string::npos);
+    EXPECT_EQ(dot.output.rfind('}'), dot.output.find_last_not_of("\n"));
+    for (const char* command : {"info", "graph --nodes", "graph --json"}) {
+        const RunResult result = runLightwarpToFile(command, dir / "out.txt");
+        EXPECT_EQ(result.exitCode, 0) << command << ": " << result.output;
+    }
+}
+
 TEST(Cli, BadInputIsOneLineAndLeavesNoOutput) {
     const fs::path dir = test::makeTempDir("lightwarp-bad");
     const std::string out = (dir / "never.png").string();

@@ -1,6 +1,7 @@
 // `lightwarp graph`: the node types, a graph as JSON, or its compiled render graph as DOT.
 #include <cstdio>
 #include <iostream>
+#include <optional>
 #include <sstream>
 
 #include "commands.hpp"
@@ -57,6 +58,9 @@ int runGraph(const Arguments& args) {
         printNodeTypes();
         return 0;
     }
+    // Declared before the nodes so that it outlives them: built nodes own pipelines and samplers,
+    // which must die before the device.
+    std::optional<Context> context;
     NodeGraph nodes = options.value("--graph") ? NodeGraph::load(*options.value("--graph")) : defaultGraph();
     for (const std::string& assignment : options.values("--set")) nodes.setParam(assignment, "");
     for (const std::string& output : options.values("--output")) nodes.addOutput(output);
@@ -71,12 +75,12 @@ int runGraph(const Arguments& args) {
     }
     ContextOptions contextOptions;
     contextOptions.deviceName = options.value("--device", "");
-    Context context(contextOptions);
+    context.emplace(contextOptions);
     ShaderCompiler compiler = ShaderCompiler::fromEnvironment();
-    RenderGraph graph(context);
+    RenderGraph graph(*context);
     graph.setOutputExtent({options.positiveInt("--width", 800), options.positiveInt("--height", 600)});
     FrameInputs inputs;
-    nodes.build(graph, context, compiler, inputs);
+    nodes.build(graph, *context, compiler, inputs);
     graph.compile();
     std::cout << graph.toDot();
     return 0;

@@ -254,45 +254,47 @@ protected:
         return runFrames(type, params, frame, environment, frameNumber, 1).front();
     }
 
-    // How many pixels of `gpu` match shadePixel's reference within 1e-3 relative (+1e-6), every
-    // channel; a failure names `what`, the pixel and the channel. Up to kDiscontinuities pixels
-    // may differ by up to 2e-2: the environment density is piecewise constant per texel, and a
-    // float BRDF direction (accurate to ~1e-4 next to a narrow lobe's axis) can land in the texel
-    // next to the double one, which changes that sample's MIS weight. A wrong formula moves
-    // every pixel, not two.
+    // How many pixels of `gpu` match `cpu` within 1e-3 relative (+1e-6), every channel, up to the
+    // first that does not; a failure names `what`, the pixel and the channel. Up to two pixels may
+    // differ by up to 2e-2: the environment density is piecewise constant per texel, and a sample
+    // on a texel or table-piece boundary (a float BRDF direction is accurate to ~1e-4 next to a
+    // narrow lobe's axis) can fall on the other side in float than in double, which changes that
+    // sample's MIS weight. A wrong formula moves every pixel, not two.
+    static size_t agreeingPixels(const std::vector<glm::vec4>& gpu, const std::vector<glm::dvec4>& cpu, uint32_t width,
+                                 const std::string& what) {
+        EXPECT_EQ(gpu.size(), cpu.size()) << what;
+        constexpr int kDiscontinuities = 2;
+        int discontinuities = 0;
+        for (size_t i = 0; i < std::min(gpu.size(), cpu.size()); ++i) {
+            auto within = [&](int c, double tolerance) {
+                return std::abs(gpu[i][c] - cpu[i][c]) <= tolerance * std::abs(cpu[i][c]) + 1e-6;
+            };
+            bool close = true, tolerable = true;
+            for (int c = 0; c < 4; ++c) {
+                close = close && within(c, 1e-3);
+                tolerable = tolerable && within(c, 2e-2);
+            }
+            if (close || (tolerable && discontinuities++ < kDiscontinuities)) continue;
+            for (int c = 0; c < 4; ++c)
+                EXPECT_TRUE(within(c, 1e-3)) << what << " pixel (" << i % width << ", " << i / width << ") channel " << c
+                                             << ": GPU " << gpu[i][c] << ", reference " << cpu[i][c];
+            return i;  // one report, not thousands
+        }
+        return gpu.size();
+    }
+
+    // agreeingPixels against shadePixel's reference.
     static size_t matchingPixels(const std::vector<glm::vec4>& gpu, const LightingSettings& settings, const MipChain& chain,
                                  const GpuFrame& frame, const std::string& what) {
         const SyntheticFrame& f = frame.frame;
-        EXPECT_EQ(gpu.size(), f.depth.size()) << what;
-        size_t matching = 0;
-        constexpr int kDiscontinuities = 2;
-        int discontinuities = 0;
-        for (uint32_t y = 0; y < f.height && gpu.size() == f.depth.size(); ++y) {
+        std::vector<glm::dvec4> reference(f.depth.size());
+        for (uint32_t y = 0; y < f.height; ++y)
             for (uint32_t x = 0; x < f.width; ++x) {
                 const size_t i = size_t(y) * f.width + x;
-                const glm::dvec4 reference = shadePixel(settings, chain, glm::ivec2(x, y), f.depth[i], glm::vec3(f.normal[i]),
-                                                        glm::vec3(f.albedo[i]), f.curvature[i]);
-                auto within = [&](int c, double tolerance) {
-                    return std::abs(gpu[i][c] - reference[c]) <= tolerance * std::abs(reference[c]) + 1e-6;
-                };
-                bool close = true, tolerable = true;
-                for (int c = 0; c < 4; ++c) {
-                    close = close && within(c, 1e-3);
-                    tolerable = tolerable && within(c, 2e-2);
-                }
-                if (!close && tolerable && discontinuities < kDiscontinuities) {
-                    ++discontinuities;
-                    close = true;
-                }
-                for (int c = 0; c < 4 && !close; ++c) {
-                    EXPECT_TRUE(within(c, 1e-3)) << what << " pixel (" << x << ", " << y << ") channel " << c << ": GPU "
-                                                 << gpu[i][c] << ", reference " << reference[c];
-                }
-                if (!close) return matching;  // one report, not thousands
-                ++matching;
+                reference[i] = shadePixel(settings, chain, glm::ivec2(x, y), f.depth[i], glm::vec3(f.normal[i]),
+                                          glm::vec3(f.albedo[i]), f.curvature[i]);
             }
-        }
-        return matching;
+        return agreeingPixels(gpu, reference, f.width, what);
     }
 
     // shadePixel's settings for the node parameters `params`; `form` as the node reads it
@@ -421,13 +423,9 @@ TEST_F(LightingTest, AccumulatedFramesAreTheMeanOfTheFrameEstimatesAndRestartOnC
         }
         return mean;
     };
-    // Every channel of every pixel within 1e-3 relative (+1e-6).
+    // Every pixel as agreeingPixels counts them.
     const auto expectClose = [&](const std::vector<glm::vec4>& gpu, const std::vector<glm::dvec4>& cpu, const std::string& what) {
-        ASSERT_EQ(gpu.size(), cpu.size());
-        for (size_t i = 0; i < gpu.size(); ++i)
-            for (int c = 0; c < 4; ++c)
-                ASSERT_NEAR(gpu[i][c], cpu[i][c], 1e-3 * std::abs(cpu[i][c]) + 1e-6)
-                    << what << ", pixel " << i << " channel " << c;
+        EXPECT_EQ(agreeingPixels(gpu, cpu, f.width, what), gpu.size()) << what;
     };
     for (const char* material : {"lambert", "glossy"}) {
         const nlohmann::json params = {{"lights", testLights()}, {"env_samples", 6}, {"material", material},
@@ -550,7 +548,10 @@ glm::dvec3 quadrature(const Surface& s, const MaterialParams& m, const MipChain&
 // scramble, so the d are independent) has a mean within 5 of its standard errors measured from
 // its spread (+2e-4 of the mean for the quadrature and float rounding) for the unbiased forms,
 // (J) and MIS; the (F) form's filtered lookups blur, a bias by design that must stay below
-// 0.5% of the mean here (measured ~0.1%).
+// 0.5% of the mean here (measured ~0.1%). With the exact weight: the brightness weight's
+// N = P / J varies across a filtered footprint, which the lod does not follow, so (F) blurs by up
+// to ~7% with it (docs/lighting.md); the brightness-weighted MIS and (J) are unbiased by the CPU
+// quadrature test below and match the GPU per pixel (GpuMatchesTheCppReferenceForEveryMaterial).
 TEST_F(LightingTest, EveryFormAgreesWithAnIndependentQuadratureOnTheGpu) {
     const uint32_t seed = test::freshSeed();
     const GpuFrame frame(context(), makeFrame(24, 16, seed, false));
@@ -564,7 +565,8 @@ TEST_F(LightingTest, EveryFormAgreesWithAnIndependentQuadratureOnTheGpu) {
                                      {"material", material},
                                      {"exponent", 8.0},
                                      {"strength", strength},
-                                     {"sensitivity", 0.3}};
+                                     {"sensitivity", 0.3},
+                                     {"warp_weight", "jacobian"}};
             const LightingSettings settings = settingsFor(params, 0, frame.frame.width, frame.frame.height);
             std::vector<glm::dvec3> exact(frame.frame.depth.size());
             for (uint32_t y = 0; y < frame.frame.height; ++y) {

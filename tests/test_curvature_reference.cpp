@@ -344,7 +344,11 @@ TEST(CurvatureReference, LargeScaleKeepsTheUndulationAndDropsTheBumps) {
         // difference's sin(w) / w, RMS = peak / sqrt 2.
         const double ws = 2 * std::numbers::pi / field.smallPeriod;
         EXPECT_NEAR(bumps0, field.smallAmplitude * ws * ws / std::sqrt(2.0) * std::sin(ws) / ws, 0.05 * bumps0);
-        EXPECT_LT(bumps4, 0.1 * bumps0);
+        // The pyramid's blend of two levels passes more of features far below sigma than a
+        // Gaussian (docs/shape_analysis.md, Limits): over 60 random fields it kept a median 0.057
+        // and at most 0.112 of the bumps; diffusion ~1e-4.
+        const double kept = std::string(method.name) == "pyramid" ? 0.2 : 0.1;
+        EXPECT_LT(bumps4, kept * bumps0);
         EXPECT_GT(undulation4, 0.9 * undulation0);
         RecordProperty(std::string(method.name) + "_bumps_ratio", std::to_string(bumps4 / bumps0));
         RecordProperty(std::string(method.name) + "_undulation_ratio", std::to_string(undulation4 / undulation0));

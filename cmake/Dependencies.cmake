@@ -8,17 +8,7 @@ find_package(nlohmann_json REQUIRED CONFIG)
 find_package(OpenImageIO REQUIRED CONFIG)
 find_package(Threads REQUIRED)
 
-# Debian 12's OpenImageIO config lists /usr/include/opencv4, which only exists when
-# OpenCV is installed; CMake refuses a missing include directory, so drop it.
-foreach(oiio_target OpenImageIO::OpenImageIO OpenImageIO::OpenImageIO_Util)
-  if(TARGET ${oiio_target})
-    get_target_property(oiio_includes ${oiio_target} INTERFACE_INCLUDE_DIRECTORIES)
-    if(oiio_includes)
-      list(FILTER oiio_includes EXCLUDE REGEX "opencv")
-      set_target_properties(${oiio_target} PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${oiio_includes}")
-    endif()
-  endif()
-endforeach()
+include(${CMAKE_CURRENT_LIST_DIR}/OpenImageIOFixup.cmake)
 
 if(LIGHTWARP_BUILD_TESTS)
   find_package(GTest REQUIRED)

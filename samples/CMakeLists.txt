@@ -7,3 +7,4 @@ target_compile_definitions(lightwarp_custom_node_example PRIVATE
 file(GLOB LIGHTWARP_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lightwarp/*.cpp)
 add_executable(lightwarp ${LIGHTWARP_CLI_SOURCES})
 target_link_libraries(lightwarp PRIVATE lightwarp::passes lightwarp_custom_node_example lightwarp_warnings)
+add_subdirectory(embedding)

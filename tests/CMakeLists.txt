@@ -13,13 +13,18 @@ file(GLOB TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 foreach(test_source ${TEST_SOURCES})
   get_filename_component(test_name ${test_source} NAME_WE)
   add_executable(${test_name} ${test_source})
-  # Passes linked directly (an OBJECT library): every node's registrar is in the program.
+  # lightwarp::passes links every member of the passes archive: every node registers.
   target_link_libraries(${test_name} PRIVATE lightwarp::passes lightwarp_test_support GTest::gtest_main lightwarp_warnings)
   gtest_discover_tests(${test_name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
 # The program tests run the real binary.
 target_compile_definitions(test_cli PRIVATE LIGHTWARP_CLI="$<TARGET_FILE:lightwarp>")
 add_dependencies(test_cli lightwarp)
+# The installed-package test installs this build and builds samples/embedding against it.
+target_compile_definitions(test_embedding PRIVATE LIGHTWARP_CLI="$<TARGET_FILE:lightwarp>"
+  LIGHTWARP_BINARY_DIR="${PROJECT_BINARY_DIR}" LIGHTWARP_CMAKE_COMMAND="${CMAKE_COMMAND}"
+  LIGHTWARP_CMAKE_GENERATOR="${CMAKE_GENERATOR}")
+add_dependencies(test_embedding lightwarp lightwarp_passes_library)
 
 if(LIGHTWARP_BUILD_BENCHMARKS)
   file(GLOB BENCHMARK_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/benchmarks/bench_*.cpp)

@@ -129,7 +129,7 @@ TEST(Cli, ProfileSweepWritesAConsistentReport) {
     ASSERT_EQ(result.exitCode, 0) << result.output;
     std::ifstream file(dir / "report.json");
     const nlohmann::json report = nlohmann::json::parse(file);
-    EXPECT_EQ(report["schema_version"], 1);
+    EXPECT_EQ(report["schema_version"], "2.0");
     EXPECT_EQ(report["sweep"], "lights");
     EXPECT_EQ(report["resolution"], nlohmann::json::array({64, 48}));
     EXPECT_GT(report["copy_floor_ms"].get<double>(), 0.0);

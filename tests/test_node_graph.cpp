@@ -161,6 +161,27 @@ TEST(NodeGraphFile, BadFilesNameTheNodeSlotOrParameter) {
     EXPECT_NE(loadError(replaced(kGraph, "\"outputs\": [\"sum.sum\"]", "\"outputs\": []")).find("no outputs"), std::string::npos);
 }
 
+TEST(NodeGraphFile, FormatVersionsLoadWithinTheMajorAndFailNamingBoth) {
+    EXPECT_NO_THROW(NodeGraph::load(writeGraph(kGraph))) << "0.1's integer version 1 reads as 1.0";
+    EXPECT_NO_THROW(NodeGraph::load(writeGraph(replaced(kGraph, "\"lightwarp_graph\": 1", "\"lightwarp_graph\": \"1.0\""))));
+    for (const char* newer : {"\"1.1\"", "\"2.0\"", "2"}) {
+        const std::string message =
+            loadError(replaced(kGraph, "\"lightwarp_graph\": 1", std::string("\"lightwarp_graph\": ") + newer));
+        const std::string shown = std::string(newer).find('.') == std::string::npos ? "2.0" : std::string(newer).substr(1, 3);
+        EXPECT_NE(message.find("graph format " + shown + " is not readable"), std::string::npos) << message;
+        EXPECT_NE(message.find("reads graph format 1.0 to 1.0"), std::string::npos) << message;
+    }
+    for (const char* malformed : {"\"1\"", "\"1.0.0\"", "\"one\"", "1.5", "null"})
+        EXPECT_NE(loadError(replaced(kGraph, "\"lightwarp_graph\": 1", std::string("\"lightwarp_graph\": ") + malformed))
+                      .find("'lightwarp_graph' must be a version \"MAJOR.MINOR\""),
+                  std::string::npos)
+            << malformed;
+    const fs::path saved = test::makeTempDir("lightwarp-saved") / "versioned.json";
+    NodeGraph::load(writeGraph(kGraph)).save(saved);
+    std::ifstream in(saved);
+    EXPECT_EQ(nlohmann::json::parse(in)["lightwarp_graph"], "1.0") << "files are written in the current version";
+}
+
 TEST(NodeGraphFile, CycleIsReportedWithTheNodes) {
     const std::string cyclic = R"({"nodes": [{"name": "x", "type": "TestSum"}, {"name": "y", "type": "TestSum"},
         {"name": "f", "type": "TestFill"}],

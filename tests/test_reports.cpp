@@ -229,7 +229,9 @@ TEST(ProfileJson, HasTheDocumentedFieldsInOrder) {
         // Through text and back, as a reader of the file sees it.
         const auto json = nlohmann::ordered_json::parse(lw::toJson(capture).dump());
 
-        EXPECT_EQ(keysOf(json), (std::vector<std::string>{"device", "resolution", "frame_count", "passes", "frame", "cpu"}));
+        EXPECT_EQ(keysOf(json),
+                  (std::vector<std::string>{"schema_version", "device", "resolution", "frame_count", "passes", "frame", "cpu"}));
+        EXPECT_EQ(json["schema_version"], "1.0");
         EXPECT_EQ(keysOf(json["device"]), (std::vector<std::string>{"name", "driver", "api_version", "timestamp_period_ns"}));
         EXPECT_EQ(json["device"]["name"], capture.device.name);
         EXPECT_EQ(json["device"]["driver"], capture.device.driver);

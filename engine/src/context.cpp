@@ -85,6 +85,76 @@ struct DeviceFeatureChain {
     DeviceFeatureChain(const DeviceFeatureChain&) = delete;
 };
 
+// The features the engine needs, as a device supports them or as a host enabled them.
+struct EngineFeatures {
+    bool synchronization2 = false, dynamicRendering = false, timelineSemaphore = false, hostQueryReset = false;
+    bool storageImageWriteWithoutFormat = false;
+};
+
+std::string missingFeature(const EngineFeatures& features) {
+    if (!features.synchronization2) return "synchronization2";
+    if (!features.dynamicRendering) return "dynamicRendering";
+    if (!features.timelineSemaphore) return "timelineSemaphore";
+    if (!features.hostQueryReset) return "hostQueryReset";
+    if (!features.storageImageWriteWithoutFormat) return "shaderStorageImageWriteWithoutFormat";
+    return {};
+}
+
+// What a VkDeviceCreateInfo enabled: pEnabledFeatures or a VkPhysicalDeviceFeatures2 in
+// its chain, and each feature through the Vulkan 1.2/1.3 structs or its own struct.
+EngineFeatures enabledFeatures(const VkDeviceCreateInfo& info) {
+    EngineFeatures enabled;
+    if (info.pEnabledFeatures)
+        enabled.storageImageWriteWithoutFormat = info.pEnabledFeatures->shaderStorageImageWriteWithoutFormat;
+    for (auto* next = static_cast<const VkBaseInStructure*>(info.pNext); next; next = next->pNext) {
+        switch (next->sType) {
+            case VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2:
+                enabled.storageImageWriteWithoutFormat |=
+                    reinterpret_cast<const VkPhysicalDeviceFeatures2*>(next)->features.shaderStorageImageWriteWithoutFormat;
+                break;
+            case VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES: {
+                auto* v13 = reinterpret_cast<const VkPhysicalDeviceVulkan13Features*>(next);
+                enabled.synchronization2 |= bool(v13->synchronization2);
+                enabled.dynamicRendering |= bool(v13->dynamicRendering);
+                break;
+            }
+            case VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES: {
+                auto* v12 = reinterpret_cast<const VkPhysicalDeviceVulkan12Features*>(next);
+                enabled.timelineSemaphore |= bool(v12->timelineSemaphore);
+                enabled.hostQueryReset |= bool(v12->hostQueryReset);
+                break;
+            }
+            case VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SYNCHRONIZATION_2_FEATURES:
+                enabled.synchronization2 |=
+                    bool(reinterpret_cast<const VkPhysicalDeviceSynchronization2Features*>(next)->synchronization2);
+                break;
+            case VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_DYNAMIC_RENDERING_FEATURES:
+                enabled.dynamicRendering |=
+                    bool(reinterpret_cast<const VkPhysicalDeviceDynamicRenderingFeatures*>(next)->dynamicRendering);
+                break;
+            case VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_TIMELINE_SEMAPHORE_FEATURES:
+                enabled.timelineSemaphore |=
+                    bool(reinterpret_cast<const VkPhysicalDeviceTimelineSemaphoreFeatures*>(next)->timelineSemaphore);
+                break;
+            case VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_HOST_QUERY_RESET_FEATURES:
+                enabled.hostQueryReset |=
+                    bool(reinterpret_cast<const VkPhysicalDeviceHostQueryResetFeatures*>(next)->hostQueryReset);
+                break;
+            default: break;
+        }
+    }
+    return enabled;
+}
+
+bool hasGraphicsAndCompute(VkPhysicalDevice device, uint32_t family) {
+    uint32_t count = 0;
+    vkGetPhysicalDeviceQueueFamilyProperties(device, &count, nullptr);
+    std::vector<VkQueueFamilyProperties> families(count);
+    vkGetPhysicalDeviceQueueFamilyProperties(device, &count, families.data());
+    const VkQueueFlags needed = VK_QUEUE_GRAPHICS_BIT | VK_QUEUE_COMPUTE_BIT;
+    return family < count && (families[family].queueFlags & needed) == needed;
+}
+
 // Empty when the device has everything the engine needs, else what it lacks.
 std::string missingRequirement(VkPhysicalDevice device) {
     VkPhysicalDeviceProperties properties;
@@ -93,12 +163,9 @@ std::string missingRequirement(VkPhysicalDevice device) {
     if (!findQueueFamily(device)) return "a queue with graphics and compute";
     DeviceFeatureChain features;
     vkGetPhysicalDeviceFeatures2(device, &features.core);
-    if (!features.v13.synchronization2) return "synchronization2";
-    if (!features.v13.dynamicRendering) return "dynamicRendering";
-    if (!features.v12.timelineSemaphore) return "timelineSemaphore";
-    if (!features.v12.hostQueryReset) return "hostQueryReset";
-    if (!features.core.features.shaderStorageImageWriteWithoutFormat) return "shaderStorageImageWriteWithoutFormat";
-    return {};
+    return missingFeature({bool(features.v13.synchronization2), bool(features.v13.dynamicRendering),
+                           bool(features.v12.timelineSemaphore), bool(features.v12.hostQueryReset),
+                           bool(features.core.features.shaderStorageImageWriteWithoutFormat)});
 }
 
 std::string driverNameOf(VkPhysicalDevice device) {
@@ -208,8 +275,16 @@ Context::Context(const ExternalDevice& external)
       queueFamily_(external.queueFamily) {
     if (!instance_ || !physicalDevice_ || !device_ || !queue_)
         throw Error("external device: instance, physical device, device and queue must all be set");
+    if (!external.createInfo)
+        throw Error(
+            "external device: createInfo must be the VkDeviceCreateInfo the device was created with "
+            "(Vulkan cannot report which features a device enabled)");
     if (std::string missing = missingRequirement(physicalDevice_); !missing.empty())
         throw Error("external device lacks " + missing);
+    if (!hasGraphicsAndCompute(physicalDevice_, queueFamily_))
+        throw Error("external device: queue family " + std::to_string(queueFamily_) + " lacks graphics and compute");
+    if (std::string missing = missingFeature(enabledFeatures(*external.createInfo)); !missing.empty())
+        throw Error("external device was created without " + missing + " (docs/embedding.md lists what to enable)");
     loadDebugFunctions();
     readDeviceProperties();
     VkCommandPoolCreateInfo poolInfo{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};

@@ -1,6 +1,7 @@
 #include "lightwarp/node_graph.hpp"
 
 #include <algorithm>
+#include <cstdio>
 #include <fstream>
 #include <map>
 #include <set>
@@ -14,7 +15,32 @@ namespace lw {
 
 namespace {
 constexpr uintmax_t kMaxGraphFileBytes = 16u << 20;
-constexpr int kGraphFormatVersion = 1;
+// Graph files carry "lightwarp_graph": "MAJOR.MINOR". A reader loads its own major version
+// with any minor up to its own (a minor only adds optional keys); a newer minor may hold
+// keys it does not know, and another major changed meaning: both fail naming the two
+// versions. lightwarp 0.1 wrote the integer 1, read as "1.0".
+struct GraphFormatVersion {
+    int major = 0, minor = 0;
+    std::string text() const { return std::to_string(major) + "." + std::to_string(minor); }
+};
+constexpr GraphFormatVersion kGraphFormatVersion{1, 0};
+
+GraphFormatVersion parseGraphFormatVersion(const nlohmann::json& value, const std::string& source) {
+    if (value.is_number_integer()) return {value.get<int>(), 0};
+    GraphFormatVersion version;
+    int consumed = 0;
+    if (!value.is_string() ||
+        std::sscanf(value.get_ref<const std::string&>().c_str(), "%3d.%3d%n", &version.major, &version.minor, &consumed) != 2 ||
+        size_t(consumed) != value.get_ref<const std::string&>().size() || version.major < 0 || version.minor < 0)
+        throw Error(source + ": 'lightwarp_graph' must be a version \"MAJOR.MINOR\", got " + value.dump());
+    return version;
+}
+
+void requireReadable(const GraphFormatVersion& file, const std::string& source) {
+    if (file.major == kGraphFormatVersion.major && file.minor <= kGraphFormatVersion.minor) return;
+    throw Error(source + ": graph format " + file.text() + " is not readable by this lightwarp, which reads graph format " +
+                std::to_string(kGraphFormatVersion.major) + ".0 to " + kGraphFormatVersion.text());
+}
 }  // namespace
 
 SlotRef SlotRef::parse(const std::string& text, const std::string& context) {
@@ -135,7 +161,7 @@ void NodeGraph::build(RenderGraph& graph, const Context& context, ShaderCompiler
 
 nlohmann::ordered_json NodeGraph::toJson() const {
     nlohmann::ordered_json document;
-    document["lightwarp_graph"] = kGraphFormatVersion;
+    document["lightwarp_graph"] = kGraphFormatVersion.text();
     document["nodes"] = nlohmann::ordered_json::array();
     for (const auto& node : nodes_) {
         nlohmann::ordered_json entry;
@@ -155,9 +181,8 @@ nlohmann::ordered_json NodeGraph::toJson() const {
 
 NodeGraph NodeGraph::fromJson(const nlohmann::json& document, const std::string& source) {
     if (!document.is_object()) throw Error(source + ": a graph file is a JSON object");
-    if (document.contains("lightwarp_graph") &&
-        (!document["lightwarp_graph"].is_number_integer() || document["lightwarp_graph"].get<int>() > kGraphFormatVersion))
-        throw Error(source + ": unsupported graph format version " + document["lightwarp_graph"].dump());
+    if (document.contains("lightwarp_graph"))
+        requireReadable(parseGraphFormatVersion(document["lightwarp_graph"], source), source);
     for (const auto& [key, value] : document.items())
         if (key != "lightwarp_graph" && key != "nodes" && key != "connections" && key != "outputs")
             throw Error(source + ": unknown key '" + key + "'");

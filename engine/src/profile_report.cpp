@@ -84,7 +84,8 @@ nlohmann::ordered_json toJson(const ProfileCapture& capture) {
         passes[capture.passNames[pass]] = statsJson(summarizePass(capture, pass));
     const TimingStats frame = summarizeFrames(capture, [](const FrameTiming& f) { return f.frameGpuMs; });
     const TimingStats record = summarizeFrames(capture, [](const FrameTiming& f) { return f.cpuRecordMs; });
-    return {{"device",
+    return {{"schema_version", kRenderReportSchemaVersion},
+            {"device",
              {{"name", capture.device.name},
               {"driver", capture.device.driver},
               {"api_version", capture.device.apiVersion},

@@ -197,6 +197,18 @@ Image Image::unbound(const Context& context, const ImageDesc& desc, const std::s
     return image;
 }
 
+Image Image::wrap(const Context& context, VkImage handle, const ImageDesc& desc, const std::string& name) {
+    if (!handle) throw Error("wrapping image '" + name + "': null VkImage");
+    Image image;
+    image.context_ = &context;
+    image.image_ = handle;
+    image.ownsImage_ = false;
+    image.desc_ = desc;
+    image.name_ = name;
+    image.createViews();
+    return image;
+}
+
 Image::Image(const Context& context, const ImageDesc& desc, const std::string& name) {
     *this = unbound(context, desc, name);
     memory_ = DeviceMemory(context, memoryRequirements(), VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT, name);
@@ -212,6 +224,7 @@ Image& Image::operator=(Image&& other) noexcept {
         release();
         context_ = other.context_;
         image_ = std::exchange(other.image_, VK_NULL_HANDLE);
+        ownsImage_ = other.ownsImage_;
         view_ = std::exchange(other.view_, VK_NULL_HANDLE);
         mipViews_ = std::move(other.mipViews_);
         other.mipViews_.clear();
@@ -230,7 +243,7 @@ void Image::release() {
     mipViews_.clear();
     if (view_) vkDestroyImageView(device, view_, nullptr);
     view_ = VK_NULL_HANDLE;
-    if (image_) vkDestroyImage(device, image_, nullptr);
+    if (image_ && ownsImage_) vkDestroyImage(device, image_, nullptr);
     image_ = VK_NULL_HANDLE;
     memory_ = DeviceMemory();
 }

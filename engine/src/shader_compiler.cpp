@@ -216,14 +216,14 @@ ShaderCompiler::ShaderCompiler(std::vector<fs::path> searchPaths, fs::path cache
 
 ShaderCompiler::~ShaderCompiler() = default;
 
-ShaderCompiler ShaderCompiler::fromEnvironment() {
+ShaderCompiler ShaderCompiler::fromEnvironment(std::vector<fs::path> searchPaths) {
     std::vector<fs::path> paths;
     if (const char* list = std::getenv("LIGHTWARP_SHADER_PATH")) {
         std::stringstream stream(list);
         for (std::string item; std::getline(stream, item, ':');)
             if (!item.empty()) paths.emplace_back(item);
     }
-    paths.emplace_back(LIGHTWARP_DEFAULT_SHADER_DIR);
+    paths.insert(paths.end(), searchPaths.begin(), searchPaths.end());
     fs::path cache;
     if (const char* dir = std::getenv("LIGHTWARP_SHADER_CACHE"))
         cache = dir;
@@ -242,7 +242,10 @@ fs::path ShaderCompiler::resolve(const fs::path& shader) const {
         for (const fs::path& dir : searchPaths_)
             if (fs::is_regular_file(dir / shader, error)) return fs::weakly_canonical(dir / shader);
     }
-    throw Error("shader not found: " + shader.string());
+    std::string searched;
+    for (const fs::path& dir : searchPaths_) searched += (searched.empty() ? "" : ", ") + dir.string();
+    throw Error("shader not found: " + shader.string() + " (searched " + (searched.empty() ? "no folder" : searched) +
+                "; LIGHTWARP_SHADER_PATH adds folders)");
 }
 
 ShaderBinary ShaderCompiler::compile(const fs::path& shader, const ShaderDefines& defines) {

@@ -42,7 +42,7 @@ struct SweepTarget {
 };
 
 struct SweepReport {
-    int schemaVersion = 1;
+    std::string schemaVersion = "2.0";  // docs/profile_report.md: "MAJOR.MINOR"
     DeviceDescription device;
     uint32_t width = 0, height = 0;
     std::string sweep;

@@ -36,6 +36,10 @@ struct ExternalDevice {
     VkDevice device = VK_NULL_HANDLE;
     VkQueue queue = VK_NULL_HANDLE;
     uint32_t queueFamily = 0;
+    // The VkDeviceCreateInfo the device was created with, read by the constructor only
+    // (its pNext chain and pEnabledFeatures): the context checks the features it needs
+    // were enabled, since Vulkan cannot be asked afterwards.
+    const VkDeviceCreateInfo* createInfo = nullptr;
 };
 
 struct PhysicalDeviceSummary {

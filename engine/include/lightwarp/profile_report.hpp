@@ -37,6 +37,10 @@ struct ProfileCapture {
 // The writers throw lw::Error when the capture has no frames, repeats a pass name, or
 // a frame's per-pass vectors do not match passNames in length.
 
+// Version of the JSON summary, "MAJOR.MINOR" (docs/reports.md): a minor version only adds
+// fields; a new major changes or removes one.
+inline constexpr const char* kRenderReportSchemaVersion = "1.0";
+
 // Summary statistics; ordered so the passes keep their execution order.
 nlohmann::ordered_json toJson(const ProfileCapture& capture);
 

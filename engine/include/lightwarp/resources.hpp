@@ -99,6 +99,10 @@ public:
     Image() = default;
     Image(const Context& context, const ImageDesc& desc, const std::string& name);
     static Image unbound(const Context& context, const ImageDesc& desc, const std::string& name);
+    // An image a host application created and bound (for RenderGraph::importImage): the
+    // Image makes and owns its views, never the VkImage or its memory. `desc` must say
+    // how the host created it (size, format, usage, mip levels).
+    static Image wrap(const Context& context, VkImage image, const ImageDesc& desc, const std::string& name);
     ~Image();
     Image(Image&& other) noexcept;
     Image& operator=(Image&& other) noexcept;
@@ -124,6 +128,7 @@ private:
     void release();
     const Context* context_ = nullptr;
     VkImage image_ = VK_NULL_HANDLE;
+    bool ownsImage_ = true;
     VkImageView view_ = VK_NULL_HANDLE;
     std::vector<VkImageView> mipViews_;
     DeviceMemory memory_;

@@ -52,14 +52,28 @@ struct ShaderBinary {
 // Stage from the file extension: .comp, .vert, .frag.
 VkShaderStageFlagBits shaderStageFromPath(const std::filesystem::path& path);
 
+// Where the nodes' GLSL sources are, as the build system that found lightwarp knows it:
+// the source tree's shaders/ for targets of lightwarp's own build, the installed
+// <prefix>/share/lightwarp/shaders for consumers of the CMake package or of lightwarp.pc
+// (both define LIGHTWARP_PACKAGE_SHADER_DIR for the consumer). The library itself holds
+// no path: this is inline, compiled into the program that calls it.
+inline std::vector<std::filesystem::path> packageShaderPaths() {
+#ifdef LIGHTWARP_PACKAGE_SHADER_DIR
+    return {LIGHTWARP_PACKAGE_SHADER_DIR};
+#else
+    return {};
+#endif
+}
+
 class ShaderCompiler {
 public:
     // `searchPaths` resolve both shader paths and #include "..." (after the including
     // file's own folder). An empty `cacheDirectory` disables the on-disk cache.
     ShaderCompiler(std::vector<std::filesystem::path> searchPaths, std::filesystem::path cacheDirectory);
-    // Search path from LIGHTWARP_SHADER_PATH (':'-separated) or the source tree's shaders/,
-    // cache in LIGHTWARP_SHADER_CACHE or $XDG_CACHE_HOME/lightwarp/spirv (~/.cache/...).
-    static ShaderCompiler fromEnvironment();
+    // Search path: LIGHTWARP_SHADER_PATH (':'-separated) first, then `searchPaths` (by
+    // default the package's own GLSL, see packageShaderPaths()); cache in
+    // LIGHTWARP_SHADER_CACHE or $XDG_CACHE_HOME/lightwarp/spirv (~/.cache/...).
+    static ShaderCompiler fromEnvironment(std::vector<std::filesystem::path> searchPaths = packageShaderPaths());
     ~ShaderCompiler();
     ShaderCompiler(ShaderCompiler&&) noexcept = default;
     ShaderCompiler& operator=(ShaderCompiler&&) noexcept = default;

@@ -26,8 +26,10 @@ if(BUILD_SHARED_LIBS)
   set(LIGHTWARP_PC_PRIVATE "")
 else()
   set(LIGHTWARP_PC_LIBS "-Wl,--whole-archive -llightwarp_passes -Wl,--no-whole-archive -llightwarp_engine")
-  # Debian's glslang.pc names libraries its package does not ship: list the archives here.
-  set(LIGHTWARP_PC_PRIVATE "-lSPIRV -lSPIRV-Tools-opt -lSPIRV-Tools -lSPIRV-Tools-link -lglslang-default-resource-limits -lglslang -lpthread")
+  # glslang's archives in the order its CMake targets link them (what lightwarp uses of them).
+  set(LIGHTWARP_PC_PRIVATE "-lSPIRV -lSPIRV-Tools-opt -lSPIRV-Tools -lSPIRV-Tools-link -lglslang-default-resource-limits -lglslang -lMachineIndependent -lOSDependent -lGenericCodeGen -lOGLCompiler -lpthread")
 endif()
+# Relocatable like the CMake package: the prefix is found from the .pc file's own folder.
+file(RELATIVE_PATH LIGHTWARP_PC_PREFIX_FROM_PCFILEDIR ${CMAKE_INSTALL_FULL_LIBDIR}/pkgconfig ${CMAKE_INSTALL_PREFIX})
 configure_file(cmake/lightwarp.pc.in ${CMAKE_CURRENT_BINARY_DIR}/lightwarp.pc @ONLY)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/lightwarp.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)

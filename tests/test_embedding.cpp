@@ -148,6 +148,24 @@ TEST(InstalledPackage, EmbeddingSampleBuiltAgainstItMatchesLightwarpRender) {
     }
     ASSERT_TRUE(fs::exists(prefix / "share" / "lightwarp" / "shaders" / "include" / "warp.glsl"));
 
+    // pkg-config: every node registered (the passes archive linked whole), the GLSL found
+    // in the prefix the .pc file was installed to.
+    const fs::path pkgconfigConsumer = dir / "pkgconfig_consumer";
+    // `eval`, as make's shell does: the Cflags define a string literal, -DNAME=\"path\".
+    ASSERT_EQ(run("eval c++ -std=c++20 " + quoted(test::sourceDir() / "tests" / "consumers" / "pkgconfig_consumer.cpp") + " -o " +
+                      quoted(pkgconfigConsumer) + " $(PKG_CONFIG_PATH=" + quoted(prefix / LIGHTWARP_INSTALL_LIBDIR / "pkgconfig") +
+                      " pkg-config --cflags --libs --static lightwarp)",
+                  log),
+              0)
+        << readText(log);
+    ASSERT_EQ(run("env -u LIGHTWARP_SHADER_PATH " + quoted(pkgconfigConsumer), log), 0) << readText(log);
+    const std::string listing = readText(log);
+    for (const char* type : {"GBuffer", "ShapeAnalysis", "WarpedLighting", "Shade", "ToneMap", "CurvatureView"})
+        EXPECT_NE(listing.find(std::string("node ") + type + "\n"), std::string::npos) << type << " missing:\n" << listing;
+    EXPECT_NE(listing.find("shader " + (fs::weakly_canonical(prefix) / "share/lightwarp/shaders/lighting.comp").string()),
+              std::string::npos)
+        << listing;
+
     ASSERT_EQ(run(cmake + " -S " + quoted(test::sourceDir() / "samples" / "embedding") + " -B " + quoted(consumer) + " -G '" +
                       LIGHTWARP_CMAKE_GENERATOR + "' -DCMAKE_BUILD_TYPE=Release -DCMAKE_PREFIX_PATH=" + quoted(prefix),
                   log),

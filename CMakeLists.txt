@@ -15,11 +15,13 @@ option(LIGHTWARP_BUILD_BENCHMARKS "Build the benchmarks" ON)
 
 include(cmake/Dependencies.cmake)
 include(cmake/Warnings.cmake)
+include(cmake/Sanitizers.cmake)
 
 add_subdirectory(engine)
 add_subdirectory(passes)
 add_subdirectory(samples)
 if(LIGHTWARP_BUILD_TESTS)
   enable_testing()
+  add_subdirectory(fuzz)
   add_subdirectory(tests)
 endif()

@@ -9,6 +9,7 @@ packages=(
   libvulkan-dev mesa-vulkan-drivers vulkan-validationlayers
   glslang-dev glslang-tools libglm-dev libglfw3-dev libopenimageio-dev openimageio-tools libtinygltf-dev nlohmann-json3-dev libstb-dev
   libgtest-dev libbenchmark-dev
+  clang libclang-rt-14-dev  # the sanitizer and fuzzing build (scripts/sanitize.sh)
 )
 missing=()
 for package in "${packages[@]}"; do

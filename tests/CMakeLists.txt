@@ -30,3 +30,5 @@ if(LIGHTWARP_BUILD_BENCHMARKS)
     target_compile_definitions(${benchmark_name} PRIVATE LIGHTWARP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   endforeach()
 endif()
+# Replays the fuzz targets' committed inputs through their harness (fuzz/).
+target_link_libraries(test_fuzz_inputs PRIVATE lightwarp_fuzz_harness)

@@ -161,6 +161,19 @@ TEST(NodeGraphFile, BadFilesNameTheNodeSlotOrParameter) {
     EXPECT_NE(loadError(replaced(kGraph, "\"outputs\": [\"sum.sum\"]", "\"outputs\": []")).find("no outputs"), std::string::npos);
 }
 
+// docs/limits.md: the file size is checked before reading, the nesting depth while parsing.
+TEST(NodeGraphFile, SizeAndNestingLimits) {
+    const auto arraysInRoot = [](int levels) {
+        return "{\"nodes\": [], \"x\": " + std::string(size_t(levels), '[') + std::string(size_t(levels), ']') + "}";
+    };
+    EXPECT_NE(loadError(arraysInRoot(kMaxGraphJsonDepth)).find("unknown key 'x'"), std::string::npos) << "at the limit";
+    EXPECT_NE(loadError(arraysInRoot(kMaxGraphJsonDepth + 1)).find("JSON nested deeper than 64 levels"), std::string::npos);
+    const std::string graph = kGraph;
+    EXPECT_NO_THROW(NodeGraph::parse(graph + std::string(kMaxGraphFileBytes - graph.size(), ' '), "at the limit"));
+    EXPECT_NE(loadError(graph + std::string(kMaxGraphFileBytes - graph.size() + 1, ' ')).find("graph file larger than 16 MiB"),
+              std::string::npos);
+}
+
 TEST(NodeGraphFile, CycleIsReportedWithTheNodes) {
     const std::string cyclic = R"({"nodes": [{"name": "x", "type": "TestSum"}, {"name": "y", "type": "TestSum"},
         {"name": "f", "type": "TestFill"}],

@@ -619,6 +619,38 @@ TEST_F(SceneMalformed, StructuralAttacksAndLimits) {
     expectLoadError(dir_ / "model.obj", "expected a .gltf or .glb");
 }
 
+// docs/limits.md: the deepest node hierarchy and the largest JSON.
+TEST_F(SceneMalformed, HierarchyDepthAndJsonSizeLimits) {
+    const auto chain = [&](uint32_t depth, const std::string& name) {
+        GltfModel model = octahedron();
+        model.doc["nodes"] = json::array();
+        for (uint32_t i = 0; i < depth; ++i) {
+            json node = {{"translation", {0.0, 0.0, 0.001}}};
+            if (i + 1 < depth)
+                node["children"] = {i + 1};
+            else
+                node["mesh"] = 0;
+            model.doc["nodes"].push_back(node);
+        }
+        return glb(model, name);
+    };
+    lw::SceneLimits limits;
+    limits.maxNodeDepth = 8;
+    EXPECT_EQ(lw::loadGltf(chain(8, "depth-8.glb"), limits).triangleCount(), 8u);
+    expectLoadError(chain(9, "depth-9.glb"), "node 7 has children deeper than the limit of 8 hierarchy levels", limits);
+    EXPECT_EQ(lw::loadGltf(chain(1024, "depth-1024.glb")).triangleCount(), 8u) << "the default limit";
+    expectLoadError(chain(1025, "depth-1025.glb"), "limit of 1024 hierarchy levels");
+
+    const fs::path file = glb(octahedron(), "json-limit.glb");
+    uint32_t jsonLength;
+    std::memcpy(&jsonLength, readBytes(file).data() + 12, 4);
+    limits = {};
+    limits.maxJsonBytes = jsonLength;
+    EXPECT_EQ(lw::loadGltf(file, limits).triangleCount(), 8u);
+    limits.maxJsonBytes = jsonLength - 1;
+    expectLoadError(file, "JSON of " + std::to_string(jsonLength) + " bytes exceeds the limit", limits);
+}
+
 // Random corruption of a valid file must end in a model or an lw::Error, never a crash.
 TEST_F(SceneMalformed, RandomCorruptionNeverCrashes) {
     const uint32_t seed = lw::test::freshSeed();

@@ -13,7 +13,6 @@
 namespace lw {
 
 namespace {
-constexpr uintmax_t kMaxGraphFileBytes = 16u << 20;
 constexpr int kGraphFormatVersion = 1;
 }  // namespace
 
@@ -213,6 +212,26 @@ NodeGraph NodeGraph::fromJson(const nlohmann::json& document, const std::string&
     return graph;
 }
 
+NodeGraph NodeGraph::parse(std::string_view text, const std::string& source) {
+    if (text.size() > kMaxGraphFileBytes) throw Error(source + ": graph file larger than 16 MiB");
+    // The parser itself is iterative, but dump() and comparisons of what it returns recurse.
+    const nlohmann::json::parser_callback_t limitDepth = [&](int depth, nlohmann::json::parse_event_t, nlohmann::json&) {
+        if (depth > kMaxGraphJsonDepth)
+            throw Error(source + ": JSON nested deeper than " + std::to_string(kMaxGraphJsonDepth) + " levels");
+        return true;
+    };
+    nlohmann::json document;
+    try {
+        document = nlohmann::json::parse(text, limitDepth);
+    } catch (const nlohmann::json::exception& parseError) {
+        // parse_error for bad syntax, out_of_range for a number beyond double ("1e400").
+        std::string message = parseError.what();
+        if (auto at = message.find("parse error"); at != std::string::npos) message = message.substr(at);
+        throw Error(source + ": malformed JSON: " + message);
+    }
+    return fromJson(document, source);
+}
+
 NodeGraph NodeGraph::load(const std::filesystem::path& file) {
     std::error_code error;
     const uintmax_t size = std::filesystem::file_size(file, error);
@@ -221,15 +240,7 @@ NodeGraph NodeGraph::load(const std::filesystem::path& file) {
     std::ifstream in(file, std::ios::binary);
     std::stringstream text;
     text << in.rdbuf();
-    nlohmann::json document;
-    try {
-        document = nlohmann::json::parse(text.str());
-    } catch (const nlohmann::json::parse_error& parseError) {
-        std::string message = parseError.what();
-        if (auto at = message.find("parse error"); at != std::string::npos) message = message.substr(at);
-        throw Error(file.string() + ": malformed JSON: " + message);
-    }
-    return fromJson(document, file.string());
+    return parse(text.str(), file.string());
 }
 
 void NodeGraph::save(const std::filesystem::path& file) const {

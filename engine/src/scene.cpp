@@ -134,6 +134,11 @@ std::string oneLine(std::string text) {
     return text;
 }
 
+// tinygltf takes 32-bit lengths.
+uint64_t maxFileBytes(const SceneLimits& limits) {
+    return std::min<uint64_t>(limits.maxFileBytes, std::numeric_limits<uint32_t>::max());
+}
+
 std::vector<unsigned char> readBoundedFile(const std::filesystem::path& path, uint64_t maxBytes, const std::string& label) {
     std::error_code error;
     if (!std::filesystem::is_regular_file(path, error)) throw Error(label + ": cannot open: not a regular file");
@@ -502,12 +507,17 @@ private:
                 if (!isChild[i]) roots.push_back(int(i));
             }
         }
-        std::vector<std::pair<int, glm::dmat4>> pending;
-        for (auto root = roots.rbegin(); root != roots.rend(); ++root) pending.emplace_back(*root, glm::dmat4(1.0));
+        struct Pending {
+            int node;
+            glm::dmat4 parent;
+            uint32_t depth;
+        };
+        std::vector<Pending> pending;
+        for (auto root = roots.rbegin(); root != roots.rend(); ++root) pending.push_back({*root, glm::dmat4(1.0), 1});
         std::vector<bool> visited(model_.nodes.size(), false);
         std::vector<std::pair<size_t, glm::mat4>> found;
         while (!pending.empty()) {
-            const auto [nodeIndex, parent] = pending.back();
+            const auto [nodeIndex, parent, depth] = pending.back();
             pending.pop_back();
             if (nodeIndex < 0 || size_t(nodeIndex) >= model_.nodes.size())
                 throw fail("node " + std::to_string(nodeIndex) + " does not exist");
@@ -527,8 +537,12 @@ private:
                 // A node scaled to nothing (a common way to hide it) shows nothing.
                 if (determinant != 0.0) found.emplace_back(size_t(nodeIndex), glm::mat4(world));
             }
+            if (!node.children.empty() && depth >= limits_.maxNodeDepth) {
+                throw fail("node " + std::to_string(nodeIndex) + " has children deeper than the limit of " +
+                           std::to_string(limits_.maxNodeDepth) + " hierarchy levels");
+            }
             for (auto child = node.children.rbegin(); child != node.children.rend(); ++child) {
-                pending.emplace_back(*child, world);
+                pending.push_back({*child, world, depth + 1});
             }
         }
         return found;
@@ -795,17 +809,29 @@ Scene loadGltf(const std::filesystem::path& file, const SceneLimits& limits) {
     std::transform(extension.begin(), extension.end(), extension.begin(), [](unsigned char c) { return char(std::tolower(c)); });
     const bool binary = extension == ".glb";
     if (!binary && extension != ".gltf") throw Error(label + ": expected a .gltf or .glb file");
-    // tinygltf takes 32-bit lengths.
-    const uint64_t maxBytes = std::min<uint64_t>(limits.maxFileBytes, std::numeric_limits<uint32_t>::max());
-    const std::vector<unsigned char> bytes = readBoundedFile(file, maxBytes, label);
-    const std::span<const unsigned char> jsonText = binary ? glbJsonChunk(bytes, label) : std::span(bytes);
+    const std::vector<unsigned char> bytes = readBoundedFile(file, maxFileBytes(limits), label);
+    return loadGltfFromMemory(bytes, binary, file.has_parent_path() ? file.parent_path() : ".", label, limits);
+}
+
+Scene loadGltfFromMemory(std::span<const unsigned char> bytes, bool binary, const std::filesystem::path& modelFolder,
+                         const std::string& label, const SceneLimits& limits) {
+    const uint64_t maxBytes = maxFileBytes(limits);
+    if (bytes.size() > maxBytes) {
+        throw Error(label + ": " + std::to_string(bytes.size()) + " bytes exceed the limit of " + std::to_string(maxBytes) +
+                    " bytes");
+    }
+    const std::span<const unsigned char> jsonText = binary ? glbJsonChunk(bytes, label) : bytes;
+    if (jsonText.size() > limits.maxJsonBytes) {
+        throw Error(label + ": JSON of " + std::to_string(jsonText.size()) + " bytes exceeds the limit of " +
+                    std::to_string(limits.maxJsonBytes) + " bytes");
+    }
     checkNestingDepth(jsonText, label);
     const json document = json::parse(jsonText.begin(), jsonText.end(), nullptr, /*allow_exceptions=*/false);
     if (document.is_discarded()) throw Error(label + ": invalid JSON");
     checkReferences(document, label);
 
     std::error_code error;
-    const std::filesystem::path folder = std::filesystem::canonical(file.has_parent_path() ? file.parent_path() : ".", error);
+    const std::filesystem::path folder = std::filesystem::canonical(modelFolder, error);
     if (error) throw Error(label + ": cannot resolve its folder: " + error.message());
     FolderAccess access{folder, maxBytes, {}};
     ImageBudget images{&limits};

@@ -73,7 +73,11 @@ class Includer : public glslang::TShader::Includer {
 public:
     explicit Includer(const std::vector<fs::path>& searchPaths) : searchPaths_(searchPaths) {}
 
-    IncludeResult* includeLocal(const char* headerName, const char* includerName, size_t) override {
+    IncludeResult* includeLocal(const char* headerName, const char* includerName, size_t inclusionDepth) override {
+        if (inclusionDepth > kMaxShaderIncludeDepth) {
+            tooDeep_ = headerName;
+            return nullptr;
+        }
         std::vector<fs::path> candidates;
         if (includerName && *includerName) candidates.push_back(fs::path(includerName).parent_path() / headerName);
         for (const fs::path& dir : searchPaths_) candidates.push_back(dir / headerName);
@@ -98,6 +102,8 @@ public:
 
     const std::vector<fs::path>& resolved() const { return resolved_; }
     const std::string& missing() const { return missing_; }
+    // The include refused for nesting deeper than kMaxShaderIncludeDepth, or "".
+    const std::string& tooDeep() const { return tooDeep_; }
 
 private:
     struct Owned {
@@ -108,6 +114,7 @@ private:
     std::vector<fs::path> resolved_;
     std::vector<Owned> owned_;
     std::string missing_;
+    std::string tooDeep_;
 };
 
 // glslang logs "ERROR: <file>:<line>: <message>"; keep the first error as one line,
@@ -282,6 +289,9 @@ ShaderBinary ShaderCompiler::compile(const fs::path& shader, const ShaderDefines
     const auto messages = static_cast<EShMessages>(EShMsgSpvRules | EShMsgVulkanRules);
     Includer includer(searchPaths_);
     if (!glsl.parse(GetDefaultResources(), 450, false, messages, includer)) {
+        if (!includer.tooDeep().empty())
+            throw Error(mainName + ": #include \"" + includer.tooDeep() + "\" nested deeper than " +
+                        std::to_string(kMaxShaderIncludeDepth) + " levels (an include cycle?)");
         if (!includer.missing().empty()) throw Error(mainName + ": include file not found: \"" + includer.missing() + "\"");
         throw Error(firstErrorLine(glsl.getInfoLog(), binary.path));
     }

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <memory>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -12,6 +13,10 @@
 #include "lightwarp/node.hpp"
 
 namespace lw {
+
+// What a graph file may be (docs/limits.md), checked before and while parsing.
+inline constexpr size_t kMaxGraphFileBytes = size_t(16) << 20;
+inline constexpr int kMaxGraphJsonDepth = 64;
 
 struct SlotRef {
     std::string node, slot;
@@ -49,6 +54,8 @@ public:
 
     nlohmann::ordered_json toJson() const;
     static NodeGraph fromJson(const nlohmann::json& document, const std::string& source);
+    // A graph file's text; errors name `source`. load() reads the file and calls it.
+    static NodeGraph parse(std::string_view text, const std::string& source);
     static NodeGraph load(const std::filesystem::path& file);
     void save(const std::filesystem::path& file) const;
 

@@ -4,6 +4,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -72,12 +73,18 @@ struct SceneLimits {
     uint64_t maxTriangles = 100'000'000;
     uint32_t maxTextureDimension = 16384;
     uint64_t maxTextureTexels = uint64_t(1) << 28;  // all textures together (1 GiB of RGBA8)
+    uint64_t maxJsonBytes = uint64_t(256) << 20;    // the .gltf text or the GLB JSON chunk
+    uint32_t maxNodeDepth = 1024;                   // root nodes are at depth 1
 };
 
 // Loads a .gltf (embedded data: URIs or files next to it) or .glb file. Only triangle
 // lists are kept. Throws lw::Error("<file>: <what>") for anything malformed, unsafe or
 // over the limits.
 Scene loadGltf(const std::filesystem::path& file, const SceneLimits& limits = {});
+// The same from bytes in memory (a GLB when `binary`, else glTF JSON); relative URIs
+// resolve in `folder`, and errors start with `label`.
+Scene loadGltfFromMemory(std::span<const unsigned char> bytes, bool binary, const std::filesystem::path& folder,
+                         const std::string& label, const SceneLimits& limits = {});
 
 // Built-in models that need no files: see proceduralModelNames() and docs/scene.md.
 Scene makeProceduralModel(std::string_view name);

@@ -14,6 +14,9 @@
 
 namespace lw {
 
+// How deep #include may nest (docs/limits.md): glslang would follow an include cycle forever.
+inline constexpr size_t kMaxShaderIncludeDepth = 32;
+
 // Macro definitions of one shader variant: NAME -> value ("" defines NAME as 1).
 using ShaderDefines = std::map<std::string, std::string>;
 

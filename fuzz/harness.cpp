@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <limits>
+#include <optional>
 #include <stdexcept>
 
 #include "lighting_pass.hpp"
@@ -23,20 +24,21 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// Smaller than the defaults so that an input right at a limit still fits the fuzzer's
-// memory cap (2 GiB); the checks are the same code.
+// Far smaller than the defaults, so that an input right at a limit (which the fuzzer
+// soon finds: a header is a few bytes) costs milliseconds and fits its memory cap; the
+// checks are the same code.
 SceneLimits sceneLimits() {
     SceneLimits limits;
-    limits.maxFileBytes = 64u << 20;
-    limits.maxVertices = 4'000'000;
-    limits.maxTriangles = 4'000'000;
-    limits.maxTextureDimension = 4096;
-    limits.maxTextureTexels = 16u << 20;
-    limits.maxJsonBytes = 64u << 20;
+    limits.maxFileBytes = 16u << 20;
+    limits.maxVertices = 1'000'000;
+    limits.maxTriangles = 1'000'000;
+    limits.maxTextureDimension = 1024;
+    limits.maxTextureTexels = 1u << 20;
+    limits.maxJsonBytes = 16u << 20;
     return limits;
 }
 
-ImageLoadLimits imageLimits() { return {4096, 4096, uint64_t{4096} * 2048}; }
+ImageLoadLimits imageLimits() { return {1024, 1024, 1024 * 512}; }
 
 void require(bool condition, const std::string& what) {
     if (!condition) throw std::logic_error("invariant broken: " + what);
@@ -80,8 +82,8 @@ fs::path writeFiles(std::span<const uint8_t> input, const std::string& mainName)
         const fs::path path = folder / file.name;
         std::error_code error;
         fs::create_directories(path.parent_path(), error);
-        std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char*>(file.bytes.data()),
-                                                    std::streamsize(file.bytes.size()));
+        std::ofstream(path, std::ios::binary)
+            .write(reinterpret_cast<const char*>(file.bytes.data()), std::streamsize(file.bytes.size()));
         if (mainFile.empty()) mainFile = path;
     }
     return mainFile;
@@ -149,8 +151,9 @@ void graphJson(std::span<const uint8_t> input) {
 }
 
 // Each line is one `--set node.param=value` on a graph holding one node of every type,
-// named after its type.
+// named after its type; the first rejection is rethrown once every line has been tried.
 void setParam(std::span<const uint8_t> input) {
+    std::optional<Error> firstRejection;
     NodeGraph graph;
     for (const NodeTypeInfo* type : NodeRegistry::instance().types()) graph.addNode(type->type, type->type);
     const std::string_view lines = text(input);
@@ -160,7 +163,8 @@ void setParam(std::span<const uint8_t> input) {
         start = end + 1;
         try {
             graph.setParam(assignment, "");
-        } catch (const Error&) {
+        } catch (const Error& error) {
+            if (!firstRejection) firstRejection = error;
             continue;
         }
         for (const auto& node : graph.nodes()) {
@@ -175,6 +179,7 @@ void setParam(std::span<const uint8_t> input) {
             }
         }
     }
+    if (firstRejection) throw *firstRejection;
 }
 
 void shaderIncludes(std::span<const uint8_t> input) {
@@ -185,8 +190,8 @@ void shaderIncludes(std::span<const uint8_t> input) {
 }
 
 constexpr std::array kTargets{
-    Target{"gltf_memory", &gltfMemory},         Target{"gltf_files", &gltfFiles}, Target{"environment_map", &environmentMap},
-    Target{"graph_json", &graphJson},           Target{"set_param", &setParam},   Target{"shader_includes", &shaderIncludes},
+    Target{"gltf_memory", &gltfMemory}, Target{"gltf_files", &gltfFiles}, Target{"environment_map", &environmentMap},
+    Target{"graph_json", &graphJson},   Target{"set_param", &setParam},   Target{"shader_includes", &shaderIncludes},
 };
 
 }  // namespace

@@ -20,7 +20,7 @@ ninja -C "$build" "${targets[@]/#/fuzz_}"
 
 # Shared assets are linked, not copied, into a seed folder per target.
 declare -A asset_seeds=(
-  [gltf_memory]="models/teapot.glb models/max-planck.glb models/suzanne.gltf"
+  [gltf_memory]="models/teapot.glb models/suzanne.gltf"
   [environment_map]="env/grace_latlong_256.hdr env/courtyard.exr"
 )
 work="$build/fuzz"

@@ -41,6 +41,30 @@ TEST(ShaderCompiler, MissingShaderIsNamed) {
     EXPECT_NE(message.find("shader not found: does/not/exist.comp"), std::string::npos) << message;
 }
 
+// docs/limits.md: glslang would follow an include cycle forever.
+TEST(ShaderCompiler, IncludeNestingIsBoundedSoACycleEndsInAnError) {
+    const fs::path dir = test::makeTempDir("lightwarp-includes");
+    const auto chain = [&](size_t depth) {
+        const std::string name = "chain" + std::to_string(depth);
+        writeText(dir / (name + ".comp"), "#version 450\n#include \"" + name + "_1.glsl\"\nvoid main() {}\n");
+        for (size_t level = 1; level <= depth; ++level) {
+            const std::string next = level < depth ? "#include \"" + name + "_" + std::to_string(level + 1) + ".glsl\"\n" : "";
+            writeText(dir / (name + "_" + std::to_string(level) + ".glsl"),
+                      next + "const int k" + std::to_string(level) + " = 1;\n");
+        }
+        return name + ".comp";
+    };
+    ShaderCompiler compiler({dir}, {});
+    EXPECT_EQ(compiler.compile(chain(kMaxShaderIncludeDepth)).includes.size(), kMaxShaderIncludeDepth);
+    const std::string tooDeep = compileError(compiler, chain(kMaxShaderIncludeDepth + 1));
+    EXPECT_NE(tooDeep.find("nested deeper than 32 levels"), std::string::npos) << tooDeep;
+    writeText(dir / "cycle.comp", "#version 450\n#include \"a.glsl\"\nvoid main() {}\n");
+    writeText(dir / "a.glsl", "#include \"b.glsl\"\n");
+    writeText(dir / "b.glsl", "#include \"a.glsl\"\n");
+    const std::string cycle = compileError(compiler, "cycle.comp");
+    EXPECT_NE(cycle.find("cycle.comp: #include \"a.glsl\" nested deeper than 32 levels"), std::string::npos) << cycle;
+}
+
 TEST(ShaderCompiler, DefinesSelectVariants) {
     const fs::path dir = test::makeTempDir("lightwarp-variants");
     writeText(dir / "variant.comp",

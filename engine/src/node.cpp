@@ -50,7 +50,8 @@ NodeSetup::NodeSetup(RenderGraph& graph, const Context& context, ShaderCompiler&
 namespace {
 
 std::string describe(const nlohmann::json& value) {
-    std::string text = value.dump();
+    // Text from the command line need not be UTF-8, which dump() would throw on.
+    std::string text = value.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
     return text.size() > 40 ? text.substr(0, 37) + "..." : text;
 }
 
@@ -150,7 +151,10 @@ bool Node::setParamFromText(const std::string& name, const std::string& text) {
         }
         default:
             value = nlohmann::json::parse(text, nullptr, false);
-            if (value.is_discarded()) value = text;  // reported as the wrong type
+            // Reported as the wrong type; a json parameter would take any string, so it says so here.
+            if (value.is_discarded() && info->type == ParamType::Json)
+                throw Error("node '" + name_ + "': parameter '" + name + "' = " + describe(text) + " is not valid JSON");
+            if (value.is_discarded()) value = text;
     }
     return setParam(name, value);
 }

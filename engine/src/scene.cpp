@@ -531,6 +531,13 @@ private:
             if (!std::isfinite(determinant) || !std::isfinite(world[3][0] + world[3][1] + world[3][2])) {
                 throw fail("node " + std::to_string(nodeIndex) + " has a non-finite transform");
             }
+            // Vertices are transformed in float: a transform finite in double may not be.
+            for (int column = 0; column < 4; ++column) {
+                for (int row = 0; row < 4; ++row) {
+                    if (!(std::abs(world[column][row]) <= double(std::numeric_limits<float>::max())))
+                        throw fail("node " + std::to_string(nodeIndex) + " has a transform beyond the float range");
+                }
+            }
             if (node.mesh >= 0) {
                 if (size_t(node.mesh) >= model_.meshes.size())
                     throw fail("node " + std::to_string(nodeIndex) + " refers to a missing mesh");
@@ -696,6 +703,11 @@ private:
                                 texcoords.empty() ? glm::vec2(0.0f) : texcoords[i]};
         }
         transformMesh(mesh, transform);
+        const auto finitePosition = [](const Vertex& vertex) {
+            return std::isfinite(vertex.position.x) && std::isfinite(vertex.position.y) && std::isfinite(vertex.position.z);
+        };
+        if (!std::all_of(mesh.vertices.begin(), mesh.vertices.end(), finitePosition))
+            throw fail(name + " has positions beyond the float range once transformed by its node");
         if (!normalsUsable) {
             computeSmoothNormals(mesh);
             if (notedMeshes_.insert(meshIndex).second) {

@@ -604,7 +604,8 @@ TEST_F(SceneMalformed, StructuralAttacksAndLimits) {
         const std::vector<uint8_t> png = encodePng(1, 1, {1, 2, 3, 4});
         badWrap.doc["images"] = {{{"bufferView", badWrap.addView(png.data(), png.size())}, {"mimeType", "image/png"}}};
         badWrap.doc["textures"] = {{{"source", 0}, {"sampler", 0}}};
-        badWrap.doc["samplers"] = {sampler};
+        // json::array: clang reads {sampler} as a copy of the object, gcc as an array.
+        badWrap.doc["samplers"] = json::array({sampler});
         badWrap.doc["materials"] = {{{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}}};
         badWrap.primitive()["material"] = 0;
         expectLoadError(glb(badWrap, "bad-wrap.glb"), word);

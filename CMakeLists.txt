@@ -19,6 +19,7 @@ option(BUILD_SHARED_LIBS "Build lightwarp's libraries shared (default: static)" 
 
 include(cmake/Dependencies.cmake)
 include(cmake/Warnings.cmake)
+include(cmake/Sanitizers.cmake)
 
 add_subdirectory(engine)
 add_subdirectory(passes)
@@ -26,5 +27,6 @@ add_subdirectory(samples)
 include(cmake/Install.cmake)
 if(LIGHTWARP_BUILD_TESTS)
   enable_testing()
+  add_subdirectory(fuzz)
   add_subdirectory(tests)
 endif()

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <iostream>
@@ -25,6 +26,21 @@ bool hasInstanceExtension(const char* name) {
     vkEnumerateInstanceExtensionProperties(nullptr, &count, extensions.data());
     return std::any_of(extensions.begin(), extensions.end(),
                        [&](const VkExtensionProperties& e) { return std::strcmp(e.extensionName, name) == 0; });
+}
+
+bool hasDeviceExtension(VkPhysicalDevice device, const char* name) {
+    uint32_t count = 0;
+    vkEnumerateDeviceExtensionProperties(device, nullptr, &count, nullptr);
+    std::vector<VkExtensionProperties> extensions(count);
+    vkEnumerateDeviceExtensionProperties(device, nullptr, &count, extensions.data());
+    return std::any_of(extensions.begin(), extensions.end(),
+                       [&](const VkExtensionProperties& e) { return std::strcmp(e.extensionName, name) == 0; });
+}
+
+std::string mebibytes(VkDeviceSize bytes) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.1f MiB", double(bytes) / (1024.0 * 1024.0));
+    return text;
 }
 
 bool hasLayer(const char* name) {
@@ -345,10 +361,16 @@ void Context::createDevice() {
     features.v12.hostQueryReset = VK_TRUE;
     features.core.features.shaderStorageImageWriteWithoutFormat = VK_TRUE;
 
+    // The budget query only: the engine works without it.
+    memoryBudget_ = hasDeviceExtension(physicalDevice_, VK_EXT_MEMORY_BUDGET_EXTENSION_NAME);
+    const char* budgetExtension = VK_EXT_MEMORY_BUDGET_EXTENSION_NAME;
+
     VkDeviceCreateInfo info{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO};
     info.pNext = &features.core;
     info.queueCreateInfoCount = 1;
     info.pQueueCreateInfos = &queueInfo;
+    info.enabledExtensionCount = memoryBudget_ ? 1 : 0;
+    info.ppEnabledExtensionNames = &budgetExtension;
     check(vkCreateDevice(physicalDevice_, &info, nullptr, &device_), "vkCreateDevice");
     vkGetDeviceQueue(device_, queueFamily_, 0, &queue_);
     loadDebugFunctions();
@@ -371,6 +393,10 @@ void Context::loadDebugFunctions() {
 void Context::readDeviceProperties() {
     vkGetPhysicalDeviceProperties(physicalDevice_, &properties_);
     vkGetPhysicalDeviceMemoryProperties(physicalDevice_, &memoryProperties_);
+    VkPhysicalDeviceVulkan11Properties v11{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_1_PROPERTIES};
+    VkPhysicalDeviceProperties2 properties2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2, &v11};
+    vkGetPhysicalDeviceProperties2(physicalDevice_, &properties2);
+    maxMemoryAllocationSize_ = v11.maxMemoryAllocationSize;
     driverName_ = driverNameOf(physicalDevice_);
     uint32_t count = 0;
     vkGetPhysicalDeviceQueueFamilyProperties(physicalDevice_, &count, nullptr);
@@ -390,6 +416,49 @@ uint32_t Context::findMemoryType(uint32_t typeBits, VkMemoryPropertyFlags requir
     }
     if (!fallback) throw Error("no memory type with the required properties");
     return *fallback;
+}
+
+std::vector<HeapUsage> Context::memoryHeaps() const {
+    VkPhysicalDeviceMemoryBudgetPropertiesEXT budget{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_MEMORY_BUDGET_PROPERTIES_EXT};
+    VkPhysicalDeviceMemoryProperties2 properties{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_MEMORY_PROPERTIES_2};
+    if (memoryBudget_) {
+        properties.pNext = &budget;
+        vkGetPhysicalDeviceMemoryProperties2(physicalDevice_, &properties);
+    }
+    std::vector<HeapUsage> heaps(memoryProperties_.memoryHeapCount);
+    for (uint32_t h = 0; h < heaps.size(); ++h) {
+        heaps[h].size = memoryProperties_.memoryHeaps[h].size;
+        heaps[h].deviceLocal = (memoryProperties_.memoryHeaps[h].flags & VK_MEMORY_HEAP_DEVICE_LOCAL_BIT) != 0;
+        heaps[h].engineBytes = heapBytes_[h].load();
+        if (memoryBudget_) heaps[h].budget = budget.heapBudget[h], heaps[h].usage = budget.heapUsage[h];
+    }
+    return heaps;
+}
+
+VkDeviceSize Context::engineDeviceMemory() const {
+    VkDeviceSize total = 0;
+    for (uint32_t h = 0; h < memoryProperties_.memoryHeapCount; ++h) total += heapBytes_[h].load();
+    return total;
+}
+
+void Context::reserveDeviceMemory(uint32_t memoryType, VkDeviceSize size, const std::string& name) const {
+    const uint32_t heapIndex = memoryProperties_.memoryTypes[memoryType].heapIndex;
+    const HeapUsage heap = memoryHeaps()[heapIndex];
+    const std::string what = name + ": " + mebibytes(size) + " of device memory";
+    if (maxMemoryAllocationSize_ > 0 && size > maxMemoryAllocationSize_)
+        throw Error(what + " in one allocation, over the device's maxMemoryAllocationSize (" +
+                    mebibytes(maxMemoryAllocationSize_) + ")");
+    const VkDeviceSize left = memoryBudget_ ? (heap.budget > heap.usage ? heap.budget - heap.usage : 0)
+                                            : (heap.size > heap.engineBytes ? heap.size - heap.engineBytes : 0);
+    if (size > left)
+        throw Error(what + ", more than heap " + std::to_string(heapIndex) + " has left: " + mebibytes(left) + " of " +
+                    mebibytes(heap.size) + (memoryBudget_ ? " (VK_EXT_memory_budget)" : "") + ", " + mebibytes(heap.engineBytes) +
+                    " held by the engine");
+    heapBytes_[heapIndex] += size;
+}
+
+void Context::releaseDeviceMemory(uint32_t memoryType, VkDeviceSize size) const {
+    heapBytes_[memoryProperties_.memoryTypes[memoryType].heapIndex] -= size;
 }
 
 void Context::submitAndWait(const std::function<void(VkCommandBuffer)>& record) const {

@@ -1,5 +1,8 @@
 #include "lightwarp/error.hpp"
 
+#include <atomic>
+#include <mutex>
+
 namespace lw {
 
 const char* resultName(VkResult result) {
@@ -31,8 +34,59 @@ const char* resultName(VkResult result) {
     }
 }
 
+namespace {
+
+struct InjectedResult {
+    std::mutex mutex;
+    std::atomic<bool> armed{false};  // the fast path of check() reads only this
+    std::string call;
+    VkResult result = VK_SUCCESS;
+    uint32_t skip = 0;
+};
+
+InjectedResult& injected() {
+    static InjectedResult instance;
+    return instance;
+}
+
+// The injected result when this check is the one chosen, else `result`.
+VkResult applyInjection(VkResult result, const std::string& what) {
+    InjectedResult& injection = injected();
+    if (!injection.armed.load(std::memory_order_relaxed)) return result;
+    std::lock_guard lock(injection.mutex);
+    if (!injection.armed || what.rfind(injection.call, 0) != 0) return result;
+    if (injection.skip > 0) {
+        --injection.skip;
+        return result;
+    }
+    injection.armed = false;
+    return injection.result;
+}
+
+}  // namespace
+
 void check(VkResult result, const std::string& what) {
+    result = applyInjection(result, what);
     if (result != VK_SUCCESS) throw Error(what + ": " + resultName(result));
 }
+
+namespace testing {
+
+void injectResult(const std::string& call, VkResult result, uint32_t skip) {
+    InjectedResult& injection = injected();
+    std::lock_guard lock(injection.mutex);
+    injection.call = call;
+    injection.result = result;
+    injection.skip = skip;
+    injection.armed = true;
+}
+
+void clearInjectedResult() {
+    InjectedResult& injection = injected();
+    std::lock_guard lock(injection.mutex);
+    injection.armed = false;
+}
+
+}  // namespace testing
 
 }  // namespace lw

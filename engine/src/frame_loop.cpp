@@ -35,13 +35,27 @@ FrameLoop::~FrameLoop() {
     }
 }
 
+void FrameLoop::rethrowForFrame(const Slot& slot) const {
+    std::string passes;
+    for (const std::string& name : slot.passNames) passes += (passes.empty() ? "" : ", ") + name;
+    try {
+        throw;
+    } catch (const Error& error) {
+        throw Error("frame " + std::to_string(slot.frame) + " (one submission: " + passes + "): " + error.what());
+    }
+}
+
 void FrameLoop::waitAndCollect(uint32_t index) {
     Slot& slot = slots_[index];
     if (!slot.inFlight) return;
-    check(vkWaitForFences(context_.device(), 1, &slot.fence, VK_TRUE, UINT64_MAX), "waiting for a frame");
-    check(vkResetFences(context_.device(), 1, &slot.fence), "vkResetFences");
-    slot.inFlight = false;
-    profiler_.collect(index, slot.cpuRecordMs);
+    try {
+        check(vkWaitForFences(context_.device(), 1, &slot.fence, VK_TRUE, UINT64_MAX), "waiting for the frame");
+        check(vkResetFences(context_.device(), 1, &slot.fence), "vkResetFences");
+        slot.inFlight = false;
+        profiler_.collect(index, slot.cpuRecordMs);
+    } catch (const Error&) {
+        rethrowForFrame(slot);
+    }
 }
 
 void FrameLoop::renderFrame(RenderGraph& graph) {
@@ -66,7 +80,14 @@ void FrameLoop::renderFrame(RenderGraph& graph) {
     VkSubmitInfo2 submit{VK_STRUCTURE_TYPE_SUBMIT_INFO_2};
     submit.commandBufferInfoCount = 1;
     submit.pCommandBufferInfos = &cmdInfo;
-    check(vkQueueSubmit2(context_.queue(), 1, &submit, slot.fence), "vkQueueSubmit2");
+    slot.frame = frameCounter_;
+    slot.passNames.clear();
+    for (const CompiledPassInfo& pass : graph.orderedPasses()) slot.passNames.push_back(pass.name);
+    try {
+        check(vkQueueSubmit2(context_.queue(), 1, &submit, slot.fence), "vkQueueSubmit2");
+    } catch (const Error&) {
+        rethrowForFrame(slot);
+    }
     slot.inFlight = true;
     lastCpuRecordMs_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     slot.cpuRecordMs = lastCpuRecordMs_;

@@ -52,11 +52,13 @@ VkDescriptorSet DescriptorArena::allocate(VkDescriptorSetLayout layout) {
     while (true) {
         if (current_ == pools_.size()) newPool();
         info.descriptorPool = pools_[current_];
-        VkResult result = vkAllocateDescriptorSets(context_.device(), &info, &set);
-        if (result == VK_SUCCESS) return set;
-        if (result != VK_ERROR_OUT_OF_POOL_MEMORY && result != VK_ERROR_FRAGMENTED_POOL)
-            check(result, "vkAllocateDescriptorSets");
-        ++current_;  // this pool is full: move on to the next
+        const VkResult result = vkAllocateDescriptorSets(context_.device(), &info, &set);
+        if (result == VK_ERROR_OUT_OF_POOL_MEMORY || result == VK_ERROR_FRAGMENTED_POOL) {
+            ++current_;  // this pool is full: move on to the next
+            continue;
+        }
+        check(result, "vkAllocateDescriptorSets");
+        return set;
     }
 }
 

@@ -839,7 +839,11 @@ void RenderGraph::record(VkCommandBuffer cmd, DescriptorArena& arena, GpuProfile
         batch.record(cmd);
         context_.beginLabel(cmd, pass.name);
         PassContext passContext(*this, order_[position], cmd, context_, arena, outputExtent_, frame);
-        if (pass.execute) pass.execute(passContext);
+        try {
+            if (pass.execute) pass.execute(passContext);
+        } catch (const Error& error) {
+            throw Error("pass '" + pass.name + "': " + error.what());  // what was recording when a call failed
+        }
         if (profiler) profiler->endPass(cmd, frame, position);
         context_.endLabel(cmd);
     }

@@ -12,28 +12,34 @@ namespace lw {
 
 DeviceMemory::DeviceMemory(const Context& context, VkMemoryRequirements requirements, VkMemoryPropertyFlags required,
                            const std::string& name)
-    : device_(context.device()), size_(requirements.size) {
+    : size_(requirements.size) {
     VkMemoryAllocateInfo info{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
     info.allocationSize = requirements.size;
     // Readback memory prefers cached memory: the CPU reads it.
     const VkMemoryPropertyFlags preferred =
         (required & VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT) ? VK_MEMORY_PROPERTY_HOST_CACHED_BIT : 0;
     info.memoryTypeIndex = context.findMemoryType(requirements.memoryTypeBits, required, preferred);
-    check(vkAllocateMemory(device_, &info, nullptr, &memory_), "allocating " + std::to_string(size_) + " bytes for " + name);
-    context.setName(memory_, VK_OBJECT_TYPE_DEVICE_MEMORY, name);
-    if (required & VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT) {
-        VkResult result = vkMapMemory(device_, memory_, 0, VK_WHOLE_SIZE, 0, &mapped_);
-        if (result != VK_SUCCESS) {
-            release();
-            check(result, "mapping memory of " + name);
-        }
+    context.reserveDeviceMemory(info.memoryTypeIndex, size_, name);
+    context_ = &context;
+    memoryType_ = info.memoryTypeIndex;
+    try {
+        // release() frees what was allocated when a check fails (an injected result, a failed map).
+        const VkResult allocated = vkAllocateMemory(context.device(), &info, nullptr, &memory_);
+        check(allocated, "allocating " + std::to_string(size_) + " bytes for " + name);
+        context.setName(memory_, VK_OBJECT_TYPE_DEVICE_MEMORY, name);
+        if (required & VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT)
+            check(vkMapMemory(context.device(), memory_, 0, VK_WHOLE_SIZE, 0, &mapped_), "mapping memory of " + name);
+    } catch (...) {
+        release();
+        throw;
     }
 }
 
 DeviceMemory::~DeviceMemory() { release(); }
 
 DeviceMemory::DeviceMemory(DeviceMemory&& other) noexcept
-    : device_(other.device_),
+    : context_(std::exchange(other.context_, nullptr)),
+      memoryType_(other.memoryType_),
       memory_(std::exchange(other.memory_, VK_NULL_HANDLE)),
       size_(other.size_),
       mapped_(std::exchange(other.mapped_, nullptr)) {}
@@ -41,7 +47,8 @@ DeviceMemory::DeviceMemory(DeviceMemory&& other) noexcept
 DeviceMemory& DeviceMemory::operator=(DeviceMemory&& other) noexcept {
     if (this != &other) {
         release();
-        device_ = other.device_;
+        context_ = std::exchange(other.context_, nullptr);
+        memoryType_ = other.memoryType_;
         memory_ = std::exchange(other.memory_, VK_NULL_HANDLE);
         size_ = other.size_;
         mapped_ = std::exchange(other.mapped_, nullptr);
@@ -50,7 +57,11 @@ DeviceMemory& DeviceMemory::operator=(DeviceMemory&& other) noexcept {
 }
 
 void DeviceMemory::release() {
-    if (memory_) vkFreeMemory(device_, memory_, nullptr);  // unmaps implicitly
+    if (context_) {
+        if (memory_) vkFreeMemory(context_->device(), memory_, nullptr);  // unmaps implicitly
+        context_->releaseDeviceMemory(memoryType_, size_);
+    }
+    context_ = nullptr;
     memory_ = VK_NULL_HANDLE;
     mapped_ = nullptr;
 }
@@ -81,8 +92,13 @@ Buffer Buffer::unbound(const Context& context, const BufferDesc& desc, const std
 
 Buffer::Buffer(const Context& context, const BufferDesc& desc, const std::string& name) {
     *this = unbound(context, desc, name);
-    memory_ = DeviceMemory(context, memoryRequirements(), requiredProperties(desc.location), name);
-    bind(memory_.handle(), 0);
+    try {
+        memory_ = DeviceMemory(context, memoryRequirements(), requiredProperties(desc.location), name);
+        bind(memory_.handle(), 0);
+    } catch (...) {
+        release();  // a throwing constructor runs no destructor
+        throw;
+    }
 }
 
 Buffer::~Buffer() { release(); }
@@ -192,6 +208,14 @@ Image Image::unbound(const Context& context, const ImageDesc& desc, const std::s
                                                  0, &formatProperties) != VK_SUCCESS)
         throw Error("image '" + name + "': format " + formatName(desc.format) +
                     " does not support the requested usage on this device");
+    // The base level's bytes bound the image's size from below: enough to catch an oversized
+    // request before vkCreateImage (validation reports it there; drivers may fail later).
+    const VkDeviceSize baseBytes = VkDeviceSize(desc.width) * desc.height * formatTexelSize(desc.format);
+    if (baseBytes > formatProperties.maxResourceSize)
+        throw Error("image '" + name + "' is " + std::to_string(desc.width) + "x" + std::to_string(desc.height) + " " +
+                    formatName(desc.format) + ", " + std::to_string(baseBytes >> 20) + " MiB: over the device's largest " +
+                    formatName(desc.format) + " image, maxResourceSize " +
+                    std::to_string(formatProperties.maxResourceSize >> 20) + " MiB");
     check(vkCreateImage(context.device(), &info, nullptr, &image.image_), "creating image '" + name + "'");
     context.setName(image.image_, VK_OBJECT_TYPE_IMAGE, name);
     return image;
@@ -199,8 +223,13 @@ Image Image::unbound(const Context& context, const ImageDesc& desc, const std::s
 
 Image::Image(const Context& context, const ImageDesc& desc, const std::string& name) {
     *this = unbound(context, desc, name);
-    memory_ = DeviceMemory(context, memoryRequirements(), VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT, name);
-    bind(memory_.handle(), 0);
+    try {
+        memory_ = DeviceMemory(context, memoryRequirements(), VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT, name);
+        bind(memory_.handle(), 0);
+    } catch (...) {
+        release();  // a throwing constructor runs no destructor
+        throw;
+    }
 }
 
 Image::~Image() { release(); }

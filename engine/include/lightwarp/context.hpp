@@ -2,6 +2,7 @@
 // The Vulkan context: instance, physical device, device and the one queue the engine
 // records on. Created headless by the engine, or wrapped around handles that a host
 // application owns (see docs/embedding.md for the features it must enable).
+#include <array>
 #include <atomic>
 #include <cstdint>
 #include <functional>
@@ -50,6 +51,15 @@ struct PhysicalDeviceSummary {
 
 std::string versionString(uint32_t apiVersion);
 
+// One memory heap of the device and what is known of its use.
+struct HeapUsage {
+    VkDeviceSize size = 0;  // VkMemoryHeap::size
+    bool deviceLocal = false;
+    VkDeviceSize engineBytes = 0;  // held by this context's DeviceMemory objects
+    // VK_EXT_memory_budget (every process's use and what this one may still use); 0 without it.
+    VkDeviceSize budget = 0, usage = 0;
+};
+
 class Context {
 public:
     explicit Context(const ContextOptions& options = {});
@@ -72,6 +82,18 @@ public:
     bool timestampsSupported() const { return timestampValidBits_ > 0; }
 
     uint32_t findMemoryType(uint32_t typeBits, VkMemoryPropertyFlags required, VkMemoryPropertyFlags preferred = 0) const;
+
+    // Device memory: every heap with its use, and whether VK_EXT_memory_budget reports the
+    // budget. DeviceMemory reserves before it allocates: reserve throws lw::Error naming
+    // `name`, the size and the heap when the allocation is over maxMemoryAllocationSize, or
+    // over what the heap has left (its budget when the extension is there, else its size
+    // less what the engine holds), so an oversized request fails clearly instead of reaching
+    // a driver that might overcommit and fail later, mid-frame.
+    std::vector<HeapUsage> memoryHeaps() const;
+    bool memoryBudgetSupported() const { return memoryBudget_; }
+    VkDeviceSize engineDeviceMemory() const;
+    void reserveDeviceMemory(uint32_t memoryType, VkDeviceSize size, const std::string& name) const;
+    void releaseDeviceMemory(uint32_t memoryType, VkDeviceSize size) const;
 
     // Records with `record` into a fresh command buffer, submits it and waits.
     void submitAndWait(const std::function<void(VkCommandBuffer)>& record) const;
@@ -120,6 +142,9 @@ private:
 
     VkPhysicalDeviceProperties properties_{};
     VkPhysicalDeviceMemoryProperties memoryProperties_{};
+    VkDeviceSize maxMemoryAllocationSize_ = 0;
+    bool memoryBudget_ = false;
+    mutable std::array<std::atomic<VkDeviceSize>, VK_MAX_MEMORY_HEAPS> heapBytes_{};
     std::string driverName_;
     uint32_t timestampValidBits_ = 0;
 

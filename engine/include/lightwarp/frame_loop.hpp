@@ -2,8 +2,15 @@
 // Frames in flight: each slot has its command buffer, fence, descriptor arena and query
 // pool. Rendering a frame waits only for the frame that last used the same slot, then
 // reads that frame's timestamps, so the CPU records frame N+1 while the GPU runs frame N.
+//
+// Errors: a frame is one submission, so a failure of its submission or of waiting for it
+// (VK_ERROR_DEVICE_LOST, VK_ERROR_OUT_OF_DEVICE_MEMORY...) cannot be pinned on one pass; the
+// lw::Error names the frame and every pass it held. A failure while a pass records names
+// that pass (RenderGraph::record). After such an error the loop is not used again:
+// destroying it waits for the device and frees its slots.
 #include <cstdint>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include <vulkan/vulkan.h>
@@ -42,8 +49,11 @@ private:
         std::unique_ptr<DescriptorArena> arena;
         bool inFlight = false;
         double cpuRecordMs = 0;
+        uint64_t frame = 0;                  // the frame last submitted from this slot
+        std::vector<std::string> passNames;  // and its passes, for error messages
     };
     void waitAndCollect(uint32_t slot);
+    [[noreturn]] void rethrowForFrame(const Slot& slot) const;
     const Context& context_;
     std::vector<Slot> slots_;
     GpuProfiler profiler_;

@@ -19,7 +19,8 @@ namespace lw {
 
 class Context;
 
-// One VkDeviceMemory, freed on destruction.
+// One VkDeviceMemory, freed on destruction. Every allocation is counted by the context, which
+// refuses one its heap cannot hold before asking the driver (Context::reserveDeviceMemory).
 class DeviceMemory {
 public:
     DeviceMemory() = default;
@@ -36,7 +37,8 @@ public:
 
 private:
     void release();
-    VkDevice device_ = VK_NULL_HANDLE;
+    const Context* context_ = nullptr;
+    uint32_t memoryType_ = 0;
     VkDeviceMemory memory_ = VK_NULL_HANDLE;
     VkDeviceSize size_ = 0;
     void* mapped_ = nullptr;

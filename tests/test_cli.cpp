@@ -1,9 +1,23 @@
 // The lightwarp program as a user meets it: renders of every shared model and map, AOVs,
-// the profile report's structure, and one-line errors with no partial output for bad input.
+// the profile report's structure, one-line errors with no partial output for bad input,
+// interruption by signals, exhausted devices. Every command that creates a device runs with
+// --validation, and any validation message fails it (the program exits 1, and the output
+// is checked for the layer's messages too).
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <array>
+#include <chrono>
 #include <cstdio>
 #include <fstream>
+#include <optional>
 #include <regex>
+#include <set>
+#include <sstream>
+#include <thread>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -22,13 +36,23 @@ struct RunResult {
     std::string output;  // stdout and stderr together
 };
 
+// The prefix of every validation layer message the program echoes (lw::Context).
+constexpr const char* kValidationMessage = "lightwarp: validation: ";
+
+// Any validation message fails the test, whatever the command's exit status says.
+RunResult gated(RunResult result, const std::string& arguments) {
+    EXPECT_EQ(result.output.find(kValidationMessage), std::string::npos) << arguments << ":\n" << result.output;
+    return result;
+}
+
 // As run from a script: output redirected to a file (not a pipe), exit status
-// kept.
-RunResult runLightwarpToFile(const std::string& arguments, const fs::path& log) {
-    const int status = std::system((std::string(LIGHTWARP_CLI) + " " + arguments + " > " + log.string() + " 2>&1").c_str());
+// kept. `launcher` goes before the program ("timeout 60 ", "env NAME=VALUE ").
+RunResult runLightwarpToFile(const std::string& arguments, const fs::path& log, const std::string& launcher = "") {
+    const int status = std::system((launcher + LIGHTWARP_CLI + " " + arguments + " > " + log.string() + " 2>&1").c_str());
     std::ifstream file(log);
-    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1,
-            std::string((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>())};
+    return gated({WIFEXITED(status) ? WEXITSTATUS(status) : -1,
+                  std::string((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>())},
+                 arguments);
 }
 
 RunResult runLightwarp(const std::string& arguments) {
@@ -39,7 +63,7 @@ RunResult runLightwarp(const std::string& arguments) {
     std::array<char, 4096> buffer;
     while (size_t n = fread(buffer.data(), 1, buffer.size(), pipe)) output.append(buffer.data(), n);
     const int status = pclose(pipe);
-    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
+    return gated({WIFEXITED(status) ? WEXITSTATUS(status) : -1, output}, arguments);
 }
 
 fs::path sharedAssets() { return test::sourceDir().parent_path() / "shared" / "assets"; }
@@ -124,8 +148,8 @@ TEST(Cli, WritesAovsAndAReport) {
 
 TEST(Cli, ProfileSweepWritesAConsistentReport) {
     const fs::path dir = test::makeTempDir("lightwarp-profile");
-    const RunResult result =
-        runLightwarp("profile --sweep lights --range 1:2:1 --frames 2 --warmup 1 --width 64 --height 48 --out " + dir.string());
+    const RunResult result = runLightwarp(
+        "profile --validation --sweep lights --range 1:2:1 --frames 2 --warmup 1 --width 64 --height 48 --out " + dir.string());
     ASSERT_EQ(result.exitCode, 0) << result.output;
     std::ifstream file(dir / "report.json");
     const nlohmann::json report = nlohmann::json::parse(file);
@@ -338,19 +362,45 @@ TEST(Cli, GalleryRejectsAnUnwritableFolderAndAFolderWithoutModels) {
     EXPECT_FALSE(fs::exists(dir / "site"));
 }
 
-// Every command exits 0 with its output in a file, not a terminal or a pipe: an object destroyed
-// after the device makes the Vulkan loader abort at exit (134), and the DOT text was cut at 8 KiB.
+// Every command and its main options exit 0 with their output in a file, not a terminal or a
+// pipe, under validation (gated: no message): an object destroyed after the device makes the
+// Vulkan loader abort at exit (134), and the DOT text was cut at 8 KiB.
 TEST(Cli, EveryCommandExitsCleanlyWithItsOutputInAFile) {
     const fs::path dir = test::makeTempDir("cli_exit");
-    const RunResult dot = runLightwarpToFile("graph --dot", dir / "dot.txt");
+    const RunResult dot = runLightwarpToFile("graph --dot --validation", dir / "dot.txt");
     EXPECT_EQ(dot.exitCode, 0) << dot.output.substr(dot.output.size() > 300 ? dot.output.size() - 300 : 0);
     EXPECT_GT(dot.output.size(), 8192u) << "the whole graph, not the first buffer";
     EXPECT_NE(dot.output.find("shape/blend"), std::string::npos);
     EXPECT_EQ(dot.output.rfind('}'), dot.output.find_last_not_of("\n"));
-    for (const char* command : {"info", "graph --nodes", "graph --json"}) {
+    const std::string graphFile = (dir / "graph.json").string();
+    const std::string small = " --validation --width 32 --height 24";
+    const std::string profile = "profile --frames 1 --warmup 0" + small + " --out " + (dir / "profile").string();
+    const std::vector<std::string> commands = {
+        "--help",
+        "info --validation",
+        "graph --nodes",
+        "graph --json",
+        "graph --save " + graphFile + " --set lighting.strength=2",
+        "render --frames 1" + small + " --model torus --camera ortho --out " + (dir / "a.jpg").string(),
+        "render --frames 2" + small + " --model bumpy --graph " + graphFile +
+            " --eye 0,1,3 --target 0,0,0 --fov 40 --set shape.scale=3 --out " + (dir / "b.exr").string() + " --report " +
+            (dir / "b.json").string() + " --aov depth=" + (dir / "depth.exr").string(),
+        "render --frames 1" + small + " --compare --model cylinder --out " + (dir / "c.png").string(),
+        profile + " --sweep passes --range 0:2:2",
+        profile + " --sweep scale --range 1:2:x2",
+        profile + " --sweep env_samples --range 1:2:x2",
+        profile + " --sweep resolution --range 0.001:0.002:x2",
+    };  // soak: ShortSoakKeepsMemoryFlatAndTheImageIdentical
+    for (const std::string& command : commands) {
         const RunResult result = runLightwarpToFile(command, dir / "out.txt");
         EXPECT_EQ(result.exitCode, 0) << command << ": " << result.output;
     }
+    for (const char* command : {"info", "graph", "render", "profile", "gallery", "soak"}) {
+        const RunResult help = runLightwarpToFile(std::string(command) + " --help", dir / "out.txt");
+        EXPECT_EQ(help.exitCode, 0) << command << ": " << help.output;
+        EXPECT_NE(help.output.find("usage: lightwarp " + std::string(command)), std::string::npos) << help.output;
+    }
+    for (const char* file : {"a.jpg", "b.exr", "depth.exr", "c.png"}) EXPECT_GT(loadImageRGBA32F(dir / file).width, 0u) << file;
 }
 
 TEST(Cli, BadInputIsOneLineAndLeavesNoOutput) {
@@ -368,13 +418,301 @@ TEST(Cli, BadInputIsOneLineAndLeavesNoOutput) {
     expectOneLineError(runLightwarp("render --set nobody.x=1 --out " + out), "nobody");
     expectOneLineError(runLightwarp("render --width 0 --out " + out), "--width");
     expectOneLineError(runLightwarp("render --out " + (dir / "image.bmp").string()), "image.bmp");
-    expectOneLineError(runLightwarp("render --device NoSuchGpu --out " + out), "NoSuchGpu");
-    expectOneLineError(runLightwarp("render --model sphere --frames 1 --width 32 --height 32 --out /proc/forbidden/x.png"),
-                       "/proc/forbidden/x.png");
+    expectOneLineError(runLightwarp("render --validation --device NoSuchGpu --out " + out), "NoSuchGpu");
+    expectOneLineError(
+        runLightwarp("render --validation --model sphere --frames 1 --width 32 --height 32 --out /proc/forbidden/x.png"),
+        "/proc/forbidden/x.png");
     expectOneLineError(runLightwarp("profile --sweep nothing --out " + dir.string()), "--sweep");
     expectOneLineError(runLightwarp("render --bogus"), "--bogus");
     EXPECT_FALSE(fs::exists(out));
     EXPECT_FALSE(fs::exists(dir / "image.bmp"));
+}
+
+// ---- Interruption: a process started as a script's job, a signal once it renders ----
+
+// Starts the program with stdout and stderr in `log`.
+pid_t spawnLightwarp(const std::vector<std::string>& arguments, const fs::path& log) {
+    std::vector<std::string> words{LIGHTWARP_CLI};
+    words.insert(words.end(), arguments.begin(), arguments.end());
+    std::vector<char*> argv;
+    for (std::string& word : words) argv.push_back(word.data());
+    argv.push_back(nullptr);
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_adddup2(&actions, 1, 2);
+    pid_t pid = -1;
+    const int error = posix_spawn(&pid, LIGHTWARP_CLI, &actions, nullptr, argv.data(), environ);
+    posix_spawn_file_actions_destroy(&actions);
+    return error == 0 ? pid : -1;
+}
+
+// The wait status once the process ends, or nothing (and it is killed) after `limit`.
+std::optional<int> waitForExit(pid_t pid, std::chrono::milliseconds limit) {
+    const auto deadline = std::chrono::steady_clock::now() + limit;
+    int status = 0;
+    while (std::chrono::steady_clock::now() < deadline) {
+        if (waitpid(pid, &status, WNOHANG) == pid) return status;
+        std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+    kill(pid, SIGKILL);
+    waitpid(pid, &status, 0);
+    return std::nullopt;
+}
+
+// Until `signal` is no longer pending for the process (its handler has started), or 5 s.
+void waitUntilDelivered(pid_t pid, int signal) {
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+    while (std::chrono::steady_clock::now() < deadline) {
+        std::ifstream status("/proc/" + std::to_string(pid) + "/status");
+        bool pending = false;
+        for (std::string line; std::getline(status, line);)
+            if (line.rfind("SigPnd:", 0) == 0 || line.rfind("ShdPnd:", 0) == 0)
+                pending = pending || ((std::stoull(line.substr(7), nullptr, 16) >> (signal - 1)) & 1);
+        if (!pending) return;
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+}
+
+struct Interruption {
+    std::optional<int> status;  // none: still running a minute after the signal (killed)
+    double seconds = 0;         // from the first signal to the end of the process
+    std::string output;
+};
+
+// Runs `arguments` until `started` appears in its output (it is rendering), then sends
+// `signals` back to back and times the exit.
+Interruption interrupt(const std::vector<std::string>& arguments, const std::string& started, const std::vector<int>& signals,
+                       const fs::path& log) {
+    Interruption result;
+    const pid_t pid = spawnLightwarp(arguments, log);
+    if (pid < 0) {
+        result.output = "posix_spawn failed";
+        return result;
+    }
+    const auto giveUp = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+    int status = 0;
+    while (readText(log).find(started) == std::string::npos) {
+        if (waitpid(pid, &status, WNOHANG) == pid || std::chrono::steady_clock::now() > giveUp) {
+            kill(pid, SIGKILL);
+            waitpid(pid, &status, 0);
+            result.output = "never started rendering:\n" + readText(log);
+            return result;
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    const auto sent = std::chrono::steady_clock::now();
+    for (size_t i = 0; i < signals.size(); ++i) {
+        // Two equal signals pending at once are one: the second waits for the first's delivery.
+        if (i > 0 && signals[i] == signals[i - 1]) waitUntilDelivered(pid, signals[i - 1]);
+        kill(pid, signals[i]);
+    }
+    result.status = waitForExit(pid, std::chrono::seconds(60));
+    result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - sent).count();
+    result.output = readText(log);
+    EXPECT_EQ(result.output.find(kValidationMessage), std::string::npos) << result.output;
+    return result;
+}
+
+// Files of `dir` other than the log: a temporary left behind starts with '.'.
+std::vector<std::string> namesIn(const fs::path& dir) {
+    std::vector<std::string> names;
+    for (const fs::path& file : filesIn(dir))
+        if (file.filename() != "log.txt") names.push_back(file.filename().string());
+    return names;
+}
+
+constexpr double kStopLatencyLimitSeconds = 1.0;
+
+TEST(Cli, RenderStopsOnASignalWithTheReportOfTheFramesDoneAndNoImage) {
+    for (int signal : {SIGINT, SIGTERM}) {
+        SCOPED_TRACE(signal == SIGINT ? "SIGINT" : "SIGTERM");
+        const fs::path dir = test::makeTempDir("lightwarp-interrupt-render");
+        const Interruption run =
+            interrupt({"render", "--validation", "--frames", "1000000", "--width", "48", "--height", "32", "--model", "sphere",
+                       "--out", (dir / "image.png").string(), "--report", (dir / "report.json").string()},
+                      "lightwarp: rendered", {signal}, dir / "log.txt");
+        ASSERT_TRUE(run.status) << run.output;
+        ASSERT_TRUE(WIFEXITED(*run.status)) << run.output;
+        EXPECT_EQ(WEXITSTATUS(*run.status), 128 + signal) << run.output;
+        EXPECT_LT(run.seconds, kStopLatencyLimitSeconds) << run.output;
+        std::printf("[ latency  ] render stopped %.3f s after %s\n", run.seconds, signal == SIGINT ? "SIGINT" : "SIGTERM");
+        EXPECT_NE(run.output.find("interrupted by"), std::string::npos) << run.output;
+        EXPECT_EQ(namesIn(dir), std::vector<std::string>{"report.json"}) << "no image, no temporary";
+        const nlohmann::json report = nlohmann::json::parse(readText(dir / "report.json"));
+        EXPECT_EQ(report.at("interrupted"), true);
+        EXPECT_GE(report.at("frame_count").get<int>(), 1);
+        EXPECT_LT(report.at("frame_count").get<int>(), 1000000);
+        EXPECT_TRUE(report.at("passes").contains("gbuffer"));
+    }
+}
+
+TEST(Cli, ProfileStopsOnASignalWithTheReportsOfThePointsMeasured) {
+    const fs::path dir = test::makeTempDir("lightwarp-interrupt-profile");
+    const fs::path out = dir / "profile";
+    const Interruption run = interrupt({"profile", "--validation", "--sweep", "lights", "--range", "1:64:1", "--frames", "3",
+                                        "--warmup", "1", "--width", "32", "--height", "24", "--out", out.string()},
+                                       "[4/", {SIGTERM}, dir / "log.txt");
+    ASSERT_TRUE(run.status) << run.output;
+    ASSERT_TRUE(WIFEXITED(*run.status)) << run.output;
+    EXPECT_EQ(WEXITSTATUS(*run.status), 128 + SIGTERM) << run.output;
+    EXPECT_LT(run.seconds, kStopLatencyLimitSeconds) << run.output;
+    std::printf("[ latency  ] profile stopped %.3f s after SIGTERM\n", run.seconds);
+    EXPECT_EQ(namesIn(out), (std::vector<std::string>{"report.csv", "report.json"})) << "no plots of a partial sweep";
+    const nlohmann::json report = nlohmann::json::parse(readText(out / "report.json"));
+    EXPECT_EQ(report.at("interrupted"), true);
+    size_t points = 0;
+    for (const auto& series : report.at("series")) points += series.at("points").size();
+    EXPECT_GE(points, 2u) << "the copy floor, the default graph and two points were measured before the signal";
+    EXPECT_LT(points, 128u);
+    // One CSV row per point and pass, every row complete.
+    std::istringstream csv(readText(out / "report.csv"));
+    std::string line;
+    std::getline(csv, line);
+    EXPECT_EQ(line, "series,value,pass,median_ms,mean_ms,min_ms,max_ms");
+    size_t rows = 0;
+    while (std::getline(csv, line)) {
+        EXPECT_EQ(std::count(line.begin(), line.end(), ','), 6) << line;
+        ++rows;
+    }
+    EXPECT_GE(rows, points);
+}
+
+TEST(Cli, GalleryStopsOnASignalWithAnIndexOfThePicturesWritten) {
+    const fs::path dir = test::makeTempDir("lightwarp-interrupt-gallery");
+    const fs::path out = dir / "site";
+    std::vector<std::string> arguments{"gallery", "--validation", "--width", "32", "--height", "24", "--out", out.string()};
+    for (int i = 0; i < 20; ++i)
+        for (const char* model : {"sphere", "torus", "bumpy", "cylinder"}) arguments.insert(arguments.end(), {"--models", model});
+    const Interruption run = interrupt(arguments, "sphere: lambert", {SIGINT}, dir / "log.txt");
+    ASSERT_TRUE(run.status) << run.output;
+    ASSERT_TRUE(WIFEXITED(*run.status)) << run.output;
+    EXPECT_EQ(WEXITSTATUS(*run.status), 128 + SIGINT) << run.output;
+    EXPECT_LT(run.seconds, kStopLatencyLimitSeconds) << run.output;
+    std::printf("[ latency  ] gallery stopped %.3f s after SIGINT\n", run.seconds);
+    const std::string html = readText(out / "index.html");
+    EXPECT_NE(html.find("Interrupted"), std::string::npos);
+    EXPECT_NE(html.find("</html>"), std::string::npos) << "a complete page";
+    // Every picture on disk is complete and on the page, and every picture on the page exists.
+    std::set<std::string> listed;
+    const std::regex reference(R"re(src="([^"]+)")re");
+    for (auto it = std::sregex_iterator(html.begin(), html.end(), reference); it != std::sregex_iterator(); ++it)
+        listed.insert((*it)[1].str());
+    EXPECT_GE(listed.size(), 4u) << "the first model's four looks were done before the signal";
+    std::set<std::string> written;
+    for (const std::string& name : namesIn(out))
+        if (name != "index.html") written.insert(name);
+    EXPECT_EQ(written, listed) << "no picture the page does not show, no temporary";
+    for (const std::string& name : written) EXPECT_EQ(loadImageRGBA32F(out / name).width, 3u * 32) << name;
+}
+
+TEST(Cli, ASecondSignalEndsTheProgramAtOnce) {
+    for (const auto& [first, second] : {std::pair{SIGINT, SIGINT}, std::pair{SIGTERM, SIGINT}}) {
+        SCOPED_TRACE(first == SIGINT ? "SIGINT, SIGINT" : "SIGTERM, SIGINT");
+        const fs::path dir = test::makeTempDir("lightwarp-interrupt-twice");
+        const Interruption run =
+            interrupt({"render", "--validation", "--frames", "1000000", "--width", "48", "--height", "32", "--model", "sphere",
+                       "--out", (dir / "image.png").string(), "--report", (dir / "report.json").string()},
+                      "lightwarp: rendered", {first, second}, dir / "log.txt");
+        ASSERT_TRUE(run.status) << run.output;
+        // Two different signals pending together are delivered lowest number first: the
+        // handler runs for one, and the other ends the process.
+        EXPECT_TRUE(WIFSIGNALED(*run.status) && (WTERMSIG(*run.status) == first || WTERMSIG(*run.status) == second))
+            << "killed by the second signal: " << run.output;
+        EXPECT_LT(run.seconds, kStopLatencyLimitSeconds);
+        EXPECT_FALSE(fs::exists(dir / "image.png"));
+        if (fs::exists(dir / "report.json")) {
+            EXPECT_NO_THROW(nlohmann::json::parse(readText(dir / "report.json")));
+        }
+    }
+}
+
+// Each of these would render for hours; the check comes first, with one line naming the path.
+TEST(Cli, UnwritableOutputsAreFoundBeforeRendering) {
+    const fs::path dir = test::makeTempDir("lightwarp-unwritable");
+    fs::create_directories(dir / "folder.png");
+    const std::string render = "render --validation --frames 100000000 --width 32 --height 32 --model sphere ";
+    const std::string image = (dir / "image.png").string();
+    struct Case {
+        std::string arguments, mentions;
+    };
+    std::vector<Case> cases = {
+        {render + "--out " + (dir / "missing" / "x.png").string(), (dir / "missing").string()},
+        {render + "--out " + (dir / "folder.png").string(), "is a folder"},
+        {render + "--out /proc/lightwarp-test.png", "/proc/lightwarp-test.png"},  // read-only, even for root
+        {render + "--out " + image + " --report " + (dir / "missing" / "r.json").string(), "--report"},
+        {render + "--out " + image + " --aov normal=" + (dir / "missing" / "n.exr").string(), "--aov"},
+        {"profile --validation --sweep lights --frames 100000000 --out /proc/lightwarp-test", "/proc/lightwarp-test"},
+        {"gallery --validation --frames 100000000 --models sphere --out /proc/lightwarp-test", "/proc/lightwarp-test"},
+    };
+    if (geteuid() != 0) {  // permissions bind everyone but root
+        fs::create_directories(dir / "read-only");
+        fs::permissions(dir / "read-only", fs::perms::owner_read | fs::perms::owner_exec);
+        cases.push_back({render + "--out " + (dir / "read-only" / "x.png").string(), "read-only"});
+    }
+    for (const Case& c : cases) {
+        SCOPED_TRACE(c.arguments);
+        expectOneLineError(runLightwarpToFile(c.arguments, dir / "log.txt", "timeout 60 "), c.mentions);
+    }
+    EXPECT_EQ(namesIn(dir), (std::vector<std::string>{"folder.png"})) << "nothing written, no probe left";
+}
+
+TEST(Cli, AResolutionOverTheDeviceLimitsNamesTheLimit) {
+    const fs::path dir = test::makeTempDir("lightwarp-too-large");
+    const std::string out = (dir / "x.png").string();
+    const RunResult side = runLightwarp("render --validation --width 100000 --height 32 --model sphere --out " + out);
+    expectOneLineError(side, "100000x32");
+    EXPECT_NE(side.output.find("maxImageDimension2D"), std::string::npos) << side.output;
+    // Within the largest side, but over lavapipe's largest image and largest allocation: refused
+    // before anything that size is allocated (another device has other limits).
+    if (runLightwarp("info").output.find("chosen: llvmpipe") == std::string::npos)
+        GTEST_SKIP() << "the memory cases assume lavapipe's limits (maxResourceSize 4 GiB, maxMemoryAllocationSize 2 GiB)";
+    const RunResult resource = runLightwarp("render --validation --width 16384 --height 16384 --model sphere --out " + out);
+    expectOneLineError(resource, "16384x16384");
+    EXPECT_NE(resource.output.find("maxResourceSize"), std::string::npos) << resource.output;
+    const RunResult memory = runLightwarp("render --validation --width 16384 --height 12000 --model sphere --out " + out);
+    expectOneLineError(memory, "16384x12000");
+    EXPECT_NE(memory.output.find("MiB of device memory in one allocation, over the device's maxMemoryAllocationSize"),
+              std::string::npos)
+        << memory.output;
+    EXPECT_FALSE(fs::exists(out));
+}
+
+// The engine's VkResult check reports an injected result once (LIGHTWARP_INJECT_VK_RESULT);
+// the program must end with one line naming the result and where it happened, no image.
+TEST(Cli, ALostDeviceOrExhaustedMemoryNamesWhatWasRunning) {
+    const fs::path dir = test::makeTempDir("lightwarp-injected");
+    const std::string out = (dir / "x.png").string();
+    const std::string render = "render --validation --frames 5 --width 32 --height 24 --model sphere --out " + out;
+    auto injected = [&](const std::string& injection) {
+        return runLightwarpToFile(render, dir / "log.txt", "env 'LIGHTWARP_INJECT_VK_RESULT=" + injection + "' ");
+    };
+    const RunResult lost = injected("vkQueueSubmit2:VK_ERROR_DEVICE_LOST:2");
+    expectOneLineError(lost, "VK_ERROR_DEVICE_LOST");
+    EXPECT_NE(lost.output.find("frame 2 (one submission: gbuffer, "), std::string::npos) << lost.output;
+    const RunResult waiting = injected("waiting for the frame:VK_ERROR_DEVICE_LOST:0");
+    expectOneLineError(waiting, "frame 0 (one submission: gbuffer, ");
+    const RunResult pass = injected("vkAllocateDescriptorSets:VK_ERROR_OUT_OF_DEVICE_MEMORY:0");
+    expectOneLineError(pass, "VK_ERROR_OUT_OF_DEVICE_MEMORY");
+    EXPECT_TRUE(std::regex_search(pass.output, std::regex("pass '[a-z_/0-9]+': vkAllocateDescriptorSets"))) << pass.output;
+    expectOneLineError(injected("vkQueueSubmit2:VK_SUCCESS"), "LIGHTWARP_INJECT_VK_RESULT");
+    EXPECT_FALSE(fs::exists(out));
+}
+
+// The soak check, shortened (scripts/soak.sh runs the 10,000 frames): the same image after 100
+// and after 300 frames, and no memory growth.
+TEST(Cli, ShortSoakKeepsMemoryFlatAndTheImageIdentical) {
+    const fs::path dir = test::makeTempDir("lightwarp-soak");
+    const RunResult result = runLightwarpToFile(
+        "soak --validation --frames 300 --check-at 100 --width 32 --height 24 --report " + (dir / "soak.json").string(),
+        dir / "log.txt");
+    ASSERT_EQ(result.exitCode, 0) << result.output;
+    const nlohmann::json report = nlohmann::json::parse(readText(dir / "soak.json"));
+    EXPECT_EQ(report.at("identical"), true);
+    EXPECT_EQ(report.at("differing_pixels"), 0);
+    EXPECT_GT(report.at("engine_device_memory").at("at_check_bytes").get<uint64_t>(), 0u);
+    EXPECT_LT(report.at("resident_memory").at("growth_percent").get<double>(), 1.0);
+    EXPECT_LT(report.at("engine_device_memory").at("growth_percent").get<double>(), 1.0);
 }
 
 }  // namespace

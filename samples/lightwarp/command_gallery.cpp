@@ -2,12 +2,9 @@
 // pictures with their measures, on one HTML page.
 #include <algorithm>
 #include <cctype>
-#include <cerrno>
 #include <chrono>
 #include <cstdio>
-#include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <iterator>
 #include <optional>
 #include <sstream>
@@ -15,10 +12,12 @@
 #include "commands.hpp"
 #include "comparison.hpp"
 #include "default_graph.hpp"
+#include "interrupt.hpp"
 #include "lightwarp/atomic_file.hpp"
 #include "lightwarp/error.hpp"
 #include "lightwarp/image_io.hpp"
 #include "lightwarp/scene.hpp"
+#include "output_paths.hpp"
 #include "render_run.hpp"
 #include "render_setup.hpp"
 #include "sweep_report.hpp"
@@ -37,7 +36,8 @@ constexpr const char* kHelp =
     "  --models   default: shared/assets/models in the nearest folder above the executable or the\n"
     "             current directory that has one (../shared/assets/models of a source checkout)\n"
     "  --env      lat-long environment map (default: the procedural sky)\n"
-    "  --width W --height H   panel size (default 400x300); --frames N (default 1)\n";
+    "  --width W --height H   panel size (default 400x300); --frames N (default 1)\n"
+    "  SIGINT/SIGTERM stops at the next frame: index.html lists the pictures written so far (exit 128+signal)\n";
 
 // The looks: the built-in light rig under four BRDFs; the "delta lights" looks switch the
 // environment lighting off (env_samples 0) on both the warped and the unwarped side.
@@ -104,16 +104,6 @@ std::vector<std::string> collectModels(const std::vector<std::string>& requests)
     return models;
 }
 
-// Fails before any rendering when the folder cannot be created or written to.
-void requireWritableFolder(const fs::path& dir) {
-    std::error_code error;
-    fs::create_directories(dir, error);
-    if (error) throw Error("--out " + dir.string() + ": cannot create the folder: " + error.message());
-    const fs::path probe = dir / ".lightwarp-gallery-write-test";
-    if (!std::ofstream(probe)) throw Error("--out " + dir.string() + ": the folder is not writable: " + std::strerror(errno));
-    fs::remove(probe, error);
-}
-
 std::string times(double ratio) {
     char buffer[32];
     std::snprintf(buffer, sizeof buffer, "&times;%.3f", ratio);
@@ -121,7 +111,7 @@ std::string times(double ratio) {
 }
 
 void writeIndex(const fs::path& dir, const std::vector<Row>& rows, const RenderSetup& setup, const std::string& environment,
-                uint32_t frames, double seconds) {
+                uint32_t frames, double seconds, bool interrupted) {
     std::ostringstream html;
     html << "<!doctype html>\n<html><head><meta charset=\"utf-8\"><title>lightwarp gallery</title>\n"
             "<style>body{font-family:Helvetica,Arial,sans-serif;margin:2em}table{border-collapse:collapse}"
@@ -133,7 +123,9 @@ void writeIndex(const fs::path& dir, const std::vector<Row>& rows, const RenderS
     html << seconds
          << " s. Each picture: unwarped | warped | curvature. Measures, warped / unwarped on the linear images before "
             "tone mapping (docs/reports.md): local contrast (standard deviation of log luminance in 5x5 and 11x11 "
-            "windows) and mean luminance.</p>\n<table>\n<tr><th>model</th>";
+            "windows) and mean luminance.</p>\n"
+         << (interrupted ? "<p class=\"error\">Interrupted: the models and looks rendered until then.</p>\n" : "")
+         << "<table>\n<tr><th>model</th>";
     for (const Look& look : kLooks) html << "<th>" << look.title << "</th>";
     html << "</tr>\n";
     for (const Row& row : rows) {
@@ -173,7 +165,7 @@ int runGallery(const Arguments& args) {
     }
     const std::vector<std::string> models = collectModels(requests);
     const fs::path dir = *out;
-    requireWritableFolder(dir);
+    requireWritableFolder("--out", dir);
 
     // The scene options of render, at the gallery's default panel size.
     Arguments sceneArgs{"--width", std::to_string(options.positiveInt("--width", 400)), "--height",
@@ -187,10 +179,13 @@ int runGallery(const Arguments& args) {
     const nlohmann::json environmentSamples = setup.nodes.node("lighting").params().at("env_samples");
     const std::vector<std::string> slots = compareSlots();
 
+    stopOnInterrupt();
     const auto start = std::chrono::steady_clock::now();
     std::vector<Row> rows;
     size_t failed = 0;
+    bool interrupted = false;
     for (const std::string& model : models) {
+        if ((interrupted = interruptRequested())) break;
         Row& row = rows.emplace_back(Row{model, {}, {}});
         try {
             setup.setModel(loadModel(model), model);
@@ -207,16 +202,23 @@ int runGallery(const Arguments& args) {
                 setup.nodes.node(node).setParam("env_samples", look.environment ? environmentSamples : nlohmann::json(0));
             }
             const RenderResult result = renderAndRead(setup, frames, slots);
+            if ((interrupted = result.interrupted)) break;
             Comparison comparison = makeComparison(result.images);
             const std::string image = fs::path(model).stem().string() + "_" + look.name + ".png";
             writeImage(dir / image, comparison.picture.width, comparison.picture.height, 4, comparison.picture.texels);
             line += std::string(" ") + look.name + " (" + ratiosText(comparison.measures) + ")";
             row.cells.push_back({image, std::move(comparison.measures)});
         }
+        if (interrupted) break;
         std::printf("%s\n", line.c_str());
     }
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    writeIndex(dir, rows, setup, options.value("--env", "procedural sky"), frames, seconds);
+    writeIndex(dir, rows, setup, options.value("--env", "procedural sky"), frames, seconds, interrupted);
+    if (interrupted) {
+        std::fprintf(stderr, "lightwarp gallery: interrupted by %s: %s lists the pictures written so far\n",
+                     interruptSignalName().c_str(), (dir / "index.html").string().c_str());
+        return interruptExitCode();
+    }
     if (failed == models.size()) throw Error("no model could be loaded (" + (dir / "index.html").string() + " lists why)");
     std::printf("wrote %s: %zu models x %zu looks in %.1f s%s\n", (dir / "index.html").string().c_str(), models.size() - failed,
                 std::size(kLooks), seconds, failed ? (", " + std::to_string(failed) + " failed to load").c_str() : "");

@@ -12,6 +12,7 @@
 #include "lightwarp/render_graph.hpp"
 #include "lightwarp/shader.hpp"
 #include "options.hpp"
+#include "validation_gate.hpp"
 
 namespace lw::cli {
 namespace {
@@ -43,11 +44,11 @@ void printNodeTypes() {
 
 int runGraph(const Arguments& args) {
     OptionReader options("graph", args, {"--graph", "--save", "--set", "--output", "--width", "--height", "--device"},
-                         {"--help", "--dot", "--json", "--nodes"});
+                         {"--help", "--dot", "--json", "--nodes", "--validation"});
     if (options.flag("--help")) {
         std::puts(
             "usage: lightwarp graph [--graph FILE.json] [--set node.param=value]... [--output node.slot]...\n"
-            "                       [--json | --dot [--width W --height H] | --nodes | --save FILE.json]\n"
+            "                       [--json | --dot [--width W --height H] [--validation] | --nodes | --save FILE.json]\n"
             "  --json   the graph file (default: the built-in lightwarp graph)\n"
             "  --dot    the compiled render graph in Graphviz DOT: passes, resources, accesses, culled passes\n"
             "  --nodes  every registered node type with its slots and parameters\n"
@@ -73,9 +74,7 @@ int runGraph(const Arguments& args) {
         std::cout << nodes.toJson().dump(2) << '\n';
         return 0;
     }
-    ContextOptions contextOptions;
-    contextOptions.deviceName = options.value("--device", "");
-    context.emplace(contextOptions);
+    context.emplace(gatedContextOptions(options.value("--device", ""), options.flag("--validation")));
     ShaderCompiler compiler = ShaderCompiler::fromEnvironment();
     RenderGraph graph(*context);
     graph.setOutputExtent({options.positiveInt("--width", 800), options.positiveInt("--height", 600)});

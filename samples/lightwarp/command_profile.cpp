@@ -9,9 +9,11 @@
 
 #include "commands.hpp"
 #include "default_graph.hpp"
+#include "interrupt.hpp"
 #include "lightwarp/atomic_file.hpp"
 #include "lightwarp/error.hpp"
 #include "lightwarp/frame_loop.hpp"
+#include "output_paths.hpp"
 #include "render_setup.hpp"
 #include "sweep_report.hpp"
 
@@ -24,7 +26,9 @@ constexpr const char* kHelp =
     "usage: lightwarp profile --sweep passes|scale|lights|env_samples|resolution --out DIR\n"
     "                         [--range FROM:TO:STEP] [--frames N] [--warmup N] [--max-diffusion-passes K]\n"
     "  STEP may be xK for geometric steps (1:32:x2 is 1, 2, 4, ..., 32); resolution values are megapixels.\n"
-    "  DIR receives report.json, report.csv, trace.json, cost.svg, fps_loss.svg and index.html.\n";
+    "  DIR receives report.json, report.csv, trace.json, cost.svg, fps_loss.svg and index.html.\n"
+    "  SIGINT/SIGTERM stops at the next frame: report.json and report.csv of the points measured so far\n"
+    "  (\"interrupted\": true), exit 128+signal. --validation: under the Khronos validation layer.\n";
 
 struct SeriesPlan {
     std::string name;
@@ -146,6 +150,7 @@ public:
     Profiler(RenderSetup& setup, uint32_t frames, uint32_t warmup) : setup_(setup), frames_(frames), warmup_(warmup) {}
 
     Measurement measure(const NodeGraph& nodes, const std::string& output) {
+        throwIfInterrupted();
         NodeGraph configured = NodeGraph::fromJson(nodes.toJson(), "profile graph");
         configured.clearOutputs();
         configured.addOutput(output);
@@ -185,14 +190,17 @@ public:
     }
 
 private:
+    // Throws Interrupted, with nothing in flight, when a signal arrives.
     Measurement run(RenderGraph& graph) {
+        throwIfInterrupted();
         FrameLoop loop(*setup_.context);
         graph.compile();
-        for (uint32_t i = 0; i < warmup_; ++i) loop.renderFrame(graph);
+        for (uint32_t i = 0; i < warmup_ && !interruptRequested(); ++i) loop.renderFrame(graph);
         loop.finish();
         loop.profiler().clearFrames();
-        for (uint32_t i = 0; i < frames_; ++i) loop.renderFrame(graph);
+        for (uint32_t i = 0; i < frames_ && !interruptRequested(); ++i) loop.renderFrame(graph);
         loop.finish();
+        throwIfInterrupted();
         Measurement result;
         result.capture = loop.profiler().capture();
         result.capture.width = setup_.width;
@@ -326,7 +334,7 @@ void addTargets(SweepReport& report) {
 int runProfile(const Arguments& args) {
     std::set<std::string> valueOptions = sceneValueOptions();
     valueOptions.insert({"--sweep", "--range", "--frames", "--warmup", "--out", "--max-diffusion-passes"});
-    OptionReader options("profile", args, valueOptions, {"--help"});
+    OptionReader options("profile", args, valueOptions, {"--help", "--validation"});
     if (options.flag("--help")) {
         std::printf("%s%s", kHelp, sceneOptionsHelp);
         return 0;
@@ -339,9 +347,9 @@ int runProfile(const Arguments& args) {
     const std::vector<double> values = parseRange(options.value("--range", plan.defaultRange));
     const uint32_t frames = options.positiveInt("--frames", 30);
     const uint32_t warmup = options.value("--warmup") == std::optional<std::string>("0") ? 0 : options.positiveInt("--warmup", 5);
-    fs::create_directories(*outDir);
+    requireWritableFolder("--out", *outDir);
 
-    RenderSetup setup = RenderSetup::fromOptions(options, false);
+    RenderSetup setup = RenderSetup::fromOptions(options, options.flag("--validation"));
     const uint32_t baseWidth = setup.width, baseHeight = setup.height;
     Profiler profiler(setup, frames, warmup);
 
@@ -370,52 +378,66 @@ int runProfile(const Arguments& args) {
                      elapsed, elapsed / done * (total - done));
     };
 
-    report.copyFloorMs = profiler.copyFloorMs();
-    progress("copy floor " + format("%.3f ms", report.copyFloorMs));
-    {
-        const Measurement defaults = profiler.measure(setup.nodes, DefaultSlots::finalColor);
-        uint32_t fullResolution = 0;
-        for (const CompiledPassInfo& pass : defaults.passes)
-            fullResolution += pass.largestWrittenPixels == uint64_t(baseWidth) * baseHeight ? 1 : 0;
-        const double bound = 4.0 * fullResolution * report.copyFloorMs;
-        report.targets.push_back(
-            {format("default graph within 4x the copy floors of its %g full-resolution passes", fullResolution),
-             format("%.2f ms vs %.2f ms (%.2f floors)", defaults.point.frame.median, bound,
-                    defaults.point.frame.median / report.copyFloorMs),
-             defaults.point.frame.median <= bound});
-        progress("default graph " + format("%.2f ms", defaults.point.frame.median));
-    }
-
+    stopOnInterrupt();
     ProfileCapture lastCapture;
-    for (double value : values) {
-        if (*sweep == "resolution") {
-            // value megapixels at the chosen aspect ratio
-            const double aspect = double(baseWidth) / baseHeight;
-            setup.width = std::max(8u, uint32_t(std::lround(std::sqrt(value * 1e6 * aspect))));
-            setup.height = std::max(8u, uint32_t(std::lround(setup.width / aspect)));
-            value = setup.width * double(setup.height) / 1e6;
+    try {
+        report.copyFloorMs = profiler.copyFloorMs();
+        progress("copy floor " + format("%.3f ms", report.copyFloorMs));
+        {
+            const Measurement defaults = profiler.measure(setup.nodes, DefaultSlots::finalColor);
+            uint32_t fullResolution = 0;
+            for (const CompiledPassInfo& pass : defaults.passes)
+                fullResolution += pass.largestWrittenPixels == uint64_t(baseWidth) * baseHeight ? 1 : 0;
+            const double bound = 4.0 * fullResolution * report.copyFloorMs;
+            report.targets.push_back(
+                {format("default graph within 4x the copy floors of its %g full-resolution passes", fullResolution),
+                 format("%.2f ms vs %.2f ms (%.2f floors)", defaults.point.frame.median, bound,
+                        defaults.point.frame.median / report.copyFloorMs),
+                 defaults.point.frame.median <= bound});
+            progress("default graph " + format("%.2f ms", defaults.point.frame.median));
         }
-        for (size_t s = 0; s < plan.series.size(); ++s) {
-            const SeriesPlan& series = plan.series[s];
-            if (!series.applies(value)) {
-                progress(series.name + " skipped at " + format("%g", value));
-                continue;
+
+        for (double value : values) {
+            if (*sweep == "resolution") {
+                // value megapixels at the chosen aspect ratio
+                const double aspect = double(baseWidth) / baseHeight;
+                setup.width = std::max(8u, uint32_t(std::lround(std::sqrt(value * 1e6 * aspect))));
+                setup.height = std::max(8u, uint32_t(std::lround(setup.width / aspect)));
+                value = setup.width * double(setup.height) / 1e6;
             }
-            NodeGraph nodes = NodeGraph::fromJson(setup.nodes.toJson(), "profile graph");
-            series.configure(nodes, value);
-            Measurement measurement = profiler.measure(nodes, series.output);
-            measurement.point.value = value;
-            report.series[s].points.push_back(measurement.point);
-            lastCapture = std::move(measurement.capture);
-            progress(series.name + " at " + format("%g", value) + ": " +
-                     format("%.2f ms", report.series[s].points.back().frame.median));
+            for (size_t s = 0; s < plan.series.size(); ++s) {
+                const SeriesPlan& series = plan.series[s];
+                if (!series.applies(value)) {
+                    progress(series.name + " skipped at " + format("%g", value));
+                    continue;
+                }
+                NodeGraph nodes = NodeGraph::fromJson(setup.nodes.toJson(), "profile graph");
+                series.configure(nodes, value);
+                Measurement measurement = profiler.measure(nodes, series.output);
+                measurement.point.value = value;
+                report.series[s].points.push_back(measurement.point);
+                lastCapture = std::move(measurement.capture);
+                progress(series.name + " at " + format("%g", value) + ": " +
+                         format("%.2f ms", report.series[s].points.back().frame.median));
+            }
         }
+    } catch (const Interrupted&) {
+        report.interrupted = true;
     }
     setup.width = baseWidth;
     setup.height = baseHeight;
-    addTargets(report);
 
     const fs::path dir = *outDir;
+    if (report.interrupted) {
+        // The points measured so far, without targets or plots (they would judge a partial sweep).
+        writeFileAtomically(dir / "report.json", report.toJson().dump(2) + "\n");
+        writeFileAtomically(dir / "report.csv", report.toCsv());
+        std::fprintf(stderr, "lightwarp profile: interrupted by %s after %zu of %zu measurements: wrote %s and %s\n",
+                     interruptSignalName().c_str(), done, total, (dir / "report.json").string().c_str(),
+                     (dir / "report.csv").string().c_str());
+        return interruptExitCode();
+    }
+    addTargets(report);
     writeFileAtomically(dir / "report.json", report.toJson().dump(2) + "\n");
     writeFileAtomically(dir / "report.csv", report.toCsv());
     writeFileAtomically(dir / "trace.json", toChromeTrace(lastCapture).dump() + "\n");

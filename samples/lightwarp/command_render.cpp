@@ -7,10 +7,12 @@
 #include "commands.hpp"
 #include "comparison.hpp"
 #include "default_graph.hpp"
+#include "interrupt.hpp"
 #include "lightwarp/error.hpp"
 #include "lightwarp/image_io.hpp"
 #include "lightwarp/profile_report.hpp"
 #include "lightwarp/timing_stats.hpp"
+#include "output_paths.hpp"
 #include "render_run.hpp"
 #include "render_setup.hpp"
 
@@ -30,7 +32,8 @@ constexpr const char* kHelp =
     "                    measure warped against unwarped (local contrast, mean luminance; in the\n"
     "                    summary line and the report's \"compare\" section, docs/reports.md)\n"
     "  --report FILE     profiler JSON (per-pass GPU times) for the frames rendered\n"
-    "  --frames N        frames to render (default 5); timings are over all of them\n"
+    "  --frames N        frames to render (default 5); timings are over all of them. SIGINT/SIGTERM\n"
+    "                    stops at the next frame: the report of the frames done, no image (exit 128+signal)\n"
     "  --validation      run under the Khronos validation layer; any message fails the run\n";
 
 std::string aovSlot(const std::string& name) {
@@ -101,6 +104,10 @@ int runRender(const Arguments& args) {
     }
     const bool compare = options.flag("--compare");
     const bool validation = options.flag("--validation");
+    const std::optional<std::string> report = options.value("--report");
+    requireWritableFile("--out", out);
+    for (const auto& [slot, file] : aovs) requireWritableFile("--aov", file);
+    if (report) requireWritableFile("--report", *report);
 
     RenderSetup setup = RenderSetup::fromOptions(options, validation);
     // The final image: the graph's first output, or for .exr its linear input color.
@@ -116,7 +123,21 @@ int runRender(const Arguments& args) {
         setup.nodes.connect(DefaultSlots::unwarpedExposure, DefaultSlots::finalExposureInput);
     }
 
+    stopOnInterrupt();
     const RenderResult result = renderAndRead(setup, frames, slots);
+    if (result.interrupted) {
+        // What was measured is kept; the image is not what was asked for, so none is written.
+        std::string kept = "no image";
+        if (report && !result.capture.frames.empty()) {
+            nlohmann::ordered_json json = toJson(result.capture);
+            json["interrupted"] = true;
+            writeJsonAtomically(*report, json);
+            kept += ", report " + *report;
+        }
+        std::fprintf(stderr, "lightwarp render: interrupted by %s after %zu of %u frames: %s\n", interruptSignalName().c_str(),
+                     result.capture.frames.size(), frames, kept.c_str());
+        return interruptExitCode();
+    }
     std::optional<Comparison> comparison;
     if (compare) comparison = makeComparison(result.images);
     const ImageRGBA32F& image = comparison ? comparison->picture : result.images.at(slots.front());
@@ -126,7 +147,7 @@ int runRender(const Arguments& args) {
         writeImage(out, image.width, image.height, 4, image.texels);
     for (const auto& [slot, file] : aovs) writeFloatImage(file, result.images.at(slot));
 
-    if (const auto report = options.value("--report")) {
+    if (report) {
         nlohmann::ordered_json json = toJson(result.capture);
         if (comparison) json["compare"] = toJson(comparison->measures);
         writeJsonAtomically(*report, json);

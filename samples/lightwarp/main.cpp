@@ -6,6 +6,7 @@
 
 #include "commands.hpp"
 #include "lightwarp/error.hpp"
+#include "validation_gate.hpp"
 
 namespace {
 
@@ -17,6 +18,7 @@ constexpr const char* kUsage =
     "  profile   GPU timing study: sweep passes, scale, lights, env_samples or resolution\n"
     "  graph     print node types, a graph file, or its compiled render graph (--dot)\n"
     "  gallery   every model of a folder under four looks: labelled compare pictures + index.html\n"
+    "  soak      a long run: resident and device memory and the image after K and after N frames\n"
     "run `lightwarp <command> --help` for its options\n";
 
 }  // namespace
@@ -25,7 +27,7 @@ int main(int argc, char** argv) {
     using Command = int (*)(const lw::cli::Arguments&);
     const std::map<std::string, Command> commands = {
         {"info", lw::cli::runInfo},       {"graph", lw::cli::runGraph},     {"render", lw::cli::runRender},
-        {"profile", lw::cli::runProfile}, {"gallery", lw::cli::runGallery},
+        {"profile", lw::cli::runProfile}, {"gallery", lw::cli::runGallery}, {"soak", lw::cli::runSoak},
     };
     if (argc < 2 || std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h") {
         std::fputs(kUsage, argc < 2 ? stderr : stdout);
@@ -36,10 +38,18 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "lightwarp: unknown command '%s' (try `lightwarp --help`)\n", argv[1]);
         return 2;
     }
+    int status = 1;
     try {
-        return command->second(lw::cli::Arguments(argv + 2, argv + argc));
+        status = command->second(lw::cli::Arguments(argv + 2, argv + argc));
     } catch (const std::exception& error) {
         std::fprintf(stderr, "lightwarp %s: %s\n", argv[1], error.what());
         return 1;
     }
+    // Messages the command could not see (those of the device's destruction) fail it too.
+    if (status == 0 && lw::cli::validationMessagesSeen() > 0) {
+        std::fprintf(stderr, "lightwarp %s: %u validation messages; first: %s\n", argv[1], lw::cli::validationMessagesSeen(),
+                     lw::cli::firstValidationMessage().c_str());
+        return 1;
+    }
+    return status;
 }

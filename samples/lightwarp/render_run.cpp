@@ -1,7 +1,11 @@
 #include "render_run.hpp"
 
 #include <algorithm>
+#include <chrono>
+#include <cstdio>
 
+#include "fault_injection.hpp"
+#include "interrupt.hpp"
 #include "lightwarp/error.hpp"
 #include "lightwarp/frame_loop.hpp"
 #include "lightwarp/readback.hpp"
@@ -14,12 +18,29 @@ RenderResult renderAndRead(RenderSetup& setup, uint32_t frames, const std::vecto
         if (std::none_of(outputs.begin(), outputs.end(), [&](const SlotRef& output) { return output.text() == slot; }))
             setup.nodes.addOutput(slot);
     }
+    RenderResult result;
+    if (interruptRequested()) {
+        result.interrupted = true;
+        return result;
+    }
     RenderGraph graph(*setup.context);
-    setup.build(graph);
+    try {
+        setup.build(graph);
+        graph.compile();
+    } catch (const Error& error) {
+        throw Error("the graph at " + std::to_string(setup.width) + "x" + std::to_string(setup.height) + ": " + error.what());
+    }
     FrameLoop loop(*setup.context);
-    for (uint32_t frame = 0; frame < frames; ++frame) {
+    injectResultFromEnvironment();  // test-only; counts from the first frame
+    // Long renders tell how far they are, once a second, on stderr.
+    auto nextProgress = std::chrono::steady_clock::now() + std::chrono::seconds(1);
+    for (uint32_t frame = 0; frame < frames && !interruptRequested(); ++frame) {
         setup.inputs.frameNumber = frame;
         loop.renderFrame(graph);
+        if (std::chrono::steady_clock::now() >= nextProgress) {
+            std::fprintf(stderr, "lightwarp: rendered %u of %u frames\n", frame + 1, frames);
+            nextProgress = std::chrono::steady_clock::now() + std::chrono::seconds(1);
+        }
     }
     loop.finish();
     const Context& context = *setup.context;
@@ -27,9 +48,9 @@ RenderResult renderAndRead(RenderSetup& setup, uint32_t frames, const std::vecto
         throw Error(std::to_string(context.validationMessageCount()) +
                     " validation messages; first: " + context.validationMessages().front());
 
-    RenderResult result;
+    result.interrupted = loop.framesSubmitted() < frames;
     for (const std::string& slot : slots)
-        if (!result.images.count(slot))
+        if (!result.interrupted && !result.images.count(slot))
             result.images.emplace(slot, readImageRGBA32F(context, graph.image(slot), graph.finalLayout(slot)));
     result.capture = loop.profiler().capture();
     result.capture.width = setup.width;

@@ -3,6 +3,7 @@
 #include "default_graph.hpp"
 #include "lightwarp/error.hpp"
 #include "lightwarp/scene.hpp"
+#include "validation_gate.hpp"
 
 #include <algorithm>
 
@@ -39,7 +40,6 @@ RenderSetup RenderSetup::fromOptions(const OptionReader& options, bool validatio
     RenderSetup setup;
     setup.width = options.positiveInt("--width", 800);
     setup.height = options.positiveInt("--height", 600);
-    if (setup.width > 16384 || setup.height > 16384) throw Error("--width/--height: at most 16384");
 
     const std::string projection = options.value("--camera", "perspective");
     if (projection != "perspective" && projection != "ortho")
@@ -53,10 +53,12 @@ RenderSetup RenderSetup::fromOptions(const OptionReader& options, bool validatio
     const std::string modelName = options.value("--model", "default");
     const Scene scene = loadModel(modelName);
 
-    ContextOptions contextOptions;
-    contextOptions.deviceName = options.value("--device", "");
-    contextOptions.validation = validation;
-    setup.context = std::make_unique<Context>(contextOptions);
+    setup.context = std::make_unique<Context>(gatedContextOptions(options.value("--device", ""), validation));
+    const uint32_t largestSide = setup.context->properties().limits.maxImageDimension2D;
+    if (setup.width > largestSide || setup.height > largestSide)
+        throw Error("--width/--height " + std::to_string(setup.width) + "x" + std::to_string(setup.height) +
+                    ": over the device's largest image side, " + std::to_string(largestSide) + " (maxImageDimension2D of " +
+                    setup.context->properties().deviceName + ")");
     setup.compiler = std::make_unique<ShaderCompiler>(ShaderCompiler::fromEnvironment());
     if (const auto env = options.value("--env"))
         setup.environment = EnvironmentMap::load(*setup.context, *setup.compiler, *env);

@@ -130,6 +130,7 @@ nlohmann::ordered_json SweepReport::toJson() const {
     document["frames"] = frames;
     document["warmup"] = warmup;
     document["copy_floor_ms"] = copyFloorMs;
+    if (interrupted) document["interrupted"] = true;
     document["series"] = nlohmann::ordered_json::array();
     for (const SweepSeries& s : series) {
         nlohmann::ordered_json entry;

@@ -53,6 +53,7 @@ struct SweepReport {
     std::vector<SweepTarget> targets;
     std::vector<std::string> paperNotes;  // the seed's numbers, for comparison
     std::string model;
+    bool interrupted = false;  // a signal stopped the sweep: the points measured until then
 
     nlohmann::ordered_json toJson() const;
     std::string toCsv() const;

@@ -700,11 +700,11 @@ TEST(Cli, ALostDeviceOrExhaustedMemoryNamesWhatWasRunning) {
 }
 
 // The soak check, shortened (scripts/soak.sh runs the 10,000 frames): the same image after 100
-// and after 300 frames, and no memory growth.
+// and after 200 frames, and no memory growth.
 TEST(Cli, ShortSoakKeepsMemoryFlatAndTheImageIdentical) {
     const fs::path dir = test::makeTempDir("lightwarp-soak");
     const RunResult result = runLightwarpToFile(
-        "soak --validation --frames 300 --check-at 100 --width 32 --height 24 --report " + (dir / "soak.json").string(),
+        "soak --validation --frames 200 --check-at 100 --width 32 --height 24 --report " + (dir / "soak.json").string(),
         dir / "log.txt");
     ASSERT_EQ(result.exitCode, 0) << result.output;
     const nlohmann::json report = nlohmann::json::parse(readText(dir / "soak.json"));

@@ -27,6 +27,15 @@ bool hasInstanceExtension(const char* name) {
                        [&](const VkExtensionProperties& e) { return std::strcmp(e.extensionName, name) == 0; });
 }
 
+bool hasDeviceExtension(VkPhysicalDevice device, const char* name) {
+    uint32_t count = 0;
+    vkEnumerateDeviceExtensionProperties(device, nullptr, &count, nullptr);
+    std::vector<VkExtensionProperties> extensions(count);
+    vkEnumerateDeviceExtensionProperties(device, nullptr, &count, extensions.data());
+    return std::any_of(extensions.begin(), extensions.end(),
+                       [&](const VkExtensionProperties& e) { return std::strcmp(e.extensionName, name) == 0; });
+}
+
 bool hasLayer(const char* name) {
     uint32_t count = 0;
     vkEnumerateInstanceLayerProperties(&count, nullptr);
@@ -58,8 +67,9 @@ int deviceTypeRank(VkPhysicalDeviceType type) {
 }
 
 // The queue family the engine records on: graphics and compute together (the G-buffer
-// rasterizes, everything else is compute), with timestamps when the device has them.
-std::optional<uint32_t> findQueueFamily(VkPhysicalDevice device) {
+// rasterizes, everything else is compute), presenting to `surface` when there is one, with
+// timestamps when the device has them.
+std::optional<uint32_t> findQueueFamily(VkPhysicalDevice device, VkSurfaceKHR surface = VK_NULL_HANDLE) {
     uint32_t count = 0;
     vkGetPhysicalDeviceQueueFamilyProperties(device, &count, nullptr);
     std::vector<VkQueueFamilyProperties> families(count);
@@ -68,6 +78,9 @@ std::optional<uint32_t> findQueueFamily(VkPhysicalDevice device) {
     for (uint32_t i = 0; i < count; ++i) {
         const VkQueueFlags needed = VK_QUEUE_GRAPHICS_BIT | VK_QUEUE_COMPUTE_BIT;
         if ((families[i].queueFlags & needed) != needed) continue;
+        VkBool32 presents = VK_TRUE;
+        if (surface && vkGetPhysicalDeviceSurfaceSupportKHR(device, i, surface, &presents) != VK_SUCCESS) presents = VK_FALSE;
+        if (!presents) continue;
         if (families[i].timestampValidBits > 0) return i;
         if (!withoutTimestamps) withoutTimestamps = i;
     }
@@ -86,11 +99,13 @@ struct DeviceFeatureChain {
 };
 
 // Empty when the device has everything the engine needs, else what it lacks.
-std::string missingRequirement(VkPhysicalDevice device) {
+std::string missingRequirement(VkPhysicalDevice device, VkSurfaceKHR surface = VK_NULL_HANDLE) {
     VkPhysicalDeviceProperties properties;
     vkGetPhysicalDeviceProperties(device, &properties);
     if (properties.apiVersion < VK_API_VERSION_1_3) return "Vulkan 1.3 (device has " + versionString(properties.apiVersion) + ")";
     if (!findQueueFamily(device)) return "a queue with graphics and compute";
+    if (surface && !hasDeviceExtension(device, VK_KHR_SWAPCHAIN_EXTENSION_NAME)) return VK_KHR_SWAPCHAIN_EXTENSION_NAME;
+    if (surface && !findQueueFamily(device, surface)) return "a graphics and compute queue that presents to the window";
     DeviceFeatureChain features;
     vkGetPhysicalDeviceFeatures2(device, &features.core);
     if (!features.v13.synchronization2) return "synchronization2";
@@ -142,7 +157,7 @@ std::vector<VkPhysicalDevice> physicalDevicesOf(VkInstance instance) {
     return devices;
 }
 
-PhysicalDeviceSummary summarize(VkPhysicalDevice device, uint32_t index) {
+PhysicalDeviceSummary summarize(VkPhysicalDevice device, uint32_t index, VkSurfaceKHR surface = VK_NULL_HANDLE) {
     VkPhysicalDeviceProperties properties;
     vkGetPhysicalDeviceProperties(device, &properties);
     PhysicalDeviceSummary summary;
@@ -151,7 +166,7 @@ PhysicalDeviceSummary summarize(VkPhysicalDevice device, uint32_t index) {
     summary.type = deviceTypeName(properties.deviceType);
     summary.driver = driverNameOf(device);
     summary.apiVersion = properties.apiVersion;
-    summary.missingRequirement = missingRequirement(device);
+    summary.missingRequirement = missingRequirement(device, surface);
     summary.meetsRequirements = summary.missingRequirement.empty();
     return summary;
 }
@@ -186,6 +201,10 @@ Context::Context(const ContextOptions& options)
     : printValidation_(options.printValidationMessages), validationListener_(options.onValidationMessage) {
     try {
         createInstance(options);
+        if (options.createSurface) {
+            surface_ = options.createSurface(instance_);
+            if (!surface_) throw Error("the window's Vulkan surface could not be created");
+        }
         std::string requested = options.deviceName;
         if (requested.empty()) {
             if (const char* fromEnvironment = std::getenv("LIGHTWARP_DEVICE")) requested = fromEnvironment;
@@ -229,6 +248,8 @@ void Context::destroy() {
     if (!owned_) return;
     if (device_) vkDestroyDevice(device_, nullptr);
     device_ = VK_NULL_HANDLE;
+    if (surface_) vkDestroySurfaceKHR(instance_, surface_, nullptr);
+    surface_ = VK_NULL_HANDLE;
     if (messenger_) {
         auto destroyMessenger = reinterpret_cast<PFN_vkDestroyDebugUtilsMessengerEXT>(
             vkGetInstanceProcAddr(instance_, "vkDestroyDebugUtilsMessengerEXT"));
@@ -249,6 +270,10 @@ void Context::createInstance(const ContextOptions& options) {
     std::vector<const char*> layers;
     const bool debugUtils = hasInstanceExtension(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
     if (debugUtils) extensions.push_back(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
+    for (const std::string& name : options.instanceExtensions) {
+        if (!hasInstanceExtension(name.c_str())) throw Error("the Vulkan driver lacks instance extension " + name);
+        extensions.push_back(name.c_str());
+    }
     VkInstanceCreateInfo info{VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO};
     if (hasInstanceExtension(VK_KHR_PORTABILITY_ENUMERATION_EXTENSION_NAME)) {
         extensions.push_back(VK_KHR_PORTABILITY_ENUMERATION_EXTENSION_NAME);
@@ -303,7 +328,7 @@ void Context::pickPhysicalDevice(const std::string& requested) {
     if (!requested.empty()) {
         const std::string wanted = lowercase(requested);
         for (uint32_t i = 0; i < devices.size(); ++i) {
-            PhysicalDeviceSummary summary = summarize(devices[i], i);
+            PhysicalDeviceSummary summary = summarize(devices[i], i, surface_);
             if (wanted != std::to_string(i) && lowercase(summary.name).find(wanted) == std::string::npos) continue;
             if (!summary.meetsRequirements) throw Error("device '" + summary.name + "' lacks " + summary.missingRequirement);
             physicalDevice_ = devices[i];
@@ -315,7 +340,7 @@ void Context::pickPhysicalDevice(const std::string& requested) {
     int bestRank = -1;
     std::string reasons;
     for (uint32_t i = 0; i < devices.size(); ++i) {
-        PhysicalDeviceSummary summary = summarize(devices[i], i);
+        PhysicalDeviceSummary summary = summarize(devices[i], i, surface_);
         if (!summary.meetsRequirements) {
             reasons += (reasons.empty() ? "" : "; ") + summary.name + " lacks " + summary.missingRequirement;
             continue;
@@ -331,7 +356,7 @@ void Context::pickPhysicalDevice(const std::string& requested) {
 }
 
 void Context::createDevice() {
-    queueFamily_ = *findQueueFamily(physicalDevice_);
+    queueFamily_ = *findQueueFamily(physicalDevice_, surface_);
     const float priority = 1.0f;
     VkDeviceQueueCreateInfo queueInfo{VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO};
     queueInfo.queueFamilyIndex = queueFamily_;
@@ -349,6 +374,11 @@ void Context::createDevice() {
     info.pNext = &features.core;
     info.queueCreateInfoCount = 1;
     info.pQueueCreateInfos = &queueInfo;
+    const char* swapchainExtension = VK_KHR_SWAPCHAIN_EXTENSION_NAME;
+    if (surface_) {
+        info.enabledExtensionCount = 1;
+        info.ppEnabledExtensionNames = &swapchainExtension;
+    }
     check(vkCreateDevice(physicalDevice_, &info, nullptr, &device_), "vkCreateDevice");
     vkGetDeviceQueue(device_, queueFamily_, 0, &queue_);
     loadDebugFunctions();

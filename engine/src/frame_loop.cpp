@@ -44,9 +44,14 @@ void FrameLoop::waitAndCollect(uint32_t index) {
     profiler_.collect(index, slot.cpuRecordMs);
 }
 
-void FrameLoop::renderFrame(RenderGraph& graph) {
+uint32_t FrameLoop::waitForNextSlot() {
     const uint32_t index = static_cast<uint32_t>(frameCounter_ % slots_.size());
     waitAndCollect(index);
+    return index;
+}
+
+void FrameLoop::renderFrame(RenderGraph& graph, const FramePresentation& presentation) {
+    const uint32_t index = waitForNextSlot();
     Slot& slot = slots_[index];
     if (graph.needsCompile()) {
         // Transient memory may be reused by the new plan: nothing may still be running.
@@ -60,12 +65,27 @@ void FrameLoop::renderFrame(RenderGraph& graph) {
     begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
     check(vkBeginCommandBuffer(slot.cmd, &begin), "vkBeginCommandBuffer");
     graph.record(slot.cmd, *slot.arena, &profiler_, index);
+    if (presentation.recordAfterGraph) presentation.recordAfterGraph(slot.cmd);
     check(vkEndCommandBuffer(slot.cmd), "vkEndCommandBuffer");
     VkCommandBufferSubmitInfo cmdInfo{VK_STRUCTURE_TYPE_COMMAND_BUFFER_SUBMIT_INFO};
     cmdInfo.commandBuffer = slot.cmd;
     VkSubmitInfo2 submit{VK_STRUCTURE_TYPE_SUBMIT_INFO_2};
     submit.commandBufferInfoCount = 1;
     submit.pCommandBufferInfos = &cmdInfo;
+    VkSemaphoreSubmitInfo wait{VK_STRUCTURE_TYPE_SEMAPHORE_SUBMIT_INFO};
+    wait.semaphore = presentation.wait;
+    wait.stageMask = presentation.waitStages;
+    VkSemaphoreSubmitInfo signal{VK_STRUCTURE_TYPE_SEMAPHORE_SUBMIT_INFO};
+    signal.semaphore = presentation.signal;
+    signal.stageMask = VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT;
+    if (presentation.wait) {
+        submit.waitSemaphoreInfoCount = 1;
+        submit.pWaitSemaphoreInfos = &wait;
+    }
+    if (presentation.signal) {
+        submit.signalSemaphoreInfoCount = 1;
+        submit.pSignalSemaphoreInfos = &signal;
+    }
     check(vkQueueSubmit2(context_.queue(), 1, &submit, slot.fence), "vkQueueSubmit2");
     slot.inFlight = true;
     lastCpuRecordMs_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();

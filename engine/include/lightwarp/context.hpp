@@ -27,6 +27,12 @@ struct ContextOptions {
     // Called for every validation message, including those reported while the device is
     // destroyed (leaked objects), when the context's own counters are gone.
     std::function<void(const std::string&)> onValidationMessage;
+    // Presenting to a window (the viewer): instance extensions the window system needs
+    // and a function that creates the window's surface on the new instance. The context
+    // then owns the surface, picks a device whose engine queue presents to it and
+    // enables VK_KHR_swapchain. Unset (the default): headless.
+    std::vector<std::string> instanceExtensions;
+    std::function<VkSurfaceKHR(VkInstance)> createSurface;
 };
 
 // Handles a host application created; the engine uses them and never destroys them.
@@ -63,6 +69,8 @@ public:
     VkDevice device() const { return device_; }
     VkQueue queue() const { return queue_; }
     uint32_t queueFamily() const { return queueFamily_; }
+    // The window surface the queue presents to; VK_NULL_HANDLE when headless.
+    VkSurfaceKHR surface() const { return surface_; }
 
     const VkPhysicalDeviceProperties& properties() const { return properties_; }
     const std::string& driverName() const { return driverName_; }
@@ -111,6 +119,7 @@ private:
     bool owned_ = true;
     VkInstance instance_ = VK_NULL_HANDLE;
     VkDebugUtilsMessengerEXT messenger_ = VK_NULL_HANDLE;
+    VkSurfaceKHR surface_ = VK_NULL_HANDLE;
     VkPhysicalDevice physicalDevice_ = VK_NULL_HANDLE;
     VkDevice device_ = VK_NULL_HANDLE;
     VkQueue queue_ = VK_NULL_HANDLE;

@@ -3,6 +3,7 @@
 // pool. Rendering a frame waits only for the frame that last used the same slot, then
 // reads that frame's timestamps, so the CPU records frame N+1 while the GPU runs frame N.
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -16,6 +17,16 @@ namespace lw {
 class Context;
 class RenderGraph;
 
+// What a presenting application adds to a frame: commands recorded after the graph's (a
+// copy into the swapchain image, a UI), a semaphore the submission waits for before them
+// (image acquired) and one it signals when done (ready to present).
+struct FramePresentation {
+    std::function<void(VkCommandBuffer)> recordAfterGraph;
+    VkSemaphore wait = VK_NULL_HANDLE;
+    VkPipelineStageFlags2 waitStages = VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT;
+    VkSemaphore signal = VK_NULL_HANDLE;
+};
+
 class FrameLoop {
 public:
     FrameLoop(const Context& context, uint32_t framesInFlight = 2);
@@ -24,7 +35,10 @@ public:
     FrameLoop& operator=(const FrameLoop&) = delete;
 
     // Records and submits one frame of `graph` (compiling it first when needed).
-    void renderFrame(RenderGraph& graph);
+    void renderFrame(RenderGraph& graph, const FramePresentation& presentation = {});
+    // Waits for the frame that last used the slot the next renderFrame records into and
+    // returns that slot: its semaphores may then be reused.
+    uint32_t waitForNextSlot();
     // Waits for every frame in flight and collects its timings.
     void finish();
 

@@ -7,6 +7,11 @@ find_package(TinyGLTF REQUIRED CONFIG)
 find_package(nlohmann_json REQUIRED CONFIG)
 find_package(OpenImageIO REQUIRED CONFIG)
 find_package(Threads REQUIRED)
+# Dear ImGui (libimgui-dev): the library through pkg-config; its backends are sources.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(imgui REQUIRED IMPORTED_TARGET imgui)
+find_path(IMGUI_INCLUDE_DIR backends/imgui_impl_vulkan.h PATH_SUFFIXES imgui REQUIRED)
+find_path(IMGUI_BACKEND_DIR imgui_impl_vulkan.cpp PATHS /usr/share/doc/libimgui-dev/examples/backends REQUIRED NO_DEFAULT_PATH)
 
 # Debian 12's OpenImageIO config lists /usr/include/opencv4, which only exists when
 # OpenCV is installed; CMake refuses a missing include directory, so drop it.

@@ -4,6 +4,17 @@ target_link_libraries(lightwarp_custom_node_example PUBLIC lightwarp::engine PRI
 target_compile_definitions(lightwarp_custom_node_example PRIVATE
   LIGHTWARP_CUSTOM_NODE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/custom_node")
 
+# Dear ImGui's GLFW and Vulkan backends: Debian's libimgui-dev ships them as sources to
+# compile into the program (docs/viewer.md); built as they are, without our warnings.
+add_library(lightwarp_imgui_backends STATIC
+  ${IMGUI_BACKEND_DIR}/imgui_impl_glfw.cpp ${IMGUI_BACKEND_DIR}/imgui_impl_vulkan.cpp)
+target_link_libraries(lightwarp_imgui_backends PUBLIC PkgConfig::imgui glfw Vulkan::Vulkan)
+target_include_directories(lightwarp_imgui_backends PUBLIC ${IMGUI_INCLUDE_DIR} ${IMGUI_INCLUDE_DIR}/backends)
+
+# The `lightwarp` program: its commands, and the viewer's sources for `lightwarp view`.
 file(GLOB LIGHTWARP_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lightwarp/*.cpp)
-add_executable(lightwarp ${LIGHTWARP_CLI_SOURCES})
-target_link_libraries(lightwarp PRIVATE lightwarp::passes lightwarp_custom_node_example lightwarp_warnings)
+file(GLOB LIGHTWARP_VIEW_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/view/*.cpp)
+add_executable(lightwarp ${LIGHTWARP_CLI_SOURCES} ${LIGHTWARP_VIEW_SOURCES})
+target_include_directories(lightwarp PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/lightwarp ${CMAKE_CURRENT_SOURCE_DIR}/view)
+target_link_libraries(lightwarp PRIVATE lightwarp::passes lightwarp_custom_node_example lightwarp_imgui_backends
+                                        lightwarp_warnings)

@@ -7,8 +7,9 @@ cd "$(dirname "$0")/.."
 packages=(
   cmake ninja-build g++ pkg-config
   libvulkan-dev mesa-vulkan-drivers vulkan-validationlayers
-  glslang-dev glslang-tools libglm-dev libglfw3-dev libopenimageio-dev openimageio-tools libtinygltf-dev nlohmann-json3-dev libstb-dev
+  glslang-dev glslang-tools libglm-dev libglfw3-dev libimgui-dev libopenimageio-dev openimageio-tools libtinygltf-dev nlohmann-json3-dev libstb-dev
   libgtest-dev libbenchmark-dev
+  xvfb xauth
 )
 missing=()
 for package in "${packages[@]}"; do

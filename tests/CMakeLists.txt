@@ -20,6 +20,8 @@ endforeach()
 # The program tests run the real binary.
 target_compile_definitions(test_cli PRIVATE LIGHTWARP_CLI="$<TARGET_FILE:lightwarp>")
 add_dependencies(test_cli lightwarp)
+target_compile_definitions(test_view PRIVATE LIGHTWARP_CLI="$<TARGET_FILE:lightwarp>")
+add_dependencies(test_view lightwarp)
 
 if(LIGHTWARP_BUILD_BENCHMARKS)
   file(GLOB BENCHMARK_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/benchmarks/bench_*.cpp)

@@ -13,5 +13,6 @@ int runGraph(const Arguments& args);
 int runRender(const Arguments& args);
 int runProfile(const Arguments& args);
 int runGallery(const Arguments& args);
+int runView(const Arguments& args);  // samples/view/
 
 }  // namespace lw::cli

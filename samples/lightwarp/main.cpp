@@ -17,6 +17,7 @@ constexpr const char* kUsage =
     "  profile   GPU timing study: sweep passes, scale, lights, env_samples or resolution\n"
     "  graph     print node types, a graph file, or its compiled render graph (--dot)\n"
     "  gallery   every model of a folder under four looks: labelled compare pictures + index.html\n"
+    "  view      interactive viewer: a window with the graph's image, its parameters and GPU timings\n"
     "run `lightwarp <command> --help` for its options\n";
 
 }  // namespace
@@ -25,7 +26,7 @@ int main(int argc, char** argv) {
     using Command = int (*)(const lw::cli::Arguments&);
     const std::map<std::string, Command> commands = {
         {"info", lw::cli::runInfo},       {"graph", lw::cli::runGraph},     {"render", lw::cli::runRender},
-        {"profile", lw::cli::runProfile}, {"gallery", lw::cli::runGallery},
+        {"profile", lw::cli::runProfile}, {"gallery", lw::cli::runGallery}, {"view", lw::cli::runView},
     };
     if (argc < 2 || std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h") {
         std::fputs(kUsage, argc < 2 ? stderr : stdout);

@@ -35,7 +35,7 @@ void followAnalysisScale(NodeGraph& nodes, const std::vector<std::string>& assig
     }
 }
 
-RenderSetup RenderSetup::fromOptions(const OptionReader& options, bool validation) {
+RenderSetup RenderSetup::fromOptions(const OptionReader& options, bool validation, const ContextOptions& base) {
     RenderSetup setup;
     setup.width = options.positiveInt("--width", 800);
     setup.height = options.positiveInt("--height", 600);
@@ -53,7 +53,7 @@ RenderSetup RenderSetup::fromOptions(const OptionReader& options, bool validatio
     const std::string modelName = options.value("--model", "default");
     const Scene scene = loadModel(modelName);
 
-    ContextOptions contextOptions;
+    ContextOptions contextOptions = base;
     contextOptions.deviceName = options.value("--device", "");
     contextOptions.validation = validation;
     setup.context = std::make_unique<Context>(contextOptions);

@@ -38,7 +38,9 @@ struct RenderSetup {
     CameraOverrides cameraOverrides;
 
     // Builds everything from the options; bad input throws lw::Error naming the option.
-    static RenderSetup fromOptions(const OptionReader& options, bool validation);
+    // `base` carries what the caller adds to the context (the viewer's window surface);
+    // its device and validation settings come from the options.
+    static RenderSetup fromOptions(const OptionReader& options, bool validation, const ContextOptions& base = {});
     // Replaces the model and frames the camera on it (with the options' overrides). No frame
     // that draws the previous model may still be in flight.
     void setModel(const Scene& model, std::string name);

@@ -1,0 +1,128 @@
+#pragma once
+// `lightwarp view`: the render graph of a RenderSetup presented in a GLFW window, with a
+// Dear ImGui panel for its parameters, views, timings, and an orbit camera. docs/viewer.md.
+#include <chrono>
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "lightwarp/frame_loop.hpp"
+#include "lightwarp/render_graph.hpp"
+#include "lightwarp/resources.hpp"
+#include "render_setup.hpp"
+#include "swapchain.hpp"
+#include "view_script.hpp"
+
+struct GLFWwindow;
+
+namespace lw::view {
+
+struct ViewerOptions {
+    uint64_t frames = 0;                              // stop after this many presented frames; 0: when closed
+    std::optional<std::filesystem::path> screenshot;  // of the last frame
+    std::vector<ScriptEvent> script;
+    bool showUi = true;
+    std::filesystem::path reportFile = "lightwarp_view_report.json";
+    uint32_t reportFrames = 100;
+    std::filesystem::path graphFile = "lightwarp_view_graph.json";
+    std::filesystem::path screenshotStem = "lightwarp_view";  // the P key: STEM_N.png and STEM_N.exr
+};
+
+// What the window shows: the graph's final image, unwarped | warped around a divider, the
+// curvature picture, or any image slot of the graph.
+enum class ViewMode { Final, Split, Curvature, Slot };
+
+class Viewer {
+public:
+    Viewer(cli::RenderSetup& setup, GLFWwindow* window, ViewerOptions options);
+    ~Viewer();
+    Viewer(const Viewer&) = delete;
+    Viewer& operator=(const Viewer&) = delete;
+
+    // Until the window closes, Escape, the script's quit or the frame count.
+    void run();
+    // One line for the end of a run: frames, resolution, median frame times.
+    std::string summary();
+
+    // Input, from the GLFW callbacks and the script alike (window coordinates).
+    void onMouseButton(int button, bool pressed, double x, double y);
+    void onCursor(double x, double y);
+    void onScroll(double dy);
+    void onKey(int key, int mods);
+    void onDrop(const std::filesystem::path& path);
+
+private:
+    struct Capture;
+    void replayScript();
+    void applyScriptEvent(const ScriptEvent& event);
+    bool drawFrame();
+    void resizeIfNeeded();
+    void buildUi();
+    void recordPresentation(VkCommandBuffer cmd, uint32_t image);
+    void writeScreenshot(const std::filesystem::path& file);
+    void writeLinearImage(const std::filesystem::path& file);
+
+    // Graph changes. Each keeps the last good graph running when it throws.
+    void rebuild();
+    void reloadNodes();
+    void applyParameter(const std::string& node, const std::string& param, const nlohmann::json& value);
+    void setView(ViewMode mode, const std::string& slot = {});
+    void loadGraph(const std::filesystem::path& file);
+    void saveGraph(const std::filesystem::path& file);
+    void writeReport();
+    bool shadersChanged();
+    void report(const std::string& line, bool error);
+
+    void orbit(float dx, float dy);
+    void pan(float dx, float dy);
+    void zoom(float factor);
+    void resetCamera();
+    std::vector<std::string> viewSlots() const;
+    std::string linearSlot() const;
+    double dividerX() const;
+
+    cli::RenderSetup& setup_;
+    GLFWwindow* window_;
+    ViewerOptions options_;
+    FrameLoop loop_;
+    Swapchain swapchain_;
+    std::unique_ptr<RenderGraph> graph_;
+    VkDescriptorPool uiDescriptors_ = VK_NULL_HANDLE;
+    std::unique_ptr<Capture> capture_;
+
+    std::vector<std::string> baseOutputs_;
+    std::string finalSlot_;
+    ViewMode mode_ = ViewMode::Final;
+    std::string slot_;  // ViewMode::Slot
+    float divider_ = 0.5f;
+    Camera homeCamera_;
+
+    bool showHelp_ = false;
+    bool quit_ = false;
+    bool swapchainStale_ = true;
+    int dragButton_ = -1;
+    bool draggingDivider_ = false;
+    double cursorX_ = 0, cursorY_ = 0;
+    uint64_t presented_ = 0;
+    uint64_t scriptClock_ = 0;  // presented frames, except while the script awaits a reload
+    size_t nextEvent_ = 0;
+    std::optional<uint64_t> awaitingReloadAfter_;  // reload attempts when the wait began
+    std::chrono::steady_clock::time_point awaitStart_{};
+    uint64_t reloadAttempts_ = 0;
+    std::optional<std::filesystem::path> pendingScreenshot_;
+    uint32_t screenshotCount_ = 0;
+
+    std::string status_;
+    bool statusIsError_ = false;
+    std::map<std::filesystem::path, std::filesystem::file_time_type> shaderTimes_;
+    std::chrono::steady_clock::time_point lastShaderPoll_{};
+    std::chrono::steady_clock::time_point lastPresent_{};
+    std::vector<float> frameMs_;      // wall time between presents, the last few seconds
+    std::vector<double> allFrameMs_;  // the whole run, for the summary
+};
+
+}  // namespace lw::view

@@ -1,0 +1,249 @@
+// `lightwarp view` under Xvfb on lavapipe with validation: scripted input (orbit drag,
+// parameter change, split view, resize, UI toggle), shader hot reload, and the no-display
+// error. Screenshots are the presented swapchain images, read back by the viewer.
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include <gtest/gtest.h>
+
+#include "gpu_test.hpp"
+#include "lightwarp/image_io.hpp"
+
+namespace lw {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct RunResult {
+    int exitCode;
+    std::string output;
+};
+
+std::string readText(const fs::path& file) {
+    std::ifstream in(file);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+RunResult finish(FILE* process, const fs::path& log) {
+    const int status = pclose(process);
+    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, readText(log)};
+}
+
+// Starts `environment lightwarp view ARGUMENTS` under xvfb-run with its output in `log`.
+FILE* startViewer(const std::string& environment, const std::string& arguments, const fs::path& log) {
+    const std::string command = environment + " xvfb-run -a -s '-screen 0 1024x768x24' " + LIGHTWARP_CLI + " view " + arguments +
+                                " > " + log.string() + " 2>&1";
+    return popen(command.c_str(), "w");
+}
+
+bool haveXvfb() { return std::system("command -v xvfb-run > /dev/null 2>&1") == 0; }
+
+// CI installs xvfb (scripts/setup.sh): there its absence is a failure, on a dev machine a skip.
+#define REQUIRE_XVFB()                                                                         \
+    do {                                                                                       \
+        if (haveXvfb()) break;                                                                 \
+        if (std::getenv("CI")) FAIL() << "xvfb-run is missing (scripts/setup.sh installs it)"; \
+        GTEST_SKIP() << "xvfb-run is missing: apt-get install xvfb xauth";                     \
+    } while (0)
+
+struct Region {
+    uint32_t x0, y0, x1, y1;
+};
+
+// The image without the status line at the bottom (it names the last screenshot written).
+Region whole(const ImageRGBA32F& image) { return {0, 0, image.width, image.height - 50}; }
+
+double luminance(const ImageRGBA32F& image, uint32_t x, uint32_t y) {
+    const float* t = &image.texels[(size_t(y) * image.width + x) * 4];
+    return 0.2126 * t[0] + 0.7152 * t[1] + 0.0722 * t[2];
+}
+
+double meanLuminance(const ImageRGBA32F& image, Region r) {
+    double sum = 0;
+    for (uint32_t y = r.y0; y < r.y1; ++y)
+        for (uint32_t x = r.x0; x < r.x1; ++x) sum += luminance(image, x, y);
+    return sum / (double(r.x1 - r.x0) * (r.y1 - r.y0));
+}
+
+double stddevLuminance(const ImageRGBA32F& image) {
+    const Region r = whole(image);
+    const double mean = meanLuminance(image, r);
+    double sum = 0;
+    for (uint32_t y = r.y0; y < r.y1; ++y)
+        for (uint32_t x = r.x0; x < r.x1; ++x) sum += std::pow(luminance(image, x, y) - mean, 2);
+    return std::sqrt(sum / (double(r.x1 - r.x0) * (r.y1 - r.y0)));
+}
+
+// Mean absolute RGB difference over a region of two images of one size.
+double meanDifference(const ImageRGBA32F& a, const ImageRGBA32F& b, Region r) {
+    EXPECT_EQ(a.width, b.width);
+    EXPECT_EQ(a.height, b.height);
+    if (a.width != b.width || a.height != b.height) return 0;
+    double sum = 0;
+    for (uint32_t y = r.y0; y < r.y1; ++y)
+        for (uint32_t x = r.x0; x < r.x1; ++x)
+            for (int c = 0; c < 3; ++c) {
+                const size_t i = (size_t(y) * a.width + x) * 4 + c;
+                sum += std::abs(a.texels[i] - b.texels[i]);
+            }
+    return sum / (3.0 * (r.x1 - r.x0) * (r.y1 - r.y0));
+}
+
+double toDisplay(float linear) {
+    return linear <= 0.0031308f ? 12.92 * linear : 1.055 * std::pow(double(linear), 1 / 2.4) - 0.055;
+}
+
+// Mean |display(b) - (1 - display(a))| over RGB: zero when b shows a's colours inverted.
+double meanInvertedDifference(const ImageRGBA32F& a, const ImageRGBA32F& b, Region r) {
+    double sum = 0;
+    for (uint32_t y = r.y0; y < r.y1; ++y)
+        for (uint32_t x = r.x0; x < r.x1; ++x)
+            for (int c = 0; c < 3; ++c) {
+                const size_t i = (size_t(y) * a.width + x) * 4 + c;
+                sum += std::abs(toDisplay(b.texels[i]) - (1.0 - toDisplay(a.texels[i])));
+            }
+    return sum / (3.0 * (r.x1 - r.x0) * (r.y1 - r.y0));
+}
+
+void expectCleanExit(const RunResult& result) {
+    EXPECT_EQ(result.exitCode, 0) << result.output;
+    EXPECT_EQ(result.output.find("validation"), std::string::npos) << result.output;
+}
+
+TEST(View, WithoutADisplayFailsWithOneLine) {
+    const fs::path dir = test::makeTempDir("view_nodisplay");
+    const std::string command =
+        std::string("env -u DISPLAY -u WAYLAND_DISPLAY ") + LIGHTWARP_CLI + " view > " + (dir / "log.txt").string() + " 2>&1";
+    const int status = std::system(command.c_str());
+    const std::string output = readText(dir / "log.txt");
+    EXPECT_EQ(WIFEXITED(status) ? WEXITSTATUS(status) : -1, 1) << output;
+    EXPECT_EQ(std::count(output.begin(), output.end(), '\n'), 1) << output;
+    EXPECT_NE(output.find("no display"), std::string::npos) << output;
+}
+
+TEST(View, ScriptedOrbitParameterSplitResizeAndUi) {
+    REQUIRE_XVFB();
+    const fs::path dir = test::makeTempDir("view_script");
+    auto at = [&](const char* name) { return (dir / name).string(); };
+    std::ofstream(dir / "script.txt") << "at 2 screenshot " << at("a.png") << "\n"
+                                      << "at 3 screenshot " << at("still.png") << "\n"
+                                      << "at 4 drag left 160 120 230 100   # orbit\n"
+                                      << "at 6 screenshot " << at("orbit.png") << "\n"
+                                      << "at 7 set tonemap.exposure=2\n"
+                                      << "at 9 screenshot " << at("brighter.png") << "\n"
+                                      << "at 10 key S                      # split view\n"
+                                      << "at 12 screenshot " << at("split.png") << "\n"
+                                      << "at 13 resize 400 300\n"
+                                      << "at 16 screenshot " << at("resized.png") << "\n"
+                                      << "at 17 key U                      # panels on\n"
+                                      << "at 19 screenshot " << at("ui.png") << "\n"
+                                      << "at 20 quit\n";
+    const auto start = std::chrono::steady_clock::now();
+    FILE* viewer = startViewer("", "--validation --no-ui --width 320 --height 240 --script " + at("script.txt"), dir / "log.txt");
+    ASSERT_NE(viewer, nullptr);
+    const RunResult result = finish(viewer, dir / "log.txt");
+    std::printf("viewer run: %.1f s\n", std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    expectCleanExit(result);
+    const ImageRGBA32F a = loadImageRGBA32F(at("a.png")), still = loadImageRGBA32F(at("still.png"));
+    const ImageRGBA32F orbit = loadImageRGBA32F(at("orbit.png")), brighter = loadImageRGBA32F(at("brighter.png"));
+    const ImageRGBA32F split = loadImageRGBA32F(at("split.png")), resized = loadImageRGBA32F(at("resized.png"));
+    const ImageRGBA32F ui = loadImageRGBA32F(at("ui.png"));
+    ASSERT_EQ(a.width, 320u);
+    ASSERT_EQ(a.height, 240u);
+
+    // Not blank: a model in front of a sky, not one colour.
+    EXPECT_GT(stddevLuminance(a), 0.03);
+    // A still camera only refines the accumulation; the orbit moves the picture far more.
+    const double stillChange = meanDifference(a, still, whole(a));
+    const double orbitChange = meanDifference(still, orbit, whole(a));
+    EXPECT_LT(stillChange, 0.01);
+    EXPECT_GT(orbitChange, 0.03);
+    EXPECT_GT(orbitChange, 5 * stillChange);
+    // +2 EV of exposure compensation brightens the final image.
+    EXPECT_GT(meanLuminance(brighter, whole(a)), meanLuminance(orbit, whole(a)) + 0.05);
+    // Split: warped (the final image) right of the divider, unwarped (its own exposure) left.
+    // The divider line and labels are left out.
+    const Region left{0, 0, 150, 190}, right{170, 0, 320, 190};
+    const double rightChange = meanDifference(split, brighter, right);
+    const double leftChange = meanDifference(split, brighter, left);
+    std::printf("mean differences: still %.4f, orbit %.4f, split right %.4f, split left %.4f\n", stillChange, orbitChange,
+                rightChange, leftChange);
+    EXPECT_LT(rightChange, 0.01);
+    EXPECT_GT(leftChange, 0.03);
+    EXPECT_GT(leftChange, 5 * rightChange);
+    // The swapchain and the graph follow the window.
+    EXPECT_EQ(resized.width, 400u);
+    EXPECT_EQ(resized.height, 300u);
+    EXPECT_GT(stddevLuminance(resized), 0.03);
+    // The panel draws over the top left corner, and only there.
+    EXPECT_GT(meanDifference(ui, resized, {10, 10, 150, 100}), 0.05);
+    EXPECT_LT(meanDifference(ui, resized, {260, 100, 400, 250}), 0.01);
+}
+
+// Rewrites a copy of tone_map.comp while the viewer runs: a compile error is reported with
+// its file and line and the last good image stays; the fixed shader (inverted colours) runs.
+TEST(View, ShaderHotReloadKeepsTheLastGoodPipeline) {
+    REQUIRE_XVFB();
+    const fs::path dir = test::makeTempDir("view_reload");
+    const fs::path shaders = dir / "shaders";
+    fs::copy(test::sourceDir() / "shaders", shaders, fs::copy_options::recursive);
+    const fs::path toneMap = shaders / "tone_map.comp";
+    const std::string original = readText(toneMap);
+    const std::string store = "imageStore(display, p, vec4(";
+    ASSERT_NE(original.find(store), std::string::npos);
+    int storeLine = 1;
+    for (size_t i = 0; i < original.find(store); ++i) storeLine += original[i] == '\n';
+
+    auto at = [&](const char* name) { return (dir / name).string(); };
+    std::ofstream(dir / "script.txt") << "at 2 screenshot " << at("good.png") << "\n"
+                                      << "at 3 await-reload\n"
+                                      << "at 4 screenshot " << at("broken.png") << "\n"
+                                      << "at 5 await-reload\n"
+                                      << "at 8 screenshot " << at("fixed.png") << "\n"
+                                      << "at 9 quit\n";
+    const std::string environment =
+        "LIGHTWARP_SHADER_PATH=" + shaders.string() + " LIGHTWARP_SHADER_CACHE=" + (dir / "cache").string();
+    FILE* viewer =
+        startViewer(environment, "--validation --no-ui --width 200 --height 150 --script " + at("script.txt"), dir / "log.txt");
+    ASSERT_NE(viewer, nullptr);
+    auto waitFor = [](const fs::path& file) {
+        for (int i = 0; i < 1200 && !fs::exists(file); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+        return fs::exists(file);
+    };
+    auto rewrite = [&](const std::string& text) {
+        const fs::path temporary = shaders / "tone_map.comp.new";
+        std::ofstream(temporary) << text;
+        fs::rename(temporary, toneMap);  // whole, never half-written
+    };
+    std::string broken = original;
+    broken.replace(broken.find(store), store.size(), "imageStore(display, p, vec4(undefined_symbol + ");
+    std::string inverted = original;
+    inverted.replace(inverted.find(store), store.size(), store + "vec3(1.0) - ");
+    const bool sawGood = waitFor(at("good.png"));
+    if (sawGood) rewrite(broken);
+    const bool sawBroken = sawGood && waitFor(at("broken.png"));
+    if (sawBroken) rewrite(inverted);
+    const RunResult result = finish(viewer, dir / "log.txt");
+    ASSERT_TRUE(sawGood && sawBroken) << result.output;
+    expectCleanExit(result);
+    EXPECT_NE(result.output.find("tone_map.comp:" + std::to_string(storeLine) + ":"), std::string::npos) << result.output;
+    EXPECT_NE(result.output.find("shaders reloaded"), std::string::npos) << result.output;
+
+    const ImageRGBA32F good = loadImageRGBA32F(at("good.png")), kept = loadImageRGBA32F(at("broken.png"));
+    const ImageRGBA32F fixed = loadImageRGBA32F(at("fixed.png"));
+    std::printf("mean differences to the good image: kept %.4f, fixed %.4f (inverted: %.4f)\n",
+                meanDifference(good, kept, whole(good)), meanDifference(good, fixed, whole(good)),
+                meanInvertedDifference(good, fixed, whole(good)));
+    EXPECT_LT(meanDifference(good, kept, whole(good)), 0.01);
+    // The fixed shader runs: display bytes 1 - those of the good image, up to noise.
+    EXPECT_GT(meanDifference(good, fixed, whole(good)), 0.2);
+    EXPECT_LT(meanInvertedDifference(good, fixed, whole(good)), 0.03);
+}
+
+}  // namespace
+}  // namespace lw

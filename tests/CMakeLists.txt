@@ -15,7 +15,12 @@ foreach(test_source ${TEST_SOURCES})
   add_executable(${test_name} ${test_source})
   # Passes linked directly (an OBJECT library): every node's registrar is in the program.
   target_link_libraries(${test_name} PRIVATE lightwarp::passes lightwarp_test_support GTest::gtest_main lightwarp_warnings)
-  gtest_discover_tests(${test_name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  set(test_properties TIMEOUT 600)
+  if(test_name STREQUAL "test_view")
+    # xvfb-run -a picks a free display number racily: one viewer test at a time.
+    list(APPEND test_properties RESOURCE_LOCK xvfb)
+  endif()
+  gtest_discover_tests(${test_name} DISCOVERY_TIMEOUT 60 PROPERTIES ${test_properties})
 endforeach()
 # The program tests run the real binary.
 target_compile_definitions(test_cli PRIVATE LIGHTWARP_CLI="$<TARGET_FILE:lightwarp>")

@@ -10,6 +10,7 @@
 #include <thread>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "gpu_test.hpp"
 #include "lightwarp/image_io.hpp"
@@ -183,6 +184,73 @@ TEST(View, ScriptedOrbitParameterSplitResizeAndUi) {
     // The panel draws over the top left corner, and only there.
     EXPECT_GT(meanDifference(ui, resized, {10, 10, 150, 100}), 0.05);
     EXPECT_LT(meanDifference(ui, resized, {260, 100, 400, 250}), 0.01);
+}
+
+// The keys that write files, and a bad file dropped onto the window.
+TEST(View, KeysWriteGraphReportScreenshotAndABadDropKeepsTheScene) {
+    REQUIRE_XVFB();
+    const fs::path dir = test::makeTempDir("view_keys");
+    std::ofstream(dir / "bad.glb") << "not a binary glTF";
+    std::ofstream(dir / "script.txt") << "at 1 set tonemap.exposure=1.5\n"
+                                      << "at 3 screenshot before.png\n"
+                                      << "at 4 drop bad.glb\n"
+                                      << "at 6 screenshot after.png\n"
+                                      << "at 7 key ctrl+s\n"
+                                      << "at 8 key T\n"
+                                      << "at 9 key P\n"
+                                      << "at 10 key H\n"
+                                      << "at 12 screenshot help.png\n"
+                                      << "at 13 key H\n"
+                                      << "at 13 view gbuffer.normal\n"
+                                      << "at 15 screenshot normal.png\n"
+                                      << "at 16 scroll 3\n"
+                                      << "at 18 screenshot zoomed.png\n"
+                                      << "at 19 quit\n";
+    // In the folder: the P key writes lightwarp_view_N.* into the working directory.
+    FILE* viewer = startViewer("cd " + dir.string() + " &&",
+                               "--validation --no-ui --width 200 --height 150 --save-graph graph.json --report "
+                               "report.json --report-frames 3 --script script.txt",
+                               dir / "log.txt");
+    ASSERT_NE(viewer, nullptr);
+    const RunResult result = finish(viewer, dir / "log.txt");
+    expectCleanExit(result);
+
+    // The drop's one-line error names the file; the last good scene keeps running.
+    EXPECT_NE(result.output.find("bad.glb"), std::string::npos) << result.output;
+    const ImageRGBA32F before = loadImageRGBA32F(dir / "before.png"), after = loadImageRGBA32F(dir / "after.png");
+    EXPECT_GT(stddevLuminance(before), 0.03);
+    EXPECT_LT(meanDifference(before, after, whole(before)), 0.01);
+
+    // The saved graph has the edit and only the graph's own output (not those of the view).
+    const nlohmann::json graph = nlohmann::json::parse(readText(dir / "graph.json"));
+    bool sawExposure = false;
+    for (const auto& node : graph.at("nodes"))
+        if (node.at("name") == "tonemap") sawExposure = node.at("params").at("exposure").get<double>() == 1.5;
+    EXPECT_TRUE(sawExposure) << graph.dump(2);
+    EXPECT_EQ(graph.at("outputs"), nlohmann::json::array({"tonemap.color"})) << graph.dump(2);
+
+    // The report: the last 3 frames, every pass with a time.
+    const nlohmann::json report = nlohmann::json::parse(readText(dir / "report.json"));
+    EXPECT_EQ(report.at("frame_count"), 3);
+    EXPECT_EQ(report.at("resolution"), nlohmann::json::array({200, 150}));
+    EXPECT_GE(report.at("passes").size(), 5u);
+
+    // The screenshot key: the presented image and the linear image before the tone map.
+    const ImageRGBA32F png = loadImageRGBA32F(dir / "lightwarp_view_0.png");
+    const ImageRGBA32F exr = loadImageRGBA32F(dir / "lightwarp_view_0.exr");
+    EXPECT_EQ(png.width, 200u);
+    EXPECT_EQ(exr.width, 200u);
+    EXPECT_EQ(exr.height, 150u);
+    EXPECT_GT(stddevLuminance(exr), 0.0);
+
+    // H shows the help over the middle; a graph image picked by name replaces the final one;
+    // the wheel zooms.
+    const ImageRGBA32F help = loadImageRGBA32F(dir / "help.png"), normal = loadImageRGBA32F(dir / "normal.png");
+    const ImageRGBA32F zoomed = loadImageRGBA32F(dir / "zoomed.png");
+    EXPECT_GT(meanDifference(help, after, {60, 50, 140, 90}), 0.05);
+    EXPECT_GT(meanDifference(normal, after, whole(after)), 0.05);
+    EXPECT_GT(stddevLuminance(normal), 0.03);
+    EXPECT_GT(meanDifference(zoomed, normal, whole(after)), 0.03);
 }
 
 // Rewrites a copy of tone_map.comp while the viewer runs: a compile error is reported with

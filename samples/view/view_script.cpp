@@ -11,8 +11,8 @@ namespace lw::view {
 std::vector<ScriptEvent> loadScript(const std::filesystem::path& file) {
     // Argument counts of each command.
     static const std::map<std::string, size_t> kArity = {
-        {"drag", 5}, {"scroll", 1},  {"key", 1},        {"set", 1},  {"resize", 2},
-        {"view", 1}, {"divider", 1}, {"screenshot", 1}, {"quit", 0}, {"await-reload", 0},
+        {"drag", 5},    {"scroll", 1},     {"key", 1},  {"set", 1},          {"resize", 2}, {"view", 1},
+        {"divider", 1}, {"screenshot", 1}, {"quit", 0}, {"await-reload", 0}, {"drop", 1},
     };
     std::ifstream in(file);
     if (!in) throw Error("cannot read script " + file.string());

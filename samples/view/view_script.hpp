@@ -9,6 +9,7 @@
 //   at FRAME view final|split|curvature|NODE.SLOT
 //   at FRAME divider FRACTION                     split view divider, 0..1 of the width
 //   at FRAME screenshot FILE.png                  the presented image, UI included
+//   at FRAME drop FILE                            as if FILE were dropped onto the window
 //   at FRAME await-reload                         pause the script until the shader watcher has
 //                                                 reloaded (or failed to); at most 60 s
 //   at FRAME quit

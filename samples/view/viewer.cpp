@@ -37,6 +37,7 @@ constexpr const char* kHelpText =
     "V       final image    S  unwarped | warped split    C  curvature\n"
     "U       show or hide the panels         P       screenshot (PNG + EXR of the linear image)\n"
     "R       reload the shaders              Ctrl+S  save the graph JSON\n"
+    "T       write the profile report of the last frames\n"
     "drop    a .gltf/.glb (model), .json (graph) or image (environment map) onto the window\n"
     "Esc     quit";
 
@@ -295,6 +296,8 @@ void Viewer::applyScriptEvent(const ScriptEvent& event) {
         divider_ = std::clamp(parseFloat(a[0], "divider"), 0.0f, 1.0f);
     } else if (event.command == "screenshot") {
         pendingScreenshot_ = a[0];
+    } else if (event.command == "drop") {
+        onDrop(a[0]);
     } else if (event.command == "quit") {
         quit_ = true;
     }
@@ -511,10 +514,14 @@ void Viewer::rebuild() {
     for (const std::string& slot : baseOutputs_) nodes.addOutput(slot);
     for (const std::string& slot : viewSlots())
         if (std::find(baseOutputs_.begin(), baseOutputs_.end(), slot) == baseOutputs_.end()) nodes.addOutput(slot);
+    const auto start = std::chrono::steady_clock::now();
     auto next = std::make_unique<RenderGraph>(*setup_.context, kFramesInFlight);
     setup_.build(*next);
     next->compile();
     graph_ = std::move(next);
+    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    ++rebuilds_;
+    longestRebuildMs_ = std::max(longestRebuildMs_, ms);
 }
 
 void Viewer::reloadNodes() {
@@ -736,6 +743,7 @@ void Viewer::onKey(int key, int mods) {
                 reloadNodes();
                 report("shaders reloaded", false);
                 break;
+            case GLFW_KEY_T: writeReport(); break;
             case GLFW_KEY_P: {
                 const std::string stem = options_.screenshotStem.string() + "_" + std::to_string(screenshotCount_++);
                 writeLinearImage(stem + ".exr");
@@ -888,9 +896,12 @@ std::string Viewer::summary() {
     std::vector<double> gpu;
     for (const FrameTiming& frame : loop_.profiler().capture().frames) gpu.push_back(frame.frameGpuMs);
     char line[256];
-    std::snprintf(line, sizeof line, "%llu frames at %ux%u, UI %s: frame %.1f ms median (wall), GPU %.1f ms median",
+    std::snprintf(line, sizeof line,
+                  "%llu frames at %ux%u, UI %s: frame %.1f ms median (wall), GPU %.1f ms median; %llu graph builds, "
+                  "longest %.0f ms",
                   static_cast<unsigned long long>(presented_), setup_.width, setup_.height, options_.showUi ? "on" : "off",
-                  allFrameMs_.empty() ? 0.0 : summarize(allFrameMs_).median, gpu.empty() ? 0.0 : summarize(gpu).median);
+                  allFrameMs_.empty() ? 0.0 : summarize(allFrameMs_).median, gpu.empty() ? 0.0 : summarize(gpu).median,
+                  static_cast<unsigned long long>(rebuilds_), longestRebuildMs_);
     return line;
 }
 

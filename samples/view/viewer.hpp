@@ -123,6 +123,8 @@ private:
     std::chrono::steady_clock::time_point lastPresent_{};
     std::vector<float> frameMs_;      // wall time between presents, the last few seconds
     std::vector<double> allFrameMs_;  // the whole run, for the summary
+    uint64_t rebuilds_ = 0;           // graph builds (declare + compile) and the longest one
+    double longestRebuildMs_ = 0;
 };
 
 }  // namespace lw::view

@@ -807,7 +807,7 @@ void Viewer::buildUi() {
     ImGui::SetNextWindowSize(ImVec2(std::min(380.0f, display.x * 0.6f), std::min(display.y - 60, 560.0f)),
                              ImGuiCond_FirstUseEver);
     ImGui::Begin("lightwarp");
-    ImGui::Text("%s, %ux%u  (H: help)", setup_.modelName.c_str(), setup_.width, setup_.height);
+    ImGui::Text("%s, %ux%u  (H: help)", fs::path(setup_.modelName).filename().string().c_str(), setup_.width, setup_.height);
     const float lastMs = frameMs_.empty() ? 0.0f : frameMs_.back();
     ImGui::Text("frame %.1f ms (%.1f fps)", lastMs, lastMs > 0 ? 1000.0f / lastMs : 0.0f);
 

@@ -116,15 +116,30 @@ void expectCleanExit(const RunResult& result) {
     EXPECT_EQ(result.output.find("validation"), std::string::npos) << result.output;
 }
 
-TEST(View, WithoutADisplayFailsWithOneLine) {
-    const fs::path dir = test::makeTempDir("view_nodisplay");
-    const std::string command =
-        std::string("env -u DISPLAY -u WAYLAND_DISPLAY ") + LIGHTWARP_CLI + " view > " + (dir / "log.txt").string() + " 2>&1";
-    const int status = std::system(command.c_str());
-    const std::string output = readText(dir / "log.txt");
-    EXPECT_EQ(WIFEXITED(status) ? WEXITSTATUS(status) : -1, 1) << output;
-    EXPECT_EQ(std::count(output.begin(), output.end(), '\n'), 1) << output;
-    EXPECT_NE(output.find("no display"), std::string::npos) << output;
+// One line and exit 1, before any window: no display, a bad script, a bad option.
+TEST(View, NoDisplayAndBadInputAreOneLineErrors) {
+    const fs::path dir = test::makeTempDir("view_errors");
+    std::ofstream(dir / "bad_script.txt") << "at 1 screenshot a.png\nat 2 frobnicate\n";
+    std::ofstream(dir / "backwards.txt") << "at 5 quit\nat 2 quit\n";
+    struct Case {
+        std::string environment, arguments, mentions;
+    };
+    const std::vector<Case> cases = {
+        {"env -u DISPLAY -u WAYLAND_DISPLAY", "view", "no display"},
+        {"", "view --script " + (dir / "bad_script.txt").string(), "bad_script.txt:2: unknown command 'frobnicate'"},
+        {"", "view --script " + (dir / "backwards.txt").string(), "backwards.txt:2: frames must not decrease"},
+        {"", "view --screenshot a.png", "--screenshot needs --frames"},
+        {"", "view --frames 0", "--frames needs a positive integer"},
+    };
+    for (const auto& [environment, arguments, mentions] : cases) {
+        const std::string command =
+            environment + " " + LIGHTWARP_CLI + " " + arguments + " > " + (dir / "log.txt").string() + " 2>&1";
+        const int status = std::system(command.c_str());
+        const std::string output = readText(dir / "log.txt");
+        EXPECT_EQ(WIFEXITED(status) ? WEXITSTATUS(status) : -1, 1) << arguments << ": " << output;
+        EXPECT_EQ(std::count(output.begin(), output.end(), '\n'), 1) << arguments << ": " << output;
+        EXPECT_NE(output.find(mentions), std::string::npos) << arguments << ": " << output;
+    }
 }
 
 TEST(View, ScriptedOrbitParameterSplitResizeAndUi) {

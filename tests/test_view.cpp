@@ -129,6 +129,7 @@ TEST(View, NoDisplayAndBadInputAreOneLineErrors) {
         {"", "view --script " + (dir / "bad_script.txt").string(), "bad_script.txt:2: unknown command 'frobnicate'"},
         {"", "view --script " + (dir / "backwards.txt").string(), "backwards.txt:2: frames must not decrease"},
         {"", "view --screenshot a.png", "--screenshot needs --frames"},
+        {"", "view --frames 2 --screenshot a.exr", "a.exr: unsupported extension"},
         {"", "view --frames 0", "--frames needs a positive integer"},
     };
     for (const auto& [environment, arguments, mentions] : cases) {

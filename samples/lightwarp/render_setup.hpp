@@ -1,5 +1,5 @@
 #pragma once
-// What `render`, `profile` and `gallery` share: the scene, environment, camera and graph
+// What `render`, `profile`, `gallery` and `view` share: the scene, environment, camera and graph
 // built from the common command-line options.
 #include <memory>
 #include <string>

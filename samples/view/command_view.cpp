@@ -2,6 +2,7 @@
 #include <atomic>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <string>
 
 #define GLFW_INCLUDE_VULKAN
@@ -79,6 +80,9 @@ int runView(const Arguments& args) {
     viewerOptions.frames = options.value("--frames") ? options.positiveInt("--frames", 1) : 0;
     if (const auto screenshot = options.value("--screenshot")) {
         if (!viewerOptions.frames) throw Error("--screenshot needs --frames N (the frame it captures)");
+        const std::string extension = std::filesystem::path(*screenshot).extension().string();
+        if (extension != ".png" && extension != ".jpg" && extension != ".jpeg")
+            throw Error("--screenshot " + *screenshot + ": unsupported extension (use .png, .jpg)");
         viewerOptions.screenshot = *screenshot;
     }
     if (const auto script = options.value("--script")) viewerOptions.script = view::loadScript(*script);

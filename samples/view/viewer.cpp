@@ -3,8 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <functional>
-#include <numeric>
+#include <span>
 
 #define GLFW_INCLUDE_VULKAN
 #include <GLFW/glfw3.h>
@@ -130,7 +129,6 @@ Viewer::Viewer(cli::RenderSetup& setup, GLFWwindow* window, ViewerOptions option
       swapchain_(*setup.context, kFramesInFlight) {
     for (const SlotRef& output : setup_.nodes.outputs()) baseOutputs_.push_back(output.text());
     finalSlot_ = baseOutputs_.front();
-    homeCamera_ = setup_.inputs.camera;
 
     // Ours first: the ImGui backend calls the callbacks installed before it, then its own.
     glfwSetWindowUserPointer(window_, this);
@@ -153,12 +151,27 @@ Viewer::Viewer(cli::RenderSetup& setup, GLFWwindow* window, ViewerOptions option
         if (count > 0) static_cast<Viewer*>(glfwGetWindowUserPointer(w))->onDrop(paths[0]);
     });
 
+    try {
+        startUi();
+    } catch (...) {
+        stopUi();
+        throw;
+    }
+}
+
+Viewer::~Viewer() {
+    loop_.finish();
+    stopUi();
+}
+
+void Viewer::startUi() {
     const Context& context = *setup_.context;
     IMGUI_CHECKVERSION();
     ImGui::CreateContext();
     ImGui::GetIO().IniFilename = nullptr;  // no imgui.ini in the working folder
     ImGui::StyleColorsDark();
-    ImGui_ImplGlfw_InitForVulkan(window_, true);
+    glfwBackendStarted_ = ImGui_ImplGlfw_InitForVulkan(window_, true);
+    if (!glfwBackendStarted_) throw Error("the Dear ImGui GLFW backend did not start");
     VkDescriptorPoolSize poolSize{VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 4};
     VkDescriptorPoolCreateInfo poolInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
     poolInfo.flags = VK_DESCRIPTOR_POOL_CREATE_FREE_DESCRIPTOR_SET_BIT;
@@ -178,18 +191,21 @@ Viewer::Viewer(cli::RenderSetup& setup, GLFWwindow* window, ViewerOptions option
     info.ImageCount = kFramesInFlight;
     info.MSAASamples = VK_SAMPLE_COUNT_1_BIT;
     info.CheckVkResultFn = checkImgui;
-    ImGui_ImplVulkan_Init(&info, swapchain_.uiRenderPass());
+    vulkanBackendStarted_ = ImGui_ImplVulkan_Init(&info, swapchain_.uiRenderPass());
+    if (!vulkanBackendStarted_) throw Error("the Dear ImGui Vulkan backend did not start");
     context.submitAndWait([](VkCommandBuffer cmd) { ImGui_ImplVulkan_CreateFontsTexture(cmd); });
     ImGui_ImplVulkan_DestroyFontUploadObjects();
 }
 
-Viewer::~Viewer() {
-    loop_.finish();
+// Undoes what startUi() did, also when it stopped half-way.
+void Viewer::stopUi() {
     vkDeviceWaitIdle(setup_.context->device());
-    ImGui_ImplVulkan_Shutdown();
-    ImGui_ImplGlfw_Shutdown();
-    ImGui::DestroyContext();
-    vkDestroyDescriptorPool(setup_.context->device(), uiDescriptors_, nullptr);
+    if (vulkanBackendStarted_) ImGui_ImplVulkan_Shutdown();
+    if (glfwBackendStarted_) ImGui_ImplGlfw_Shutdown();
+    if (ImGui::GetCurrentContext()) ImGui::DestroyContext();
+    if (uiDescriptors_) vkDestroyDescriptorPool(setup_.context->device(), uiDescriptors_, nullptr);
+    vulkanBackendStarted_ = glfwBackendStarted_ = false;
+    uiDescriptors_ = VK_NULL_HANDLE;
     glfwSetWindowUserPointer(window_, nullptr);
     glfwSetMouseButtonCallback(window_, nullptr);
     glfwSetCursorPosCallback(window_, nullptr);
@@ -519,9 +535,7 @@ void Viewer::rebuild() {
     setup_.build(*next);
     next->compile();
     graph_ = std::move(next);
-    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-    ++rebuilds_;
-    longestRebuildMs_ = std::max(longestRebuildMs_, ms);
+    buildMs_.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
 }
 
 void Viewer::reloadNodes() {
@@ -764,7 +778,6 @@ void Viewer::onDrop(const fs::path& path) {
             const Scene model = loadModel(path.string());
             loop_.finish();
             setup_.setModel(model, path.filename().string());
-            homeCamera_ = setup_.inputs.camera;
             rebuild();
         } else if (extension == ".json") {
             loadGraph(path);
@@ -895,13 +908,17 @@ void Viewer::buildUi() {
 std::string Viewer::summary() {
     std::vector<double> gpu;
     for (const FrameTiming& frame : loop_.profiler().capture().frames) gpu.push_back(frame.frameGpuMs);
-    char line[256];
-    std::snprintf(line, sizeof line,
-                  "%llu frames at %ux%u, UI %s: frame %.1f ms median (wall), GPU %.1f ms median; %llu graph builds, "
-                  "longest %.0f ms",
-                  static_cast<unsigned long long>(presented_), setup_.width, setup_.height, options_.showUi ? "on" : "off",
-                  allFrameMs_.empty() ? 0.0 : summarize(allFrameMs_).median, gpu.empty() ? 0.0 : summarize(gpu).median,
-                  static_cast<unsigned long long>(rebuilds_), longestRebuildMs_);
+    char line[320];
+    int length =
+        std::snprintf(line, sizeof line, "%llu frames at %ux%u, UI %s: frame %.1f ms median (wall), GPU %.1f ms median",
+                      static_cast<unsigned long long>(presented_), setup_.width, setup_.height, options_.showUi ? "on" : "off",
+                      allFrameMs_.empty() ? 0.0 : summarize(allFrameMs_).median, gpu.empty() ? 0.0 : summarize(gpu).median);
+    // The first build also makes the nodes' pipelines; later ones reuse them.
+    if (!buildMs_.empty())
+        length += std::snprintf(line + length, sizeof line - length, "; graph built in %.0f ms", buildMs_.front());
+    if (buildMs_.size() > 1)
+        std::snprintf(line + length, sizeof line - length, ", rebuilt %zu times in %.0f ms median", buildMs_.size() - 1,
+                      summarize(std::span<const double>(buildMs_).subspan(1)).median);
     return line;
 }
 

@@ -57,6 +57,8 @@ public:
 
 private:
     struct Capture;
+    void startUi();
+    void stopUi();
     void replayScript();
     void applyScriptEvent(const ScriptEvent& event);
     bool drawFrame();
@@ -92,6 +94,7 @@ private:
     Swapchain swapchain_;
     std::unique_ptr<RenderGraph> graph_;
     VkDescriptorPool uiDescriptors_ = VK_NULL_HANDLE;
+    bool glfwBackendStarted_ = false, vulkanBackendStarted_ = false;
     std::unique_ptr<Capture> capture_;
 
     std::vector<std::string> baseOutputs_;
@@ -99,7 +102,6 @@ private:
     ViewMode mode_ = ViewMode::Final;
     std::string slot_;  // ViewMode::Slot
     float divider_ = 0.5f;
-    Camera homeCamera_;
 
     bool showHelp_ = false;
     bool quit_ = false;
@@ -123,8 +125,7 @@ private:
     std::chrono::steady_clock::time_point lastPresent_{};
     std::vector<float> frameMs_;      // wall time between presents, the last few seconds
     std::vector<double> allFrameMs_;  // the whole run, for the summary
-    uint64_t rebuilds_ = 0;           // graph builds (declare + compile) and the longest one
-    double longestRebuildMs_ = 0;
+    std::vector<double> buildMs_;     // each graph build (declare + compile), in order
 };
 
 }  // namespace lw::view

@@ -15,7 +15,12 @@ foreach(test_source ${TEST_SOURCES})
   add_executable(${test_name} ${test_source})
   # lightwarp::passes links every member of the passes archive: every node registers.
   target_link_libraries(${test_name} PRIVATE lightwarp::passes lightwarp_test_support GTest::gtest_main lightwarp_warnings)
-  gtest_discover_tests(${test_name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  set(test_properties TIMEOUT 600)
+  if(test_name STREQUAL "test_view")
+    # xvfb-run -a picks a free display number racily: one viewer test at a time.
+    list(APPEND test_properties RESOURCE_LOCK xvfb)
+  endif()
+  gtest_discover_tests(${test_name} DISCOVERY_TIMEOUT 60 PROPERTIES ${test_properties})
 endforeach()
 # The program tests run the real binary.
 target_compile_definitions(test_cli PRIVATE LIGHTWARP_CLI="$<TARGET_FILE:lightwarp>")
@@ -25,6 +30,8 @@ target_compile_definitions(test_embedding PRIVATE LIGHTWARP_CLI="$<TARGET_FILE:l
   LIGHTWARP_BINARY_DIR="${PROJECT_BINARY_DIR}" LIGHTWARP_CMAKE_COMMAND="${CMAKE_COMMAND}"
   LIGHTWARP_CMAKE_GENERATOR="${CMAKE_GENERATOR}" LIGHTWARP_INSTALL_LIBDIR="${CMAKE_INSTALL_LIBDIR}")
 add_dependencies(test_embedding lightwarp lightwarp_passes_library)
+target_compile_definitions(test_view PRIVATE LIGHTWARP_CLI="$<TARGET_FILE:lightwarp>")
+add_dependencies(test_view lightwarp)
 
 if(LIGHTWARP_BUILD_BENCHMARKS)
   file(GLOB BENCHMARK_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/benchmarks/bench_*.cpp)

@@ -74,8 +74,9 @@ int deviceTypeRank(VkPhysicalDeviceType type) {
 }
 
 // The queue family the engine records on: graphics and compute together (the G-buffer
-// rasterizes, everything else is compute), with timestamps when the device has them.
-std::optional<uint32_t> findQueueFamily(VkPhysicalDevice device) {
+// rasterizes, everything else is compute), presenting to `surface` when there is one, with
+// timestamps when the device has them.
+std::optional<uint32_t> findQueueFamily(VkPhysicalDevice device, VkSurfaceKHR surface = VK_NULL_HANDLE) {
     uint32_t count = 0;
     vkGetPhysicalDeviceQueueFamilyProperties(device, &count, nullptr);
     std::vector<VkQueueFamilyProperties> families(count);
@@ -84,6 +85,9 @@ std::optional<uint32_t> findQueueFamily(VkPhysicalDevice device) {
     for (uint32_t i = 0; i < count; ++i) {
         const VkQueueFlags needed = VK_QUEUE_GRAPHICS_BIT | VK_QUEUE_COMPUTE_BIT;
         if ((families[i].queueFlags & needed) != needed) continue;
+        VkBool32 presents = VK_TRUE;
+        if (surface && vkGetPhysicalDeviceSurfaceSupportKHR(device, i, surface, &presents) != VK_SUCCESS) presents = VK_FALSE;
+        if (!presents) continue;
         if (families[i].timestampValidBits > 0) return i;
         if (!withoutTimestamps) withoutTimestamps = i;
     }
@@ -172,11 +176,13 @@ bool hasGraphicsAndCompute(VkPhysicalDevice device, uint32_t family) {
 }
 
 // Empty when the device has everything the engine needs, else what it lacks.
-std::string missingRequirement(VkPhysicalDevice device) {
+std::string missingRequirement(VkPhysicalDevice device, VkSurfaceKHR surface = VK_NULL_HANDLE) {
     VkPhysicalDeviceProperties properties;
     vkGetPhysicalDeviceProperties(device, &properties);
     if (properties.apiVersion < VK_API_VERSION_1_3) return "Vulkan 1.3 (device has " + versionString(properties.apiVersion) + ")";
     if (!findQueueFamily(device)) return "a queue with graphics and compute";
+    if (surface && !hasDeviceExtension(device, VK_KHR_SWAPCHAIN_EXTENSION_NAME)) return VK_KHR_SWAPCHAIN_EXTENSION_NAME;
+    if (surface && !findQueueFamily(device, surface)) return "a graphics and compute queue that presents to the window";
     DeviceFeatureChain features;
     vkGetPhysicalDeviceFeatures2(device, &features.core);
     return missingFeature({bool(features.v13.synchronization2), bool(features.v13.dynamicRendering),
@@ -225,7 +231,7 @@ std::vector<VkPhysicalDevice> physicalDevicesOf(VkInstance instance) {
     return devices;
 }
 
-PhysicalDeviceSummary summarize(VkPhysicalDevice device, uint32_t index) {
+PhysicalDeviceSummary summarize(VkPhysicalDevice device, uint32_t index, VkSurfaceKHR surface = VK_NULL_HANDLE) {
     VkPhysicalDeviceProperties properties;
     vkGetPhysicalDeviceProperties(device, &properties);
     PhysicalDeviceSummary summary;
@@ -234,7 +240,7 @@ PhysicalDeviceSummary summarize(VkPhysicalDevice device, uint32_t index) {
     summary.type = deviceTypeName(properties.deviceType);
     summary.driver = driverNameOf(device);
     summary.apiVersion = properties.apiVersion;
-    summary.missingRequirement = missingRequirement(device);
+    summary.missingRequirement = missingRequirement(device, surface);
     summary.meetsRequirements = summary.missingRequirement.empty();
     return summary;
 }
@@ -269,6 +275,10 @@ Context::Context(const ContextOptions& options)
     : printValidation_(options.printValidationMessages), validationListener_(options.onValidationMessage) {
     try {
         createInstance(options);
+        if (options.createSurface) {
+            surface_ = options.createSurface(instance_);
+            if (!surface_) throw Error("the window's Vulkan surface could not be created");
+        }
         std::string requested = options.deviceName;
         if (requested.empty()) {
             if (const char* fromEnvironment = std::getenv("LIGHTWARP_DEVICE")) requested = fromEnvironment;
@@ -320,6 +330,8 @@ void Context::destroy() {
     if (!owned_) return;
     if (device_) vkDestroyDevice(device_, nullptr);
     device_ = VK_NULL_HANDLE;
+    if (surface_) vkDestroySurfaceKHR(instance_, surface_, nullptr);
+    surface_ = VK_NULL_HANDLE;
     if (messenger_) {
         auto destroyMessenger = reinterpret_cast<PFN_vkDestroyDebugUtilsMessengerEXT>(
             vkGetInstanceProcAddr(instance_, "vkDestroyDebugUtilsMessengerEXT"));
@@ -340,6 +352,10 @@ void Context::createInstance(const ContextOptions& options) {
     std::vector<const char*> layers;
     const bool debugUtils = hasInstanceExtension(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
     if (debugUtils) extensions.push_back(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
+    for (const std::string& name : options.instanceExtensions) {
+        if (!hasInstanceExtension(name.c_str())) throw Error("the Vulkan driver lacks instance extension " + name);
+        extensions.push_back(name.c_str());
+    }
     VkInstanceCreateInfo info{VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO};
     if (hasInstanceExtension(VK_KHR_PORTABILITY_ENUMERATION_EXTENSION_NAME)) {
         extensions.push_back(VK_KHR_PORTABILITY_ENUMERATION_EXTENSION_NAME);
@@ -394,7 +410,7 @@ void Context::pickPhysicalDevice(const std::string& requested) {
     if (!requested.empty()) {
         const std::string wanted = lowercase(requested);
         for (uint32_t i = 0; i < devices.size(); ++i) {
-            PhysicalDeviceSummary summary = summarize(devices[i], i);
+            PhysicalDeviceSummary summary = summarize(devices[i], i, surface_);
             if (wanted != std::to_string(i) && lowercase(summary.name).find(wanted) == std::string::npos) continue;
             if (!summary.meetsRequirements) throw Error("device '" + summary.name + "' lacks " + summary.missingRequirement);
             physicalDevice_ = devices[i];
@@ -406,7 +422,7 @@ void Context::pickPhysicalDevice(const std::string& requested) {
     int bestRank = -1;
     std::string reasons;
     for (uint32_t i = 0; i < devices.size(); ++i) {
-        PhysicalDeviceSummary summary = summarize(devices[i], i);
+        PhysicalDeviceSummary summary = summarize(devices[i], i, surface_);
         if (!summary.meetsRequirements) {
             reasons += (reasons.empty() ? "" : "; ") + summary.name + " lacks " + summary.missingRequirement;
             continue;
@@ -422,7 +438,7 @@ void Context::pickPhysicalDevice(const std::string& requested) {
 }
 
 void Context::createDevice() {
-    queueFamily_ = *findQueueFamily(physicalDevice_);
+    queueFamily_ = *findQueueFamily(physicalDevice_, surface_);
     const float priority = 1.0f;
     VkDeviceQueueCreateInfo queueInfo{VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO};
     queueInfo.queueFamilyIndex = queueFamily_;
@@ -438,14 +454,16 @@ void Context::createDevice() {
 
     // The budget query only: the engine works without it.
     memoryBudget_ = hasDeviceExtension(physicalDevice_, VK_EXT_MEMORY_BUDGET_EXTENSION_NAME);
-    const char* budgetExtension = VK_EXT_MEMORY_BUDGET_EXTENSION_NAME;
 
     VkDeviceCreateInfo info{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO};
     info.pNext = &features.core;
     info.queueCreateInfoCount = 1;
     info.pQueueCreateInfos = &queueInfo;
-    info.enabledExtensionCount = memoryBudget_ ? 1 : 0;
-    info.ppEnabledExtensionNames = &budgetExtension;
+    std::vector<const char*> extensions;
+    if (memoryBudget_) extensions.push_back(VK_EXT_MEMORY_BUDGET_EXTENSION_NAME);
+    if (surface_) extensions.push_back(VK_KHR_SWAPCHAIN_EXTENSION_NAME);
+    info.enabledExtensionCount = uint32_t(extensions.size());
+    info.ppEnabledExtensionNames = extensions.data();
     check(vkCreateDevice(physicalDevice_, &info, nullptr, &device_), "vkCreateDevice");
     vkGetDeviceQueue(device_, queueFamily_, 0, &queue_);
     loadDebugFunctions();

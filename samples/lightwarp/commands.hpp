@@ -14,5 +14,6 @@ int runRender(const Arguments& args);
 int runProfile(const Arguments& args);
 int runGallery(const Arguments& args);
 int runSoak(const Arguments& args);
+int runView(const Arguments& args);  // samples/view/
 
 }  // namespace lw::cli

@@ -19,6 +19,7 @@ constexpr const char* kUsage =
     "  graph     print node types, a graph file, or its compiled render graph (--dot)\n"
     "  gallery   every model of a folder under four looks: labelled compare pictures + index.html\n"
     "  soak      a long run: resident and device memory and the image after K and after N frames\n"
+    "  view      interactive viewer: a window with the graph's image, its parameters and GPU timings\n"
     "run `lightwarp <command> --help` for its options\n";
 
 }  // namespace
@@ -28,6 +29,7 @@ int main(int argc, char** argv) {
     const std::map<std::string, Command> commands = {
         {"info", lw::cli::runInfo},       {"graph", lw::cli::runGraph},     {"render", lw::cli::runRender},
         {"profile", lw::cli::runProfile}, {"gallery", lw::cli::runGallery}, {"soak", lw::cli::runSoak},
+        {"view", lw::cli::runView},
     };
     if (argc < 2 || std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h") {
         std::fputs(kUsage, argc < 2 ? stderr : stdout);

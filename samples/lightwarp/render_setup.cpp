@@ -36,7 +36,7 @@ void followAnalysisScale(NodeGraph& nodes, const std::vector<std::string>& assig
     }
 }
 
-RenderSetup RenderSetup::fromOptions(const OptionReader& options, bool validation) {
+RenderSetup RenderSetup::fromOptions(const OptionReader& options, bool validation, const ContextOptions& base) {
     RenderSetup setup;
     setup.width = options.positiveInt("--width", 800);
     setup.height = options.positiveInt("--height", 600);
@@ -53,7 +53,10 @@ RenderSetup RenderSetup::fromOptions(const OptionReader& options, bool validatio
     const std::string modelName = options.value("--model", "default");
     const Scene scene = loadModel(modelName);
 
-    setup.context = std::make_unique<Context>(gatedContextOptions(options.value("--device", ""), validation));
+    ContextOptions contextOptions = gatedContextOptions(options.value("--device", ""), validation);
+    contextOptions.instanceExtensions = base.instanceExtensions;
+    contextOptions.createSurface = base.createSurface;
+    setup.context = std::make_unique<Context>(contextOptions);
     const uint32_t largestSide = setup.context->properties().limits.maxImageDimension2D;
     if (setup.width > largestSide || setup.height > largestSide)
         throw Error("--width/--height " + std::to_string(setup.width) + "x" + std::to_string(setup.height) +

@@ -307,6 +307,7 @@ protected:
         graph = std::make_unique<RenderGraph>(context());
         graph->setOutputExtent({width, height});
         nodes.build(*graph, context(), compiler(), inputs);
+        graph->compile();
     }
 
     GBufferImages render() {

@@ -238,6 +238,7 @@ protected:
         });
         node->setup(setup);
         graph.markOutput("lit.color");
+        graph.compile();
         std::vector<std::vector<glm::vec4>> images;
         for (uint32_t k = 0; k < frames; ++k) {
             if (k > 0 && between) between(k, inputs, *node);

@@ -379,6 +379,7 @@ TEST_F(ShapeAnalysisTest, PyramidMatchesDiffusionOnTheSharedModels) {
         RenderGraph graph(context());
         graph.setOutputExtent({width, height});
         nodes.build(graph, context(), compiler(), inputs);
+        graph.compile();
         graph.executeAndWait();
         const auto read = [&](const char* slot) {
             return readImageRGBA32F(context(), graph.image(slot), graph.finalLayout(slot));
@@ -433,6 +434,7 @@ TEST_F(ShapeAnalysisTest, EveryPyramidPassShowsItsWorkInTheProfile) {
     RenderGraph graph(context());
     graph.setOutputExtent({320, 240});
     nodes.build(graph, context(), compiler(), inputs);
+    graph.compile();
     GpuProfiler profiler(context(), 1);
     for (int frame = 0; frame < 5; ++frame) graph.executeAndWait(&profiler);
     const ProfileCapture& capture = profiler.capture();
@@ -452,7 +454,7 @@ TEST_F(ShapeAnalysisTest, EveryPyramidPassShowsItsWorkInTheProfile) {
 
 std::vector<std::string> passNames(const RenderGraph& graph) {
     std::vector<std::string> names;
-    for (const CompiledPassInfo& pass : graph.orderedPasses()) names.push_back(pass.name);
+    for (const CompiledPass& pass : graph.orderedPasses()) names.push_back(pass.name);
     return names;
 }
 

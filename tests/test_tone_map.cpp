@@ -195,6 +195,7 @@ TEST_F(ToneMapTest, AnInputOfAnotherSizeIsAnErrorNamingTheNodeAndTheInput) {
     RenderGraph graph(context());
     build(graph, input);
     graph.setOutputExtent({width + 1, height});
+    graph.compile();
     try {
         graph.executeAndWait();
         ADD_FAILURE() << "a " << width << "x" << height << " input was tone mapped at " << width + 1 << "x" << height;

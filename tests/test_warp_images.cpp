@@ -84,6 +84,7 @@ TEST_F(WarpImages, DefaultWarpEnhancesEveryScannedModelWithoutChangingItsBrightn
             RenderGraph graph(context());
             graph.setOutputExtent({width, height});
             nodes.build(graph, context(), compiler(), inputs);
+            graph.compile();
             for (int frame = 0; frame < (delta ? 1 : 4); ++frame) graph.executeAndWait();
             auto read = [&](const char* slot) { return readImageRGBA32F(context(), graph.image(slot), graph.finalLayout(slot)); };
             const ImageRGBA32F warped = read("lighting.color"), unwarped = read("unwarped.color");

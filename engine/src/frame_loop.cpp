@@ -48,24 +48,28 @@ void FrameLoop::renderFrame(RenderGraph& graph) {
     const uint32_t index = static_cast<uint32_t>(frameCounter_ % slots_.size());
     waitAndCollect(index);
     Slot& slot = slots_[index];
-    if (graph.needsCompile()) {
-        // Transient memory may be reused by the new plan: nothing may still be running.
-        finish();
-        graph.compile();
-    }
+    // The previous plan's objects stay alive until the frames in flight that use them
+    // complete (the graph's timeline), so compiling needs no wait.
+    if (graph.needsCompile()) graph.compile();
     const auto start = std::chrono::steady_clock::now();
     slot.arena->reset();
     check(vkResetCommandPool(context_.device(), slot.pool, 0), "vkResetCommandPool");
     VkCommandBufferBeginInfo begin{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
     begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
     check(vkBeginCommandBuffer(slot.cmd, &begin), "vkBeginCommandBuffer");
-    graph.record(slot.cmd, *slot.arena, &profiler_, index);
+    const FrameSignal done = graph.record(slot.cmd, *slot.arena, &profiler_, index);
     check(vkEndCommandBuffer(slot.cmd), "vkEndCommandBuffer");
     VkCommandBufferSubmitInfo cmdInfo{VK_STRUCTURE_TYPE_COMMAND_BUFFER_SUBMIT_INFO};
     cmdInfo.commandBuffer = slot.cmd;
     VkSubmitInfo2 submit{VK_STRUCTURE_TYPE_SUBMIT_INFO_2};
     submit.commandBufferInfoCount = 1;
     submit.pCommandBufferInfos = &cmdInfo;
+    VkSemaphoreSubmitInfo signal{VK_STRUCTURE_TYPE_SEMAPHORE_SUBMIT_INFO};
+    signal.semaphore = done.semaphore;
+    signal.value = done.value;
+    signal.stageMask = VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT;
+    submit.signalSemaphoreInfoCount = 1;
+    submit.pSignalSemaphoreInfos = &signal;
     check(vkQueueSubmit2(context_.queue(), 1, &submit, slot.fence), "vkQueueSubmit2");
     slot.inFlight = true;
     lastCpuRecordMs_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();

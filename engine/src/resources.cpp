@@ -64,16 +64,21 @@ VkMemoryPropertyFlags requiredProperties(MemoryLocation location) {
 
 }  // namespace
 
-Buffer Buffer::unbound(const Context& context, const BufferDesc& desc, const std::string& name) {
+VkBufferCreateInfo Buffer::createInfo(const BufferDesc& desc, const std::string& name) {
     if (desc.size == 0) throw Error("buffer '" + name + "' has size 0");
-    Buffer buffer;
-    buffer.device_ = context.device();
-    buffer.desc_ = desc;
-    buffer.name_ = name;
     VkBufferCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
     info.size = desc.size;
     info.usage = desc.usage;
     info.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
+    return info;
+}
+
+Buffer Buffer::unbound(const Context& context, const BufferDesc& desc, const std::string& name) {
+    const VkBufferCreateInfo info = createInfo(desc, name);
+    Buffer buffer;
+    buffer.device_ = context.device();
+    buffer.desc_ = desc;
+    buffer.name_ = name;
     check(vkCreateBuffer(buffer.device_, &info, nullptr, &buffer.buffer_), "creating buffer '" + name + "'");
     context.setName(buffer.buffer_, VK_OBJECT_TYPE_BUFFER, name);
     return buffer;
@@ -165,17 +170,13 @@ uint32_t fullMipCount(uint32_t width, uint32_t height) {
     return levels;
 }
 
-Image Image::unbound(const Context& context, const ImageDesc& desc, const std::string& name) {
+VkImageCreateInfo Image::createInfo(const Context& context, const ImageDesc& desc, const std::string& name) {
     if (desc.width == 0 || desc.height == 0) throw Error("image '" + name + "' has an empty extent");
     const uint32_t maxExtent = context.properties().limits.maxImageDimension2D;
     if (desc.width > maxExtent || desc.height > maxExtent)
         throw Error("image '" + name + "' is " + std::to_string(desc.width) + "x" + std::to_string(desc.height) +
                     ", over the device limit " + std::to_string(maxExtent));
     formatTexelSize(desc.format);  // rejects formats the engine does not handle
-    Image image;
-    image.context_ = &context;
-    image.desc_ = desc;
-    image.name_ = name;
     VkImageCreateInfo info{VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO};
     info.imageType = VK_IMAGE_TYPE_2D;
     info.format = desc.format;
@@ -192,6 +193,15 @@ Image Image::unbound(const Context& context, const ImageDesc& desc, const std::s
                                                  0, &formatProperties) != VK_SUCCESS)
         throw Error("image '" + name + "': format " + formatName(desc.format) +
                     " does not support the requested usage on this device");
+    return info;
+}
+
+Image Image::unbound(const Context& context, const ImageDesc& desc, const std::string& name) {
+    const VkImageCreateInfo info = createInfo(context, desc, name);
+    Image image;
+    image.context_ = &context;
+    image.desc_ = desc;
+    image.name_ = name;
     check(vkCreateImage(context.device(), &info, nullptr, &image.image_), "creating image '" + name + "'");
     context.setName(image.image_, VK_OBJECT_TYPE_IMAGE, name);
     return image;

@@ -138,7 +138,7 @@ SweepPlan planFor(const std::string& sweep, uint32_t maxDiffusionPasses) {
 struct Measurement {
     SweepPoint point;
     ProfileCapture capture;
-    std::vector<CompiledPassInfo> passes;
+    std::vector<CompiledPass> passes;
 };
 
 class Profiler {
@@ -375,7 +375,7 @@ int runProfile(const Arguments& args) {
     {
         const Measurement defaults = profiler.measure(setup.nodes, DefaultSlots::finalColor);
         uint32_t fullResolution = 0;
-        for (const CompiledPassInfo& pass : defaults.passes)
+        for (const CompiledPass& pass : defaults.passes)
             fullResolution += pass.largestWrittenPixels == uint64_t(baseWidth) * baseHeight ? 1 : 0;
         const double bound = 4.0 * fullResolution * report.copyFloorMs;
         report.targets.push_back(

@@ -1,80 +1,27 @@
 #pragma once
 // The render graph: passes declare the resources they read and write by name; compile()
-// validates the declarations, culls what no output needs, orders the passes by their
-// dependencies, gives each transient resource memory (aliasing those whose lifetimes do
-// not overlap) and derives every barrier and layout transition; execute() records a frame.
-//
-// Stages of compile(), in order (each a function in render_graph.cpp):
-//   resolveResources -> buildDependencies -> cullPasses -> orderPasses
-//   -> computeLifetimes -> allocateMemory -> planBarriers
-//
-// Resources are single-assignment: one pass writes a name. A pass that updates a resource
-// in place declares `modify(input, output)`: the output is a new name for the same memory,
-// which keeps the dependency graph explicit (a diffusion chain s0 -> s1 -> s2 ...).
+// hands the declarations to the pure compiler (render_graph_compiler.hpp: validation,
+// order, culling, lifetimes, aliasing, barriers), then creates and places the transients it
+// planned; record() records a frame. Objects a recompile or clear() replaces are destroyed
+// only once the frames that used them are complete (see record()).
 #include <chrono>
 #include <cstdint>
 #include <functional>
 #include <memory>
 #include <optional>
 #include <string>
-#include <unordered_map>
 #include <vector>
 
 #include <vulkan/vulkan.h>
 
 #include "lightwarp/pipeline.hpp"
+#include "lightwarp/render_graph_compiler.hpp"
 #include "lightwarp/resources.hpp"
 
 namespace lw {
 
 class Context;
 class GpuProfiler;
-
-// How a pass uses a resource. Each use implies its access flags, image layout and the
-// usage flags the resource needs.
-enum class ResourceUse {
-    SampledRead,       // texture() in a shader
-    StorageRead,       // imageLoad / readonly buffer
-    StorageWrite,      // imageStore / writeonly buffer (previous content not kept)
-    StorageReadWrite,  // read-modify-write (only through modify())
-    ColorAttachment,   // raster color output
-    DepthAttachment,   // raster depth output (tested and written)
-    TransferRead,      // copy source
-    TransferWrite,     // copy destination
-    UniformRead,       // uniform buffer
-    VertexRead,        // vertex or index buffer
-};
-const char* resourceUseName(ResourceUse use);
-bool isWriteUse(ResourceUse use);
-
-enum class PassQueue { Compute, Graphics, Transfer };
-
-struct ImageSize {
-    // Relative sizes are a fraction of the graph's output extent (1.0 = full resolution).
-    enum class Mode { RelativeToOutput, Absolute } mode = Mode::RelativeToOutput;
-    float scaleX = 1.0f, scaleY = 1.0f;
-    uint32_t width = 0, height = 0;
-    static ImageSize relative(float scale) { return {Mode::RelativeToOutput, scale, scale, 0, 0}; }
-    static ImageSize absolute(uint32_t w, uint32_t h) { return {Mode::Absolute, 1, 1, w, h}; }
-};
-
-struct TransientImageDesc {
-    ImageSize size;
-    VkFormat format = VK_FORMAT_R16G16B16A16_SFLOAT;
-    uint32_t mipLevels = 1;
-};
-
-struct Extent {
-    uint32_t width = 0, height = 0;
-    bool operator==(const Extent&) const = default;
-};
-
-// Where a resource imported from outside the graph is, and where it must be left.
-struct ExternalState {
-    VkPipelineStageFlags2 stage = VK_PIPELINE_STAGE_2_NONE;
-    VkAccessFlags2 access = VK_ACCESS_2_NONE;
-    VkImageLayout layout = VK_IMAGE_LAYOUT_UNDEFINED;
-};
 
 class RenderGraph;
 class PassContext;
@@ -135,45 +82,27 @@ private:
     uint32_t frame_;
 };
 
-// One planned barrier of a compiled graph, for inspection, tests and the DOT export.
-struct PlannedBarrier {
-    std::string resource;
-    VkPipelineStageFlags2 srcStage, dstStage;
-    VkAccessFlags2 srcAccess, dstAccess;
-    VkImageLayout oldLayout, newLayout;  // UNDEFINED/UNDEFINED for buffers
-};
-
-struct CompiledPassInfo {
-    std::string name;
-    std::vector<PlannedBarrier> barriersBefore;
-    // Pixels of the largest image the pass writes (0 if it writes only buffers): tells
-    // full-resolution passes, the unit of cost on a bandwidth-bound device.
-    uint64_t largestWrittenPixels = 0;
-};
-
-struct GraphStatistics {
-    uint32_t declaredPasses = 0, culledPasses = 0, barriers = 0;
-    uint32_t transientResources = 0, memoryBlocks = 0;
-    VkDeviceSize transientBytes = 0;  // sum of the transients' sizes
-    VkDeviceSize allocatedBytes = 0;  // what the aliased blocks actually take
-    double compileCpuMs = 0;
-    // compile() calls over the graph's lifetime (kept across compiles): tests use it to
-    // prove that a change did or did not recompile.
-    uint64_t compileCount = 0;
+// What a submitter signals on the graph's timeline semaphore when the recorded frame
+// completes: objects retired by a recompile or clear() are destroyed once it reaches them.
+struct FrameSignal {
+    VkSemaphore semaphore = VK_NULL_HANDLE;
+    uint64_t value = 0;
 };
 
 class RenderGraph {
 public:
-    explicit RenderGraph(const Context& context, uint32_t framesInFlight = 2);
+    explicit RenderGraph(const Context& context);
+    // Waits for the device, then destroys what the graph owns.
     ~RenderGraph();
     RenderGraph(const RenderGraph&) = delete;
     RenderGraph& operator=(const RenderGraph&) = delete;
 
     // --- declaration -------------------------------------------------------------------
-    // Drops every pass and resource declaration (compiled state stays until compile()).
+    // Drops every pass and resource declaration; the pass callbacks (and what they own)
+    // are kept until the frames recorded with them complete.
     void clear();
     void setOutputExtent(Extent extent);
-    Extent outputExtent() const { return outputExtent_; }
+    Extent outputExtent() const { return declaration_.outputExtent; }
 
     // `setup` declares the pass's resources now; `execute` records it every frame.
     void addPass(const std::string& name, PassQueue queue, const std::function<void(PassBuilder&)>& setup, PassExecute execute);
@@ -184,18 +113,23 @@ public:
     void markOutput(const std::string& name);
 
     // --- compile and execute -----------------------------------------------------------
+    // Compiles the declarations and creates the transients. Safe with frames in flight: the
+    // previous transients are retired, not destroyed.
     void compile();
-    bool compiled() const { return compiled_; }
+    bool compiled() const { return compiled_ != nullptr && !changed_; }
     // Declarations changed since compile() (a new pass, a new output extent).
-    bool needsCompile() const { return !compiled_; }
+    bool needsCompile() const { return !compiled(); }
+    // What compile() planned; throws before the first compile().
+    const CompiledGraph& plan() const;
 
-    // Records every live pass into `cmd`; timestamps go to `profiler` when given.
-    void record(VkCommandBuffer cmd, DescriptorArena& arena, GpuProfiler* profiler, uint32_t frame);
+    // Records every live pass into `cmd`; timestamps go to `profiler` when given. Throws
+    // lw::Error unless compiled. The submission must signal the returned value.
+    FrameSignal record(VkCommandBuffer cmd, DescriptorArena& arena, GpuProfiler* profiler, uint32_t frame);
     // Convenience for tools and tests: records and submits one frame and waits for it.
     void executeAndWait(GpuProfiler* profiler = nullptr);
 
     // --- inspection --------------------------------------------------------------------
-    const std::vector<CompiledPassInfo>& orderedPasses() const { return compiledPasses_; }
+    const std::vector<CompiledPass>& orderedPasses() const { return plan().passes; }
     std::vector<std::string> culledPasses() const;
     const GraphStatistics& statistics() const { return statistics_; }
     const Image& image(const std::string& name) const;
@@ -205,6 +139,8 @@ public:
     // Two resources share memory (aliasing) after compile().
     bool sharesMemory(const std::string& a, const std::string& b) const;
     std::string toDot() const;
+    // Objects retired by recompiles and clear() whose frames are not known complete yet.
+    size_t retiredCount() const { return retired_.size(); }
 
     // Test hook: drop one planned barrier so validation can prove it was needed.
     void removePlannedBarrierForTesting(const std::string& pass, const std::string& resource);
@@ -212,46 +148,46 @@ public:
 private:
     friend class PassBuilder;
     friend class PassContext;
-    struct Use;
-    struct PassRecord;
-    struct ResourceRecord;
-    struct PhysicalResource;
-    struct MemoryBlock;
-    struct BarrierSink {
-        void* batch;
+    // The device objects of one compile: per physical resource, its image or buffer.
+    struct Allocation {
+        std::vector<DeviceMemory> blocks;
+        std::vector<Image> images;  // per physical resource (empty for buffers and imports)
+        std::vector<Buffer> buffers;
+        std::vector<const Image*> image;
+        std::vector<const Buffer*> buffer;
     };
-    void appendBarrier(BarrierSink& sink, const PlannedBarrier& planned, uint32_t physicalIndex) const;
-    std::vector<std::string> passNames() const;
-
-    // compile() stages
-    void resolveResources();
-    void buildDependencies();
-    void cullPasses();
-    void orderPasses();
-    void computeLifetimes();
-    void allocateMemory();
-    void planBarriers();
-
-    uint32_t resourceIndex(const std::string& name) const;
-    void declareUse(uint32_t pass, const std::string& name, ResourceUse use, VkPipelineStageFlags2 stages, bool creates);
-    Extent resolvedSize(const ImageSize& size) const;
+    // What must outlive the frames recorded with it.
+    struct Retired {
+        uint64_t lastFrame = 0;  // timeline value of the last frame that may use it
+        std::unique_ptr<CompiledGraph> plan;
+        std::unique_ptr<Allocation> allocation;
+        std::vector<PassExecute> executes;
+    };
+    void declareUse(uint32_t pass, UseDeclaration use);
+    void declarationChanged() { changed_ = true; }
+    std::unique_ptr<Allocation> allocate(const CompiledGraph& plan) const;
+    void releaseCompletedFrames();
+    void retire(Retired retired);
+    const PhysicalResource& physicalOf(const std::string& name) const;
 
     const Context& context_;
-    uint32_t framesInFlight_;
-    Extent outputExtent_{1, 1};
-    bool compiled_ = false;
-
-    std::vector<std::unique_ptr<PassRecord>> passes_;
-    std::vector<std::unique_ptr<ResourceRecord>> resources_;
-    std::unordered_map<std::string, uint32_t> resourceByName_;
-    std::vector<std::unique_ptr<PhysicalResource>> physical_;
-    std::vector<std::unique_ptr<MemoryBlock>> memoryBlocks_;
-    std::vector<uint32_t> order_;  // live passes, in execution order
-    std::vector<CompiledPassInfo> compiledPasses_;
-    std::vector<PlannedBarrier> finalBarriers_;
-    std::vector<uint32_t> finalPhysical_;
-    std::vector<std::string> outputs_;
+    GraphDeclaration declaration_;
+    std::vector<PassExecute> executes_;  // per declared pass
+    struct Imported {
+        const Image* image = nullptr;
+        const Buffer* buffer = nullptr;
+    };
+    std::vector<Imported> imported_;  // per declared import
+    bool changed_ = true;
+    // The last compile; its callbacks are executes_ while !changed_.
+    std::unique_ptr<CompiledGraph> compiled_;
+    std::unique_ptr<Allocation> allocation_;
     GraphStatistics statistics_;
+    uint64_t compileCount_ = 0;
+
+    VkSemaphore timeline_ = VK_NULL_HANDLE;
+    uint64_t lastRecordedFrame_ = 0;
+    std::vector<Retired> retired_;
     std::unique_ptr<DescriptorArena> oneShotArena_;
 };
 

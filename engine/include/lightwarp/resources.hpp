@@ -57,6 +57,8 @@ public:
     Buffer(const Context& context, const BufferDesc& desc, const std::string& name);
     // Creates the buffer unbound; bind() places it in memory owned elsewhere.
     static Buffer unbound(const Context& context, const BufferDesc& desc, const std::string& name);
+    // What unbound() creates; throws lw::Error naming the buffer when it cannot be made.
+    static VkBufferCreateInfo createInfo(const BufferDesc& desc, const std::string& name);
     ~Buffer();
     Buffer(Buffer&& other) noexcept;
     Buffer& operator=(Buffer&& other) noexcept;
@@ -99,6 +101,8 @@ public:
     Image() = default;
     Image(const Context& context, const ImageDesc& desc, const std::string& name);
     static Image unbound(const Context& context, const ImageDesc& desc, const std::string& name);
+    // What unbound() creates; throws lw::Error naming the image when the device cannot make it.
+    static VkImageCreateInfo createInfo(const Context& context, const ImageDesc& desc, const std::string& name);
     ~Image();
     Image(Image&& other) noexcept;
     Image& operator=(Image&& other) noexcept;

@@ -49,12 +49,6 @@ std::vector<std::byte> environmentTableBytes(const EnvironmentDistribution& dist
     return bytes;
 }
 
-template <size_t N>
-int32_t choiceIndex(const std::array<const char*, N>& names, const std::string& value) {
-    return static_cast<int32_t>(std::find_if(names.begin(), names.end(), [&](const char* n) { return value == n; }) -
-                                names.begin());
-}
-
 glm::vec3 finiteVec3(const nlohmann::json& entry, const char* key, glm::vec3 fallback, const std::string& where) {
     if (!entry.contains(key)) return fallback;
     const nlohmann::json& value = entry.at(key);
@@ -263,6 +257,10 @@ const Buffer& LightingPass::frameBuffer(const Context& context, uint32_t slot, s
     return buffer;
 }
 
+void LightingPass::parameterSet(const ParamInfo& param, const Node& node) {
+    if (param.name == "lights") lights_ = parseLights(node.params().at("lights"), node.name());
+}
+
 void LightingPass::setup(NodeSetup& setup, const Node& node, bool warping) {
     const Context& context = setup.context();
     // Made once: a rebuilt graph may be declared while frames that use them are in flight.
@@ -270,7 +268,6 @@ void LightingPass::setup(NodeSetup& setup, const Node& node, bool warping) {
         pipeline_ = std::make_unique<ComputePipeline>(context, setup.compiler(), "lighting.comp");
         sampler_ = std::make_unique<Sampler>(context, /*linear=*/false, /*repeatU=*/false, setup.scoped("sampler"));
     }
-    parseLights(node.params().at("lights"), node.name());  // report a bad parameter now rather than at the first frame
 
     RenderGraph& graph = setup.graph();
     const ExternalState sampled{VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, VK_ACCESS_2_SHADER_SAMPLED_READ_BIT,
@@ -325,14 +322,14 @@ void LightingPass::setup(NodeSetup& setup, const Node& node, bool warping) {
             for (const std::string& input : {normal, depth, albedo}) ctx.requireOutputExtent(input, nodeLabel);
             if (warping) ctx.requireOutputExtent(curvature, nodeLabel);  // Shade binds a 1x1 stand-in
             const Extent extent = ctx.outputExtent();
-            const std::vector<WorldLight> lights = parseLights(node.params().at("lights"), node.name());
+            const std::vector<WorldLight>& lights = lights_;
             const glm::mat4 view = inputs->camera.view();
             const Buffer& buffer = frameBuffer(ctx.context(), ctx.frameIndex(), lights.size());
             auto* bytes = static_cast<std::byte*>(buffer.mapped());
             LightingFrameHeader header;
             header.viewToWorld = glm::mat4(glm::transpose(glm::mat3(view)));
-            header.environmentForm = choiceIndex(kFormNames, node.param<std::string>("form"));
-            if (warping) header.warpWeight = choiceIndex(kWarpWeightNames, node.param<std::string>("warp_weight"));
+            header.environmentForm = static_cast<int32_t>(node.enumIndex("form"));
+            if (warping) header.warpWeight = static_cast<int32_t>(node.enumIndex("warp_weight"));
             LightingConstants constants;
             constants.view = ViewUniforms::from(inputs->camera, extent.width, extent.height);
             // A resize without a rebuild leaves the history at its old size: no accumulation then.
@@ -350,7 +347,7 @@ void LightingPass::setup(NodeSetup& setup, const Node& node, bool warping) {
             constants.lightCount = static_cast<int32_t>(lights.size());
             constants.environmentSamples = node.param<int32_t>("env_samples");
             constants.seed = frame.seed;
-            constants.material = choiceIndex(kMaterialNames, node.param<std::string>("material"));
+            constants.material = static_cast<int32_t>(node.enumIndex("material"));
             constants.exponent = node.param<float>("exponent");
             constants.bands = node.param<int32_t>("bands");
             constants.environmentIntensity = node.param<float>("env_intensity");
@@ -359,7 +356,7 @@ void LightingPass::setup(NodeSetup& setup, const Node& node, bool warping) {
                 constants.alpha = node.param<float>("strength");
                 constants.c0 = node.param<float>("sensitivity");
                 constants.sigma = node.param<float>("scale");
-                constants.profile = choiceIndex(kProfileNames, node.param<std::string>("profile"));
+                constants.profile = static_cast<int32_t>(node.enumIndex("profile"));
             }
             const VkSampler texels = sampler_->handle();
             pipeline_->dispatch(ctx.cmd(), ctx.descriptors(),

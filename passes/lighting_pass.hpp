@@ -80,6 +80,8 @@ public:
     // setup.input("curvature") when `warping`, and writing setup.output("color"). Every
     // parameter of `node` is read when the pass records, so changes need no recompile.
     void setup(NodeSetup& setup, const Node& node, bool warping);
+    // The owning node's Node::parameterSet: parses `lights` once, when it is set.
+    void parameterSet(const ParamInfo& param, const Node& node);
 
 private:
     // The frame buffer for frame slot `slot`: viewToWorld then the lights (lw::GpuLight).
@@ -88,6 +90,7 @@ private:
     // the pass's lifetime (a frame in flight may still read it).
     VkBuffer environmentTables(const Context& context, const EnvironmentMap& environment);
 
+    std::vector<WorldLight> lights_;  // the `lights` parameter, parsed when set
     std::unique_ptr<ComputePipeline> pipeline_;
     std::unique_ptr<Sampler> sampler_;
     std::unique_ptr<EnvironmentMap> fallbackSky_;

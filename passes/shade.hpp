@@ -11,6 +11,7 @@ public:
     void setup(NodeSetup& setup) override;
 
 private:
+    void parameterSet(const ParamInfo& param) override { pass_.parameterSet(param, *this); }
     LightingPass pass_;
 };
 

@@ -54,8 +54,10 @@ struct ToneMapConstants {
     uint32_t opaque;
 };
 
+// Choices of the enum parameters; code reads them by index (Node::enumIndex).
 constexpr std::array<const char*, 2> kExposureModes{"auto", "manual"};
 constexpr std::array<const char*, 2> kBackgrounds{"opaque", "transparent"};
+constexpr uint32_t kAutoExposure = 0, kOpaque = 0;
 
 }  // namespace
 
@@ -134,7 +136,7 @@ void ToneMap::setup(NodeSetup& setup) {
             [this, input, partials, nodeLabel = label()](PassContext& ctx) {
                 // Manual mode records nothing here (the exposure pass then reads no partial):
                 // switching modes keeps the passes, so it needs no recompile.
-                if (param<std::string>("exposure_mode") != "auto") return;
+                if (enumIndex("exposure_mode") != kAutoExposure) return;
                 ctx.requireOutputExtent(input, nodeLabel);
                 const MeterGrid grid = meterGrid(ctx.outputExtent());
                 meter_->dispatch(ctx.cmd(), ctx.descriptors(),
@@ -150,7 +152,7 @@ void ToneMap::setup(NodeSetup& setup) {
             },
             [this, partials, exposureOut](PassContext& ctx) {
                 const MeterGrid grid = meterGrid(ctx.outputExtent());
-                const ExposureConstants constants{param<std::string>("exposure_mode") == "auto" ? 1u : 0u,
+                const ExposureConstants constants{enumIndex("exposure_mode") == kAutoExposure ? 1u : 0u,
                                                   static_cast<float>(param<double>("key")),
                                                   static_cast<float>(param<double>("exposure")),
                                                   grid.groupsX * grid.groupsY * kMeterGroupSize * kMeterGroupSize,
@@ -185,9 +187,8 @@ void ToneMap::setup(NodeSetup& setup) {
             if (ctx.buffer(applied).size() < sizeof(ExposureRecord))
                 throw Error(nodeLabel + ": exposure input '" + applied + "' holds " + std::to_string(ctx.buffer(applied).size()) +
                             " bytes, not an exposure record (" + std::to_string(sizeof(ExposureRecord)) + ")");
-            const auto op = std::find(kToneOperatorNames.begin(), kToneOperatorNames.end(), param<std::string>("operator"));
-            const ToneMapConstants constants{static_cast<int32_t>(op - kToneOperatorNames.begin()),
-                                             param<std::string>("background") == "opaque" ? 1u : 0u};
+            const ToneMapConstants constants{static_cast<int32_t>(enumIndex("operator")),
+                                             enumIndex("background") == kOpaque ? 1u : 0u};
             toneMap_->dispatch(ctx.cmd(), ctx.descriptors(),
                                {ctx.sampledImage("radiance", input, sampler_->handle()), ctx.storageImage("display", output),
                                 ctx.storageBuffer("exposure", applied)},

@@ -1,5 +1,5 @@
 #pragma once
-// The WarpedLighting node (docs/lighting.md; METHOD.md section 3): reflected radiance with
+// The WarpedLighting node (docs/lighting.md, docs/warp.md): reflected radiance with
 // the lighting warped around each pixel by its view-centered curvature.
 #include "lighting_pass.hpp"
 
@@ -11,6 +11,7 @@ public:
     void setup(NodeSetup& setup) override;
 
 private:
+    void parameterSet(const ParamInfo& param) override { pass_.parameterSet(param, *this); }
     LightingPass pass_;
 };
 

@@ -350,15 +350,29 @@ TEST(LightingNodes, AreRegisteredWithTheirSlotsAndParameters) {
     EXPECT_NE(WarpedLighting::typeInfo().input("curvature"), nullptr);
     for (const char* param : {"strength", "sensitivity", "profile", "warp", "scale"})
         EXPECT_NE(WarpedLighting::typeInfo().param(param), nullptr) << param;
-    // A bad light is reported naming the node and the parameter.
+    // A bad light is reported when it is set (the lights are parsed then, not per frame),
+    // naming the node and the parameter, and the previous value stays.
     std::unique_ptr<Node> node = NodeRegistry::instance().create("Shade", "shade");
-    node->setParam("lights", nlohmann::json::parse(R"([{"type": "spot"}])"));
+    const nlohmann::json before = node->params().at("lights");
     try {
-        parseLights(node->params().at("lights"), node->name());
+        node->setParam("lights", nlohmann::json::parse(R"([{"type": "spot"}])"));
         ADD_FAILURE() << "no error for an unknown light type";
     } catch (const Error& error) {
         EXPECT_NE(std::string(error.what()).find("node 'shade': parameter 'lights'[0]"), std::string::npos) << error.what();
     }
+    EXPECT_EQ(node->params().at("lights"), before);
+    // Enum values are resolved to their index when set; an unknown one names the choices.
+    node->setParam("form", "jacobian");
+    EXPECT_EQ(Shade::typeInfo().param("form")->choices.at(node->enumIndex("form")), "jacobian");
+    try {
+        node->setParam("form", "nonsense");
+        ADD_FAILURE() << "no error for an unknown enum value";
+    } catch (const Error& error) {
+        const std::string message = error.what();
+        EXPECT_NE(message.find("node 'shade': parameter 'form'"), std::string::npos) << message;
+        EXPECT_NE(message.find("jacobian"), std::string::npos) << message;
+    }
+    EXPECT_EQ(Shade::typeInfo().param("form")->choices.at(node->enumIndex("form")), "jacobian");
 }
 
 TEST_F(LightingTest, GpuMatchesTheCppReferenceForEveryMaterial) {

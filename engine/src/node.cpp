@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <utility>
 
 #include "lightwarp/error.hpp"
 
@@ -124,8 +125,35 @@ bool Node::setParam(const std::string& name, const nlohmann::json& value) {
                     (error.empty() ? "has the wrong type" : error));
     if (params_.contains(name) && params_[name] == canonical) return false;
     const bool graphChangeBefore = changesGraph(*info);
-    params_[name] = std::move(canonical);
+    nlohmann::json previous = std::exchange(params_[name], std::move(canonical));
+    try {
+        apply(*info);
+    } catch (const Error&) {
+        params_[name] = std::move(previous);
+        apply(*info);
+        throw;
+    }
     return graphChangeBefore || changesGraph(*info);
+}
+
+void Node::apply(const ParamInfo& info) {
+    if (info.type == ParamType::Enum) {
+        const std::string value = params_.at(info.name).get<std::string>();
+        const auto found = std::find(info.choices.begin(), info.choices.end(), value);
+        if (found == info.choices.end()) {
+            std::string choices;
+            for (const auto& choice : info.choices) choices += (choices.empty() ? "" : "|") + choice;
+            throw Error("node '" + name_ + "': parameter '" + info.name + "' = \"" + value + "\" is not one of " + choices);
+        }
+        enumIndices_[info.name] = static_cast<uint32_t>(found - info.choices.begin());
+    }
+    parameterSet(info);
+}
+
+uint32_t Node::enumIndex(const std::string& name) const {
+    auto found = enumIndices_.find(name);
+    if (found == enumIndices_.end()) throw Error(label() + " has no enum parameter '" + name + "'");
+    return found->second;
 }
 
 bool Node::setParamFromText(const std::string& name, const std::string& text) {
@@ -185,6 +213,7 @@ std::unique_ptr<Node> NodeRegistry::create(const std::string& type, const std::s
         node->name_ = name;
         node->info_ = entry.info;
         for (const ParamInfo& param : entry.info->params) node->params_[param.name] = param.defaultValue;
+        for (const ParamInfo& param : entry.info->params) node->apply(param);
         return node;
     }
     std::string known;

@@ -14,6 +14,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -113,9 +114,19 @@ public:
     bool setParam(const std::string& name, const nlohmann::json& value);
     // Parses text as the parameter's type ("0.5", "true", "glossy", "1,2,3", JSON).
     bool setParamFromText(const std::string& name, const std::string& text);
+    // Index of an Enum parameter's value among its choices, resolved when it was set.
+    uint32_t enumIndex(const std::string& name) const;
+
+protected:
+    // Called once a parameter has a new value (and for every default at creation): a node
+    // derives what it needs from the value here (a parsed JSON, a table), once rather than
+    // every frame. Throwing lw::Error rejects the value; the previous one stays.
+    virtual void parameterSet(const ParamInfo& param) { (void)param; }
 
 private:
     friend class NodeRegistry;
+    void apply(const ParamInfo& param);
+    std::unordered_map<std::string, uint32_t> enumIndices_;
     std::string name_;
     const NodeTypeInfo* info_ = nullptr;
     nlohmann::json params_ = nlohmann::json::object();

@@ -34,13 +34,8 @@ VkRenderingAttachmentInfo clearedAttachment(VkImageView view, VkImageLayout layo
     return attachment;
 }
 
+// In the order of the `cull` parameter's choices.
 enum class CullRule { Material, None, Back };
-
-CullRule cullRule(const std::string& name) {
-    if (name == "none") return CullRule::None;
-    if (name == "back") return CullRule::Back;
-    return CullRule::Material;
-}
 
 void drawScene(VkCommandBuffer cmd, DescriptorArena& arena, const GraphicsPipeline& pipeline, const GpuScene& scene,
                const Camera& camera, Extent extent, CullRule rule) {
@@ -101,19 +96,21 @@ const NodeTypeInfo& GBufferNode::typeInfo() {
 }
 
 void GBufferNode::setup(NodeSetup& setup) {
-    GraphicsPipelineDesc desc;
-    desc.vertex = setup.compiler().compile("gbuffer.vert");
-    desc.fragment = setup.compiler().compile("gbuffer.frag");
-    desc.vertexBindings = {{0, sizeof(Vertex), VK_VERTEX_INPUT_RATE_VERTEX}};
-    desc.vertexAttributes = {{0, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(Vertex, position)},
-                             {1, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(Vertex, normal)},
-                             {2, 0, VK_FORMAT_R32G32_SFLOAT, offsetof(Vertex, uv)}};
-    desc.colorFormats = {kNormalFormat, kDepthFormat, kAlbedoFormat};
-    desc.depthFormat = kZBufferFormat;
-    desc.dynamicCullMode = true;  // per draw, and `cull` changes without a rebuild
-    desc.name = setup.scoped();
-    // Shared with the pass so the pipeline lives exactly as long as the graph records it.
-    auto pipeline = std::make_shared<const GraphicsPipeline>(setup.context(), desc);
+    const std::array<VkFormat, 3> colorFormats{kNormalFormat, kDepthFormat, kAlbedoFormat};
+    if (!pipeline_) {
+        GraphicsPipelineDesc desc;
+        desc.vertex = setup.compiler().compile("gbuffer.vert");
+        desc.fragment = setup.compiler().compile("gbuffer.frag");
+        desc.vertexBindings = {{0, sizeof(Vertex), VK_VERTEX_INPUT_RATE_VERTEX}};
+        desc.vertexAttributes = {{0, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(Vertex, position)},
+                                 {1, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(Vertex, normal)},
+                                 {2, 0, VK_FORMAT_R32G32_SFLOAT, offsetof(Vertex, uv)}};
+        desc.colorFormats = {colorFormats.begin(), colorFormats.end()};
+        desc.depthFormat = kZBufferFormat;
+        desc.dynamicCullMode = true;  // per draw, and `cull` changes without a rebuild
+        desc.name = setup.scoped();
+        pipeline_ = std::make_unique<GraphicsPipeline>(setup.context(), desc);
+    }
 
     const std::array<std::string, 3> colors{setup.output("normal"), setup.output("depth"), setup.output("albedo")};
     const std::string zbuffer = setup.scoped("zbuffer");
@@ -122,10 +119,10 @@ void GBufferNode::setup(NodeSetup& setup) {
         setup.scoped(), PassQueue::Graphics,
         [&](PassBuilder& b) {
             for (size_t i = 0; i < colors.size(); ++i)
-                b.createImage(colors[i], {ImageSize::relative(1.0f), desc.colorFormats[i]}, ResourceUse::ColorAttachment);
+                b.createImage(colors[i], {ImageSize::relative(1.0f), colorFormats[i]}, ResourceUse::ColorAttachment);
             b.createImage(zbuffer, {ImageSize::relative(1.0f), kZBufferFormat}, ResourceUse::DepthAttachment);
         },
-        [this, pipeline, colors, zbuffer, &inputs](PassContext& ctx) {
+        [this, colors, zbuffer, &inputs](PassContext& ctx) {
             const Extent extent = ctx.outputExtent();
             std::array<VkRenderingAttachmentInfo, 3> colorAttachments;
             for (size_t i = 0; i < colors.size(); ++i)
@@ -143,8 +140,8 @@ void GBufferNode::setup(NodeSetup& setup) {
             // Without a scene every pixel stays background, and the outputs still exist
             // for the passes that read them.
             if (inputs.scene)
-                drawScene(ctx.cmd(), ctx.descriptors(), *pipeline, *inputs.scene, inputs.camera, extent,
-                          cullRule(param<std::string>("cull")));
+                drawScene(ctx.cmd(), ctx.descriptors(), *pipeline_, *inputs.scene, inputs.camera, extent,
+                          static_cast<CullRule>(enumIndex("cull")));
             vkCmdEndRendering(ctx.cmd());
         });
 }

@@ -1,9 +1,12 @@
 #pragma once
 // The GBuffer node: rasterizes FrameInputs::scene from FrameInputs::camera into the
 // per-pixel surface attributes the shape analysis reads (docs/gbuffer.md).
+#include <memory>
+
 #include <vulkan/vulkan.h>
 
 #include "lightwarp/node.hpp"
+#include "lightwarp/pipeline.hpp"
 
 namespace lw {
 
@@ -16,6 +19,9 @@ public:
 
     static const NodeTypeInfo& typeInfo();
     void setup(NodeSetup& setup) override;
+
+private:
+    std::unique_ptr<GraphicsPipeline> pipeline_;  // made once, like every node's pipelines
 };
 
 }  // namespace lw

@@ -144,27 +144,26 @@ void ShapeAnalysis::setupPyramid(NodeSetup& setup) {
     const Extent extent = setup.graph().outputExtent();
     const int top = reference::topPyramidLevel(extent.width, extent.height);
     const std::string base = addTensorPass(setup, setup.scoped("tensor"), false);
-    // Level l: ceil-halved sizes, exactly as reference::downsample.
+    // Level l: half of level l - 1, rounded up, exactly as reference::downsample. Relative
+    // sizes follow a resize; the number of levels was chosen for this extent (checked below).
     std::vector<std::string> levels;
     std::string fine = base;
-    uint32_t width = extent.width, height = extent.height;
     for (int level = 1; level <= top; ++level) {
-        width = (width + 1) / 2;
-        height = (height + 1) / 2;
         const std::string suffix = std::to_string(level);
         const std::string coarse = setup.scoped("tensor" + suffix);
-        const ImageSize size = ImageSize::absolute(width, height);
+        const ImageSize size = ImageSize::relativeTo(fine, 0.5f);
         setup.graph().addPass(
             setup.scoped("downsample" + suffix), PassQueue::Compute,
             [&](PassBuilder& b) {
                 b.read(fine, ResourceUse::SampledRead);
                 b.createImage(coarse, {size, kTensorFormat}, ResourceUse::StorageWrite);
             },
-            [this, fine, coarse, width, height](PassContext& ctx) {
+            [this, fine, coarse](PassContext& ctx) {
+                const Image& target = ctx.image(coarse);
                 pipelines_[Downsample]->dispatch(
                     ctx.cmd(), ctx.descriptors(),
                     {ctx.sampledImage("fineTensor", fine, nearest_.handle()), ctx.storageImage("coarseTensor", coarse)},
-                    ThresholdConstants{depthThreshold()}, width, height);
+                    ThresholdConstants{depthThreshold()}, target.width(), target.height());
             });
         levels.push_back(coarse);
         fine = coarse;
@@ -183,6 +182,12 @@ void ShapeAnalysis::setupPyramid(NodeSetup& setup) {
             b.createImage(curvature, {ImageSize::relative(1.0f), kCurvatureFormat}, ResourceUse::StorageWrite);
         },
         [this, base, levels, curvature, top](PassContext& ctx) {
+            const Extent now = ctx.outputExtent();
+            if (reference::topPyramidLevel(now.width, now.height) != top)
+                throw Error(label() + ": the pyramid has " + std::to_string(top) + " levels, but a " + std::to_string(now.width) +
+                            "x" + std::to_string(now.height) + " output needs " +
+                            std::to_string(reference::topPyramidLevel(now.width, now.height)) +
+                            ": rebuild the graph after this resize");
             const Image& target = ctx.image(curvature);
             const reference::LevelBlend blend = reference::levelBlend(param<double>("scale"), top);
             const auto levelImage = [&](int level) {

@@ -1,12 +1,17 @@
 // Pluggable nodes and the JSON graph format: registration from outside the engine,
 // parameter reflection and validation, the error messages for bad files, round trips,
-// and parameter changes that need no recompile.
+// parameter changes that need no recompile, and the lightwarp pipeline changed every frame
+// with three frames in flight.
 #include <fstream>
 #include <random>
 
 #include "gpu_test.hpp"
+#include "lightwarp/camera.hpp"
+#include "lightwarp/curvature_reference.hpp"
 #include "lightwarp/error.hpp"
 #include "lightwarp/frame_inputs.hpp"
+#include "lightwarp/frame_loop.hpp"
+#include "lightwarp/gpu_scene.hpp"
 #include "lightwarp/node_graph.hpp"
 #include "lightwarp/render_graph.hpp"
 
@@ -214,6 +219,69 @@ TEST_F(NodeGraphGpu, BuildsCullsAndAppliesParametersWithoutRecompiling) {
     graph.executeAndWait();
     EXPECT_EQ(graph.statistics().compileCount, compiles) << "no recompile for a parameter that changes no resource";
     check(7.0, -1.5, -0.75);
+}
+
+// The lightwarp pipeline, every frame a resize, a parameter that rebuilds, one that does
+// not, or a scene swap, with three frames in flight: validation (synchronization included)
+// reports any object destroyed while a frame uses it, and the last frame equals a fresh
+// graph's render of the same settings.
+TEST_F(NodeGraphGpu, ThePipelineSurvivesAChangeEveryFrameWithThreeFramesInFlight) {
+    const nlohmann::json graphJson = nlohmann::json::parse(R"({
+      "nodes": [{"name": "gbuffer", "type": "GBuffer"},
+                {"name": "shape", "type": "ShapeAnalysis"},
+                {"name": "lighting", "type": "WarpedLighting", "params": {"accumulate": false, "env_samples": 4}},
+                {"name": "tonemap", "type": "ToneMap"}],
+      "connections": ["gbuffer.normal -> shape.normal", "gbuffer.depth -> shape.depth",
+                      "gbuffer.normal -> lighting.normal", "gbuffer.depth -> lighting.depth",
+                      "gbuffer.albedo -> lighting.albedo", "shape.curvature -> lighting.curvature",
+                      "lighting.color -> tonemap.color"],
+      "outputs": ["tonemap.color"]})");
+    const std::vector<std::string> models = proceduralModelNames();
+    ASSERT_GE(models.size(), 2u);
+    const Scene sceneA = loadModel(models[0]), sceneB = loadModel(models[1]);
+    const GpuScene gpuA(context(), sceneA), gpuB(context(), sceneB);
+    NodeGraph nodes = NodeGraph::fromJson(graphJson, "frames in flight graph");
+    FrameInputs inputs;
+    inputs.scene = &gpuA;
+    inputs.camera = frameBounds(sceneA.bounds, Camera::Projection::Perspective, 1.0f);
+    RenderGraph graph(context());
+    Extent extent{24, 24};
+    graph.setOutputExtent(extent);
+    nodes.build(graph, context(), compiler(), inputs);
+    FrameLoop loop(context(), 3);
+    for (uint32_t frame = 0; frame < 100; ++frame) {
+        inputs.frameNumber = 7;  // the same samples every frame: the result depends on the settings only
+        bool rebuild = false;
+        switch (frame % 4) {
+            case 0: {  // resize: relative sizes follow; only a new number of pyramid levels needs a rebuild
+                const Extent before = extent;
+                extent = frame % 20 == 0 ? Extent{40, 36} : Extent{16 + frame % 13, 16 + frame % 11};
+                graph.setOutputExtent(extent);
+                rebuild = reference::topPyramidLevel(extent.width, extent.height) !=
+                          reference::topPyramidLevel(before.width, before.height);
+                break;
+            }
+            case 1:
+                rebuild = nodes.setParam(std::string("shape.method=") + (frame % 8 == 1 ? "diffusion" : "pyramid"), "");
+                EXPECT_TRUE(rebuild) << "the method changes the passes";
+                break;
+            case 2: EXPECT_FALSE(nodes.setParam("lighting.strength=" + std::to_string(0.5 + frame % 3), "")); break;
+            default:  // a scene swap: the GBuffer reads the scene every frame
+                inputs.scene = inputs.scene == &gpuA ? &gpuB : &gpuA;
+                break;
+        }
+        if (rebuild) nodes.build(graph, context(), compiler(), inputs);
+        loop.renderFrame(graph);
+    }
+    loop.finish();
+    const auto last = readImage(context(), graph.image("tonemap.color"), graph.finalLayout("tonemap.color"));
+
+    RenderGraph fresh(context());
+    fresh.setOutputExtent(extent);
+    nodes.build(fresh, context(), compiler(), inputs);
+    fresh.compile();
+    fresh.executeAndWait();
+    EXPECT_EQ(readImage(context(), fresh.image("tonemap.color"), fresh.finalLayout("tonemap.color")), last);
 }
 
 }  // namespace

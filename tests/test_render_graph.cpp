@@ -6,6 +6,7 @@
 
 #include "gpu_test.hpp"
 #include "lightwarp/error.hpp"
+#include "lightwarp/frame_loop.hpp"
 #include "lightwarp/render_graph.hpp"
 
 namespace lw {
@@ -116,6 +117,7 @@ TEST_F(GraphTest, ReadAfterWriteChainsGiveTheComposedFunction) {
     addCombine("combine", "a", "b", "ab", scale, /*sampledSecond=*/true);
     addCombine("final", "ab", "a", "result", 0.5f);
     graph->markOutput("result");
+    graph->compile();
     graph->executeAndWait();
     graph->executeAndWait();  // a second frame: hazards across frames are covered too
     expectImage("result", [&](int x, int y, int c) {
@@ -133,6 +135,7 @@ TEST_F(GraphTest, WriteAfterReadAndWriteAfterWriteKeepTheirOrder) {
     addAccumulate("accumulate2", "v1", "v2", 2.0f);
     addCombine("both", "v2", "snapshot", "result", 1.0f);
     graph->markOutput("result");
+    graph->compile();
     graph->executeAndWait();
     EXPECT_TRUE(graph->sharesMemory("v0", "v2"));
     expectImage("result", [&](int x, int y, int c) {
@@ -177,6 +180,7 @@ TEST_F(GraphTest, RasterThenComputeTransitionsLayouts) {
     addCombine("sample", "a", "color", "sampled", 1.0f, /*sampledSecond=*/true);
     addCombine("load", "sampled", "color", "result", scale);  // color again, now as a storage image
     graph->markOutput("result");
+    graph->compile();
     graph->executeAndWait();
     graph->executeAndWait();
     expectImage("result", [&](int x, int y, int c) {
@@ -246,6 +250,58 @@ TEST_F(GraphTest, CullsWhatNoOutputNeedsAndOrdersByDependencies) {
     expectImage("result", [&](int x, int y, int c) { return fillA.at(x, y, c) * scale + fillB.at(x, y, c) + fillA.at(x, y, c); });
 }
 
+// Every frame a resize, a rebuild with other passes, or a rebuild with another parameter,
+// while three frames are in flight: what a recompile replaces must outlive the frames that
+// use it (validation reports an object destroyed in use), and the result is still right.
+TEST_F(GraphTest, AChangeEveryFrameWithThreeFramesInFlightIsSafe) {
+    FrameLoop loop(context(), 3);
+    auto declare = [&](bool bump, float factor) {
+        graph->clear();
+        addFill("fill", "a", fillA);
+        if (bump) addAccumulate("bump", "a", "a2", factor);
+        addCombine("final", bump ? "a2" : "a", bump ? "a2" : "a", "result", 0.5f);
+        graph->markOutput("result");
+    };
+    declare(false, 1.0f);
+    size_t mostRetired = 0;
+    for (uint32_t frame = 0; frame < 100; ++frame) {
+        if (frame % 3 == 0) graph->setOutputExtent({width + frame % 7, height + frame % 5});
+        if (frame % 3 == 1) declare(frame % 2 == 0, 1.0f);
+        if (frame % 3 == 2) declare(true, float(frame));
+        loop.renderFrame(*graph);
+        EXPECT_FALSE(graph->needsCompile());
+        mostRetired = std::max(mostRetired, graph->retiredCount());
+    }
+    graph->setOutputExtent({width, height});
+    declare(true, scale);
+    loop.renderFrame(*graph);
+    loop.finish();
+    EXPECT_EQ(graph->statistics().compileCount, 101u);
+    expectImage("result", [&](int x, int y, int c) { return 1.5 * (fillA.at(x, y, c) * scale + 1); });
+    // Retired objects are released as their frames complete, not kept: at most two
+    // retirements (clear, compile) per frame for three frames in flight, and the next frame
+    // after every frame completed releases everything.
+    EXPECT_LE(mostRetired, 8u);
+    loop.renderFrame(*graph);
+    EXPECT_EQ(graph->retiredCount(), 0u);
+    loop.finish();
+}
+
+TEST_F(GraphTest, RecordingAGraphWhoseDeclarationsChangedIsAnError) {
+    addFill("fill", "a", fillA);
+    graph->markOutput("a");
+    EXPECT_THROW(graph->executeAndWait(), Error);
+    graph->compile();
+    graph->executeAndWait();
+    graph->setOutputExtent({width + 1, height});
+    try {
+        graph->executeAndWait();
+        ADD_FAILURE() << "a graph whose extent changed was recorded without a compile";
+    } catch (const Error& error) {
+        EXPECT_NE(std::string(error.what()).find("compile"), std::string::npos) << error.what();
+    }
+}
+
 std::string compileError(RenderGraph& graph) {
     try {
         graph.compile();
@@ -302,6 +358,7 @@ TEST_F(GraphTest, StorageFormatMismatchWithTheShaderIsReported) {
             fillPipeline.dispatch(ctx.cmd(), ctx.descriptors(), {ctx.storageImage("target", "x")}, fillA, 1, 1);
         });
     graph->markOutput("x");
+    graph->compile();
     try {
         graph->executeAndWait();
         FAIL() << "expected a format error";

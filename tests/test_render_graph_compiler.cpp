@@ -261,6 +261,8 @@ private:
                 TransientImageDesc desc{
                     chance(0.5) ? ImageSize::relative(chance(0.5) ? 1.0f : 0.5f) : ImageSize::absolute(pick(1, 32), pick(1, 32)),
                     format, pick(1, 3)};
+                if (Available* base = chance(0.2) ? candidate([](const Available& a) { return a.isImage; }) : nullptr)
+                    desc.size = ImageSize::relativeTo(base->name, 0.5f);
                 pass.uses.push_back({Kind::Create, name, {}, *writeUse(true, format, false), maybeStages(0), desc});
                 produced.push_back({name, true, format, false});
             } else {
@@ -684,6 +686,37 @@ TEST(RenderGraphCompiler, AReaderOrderedOnlyBeforeAModifierIsStillCulled) {
     ASSERT_EQ(compiled.culled, std::vector<uint32_t>{1});
     ASSERT_EQ(compiled.passes.size(), 2u);
     EXPECT_EQ(compiled.passes[1].name, "bump");
+}
+
+TEST(RenderGraphCompiler, ImagesSizedRelativeToAnotherFollowItWhereverItIsDeclared) {
+    auto half = [](std::string name, std::string of) {
+        return UseDeclaration{Kind::Create,
+                              std::move(name),
+                              {},
+                              ResourceUse::StorageWrite,
+                              0,
+                              TransientImageDesc{ImageSize::relativeTo(std::move(of), 0.5f), VK_FORMAT_R32G32B32A32_SFLOAT}};
+    };
+    GraphDeclaration graph;
+    graph.outputExtent = {37, 10};
+    // The coarsest level is declared first: sizes do not depend on declaration order.
+    graph.passes = {computePass("level2", {read("l1"), half("l2", "l1")}), computePass("level1", {read("l0"), half("l1", "l0")}),
+                    computePass("base", {create("l0")})};
+    graph.outputs = {"l2"};
+    const CompiledGraph compiled = compileGraph(graph, fakeDevice());
+    EXPECT_EQ(compiled.physicalOf("l1").image.width, 19u);  // ceil(37 / 2)
+    EXPECT_EQ(compiled.physicalOf("l1").image.height, 5u);
+    EXPECT_EQ(compiled.physicalOf("l2").image.width, 10u);  // ceil(19 / 2)
+    EXPECT_EQ(compiled.physicalOf("l2").image.height, 3u);
+    graph.outputExtent = {64, 64};  // a resize: the same declarations, new sizes
+    EXPECT_EQ(compileGraph(graph, fakeDevice()).physicalOf("l2").image.width, 16u);
+
+    graph.passes = {computePass("a", {half("x", "y")}), computePass("b", {half("y", "x")})};
+    graph.outputs = {"x", "y"};
+    EXPECT_NE(compileError(graph).find("a cycle of relative sizes"), std::string::npos) << compileError(graph);
+    graph.passes = {computePass("a", {half("x", "nothing")})};
+    graph.outputs = {"x"};
+    EXPECT_EQ(compileError(graph), "pass 'a' sizes 'x' relative to 'nothing', which is not an image of the graph");
 }
 
 TEST(RenderGraphCompiler, DeclarationErrorsNameThePassAndTheResource) {

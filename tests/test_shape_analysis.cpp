@@ -505,6 +505,7 @@ TEST_F(ShapeAnalysisTest, AGBufferOfAnotherSizeIsAnErrorNamingTheNode) {
     for (const char* method : {"pyramid", "diffusion"}) {
         NodeRun run(context(), compiler(), g, {{"ShapeAnalysis", {{"method", method}, {"scale", 2.0}}}});
         run.graph().setOutputExtent({48, 32});
+        run.graph().compile();
         try {
             run.run();
             ADD_FAILURE() << method << ": a 40x32 G-buffer was analysed at 48x32";

@@ -1,6 +1,8 @@
 #include "lightwarp/render_graph_compiler.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <functional>
 #include <optional>
 #include <queue>
 #include <set>
@@ -202,8 +204,7 @@ private:
                     PhysicalResource physical;
                     physical.name = use.resource;
                     if (const auto* image = std::get_if<TransientImageDesc>(&use.created)) {
-                        const Extent size = resolvedSize(image->size);
-                        physical.image = {size.width, size.height, image->format, 0, image->mipLevels};
+                        physical.image = {0, 0, image->format, 0, image->mipLevels};  // sized by resolveSizes
                     } else {
                         physical.isImage = false;
                         physical.buffer = {std::get<TransientBufferDesc>(use.created).size, 0};
@@ -268,6 +269,7 @@ private:
                 graph_.uses[p].push_back({r, use.use, use.stages ? use.stages : defaultStages(use.use, declared.queue)});
             }
         }
+        resolveSizes();
         for (const std::string& name : decl_.outputs) {
             auto it = graph_.resourceByName.find(name);
             if (it == graph_.resourceByName.end())
@@ -304,10 +306,46 @@ private:
                         ", but it was created without that usage");
     }
 
-    Extent resolvedSize(const ImageSize& size) const {
-        if (size.mode == ImageSize::Mode::Absolute) return {size.width, size.height};
-        return {std::max(1u, static_cast<uint32_t>(decl_.outputExtent.width * size.scaleX + 0.5f)),
-                std::max(1u, static_cast<uint32_t>(decl_.outputExtent.height * size.scaleY + 0.5f))};
+    // Extents of the created images; one relative to another image follows it, wherever
+    // that one is declared.
+    void resolveSizes() {
+        struct Created {
+            const PassDeclaration* pass;
+            const ImageSize* size;
+        };
+        std::vector<std::optional<Created>> created(graph_.physical.size());
+        for (const PassDeclaration& declared : decl_.passes)
+            for (const UseDeclaration& use : declared.uses)
+                if (const auto* image = std::get_if<TransientImageDesc>(&use.created); image && use.kind == Kind::Create)
+                    created[graph_.resources[graph_.resourceByName.at(use.resource)].physical] = Created{&declared, &image->size};
+        std::vector<int> state(graph_.physical.size(), 0);  // 1: being resolved, 2: resolved
+        std::function<Extent(uint32_t)> resolve = [&](uint32_t p) -> Extent {
+            PhysicalResource& physical = graph_.physical[p];
+            if (!created[p] || state[p] == 2) return {physical.image.width, physical.image.height};
+            const Created& c = *created[p];
+            const ImageSize& size = *c.size;
+            if (state[p] == 1)
+                throw Error("pass '" + c.pass->name + "' sizes '" + physical.name + "' through a cycle of relative sizes");
+            state[p] = 1;
+            Extent extent{size.width, size.height};
+            if (size.mode == ImageSize::Mode::RelativeToOutput) {
+                extent = {std::max(1u, static_cast<uint32_t>(decl_.outputExtent.width * size.scaleX + 0.5f)),
+                          std::max(1u, static_cast<uint32_t>(decl_.outputExtent.height * size.scaleY + 0.5f))};
+            } else if (size.mode == ImageSize::Mode::RelativeToResource) {
+                auto it = graph_.resourceByName.find(size.resource);
+                if (it == graph_.resourceByName.end() || !graph_.physical[graph_.resources[it->second].physical].isImage)
+                    throw Error("pass '" + c.pass->name + "' sizes '" + physical.name + "' relative to '" + size.resource +
+                                "', which is not an image of the graph");
+                const Extent base = resolve(graph_.resources[it->second].physical);
+                extent = {std::max(1u, static_cast<uint32_t>(std::ceil(base.width * double(size.scaleX)))),
+                          std::max(1u, static_cast<uint32_t>(std::ceil(base.height * double(size.scaleY))))};
+            }
+            physical.image.width = extent.width;
+            physical.image.height = extent.height;
+            state[p] = 2;
+            return extent;
+        };
+        for (uint32_t p = 0; p < graph_.physical.size(); ++p) resolve(p);
     }
 
     // 2. Edges: reader -> writer of what it reads (data), and modifier -> every other

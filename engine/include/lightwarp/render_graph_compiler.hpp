@@ -50,12 +50,19 @@ enum class PassQueue { Compute, Graphics, Transfer };
 VkPipelineStageFlags2 defaultStages(ResourceUse use, PassQueue queue);
 
 struct ImageSize {
-    // Relative sizes are a fraction of the graph's output extent (1.0 = full resolution).
-    enum class Mode { RelativeToOutput, Absolute } mode = Mode::RelativeToOutput;
+    // RelativeToOutput: a fraction of the graph's output extent, rounded to nearest (1.0 =
+    // full resolution). RelativeToResource: a fraction of another image's size, rounded up
+    // (half of a w x h image is ceil(w/2) x ceil(h/2), a pyramid's next level). Both follow
+    // a resize without a rebuild of the passes.
+    enum class Mode { RelativeToOutput, Absolute, RelativeToResource } mode = Mode::RelativeToOutput;
     float scaleX = 1.0f, scaleY = 1.0f;
     uint32_t width = 0, height = 0;
-    static ImageSize relative(float scale) { return {Mode::RelativeToOutput, scale, scale, 0, 0}; }
-    static ImageSize absolute(uint32_t w, uint32_t h) { return {Mode::Absolute, 1, 1, w, h}; }
+    std::string resource;  // RelativeToResource
+    static ImageSize relative(float scale) { return {Mode::RelativeToOutput, scale, scale, 0, 0, {}}; }
+    static ImageSize absolute(uint32_t w, uint32_t h) { return {Mode::Absolute, 1, 1, w, h, {}}; }
+    static ImageSize relativeTo(std::string image, float scale) {
+        return {Mode::RelativeToResource, scale, scale, 0, 0, std::move(image)};
+    }
 };
 
 struct TransientImageDesc {

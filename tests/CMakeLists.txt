@@ -3,9 +3,7 @@ file(GLOB TEST_SUPPORT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sup
 add_library(lightwarp_test_support STATIC ${TEST_SUPPORT_SOURCES})
 target_include_directories(lightwarp_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_link_libraries(lightwarp_test_support PUBLIC lightwarp::engine GTest::gtest lightwarp_warnings)
-target_compile_definitions(lightwarp_test_support PUBLIC
-  LIGHTWARP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  LIGHTWARP_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+target_compile_definitions(lightwarp_test_support PUBLIC LIGHTWARP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # One executable per test file: a broken file does not stop the others from building,
 # and ctest runs them in parallel.

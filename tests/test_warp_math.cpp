@@ -220,7 +220,7 @@ TEST(WarpJacobian, EqualsTheAreaRatioOfUnwarp) {
 }
 
 // The (F) integral of f(W(l)) g(l) N(l) dl against the (J) integral of f(l') g(W^-1(l')) w(l') dl'
-// on smooth random lobes: with w = J and N = 1 (METHOD.md, (F) == (J)), and with the brightness
+// on smooth random lobes: with w = J and N = 1 (docs/lighting.md: (F) == (J)), and with the brightness
 // weight w = P(l') = brightnessWeight(l', W^-1 l') and N(l) = P(W(l)) / J(W(l)) (docs/warp.md).
 void expectOneIntegral(lw::WarpWeight weight) {
     SeededRng rng;
@@ -283,7 +283,7 @@ TEST(BrightnessWeight, KeepsTheBrightnessOfAUniformlyWarpedSphereForEveryLight) 
     // A uniform isotropic lambda (a sphere's view-centred curvature is isotropic and constant)
     // moves a light from l' to W^-1(l'); the weight must give the sphere back its unwarped
     // brightness, which is integrated here directly, not taken from the phase formula. The exact
-    // Jacobian does not: that is why it darkens point-lit images (METHOD.md section 3).
+    // Jacobian does not: that is why it darkens point-lit images (docs/warp.md, "Brightness weight").
     SeededRng rng;
     SCOPED_TRACE(rng.trace());
     for (int i = 0; i < 6; ++i) {

@@ -3,7 +3,7 @@
 
 namespace lw::cli {
 
-// The lightwarp pipeline of METHOD.md: G-buffer -> shape analysis -> warped lighting ->
+// The lightwarp pipeline: G-buffer -> shape analysis -> warped lighting ->
 // tone map, plus the unwarped baseline and a curvature picture (culled unless asked for).
 // `lightwarp graph --save FILE` writes it out as a starting point for custom graphs.
 NodeGraph defaultGraph();

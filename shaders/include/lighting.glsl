@@ -80,7 +80,7 @@ vec3 lw_reflectance(LwSurface s, LwMaterial m, vec3 l) {
 }
 
 // The (J) form for light arriving from l: rho(e, W^-1(l)) <n . W^-1(l)> times the warp's weight,
-// J(l) (exact) or the brightness weight Phi(l) / Phi(W^-1(l)) (METHOD.md 3, docs/warp.md).
+// J(l) (exact) or the brightness weight Phi(l) / Phi(W^-1(l)) (docs/warp.md).
 vec3 lw_warpedReflectance(LwSurface s, LwMaterial m, vec3 l) {
     if (!s.warped) return lw_reflectance(s, m, l);
     const vec3 local = transpose(s.frame) * l;

@@ -1,5 +1,7 @@
-// Render graph CPU costs: compile() for chains of 10, 100 and 1000 passes, and the
-// per-frame record + submit overhead of a 10-pass graph (GPU time excluded).
+// Render graph CPU costs: compile() (plan + creating and placing the transients) for
+// chains of 10, 100 and 1000 passes, the pure compileGraph() alone on the same
+// declarations, and the per-frame record + submit overhead of a 10-pass graph (GPU time
+// excluded).
 #include <benchmark/benchmark.h>
 
 #include <memory>
@@ -8,6 +10,7 @@
 #include "lightwarp/frame_loop.hpp"
 #include "lightwarp/pipeline.hpp"
 #include "lightwarp/render_graph.hpp"
+#include "lightwarp/render_graph_compiler.hpp"
 #include "lightwarp/shader.hpp"
 
 namespace {
@@ -63,6 +66,42 @@ void CompileChain(benchmark::State& state) {
     state.counters["memory_blocks"] = graph.statistics().memoryBlocks;
 }
 BENCHMARK(CompileChain)->Arg(10)->Arg(100)->Arg(1000)->Unit(benchmark::kMillisecond);
+
+// The same chain as a declaration, compiled against a device that answers from tables.
+void PlanChain(benchmark::State& state) {
+    const int passes = static_cast<int>(state.range(0));
+    lw::GraphDeclaration declaration;
+    declaration.outputExtent = {64, 64};
+    for (int i = 0; i < passes; ++i) {
+        lw::PassDeclaration pass{"pass" + std::to_string(i), lw::PassQueue::Compute, {}, false};
+        for (int back : {1, 2})
+            if (i - back >= 0 && (back == 1 || i > 1))
+                pass.uses.push_back({lw::UseDeclaration::Kind::Read,
+                                     "image" + std::to_string(i - back),
+                                     {},
+                                     lw::ResourceUse::StorageRead,
+                                     0,
+                                     {}});
+        pass.uses.push_back({lw::UseDeclaration::Kind::Create,
+                             "image" + std::to_string(i),
+                             {},
+                             lw::ResourceUse::StorageWrite,
+                             0,
+                             lw::TransientImageDesc{lw::ImageSize::relative(1.0f), VK_FORMAT_R32G32B32A32_SFLOAT}});
+        declaration.passes.push_back(std::move(pass));
+    }
+    declaration.outputs = {"image" + std::to_string(passes - 1)};
+    const lw::DeviceSupport device{
+        [](VkFormat) { return VkFormatFeatureFlags(~0u); },
+        [](const lw::PhysicalResource& physical) {
+            return VkMemoryRequirements{VkDeviceSize(physical.image.width) * physical.image.height * 16, 256, 1};
+        }};
+    size_t blocks = 0;
+    for (auto _ : state) blocks = lw::compileGraph(declaration, device).blocks.size();
+    state.counters["passes"] = passes;
+    state.counters["memory_blocks"] = double(blocks);
+}
+BENCHMARK(PlanChain)->Arg(10)->Arg(100)->Arg(1000)->Unit(benchmark::kMillisecond);
 
 void RecordAndSubmit10Passes(benchmark::State& state) {
     lw::ComputePipeline pipeline(context(), compiler(), "graph_fill.comp");

@@ -1,6 +1,6 @@
 #pragma once
 // A graph of nodes: instances with parameters, connections "a.out -> b.in" and outputs.
-// Loads from and saves to JSON (docs/graph_format.md); build() turns it into render
+// Loads from and saves to JSON (docs/nodes.md, "Graph files"); build() turns it into render
 // graph passes in dependency order.
 #include <filesystem>
 #include <memory>

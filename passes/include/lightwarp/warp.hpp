@@ -121,7 +121,7 @@ T lambertPhase(const glm::vec<3, T>& l) {
     return (std::sin(d) - d * std::cos(d)) / std::numbers::pi_v<T>;
 }
 
-// How a warped light is weighted (METHOD.md section 3; docs/warp.md).
+// How a warped light is weighted (docs/warp.md, "Brightness weight").
 enum class WarpWeight {
     Brightness,  // Phi(l') / Phi(W^-1(l')): an average (spherical) surface keeps its brightness.
     Jacobian,    // J = dl/dl': the exact change of variables, (F) == (J).
@@ -152,7 +152,7 @@ struct BasicLocalFrame {
         return {u, glm::cross(axis, u), axis};
     }
 
-    // Warp frame of METHOD.md section 3: z = e (unit), u = the image direction (u_image, 0) made
+    // Warp frame (docs/warp.md, "Frame"): z = e (unit), u = the image direction (u_image, 0) made
     // orthogonal to z; falls back to fromAxis(e) when u_image is zero or (nearly) parallel to e.
     static BasicLocalFrame fromDirection(const glm::vec<2, T>& uImage, const glm::vec<3, T>& e) {
         const glm::vec<3, T> uPlane(uImage.x, uImage.y, T(0));
@@ -175,7 +175,7 @@ struct BasicLocalFrame {
 using LocalFrame = BasicLocalFrame<float>;
 using LocalFrameD = BasicLocalFrame<double>;
 
-// How curvature becomes compression (METHOD.md section 3, "lambda from curvature").
+// How curvature becomes compression (docs/warp.md, "lambda from curvature").
 enum class WarpProfile {
     Compress,  // lambda = exp(alpha tanh(|c| / c0)) >= 1: every feature compresses.
     Signed,    // lambda = exp(alpha tanh(c / c0)): convex compresses, concave stretches.

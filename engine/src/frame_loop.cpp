@@ -1,5 +1,6 @@
 #include "lightwarp/frame_loop.hpp"
 
+#include <array>
 #include <chrono>
 
 #include "lightwarp/context.hpp"
@@ -67,18 +68,16 @@ uint32_t FrameLoop::waitForNextSlot() {
 void FrameLoop::renderFrame(RenderGraph& graph, const FramePresentation& presentation) {
     const uint32_t index = waitForNextSlot();
     Slot& slot = slots_[index];
-    if (graph.needsCompile()) {
-        // Transient memory may be reused by the new plan: nothing may still be running.
-        finish();
-        graph.compile();
-    }
+    // The previous plan's objects stay alive until the frames in flight that use them
+    // complete (the graph's timeline), so compiling needs no wait.
+    if (graph.needsCompile()) graph.compile();
     const auto start = std::chrono::steady_clock::now();
     slot.arena->reset();
     check(vkResetCommandPool(context_.device(), slot.pool, 0), "vkResetCommandPool");
     VkCommandBufferBeginInfo begin{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
     begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
     check(vkBeginCommandBuffer(slot.cmd, &begin), "vkBeginCommandBuffer");
-    graph.record(slot.cmd, *slot.arena, &profiler_, index);
+    const FrameSignal done = graph.record(slot.cmd, *slot.arena, &profiler_, index);
     if (presentation.recordAfterGraph) presentation.recordAfterGraph(slot.cmd);
     check(vkEndCommandBuffer(slot.cmd), "vkEndCommandBuffer");
     VkCommandBufferSubmitInfo cmdInfo{VK_STRUCTURE_TYPE_COMMAND_BUFFER_SUBMIT_INFO};
@@ -89,20 +88,25 @@ void FrameLoop::renderFrame(RenderGraph& graph, const FramePresentation& present
     VkSemaphoreSubmitInfo wait{VK_STRUCTURE_TYPE_SEMAPHORE_SUBMIT_INFO};
     wait.semaphore = presentation.wait;
     wait.stageMask = presentation.waitStages;
-    VkSemaphoreSubmitInfo signal{VK_STRUCTURE_TYPE_SEMAPHORE_SUBMIT_INFO};
-    signal.semaphore = presentation.signal;
-    signal.stageMask = VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT;
+    // The graph's timeline value (its deferred destruction waits for it), and the
+    // presentation's binary semaphore when there is one.
+    std::array<VkSemaphoreSubmitInfo, 2> signals{};
+    signals[0] = {VK_STRUCTURE_TYPE_SEMAPHORE_SUBMIT_INFO};
+    signals[0].semaphore = done.semaphore;
+    signals[0].value = done.value;
+    signals[0].stageMask = VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT;
+    signals[1] = {VK_STRUCTURE_TYPE_SEMAPHORE_SUBMIT_INFO};
+    signals[1].semaphore = presentation.signal;
+    signals[1].stageMask = VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT;
     if (presentation.wait) {
         submit.waitSemaphoreInfoCount = 1;
         submit.pWaitSemaphoreInfos = &wait;
     }
-    if (presentation.signal) {
-        submit.signalSemaphoreInfoCount = 1;
-        submit.pSignalSemaphoreInfos = &signal;
-    }
+    submit.signalSemaphoreInfoCount = presentation.signal ? 2 : 1;
+    submit.pSignalSemaphoreInfos = signals.data();
     slot.frame = frameCounter_;
     slot.passNames.clear();
-    for (const CompiledPassInfo& pass : graph.orderedPasses()) slot.passNames.push_back(pass.name);
+    for (const CompiledPass& pass : graph.orderedPasses()) slot.passNames.push_back(pass.name);
     try {
         check(vkQueueSubmit2(context_.queue(), 1, &submit, slot.fence), "vkQueueSubmit2");
     } catch (const Error&) {

@@ -199,7 +199,8 @@ void run(const Options& options) {
             const uint32_t width = targets->host.normal.width, height = targets->host.normal.height;
             gbuffer.record(slot.cmd, targets->host, inputs.camera.view(),
                            inputs.camera.projectionMatrix(float(width) / float(height)));
-            graph.record(slot.cmd, slot.arena, nullptr, index);
+            // The graph frees what a recompile replaced once this value is signalled.
+            const lw::FrameSignal graphDone = graph.record(slot.cmd, slot.arena, nullptr, index);
             // The graph leaves its outputs readable by transfers: copy the lighting out.
             const lw::Image& color = graph.image("lighting.color");
             VkBufferImageCopy region{};
@@ -220,9 +221,15 @@ void run(const Options& options) {
 
             VkCommandBufferSubmitInfo cmdInfo{VK_STRUCTURE_TYPE_COMMAND_BUFFER_SUBMIT_INFO};
             cmdInfo.commandBuffer = slot.cmd;
+            VkSemaphoreSubmitInfo signal{VK_STRUCTURE_TYPE_SEMAPHORE_SUBMIT_INFO};
+            signal.semaphore = graphDone.semaphore;
+            signal.value = graphDone.value;
+            signal.stageMask = VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT;
             VkSubmitInfo2 submit{VK_STRUCTURE_TYPE_SUBMIT_INFO_2};
             submit.commandBufferInfoCount = 1;
             submit.pCommandBufferInfos = &cmdInfo;
+            submit.signalSemaphoreInfoCount = 1;
+            submit.pSignalSemaphoreInfos = &signal;
             host::check(vkQueueSubmit2(device.queue, 1, &submit, slot.fence), "vkQueueSubmit2");
             last = index;
         }

@@ -59,6 +59,8 @@ public:
     Buffer(const Context& context, const BufferDesc& desc, const std::string& name);
     // Creates the buffer unbound; bind() places it in memory owned elsewhere.
     static Buffer unbound(const Context& context, const BufferDesc& desc, const std::string& name);
+    // What unbound() creates; throws lw::Error naming the buffer when it cannot be made.
+    static VkBufferCreateInfo createInfo(const BufferDesc& desc, const std::string& name);
     ~Buffer();
     Buffer(Buffer&& other) noexcept;
     Buffer& operator=(Buffer&& other) noexcept;
@@ -105,6 +107,8 @@ public:
     // Image makes and owns its views, never the VkImage or its memory. `desc` must say
     // how the host created it (size, format, usage, mip levels).
     static Image wrap(const Context& context, VkImage image, const ImageDesc& desc, const std::string& name);
+    // What unbound() creates; throws lw::Error naming the image when the device cannot make it.
+    static VkImageCreateInfo createInfo(const Context& context, const ImageDesc& desc, const std::string& name);
     ~Image();
     Image(Image&& other) noexcept;
     Image& operator=(Image&& other) noexcept;

@@ -699,12 +699,14 @@ TEST(Cli, ALostDeviceOrExhaustedMemoryNamesWhatWasRunning) {
     EXPECT_FALSE(fs::exists(out));
 }
 
-// The soak check, shortened (scripts/soak.sh runs the 10,000 frames): the same image after 100
-// and after 200 frames, and no memory growth.
+// The soak check, shortened (scripts/soak.sh runs the 10,000 frames): the same image after 300
+// and after 500 frames, and no memory growth. The first check comes after 300 frames: under a
+// parallel ctest, lavapipe's worker threads may take their first tile (and its scratch memory)
+// well after frame 100, a one-time +1.5 % step seen once at frames 100 -> 200.
 TEST(Cli, ShortSoakKeepsMemoryFlatAndTheImageIdentical) {
     const fs::path dir = test::makeTempDir("lightwarp-soak");
     const RunResult result = runLightwarpToFile(
-        "soak --validation --frames 200 --check-at 100 --width 32 --height 24 --report " + (dir / "soak.json").string(),
+        "soak --validation --frames 500 --check-at 300 --width 32 --height 24 --report " + (dir / "soak.json").string(),
         dir / "log.txt");
     ASSERT_EQ(result.exitCode, 0) << result.output;
     const nlohmann::json report = nlohmann::json::parse(readText(dir / "soak.json"));

@@ -125,7 +125,10 @@ TEST_F(DeviceErrorTest, AFailedAllocationLeavesNothingBehind) {
     EXPECT_EQ(message.rfind("allocating ", 0), 0u) << message;
     EXPECT_NE(message.find(" bytes for doomed buffer: VK_ERROR_OUT_OF_DEVICE_MEMORY"), std::string::npos) << message;
     EXPECT_EQ(context().engineDeviceMemory(), before);
-    EXPECT_EQ(messageOf([&] { Buffer(context(), {4096, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT}, "next buffer"); }), "(no error)")
+    EXPECT_EQ(messageOf([&] {
+                  Buffer(context(), {4096, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT}, "next buffer");
+              }),
+              "(no error)")
         << "an injection fires once";
     testing::injectResult("allocating", VK_ERROR_OUT_OF_DEVICE_MEMORY);
     EXPECT_NE(messageOf([&] {

@@ -153,8 +153,8 @@ TEST(InstalledPackage, EmbeddingSampleBuiltAgainstItMatchesLightwarpRender) {
     const fs::path pkgconfigConsumer = dir / "pkgconfig_consumer";
     // `eval`, as make's shell does: the Cflags define a string literal, -DNAME=\"path\".
     ASSERT_EQ(run("eval c++ -std=c++20 " + quoted(test::sourceDir() / "tests" / "consumers" / "pkgconfig_consumer.cpp") + " -o " +
-                      quoted(pkgconfigConsumer) + " $(PKG_CONFIG_PATH=" + quoted(prefix / LIGHTWARP_INSTALL_LIBDIR / "pkgconfig") +
-                      " pkg-config --cflags --libs --static lightwarp)",
+                      quoted(pkgconfigConsumer) + " $(PKG_CONFIG_PATH=" +
+                      quoted(prefix / LIGHTWARP_INSTALL_LIBDIR / "pkgconfig") + " pkg-config --cflags --libs --static lightwarp)",
                   log),
               0)
         << readText(log);

@@ -531,7 +531,7 @@ void Viewer::rebuild() {
     for (const std::string& slot : viewSlots())
         if (std::find(baseOutputs_.begin(), baseOutputs_.end(), slot) == baseOutputs_.end()) nodes.addOutput(slot);
     const auto start = std::chrono::steady_clock::now();
-    auto next = std::make_unique<RenderGraph>(*setup_.context, kFramesInFlight);
+    auto next = std::make_unique<RenderGraph>(*setup_.context);
     setup_.build(*next);
     next->compile();
     graph_ = std::move(next);

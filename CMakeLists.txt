@@ -24,7 +24,11 @@ include(cmake/Sanitizers.cmake)
 add_subdirectory(engine)
 add_subdirectory(passes)
 add_subdirectory(samples)
-include(cmake/Install.cmake)
+# A sanitizer build links its runtime options into every target: it is for testing, not
+# for installing.
+if(NOT LIGHTWARP_SANITIZE)
+  include(cmake/Install.cmake)
+endif()
 if(LIGHTWARP_BUILD_TESTS)
   enable_testing()
   add_subdirectory(fuzz)

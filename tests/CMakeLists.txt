@@ -26,7 +26,8 @@ add_dependencies(test_cli lightwarp)
 # The installed-package test installs this build and builds samples/embedding against it.
 target_compile_definitions(test_embedding PRIVATE LIGHTWARP_CLI="$<TARGET_FILE:lightwarp>"
   LIGHTWARP_BINARY_DIR="${PROJECT_BINARY_DIR}" LIGHTWARP_CMAKE_COMMAND="${CMAKE_COMMAND}"
-  LIGHTWARP_CMAKE_GENERATOR="${CMAKE_GENERATOR}" LIGHTWARP_INSTALL_LIBDIR="${CMAKE_INSTALL_LIBDIR}")
+  LIGHTWARP_CMAKE_GENERATOR="${CMAKE_GENERATOR}" LIGHTWARP_INSTALL_LIBDIR="${CMAKE_INSTALL_LIBDIR}"
+  LIGHTWARP_INSTALLABLE=$<NOT:$<BOOL:${LIGHTWARP_SANITIZE}>>)
 add_dependencies(test_embedding lightwarp lightwarp_passes_library)
 target_compile_definitions(test_view PRIVATE LIGHTWARP_CLI="$<TARGET_FILE:lightwarp>")
 add_dependencies(test_view lightwarp)

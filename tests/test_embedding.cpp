@@ -135,6 +135,7 @@ std::string quoted(const fs::path& path) { return "'" + path.string() + "'"; }
 // G-buffer the GBuffer node writes, so the two agree to float rounding (measured: relative
 // RMS 2e-7, largest difference 2e-5 of values near 0.4).
 TEST(InstalledPackage, EmbeddingSampleBuiltAgainstItMatchesLightwarpRender) {
+    if (!LIGHTWARP_INSTALLABLE) GTEST_SKIP() << "a sanitizer build has no install rules";
     const fs::path dir = test::makeTempDir("lightwarp-install");
     const fs::path prefix = dir / "prefix", consumer = dir / "consumer", log = dir / "log.txt";
     const std::string cmake = LIGHTWARP_CMAKE_COMMAND;

@@ -23,5 +23,7 @@ if(LIGHTWARP_SANITIZE)
   add_library(lightwarp_sanitizer_options OBJECT ${PROJECT_SOURCE_DIR}/tests/sanitizers/default_options.cpp)
   target_compile_definitions(lightwarp_sanitizer_options PRIVATE
     LIGHTWARP_SANITIZER_DIR="${PROJECT_SOURCE_DIR}/tests/sanitizers")
-  link_libraries(lightwarp_sanitizer_options)
+  # Programs only: a static library holding the object too would define it twice once
+  # lightwarp::passes links its archive whole.
+  link_libraries("$<$<STREQUAL:$<TARGET_PROPERTY:TYPE>,EXECUTABLE>:lightwarp_sanitizer_options>")
 endif()

@@ -22,7 +22,8 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/lightwarpConfig.cmake ${CMAKE_CURRENT_
         DESTINATION ${LIGHTWARP_INSTALL_CMAKEDIR})
 
 if(BUILD_SHARED_LIBS)
-  set(LIGHTWARP_PC_LIBS "-llightwarp_passes -llightwarp_engine")
+  # Nothing references the passes library: keep it needed even under --as-needed.
+  set(LIGHTWARP_PC_LIBS "-Wl,--push-state,--no-as-needed -llightwarp_passes -Wl,--pop-state -llightwarp_engine")
   set(LIGHTWARP_PC_PRIVATE "")
 else()
   set(LIGHTWARP_PC_LIBS "-Wl,--whole-archive -llightwarp_passes -Wl,--no-whole-archive -llightwarp_engine")

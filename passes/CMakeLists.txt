@@ -14,7 +14,8 @@ add_library(lightwarp_passes INTERFACE)
 add_library(lightwarp::passes ALIAS lightwarp_passes)
 set_target_properties(lightwarp_passes PROPERTIES EXPORT_NAME passes)
 if(BUILD_SHARED_LIBS)
-  target_link_libraries(lightwarp_passes INTERFACE lightwarp_passes_library)
+  # Nothing references the shared library either: keep it needed under --as-needed.
+  target_link_libraries(lightwarp_passes INTERFACE "-Wl,--push-state,--no-as-needed" lightwarp_passes_library "-Wl,--pop-state")
 else()
   # The export does not rename targets inside $<LINK_LIBRARY>: name each side's target.
   target_link_libraries(lightwarp_passes INTERFACE

@@ -159,7 +159,12 @@ TEST(InstalledPackage, EmbeddingSampleBuiltAgainstItMatchesLightwarpRender) {
                   log),
               0)
         << readText(log);
-    ASSERT_EQ(run("env -u LIGHTWARP_SHADER_PATH " + quoted(pkgconfigConsumer), log), 0) << readText(log);
+    // A shared build's libraries are found through LD_LIBRARY_PATH (pkg-config sets no rpath).
+    ASSERT_EQ(run("env -u LIGHTWARP_SHADER_PATH LD_LIBRARY_PATH=" + quoted(prefix / LIGHTWARP_INSTALL_LIBDIR) + " " +
+                      quoted(pkgconfigConsumer),
+                  log),
+              0)
+        << readText(log);
     const std::string listing = readText(log);
     for (const char* type : {"GBuffer", "ShapeAnalysis", "WarpedLighting", "Shade", "ToneMap", "CurvatureView"})
         EXPECT_NE(listing.find(std::string("node ") + type + "\n"), std::string::npos) << type << " missing:\n" << listing;

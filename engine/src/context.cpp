@@ -19,13 +19,17 @@ std::string lowercase(std::string text) {
     return text;
 }
 
+bool listsExtension(const std::vector<VkExtensionProperties>& extensions, const char* name) {
+    return std::any_of(extensions.begin(), extensions.end(),
+                       [&](const VkExtensionProperties& e) { return std::strcmp(e.extensionName, name) == 0; });
+}
+
 bool hasInstanceExtension(const char* name) {
     uint32_t count = 0;
     vkEnumerateInstanceExtensionProperties(nullptr, &count, nullptr);
     std::vector<VkExtensionProperties> extensions(count);
     vkEnumerateInstanceExtensionProperties(nullptr, &count, extensions.data());
-    return std::any_of(extensions.begin(), extensions.end(),
-                       [&](const VkExtensionProperties& e) { return std::strcmp(e.extensionName, name) == 0; });
+    return listsExtension(extensions, name);
 }
 
 bool hasDeviceExtension(VkPhysicalDevice device, const char* name) {
@@ -33,8 +37,7 @@ bool hasDeviceExtension(VkPhysicalDevice device, const char* name) {
     vkEnumerateDeviceExtensionProperties(device, nullptr, &count, nullptr);
     std::vector<VkExtensionProperties> extensions(count);
     vkEnumerateDeviceExtensionProperties(device, nullptr, &count, extensions.data());
-    return std::any_of(extensions.begin(), extensions.end(),
-                       [&](const VkExtensionProperties& e) { return std::strcmp(e.extensionName, name) == 0; });
+    return listsExtension(extensions, name);
 }
 
 std::string mebibytes(VkDeviceSize bytes) {
@@ -76,15 +79,24 @@ int deviceTypeRank(VkPhysicalDeviceType type) {
 // The queue family the engine records on: graphics and compute together (the G-buffer
 // rasterizes, everything else is compute), presenting to `surface` when there is one, with
 // timestamps when the device has them.
-std::optional<uint32_t> findQueueFamily(VkPhysicalDevice device, VkSurfaceKHR surface = VK_NULL_HANDLE) {
+std::vector<VkQueueFamilyProperties> queueFamilies(VkPhysicalDevice device) {
     uint32_t count = 0;
     vkGetPhysicalDeviceQueueFamilyProperties(device, &count, nullptr);
     std::vector<VkQueueFamilyProperties> families(count);
     vkGetPhysicalDeviceQueueFamilyProperties(device, &count, families.data());
+    return families;
+}
+
+bool hasGraphicsAndCompute(const VkQueueFamilyProperties& family) {
+    const VkQueueFlags needed = VK_QUEUE_GRAPHICS_BIT | VK_QUEUE_COMPUTE_BIT;
+    return (family.queueFlags & needed) == needed;
+}
+
+std::optional<uint32_t> findQueueFamily(VkPhysicalDevice device, VkSurfaceKHR surface = VK_NULL_HANDLE) {
+    const std::vector<VkQueueFamilyProperties> families = queueFamilies(device);
     std::optional<uint32_t> withoutTimestamps;
-    for (uint32_t i = 0; i < count; ++i) {
-        const VkQueueFlags needed = VK_QUEUE_GRAPHICS_BIT | VK_QUEUE_COMPUTE_BIT;
-        if ((families[i].queueFlags & needed) != needed) continue;
+    for (uint32_t i = 0; i < families.size(); ++i) {
+        if (!hasGraphicsAndCompute(families[i])) continue;
         VkBool32 presents = VK_TRUE;
         if (surface && vkGetPhysicalDeviceSurfaceSupportKHR(device, i, surface, &presents) != VK_SUCCESS) presents = VK_FALSE;
         if (!presents) continue;
@@ -164,15 +176,6 @@ EngineFeatures enabledFeatures(const VkDeviceCreateInfo& info) {
         }
     }
     return enabled;
-}
-
-bool hasGraphicsAndCompute(VkPhysicalDevice device, uint32_t family) {
-    uint32_t count = 0;
-    vkGetPhysicalDeviceQueueFamilyProperties(device, &count, nullptr);
-    std::vector<VkQueueFamilyProperties> families(count);
-    vkGetPhysicalDeviceQueueFamilyProperties(device, &count, families.data());
-    const VkQueueFlags needed = VK_QUEUE_GRAPHICS_BIT | VK_QUEUE_COMPUTE_BIT;
-    return family < count && (families[family].queueFlags & needed) == needed;
 }
 
 // Empty when the device has everything the engine needs, else what it lacks.
@@ -307,7 +310,8 @@ Context::Context(const ExternalDevice& external)
             "(Vulkan cannot report which features a device enabled)");
     if (std::string missing = missingRequirement(physicalDevice_); !missing.empty())
         throw Error("external device lacks " + missing);
-    if (!hasGraphicsAndCompute(physicalDevice_, queueFamily_))
+    if (const auto families = queueFamilies(physicalDevice_);
+        queueFamily_ >= families.size() || !hasGraphicsAndCompute(families[queueFamily_]))
         throw Error("external device: queue family " + std::to_string(queueFamily_) + " lacks graphics and compute");
     if (std::string missing = missingFeature(enabledFeatures(*external.createInfo)); !missing.empty())
         throw Error("external device was created without " + missing + " (docs/embedding.md lists what to enable)");

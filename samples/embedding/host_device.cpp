@@ -119,12 +119,21 @@ VKAPI_ATTR VkBool32 VKAPI_CALL Device::onMessage(VkDebugUtilsMessageSeverityFlag
     return VK_FALSE;
 }
 
-uint32_t Device::memoryType(uint32_t typeBits, VkMemoryPropertyFlags required) const {
+VkDeviceMemory Device::allocate(const VkMemoryRequirements& requirements, VkMemoryPropertyFlags required) const {
     VkPhysicalDeviceMemoryProperties memory;
     vkGetPhysicalDeviceMemoryProperties(physicalDevice, &memory);
-    for (uint32_t i = 0; i < memory.memoryTypeCount; ++i)
-        if ((typeBits & (1u << i)) && (memory.memoryTypes[i].propertyFlags & required) == required) return i;
-    throw std::runtime_error("no suitable memory type");
+    auto suitable = [&](uint32_t type) {
+        return (requirements.memoryTypeBits & (1u << type)) && (memory.memoryTypes[type].propertyFlags & required) == required;
+    };
+    uint32_t type = 0;
+    while (type < memory.memoryTypeCount && !suitable(type)) ++type;
+    if (type == memory.memoryTypeCount) throw std::runtime_error("no suitable memory type");
+    VkMemoryAllocateInfo allocation{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
+    allocation.allocationSize = requirements.size;
+    allocation.memoryTypeIndex = type;
+    VkDeviceMemory allocated = VK_NULL_HANDLE;
+    check(vkAllocateMemory(device, &allocation, nullptr, &allocated), "vkAllocateMemory");
+    return allocated;
 }
 
 Image::Image(const Device& device, uint32_t width, uint32_t height, VkFormat format, VkImageUsageFlags usage)
@@ -141,10 +150,7 @@ Image::Image(const Device& device, uint32_t width, uint32_t height, VkFormat for
     check(vkCreateImage(device_, &info, nullptr, &image), "vkCreateImage");
     VkMemoryRequirements requirements;
     vkGetImageMemoryRequirements(device_, image, &requirements);
-    VkMemoryAllocateInfo allocation{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
-    allocation.allocationSize = requirements.size;
-    allocation.memoryTypeIndex = device.memoryType(requirements.memoryTypeBits, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
-    check(vkAllocateMemory(device_, &allocation, nullptr, &memory_), "vkAllocateMemory");
+    memory_ = device.allocate(requirements, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
     check(vkBindImageMemory(device_, image, memory_, 0), "vkBindImageMemory");
     const bool depth = format == VK_FORMAT_D32_SFLOAT;
     VkImageViewCreateInfo viewInfo{VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
@@ -168,11 +174,7 @@ Buffer::Buffer(const Device& device, VkDeviceSize size, VkBufferUsageFlags usage
     check(vkCreateBuffer(device_, &info, nullptr, &buffer), "vkCreateBuffer");
     VkMemoryRequirements requirements;
     vkGetBufferMemoryRequirements(device_, buffer, &requirements);
-    VkMemoryAllocateInfo allocation{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
-    allocation.allocationSize = requirements.size;
-    allocation.memoryTypeIndex = device.memoryType(requirements.memoryTypeBits,
-                                                   VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT);
-    check(vkAllocateMemory(device_, &allocation, nullptr, &memory_), "vkAllocateMemory");
+    memory_ = device.allocate(requirements, VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT);
     check(vkBindBufferMemory(device_, buffer, memory_, 0), "vkBindBufferMemory");
     check(vkMapMemory(device_, memory_, 0, VK_WHOLE_SIZE, 0, &mapped), "vkMapMemory");
 }

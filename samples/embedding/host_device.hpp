@@ -34,7 +34,8 @@ public:
     VkDeviceCreateInfo createInfo{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO};
 
     uint32_t validationMessages() const { return validationMessages_.load(); }
-    uint32_t memoryType(uint32_t typeBits, VkMemoryPropertyFlags required) const;
+    // Dedicated memory of a type with the `required` properties; the caller frees it.
+    VkDeviceMemory allocate(const VkMemoryRequirements& requirements, VkMemoryPropertyFlags required) const;
 
 private:
     static VKAPI_ATTR VkBool32 VKAPI_CALL onMessage(VkDebugUtilsMessageSeverityFlagBitsEXT severity,

@@ -13,6 +13,7 @@
 #include <imgui_stdlib.h>
 
 #include "default_graph.hpp"
+#include "lightwarp/barriers.hpp"
 #include "lightwarp/error.hpp"
 #include "lightwarp/image_io.hpp"
 #include "lightwarp/profile_report.hpp"
@@ -78,31 +79,13 @@ float parseFloat(const std::string& text, const std::string& what) {
     return value;
 }
 
-VkImageMemoryBarrier2 imageBarrier(VkImage image, VkPipelineStageFlags2 srcStage, VkAccessFlags2 srcAccess,
-                                   VkPipelineStageFlags2 dstStage, VkAccessFlags2 dstAccess, VkImageLayout oldLayout,
-                                   VkImageLayout newLayout) {
-    VkImageMemoryBarrier2 barrier{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER_2};
-    barrier.srcStageMask = srcStage;
-    barrier.srcAccessMask = srcAccess;
-    barrier.dstStageMask = dstStage;
-    barrier.dstAccessMask = dstAccess;
-    barrier.oldLayout = oldLayout;
-    barrier.newLayout = newLayout;
-    barrier.srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-    barrier.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-    barrier.image = image;
-    barrier.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
-    return barrier;
+// The viewer's barriers are all on one-mip colour images.
+VkImageMemoryBarrier2 colorBarrier(VkImage image, const ImageAccessState& from, const ImageAccessState& to) {
+    return imageBarrier(image, VK_IMAGE_ASPECT_COLOR_BIT, from, to);
 }
 
-void pipelineBarrier(VkCommandBuffer cmd, const std::vector<VkImageMemoryBarrier2>& images,
-                     const VkBufferMemoryBarrier2* buffer = nullptr) {
-    VkDependencyInfo dependency{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
-    dependency.imageMemoryBarrierCount = static_cast<uint32_t>(images.size());
-    dependency.pImageMemoryBarriers = images.data();
-    dependency.bufferMemoryBarrierCount = buffer ? 1 : 0;
-    dependency.pBufferMemoryBarriers = buffer;
-    vkCmdPipelineBarrier2(cmd, &dependency);
+void barriers(VkCommandBuffer cmd, const std::vector<VkImageMemoryBarrier2>& images, const VkMemoryBarrier2* memory = nullptr) {
+    pipelineBarrier(cmd, images.data(), uint32_t(images.size()), memory, memory ? 1 : 0);
 }
 
 // Images the window can show by a blit: colour formats the device blits from.
@@ -412,14 +395,15 @@ void Viewer::recordPresentation(VkCommandBuffer cmd, uint32_t imageIndex) {
     std::vector<VkImageMemoryBarrier2> before;
     for (const Source& source : sources) {
         const VkImageLayout layout = graph_->finalLayout(source.slot);
-        before.push_back(imageBarrier(graph_->image(source.slot).handle(), VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_NONE,
-                                      VK_PIPELINE_STAGE_2_BLIT_BIT, VK_ACCESS_2_TRANSFER_READ_BIT, layout, layout));
+        before.push_back(colorBarrier(graph_->image(source.slot).handle(),
+                                      {VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_NONE, layout},
+                                      {VK_PIPELINE_STAGE_2_BLIT_BIT, VK_ACCESS_2_TRANSFER_READ_BIT, layout}));
     }
     // Chained to the acquire semaphore's wait (all transfers).
-    before.push_back(imageBarrier(target, VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT, VK_ACCESS_2_NONE, VK_PIPELINE_STAGE_2_BLIT_BIT,
-                                  VK_ACCESS_2_TRANSFER_WRITE_BIT, VK_IMAGE_LAYOUT_UNDEFINED,
-                                  VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL));
-    pipelineBarrier(cmd, before);
+    before.push_back(
+        colorBarrier(target, {VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT, VK_ACCESS_2_NONE, VK_IMAGE_LAYOUT_UNDEFINED},
+                     {VK_PIPELINE_STAGE_2_BLIT_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL}));
+    barriers(cmd, before);
     for (const Source& source : sources) {
         const Image& image = graph_->image(source.slot);
         const int32_t srcFrom = int32_t(std::lround(source.from * image.width()));
@@ -441,14 +425,16 @@ void Viewer::recordPresentation(VkCommandBuffer cmd, uint32_t imageIndex) {
     std::vector<VkImageMemoryBarrier2> after;
     for (const Source& source : sources) {
         const VkImageLayout layout = graph_->finalLayout(source.slot);
-        after.push_back(imageBarrier(graph_->image(source.slot).handle(), VK_PIPELINE_STAGE_2_BLIT_BIT, VK_ACCESS_2_NONE,
-                                     VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_NONE, layout, layout));
+        after.push_back(colorBarrier(graph_->image(source.slot).handle(),
+                                     {VK_PIPELINE_STAGE_2_BLIT_BIT, VK_ACCESS_2_NONE, layout},
+                                     {VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_NONE, layout}));
     }
-    after.push_back(imageBarrier(target, VK_PIPELINE_STAGE_2_BLIT_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
-                                 VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
-                                 VK_ACCESS_2_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT,
-                                 VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL));
-    pipelineBarrier(cmd, after);
+    after.push_back(
+        colorBarrier(target, {VK_PIPELINE_STAGE_2_BLIT_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL},
+                     {VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
+                      VK_ACCESS_2_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT,
+                      VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL}));
+    barriers(cmd, after);
 
     VkRenderPassBeginInfo pass{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
     pass.renderPass = swapchain_.uiRenderPass();
@@ -460,27 +446,23 @@ void Viewer::recordPresentation(VkCommandBuffer cmd, uint32_t imageIndex) {
 
     if (!capture_) return;
     // The render pass made its writes visible to transfers (swapchain.cpp).
-    pipelineBarrier(cmd, {imageBarrier(target, VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT, VK_ACCESS_2_NONE,
-                                       VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_READ_BIT,
-                                       VK_IMAGE_LAYOUT_PRESENT_SRC_KHR, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL)});
+    barriers(cmd,
+             {colorBarrier(target, {VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT, VK_ACCESS_2_NONE, VK_IMAGE_LAYOUT_PRESENT_SRC_KHR},
+                           {VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_READ_BIT, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL})});
     VkBufferImageCopy copy{};
     copy.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
     copy.imageExtent = {capture_->extent.width, capture_->extent.height, 1};
     vkCmdCopyImageToBuffer(cmd, target, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, capture_->buffer.handle(), 1, &copy);
-    VkBufferMemoryBarrier2 toHost{VK_STRUCTURE_TYPE_BUFFER_MEMORY_BARRIER_2};
+    VkMemoryBarrier2 toHost{VK_STRUCTURE_TYPE_MEMORY_BARRIER_2};
     toHost.srcStageMask = VK_PIPELINE_STAGE_2_COPY_BIT;
     toHost.srcAccessMask = VK_ACCESS_2_TRANSFER_WRITE_BIT;
     toHost.dstStageMask = VK_PIPELINE_STAGE_2_HOST_BIT;
     toHost.dstAccessMask = VK_ACCESS_2_HOST_READ_BIT;
-    toHost.srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-    toHost.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-    toHost.buffer = capture_->buffer.handle();
-    toHost.size = VK_WHOLE_SIZE;
     // Back for presenting; the frame's semaphore signal waits for the transition.
-    pipelineBarrier(cmd,
-                    {imageBarrier(target, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_NONE, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT,
-                                  VK_ACCESS_2_NONE, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_IMAGE_LAYOUT_PRESENT_SRC_KHR)},
-                    &toHost);
+    barriers(cmd,
+             {colorBarrier(target, {VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_NONE, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL},
+                           {VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, VK_ACCESS_2_NONE, VK_IMAGE_LAYOUT_PRESENT_SRC_KHR})},
+             &toHost);
 }
 
 void Viewer::writeScreenshot(const fs::path& file) {

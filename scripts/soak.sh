@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Soak (docs/reliability.md): 10,000 frames of the built-in graph at 160x120 with progressive
-# accumulation off; resident memory (VmRSS) and device memory after frame 100 and after frame
+# accumulation off; the host heap in use and device memory after frame 100 and after frame
 # 10,000 must differ by under 1 %, and the final image after both must be bit-identical.
 # Prints the figures, writes out/soak.json, exits non-zero when a check fails.
 # Options go to `lightwarp soak` (e.g. --frames 1000, --width 320 --height 240, --model bumpy).

@@ -713,7 +713,8 @@ TEST(Cli, ShortSoakKeepsMemoryFlatAndTheImageIdentical) {
     EXPECT_EQ(report.at("identical"), true);
     EXPECT_EQ(report.at("differing_pixels"), 0);
     EXPECT_GT(report.at("engine_device_memory").at("at_check_bytes").get<uint64_t>(), 0u);
-    EXPECT_LT(report.at("resident_memory").at("growth_percent").get<double>(), 1.0);
+    EXPECT_GT(report.at("host_heap").at("at_check_bytes").get<uint64_t>(), 0u);
+    EXPECT_LT(report.at("host_heap").at("growth_percent").get<double>(), 1.0);
     EXPECT_LT(report.at("engine_device_memory").at("growth_percent").get<double>(), 1.0);
 }
 

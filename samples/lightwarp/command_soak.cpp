@@ -1,5 +1,6 @@
 // `lightwarp soak`: a long run of one graph, checking that it leaks nothing and drifts
-// nowhere: resident and device memory, and the image, after K frames and after N frames.
+// nowhere: host heap and device memory, and the image, after K frames and after N frames.
+#include <malloc.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -25,12 +26,15 @@ constexpr const char* kHelp =
     "  Renders N frames (default 10000) of the graph (default: the built-in one, at 160x120) with\n"
     "  progressive accumulation off and the frame number held at 0, so every frame is the same\n"
     "  estimate. After frame K (default 100) and after frame N it waits for the GPU, reads the\n"
-    "  final image back and samples the resident memory (VmRSS) and the device memory (the\n"
-    "  engine's allocations; VK_EXT_memory_budget's heap usage where the device has it). Fails\n"
-    "  (exit 1) when either memory grew by 1 % or more, or the two images differ in any bit.\n";
+    "  final image back and samples the host heap in use (malloc's, every thread's arena) and\n"
+    "  the device memory (the engine's allocations; VK_EXT_memory_budget's heap usage where the\n"
+    "  device has it). Fails (exit 1) when either memory grew by 1 % or more, or the two images\n"
+    "  differ in any bit. The resident set (VmRSS) is reported, not judged: the kernel pages\n"
+    "  shared libraries in and out under load, which moves it by megabytes.\n";
 
 struct Sample {
     uint32_t frame = 0;
+    uint64_t heapBytes = 0;  // malloc'd and in use, mmap'd chunks included
     uint64_t residentBytes = 0;
     uint64_t engineDeviceBytes = 0;
     uint64_t heapUsageBytes = 0;  // VK_EXT_memory_budget, summed over heaps; 0 without it
@@ -42,6 +46,11 @@ uint64_t residentBytes() {
     for (std::string line; std::getline(status, line);)
         if (line.rfind("VmRSS:", 0) == 0) return std::stoull(line.substr(6)) * 1024;  // "VmRSS:   1234 kB"
     throw Error("cannot read VmRSS from /proc/self/status");
+}
+
+uint64_t heapBytesInUse() {
+    const struct mallinfo2 heap = mallinfo2();
+    return heap.uordblks + heap.hblkhd;
 }
 
 double growthPercent(uint64_t from, uint64_t to) { return from == 0 ? 0.0 : 100.0 * (double(to) - double(from)) / double(from); }
@@ -84,6 +93,7 @@ int runSoak(const Arguments& args) {
         Sample s;
         s.frame = frame;
         s.image = readImageRGBA32F(context, graph.image(slot), graph.finalLayout(slot));
+        s.heapBytes = heapBytesInUse();
         s.residentBytes = residentBytes();
         s.engineDeviceBytes = context.engineDeviceMemory();
         for (const HeapUsage& heap : context.memoryHeaps()) s.heapUsageBytes += heap.usage;
@@ -118,10 +128,11 @@ int runSoak(const Arguments& args) {
     size_t differing = 0;
     for (size_t i = 0; i < atEnd.image.texels.size(); i += 4)
         differing += std::memcmp(&atEnd.image.texels[i], &atCheck.image.texels[i], 4 * sizeof(float)) != 0;
+    const double heapGrowth = growthPercent(atCheck.heapBytes, atEnd.heapBytes);
     const double residentGrowth = growthPercent(atCheck.residentBytes, atEnd.residentBytes);
     const double deviceGrowth = growthPercent(atCheck.engineDeviceBytes, atEnd.engineDeviceBytes);
     const double usageGrowth = growthPercent(atCheck.heapUsageBytes, atEnd.heapUsageBytes);
-    const bool passed = differing == 0 && residentGrowth < 1.0 && deviceGrowth < 1.0 && usageGrowth < 1.0;
+    const bool passed = differing == 0 && heapGrowth < 1.0 && deviceGrowth < 1.0 && usageGrowth < 1.0;
 
     if (report) {
         nlohmann::ordered_json json;
@@ -130,6 +141,7 @@ int runSoak(const Arguments& args) {
         json["frames"] = frames;
         json["check_at"] = checkAt;
         json["seconds"] = seconds;
+        json["host_heap"] = memoryJson(atCheck.heapBytes, atEnd.heapBytes);
         json["resident_memory"] = memoryJson(atCheck.residentBytes, atEnd.residentBytes);
         json["engine_device_memory"] = memoryJson(atCheck.engineDeviceBytes, atEnd.engineDeviceBytes);
         json["heap_usage"] = context.memoryBudgetSupported() ? memoryJson(atCheck.heapUsageBytes, atEnd.heapUsageBytes)
@@ -140,16 +152,18 @@ int runSoak(const Arguments& args) {
         writeJsonAtomically(*report, json);
     }
     std::printf(
-        "%u frames at %ux%u in %.1f s; after frame %u / %u: resident %.2f / %.2f MiB (%+.3f %%), engine device memory "
+        "%u frames at %ux%u in %.1f s; after frame %u / %u: host heap %.2f / %.2f MiB (%+.3f %%), resident %.2f / %.2f "
+        "MiB (%+.3f %%, not judged), engine device memory "
         "%.2f / %.2f MiB (%+.3f %%), heap usage %s; images %s\n",
-        frames, setup.width, setup.height, seconds, checkAt, frames, atCheck.residentBytes / 1048576.0,
-        atEnd.residentBytes / 1048576.0, residentGrowth, atCheck.engineDeviceBytes / 1048576.0,
-        atEnd.engineDeviceBytes / 1048576.0, deviceGrowth,
+        frames, setup.width, setup.height, seconds, checkAt, frames, atCheck.heapBytes / 1048576.0, atEnd.heapBytes / 1048576.0,
+        heapGrowth, atCheck.residentBytes / 1048576.0, atEnd.residentBytes / 1048576.0, residentGrowth,
+        atCheck.engineDeviceBytes / 1048576.0, atEnd.engineDeviceBytes / 1048576.0, deviceGrowth,
         context.memoryBudgetSupported()
             ? (std::to_string(atCheck.heapUsageBytes >> 10) + " / " + std::to_string(atEnd.heapUsageBytes >> 10) + " KiB").c_str()
             : "not reported (no VK_EXT_memory_budget)",
         differing == 0 ? "bit-identical" : (std::to_string(differing) + " pixels differ").c_str());
-    if (!passed) throw Error("soak failed: memory grew by 1 % or more, or the images differ (see the line above)");
+    if (!passed)
+        throw Error("soak failed: host heap or device memory grew by 1 % or more, or the images differ (see the line above)");
     return 0;
 }
 

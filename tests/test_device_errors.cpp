@@ -4,6 +4,9 @@
 // also release what it created (the fixture checks the device's destruction).
 #include <gtest/gtest.h>
 
+#include <mutex>
+#include <vector>
+
 #include "gpu_test.hpp"
 #include "lightwarp/error.hpp"
 #include "lightwarp/frame_loop.hpp"
@@ -135,6 +138,34 @@ TEST_F(DeviceErrorTest, AFailedAllocationLeavesNothingBehind) {
                   Image(context(), {8, 8, VK_FORMAT_R8G8B8A8_UNORM, VK_IMAGE_USAGE_STORAGE_BIT}, "doomed image");
               }).find("doomed image"),
               std::string::npos);
+}
+
+// The library prints nothing: a validation error goes to the context's log callback, with
+// its level and source, and to the context's own count.
+TEST(ContextLog, ValidationMessagesReachTheCallbackAndNothingIsPrinted) {
+    std::mutex mutex;
+    std::vector<LogMessage> received;
+    ContextOptions options;
+    options.validation = true;
+    options.log = [&](const LogMessage& message) {
+        std::lock_guard lock(mutex);
+        received.push_back(message);
+    };
+    ::testing::internal::CaptureStderr();
+    {
+        Context context(options);
+        VkBufferCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
+        info.size = 64;  // usage 0 breaks VUID-VkBufferCreateInfo-usage-requiredbitmask
+        VkBuffer buffer = VK_NULL_HANDLE;
+        if (vkCreateBuffer(context.device(), &info, nullptr, &buffer) == VK_SUCCESS)
+            vkDestroyBuffer(context.device(), buffer, nullptr);
+        EXPECT_EQ(context.validationMessageCount(), 1u);
+    }
+    EXPECT_EQ(::testing::internal::GetCapturedStderr(), "") << "the library printed";
+    ASSERT_EQ(received.size(), 1u);
+    EXPECT_EQ(received[0].level, LogLevel::Error);
+    EXPECT_EQ(received[0].source, "validation");
+    EXPECT_NE(received[0].text.find("VUID-VkBufferCreateInfo-usage-requiredbitmask"), std::string::npos) << received[0].text;
 }
 
 }  // namespace

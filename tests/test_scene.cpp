@@ -323,10 +323,14 @@ TEST(SceneGltf, MissingNormalsBecomeSmoothAreaWeightedNormals) {
     }
     const fs::path file = dir / "soup.gltf";
     model.writeEmbedded(file);
+    std::vector<lw::LogMessage> notes;
     testing::internal::CaptureStderr();
-    const lw::Scene scene = lw::loadGltf(file);
-    const std::string log = testing::internal::GetCapturedStderr();
-    EXPECT_EQ(log, "lightwarp: " + file.string() + ": mesh 'shape' has no normals; computed smooth area-weighted normals\n");
+    const lw::Scene scene = lw::loadGltf(file, {}, [&](const lw::LogMessage& note) { notes.push_back(note); });
+    EXPECT_EQ(testing::internal::GetCapturedStderr(), "") << "the library printed";
+    ASSERT_EQ(notes.size(), 1u) << "one note per mesh, not per primitive";
+    EXPECT_EQ(notes[0].level, lw::LogLevel::Note);
+    EXPECT_EQ(notes[0].source, file.string());
+    EXPECT_EQ(notes[0].text, "mesh 'shape' has no normals; computed smooth area-weighted normals");
     ASSERT_EQ(scene.meshes.size(), 2u);
     EXPECT_EQ(scene.triangleCount(), soup.size() / 3);
     double worst = 0.0, sum = 0.0;

@@ -5,7 +5,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <iostream>
 
 #include "lightwarp/error.hpp"
 
@@ -274,8 +273,7 @@ std::vector<std::string> Context::requiredFeatures() {
             "optional: VK_EXT_debug_utils (object names, pass labels)"};
 }
 
-Context::Context(const ContextOptions& options)
-    : printValidation_(options.printValidationMessages), validationListener_(options.onValidationMessage) {
+Context::Context(const ContextOptions& options) : log_(options.log) {
     try {
         createInstance(options);
         if (options.createSurface) {
@@ -627,17 +625,18 @@ void Context::resetValidationMessages() {
     validationCount_ = 0;
 }
 
-void Context::onValidationMessage(const char* message) {
+void Context::onValidationMessage(LogLevel level, const char* message) {
     ++validationCount_;
     std::lock_guard lock(messageMutex_);
     if (messages_.size() < 256) messages_.emplace_back(message);
-    if (printValidation_) std::cerr << "lightwarp: validation: " << message << '\n';
-    if (validationListener_) validationListener_(message);
+    if (log_) log_({level, "validation", message});
 }
 
-VKAPI_ATTR VkBool32 VKAPI_CALL Context::debugCallback(VkDebugUtilsMessageSeverityFlagBitsEXT, VkDebugUtilsMessageTypeFlagsEXT,
+VKAPI_ATTR VkBool32 VKAPI_CALL Context::debugCallback(VkDebugUtilsMessageSeverityFlagBitsEXT severity,
+                                                      VkDebugUtilsMessageTypeFlagsEXT,
                                                       const VkDebugUtilsMessengerCallbackDataEXT* data, void* user) {
-    static_cast<Context*>(user)->onValidationMessage(data && data->pMessage ? data->pMessage : "(no message)");
+    const LogLevel level = (severity & VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT) != 0 ? LogLevel::Error : LogLevel::Warning;
+    static_cast<Context*>(user)->onValidationMessage(level, data && data->pMessage ? data->pMessage : "(no message)");
     return VK_FALSE;
 }
 

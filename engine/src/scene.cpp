@@ -10,7 +10,6 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
-#include <iostream>
 #include <limits>
 #include <numeric>
 #include <optional>
@@ -100,11 +99,11 @@ Bounds computeBounds(const std::vector<Mesh>& meshes) {
     return any ? bounds : Bounds{};
 }
 
-Scene loadModel(const std::string& nameOrPath) {
+Scene loadModel(const std::string& nameOrPath, const LogCallback& log) {
     if (isProceduralModel(nameOrPath)) return makeProceduralModel(nameOrPath);
     std::string extension = std::filesystem::path(nameOrPath).extension().string();
     std::transform(extension.begin(), extension.end(), extension.begin(), [](unsigned char c) { return char(std::tolower(c)); });
-    if (extension == ".gltf" || extension == ".glb") return loadGltf(nameOrPath);
+    if (extension == ".gltf" || extension == ".glb") return loadGltf(nameOrPath, {}, log);
     std::string names;
     for (const std::string& name : proceduralModelNames()) names += (names.empty() ? "" : ", ") + name;
     throw Error(nameOrPath + ": not a .gltf/.glb file nor a procedural model (" + names + ")");
@@ -428,8 +427,8 @@ struct AccessorData {
 
 class SceneBuilder {
 public:
-    SceneBuilder(const tinygltf::Model& model, std::string label, const SceneLimits& limits)
-        : model_(model), label_(std::move(label)), limits_(limits), textureOfImage_(model.images.size(), -1) {}
+    SceneBuilder(const tinygltf::Model& model, std::string label, const SceneLimits& limits, const LogCallback& log)
+        : model_(model), label_(std::move(label)), limits_(limits), log_(log), textureOfImage_(model.images.size(), -1) {}
 
     Scene build() {
         for (size_t i = 0; i < model_.materials.size(); ++i) scene_.materials.push_back(convertMaterial(i));
@@ -443,10 +442,8 @@ public:
                 addPrimitive(primitive, size_t(model_.nodes[nodeIndex].mesh), transform);
             }
         }
-        if (skippedPrimitives_ > 0) {
-            std::cerr << "lightwarp: " << label_ << ": skipped " << skippedPrimitives_
-                      << " primitives that are not triangle lists\n";
-        }
+        if (skippedPrimitives_ > 0)
+            note("skipped " + std::to_string(skippedPrimitives_) + " primitives that are not triangle lists");
         if (scene_.meshes.empty()) throw fail("contains no triangle meshes");
         if (scene_.materials.empty()) scene_.materials.emplace_back();
         scene_.bounds = computeBounds(scene_.meshes);
@@ -455,6 +452,9 @@ public:
 
 private:
     Error fail(const std::string& what) const { return Error(label_ + ": " + what); }
+    void note(std::string what) const {
+        if (log_) log_({LogLevel::Note, label_, std::move(what)});
+    }
 
     std::string meshName(size_t meshIndex) const {
         const std::string& name = model_.meshes[meshIndex].name;
@@ -711,9 +711,8 @@ private:
         if (!normalsUsable) {
             computeSmoothNormals(mesh);
             if (notedMeshes_.insert(meshIndex).second) {
-                std::cerr << "lightwarp: " << label_ << ": " << name
-                          << (normals.empty() ? " has no normals" : " has zero-length normals")
-                          << "; computed smooth area-weighted normals\n";
+                note(name + (normals.empty() ? " has no normals" : " has zero-length normals") +
+                     "; computed smooth area-weighted normals");
             }
         }
         mesh.material = materialIndex(primitive.material);
@@ -752,8 +751,8 @@ private:
         const tinygltf::TextureInfo& textureInfo = pbr.baseColorTexture;
         if (textureInfo.index < 0) return material;
         if (textureInfo.texCoord != 0) {
-            std::cerr << "lightwarp: " << label_ << ": " << where << " samples its base color with TEXCOORD_"
-                      << textureInfo.texCoord << ", which is not loaded; texture ignored\n";
+            note(where + " samples its base color with TEXCOORD_" + std::to_string(textureInfo.texCoord) +
+                 ", which is not loaded; texture ignored");
             return material;
         }
         if (size_t(textureInfo.index) >= model_.textures.size()) throw fail(where + " refers to a missing texture");
@@ -804,6 +803,7 @@ private:
     const tinygltf::Model& model_;
     const std::string label_;
     const SceneLimits& limits_;
+    const LogCallback& log_;
     Scene scene_;
     std::vector<int> textureOfImage_;
     std::optional<uint32_t> defaultMaterial_;
@@ -815,18 +815,18 @@ private:
 
 }  // namespace
 
-Scene loadGltf(const std::filesystem::path& file, const SceneLimits& limits) {
+Scene loadGltf(const std::filesystem::path& file, const SceneLimits& limits, const LogCallback& log) {
     const std::string label = file.string();
     std::string extension = file.extension().string();
     std::transform(extension.begin(), extension.end(), extension.begin(), [](unsigned char c) { return char(std::tolower(c)); });
     const bool binary = extension == ".glb";
     if (!binary && extension != ".gltf") throw Error(label + ": expected a .gltf or .glb file");
     const std::vector<unsigned char> bytes = readBoundedFile(file, maxFileBytes(limits), label);
-    return loadGltfFromMemory(bytes, binary, file.has_parent_path() ? file.parent_path() : ".", label, limits);
+    return loadGltfFromMemory(bytes, binary, file.has_parent_path() ? file.parent_path() : ".", label, limits, log);
 }
 
 Scene loadGltfFromMemory(std::span<const unsigned char> bytes, bool binary, const std::filesystem::path& modelFolder,
-                         const std::string& label, const SceneLimits& limits) {
+                         const std::string& label, const SceneLimits& limits, const LogCallback& log) {
     const uint64_t maxBytes = maxFileBytes(limits);
     if (bytes.size() > maxBytes) {
         throw Error(label + ": " + std::to_string(bytes.size()) + " bytes exceed the limit of " + std::to_string(maxBytes) +
@@ -859,7 +859,7 @@ Scene loadGltfFromMemory(std::span<const unsigned char> bytes, bool binary, cons
     if (!access.error.empty()) throw Error(label + ": " + access.error);
     if (!images.error.empty()) throw Error(label + ": " + images.error);
     if (!loaded) throw Error(label + ": invalid glTF: " + oneLine(errors));
-    return SceneBuilder(model, label, limits).build();
+    return SceneBuilder(model, label, limits, log).build();
 }
 
 }  // namespace lw

@@ -21,6 +21,7 @@
 #include "render_run.hpp"
 #include "render_setup.hpp"
 #include "sweep_report.hpp"
+#include "validation_gate.hpp"
 
 namespace lw::cli {
 namespace {
@@ -188,7 +189,7 @@ int runGallery(const Arguments& args) {
         if ((interrupted = interruptRequested())) break;
         Row& row = rows.emplace_back(Row{model, {}, {}});
         try {
-            setup.setModel(loadModel(model), model);
+            setup.setModel(loadModel(model, printDiagnostic), model);
         } catch (const Error& error) {
             row.error = error.what();
             std::printf("%s: failed: %s\n", model.c_str(), error.what());

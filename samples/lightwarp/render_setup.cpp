@@ -51,7 +51,7 @@ RenderSetup RenderSetup::fromOptions(const OptionReader& options, bool validatio
     for (const std::string& assignment : options.values("--set")) setup.nodes.setParam(assignment, "");
     followAnalysisScale(setup.nodes, options.values("--set"));
     const std::string modelName = options.value("--model", "default");
-    const Scene scene = loadModel(modelName);
+    const Scene scene = loadModel(modelName, printDiagnostic);
 
     ContextOptions contextOptions = gatedContextOptions(options.value("--device", ""), validation);
     contextOptions.instanceExtensions = base.instanceExtensions;

@@ -1,6 +1,7 @@
 #include "validation_gate.hpp"
 
 #include <atomic>
+#include <cstdio>
 #include <mutex>
 
 namespace lw::cli {
@@ -10,10 +11,11 @@ std::atomic<uint32_t> seen{0};
 std::mutex firstMutex;
 std::string first;
 
-void record(const std::string& message) {
+void record(const LogMessage& message) {
+    printDiagnostic(message);
     if (seen.fetch_add(1) > 0) return;
     std::lock_guard lock(firstMutex);
-    first = message;
+    first = message.text;
 }
 
 }  // namespace
@@ -22,8 +24,12 @@ ContextOptions gatedContextOptions(const std::string& deviceName, bool validatio
     ContextOptions options;
     options.deviceName = deviceName;
     options.validation = validation;
-    options.onValidationMessage = record;
+    options.log = record;
     return options;
+}
+
+void printDiagnostic(const LogMessage& message) {
+    std::fprintf(stderr, "lightwarp: %s: %s\n", message.source.c_str(), message.text.c_str());
 }
 
 uint32_t validationMessagesSeen() { return seen.load(); }

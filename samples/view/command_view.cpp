@@ -96,9 +96,6 @@ int runView(const Arguments& args) {
 
     GlfwSession glfw;
     Window window(options.positiveInt("--width", 800), options.positiveInt("--height", 600));
-    // Counted here too: the messages of the device's destruction (leaks) come after the
-    // context's own counters are gone.
-    std::atomic<uint32_t> validationMessages{0};
     ContextOptions presentation;
     uint32_t extensionCount = 0;
     const char** extensions = glfwGetRequiredInstanceExtensions(&extensionCount);
@@ -109,7 +106,6 @@ int runView(const Arguments& args) {
         check(glfwCreateWindowSurface(instance, window.handle, nullptr, &surface), "glfwCreateWindowSurface");
         return surface;
     };
-    presentation.onValidationMessage = [&](const std::string&) { ++validationMessages; };
     std::string summary;
     {
         RenderSetup setup = RenderSetup::fromOptions(options, validation, presentation);
@@ -118,7 +114,6 @@ int runView(const Arguments& args) {
         summary = viewer.summary();
     }
     std::printf("%s\n", summary.c_str());
-    if (validationMessages > 0) throw Error(std::to_string(validationMessages.load()) + " validation messages (printed above)");
     return 0;
 }
 

@@ -757,7 +757,7 @@ void Viewer::onDrop(const fs::path& path) {
     try {
         const std::string extension = lowerExtension(path);
         if (extension == ".gltf" || extension == ".glb") {
-            const Scene model = loadModel(path.string());
+            const Scene model = loadModel(path.string(), [&](const LogMessage& note) { report(note.text, false); });
             loop_.finish();
             setup_.setModel(model, path.filename().string());
             rebuild();

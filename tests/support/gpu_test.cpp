@@ -1,6 +1,7 @@
 #include "gpu_test.hpp"
 
 #include <atomic>
+#include <cstdio>
 #include <cstdlib>
 #include <memory>
 #include <vector>
@@ -41,7 +42,10 @@ Context& gpuContext() {
     if (!instance) {
         ContextOptions options;
         options.validation = true;
-        options.onValidationMessage = [](const std::string&) { ++messagesSinceCreation; };
+        options.log = [](const LogMessage& message) {
+            std::fprintf(stderr, "validation: %s\n", message.text.c_str());
+            ++messagesSinceCreation;
+        };
         instance = std::make_unique<Context>(options);
     }
     return *instance;

@@ -14,6 +14,8 @@
 
 #include <vulkan/vulkan.h>
 
+#include "lightwarp/log.hpp"
+
 namespace lw {
 
 struct ContextOptions {
@@ -23,11 +25,11 @@ struct ContextOptions {
     // Substring of the device name (case-insensitive) or its index in `lightwarp info`.
     // Empty: the LIGHTWARP_DEVICE environment variable, else automatic choice.
     std::string deviceName;
-    // Echo validation messages to stderr as they arrive.
-    bool printValidationMessages = true;
-    // Called for every validation message, including those reported while the device is
-    // destroyed (leaked objects), when the context's own counters are gone.
-    std::function<void(const std::string&)> onValidationMessage;
+    // Receives every validation message (source "validation"; the layer's warnings as
+    // LogLevel::Warning, its errors as LogLevel::Error), including those reported while the
+    // device is destroyed (leaked objects), when the context's own counters are gone. The
+    // context prints nothing itself; it counts and keeps the messages either way.
+    LogCallback log;
     // Presenting to a window (the viewer): instance extensions the window system needs
     // and a function that creates the window's surface on the new instance. The context
     // then owns the surface, picks a device whose engine queue presents to it and
@@ -137,7 +139,7 @@ private:
     void createDevice();
     void loadDebugFunctions();
     void readDeviceProperties();
-    void onValidationMessage(const char* message);
+    void onValidationMessage(LogLevel level, const char* message);
     static VKAPI_ATTR VkBool32 VKAPI_CALL debugCallback(VkDebugUtilsMessageSeverityFlagBitsEXT severity,
                                                         VkDebugUtilsMessageTypeFlagsEXT types,
                                                         const VkDebugUtilsMessengerCallbackDataEXT* data, void* user);
@@ -162,8 +164,7 @@ private:
     uint32_t timestampValidBits_ = 0;
 
     bool validationEnabled_ = false;
-    bool printValidation_ = true;
-    std::function<void(const std::string&)> validationListener_;
+    LogCallback log_;
     std::atomic<uint32_t> validationCount_{0};
     mutable std::mutex messageMutex_;
     std::vector<std::string> messages_;

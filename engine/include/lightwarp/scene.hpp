@@ -11,6 +11,8 @@
 
 #include <glm/glm.hpp>
 
+#include "lightwarp/log.hpp"
+
 namespace lw {
 
 struct Vertex {
@@ -79,12 +81,13 @@ struct SceneLimits {
 
 // Loads a .gltf (embedded data: URIs or files next to it) or .glb file. Only triangle
 // lists are kept. Throws lw::Error("<file>: <what>") for anything malformed, unsafe or
-// over the limits.
-Scene loadGltf(const std::filesystem::path& file, const SceneLimits& limits = {});
+// over the limits. What it changes or skips (computed normals, skipped primitives, an
+// ignored texture) goes to `log` as LogLevel::Note with the file as source.
+Scene loadGltf(const std::filesystem::path& file, const SceneLimits& limits = {}, const LogCallback& log = {});
 // The same from bytes in memory (a GLB when `binary`, else glTF JSON); relative URIs
-// resolve in `folder`, and errors start with `label`.
+// resolve in `folder`, and errors and notes name `label`.
 Scene loadGltfFromMemory(std::span<const unsigned char> bytes, bool binary, const std::filesystem::path& folder,
-                         const std::string& label, const SceneLimits& limits = {});
+                         const std::string& label, const SceneLimits& limits = {}, const LogCallback& log = {});
 
 // Built-in models that need no files: see proceduralModelNames() and docs/scene.md.
 Scene makeProceduralModel(std::string_view name);
@@ -92,7 +95,7 @@ bool isProceduralModel(std::string_view name);
 std::vector<std::string> proceduralModelNames();
 
 // A procedural model name, or a path to a .gltf/.glb file.
-Scene loadModel(const std::string& nameOrPath);
+Scene loadModel(const std::string& nameOrPath, const LogCallback& log = {});
 
 // Replaces the normals of a mesh by smooth area-weighted vertex normals; vertices that
 // share a position exactly share the normal, so seams and triangle soups shade smoothly.

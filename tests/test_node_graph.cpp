@@ -31,7 +31,8 @@ public:
              {"size", ParamType::Int, 0, 0, 4096, {}, "absolute size; 0 = the output size", true},
              {"mode", ParamType::Enum, "ramp", {}, {}, {"ramp", "flat"}, "which function", false},
              {"enabled", ParamType::Bool, true, {}, {}, {}, "unused flag", false},
-             {"tint", ParamType::Vec3, nlohmann::json::array({1, 2, 3}), {}, {}, {}, "unused color", false}}};
+             {"tint", ParamType::Vec3, nlohmann::json::array({1, 2, 3}), {}, {}, {}, "unused color", false},
+             {"salt", ParamType::Int, 0, {}, {}, {}, "unused integer without a declared range", false}}};
         return info;
     }
     void setup(NodeSetup& setup) override {
@@ -221,6 +222,25 @@ TEST(NodeParams, TextValuesAreParsedByType) {
     EXPECT_THROW(graph.setParam("f1.size=1.5", ""), Error);
     EXPECT_THROW(graph.setParam("nobody.gain=1", ""), Error);
     EXPECT_THROW(graph.setParam("f1.tint=1,2", ""), Error);
+}
+
+// Nodes read ints as 32-bit: without a declared range, an int still has that one.
+TEST(NodeParams, IntegersOutsideThe32BitRangeAreRefusedNamingTheParameter) {
+    NodeGraph graph = NodeGraph::load(writeGraph(kGraph));
+    graph.setParam("f1.salt=2147483647", "");
+    EXPECT_EQ(graph.node("f1").param<int32_t>("salt"), 2147483647);
+    graph.setParam("f1.salt=-2147483648", "");
+    EXPECT_EQ(graph.node("f1").param<int32_t>("salt"), -2147483648LL);
+    for (const char* value : {"2147483648", "-2147483649", "1e300", "9223372036854775808"}) {
+        try {
+            graph.setParam(std::string("f1.salt=") + value, "");
+            ADD_FAILURE() << value << " was accepted";
+        } catch (const Error& error) {
+            EXPECT_NE(std::string(error.what()).find("parameter 'salt'"), std::string::npos) << error.what();
+            EXPECT_NE(std::string(error.what()).find("32-bit"), std::string::npos) << error.what();
+        }
+    }
+    EXPECT_EQ(graph.node("f1").param<int32_t>("salt"), -2147483648LL) << "a refused value leaves the last one";
 }
 
 using NodeGraphGpu = test::GpuTest;

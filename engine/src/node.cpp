@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <sstream>
 #include <utility>
 
@@ -76,8 +78,13 @@ nlohmann::json checked(const ParamInfo& info, const nlohmann::json& value, std::
             if (value.is_number_integer() ||
                 (value.is_number_float() && std::floor(value.get<double>()) == value.get<double>())) {
                 const double x = value.get<double>();
+                // Nodes read ints as int32_t: a wider value would wrap (or, from a double, be UB).
+                if (x < double(std::numeric_limits<int32_t>::min()) || x > double(std::numeric_limits<int32_t>::max())) {
+                    error = "is outside the 32-bit integer range";
+                    return {};
+                }
                 if (!inRange(x)) return {};
-                return static_cast<int64_t>(x);
+                return static_cast<int32_t>(x);
             }
             break;
         case ParamType::Float:

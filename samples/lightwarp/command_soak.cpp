@@ -3,6 +3,7 @@
 #include <malloc.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -26,15 +27,21 @@ constexpr const char* kHelp =
     "  Renders N frames (default 10000) of the graph (default: the built-in one, at 160x120) with\n"
     "  progressive accumulation off and the frame number held at 0, so every frame is the same\n"
     "  estimate. After frame K (default 100) and after frame N it waits for the GPU, reads the\n"
-    "  final image back and samples the host heap in use (malloc's, every thread's arena) and\n"
+    "  final image back and samples the host heap in use (malloc's, every thread's arena: the\n"
+    "  lowest over the 20 frames up to that point, since the driver allocates in bursts) and\n"
     "  the device memory (the engine's allocations; VK_EXT_memory_budget's heap usage where the\n"
     "  device has it). Fails (exit 1) when either memory grew by 1 % or more, or the two images\n"
     "  differ in any bit. The resident set (VmRSS) is reported, not judged: the kernel pages\n"
     "  shared libraries in and out under load, which moves it by megabytes.\n";
 
+// Frames over which the host heap's floor is taken: lavapipe's queue thread allocates and
+// frees up to ~12 MiB in bursts of a few frames (heaptrack), so one reading can be 15 % high
+// while the floor stays within 0.1 %. A leak raises the floor.
+constexpr uint32_t kHeapWindow = 20;
+
 struct Sample {
     uint32_t frame = 0;
-    uint64_t heapBytes = 0;  // malloc'd and in use, mmap'd chunks included
+    uint64_t heapBytes = 0;  // malloc'd and in use, mmap'd chunks included: the window's floor
     uint64_t residentBytes = 0;
     uint64_t engineDeviceBytes = 0;
     uint64_t heapUsageBytes = 0;  // VK_EXT_memory_budget, summed over heaps; 0 without it
@@ -88,12 +95,14 @@ int runSoak(const Arguments& args) {
     RenderGraph graph(*setup.context);
     setup.build(graph);
     FrameLoop loop(context);
+    uint64_t heapFloor = UINT64_MAX;
     auto sample = [&](uint32_t frame) {
         loop.finish();
         Sample s;
         s.frame = frame;
         s.image = readImageRGBA32F(context, graph.image(slot), graph.finalLayout(slot));
-        s.heapBytes = heapBytesInUse();
+        s.heapBytes = std::min(heapFloor, heapBytesInUse());
+        heapFloor = UINT64_MAX;
         s.residentBytes = residentBytes();
         s.engineDeviceBytes = context.engineDeviceMemory();
         for (const HeapUsage& heap : context.memoryHeaps()) s.heapUsageBytes += heap.usage;
@@ -108,6 +117,8 @@ int runSoak(const Arguments& args) {
         setup.inputs.frameNumber = 0;  // the same seed every frame
         loop.renderFrame(graph);
         ++frame;
+        const bool beforeCheck = frame + kHeapWindow > checkAt && frame <= checkAt;
+        if (beforeCheck || frame + kHeapWindow > frames) heapFloor = std::min(heapFloor, heapBytesInUse());
         // Timings are not what the soak measures; the profiler would keep every frame's.
         if (frame % 100 == 0) loop.profiler().clearFrames();
         if (frame == checkAt) atCheck = sample(frame);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <map>
+#include <set>
 
 #include "lightwarp/context.hpp"
 #include "lightwarp/error.hpp"
@@ -172,10 +173,46 @@ struct ScopedModule {
 
 std::string pipelineName(const ShaderBinary& shader) { return shader.path.filename().string(); }
 
+// Checks `host` against every stage that declares the block; a described block that no
+// stage declares is an error too (a misspelt name would otherwise check nothing).
+void checkHostLayouts(const std::vector<const ShaderBinary*>& stages, const HostBlockLayouts& host) {
+    bool pushConstantsFound = false;
+    std::set<std::string> buffersFound;
+    std::string files;
+    for (const ShaderBinary* shader : stages) {
+        const std::string file = pipelineName(*shader);
+        files += (files.empty() ? "" : ", ") + file;
+        const ShaderReflection& reflection = shader->reflection;
+        if (host.pushConstants && reflection.pushConstantSize) {
+            checkHostLayout(file + ": push-constant block '" + reflection.pushConstantBlock + "'", reflection.pushConstantSize,
+                            reflection.pushConstantMembers, *host.pushConstants);
+            pushConstantsFound = true;
+        }
+        for (const auto& [name, layout] : host.buffers) {
+            const ShaderBinding* binding = reflection.find(name);
+            if (!binding) continue;
+            if (binding->type != VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER && binding->type != VK_DESCRIPTOR_TYPE_STORAGE_BUFFER)
+                throw Error(file + ": '" + name + "' is not a uniform or storage block, but " + layout.type + " describes it");
+            checkHostLayout(file + ": block '" + binding->blockName + "'", binding->blockSize, binding->members, layout);
+            buffersFound.insert(name);
+        }
+    }
+    if (host.pushConstants && !pushConstantsFound)
+        throw Error(files + ": no push-constant block, but " + host.pushConstants->type + " describes one");
+    for (const auto& [name, layout] : host.buffers)
+        if (!buffersFound.count(name))
+            throw Error(files + ": no block named '" + name + "', but " + layout.type + " describes one");
+}
+
+const ShaderReflection& checkedReflection(const ShaderBinary& shader, const HostBlockLayouts& host) {
+    checkHostLayouts({&shader}, host);
+    return shader.reflection;
+}
+
 }  // namespace
 
-ComputePipeline::ComputePipeline(const Context& context, const ShaderBinary& shader)
-    : context_(context), layout_(context, shader.reflection, pipelineName(shader)) {
+ComputePipeline::ComputePipeline(const Context& context, const ShaderBinary& shader, const HostBlockLayouts& host)
+    : context_(context), layout_(context, checkedReflection(shader, host), pipelineName(shader)) {
     if (shader.stage != VK_SHADER_STAGE_COMPUTE_BIT) throw Error(shader.path.string() + " is not a compute shader");
     ScopedModule module{context, createModule(context, shader)};
     VkComputePipelineCreateInfo info{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
@@ -190,8 +227,12 @@ ComputePipeline::ComputePipeline(const Context& context, const ShaderBinary& sha
 }
 
 ComputePipeline::ComputePipeline(const Context& context, ShaderCompiler& compiler, const std::filesystem::path& shader,
-                                 const ShaderDefines& defines)
-    : ComputePipeline(context, compiler.compile(shader, defines)) {}
+                                 const ShaderDefines& defines, const HostBlockLayouts& host)
+    : ComputePipeline(context, compiler.compile(shader, defines), host) {}
+
+ComputePipeline::ComputePipeline(const Context& context, ShaderCompiler& compiler, const std::filesystem::path& shader,
+                                 const HostBlockLayouts& host)
+    : ComputePipeline(context, compiler, shader, {}, host) {}
 
 ComputePipeline::~ComputePipeline() { vkDestroyPipeline(context_.device(), pipeline_, nullptr); }
 
@@ -209,6 +250,7 @@ void ComputePipeline::dispatchBytes(VkCommandBuffer cmd, DescriptorArena& arena,
 namespace {
 
 ShaderReflection mergedReflection(const GraphicsPipelineDesc& desc) {
+    checkHostLayouts({&desc.vertex, &desc.fragment}, desc.hostLayouts);
     ShaderReflection reflection = desc.vertex.reflection;
     reflection.merge(desc.fragment.reflection);
     return reflection;

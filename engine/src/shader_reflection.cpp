@@ -13,6 +13,7 @@ namespace {
 // SPIR-V opcodes, decorations and enums the reflection reads (SPIR-V spec, section 3).
 enum Op : uint32_t {
     OpName = 5,
+    OpMemberName = 6,
     OpExecutionMode = 16,
     OpTypeInt = 21,
     OpTypeFloat = 22,
@@ -77,7 +78,8 @@ std::string literalString(const uint32_t* words, uint32_t count) {
 
 struct Module {
     std::unordered_map<uint32_t, std::string> names;
-    std::unordered_map<uint32_t, std::unordered_map<uint32_t, uint32_t>> decorations;  // id -> decoration -> value
+    std::unordered_map<uint32_t, std::unordered_map<uint32_t, std::string>> memberNames;  // struct id -> member -> name
+    std::unordered_map<uint32_t, std::unordered_map<uint32_t, uint32_t>> decorations;     // id -> decoration -> value
     std::unordered_map<uint32_t, std::unordered_map<uint32_t, std::unordered_map<uint32_t, uint32_t>>> memberDecorations;
     std::unordered_map<uint32_t, Instruction> types;  // result id -> defining instruction
     std::unordered_map<uint32_t, uint32_t> constants;
@@ -95,6 +97,13 @@ struct Module {
         auto it = decorations.find(id);
         if (it == decorations.end() || !it->second.count(decoration)) return 0;
         return it->second.at(decoration);
+    }
+    uint32_t memberDecoration(uint32_t structId, uint32_t member, uint32_t decoration) const {
+        auto it = memberDecorations.find(structId);
+        if (it == memberDecorations.end()) return 0;
+        auto m = it->second.find(member);
+        if (m == it->second.end() || !m->second.count(decoration)) return 0;
+        return m->second.at(decoration);
     }
     const Instruction& type(uint32_t id) const {
         auto it = types.find(id);
@@ -117,18 +126,39 @@ struct Module {
             case OpTypeStruct: {
                 uint32_t size = 0;
                 const uint32_t id = t.operands[0];
-                for (uint32_t member = 0; member + 1 < t.operandCount; ++member) {
-                    uint32_t offset = 0, stride = 0;
-                    if (auto it = memberDecorations.find(id); it != memberDecorations.end() && it->second.count(member)) {
-                        const auto& d = it->second.at(member);
-                        if (d.count(DecorationOffset)) offset = d.at(DecorationOffset);
-                        if (d.count(DecorationMatrixStride)) stride = d.at(DecorationMatrixStride);
-                    }
-                    size = std::max(size, offset + sizeOf(t.operands[1 + member], stride));
-                }
+                for (uint32_t member = 0; member + 1 < t.operandCount; ++member)
+                    size =
+                        std::max(size, memberDecoration(id, member, DecorationOffset) +
+                                           sizeOf(t.operands[1 + member], memberDecoration(id, member, DecorationMatrixStride)));
                 return size;
             }
             default: return 0;
+        }
+    }
+
+    // Appends the members of struct `structId`, at `base` bytes into the block, to `out`;
+    // nested structs (and the elements of arrays of structs) follow their member, flattened.
+    void flattenMembers(uint32_t structId, const std::string& prefix, uint32_t base, std::vector<BlockMember>& out) const {
+        const Instruction& t = type(structId);
+        const auto named = memberNames.find(structId);
+        for (uint32_t member = 0; member + 1 < t.operandCount; ++member) {
+            const uint32_t memberType = t.operands[1 + member];
+            std::string name = "#" + std::to_string(member);  // stripped SPIR-V has no member names
+            if (named != memberNames.end() && named->second.count(member)) name = named->second.at(member);
+            BlockMember entry{prefix + name, base + memberDecoration(structId, member, DecorationOffset),
+                              sizeOf(memberType, memberDecoration(structId, member, DecorationMatrixStride))};
+            const Instruction& memberInstruction = type(memberType);
+            entry.isStruct = memberInstruction.opcode == OpTypeStruct;
+            uint32_t elementType = 0;
+            if (memberInstruction.opcode == OpTypeArray || memberInstruction.opcode == OpTypeRuntimeArray) {
+                entry.arrayStride = decoration(memberType, DecorationArrayStride);
+                elementType = memberInstruction.operands[1];
+            }
+            out.push_back(entry);
+            if (memberInstruction.opcode == OpTypeStruct)
+                flattenMembers(memberType, entry.name + ".", entry.offset, out);
+            else if (elementType && type(elementType).opcode == OpTypeStruct)
+                flattenMembers(elementType, entry.name + "[].", entry.offset, out);
         }
     }
 };
@@ -142,6 +172,10 @@ Module parse(const std::vector<uint32_t>& spirv) {
         const Instruction ins{spirv[at] & 0xffffu, &spirv[at + 1], wordCount - 1};
         switch (ins.opcode) {
             case OpName: module.names[ins.operands[0]] = literalString(ins.operands + 1, ins.operandCount - 1); break;
+            case OpMemberName:
+                if (ins.operandCount > 2)
+                    module.memberNames[ins.operands[0]][ins.operands[1]] = literalString(ins.operands + 2, ins.operandCount - 2);
+                break;
             case OpExecutionMode:
                 if (ins.operands[1] == kExecutionModeLocalSize && ins.operandCount >= 5)
                     module.localSize = {ins.operands[2], ins.operands[3], ins.operands[4]};
@@ -199,6 +233,10 @@ void ShaderReflection::merge(const ShaderReflection& other) {
     std::sort(bindings.begin(), bindings.end(), [](const ShaderBinding& a, const ShaderBinding& b) {
         return std::tie(a.set, a.binding) < std::tie(b.set, b.binding);
     });
+    if (pushConstantMembers.empty()) {
+        pushConstantBlock = other.pushConstantBlock;
+        pushConstantMembers = other.pushConstantMembers;
+    }
     pushConstantSize = std::max(pushConstantSize, other.pushConstantSize);
     pushConstantStages |= other.pushConstantStages;
 }
@@ -213,6 +251,8 @@ ShaderReflection reflectSpirv(const std::vector<uint32_t>& spirv, VkShaderStageF
         if (variable.storageClass == StoragePushConstant) {
             reflection.pushConstantSize = module.sizeOf(typeId);
             reflection.pushConstantStages = stage;
+            reflection.pushConstantBlock = module.names.count(typeId) ? module.names.at(typeId) : "";
+            module.flattenMembers(typeId, "", 0, reflection.pushConstantMembers);
             continue;
         }
         if (variable.storageClass != StorageUniformConstant && variable.storageClass != StorageUniform &&
@@ -244,6 +284,8 @@ ShaderReflection reflectSpirv(const std::vector<uint32_t>& spirv, VkShaderStageF
             case OpTypeSampler: binding.type = VK_DESCRIPTOR_TYPE_SAMPLER; break;
             case OpTypeStruct:
                 binding.blockName = module.names.count(typeId) ? module.names.at(typeId) : "";
+                binding.blockSize = module.sizeOf(typeId);
+                module.flattenMembers(typeId, "", 0, binding.members);
                 binding.type = (variable.storageClass == StorageStorageBuffer || module.has(typeId, DecorationBufferBlock))
                                    ? VK_DESCRIPTOR_TYPE_STORAGE_BUFFER
                                    : VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;

@@ -8,6 +8,7 @@
 
 #include <vulkan/vulkan.h>
 
+#include "lightwarp/host_layout.hpp"
 #include "lightwarp/shader.hpp"
 
 namespace lw {
@@ -75,9 +76,13 @@ private:
 
 class ComputePipeline {
 public:
-    ComputePipeline(const Context& context, const ShaderBinary& shader);
+    // `host` describes the structs the pass pushes and the buffer blocks it fills; each is
+    // checked against the shader's reflection first (checkHostLayout): a mismatch throws.
+    ComputePipeline(const Context& context, const ShaderBinary& shader, const HostBlockLayouts& host = {});
     ComputePipeline(const Context& context, ShaderCompiler& compiler, const std::filesystem::path& shader,
-                    const ShaderDefines& defines = {});
+                    const ShaderDefines& defines = {}, const HostBlockLayouts& host = {});
+    ComputePipeline(const Context& context, ShaderCompiler& compiler, const std::filesystem::path& shader,
+                    const HostBlockLayouts& host);
     ~ComputePipeline();
     ComputePipeline(const ComputePipeline&) = delete;
     ComputePipeline& operator=(const ComputePipeline&) = delete;
@@ -115,6 +120,8 @@ struct GraphicsPipelineDesc {
     // (core 1.3 dynamic state) before drawing.
     bool dynamicCullMode = false;
     std::string name;
+    // Checked against each stage that declares the block (see ComputePipeline).
+    HostBlockLayouts hostLayouts;
 };
 
 // Raster pipeline for dynamic rendering (no render pass objects).

@@ -20,9 +20,23 @@ inline constexpr size_t kMaxShaderIncludeDepth = 32;
 // Macro definitions of one shader variant: NAME -> value ("" defines NAME as 1).
 using ShaderDefines = std::map<std::string, std::string>;
 
+// One member of a push-constant, uniform or storage block as the SPIR-V lays it out
+// (docs/architecture.md, "Host and shader struct layouts"). Nested structs are flattened with
+// dotted names, the struct itself listed first ("view", then "view.extent"); the members of
+// an array of structs are named "lights[].vector" with the offset of element 0.
+struct BlockMember {
+    std::string name;
+    uint32_t offset = 0;       // bytes from the start of the block
+    uint32_t size = 0;         // bytes; 0 for a runtime-sized array; a struct's up to its last member's end
+    uint32_t arrayStride = 0;  // ArrayStride of an array member, else 0
+    bool isStruct = false;     // its members follow, named "name.member"
+};
+
 struct ShaderBinding {
-    std::string name;       // instance name, or the block name for an unnamed block instance
-    std::string blockName;  // block type name for buffers, else empty
+    std::string name;                  // instance name, or the block name for an unnamed block instance
+    std::string blockName;             // block type name for buffers, else empty
+    uint32_t blockSize = 0;            // buffers: bytes before any runtime-sized array
+    std::vector<BlockMember> members;  // buffers: the block's members
     uint32_t set = 0;
     uint32_t binding = 0;
     uint32_t count = 1;
@@ -35,10 +49,13 @@ struct ShaderReflection {
     std::vector<ShaderBinding> bindings;  // sorted by (set, binding)
     uint32_t pushConstantSize = 0;
     VkShaderStageFlags pushConstantStages = 0;
+    std::string pushConstantBlock;  // block type name
+    std::vector<BlockMember> pushConstantMembers;
     std::array<uint32_t, 3> localSize{1, 1, 1};
 
     const ShaderBinding* find(const std::string& name) const;
-    // Merges the bindings of another stage of the same program.
+    // Merges the bindings of another stage of the same program (the members stay the first
+    // stage's: host layouts are checked against each stage's own reflection).
     void merge(const ShaderReflection& other);
 };
 

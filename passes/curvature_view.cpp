@@ -14,6 +14,7 @@ struct ViewConstants {
     uint32_t glyphs;
     int32_t glyphSpacing;
 };
+HostBlockLayouts viewLayouts() { return {LW_HOST_LAYOUT(ViewConstants, range, glyphs, glyphSpacing), {}}; }
 
 }  // namespace
 
@@ -32,7 +33,8 @@ const NodeTypeInfo& CurvatureView::typeInfo() {
 
 void CurvatureView::setup(NodeSetup& setup) {
     if (!nearest_.handle()) nearest_ = Sampler(setup.context(), false, false, name() + "/nearest");
-    if (!pipeline_) pipeline_ = std::make_unique<ComputePipeline>(setup.context(), setup.compiler(), "curvature_view.comp");
+    if (!pipeline_)
+        pipeline_ = std::make_unique<ComputePipeline>(setup.context(), setup.compiler(), "curvature_view.comp", viewLayouts());
     const std::string curvature = setup.input("curvature");
     const std::string color = setup.output("color");
     setup.graph().addPass(

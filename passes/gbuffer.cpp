@@ -23,6 +23,10 @@ struct CameraConstants {
     glm::mat4 view;
     glm::mat4 projection;
 };
+HostBlockLayouts gbufferLayouts() {
+    return {LW_HOST_LAYOUT(CameraConstants, view, projection),
+            {{"Materials", HostLayout{"GpuMaterial buffer", 0, {}}.runtimeArray("materials", 0, gpuMaterialLayout())}}};
+}
 
 VkRenderingAttachmentInfo clearedAttachment(VkImageView view, VkImageLayout layout, VkClearValue clear) {
     VkRenderingAttachmentInfo attachment{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
@@ -109,6 +113,7 @@ void GBufferNode::setup(NodeSetup& setup) {
         desc.depthFormat = kZBufferFormat;
         desc.dynamicCullMode = true;  // per draw, and `cull` changes without a rebuild
         desc.name = setup.scoped();
+        desc.hostLayouts = gbufferLayouts();
         pipeline_ = std::make_unique<GraphicsPipeline>(setup.context(), desc);
     }
 

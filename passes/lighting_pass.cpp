@@ -265,7 +265,9 @@ void LightingPass::setup(NodeSetup& setup, const Node& node, bool warping) {
     const Context& context = setup.context();
     // Made once: a rebuilt graph may be declared while frames that use them are in flight.
     if (!pipeline_) {
-        pipeline_ = std::make_unique<ComputePipeline>(context, setup.compiler(), "lighting.comp");
+        pipeline_ =
+            std::make_unique<ComputePipeline>(context, setup.compiler(), "lighting.comp",
+                                              HostBlockLayouts{lightingConstantsLayout(), {{"FrameData", frameDataLayout()}}});
         sampler_ = std::make_unique<Sampler>(context, /*linear=*/false, /*repeatU=*/false, setup.scoped("sampler"));
     }
 

@@ -14,6 +14,7 @@
 
 #include "lightwarp/environment_map.hpp"
 #include "lightwarp/frame_inputs.hpp"
+#include "lightwarp/host_layout.hpp"
 #include "lightwarp/lighting_reference.hpp"
 #include "lightwarp/node.hpp"
 #include "lightwarp/pipeline.hpp"
@@ -38,7 +39,12 @@ struct LightingConstants {
     int32_t profile = 0;
     int32_t warp = 0;
 };
-static_assert(sizeof(LightingConstants) == 128, "lighting.comp push constants");
+inline const HostLayout& lightingConstantsLayout() {
+    static const HostLayout layout = LW_HOST_LAYOUT(LightingConstants, lightCount, environmentSamples, seed, material, exponent,
+                                                    bands, environmentIntensity, alpha, c0, sigma, profile, warp)
+                                         .nest("view", offsetof(LightingConstants, view), viewUniformsLayout());
+    return layout;
+}
 
 // std430 twin of the head of lighting.comp's FrameData buffer; the lights (GpuLight) follow.
 // The environment form lives here, not in the push constants, which are full (128 bytes).
@@ -49,7 +55,13 @@ struct LightingFrameHeader {
     int32_t accumulationIndex = -1;  // ProgressiveAccumulation::Frame::index
     int32_t padding2 = 0;
 };
-static_assert(sizeof(LightingFrameHeader) == 80, "lighting.comp FrameData head");
+// The FrameData block: the header, then the lights from sizeof(LightingFrameHeader) on.
+inline const HostLayout& frameDataLayout() {
+    static const HostLayout layout =
+        LW_HOST_LAYOUT(LightingFrameHeader, viewToWorld, environmentForm, warpWeight, accumulationIndex, padding2)
+            .runtimeArray("lights", sizeof(LightingFrameHeader), gpuLightLayout());
+    return layout;
+}
 
 // A light of the `lights` parameter, in world space.
 struct WorldLight {

@@ -30,6 +30,9 @@ struct BlendConstants {
     int32_t lowerLevel;
     int32_t upperLevel;
 };
+HostLayout thresholdConstantsLayout() { return LW_HOST_LAYOUT(ThresholdConstants, depthThreshold); }
+HostLayout tensorConstantsLayout() { return LW_HOST_LAYOUT(TensorConstants, depthThreshold, outputCurvature); }
+HostLayout blendConstantsLayout() { return LW_HOST_LAYOUT(BlendConstants, depthThreshold, upperWeight, lowerLevel, upperLevel); }
 
 }  // namespace
 
@@ -77,9 +80,12 @@ void ShapeAnalysis::createPipelines(NodeSetup& setup) {
     if (!nearest_.handle()) nearest_ = Sampler(setup.context(), false, false, name() + "/nearest");
     static constexpr const char* kShaders[KernelCount] = {"curvature_diffuse.comp", "curvature_tensor.comp",
                                                           "curvature_downsample.comp", "curvature_upsample_blend.comp"};
+    const HostBlockLayouts layouts[KernelCount] = {
+        {tensorConstantsLayout()}, {tensorConstantsLayout()}, {thresholdConstantsLayout()}, {blendConstantsLayout()}};
     for (int kernel = 0; kernel < KernelCount; ++kernel)
         if (!pipelines_[kernel])
-            pipelines_[kernel] = std::make_unique<ComputePipeline>(setup.context(), setup.compiler(), kShaders[kernel]);
+            pipelines_[kernel] =
+                std::make_unique<ComputePipeline>(setup.context(), setup.compiler(), kShaders[kernel], layouts[kernel]);
 }
 
 void ShapeAnalysis::setup(NodeSetup& setup) {

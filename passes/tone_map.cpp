@@ -40,7 +40,7 @@ MeterGrid meterGrid(Extent extent) {
 
 // std430 twins of the push-constant blocks of the three shaders.
 struct MeterConstants {
-    int32_t tileX, tileY;
+    int32_t tileSize[2];  // x, y
 };
 struct ExposureConstants {
     uint32_t automatic;
@@ -53,6 +53,14 @@ struct ToneMapConstants {
     int32_t toneOperator;
     uint32_t opaque;
 };
+HostBlockLayouts meterLayouts() { return {LW_HOST_LAYOUT(MeterConstants, tileSize), {}}; }
+HostBlockLayouts exposureLayouts() {
+    return {LW_HOST_LAYOUT(ExposureConstants, automatic, key, compensation, partialCount, pixelCount),
+            {{"Exposure", exposureBlockLayout()}}};
+}
+HostBlockLayouts toneMapLayouts() {
+    return {LW_HOST_LAYOUT(ToneMapConstants, toneOperator, opaque), {{"Exposure", exposureBlockLayout()}}};
+}
 
 // Choices of the enum parameters; code reads them by index (Node::enumIndex).
 constexpr std::array<const char*, 2> kExposureModes{"auto", "manual"};
@@ -114,9 +122,10 @@ const NodeTypeInfo& ToneMap::typeInfo() {
 void ToneMap::setup(NodeSetup& setup) {
     // Made once: a rebuilt graph may be declared while frames that use them are in flight.
     if (!toneMap_) {
-        meter_ = std::make_unique<ComputePipeline>(setup.context(), setup.compiler(), "tone_map_meter.comp");
-        exposure_ = std::make_unique<ComputePipeline>(setup.context(), setup.compiler(), "tone_map_exposure.comp");
-        toneMap_ = std::make_unique<ComputePipeline>(setup.context(), setup.compiler(), "tone_map.comp");
+        meter_ = std::make_unique<ComputePipeline>(setup.context(), setup.compiler(), "tone_map_meter.comp", meterLayouts());
+        exposure_ =
+            std::make_unique<ComputePipeline>(setup.context(), setup.compiler(), "tone_map_exposure.comp", exposureLayouts());
+        toneMap_ = std::make_unique<ComputePipeline>(setup.context(), setup.compiler(), "tone_map.comp", toneMapLayouts());
         sampler_ = std::make_unique<Sampler>(setup.context(), /*linear=*/false, /*repeatU=*/false, setup.scoped("sampler"));
     }
     const std::string input = setup.input("color");

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <memory>
 
+#include "lightwarp/host_layout.hpp"
 #include "lightwarp/node.hpp"
 #include "lightwarp/pipeline.hpp"
 #include "lightwarp/resources.hpp"
@@ -20,7 +21,12 @@ struct ExposureRecord {
     uint32_t meteredPixels;  // pixels that average is over; 0 in manual mode
     uint32_t source;         // ExposureSource
 };
-static_assert(sizeof(ExposureRecord) == 16);
+// The shaders' Exposure block: one record, as its member `record`.
+inline const HostLayout& exposureBlockLayout() {
+    static const HostLayout layout = HostLayout{"ExposureRecord buffer", sizeof(ExposureRecord), {}}.nest(
+        "record", 0, LW_HOST_LAYOUT(ExposureRecord, ev, logAverage, meteredPixels, source));
+    return layout;
+}
 enum class ExposureSource : uint32_t { Manual = 0, CoveredPixels = 1, AllPixels = 2 };
 
 class ToneMap : public Node {

@@ -22,8 +22,10 @@ public:
 
     void setup(lw::NodeSetup& setup) override {
         if (!pipeline_) {
+            // The push constants are one float, `amount`: checked against the shader's Params.
+            const lw::HostBlockLayouts host{lw::HostLayout{"float", sizeof(float), {{"amount", 0, sizeof(float)}}}};
             pipeline_ = std::make_unique<lw::ComputePipeline>(setup.context(), setup.compiler(),
-                                                              LIGHTWARP_CUSTOM_NODE_DIR "/desaturate.comp");
+                                                              LIGHTWARP_CUSTOM_NODE_DIR "/desaturate.comp", host);
             sampler_ = lw::Sampler(setup.context(), false, false, "desaturate");
         }
         const std::string input = setup.input("color"), output = setup.output("color");

@@ -6,6 +6,7 @@
 #include <glm/glm.hpp>
 
 #include "lightwarp/camera.hpp"
+#include "lightwarp/host_layout.hpp"
 
 namespace lw {
 
@@ -26,6 +27,11 @@ struct ViewUniforms {
     // Unit vector from that surface point to the eye.
     glm::vec3 toEye(glm::ivec2 pixel, float depth) const;
 };
+// LwView, checked where a pass nests it in its push constants.
+inline const HostLayout& viewUniformsLayout() {
+    static const HostLayout layout = LW_HOST_LAYOUT(ViewUniforms, inverseProjection, extent, orthographic, padding);
+    return layout;
+}
 
 struct FrameInputs {
     const GpuScene* scene = nullptr;

@@ -8,6 +8,7 @@
 
 #include <glm/glm.hpp>
 
+#include "lightwarp/host_layout.hpp"
 #include "lightwarp/resources.hpp"
 #include "lightwarp/scene.hpp"
 
@@ -22,7 +23,11 @@ struct GpuMaterial {
     float metallic = 0.0f;
     float padding[2]{};
 };
-static_assert(sizeof(GpuMaterial) == 32);
+// gbuffer.frag's Materials block is a runtime array of these, checked at pipeline creation.
+inline const HostLayout& gpuMaterialLayout() {
+    static const HostLayout layout = LW_HOST_LAYOUT(GpuMaterial, baseColorFactor, roughness, metallic, padding);
+    return layout;
+}
 
 // vkCmdDrawIndexed arguments of one mesh.
 struct GpuDraw {

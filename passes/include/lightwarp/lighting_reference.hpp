@@ -11,6 +11,7 @@
 #include <glm/glm.hpp>
 
 #include "lightwarp/frame_inputs.hpp"
+#include "lightwarp/host_layout.hpp"
 #include "lightwarp/image_io.hpp"
 #include "lightwarp/shading.hpp"
 #include "lightwarp/warp.hpp"
@@ -32,7 +33,10 @@ struct GpuLight {
     glm::vec3 radiance{0.0f};
     float padding = 0.0f;
 };
-static_assert(sizeof(GpuLight) == 32);
+inline const HostLayout& gpuLightLayout() {
+    static const HostLayout layout = LW_HOST_LAYOUT(GpuLight, vector, type, radiance, padding);
+    return layout;
+}
 
 struct MaterialParams {
     ShadingModel kind = ShadingModel::Lambert;

@@ -35,21 +35,20 @@ void CurvatureView::setup(NodeSetup& setup) {
     if (!pipeline_) pipeline_ = std::make_unique<ComputePipeline>(setup.context(), setup.compiler(), "curvature_view.comp");
     const std::string curvature = setup.input("curvature");
     const std::string color = setup.output("color");
-    setup.graph().addPass(
-        setup.scoped(), PassQueue::Compute,
-        [&](PassBuilder& b) {
-            b.read(curvature, ResourceUse::SampledRead);
+    setup.graph().addPass(setup.scoped(), PassQueue::Compute, [&](PassBuilder& b) {
+        const ImageHandle curvatureImage = b.readImage(curvature, ResourceUse::SampledRead);
+        const ImageHandle colorImage =
             b.createImage(color, {ImageSize::relative(1.0f), VK_FORMAT_R16G16B16A16_SFLOAT}, ResourceUse::StorageWrite);
-        },
-        [this, curvature, color, nodeLabel = label()](PassContext& ctx) {
-            ctx.requireOutputExtent(curvature, nodeLabel);
-            const Image& target = ctx.image(color);
+        return [this, curvatureImage, colorImage, nodeLabel = label()](PassContext& ctx) {
+            ctx.requireOutputExtent(curvatureImage, nodeLabel);
+            const Image& target = ctx.image(colorImage);
             pipeline_->dispatch(
                 ctx.cmd(), ctx.descriptors(),
-                {ctx.sampledImage("curvature", curvature, nearest_.handle()), ctx.storageImage("color", color)},
+                {ctx.sampledImage("curvature", curvatureImage, nearest_.handle()), ctx.storageImage("color", colorImage)},
                 ViewConstants{float(param<double>("range")), param<bool>("glyphs") ? 1u : 0u, param<int>("glyph_spacing")},
                 target.width(), target.height());
-        });
+        };
+    });
 }
 
 LW_REGISTER_NODE(CurvatureView)

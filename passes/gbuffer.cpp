@@ -115,21 +115,22 @@ void GBufferNode::setup(NodeSetup& setup) {
     const std::array<std::string, 3> colors{setup.output("normal"), setup.output("depth"), setup.output("albedo")};
     const std::string zbuffer = setup.scoped("zbuffer");
     const FrameInputs& inputs = setup.frameInputs();
-    setup.graph().addPass(
-        setup.scoped(), PassQueue::Graphics,
-        [&](PassBuilder& b) {
-            for (size_t i = 0; i < colors.size(); ++i)
-                b.createImage(colors[i], {ImageSize::relative(1.0f), colorFormats[i]}, ResourceUse::ColorAttachment);
+    setup.graph().addPass(setup.scoped(), PassQueue::Graphics, [&](PassBuilder& b) {
+        std::array<ImageHandle, 3> colorImages;
+        for (size_t i = 0; i < colors.size(); ++i)
+            colorImages[i] = b.createImage(colors[i], {ImageSize::relative(1.0f), colorFormats[i]}, ResourceUse::ColorAttachment);
+        const ImageHandle zbufferImage =
             b.createImage(zbuffer, {ImageSize::relative(1.0f), kZBufferFormat}, ResourceUse::DepthAttachment);
-        },
-        [this, colors, zbuffer, &inputs](PassContext& ctx) {
+        return [this, colorImages, zbufferImage, &inputs](PassContext& ctx) {
             const Extent extent = ctx.outputExtent();
             std::array<VkRenderingAttachmentInfo, 3> colorAttachments;
-            for (size_t i = 0; i < colors.size(); ++i)
-                colorAttachments[i] = clearedAttachment(ctx.image(colors[i]).view(), VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
-                                                        VkClearValue{.color = {{0.0f, 0.0f, 0.0f, 0.0f}}});
-            const VkRenderingAttachmentInfo depthAttachment = clearedAttachment(
-                ctx.image(zbuffer).view(), VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL, VkClearValue{.depthStencil = {1.0f, 0}});
+            for (size_t i = 0; i < colorImages.size(); ++i)
+                colorAttachments[i] =
+                    clearedAttachment(ctx.image(colorImages[i]).view(), VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
+                                      VkClearValue{.color = {{0.0f, 0.0f, 0.0f, 0.0f}}});
+            const VkRenderingAttachmentInfo depthAttachment =
+                clearedAttachment(ctx.image(zbufferImage).view(), VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL,
+                                  VkClearValue{.depthStencil = {1.0f, 0}});
             VkRenderingInfo rendering{VK_STRUCTURE_TYPE_RENDERING_INFO};
             rendering.renderArea = {{0, 0}, {extent.width, extent.height}};
             rendering.layerCount = 1;
@@ -143,7 +144,8 @@ void GBufferNode::setup(NodeSetup& setup) {
                 drawScene(ctx.cmd(), ctx.descriptors(), *pipeline_, *inputs.scene, inputs.camera, extent,
                           static_cast<CullRule>(enumIndex("cull")));
             vkCmdEndRendering(ctx.cmd());
-        });
+        };
+    });
 }
 
 LW_REGISTER_NODE(GBufferNode)

@@ -309,18 +309,20 @@ void LightingPass::setup(NodeSetup& setup, const Node& node, bool warping) {
     const std::string depth = setup.input("depth");
     const std::string albedo = setup.input("albedo");
     const std::string output = setup.output("color");
-    graph.addPass(
-        setup.scoped(), PassQueue::Compute,
-        [&](PassBuilder& builder) {
-            for (const std::string& name : {normal, depth, albedo, curvature, environmentName})
-                builder.read(name, ResourceUse::SampledRead);
-            builder.modify(historyIn, historyOut, ResourceUse::StorageReadWrite);
+    graph.addPass(setup.scoped(), PassQueue::Compute, [&](PassBuilder& builder) {
+        const ImageHandle normalImage = builder.readImage(normal, ResourceUse::SampledRead);
+        const ImageHandle depthImage = builder.readImage(depth, ResourceUse::SampledRead);
+        const ImageHandle albedoImage = builder.readImage(albedo, ResourceUse::SampledRead);
+        const ImageHandle curvatureImage = builder.readImage(curvature, ResourceUse::SampledRead);
+        const ImageHandle environmentImage = builder.readImage(environmentName, ResourceUse::SampledRead);
+        const ImageHandle historyImage = builder.modifyImage(historyIn, historyOut, ResourceUse::StorageReadWrite);
+        const ImageHandle outputImage =
             builder.createImage(output, {ImageSize::relative(1.0f), VK_FORMAT_R32G32B32A32_SFLOAT}, ResourceUse::StorageWrite);
-        },
-        [this, &node, warping, environment, tables, inputs = &setup.frameInputs(), normal, depth, albedo, curvature,
-         environmentName, output, historyIn, historyExtent, nodeLabel = node.label()](PassContext& ctx) {
-            for (const std::string& input : {normal, depth, albedo}) ctx.requireOutputExtent(input, nodeLabel);
-            if (warping) ctx.requireOutputExtent(curvature, nodeLabel);  // Shade binds a 1x1 stand-in
+        return [this, &node, warping, environment, tables, inputs = &setup.frameInputs(), normalImage, depthImage, albedoImage,
+                curvatureImage, environmentImage, outputImage, historyImage, historyExtent,
+                nodeLabel = node.label()](PassContext& ctx) {
+            for (const ImageHandle input : {normalImage, depthImage, albedoImage}) ctx.requireOutputExtent(input, nodeLabel);
+            if (warping) ctx.requireOutputExtent(curvatureImage, nodeLabel);  // Shade binds a 1x1 stand-in
             const Extent extent = ctx.outputExtent();
             const std::vector<WorldLight>& lights = lights_;
             const glm::mat4 view = inputs->camera.view();
@@ -359,14 +361,16 @@ void LightingPass::setup(NodeSetup& setup, const Node& node, bool warping) {
                 constants.profile = static_cast<int32_t>(node.enumIndex("profile"));
             }
             const VkSampler texels = sampler_->handle();
-            pipeline_->dispatch(ctx.cmd(), ctx.descriptors(),
-                                {ctx.sampledImage("normals", normal, texels), ctx.sampledImage("depths", depth, texels),
-                                 ctx.sampledImage("albedos", albedo, texels), ctx.sampledImage("curvature", curvature, texels),
-                                 ctx.sampledImage("environment", environmentName, environment->sampler()),
-                                 ctx.storageImage("color", output), DescriptorResource::buffer("frameData", buffer.handle()),
-                                 DescriptorResource::buffer("environmentTables", tables), ctx.storageImage("history", historyIn)},
-                                constants, extent.width, extent.height);
-        });
+            pipeline_->dispatch(
+                ctx.cmd(), ctx.descriptors(),
+                {ctx.sampledImage("normals", normalImage, texels), ctx.sampledImage("depths", depthImage, texels),
+                 ctx.sampledImage("albedos", albedoImage, texels), ctx.sampledImage("curvature", curvatureImage, texels),
+                 ctx.sampledImage("environment", environmentImage, environment->sampler()),
+                 ctx.storageImage("color", outputImage), DescriptorResource::buffer("frameData", buffer.handle()),
+                 DescriptorResource::buffer("environmentTables", tables), ctx.storageImage("history", historyImage)},
+                constants, extent.width, extent.height);
+        };
+    });
 }
 
 }  // namespace lw

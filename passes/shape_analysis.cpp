@@ -69,8 +69,8 @@ bool ShapeAnalysis::changesGraph(const ParamInfo& info) const {
 
 float ShapeAnalysis::depthThreshold() const { return float(param<double>("depth_threshold")); }
 
-void ShapeAnalysis::checkInputs(const PassContext& ctx, const std::string& normal, const std::string& depth) const {
-    for (const std::string& input : {normal, depth}) ctx.requireOutputExtent(input, label());
+void ShapeAnalysis::checkInputs(const PassContext& ctx, ImageHandle normal, ImageHandle depth) const {
+    for (const ImageHandle input : {normal, depth}) ctx.requireOutputExtent(input, label());
 }
 
 void ShapeAnalysis::createPipelines(NodeSetup& setup) {
@@ -93,23 +93,21 @@ void ShapeAnalysis::setup(NodeSetup& setup) {
 std::string ShapeAnalysis::addTensorPass(NodeSetup& setup, const std::string& result, bool outputCurvature) {
     const std::string normal = setup.input("normal");
     const std::string depth = setup.input("depth");
-    setup.graph().addPass(
-        setup.scoped("tensor"), PassQueue::Compute,
-        [&](PassBuilder& b) {
-            b.read(normal, ResourceUse::SampledRead);
-            b.read(depth, ResourceUse::SampledRead);
-            b.createImage(result, {ImageSize::relative(1.0f), outputCurvature ? kCurvatureFormat : kTensorFormat},
-                          ResourceUse::StorageWrite);
-        },
-        [this, normal, depth, result, outputCurvature](PassContext& ctx) {
-            const Image& target = ctx.image(result);
-            checkInputs(ctx, normal, depth);
+    setup.graph().addPass(setup.scoped("tensor"), PassQueue::Compute, [&](PassBuilder& b) {
+        const ImageHandle normalImage = b.readImage(normal, ResourceUse::SampledRead);
+        const ImageHandle depthImage = b.readImage(depth, ResourceUse::SampledRead);
+        const ImageHandle resultImage = b.createImage(
+            result, {ImageSize::relative(1.0f), outputCurvature ? kCurvatureFormat : kTensorFormat}, ResourceUse::StorageWrite);
+        return [this, normalImage, depthImage, resultImage, outputCurvature](PassContext& ctx) {
+            const Image& target = ctx.image(resultImage);
+            checkInputs(ctx, normalImage, depthImage);
             pipelines_[Tensor]->dispatch(
                 ctx.cmd(), ctx.descriptors(),
-                {ctx.sampledImage("normal", normal, nearest_.handle()), ctx.sampledImage("depth", depth, nearest_.handle()),
-                 ctx.storageImage("result", result)},
+                {ctx.sampledImage("normal", normalImage, nearest_.handle()),
+                 ctx.sampledImage("depth", depthImage, nearest_.handle()), ctx.storageImage("result", resultImage)},
                 TensorConstants{depthThreshold(), outputCurvature ? 1u : 0u}, target.width(), target.height());
-        });
+        };
+    });
     return result;
 }
 
@@ -122,20 +120,18 @@ void ShapeAnalysis::setupDiffusion(NodeSetup& setup) {
     for (int step = 1; step <= passes; ++step) {
         const bool last = step == passes;
         const std::string smoothed = last ? curvature : setup.scoped("smoothed" + std::to_string(step));
-        setup.graph().addPass(
-            setup.scoped("diffuse" + std::to_string(step)), PassQueue::Compute,
-            [&](PassBuilder& b) {
-                b.read(tensor, ResourceUse::SampledRead);
-                b.createImage(smoothed, {ImageSize::relative(1.0f), last ? kCurvatureFormat : kTensorFormat},
-                              ResourceUse::StorageWrite);
-            },
-            [this, tensor, smoothed, last](PassContext& ctx) {
-                const Image& target = ctx.image(smoothed);
+        setup.graph().addPass(setup.scoped("diffuse" + std::to_string(step)), PassQueue::Compute, [&](PassBuilder& b) {
+            const ImageHandle source = b.readImage(tensor, ResourceUse::SampledRead);
+            const ImageHandle result = b.createImage(
+                smoothed, {ImageSize::relative(1.0f), last ? kCurvatureFormat : kTensorFormat}, ResourceUse::StorageWrite);
+            return [this, source, result, last](PassContext& ctx) {
+                const Image& target = ctx.image(result);
                 pipelines_[Diffuse]->dispatch(
                     ctx.cmd(), ctx.descriptors(),
-                    {ctx.sampledImage("sourceTensor", tensor, nearest_.handle()), ctx.storageImage("result", smoothed)},
+                    {ctx.sampledImage("sourceTensor", source, nearest_.handle()), ctx.storageImage("result", result)},
                     TensorConstants{depthThreshold(), last ? 1u : 0u}, target.width(), target.height());
-            });
+            };
+        });
         tensor = smoothed;
     }
 }
@@ -152,19 +148,17 @@ void ShapeAnalysis::setupPyramid(NodeSetup& setup) {
         const std::string suffix = std::to_string(level);
         const std::string coarse = setup.scoped("tensor" + suffix);
         const ImageSize size = ImageSize::relativeTo(fine, 0.5f);
-        setup.graph().addPass(
-            setup.scoped("downsample" + suffix), PassQueue::Compute,
-            [&](PassBuilder& b) {
-                b.read(fine, ResourceUse::SampledRead);
-                b.createImage(coarse, {size, kTensorFormat}, ResourceUse::StorageWrite);
-            },
-            [this, fine, coarse](PassContext& ctx) {
-                const Image& target = ctx.image(coarse);
+        setup.graph().addPass(setup.scoped("downsample" + suffix), PassQueue::Compute, [&](PassBuilder& b) {
+            const ImageHandle fineImage = b.readImage(fine, ResourceUse::SampledRead);
+            const ImageHandle coarseImage = b.createImage(coarse, {size, kTensorFormat}, ResourceUse::StorageWrite);
+            return [this, fineImage, coarseImage](PassContext& ctx) {
+                const Image& target = ctx.image(coarseImage);
                 pipelines_[Downsample]->dispatch(
                     ctx.cmd(), ctx.descriptors(),
-                    {ctx.sampledImage("fineTensor", fine, nearest_.handle()), ctx.storageImage("coarseTensor", coarse)},
+                    {ctx.sampledImage("fineTensor", fineImage, nearest_.handle()), ctx.storageImage("coarseTensor", coarseImage)},
                     ThresholdConstants{depthThreshold()}, target.width(), target.height());
-            });
+            };
+        });
         levels.push_back(coarse);
         fine = coarse;
     }
@@ -174,35 +168,35 @@ void ShapeAnalysis::setupPyramid(NodeSetup& setup) {
     // (level 0, weight 0) is bound to any image: the first level, or the base
     // tensor when there is none.
     const std::string curvature = setup.output("curvature");
-    setup.graph().addPass(
-        setup.scoped("blend"), PassQueue::Compute,
-        [&](PassBuilder& b) {
-            b.read(base, ResourceUse::SampledRead);
-            for (const std::string& level : levels) b.read(level, ResourceUse::SampledRead);
+    setup.graph().addPass(setup.scoped("blend"), PassQueue::Compute, [&](PassBuilder& b) {
+        const ImageHandle baseImage = b.readImage(base, ResourceUse::SampledRead);
+        std::vector<ImageHandle> levelImages;
+        for (const std::string& level : levels) levelImages.push_back(b.readImage(level, ResourceUse::SampledRead));
+        const ImageHandle curvatureImage =
             b.createImage(curvature, {ImageSize::relative(1.0f), kCurvatureFormat}, ResourceUse::StorageWrite);
-        },
-        [this, base, levels, curvature, top](PassContext& ctx) {
+        return [this, baseImage, levelImages, curvatureImage, top](PassContext& ctx) {
             const Extent now = ctx.outputExtent();
             if (reference::topPyramidLevel(now.width, now.height) != top)
                 throw Error(label() + ": the pyramid has " + std::to_string(top) + " levels, but a " + std::to_string(now.width) +
                             "x" + std::to_string(now.height) + " output needs " +
                             std::to_string(reference::topPyramidLevel(now.width, now.height)) +
                             ": rebuild the graph after this resize");
-            const Image& target = ctx.image(curvature);
+            const Image& target = ctx.image(curvatureImage);
             const reference::LevelBlend blend = reference::levelBlend(param<double>("scale"), top);
             const auto levelImage = [&](int level) {
-                if (level >= 1) return levels[size_t(level - 1)];
-                return levels.empty() ? base : levels[0];
+                if (level >= 1) return levelImages[size_t(level - 1)];
+                return levelImages.empty() ? baseImage : levelImages[0];
             };
             pipelines_[UpsampleBlend]->dispatch(
                 ctx.cmd(), ctx.descriptors(),
-                {ctx.sampledImage("baseTensor", base, nearest_.handle()),
+                {ctx.sampledImage("baseTensor", baseImage, nearest_.handle()),
                  ctx.sampledImage("lowerTensor", levelImage(blend.lower), nearest_.handle()),
                  ctx.sampledImage("upperTensor", levelImage(blend.upper), nearest_.handle()),
-                 ctx.storageImage("curvature", curvature)},
+                 ctx.storageImage("curvature", curvatureImage)},
                 BlendConstants{depthThreshold(), float(blend.upperWeight), blend.lower, blend.upper}, target.width(),
                 target.height());
-        });
+        };
+    });
 }
 
 LW_REGISTER_NODE(ShapeAnalysis)

@@ -20,6 +20,7 @@
 
 #include "lightwarp/node.hpp"
 #include "lightwarp/pipeline.hpp"
+#include "lightwarp/render_graph.hpp"
 #include "lightwarp/resources.hpp"
 
 namespace lw {
@@ -42,7 +43,7 @@ private:
     std::string addTensorPass(NodeSetup& setup, const std::string& result, bool outputCurvature);
     float depthThreshold() const;
     // The G-buffer inputs must have the graph's output extent.
-    void checkInputs(const PassContext& ctx, const std::string& normal, const std::string& depth) const;
+    void checkInputs(const PassContext& ctx, ImageHandle normal, ImageHandle depth) const;
 
     enum Kernel { Diffuse, Tensor, Downsample, UpsampleBlend, KernelCount };
     std::array<std::unique_ptr<ComputePipeline>, KernelCount> pipelines_;

@@ -127,30 +127,26 @@ void ToneMap::setup(NodeSetup& setup) {
     // Parameters are read while recording, so a change shows on the next frame.
     if (shared.empty()) {
         const std::string partials = setup.scoped("partials");
-        graph.addPass(
-            setup.scoped("meter"), PassQueue::Compute,
-            [&](PassBuilder& builder) {
-                builder.read(input, ResourceUse::SampledRead);
-                builder.createBuffer(partials, kMeterMaxPartials * kMeterPartialBytes, ResourceUse::StorageWrite);
-            },
-            [this, input, partials, nodeLabel = label()](PassContext& ctx) {
+        graph.addPass(setup.scoped("meter"), PassQueue::Compute, [&](PassBuilder& builder) {
+            const ImageHandle radiance = builder.readImage(input, ResourceUse::SampledRead);
+            const BufferHandle meter =
+                builder.createBuffer(partials, {kMeterMaxPartials * kMeterPartialBytes}, ResourceUse::StorageWrite);
+            return [this, radiance, meter, nodeLabel = label()](PassContext& ctx) {
                 // Manual mode records nothing here (the exposure pass then reads no partial):
                 // switching modes keeps the passes, so it needs no recompile.
                 if (enumIndex("exposure_mode") != kAutoExposure) return;
-                ctx.requireOutputExtent(input, nodeLabel);
+                ctx.requireOutputExtent(radiance, nodeLabel);
                 const MeterGrid grid = meterGrid(ctx.outputExtent());
                 meter_->dispatch(ctx.cmd(), ctx.descriptors(),
-                                 {ctx.sampledImage("radiance", input, sampler_->handle()), ctx.storageBuffer("meter", partials)},
+                                 {ctx.sampledImage("radiance", radiance, sampler_->handle()), ctx.storageBuffer("meter", meter)},
                                  MeterConstants{grid.tileX, grid.tileY}, grid.groupsX * kMeterGroupSize,
                                  grid.groupsY * kMeterGroupSize);
-            });
-        graph.addPass(
-            setup.scoped("exposure"), PassQueue::Compute,
-            [&](PassBuilder& builder) {
-                builder.read(partials, ResourceUse::StorageRead);
-                builder.createBuffer(exposureOut, sizeof(ExposureRecord), ResourceUse::StorageWrite);
-            },
-            [this, partials, exposureOut](PassContext& ctx) {
+            };
+        });
+        graph.addPass(setup.scoped("exposure"), PassQueue::Compute, [&](PassBuilder& builder) {
+            const BufferHandle meter = builder.readBuffer(partials, ResourceUse::StorageRead);
+            const BufferHandle exposure = builder.createBuffer(exposureOut, {sizeof(ExposureRecord)}, ResourceUse::StorageWrite);
+            return [this, meter, exposure](PassContext& ctx) {
                 const MeterGrid grid = meterGrid(ctx.outputExtent());
                 const ExposureConstants constants{enumIndex("exposure_mode") == kAutoExposure ? 1u : 0u,
                                                   static_cast<float>(param<double>("key")),
@@ -158,42 +154,41 @@ void ToneMap::setup(NodeSetup& setup) {
                                                   grid.groupsX * grid.groupsY * kMeterGroupSize * kMeterGroupSize,
                                                   ctx.outputExtent().width * ctx.outputExtent().height};
                 exposure_->dispatch(ctx.cmd(), ctx.descriptors(),
-                                    {ctx.storageBuffer("meter", partials), ctx.storageBuffer("exposure", exposureOut)}, constants,
+                                    {ctx.storageBuffer("meter", meter), ctx.storageBuffer("exposure", exposure)}, constants,
                                     kExposureGroupSize, 1);
-            });
+            };
+        });
     } else {
         // The applied EV is the connected one; the output passes it on (culled unless used).
-        graph.addPass(
-            setup.scoped("exposure"), PassQueue::Transfer,
-            [&](PassBuilder& builder) {
-                builder.read(shared, ResourceUse::TransferRead);
-                builder.createBuffer(exposureOut, sizeof(ExposureRecord), ResourceUse::TransferWrite);
-            },
-            [shared, exposureOut](PassContext& ctx) {
+        graph.addPass(setup.scoped("exposure"), PassQueue::Transfer, [&](PassBuilder& builder) {
+            const BufferHandle source = builder.readBuffer(shared, ResourceUse::TransferRead);
+            const BufferHandle copy = builder.createBuffer(exposureOut, {sizeof(ExposureRecord)}, ResourceUse::TransferWrite);
+            return [source, copy](PassContext& ctx) {
                 const VkBufferCopy region{0, 0, sizeof(ExposureRecord)};
-                vkCmdCopyBuffer(ctx.cmd(), ctx.buffer(shared).handle(), ctx.buffer(exposureOut).handle(), 1, &region);
-            });
+                vkCmdCopyBuffer(ctx.cmd(), ctx.buffer(source).handle(), ctx.buffer(copy).handle(), 1, &region);
+            };
+        });
     }
     const std::string applied = shared.empty() ? exposureOut : shared;
-    graph.addPass(
-        setup.scoped(), PassQueue::Compute,
-        [&](PassBuilder& builder) {
-            builder.read(input, ResourceUse::SampledRead);
-            builder.read(applied, ResourceUse::StorageRead);
+    graph.addPass(setup.scoped(), PassQueue::Compute, [&](PassBuilder& builder) {
+        const ImageHandle radiance = builder.readImage(input, ResourceUse::SampledRead);
+        const BufferHandle exposure = builder.readBuffer(applied, ResourceUse::StorageRead);
+        const ImageHandle display =
             builder.createImage(output, {ImageSize::relative(1.0f), VK_FORMAT_R8G8B8A8_UNORM}, ResourceUse::StorageWrite);
-        },
-        [this, input, applied, output, nodeLabel = label()](PassContext& ctx) {
-            ctx.requireOutputExtent(input, nodeLabel);
-            if (ctx.buffer(applied).size() < sizeof(ExposureRecord))
-                throw Error(nodeLabel + ": exposure input '" + applied + "' holds " + std::to_string(ctx.buffer(applied).size()) +
-                            " bytes, not an exposure record (" + std::to_string(sizeof(ExposureRecord)) + ")");
+        return [this, radiance, exposure, display, applied, nodeLabel = label()](PassContext& ctx) {
+            ctx.requireOutputExtent(radiance, nodeLabel);
+            if (ctx.buffer(exposure).size() < sizeof(ExposureRecord))
+                throw Error(nodeLabel + ": exposure input '" + applied + "' holds " +
+                            std::to_string(ctx.buffer(exposure).size()) + " bytes, not an exposure record (" +
+                            std::to_string(sizeof(ExposureRecord)) + ")");
             const ToneMapConstants constants{static_cast<int32_t>(enumIndex("operator")),
                                              enumIndex("background") == kOpaque ? 1u : 0u};
             toneMap_->dispatch(ctx.cmd(), ctx.descriptors(),
-                               {ctx.sampledImage("radiance", input, sampler_->handle()), ctx.storageImage("display", output),
-                                ctx.storageBuffer("exposure", applied)},
+                               {ctx.sampledImage("radiance", radiance, sampler_->handle()), ctx.storageImage("display", display),
+                                ctx.storageBuffer("exposure", exposure)},
                                constants, ctx.outputExtent().width, ctx.outputExtent().height);
-        });
+        };
+    });
 }
 
 LW_REGISTER_NODE(ToneMap)

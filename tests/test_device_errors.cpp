@@ -32,16 +32,15 @@ protected:
         graph->setOutputExtent({16, 8});
         for (const char* pass : {"first", "second"}) {
             const std::string target = std::string(pass) + ".color";
-            graph->addPass(
-                pass, PassQueue::Compute,
-                [&](PassBuilder& b) {
+            graph->addPass(pass, PassQueue::Compute, [&](PassBuilder& b) {
+                const ImageHandle image =
                     b.createImage(target, {ImageSize::relative(1.0f), VK_FORMAT_R32G32B32A32_SFLOAT}, ResourceUse::StorageWrite);
-                },
-                [this, target](PassContext& ctx) {
+                return [this, image](PassContext& ctx) {
                     const float coefficients[4] = {1, 2, 3, 4};
-                    fill.dispatchBytes(ctx.cmd(), ctx.descriptors(), {ctx.storageImage("target", target)}, coefficients,
+                    fill.dispatchBytes(ctx.cmd(), ctx.descriptors(), {ctx.storageImage("target", image)}, coefficients,
                                        sizeof coefficients, ctx.outputExtent().width, ctx.outputExtent().height, 1);
-                });
+                };
+            });
             graph->markOutput(target);
         }
     }

@@ -39,19 +39,18 @@ public:
         const std::string target = setup.output("image");
         const int size = param<int>("size");
         const ImageSize imageSize = size ? ImageSize::absolute(size, size) : ImageSize::relative(1.0f);
-        setup.graph().addPass(
-            setup.scoped(), PassQueue::Compute,
-            [&](PassBuilder& b) {
+        setup.graph().addPass(setup.scoped(), PassQueue::Compute, [&](PassBuilder& b) {
+            const ImageHandle targetImage =
                 b.createImage(target, {imageSize, VK_FORMAT_R32G32B32A32_SFLOAT}, ResourceUse::StorageWrite);
-            },
-            [this, target](PassContext& ctx) {
+            return [this, targetImage](PassContext& ctx) {
                 const float gain = param<double>("gain");
                 const float flat = param<std::string>("mode") == "flat" ? 0.0f : 1.0f;
                 const float k[4] = {gain * flat, gain * flat, gain, 0};
-                const auto& image = ctx.image(target);
-                pipeline->dispatchBytes(ctx.cmd(), ctx.descriptors(), {ctx.storageImage("target", target)}, k, sizeof k,
+                const auto& image = ctx.image(targetImage);
+                pipeline->dispatchBytes(ctx.cmd(), ctx.descriptors(), {ctx.storageImage("target", targetImage)}, k, sizeof k,
                                         image.width(), image.height(), 1);
-            });
+            };
+        });
     }
     std::unique_ptr<ComputePipeline> pipeline;
 };
@@ -70,19 +69,19 @@ public:
     void setup(NodeSetup& setup) override {
         if (!pipeline) pipeline = std::make_unique<ComputePipeline>(setup.context(), setup.compiler(), "graph_combine.comp");
         const std::string a = setup.input("a"), b = setup.input("b"), sum = setup.output("sum");
-        setup.graph().addPass(
-            setup.scoped(), PassQueue::Compute,
-            [&](PassBuilder& builder) {
-                builder.read(a, ResourceUse::StorageRead);
-                builder.read(b, ResourceUse::StorageRead);
+        setup.graph().addPass(setup.scoped(), PassQueue::Compute, [&](PassBuilder& builder) {
+            const ImageHandle first = builder.readImage(a, ResourceUse::StorageRead);
+            const ImageHandle second = builder.readImage(b, ResourceUse::StorageRead);
+            const ImageHandle result =
                 builder.createImage(sum, {ImageSize::relative(1.0f), VK_FORMAT_R32G32B32A32_SFLOAT}, ResourceUse::StorageWrite);
-            },
-            [this, a, b, sum](PassContext& ctx) {
+            return [this, first, second, result](PassContext& ctx) {
                 const float scale = param<double>("scale");
-                pipeline->dispatch(ctx.cmd(), ctx.descriptors(),
-                                   {ctx.storageImage("first", a), ctx.storageImage("second", b), ctx.storageImage("result", sum)},
-                                   scale, ctx.outputExtent().width, ctx.outputExtent().height);
-            });
+                pipeline->dispatch(
+                    ctx.cmd(), ctx.descriptors(),
+                    {ctx.storageImage("first", first), ctx.storageImage("second", second), ctx.storageImage("result", result)},
+                    scale, ctx.outputExtent().width, ctx.outputExtent().height);
+            };
+        });
     }
     std::unique_ptr<ComputePipeline> pipeline;
 };

@@ -19,24 +19,24 @@ TEST_F(ProfilerTest, PassesOfKnownCostAreRankedAndTraced) {
     ComputePipeline busy(context(), compiler(), "graph_busy.comp");
     RenderGraph graph(context());
     graph.setOutputExtent({128, 128});
-    graph.addPass(
-        "fill", PassQueue::Compute,
-        [](PassBuilder& b) {
+    graph.addPass("fill", PassQueue::Compute, [&](PassBuilder& b) {
+        const ImageHandle v0 =
             b.createImage("v0", {ImageSize::relative(1.0f), VK_FORMAT_R32G32B32A32_SFLOAT}, ResourceUse::StorageWrite);
-        },
-        [&](PassContext& ctx) {
+        return [&fill, v0](PassContext& ctx) {
             const float k[4] = {0.01f, 0.02f, 0.5f, 0.0f};
-            fill.dispatchBytes(ctx.cmd(), ctx.descriptors(), {ctx.storageImage("target", "v0")}, k, sizeof k, 128, 128, 1);
-        });
+            fill.dispatchBytes(ctx.cmd(), ctx.descriptors(), {ctx.storageImage("target", v0)}, k, sizeof k, 128, 128, 1);
+        };
+    });
     const uint32_t work[] = {100, 400, 200};  // 1x, 4x, 2x: declared out of order on purpose
     for (int i = 0; i < 3; ++i) {
         const std::string in = "v" + std::to_string(i), out = "v" + std::to_string(i + 1);
         const uint32_t iterations = work[i];
-        graph.addPass(
-            "busy" + std::to_string(iterations), PassQueue::Compute, [&](PassBuilder& b) { b.modify(in, out); },
-            [&busy, out, iterations](PassContext& ctx) {
-                busy.dispatch(ctx.cmd(), ctx.descriptors(), {ctx.storageImage("value", out)}, iterations, 128, 128);
-            });
+        graph.addPass("busy" + std::to_string(iterations), PassQueue::Compute, [&](PassBuilder& b) {
+            const ImageHandle value = b.modifyImage(in, out);
+            return [&busy, value, iterations](PassContext& ctx) {
+                busy.dispatch(ctx.cmd(), ctx.descriptors(), {ctx.storageImage("value", value)}, iterations, 128, 128);
+            };
+        });
     }
     graph.markOutput("v3");
 
@@ -89,14 +89,13 @@ TEST_F(ProfilerTest, IndependentPassesAreEachTimed) {
     const uint32_t work[] = {100, 400, 200};
     for (const uint32_t iterations : work) {
         const std::string out = "s" + std::to_string(iterations);
-        graph.addPass(
-            "solo" + std::to_string(iterations), PassQueue::Compute,
-            [&](PassBuilder& b) {
+        graph.addPass("solo" + std::to_string(iterations), PassQueue::Compute, [&](PassBuilder& b) {
+            const ImageHandle value =
                 b.createImage(out, {ImageSize::relative(1.0f), VK_FORMAT_R32G32B32A32_SFLOAT}, ResourceUse::StorageWrite);
-            },
-            [&busy, out, iterations](PassContext& ctx) {
-                busy.dispatch(ctx.cmd(), ctx.descriptors(), {ctx.storageImage("value", out)}, iterations, 128, 128);
-            });
+            return [&busy, value, iterations](PassContext& ctx) {
+                busy.dispatch(ctx.cmd(), ctx.descriptors(), {ctx.storageImage("value", value)}, iterations, 128, 128);
+            };
+        });
         graph.markOutput(out);
     }
     FrameLoop loop(context());
@@ -128,15 +127,13 @@ TEST_F(ProfilerTest, PassesAccountForTheFrame) {
     const TransientImageDesc desc{ImageSize::relative(1.0f), VK_FORMAT_R32G32B32A32_SFLOAT};
     const auto addBusy = [&](const std::string& name, std::vector<std::string> reads, const std::string& out,
                              uint32_t iterations) {
-        graph.addPass(
-            name, PassQueue::Compute,
-            [&, reads](PassBuilder& b) {
-                for (const std::string& read : reads) b.read(read, ResourceUse::StorageRead);
-                b.createImage(out, desc, ResourceUse::StorageWrite);
-            },
-            [&busy, out, iterations](PassContext& ctx) {
-                busy.dispatch(ctx.cmd(), ctx.descriptors(), {ctx.storageImage("value", out)}, iterations, 128, 128);
-            });
+        graph.addPass(name, PassQueue::Compute, [&, reads](PassBuilder& b) {
+            for (const std::string& read : reads) b.readImage(read, ResourceUse::StorageRead);
+            const ImageHandle value = b.createImage(out, desc, ResourceUse::StorageWrite);
+            return [&busy, value, iterations](PassContext& ctx) {
+                busy.dispatch(ctx.cmd(), ctx.descriptors(), {ctx.storageImage("value", value)}, iterations, 128, 128);
+            };
+        });
     };
     addBusy("lead", {}, "a", 50);
     addBusy("heavy", {"a"}, "h", 400);

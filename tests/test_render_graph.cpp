@@ -3,6 +3,7 @@
 // culling, ordering and the declaration errors.
 #include <cmath>
 #include <random>
+#include <type_traits>
 
 #include "gpu_test.hpp"
 #include "lightwarp/error.hpp"
@@ -46,42 +47,41 @@ protected:
     }
 
     void addFill(const std::string& pass, const std::string& target, const Fill& fill) {
-        graph->addPass(
-            pass, PassQueue::Compute,
-            [&](PassBuilder& b) {
-                b.createImage(target, {ImageSize::relative(1.0f), kFormat}, ResourceUse::StorageWrite);
-            },
-            [this, target, fill](PassContext& ctx) {
-                fillPipeline.dispatch(ctx.cmd(), ctx.descriptors(), {ctx.storageImage("target", target)}, fill,
+        graph->addPass(pass, PassQueue::Compute, [&](PassBuilder& b) {
+            const ImageHandle image = b.createImage(target, {ImageSize::relative(1.0f), kFormat}, ResourceUse::StorageWrite);
+            return [this, image, fill](PassContext& ctx) {
+                fillPipeline.dispatch(ctx.cmd(), ctx.descriptors(), {ctx.storageImage("target", image)}, fill,
                                       ctx.outputExtent().width, ctx.outputExtent().height);
-            });
+            };
+        });
     }
     void addCombine(const std::string& pass, const std::string& first, const std::string& second, const std::string& result,
                     float factor, bool sampledSecond = false) {
-        graph->addPass(
-            pass, PassQueue::Compute,
-            [&](PassBuilder& b) {
-                b.read(first, ResourceUse::StorageRead);
-                b.read(second, sampledSecond ? ResourceUse::SampledRead : ResourceUse::StorageRead);
-                b.createImage(result, {ImageSize::relative(1.0f), kFormat}, ResourceUse::StorageWrite);
-            },
-            [=, this](PassContext& ctx) {
+        graph->addPass(pass, PassQueue::Compute, [&](PassBuilder& builder) {
+            const ImageHandle firstImage = builder.readImage(first, ResourceUse::StorageRead);
+            const ImageHandle secondImage =
+                builder.readImage(second, sampledSecond ? ResourceUse::SampledRead : ResourceUse::StorageRead);
+            const ImageHandle resultImage =
+                builder.createImage(result, {ImageSize::relative(1.0f), kFormat}, ResourceUse::StorageWrite);
+            return [=, this](PassContext& ctx) {
                 const ComputePipeline& pipeline = sampledSecond ? combineSampledPipeline : combinePipeline;
-                pipeline.dispatch(
-                    ctx.cmd(), ctx.descriptors(),
-                    {ctx.storageImage("first", first),
-                     sampledSecond ? ctx.sampledImage("second", second, sampler.handle()) : ctx.storageImage("second", second),
-                     ctx.storageImage("result", result)},
-                    factor, ctx.outputExtent().width, ctx.outputExtent().height);
-            });
+                pipeline.dispatch(ctx.cmd(), ctx.descriptors(),
+                                  {ctx.storageImage("first", firstImage),
+                                   sampledSecond ? ctx.sampledImage("second", secondImage, sampler.handle())
+                                                 : ctx.storageImage("second", secondImage),
+                                   ctx.storageImage("result", resultImage)},
+                                  factor, ctx.outputExtent().width, ctx.outputExtent().height);
+            };
+        });
     }
     void addAccumulate(const std::string& pass, const std::string& input, const std::string& output, float factor) {
-        graph->addPass(
-            pass, PassQueue::Compute, [&](PassBuilder& b) { b.modify(input, output); },
-            [=, this](PassContext& ctx) {
-                accumulatePipeline.dispatch(ctx.cmd(), ctx.descriptors(), {ctx.storageImage("value", output)}, factor,
+        graph->addPass(pass, PassQueue::Compute, [&](PassBuilder& b) {
+            const ImageHandle value = b.modifyImage(input, output);
+            return [=, this](PassContext& ctx) {
+                accumulatePipeline.dispatch(ctx.cmd(), ctx.descriptors(), {ctx.storageImage("value", value)}, factor,
                                             ctx.outputExtent().width, ctx.outputExtent().height);
-            });
+            };
+        });
     }
 
     std::vector<float> readOutput(const std::string& name) {
@@ -150,14 +150,11 @@ TEST_F(GraphTest, RasterThenComputeTransitionsLayouts) {
     GraphicsPipelineDesc desc{vertex, fragment, {}, {}, {kFormat}, VK_FORMAT_UNDEFINED, VK_CULL_MODE_NONE, false, "raster"};
     GraphicsPipeline raster(context(), desc);
     const float k = scale;
-    graph->addPass(
-        "raster", PassQueue::Graphics,
-        [&](PassBuilder& b) {
-            b.createImage("color", {ImageSize::relative(1.0f), kFormat}, ResourceUse::ColorAttachment);
-        },
-        [&](PassContext& ctx) {
+    graph->addPass("raster", PassQueue::Graphics, [&](PassBuilder& b) {
+        const ImageHandle color = b.createImage("color", {ImageSize::relative(1.0f), kFormat}, ResourceUse::ColorAttachment);
+        return [&, color](PassContext& ctx) {
             VkRenderingAttachmentInfo attachment{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
-            attachment.imageView = ctx.image("color").view();
+            attachment.imageView = ctx.image(color).view();
             attachment.imageLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
             attachment.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
             attachment.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
@@ -175,7 +172,8 @@ TEST_F(GraphTest, RasterThenComputeTransitionsLayouts) {
             raster.layout().pushConstants(ctx.cmd(), &k, sizeof k);
             vkCmdDraw(ctx.cmd(), 3, 1, 0, 0);
             vkCmdEndRendering(ctx.cmd());
-        });
+        };
+    });
     addFill("fill", "a", fillA);
     addCombine("sample", "a", "color", "sampled", 1.0f, /*sampledSecond=*/true);
     addCombine("load", "sampled", "color", "result", scale);  // color again, now as a storage image
@@ -332,12 +330,10 @@ TEST_F(GraphTest, DeclarationErrorsNameThePassAndTheResource) {
         << compileError(*graph);
 
     graph->clear();
-    graph->addPass(
-        "depthAsColor", PassQueue::Graphics,
-        [](PassBuilder& b) {
-            b.createImage("d", {ImageSize::relative(1.0f), VK_FORMAT_D32_SFLOAT}, ResourceUse::ColorAttachment);
-        },
-        nullptr);
+    graph->addPass("depthAsColor", PassQueue::Graphics, [](PassBuilder& b) {
+        b.createImage("d", {ImageSize::relative(1.0f), VK_FORMAT_D32_SFLOAT}, ResourceUse::ColorAttachment);
+        return nullptr;
+    });
     graph->markOutput("d");
     EXPECT_NE(compileError(*graph).find("pass 'depthAsColor' uses 'd' as color attachment"), std::string::npos)
         << compileError(*graph);
@@ -349,14 +345,13 @@ TEST_F(GraphTest, DeclarationErrorsNameThePassAndTheResource) {
 }
 
 TEST_F(GraphTest, StorageFormatMismatchWithTheShaderIsReported) {
-    graph->addPass(
-        "wrongFormat", PassQueue::Compute,
-        [](PassBuilder& b) {
+    graph->addPass("wrongFormat", PassQueue::Compute, [this](PassBuilder& b) {
+        const ImageHandle x =
             b.createImage("x", {ImageSize::relative(1.0f), VK_FORMAT_R16G16B16A16_SFLOAT}, ResourceUse::StorageWrite);
-        },
-        [this](PassContext& ctx) {
-            fillPipeline.dispatch(ctx.cmd(), ctx.descriptors(), {ctx.storageImage("target", "x")}, fillA, 1, 1);
-        });
+        return [this, x](PassContext& ctx) {
+            fillPipeline.dispatch(ctx.cmd(), ctx.descriptors(), {ctx.storageImage("target", x)}, fillA, 1, 1);
+        };
+    });
     graph->markOutput("x");
     graph->compile();
     try {
@@ -367,6 +362,81 @@ TEST_F(GraphTest, StorageFormatMismatchWithTheShaderIsReported) {
                   std::string::npos)
             << error.what();
     }
+}
+
+// Handles are distinct types: an image cannot be bound where a buffer is expected.
+static_assert(std::is_trivially_copyable_v<ImageHandle> && std::is_trivially_copyable_v<BufferHandle>);
+static_assert(!std::is_convertible_v<ImageHandle, BufferHandle> && !std::is_convertible_v<BufferHandle, ImageHandle>);
+static_assert(!std::is_constructible_v<BufferHandle, ImageHandle>);
+static_assert(!std::is_invocable_v<decltype(&PassContext::buffer), const PassContext&, ImageHandle>);
+
+std::string recordError(RenderGraph& graph) {
+    try {
+        graph.compile();
+        graph.executeAndWait();
+    } catch (const Error& error) {
+        return error.what();
+    }
+    return "(no error)";
+}
+
+TEST_F(GraphTest, AHandleOfAnotherPassOrDeclarationIsAnErrorNamingPassAndResource) {
+    EXPECT_FALSE(ImageHandle().valid());
+    ImageHandle fillHandle;
+    graph->addPass("fill", PassQueue::Compute, [&](PassBuilder& b) {
+        fillHandle = b.createImage("a", {ImageSize::relative(1.0f), kFormat}, ResourceUse::StorageWrite);
+        return nullptr;
+    });
+    // "reader" declares "a" but binds the handle "fill" got for it.
+    const auto addReader = [&](ImageHandle bound) {
+        graph->addPass("reader", PassQueue::Compute, [&, bound](PassBuilder& b) {
+            b.readImage("a", ResourceUse::StorageRead);
+            b.createImage("out", {ImageSize::relative(1.0f), kFormat}, ResourceUse::StorageWrite);
+            return [bound](PassContext& ctx) { ctx.image(bound); };
+        });
+        graph->markOutput("out");
+    };
+    addReader(fillHandle);
+    EXPECT_NE(recordError(*graph).find("pass 'reader' binds 'a' through a handle of pass 'fill'"), std::string::npos)
+        << recordError(*graph);
+
+    // The same handle after clear(): stale, though the new declaration has the same passes.
+    const ImageHandle stale = fillHandle;
+    graph->clear();
+    addFill("fill", "a", fillA);
+    addReader(stale);
+    EXPECT_NE(
+        recordError(*graph).find("pass 'reader' binds 'a' through a handle of pass 'fill' from before the graph's last clear()"),
+        std::string::npos)
+        << recordError(*graph);
+
+    // One from another graph, and one no declaration returned.
+    RenderGraph other(context());
+    ImageHandle foreign;
+    other.addPass("elsewhere", PassQueue::Compute, [&](PassBuilder& b) {
+        foreign = b.createImage("a", {ImageSize::relative(1.0f), kFormat}, ResourceUse::StorageWrite);
+        return nullptr;
+    });
+    for (const auto& [handle, expected] :
+         {std::pair{foreign, "pass 'reader' binds an image handle from another render graph"},
+          std::pair{ImageHandle(), "pass 'reader' binds an image handle that no declaration returned"}}) {
+        graph->clear();
+        addFill("fill", "a", fillA);
+        addReader(handle);
+        EXPECT_NE(recordError(*graph).find(expected), std::string::npos) << recordError(*graph);
+    }
+}
+
+TEST_F(GraphTest, AResourceReadAsTheWrongKindIsACompileError) {
+    addFill("fill", "a", fillA);
+    graph->addPass("reader", PassQueue::Compute, [](PassBuilder& b) {
+        b.readBuffer("a", ResourceUse::StorageRead);
+        b.createBuffer("out", {16}, ResourceUse::StorageWrite);
+        return nullptr;
+    });
+    graph->markOutput("out");
+    EXPECT_NE(compileError(*graph).find("pass 'reader' declares 'a' as a buffer, but it is an image"), std::string::npos)
+        << compileError(*graph);
 }
 
 }  // namespace

@@ -740,6 +740,18 @@ TEST(RenderGraphCompiler, DeclarationErrorsNameThePassAndTheResource) {
     graph.passes = {computePass("p", {create("a")}), computePass("q", {read("b"), create("b2")}),
                     computePass("r", {read("b2"), create("b")})};
     EXPECT_EQ(compileError(graph), "render graph: cycle between passes: r -> q -> r");
+    // What a pass's handle type says the resource is (readBuffer of an image, modifyImage of a buffer).
+    UseDeclaration asBuffer = read("a");
+    asBuffer.expects = UseDeclaration::Expects::Buffer;
+    graph.passes = {computePass("p", {create("a")}), computePass("q", {asBuffer, create("c")})};
+    graph.outputs = {"c"};
+    EXPECT_EQ(compileError(graph), "pass 'q' declares 'a' as a buffer, but it is an image");
+    UseDeclaration asImage = modify("b", "b2");
+    asImage.expects = UseDeclaration::Expects::Image;
+    graph.passes = {computePass("p", {{Kind::Create, "b", {}, ResourceUse::StorageWrite, 0, TransientBufferDesc{16}}}),
+                    computePass("q", {asImage})};
+    graph.outputs = {"b2"};
+    EXPECT_EQ(compileError(graph), "pass 'q' declares 'b' as an image, but it is a buffer");
 }
 
 }  // namespace

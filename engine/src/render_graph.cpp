@@ -1,7 +1,9 @@
 #include "lightwarp/render_graph.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <sstream>
+#include <type_traits>
 
 #include "lightwarp/barriers.hpp"
 #include "lightwarp/context.hpp"
@@ -14,42 +16,97 @@ namespace lw {
 // Declaration
 // ------------------------------------------------------------------------------------
 
-void PassBuilder::createImage(const std::string& name, const TransientImageDesc& desc, ResourceUse use) {
-    if (!isWriteUse(use))
-        throw Error("pass '" + graph_.declaration_.passes[pass_].name + "' creates '" + name + "' with a read use");
-    graph_.declareUse(pass_, {UseDeclaration::Kind::Create, name, {}, use, 0, desc});
+namespace {
+
+using Expects = UseDeclaration::Expects;
+
+template <typename Resource>
+constexpr Expects expectsOf() {
+    return std::is_same_v<Resource, Image> ? Expects::Image : Expects::Buffer;
 }
 
-void PassBuilder::createBuffer(const std::string& name, VkDeviceSize size, ResourceUse use) {
-    if (!isWriteUse(use))
-        throw Error("pass '" + graph_.declaration_.passes[pass_].name + "' creates '" + name + "' with a read use");
-    graph_.declareUse(pass_, {UseDeclaration::Kind::Create, name, {}, use, 0, TransientBufferDesc{size}});
+// Every declaration gets a generation no other declaration of any graph has, so a handle
+// from another graph or from before a clear() is told apart.
+uint32_t nextGeneration() {
+    static std::atomic<uint32_t> counter{0};
+    return ++counter;
 }
 
-void PassBuilder::read(const std::string& name, ResourceUse use, VkPipelineStageFlags2 stages) {
-    if (isWriteUse(use))
-        throw Error("pass '" + graph_.declaration_.passes[pass_].name + "' reads '" + name + "' with a write use");
+}  // namespace
+
+template <typename Resource>
+ResourceHandle<Resource> PassBuilder::declare(UseDeclaration use) {
+    use.expects = expectsOf<Resource>();
+    const auto index = static_cast<uint32_t>(graph_.declaration_.passes[pass_].uses.size());
+    graph_.declareUse(pass_, std::move(use));
+    return {graph_.generation_, pass_, index};
+}
+
+ImageHandle PassBuilder::createImage(const std::string& name, const TransientImageDesc& desc, ResourceUse use) {
+    if (!isWriteUse(use))
+        throw Error("pass '" + graph_.declaration_.passes[pass_].name + "' creates '" + name + "' with a read use");
+    return declare<Image>({UseDeclaration::Kind::Create, name, {}, use, 0, desc});
+}
+
+BufferHandle PassBuilder::createBuffer(const std::string& name, const TransientBufferDesc& desc, ResourceUse use) {
+    if (!isWriteUse(use))
+        throw Error("pass '" + graph_.declaration_.passes[pass_].name + "' creates '" + name + "' with a read use");
+    return declare<Buffer>({UseDeclaration::Kind::Create, name, {}, use, 0, desc});
+}
+
+template <typename Resource>
+ResourceHandle<Resource> PassBuilder::read(const std::string& name, ResourceUse use, VkPipelineStageFlags2 stages) {
+    const PassDeclaration& pass = graph_.declaration_.passes[pass_];
+    if (isWriteUse(use)) throw Error("pass '" + pass.name + "' reads '" + name + "' with a write use");
     // Binding one resource to two shader variables is one read.
-    for (const UseDeclaration& existing : graph_.declaration_.passes[pass_].uses)
-        if (existing.kind == UseDeclaration::Kind::Read && existing.resource == name && existing.use == use) return;
-    graph_.declareUse(pass_, {UseDeclaration::Kind::Read, name, {}, use, stages, {}});
+    for (uint32_t u = 0; u < pass.uses.size(); ++u) {
+        const UseDeclaration& existing = pass.uses[u];
+        if (existing.kind == UseDeclaration::Kind::Read && existing.resource == name && existing.use == use &&
+            existing.expects == expectsOf<Resource>())
+            return {graph_.generation_, pass_, u};
+    }
+    return declare<Resource>({UseDeclaration::Kind::Read, name, {}, use, stages, {}});
 }
 
-void PassBuilder::write(const std::string& name, ResourceUse use, VkPipelineStageFlags2 stages) {
+template <typename Resource>
+ResourceHandle<Resource> PassBuilder::write(const std::string& name, ResourceUse use, VkPipelineStageFlags2 stages) {
     if (!isWriteUse(use))
         throw Error("pass '" + graph_.declaration_.passes[pass_].name + "' writes '" + name + "' with a read use");
-    graph_.declareUse(pass_, {UseDeclaration::Kind::Write, name, {}, use, stages, {}});
+    return declare<Resource>({UseDeclaration::Kind::Write, name, {}, use, stages, {}});
 }
 
-void PassBuilder::modify(const std::string& input, const std::string& output, ResourceUse use, VkPipelineStageFlags2 stages) {
+template <typename Resource>
+ResourceHandle<Resource> PassBuilder::modify(const std::string& input, const std::string& output, ResourceUse use,
+                                             VkPipelineStageFlags2 stages) {
     if (!isWriteUse(use))
         throw Error("pass '" + graph_.declaration_.passes[pass_].name + "' modifies '" + input + "' with a read use");
-    graph_.declareUse(pass_, {UseDeclaration::Kind::Modify, input, output, use, stages, {}});
+    return declare<Resource>({UseDeclaration::Kind::Modify, input, output, use, stages, {}});
+}
+
+ImageHandle PassBuilder::readImage(const std::string& name, ResourceUse use, VkPipelineStageFlags2 stages) {
+    return read<Image>(name, use, stages);
+}
+BufferHandle PassBuilder::readBuffer(const std::string& name, ResourceUse use, VkPipelineStageFlags2 stages) {
+    return read<Buffer>(name, use, stages);
+}
+ImageHandle PassBuilder::writeImage(const std::string& name, ResourceUse use, VkPipelineStageFlags2 stages) {
+    return write<Image>(name, use, stages);
+}
+BufferHandle PassBuilder::writeBuffer(const std::string& name, ResourceUse use, VkPipelineStageFlags2 stages) {
+    return write<Buffer>(name, use, stages);
+}
+ImageHandle PassBuilder::modifyImage(const std::string& input, const std::string& output, ResourceUse use,
+                                     VkPipelineStageFlags2 stages) {
+    return modify<Image>(input, output, use, stages);
+}
+BufferHandle PassBuilder::modifyBuffer(const std::string& input, const std::string& output, ResourceUse use,
+                                       VkPipelineStageFlags2 stages) {
+    return modify<Buffer>(input, output, use, stages);
 }
 
 void PassBuilder::keepAlive() { graph_.declaration_.passes[pass_].keepAlive = true; }
 
-RenderGraph::RenderGraph(const Context& context) : context_(context) {
+RenderGraph::RenderGraph(const Context& context) : context_(context), generation_(nextGeneration()) {
     VkSemaphoreTypeCreateInfo type{VK_STRUCTURE_TYPE_SEMAPHORE_TYPE_CREATE_INFO};
     type.semaphoreType = VK_SEMAPHORE_TYPE_TIMELINE;
     VkSemaphoreCreateInfo info{VK_STRUCTURE_TYPE_SEMAPHORE_CREATE_INFO};
@@ -84,8 +141,11 @@ void RenderGraph::clear() {
     retire({0, std::move(compiled_), std::move(allocation_), std::move(executes_)});
     executes_.clear();
     const Extent extent = declaration_.outputExtent;
+    previousDeclaration_ = std::move(declaration_);
+    previousGeneration_ = generation_;
     declaration_ = {};
     declaration_.outputExtent = extent;
+    generation_ = nextGeneration();  // the handles of the old declaration are stale
     imported_.clear();
     declarationChanged();
 }
@@ -97,15 +157,15 @@ void RenderGraph::setOutputExtent(Extent extent) {
     declarationChanged();  // relative sizes change
 }
 
-void RenderGraph::addPass(const std::string& name, PassQueue queue, const std::function<void(PassBuilder&)>& setup,
-                          PassExecute execute) {
+void RenderGraph::addPass(const std::string& name, PassQueue queue, const PassSetup& setup) {
     for (const PassDeclaration& pass : declaration_.passes)
         if (pass.name == name) throw Error("render graph: two passes named '" + name + "'");
+    const auto pass = static_cast<uint32_t>(declaration_.passes.size());
     declaration_.passes.push_back({name, queue, {}, false});
-    executes_.push_back(std::move(execute));
+    executes_.emplace_back();
     declarationChanged();
-    PassBuilder builder(*this, static_cast<uint32_t>(declaration_.passes.size() - 1));
-    setup(builder);
+    PassBuilder builder(*this, pass);
+    executes_[pass] = setup(builder);
 }
 
 void RenderGraph::declareUse(uint32_t pass, UseDeclaration use) {
@@ -441,55 +501,87 @@ std::string RenderGraph::toDot() const {
 // PassContext
 // ------------------------------------------------------------------------------------
 
-ResourceUse PassContext::declaredUse(const std::string& resource) const {
-    const PassDeclaration& pass = graph_.declaration_.passes[pass_];
-    for (const UseDeclaration& use : pass.uses)
-        if (use.resource == resource || use.modifyOutput == resource) return use.use;
-    throw Error("pass '" + pass.name + "' did not declare '" + resource + "'");
+namespace {
+
+bool isStorageUse(ResourceUse use) {
+    return use == ResourceUse::StorageRead || use == ResourceUse::StorageWrite || use == ResourceUse::StorageReadWrite;
 }
 
-const Image& PassContext::image(const std::string& name) const {
-    declaredUse(name);
-    return graph_.image(name);
+// What the pass calls the resource: a modify()'s handle is that of its output.
+const std::string& nameOf(const UseDeclaration& use) {
+    return use.kind == UseDeclaration::Kind::Modify ? use.modifyOutput : use.resource;
 }
 
-void PassContext::requireOutputExtent(const std::string& name, const std::string& who) const {
-    const Image& input = image(name);
+}  // namespace
+
+const std::string& PassContext::passName() const { return graph_.declaration_.passes[pass_].name; }
+
+template <typename Resource>
+const UseDeclaration& PassContext::declared(ResourceHandle<Resource> handle) const {
+    const char* kind = std::is_same_v<Resource, Image> ? "an image" : "a buffer";
+    if (!handle.valid()) throw Error("pass '" + passName() + "' binds " + kind + " handle that no declaration returned");
+    if (handle.generation_ == graph_.previousGeneration_) {
+        const PassDeclaration& owner = graph_.previousDeclaration_.passes[handle.pass_];
+        throw Error("pass '" + passName() + "' binds '" + nameOf(owner.uses[handle.use_]) + "' through a handle of pass '" +
+                    owner.name + "' from before the graph's last clear()");
+    }
+    if (handle.generation_ != graph_.generation_)  // what it stood for is gone
+        throw Error("pass '" + passName() + "' binds " + kind +
+                    " handle from another render graph or an older declaration of this one");
+    const PassDeclaration& owner = graph_.declaration_.passes[handle.pass_];
+    const UseDeclaration& use = owner.uses[handle.use_];
+    if (handle.pass_ != pass_)
+        throw Error("pass '" + passName() + "' binds '" + nameOf(use) + "' through a handle of pass '" + owner.name +
+                    "' (a pass binds what it declared itself)");
+    return use;
+}
+
+template <typename Resource>
+uint32_t PassContext::physicalOf(ResourceHandle<Resource> handle) const {
+    const CompiledGraph& plan = *graph_.compiled_;
+    return plan.resources[plan.uses[pass_][handle.use_].resource].physical;
+}
+
+const Image& PassContext::image(ImageHandle handle) const {
+    declared(handle);
+    return *graph_.allocation_->image[physicalOf(handle)];  // a live pass's resources all exist
+}
+
+const Buffer& PassContext::buffer(BufferHandle handle) const {
+    declared(handle);
+    return *graph_.allocation_->buffer[physicalOf(handle)];
+}
+
+void PassContext::requireOutputExtent(ImageHandle handle, const std::string& who) const {
+    const Image& input = image(handle);
     if (input.width() != outputExtent_.width || input.height() != outputExtent_.height)
-        throw Error(who + ": input '" + name + "' is " + std::to_string(input.width()) + "x" + std::to_string(input.height()) +
-                    " but the graph's output extent is " + std::to_string(outputExtent_.width) + "x" +
-                    std::to_string(outputExtent_.height));
+        throw Error(who + ": input '" + nameOf(declared(handle)) + "' is " + std::to_string(input.width()) + "x" +
+                    std::to_string(input.height()) + " but the graph's output extent is " + std::to_string(outputExtent_.width) +
+                    "x" + std::to_string(outputExtent_.height));
 }
 
-const Buffer& PassContext::buffer(const std::string& name) const {
-    declaredUse(name);
-    return graph_.buffer(name);
-}
-
-DescriptorResource PassContext::storageImage(const std::string& shaderName, const std::string& resource) const {
-    const ResourceUse use = declaredUse(resource);
-    if (use != ResourceUse::StorageRead && use != ResourceUse::StorageWrite && use != ResourceUse::StorageReadWrite)
-        throw Error("pass '" + graph_.declaration_.passes[pass_].name + "' binds '" + resource +
-                    "' as a storage image but declared it as " + resourceUseName(use));
-    const Image& target = graph_.image(resource);
+DescriptorResource PassContext::storageImage(const std::string& shaderName, ImageHandle handle) const {
+    const UseDeclaration& use = declared(handle);
+    if (!isStorageUse(use.use))
+        throw Error("pass '" + passName() + "' binds '" + nameOf(use) + "' as a storage image but declared it as " +
+                    resourceUseName(use.use));
+    const Image& target = *graph_.allocation_->image[physicalOf(handle)];
     return DescriptorResource::storageImage(shaderName, target.view(), target.format());
 }
 
-DescriptorResource PassContext::sampledImage(const std::string& shaderName, const std::string& resource,
-                                             VkSampler sampler) const {
-    const ResourceUse use = declaredUse(resource);
-    if (use != ResourceUse::SampledRead)
-        throw Error("pass '" + graph_.declaration_.passes[pass_].name + "' samples '" + resource + "' but declared it as " +
-                    resourceUseName(use));
-    return DescriptorResource::sampledImage(shaderName, graph_.image(resource).view(), sampler);
+DescriptorResource PassContext::sampledImage(const std::string& shaderName, ImageHandle handle, VkSampler sampler) const {
+    const UseDeclaration& use = declared(handle);
+    if (use.use != ResourceUse::SampledRead)
+        throw Error("pass '" + passName() + "' samples '" + nameOf(use) + "' but declared it as " + resourceUseName(use.use));
+    return DescriptorResource::sampledImage(shaderName, graph_.allocation_->image[physicalOf(handle)]->view(), sampler);
 }
 
-DescriptorResource PassContext::storageBuffer(const std::string& shaderName, const std::string& resource) const {
-    const ResourceUse use = declaredUse(resource);
-    if (use != ResourceUse::StorageRead && use != ResourceUse::StorageWrite && use != ResourceUse::StorageReadWrite)
-        throw Error("pass '" + graph_.declaration_.passes[pass_].name + "' binds '" + resource +
-                    "' as a storage buffer but declared it as " + resourceUseName(use));
-    return DescriptorResource::buffer(shaderName, graph_.buffer(resource).handle());
+DescriptorResource PassContext::storageBuffer(const std::string& shaderName, BufferHandle handle) const {
+    const UseDeclaration& use = declared(handle);
+    if (!isStorageUse(use.use))
+        throw Error("pass '" + passName() + "' binds '" + nameOf(use) + "' as a storage buffer but declared it as " +
+                    resourceUseName(use.use));
+    return DescriptorResource::buffer(shaderName, graph_.allocation_->buffer[physicalOf(handle)]->handle());
 }
 
 }  // namespace lw

@@ -282,6 +282,9 @@ private:
     // Uses that cannot apply to the kind, format or import of the resource.
     void checkUseFits(const PassDeclaration& declared, const UseDeclaration& use, const PhysicalResource& physical) const {
         const std::string subject = "pass '" + declared.name + "' uses '" + use.resource + "' as " + resourceUseName(use.use);
+        if (use.expects != UseDeclaration::Expects::Any && (use.expects == UseDeclaration::Expects::Image) != physical.isImage)
+            throw Error("pass '" + declared.name + "' declares '" + use.resource + "' as " +
+                        (physical.isImage ? "a buffer, but it is an image" : "an image, but it is a buffer"));
         if ((physical.isImage && isBufferOnlyUse(use.use)) || (!physical.isImage && isImageOnlyUse(use.use)))
             throw Error(subject + ", but it is " + (physical.isImage ? "an image" : "a buffer"));
         if (!physical.isImage) {

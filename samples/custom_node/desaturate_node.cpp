@@ -27,18 +27,17 @@ public:
             sampler_ = lw::Sampler(setup.context(), false, false, "desaturate");
         }
         const std::string input = setup.input("color"), output = setup.output("color");
-        setup.graph().addPass(
-            setup.scoped(), lw::PassQueue::Compute,
-            [&](lw::PassBuilder& b) {
-                b.read(input, lw::ResourceUse::SampledRead);
+        setup.graph().addPass(setup.scoped(), lw::PassQueue::Compute, [&](lw::PassBuilder& b) {
+            const lw::ImageHandle source = b.readImage(input, lw::ResourceUse::SampledRead);
+            const lw::ImageHandle target =
                 b.createImage(output, {lw::ImageSize::relative(1.0f), VK_FORMAT_R8G8B8A8_UNORM}, lw::ResourceUse::StorageWrite);
-            },
-            [this, input, output](lw::PassContext& ctx) {
+            return [this, source, target](lw::PassContext& ctx) {
                 const float amount = static_cast<float>(param<double>("amount"));
                 pipeline_->dispatch(ctx.cmd(), ctx.descriptors(),
-                                    {ctx.sampledImage("source", input, sampler_.handle()), ctx.storageImage("target", output)},
+                                    {ctx.sampledImage("source", source, sampler_.handle()), ctx.storageImage("target", target)},
                                     amount, ctx.outputExtent().width, ctx.outputExtent().height);
-            });
+            };
+        });
     }
 
 private:

@@ -174,17 +174,16 @@ public:
         const ExternalState general{VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT,
                                     VK_ACCESS_2_MEMORY_READ_BIT | VK_ACCESS_2_MEMORY_WRITE_BIT, VK_IMAGE_LAYOUT_GENERAL};
         graph.importImage("source", source, general, general);
-        graph.addPass(
-            "copy", PassQueue::Compute,
-            [](PassBuilder& b) {
-                b.read("source", ResourceUse::StorageRead);
+        graph.addPass("copy", PassQueue::Compute, [this](PassBuilder& b) {
+            const ImageHandle from = b.readImage("source", ResourceUse::StorageRead);
+            const ImageHandle to =
                 b.createImage("target", {ImageSize::relative(1.0f), VK_FORMAT_R16G16B16A16_SFLOAT}, ResourceUse::StorageWrite);
-            },
-            [this](PassContext& ctx) {
+            return [this, from, to](PassContext& ctx) {
                 copyPipeline_->dispatchBytes(ctx.cmd(), ctx.descriptors(),
-                                             {ctx.storageImage("source", "source"), ctx.storageImage("target", "target")},
-                                             nullptr, 0, ctx.outputExtent().width, ctx.outputExtent().height, 1);
-            });
+                                             {ctx.storageImage("source", from), ctx.storageImage("target", to)}, nullptr, 0,
+                                             ctx.outputExtent().width, ctx.outputExtent().height, 1);
+            };
+        });
         graph.markOutput("target");
         return run(graph).point.passes.front().stats.median;
     }

@@ -34,21 +34,19 @@ void declareChain(lw::RenderGraph& graph, int passes, const lw::ComputePipeline*
         const std::string out = "image" + std::to_string(i);
         const std::string a = "image" + std::to_string(std::max(0, i - 1));
         const std::string b = "image" + std::to_string(std::max(0, i - 2));
-        graph.addPass(
-            "pass" + std::to_string(i), lw::PassQueue::Compute,
-            [&](lw::PassBuilder& builder) {
-                if (i > 0) {
-                    builder.read(a, lw::ResourceUse::StorageRead);
-                    if (b != a) builder.read(b, lw::ResourceUse::StorageRead);
-                }
-                builder.createImage(out, {lw::ImageSize::relative(1.0f), VK_FORMAT_R32G32B32A32_SFLOAT},
-                                    lw::ResourceUse::StorageWrite);
-            },
-            [pipeline, out](lw::PassContext& ctx) {
+        graph.addPass("pass" + std::to_string(i), lw::PassQueue::Compute, [&](lw::PassBuilder& builder) {
+            if (i > 0) {
+                builder.readImage(a, lw::ResourceUse::StorageRead);
+                if (b != a) builder.readImage(b, lw::ResourceUse::StorageRead);
+            }
+            const lw::ImageHandle target = builder.createImage(
+                out, {lw::ImageSize::relative(1.0f), VK_FORMAT_R32G32B32A32_SFLOAT}, lw::ResourceUse::StorageWrite);
+            return [pipeline, target](lw::PassContext& ctx) {
                 if (!pipeline) return;
                 const float k[4] = {1, 2, 3, 4};
-                pipeline->dispatchBytes(ctx.cmd(), ctx.descriptors(), {ctx.storageImage("target", out)}, k, sizeof k, 8, 8, 1);
-            });
+                pipeline->dispatchBytes(ctx.cmd(), ctx.descriptors(), {ctx.storageImage("target", target)}, k, sizeof k, 8, 8, 1);
+            };
+        });
     }
     graph.markOutput("image" + std::to_string(passes - 1));
 }

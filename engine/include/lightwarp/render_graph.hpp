@@ -1,5 +1,6 @@
 #pragma once
-// The render graph: passes declare the resources they read and write by name; compile()
+// The render graph: passes declare the resources they read and write by name and get typed
+// handles back, through which their execute callbacks bind them; compile()
 // hands the declarations to the pure compiler (render_graph_compiler.hpp: validation,
 // order, culling, lifetimes, aliasing, barriers), then creates and places the transients it
 // planned; record() records a frame. Objects a recompile or clear() replaces are destroyed
@@ -24,26 +25,69 @@ class Context;
 class GpuProfiler;
 
 class RenderGraph;
+class PassBuilder;
 class PassContext;
 
-using PassExecute = std::function<void(PassContext&)>;
+// A resource as one pass declared it: what PassBuilder returns and the pass's execute
+// callback binds (ImageHandle, BufferHandle; distinct types, so an image cannot be bound
+// where a buffer is expected). Binding one is indexing, not a lookup by name. It is valid
+// only in the pass that declared it and for the declaration it came from (clear() starts a
+// new one); PassContext throws lw::Error naming the pass and the resource otherwise. Names
+// stay the identity of resources across passes and nodes, and in errors, DOT and reports.
+template <typename Resource>
+class ResourceHandle {
+public:
+    ResourceHandle() = default;  // invalid
+    bool valid() const { return generation_ != 0; }
+    bool operator==(const ResourceHandle&) const = default;
 
-// What setup code of a pass sees: the declarations that make up its contract.
+private:
+    friend class PassBuilder;
+    friend class PassContext;
+    ResourceHandle(uint32_t generation, uint32_t pass, uint32_t use) : generation_(generation), pass_(pass), use_(use) {}
+    uint32_t generation_ = 0;  // of the graph's declaration (unique per graph and clear(); 0: invalid)
+    uint32_t pass_ = 0;        // declared pass index
+    uint32_t use_ = 0;         // index into that pass's uses
+};
+using ImageHandle = ResourceHandle<Image>;
+using BufferHandle = ResourceHandle<Buffer>;
+
+using PassExecute = std::function<void(PassContext&)>;
+// Declares a pass's resources and returns its execute callback, which captures the handles.
+using PassSetup = std::function<PassExecute(PassBuilder&)>;
+
+// What setup code of a pass sees: the declarations that make up its contract. Reading,
+// writing or modifying an existing resource names it (it may come from another pass or
+// node) and says whether it is an image or a buffer; compile() checks that it is.
 class PassBuilder {
 public:
-    void createImage(const std::string& name, const TransientImageDesc& desc, ResourceUse use);
-    void createBuffer(const std::string& name, VkDeviceSize size, ResourceUse use);
-    void read(const std::string& name, ResourceUse use, VkPipelineStageFlags2 stages = 0);
+    ImageHandle createImage(const std::string& name, const TransientImageDesc& desc, ResourceUse use);
+    BufferHandle createBuffer(const std::string& name, const TransientBufferDesc& desc, ResourceUse use);
+    ImageHandle readImage(const std::string& name, ResourceUse use, VkPipelineStageFlags2 stages = 0);
+    BufferHandle readBuffer(const std::string& name, ResourceUse use, VkPipelineStageFlags2 stages = 0);
     // Writes the whole of an existing resource the graph did not create (imported).
-    void write(const std::string& name, ResourceUse use, VkPipelineStageFlags2 stages = 0);
-    void modify(const std::string& input, const std::string& output, ResourceUse use = ResourceUse::StorageReadWrite,
-                VkPipelineStageFlags2 stages = 0);
+    ImageHandle writeImage(const std::string& name, ResourceUse use, VkPipelineStageFlags2 stages = 0);
+    BufferHandle writeBuffer(const std::string& name, ResourceUse use, VkPipelineStageFlags2 stages = 0);
+    // Updates `input` in place; the handle is that of `output` (the same memory).
+    ImageHandle modifyImage(const std::string& input, const std::string& output, ResourceUse use = ResourceUse::StorageReadWrite,
+                            VkPipelineStageFlags2 stages = 0);
+    BufferHandle modifyBuffer(const std::string& input, const std::string& output,
+                              ResourceUse use = ResourceUse::StorageReadWrite, VkPipelineStageFlags2 stages = 0);
     // A pass with side effects outside the graph (a readback, a present) is never culled.
     void keepAlive();
 
 private:
     friend class RenderGraph;
     PassBuilder(RenderGraph& graph, uint32_t pass) : graph_(graph), pass_(pass) {}
+    template <typename Resource>
+    ResourceHandle<Resource> declare(UseDeclaration use);
+    template <typename Resource>
+    ResourceHandle<Resource> read(const std::string& name, ResourceUse use, VkPipelineStageFlags2 stages);
+    template <typename Resource>
+    ResourceHandle<Resource> write(const std::string& name, ResourceUse use, VkPipelineStageFlags2 stages);
+    template <typename Resource>
+    ResourceHandle<Resource> modify(const std::string& input, const std::string& output, ResourceUse use,
+                                    VkPipelineStageFlags2 stages);
     RenderGraph& graph_;
     uint32_t pass_;
 };
@@ -57,22 +101,28 @@ public:
     Extent outputExtent() const { return outputExtent_; }
     uint32_t frameIndex() const { return frame_; }
 
-    const Image& image(const std::string& name) const;
-    const Buffer& buffer(const std::string& name) const;
+    const Image& image(ImageHandle image) const;
+    const Buffer& buffer(BufferHandle buffer) const;
     // Throws lw::Error naming `who` and the image unless it has the graph's output extent:
     // for per-pixel inputs that may have been imported at another size.
-    void requireOutputExtent(const std::string& image, const std::string& who) const;
+    void requireOutputExtent(ImageHandle image, const std::string& who) const;
     // Descriptor for a shader variable, checked against the declared use and format.
-    DescriptorResource storageImage(const std::string& shaderName, const std::string& resource) const;
-    DescriptorResource sampledImage(const std::string& shaderName, const std::string& resource, VkSampler sampler) const;
-    DescriptorResource storageBuffer(const std::string& shaderName, const std::string& resource) const;
+    DescriptorResource storageImage(const std::string& shaderName, ImageHandle image) const;
+    DescriptorResource sampledImage(const std::string& shaderName, ImageHandle image, VkSampler sampler) const;
+    DescriptorResource storageBuffer(const std::string& shaderName, BufferHandle buffer) const;
 
 private:
     friend class RenderGraph;
     PassContext(RenderGraph& graph, uint32_t pass, VkCommandBuffer cmd, const Context& context, DescriptorArena& arena,
                 Extent extent, uint32_t frame)
         : graph_(graph), pass_(pass), cmd_(cmd), context_(context), arena_(arena), outputExtent_(extent), frame_(frame) {}
-    ResourceUse declaredUse(const std::string& resource) const;
+    // The declaration behind a handle; throws unless this pass declared it in the graph's
+    // current declaration.
+    template <typename Resource>
+    const UseDeclaration& declared(ResourceHandle<Resource> handle) const;
+    template <typename Resource>
+    uint32_t physicalOf(ResourceHandle<Resource> handle) const;
+    const std::string& passName() const;
     RenderGraph& graph_;
     uint32_t pass_;
     VkCommandBuffer cmd_;
@@ -104,8 +154,9 @@ public:
     void setOutputExtent(Extent extent);
     Extent outputExtent() const { return declaration_.outputExtent; }
 
-    // `setup` declares the pass's resources now; `execute` records it every frame.
-    void addPass(const std::string& name, PassQueue queue, const std::function<void(PassBuilder&)>& setup, PassExecute execute);
+    // `setup` declares the pass's resources now and returns the callback that records it
+    // every frame (nullptr: nothing to record).
+    void addPass(const std::string& name, PassQueue queue, const PassSetup& setup);
     void importImage(const std::string& name, const Image& image, ExternalState initial, ExternalState final);
     void importBuffer(const std::string& name, const Buffer& buffer, ExternalState initial, ExternalState final);
     // An output keeps its producers alive; after a frame it is left readable by transfers
@@ -132,6 +183,7 @@ public:
     const std::vector<CompiledPass>& orderedPasses() const { return plan().passes; }
     std::vector<std::string> culledPasses() const;
     const GraphStatistics& statistics() const { return statistics_; }
+    // By name, for the application (readback after a frame); passes bind through handles.
     const Image& image(const std::string& name) const;
     const Buffer& buffer(const std::string& name) const;
     // Layout an image output is left in after a frame.
@@ -172,6 +224,11 @@ private:
 
     const Context& context_;
     GraphDeclaration declaration_;
+    uint32_t generation_;  // of declaration_: what its handles carry
+    // The declaration before the last clear(), so that an error can name what its stale
+    // handles stood for.
+    GraphDeclaration previousDeclaration_;
+    uint32_t previousGeneration_ = 0;
     std::vector<PassExecute> executes_;  // per declared pass
     struct Imported {
         const Image* image = nullptr;

@@ -93,6 +93,8 @@ struct UseDeclaration {
     ResourceUse use = ResourceUse::StorageRead;
     VkPipelineStageFlags2 stages = 0;                               // 0: defaultStages(use, queue)
     std::variant<TransientImageDesc, TransientBufferDesc> created;  // Create only
+    // Read, Write, Modify: what the pass's handle says the resource is (Any: not checked).
+    enum class Expects { Any, Image, Buffer } expects = Expects::Any;
 };
 
 struct PassDeclaration {

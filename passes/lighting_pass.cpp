@@ -146,6 +146,15 @@ std::vector<ParamInfo> shadingParams() {
          256.0,
          {},
          "environment directions per pixel drawn from the BRDF lobe (0: no environment lighting; the mirror uses one)"},
+        {"env_lights",
+         ParamType::Int,
+         32,
+         0.0,
+         double(kMaxEnvironmentLights),
+         {},
+         "directional lights extracted from the environment's texels brighter than 10 x its mean luminance, "
+         "evaluated exactly like the delta lights while the environment samples see only the bounded residual "
+         "(0: the whole map is sampled, the exact path; the mirror always reflects the whole map)"},
         {"env_intensity", ParamType::Float, 1.0, 0.0, 1e4, {}, "scale of the environment radiance (background included)"},
         {"material",
          ParamType::Enum,
@@ -243,6 +252,25 @@ VkBuffer LightingPass::environmentTables(const Context& context, const Environme
     return found->second.handle();
 }
 
+LightingPass::EnvironmentSplit& LightingPass::environmentSplit(const Context& context, ShaderCompiler& compiler,
+                                                               const EnvironmentMap& environment) {
+    EnvironmentSplit& split = environmentSplits_[environment.id()];
+    if (!split.residual) {
+        split.threshold = kEnvironmentThresholdFactor * environmentMeanLuminance(environment.pixels());
+        split.residual = std::make_unique<EnvironmentMap>(
+            context, compiler, environmentResidual(environment.pixels(), split.threshold), environment.name() + " residual");
+    }
+    return split;
+}
+
+const std::vector<EnvironmentLight>& LightingPass::environmentLights(const EnvironmentMap& environment, int count) {
+    EnvironmentSplit& split = environmentSplits_.at(environment.id());
+    auto found = split.lights.find(count);
+    if (found == split.lights.end())
+        found = split.lights.emplace(count, lw::environmentLights(environment.pixels(), split.threshold, count)).first;
+    return found->second;
+}
+
 const Buffer& LightingPass::frameBuffer(const Context& context, uint32_t slot, size_t lightCount) {
     if (slot >= frameBuffers_.size()) frameBuffers_.resize(slot + 1);
     const VkDeviceSize needed = kLightsOffset + sizeof(GpuLight) * std::max<size_t>(lightCount, 1);
@@ -255,6 +283,16 @@ const Buffer& LightingPass::frameBuffer(const Context& context, uint32_t slot, s
                         "lighting frame data " + std::to_string(slot));
     }
     return buffer;
+}
+
+std::vector<GpuLight> LightingPass::environmentLightsInView(const EnvironmentMap& environment, const Node& node,
+                                                            const glm::mat4& view) {
+    const float intensity = node.param<float>("env_intensity");
+    std::vector<GpuLight> gpu;
+    for (const EnvironmentLight& light : environmentLights(environment, node.param<int32_t>("env_lights")))
+        gpu.push_back(
+            toViewSpace({LightType::Directional, glm::vec3(light.direction), glm::vec3(light.irradiance), intensity}, view));
+    return gpu;
 }
 
 void LightingPass::parameterSet(const ParamInfo& param, const Node& node) {
@@ -281,6 +319,11 @@ void LightingPass::setup(NodeSetup& setup, const Node& node, bool warping) {
     const VkBuffer tables = environmentTables(context, *environment);
     const std::string environmentName = setup.scoped("environment");
     graph.importImage(environmentName, environment->image(), sampled, sampled);
+    // The split's residual and its tables, used while env_lights > 0 (a parameter: no rebuild).
+    const EnvironmentMap& residual = *environmentSplit(context, setup.compiler(), *environment).residual;
+    const VkBuffer residualTables = environmentTables(context, residual);
+    const std::string residualName = setup.scoped("environment_residual");
+    graph.importImage(residualName, residual.image(), sampled, sampled);
 
     // A rebuilt graph (scene, environment, extent or graph changed) restarts the accumulation.
     accumulation_.reset();
@@ -312,19 +355,22 @@ void LightingPass::setup(NodeSetup& setup, const Node& node, bool warping) {
     graph.addPass(
         setup.scoped(), PassQueue::Compute,
         [&](PassBuilder& builder) {
-            for (const std::string& name : {normal, depth, albedo, curvature, environmentName})
+            for (const std::string& name : {normal, depth, albedo, curvature, environmentName, residualName})
                 builder.read(name, ResourceUse::SampledRead);
             builder.modify(historyIn, historyOut, ResourceUse::StorageReadWrite);
             builder.createImage(output, {ImageSize::relative(1.0f), VK_FORMAT_R32G32B32A32_SFLOAT}, ResourceUse::StorageWrite);
         },
-        [this, &node, warping, environment, tables, inputs = &setup.frameInputs(), normal, depth, albedo, curvature,
-         environmentName, output, historyIn, historyExtent, nodeLabel = node.label()](PassContext& ctx) {
+        [this, &node, warping, environment, tables, residualTables, inputs = &setup.frameInputs(), normal, depth, albedo,
+         curvature, environmentName, residualName, output, historyIn, historyExtent, nodeLabel = node.label()](PassContext& ctx) {
             for (const std::string& input : {normal, depth, albedo}) ctx.requireOutputExtent(input, nodeLabel);
             if (warping) ctx.requireOutputExtent(curvature, nodeLabel);  // Shade binds a 1x1 stand-in
             const Extent extent = ctx.outputExtent();
             const std::vector<WorldLight>& lights = lights_;
             const glm::mat4 view = inputs->camera.view();
-            const Buffer& buffer = frameBuffer(ctx.context(), ctx.frameIndex(), lights.size());
+            const bool split = node.param<int32_t>("env_lights") > 0;
+            const std::vector<GpuLight> environmentLights =
+                split ? environmentLightsInView(*environment, node, view) : std::vector<GpuLight>{};
+            const Buffer& buffer = frameBuffer(ctx.context(), ctx.frameIndex(), lights.size() + environmentLights.size());
             auto* bytes = static_cast<std::byte*>(buffer.mapped());
             LightingFrameHeader header;
             header.viewToWorld = glm::mat4(glm::transpose(glm::mat3(view)));
@@ -343,8 +389,10 @@ void LightingPass::setup(NodeSetup& setup, const Node& node, bool warping) {
                 const GpuLight light = toViewSpace(lights[i], view);
                 std::memcpy(bytes + kLightsOffset + i * sizeof(GpuLight), &light, sizeof light);
             }
+            std::memcpy(bytes + kLightsOffset + lights.size() * sizeof(GpuLight), environmentLights.data(),
+                        environmentLights.size() * sizeof(GpuLight));
 
-            constants.lightCount = static_cast<int32_t>(lights.size());
+            constants.lightCount = static_cast<int32_t>(lights.size() + environmentLights.size());
             constants.environmentSamples = node.param<int32_t>("env_samples");
             constants.seed = frame.seed;
             constants.material = static_cast<int32_t>(node.enumIndex("material"));
@@ -363,8 +411,10 @@ void LightingPass::setup(NodeSetup& setup, const Node& node, bool warping) {
                                 {ctx.sampledImage("normals", normal, texels), ctx.sampledImage("depths", depth, texels),
                                  ctx.sampledImage("albedos", albedo, texels), ctx.sampledImage("curvature", curvature, texels),
                                  ctx.sampledImage("environment", environmentName, environment->sampler()),
+                                 ctx.sampledImage("residual", split ? residualName : environmentName, environment->sampler()),
                                  ctx.storageImage("color", output), DescriptorResource::buffer("frameData", buffer.handle()),
-                                 DescriptorResource::buffer("environmentTables", tables), ctx.storageImage("history", historyIn)},
+                                 DescriptorResource::buffer("environmentTables", split ? residualTables : tables),
+                                 ctx.storageImage("history", historyIn)},
                                 constants, extent.width, extent.height);
         });
 }

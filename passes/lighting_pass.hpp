@@ -12,6 +12,7 @@
 #include <glm/glm.hpp>
 #include <nlohmann/json.hpp>
 
+#include "lightwarp/environment_lights.hpp"
 #include "lightwarp/environment_map.hpp"
 #include "lightwarp/frame_inputs.hpp"
 #include "lightwarp/lighting_reference.hpp"
@@ -60,12 +61,14 @@ struct WorldLight {
 };
 
 constexpr uint32_t kMaxLights = 256;
+constexpr int kMaxEnvironmentLights = 4096;  // the `env_lights` parameter (references use the most)
 
 // Parses the `lights` parameter; throws lw::Error naming the node, the parameter and the entry.
 std::vector<WorldLight> parseLights(const nlohmann::json& lights, const std::string& node);
 // The light in the view space of `view` (the camera's world-to-view matrix).
 GpuLight toViewSpace(const WorldLight& light, const glm::mat4& view);
-// Parameters both nodes share: lights, env_samples, env_intensity, material, exponent, bands, form, seed, accumulate.
+// Parameters both nodes share: lights, env_samples, env_lights, env_intensity, material, exponent, bands, form, seed,
+// accumulate.
 std::vector<ParamInfo> shadingParams();
 // The WarpedLighting parameters: strength, sensitivity, profile, warp, scale.
 std::vector<ParamInfo> warpParams();
@@ -89,6 +92,18 @@ private:
     // The EnvironmentTables buffer of `environment`, built and uploaded on first use. Kept for
     // the pass's lifetime (a frame in flight may still read it).
     VkBuffer environmentTables(const Context& context, const EnvironmentMap& environment);
+    // The split of `environment` (lightwarp/environment_lights.hpp): its residual map, made on
+    // first use and kept for the pass's lifetime like the tables, and its lights per count.
+    struct EnvironmentSplit {
+        std::unique_ptr<EnvironmentMap> residual;
+        double threshold = 0.0;
+        std::unordered_map<int, std::vector<EnvironmentLight>> lights;  // by count
+    };
+    EnvironmentSplit& environmentSplit(const Context& context, ShaderCompiler& compiler, const EnvironmentMap& environment);
+    // The `count` lights of the split of `environment` (made in setup), computed on first use.
+    const std::vector<EnvironmentLight>& environmentLights(const EnvironmentMap& environment, int count);
+    // The node's `env_lights` lights of `environment`, times env_intensity, in the view space of `view`.
+    std::vector<GpuLight> environmentLightsInView(const EnvironmentMap& environment, const Node& node, const glm::mat4& view);
 
     std::vector<WorldLight> lights_;  // the `lights` parameter, parsed when set
     std::unique_ptr<ComputePipeline> pipeline_;
@@ -97,7 +112,8 @@ private:
     std::unique_ptr<Image> flatCurvature_;
     ProgressiveAccumulation accumulation_;
     std::vector<Buffer> frameBuffers_;
-    std::unordered_map<uint64_t, Buffer> environmentTables_;  // by EnvironmentMap::id()
+    std::unordered_map<uint64_t, Buffer> environmentTables_;            // by EnvironmentMap::id()
+    std::unordered_map<uint64_t, EnvironmentSplit> environmentSplits_;  // by the split map's id()
 };
 
 }  // namespace lw

@@ -318,16 +318,19 @@ glm::dvec4 shadePixel(const LightingSettings& settings, const MipChain& environm
             throw Error("shadePixel: the Jacobian and MIS forms need an EnvironmentDistribution");
         const int count = settings.environmentSamples;
         const uint32_t block = settings.accumulationIndex;
+        const MipChain& integrated = settings.residual ? *settings.residual : environment;
         glm::dvec3 environmentTerm;
-        if (sampled && settings.form == EnvironmentForm::Jacobian) {
-            environmentTerm = jacobianEnvironment(s, settings.material, environment, *settings.distribution, settings.viewToWorld,
+        if (!sampled) {
+            environmentTerm = forwardEnvironment(s, settings.material, environment, settings.viewToWorld, count, scramble);
+        } else if (settings.form == EnvironmentForm::Jacobian) {
+            environmentTerm = jacobianEnvironment(s, settings.material, integrated, *settings.distribution, settings.viewToWorld,
                                                   count, scramble, block);
-        } else if (sampled && settings.form == EnvironmentForm::Mis) {
-            environmentTerm = misEnvironment(s, settings.material, environment, *settings.distribution, settings.viewToWorld,
+        } else if (settings.form == EnvironmentForm::Mis) {
+            environmentTerm = misEnvironment(s, settings.material, integrated, *settings.distribution, settings.viewToWorld,
                                              count, scramble, block);
         } else {
             environmentTerm =
-                forwardEnvironment(s, settings.material, environment, settings.viewToWorld, count, scramble, true, block);
+                forwardEnvironment(s, settings.material, integrated, settings.viewToWorld, count, scramble, true, block);
         }
         radiance += settings.environmentIntensity * environmentTerm;
     }

@@ -42,6 +42,11 @@ layout(set = 0, binding = 7, std430) readonly buffer EnvironmentTables {
 // read and written only while accumulationIndex >= 0.
 layout(set = 0, binding = 8, rgba32f) uniform image2D history;
 
+// What the sampled forms integrate: the residual min(L, T) of the environment while its excess
+// is carried by lights (env_lights > 0, appended to `lights`), else the environment itself.
+// The background and the mirror always see `environment`.
+layout(set = 0, binding = 9) uniform sampler2D residual;
+
 // lw::LightingConstants (passes/lighting_pass.hpp), 128 bytes.
 layout(push_constant) uniform Params {
     LwView view;
@@ -198,12 +203,14 @@ void main() {
         const uint block = uint(max(frameData.accumulationIndex, 0));
         const int count = params.environmentSamples;
         vec3 environmentTerm;
-        if (frameData.environmentForm == 1 && m.kind != LW_MATERIAL_MIRROR) {
-            environmentTerm = lw_jacobianEnvironment(s, m, environment, viewToWorld, count, scramble, block * uint(count));
-        } else if (frameData.environmentForm == 2 && m.kind != LW_MATERIAL_MIRROR) {
-            environmentTerm = lw_misEnvironment(s, m, environment, viewToWorld, count, scramble, block);
+        if (m.kind == LW_MATERIAL_MIRROR) {
+            environmentTerm = lw_forwardEnvironment(s, m, environment, viewToWorld, count, scramble, 0u);
+        } else if (frameData.environmentForm == 1) {
+            environmentTerm = lw_jacobianEnvironment(s, m, residual, viewToWorld, count, scramble, block * uint(count));
+        } else if (frameData.environmentForm == 2) {
+            environmentTerm = lw_misEnvironment(s, m, residual, viewToWorld, count, scramble, block);
         } else {
-            environmentTerm = lw_forwardEnvironment(s, m, environment, viewToWorld, count, scramble, block * uint(count));
+            environmentTerm = lw_forwardEnvironment(s, m, residual, viewToWorld, count, scramble, block * uint(count));
         }
         radiance += params.environmentIntensity * environmentTerm;
     }

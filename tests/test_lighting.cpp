@@ -19,6 +19,7 @@
 
 #include "gpu_test.hpp"
 #include "lighting_pass.hpp"
+#include "lightwarp/environment_lights.hpp"
 #include "lightwarp/environment_map.hpp"
 #include "lightwarp/error.hpp"
 #include "lightwarp/frame_inputs.hpp"
@@ -100,8 +101,9 @@ SyntheticFrame makeFrame(uint32_t width, uint32_t height, uint32_t seed, bool ex
     return f;
 }
 
-// A smooth random environment with a few bright spots, as a lat-long map.
-ImageRGBA32F makeRandomEnvironment(uint32_t width, uint32_t seed) {
+// A smooth random environment with a few bright spots, as a lat-long map; spots of 60 exceed
+// 10 x its mean (the environment lights' threshold), spots of 8 do not.
+ImageRGBA32F makeRandomEnvironment(uint32_t width, uint32_t seed, float spotPeak = 8.0f) {
     std::mt19937 rng(seed);
     std::uniform_real_distribution<float> unit(0.0f, 1.0f);
     ImageRGBA32F image{width, width / 2, std::vector<float>(size_t(width) * width / 2 * 4), 0};
@@ -113,7 +115,7 @@ ImageRGBA32F makeRandomEnvironment(uint32_t width, uint32_t seed) {
             const glm::vec3 d = latLongDirection(glm::vec2((x + 0.5f) / width, (y + 0.5f) / image.height));
             glm::vec3 c =
                 0.3f + 0.2f * glm::vec3(std::sin(3.0f * d.x + 1.0f), std::cos(2.0f * d.y), std::sin(5.0f * d.z)) + 0.2f * tint;
-            for (const glm::vec3& spot : spots) c += glm::vec3(8.0f * std::pow(std::max(glm::dot(d, spot), 0.0f), 40.0f));
+            for (const glm::vec3& spot : spots) c += glm::vec3(spotPeak * std::pow(std::max(glm::dot(d, spot), 0.0f), 40.0f));
             float* t = &image.texels[(size_t(y) * width + x) * 4];
             t[0] = c.x, t[1] = c.y, t[2] = c.z, t[3] = 1.0f;
         }
@@ -210,6 +212,32 @@ struct GpuFrame {
     }
     SyntheticFrame frame;
     Image normal, depth, albedo, curvature;
+};
+
+// What the pass makes of an environment with env_lights = `count` (lightwarp/environment_lights.hpp),
+// rebuilt here from the map for the CPU twin: the residual (on the GPU, for its mip chain),
+// its tables and the lights.
+struct SplitReference {
+    SplitReference(const Context& context, ShaderCompiler& compiler, const EnvironmentMap& environment, int count)
+        : threshold(kEnvironmentThresholdFactor * environmentMeanLuminance(environment.pixels())),
+          residual(context, compiler, environmentResidual(environment.pixels(), threshold), "residual"),
+          chain(MipChain::readBack(context, residual.image())),
+          distribution(residual.pixels()),
+          lights(environmentLights(environment.pixels(), threshold, count)) {}
+    // The twin's settings for the split: the residual integrated, the lights (times the
+    // intensity, as the pass converts them) after the delta lights.
+    void apply(LightingSettings& settings, const Camera& camera, float intensity) const {
+        for (const EnvironmentLight& light : lights)
+            settings.lights.push_back(toViewSpace(
+                {LightType::Directional, glm::vec3(light.direction), glm::vec3(light.irradiance), intensity}, camera.view()));
+        settings.residual = &chain;
+        settings.distribution = &distribution;
+    }
+    double threshold;
+    EnvironmentMap residual;
+    MipChain chain;
+    EnvironmentDistribution distribution;
+    std::vector<EnvironmentLight> lights;
 };
 
 class LightingTest : public GpuTest {
@@ -382,33 +410,54 @@ TEST_F(LightingTest, GpuMatchesTheCppReferenceForEveryMaterial) {
     const MipChain chain = MipChain::readBack(context(), environment.image());
     const EnvironmentDistribution distribution(environment.pixels());
     ASSERT_EQ(chain.levels(), 7u);
+    // The split (env_lights > 0) of a map whose spots exceed 10 x its mean, so that there are lights.
+    const EnvironmentMap spotted(context(), compiler(), makeRandomEnvironment(64, seed + 2, 60.0f), "spotted");
+    const MipChain spottedChain = MipChain::readBack(context(), spotted.image());
+    const SplitReference split(context(), compiler(), spotted, 6);
+    ASSERT_EQ(split.lights.size(), 6u);
     size_t checked = 0;
-    for (const char* form : {"mis", "forward"}) {
-        for (const char* material : {"lambert", "glossy", "mirror", "toon"}) {
-            for (const char* profile : {"compress", "signed"}) {
-                // Both warp weights, one with each profile.
-                const char* weight = std::string(profile) == "compress" ? "jacobian" : "brightness";
-                const nlohmann::json params = {{"lights", testLights()}, {"env_samples", 9},     {"material", material},
-                                               {"exponent", 24.0},       {"bands", 4},           {"strength", 1.5},
-                                               {"sensitivity", 0.3},     {"profile", profile},   {"env_intensity", 0.8},
-                                               {"form", form},           {"warp_weight", weight}};
-                const uint32_t frameNumber = seed + 7;
-                const std::vector<glm::vec4> gpu = run("WarpedLighting", params, frame, &environment, frameNumber);
-                const LightingSettings settings =
-                    settingsFor(params, frameNumber, frame.frame.width, frame.frame.height, &distribution);
-                checked += matchingPixels(gpu, settings, chain, frame, std::string(form) + " " + material + " " + profile);
+    for (const int environmentLights : {0, 6}) {
+        for (const char* form : {"mis", "forward"}) {
+            for (const char* material : {"lambert", "glossy", "mirror", "toon"}) {
+                for (const char* profile : {"compress", "signed"}) {
+                    // Both warp weights, one with each profile.
+                    const char* weight = std::string(profile) == "compress" ? "jacobian" : "brightness";
+                    const nlohmann::json params = {{"lights", testLights()},
+                                                   {"env_samples", 9},
+                                                   {"material", material},
+                                                   {"exponent", 24.0},
+                                                   {"bands", 4},
+                                                   {"strength", 1.5},
+                                                   {"sensitivity", 0.3},
+                                                   {"profile", profile},
+                                                   {"env_intensity", 0.8},
+                                                   {"form", form},
+                                                   {"warp_weight", weight},
+                                                   {"env_lights", environmentLights}};
+                    const uint32_t frameNumber = seed + 7;
+                    const bool splitting = environmentLights > 0;
+                    const std::vector<glm::vec4> gpu =
+                        run("WarpedLighting", params, frame, splitting ? &spotted : &environment, frameNumber);
+                    LightingSettings settings =
+                        settingsFor(params, frameNumber, frame.frame.width, frame.frame.height, &distribution);
+                    if (splitting) split.apply(settings, testCamera(), 0.8f);
+                    checked += matchingPixels(
+                        gpu, settings, splitting ? spottedChain : chain, frame,
+                        std::string(form) + " " + material + " " + profile + " env_lights " + std::to_string(environmentLights));
+                }
             }
         }
     }
     // The MIS form unwarped (Shade): the same estimator with lambda = (1, 1).
     for (const char* material : {"lambert", "glossy"}) {
-        const nlohmann::json params = {{"lights", testLights()}, {"env_samples", 8}, {"material", material}, {"exponent", 24.0}};
+        const nlohmann::json params = {
+            {"lights", testLights()}, {"env_samples", 8}, {"material", material}, {"exponent", 24.0}, {"env_lights", 0}};
         const std::vector<glm::vec4> gpu = run("Shade", params, frame, &environment, seed + 3);
         LightingSettings settings = settingsFor(params, seed + 3, frame.frame.width, frame.frame.height, &distribution);
         settings.warp.enabled = false;
         checked += matchingPixels(gpu, settings, chain, frame, std::string("Shade mis ") + material);
     }
-    EXPECT_EQ(checked, 18u * 24 * 16);
+    EXPECT_EQ(checked, 34u * 24 * 16);
 }
 
 // Progressive accumulation: K frames with a still camera are the mean of the K per-frame
@@ -443,8 +492,8 @@ TEST_F(LightingTest, AccumulatedFramesAreTheMeanOfTheFrameEstimatesAndRestartOnC
         EXPECT_EQ(agreeingPixels(gpu, cpu, f.width, what), gpu.size()) << what;
     };
     for (const char* material : {"lambert", "glossy"}) {
-        const nlohmann::json params = {{"lights", testLights()}, {"env_samples", 6}, {"material", material},
-                                       {"exponent", 24.0},       {"strength", 1.5},  {"sensitivity", 0.3}};
+        const nlohmann::json params = {{"lights", testLights()}, {"env_samples", 6},   {"material", material}, {"exponent", 24.0},
+                                       {"strength", 1.5},        {"sensitivity", 0.3}, {"env_lights", 0}};
         const LightingSettings settings = settingsFor(params, seed, f.width, f.height, &distribution);
 
         // A still camera: frame k is the mean of blocks 0 .. k.
@@ -502,8 +551,8 @@ TEST_F(LightingTest, JacobianFormGpuMatchesTheCppReference) {
     for (const char* material : {"lambert", "glossy", "mirror"}) {
         for (const char* type : {"WarpedLighting", "Shade"}) {
             const bool warped = std::string(type) == "WarpedLighting";
-            nlohmann::json params = {{"lights", testLights()}, {"env_samples", 8},   {"material", material},
-                                     {"exponent", 24.0},       {"form", "jacobian"}, {"env_intensity", 0.8}};
+            nlohmann::json params = {{"lights", testLights()}, {"env_samples", 8},     {"material", material}, {"exponent", 24.0},
+                                     {"form", "jacobian"},     {"env_intensity", 0.8}, {"env_lights", 0}};
             if (warped) params.update({{"strength", 1.5}, {"sensitivity", 0.3}, {"profile", "signed"}});
             const uint32_t frameNumber = seed + 11;
             const std::vector<glm::vec4> gpu = run(type, params, frame, &environment, frameNumber);
@@ -789,6 +838,74 @@ Surface randomWarpedSurface(std::mt19937& rng, const glm::dvec2& lambda) {
 // glossy, both warp weights, on a small map with bright spots. A BRDF sample's density in the lookup space is
 // p_brdf(l) J(W(l)); a wrong transform (dividing by J instead) misweights both techniques and
 // fails this by many standard errors.
+// The split conserves the map's power exactly (residual + lights = map, per channel), keeps
+// every texel at or below T in the residual unchanged and clamps the others to T, and its
+// lights reproduce the excess's integral against smooth lobes within the second-order bound
+// M/2 sum_c P_c spread_c (environment_lights.hpp), against the per-texel quadrature of the
+// excess computed here from the map and the residual.
+TEST(EnvironmentLights, ConserveThePowerAndStayWithinThePointLightBound) {
+    const uint32_t seed = test::freshSeed();
+    const ImageRGBA32F map = makeRandomEnvironment(128, seed, 60.0f);
+    const double threshold = kEnvironmentThresholdFactor * environmentMeanLuminance(map);
+    const ImageRGBA32F residual = environmentResidual(map, threshold);
+    const auto luminance = [](const float* t) { return 0.2126 * t[0] + 0.7152 * t[1] + 0.0722 * t[2]; };
+    const auto luminance3 = [](const glm::dvec3& c) { return 0.2126 * c.x + 0.7152 * c.y + 0.0722 * c.z; };
+    glm::dvec3 mapPower(0.0), residualPower(0.0);
+    struct Texel {
+        glm::dvec3 direction, power;
+    };
+    std::vector<Texel> excess;
+    for (uint32_t y = 0; y < map.height; ++y) {
+        for (uint32_t x = 0; x < map.width; ++x) {
+            const size_t i = (size_t(y) * map.width + x) * 4;
+            const double solidAngle = latLongTexelSolidAngle(map.width, map.height, y);
+            const double before = luminance(&map.texels[i]), after = luminance(&residual.texels[i]);
+            if (before <= threshold) {
+                EXPECT_EQ(std::memcmp(&map.texels[i], &residual.texels[i], 4 * sizeof(float)), 0) << x << ", " << y;
+            } else {
+                EXPECT_NEAR(after, threshold, 1e-6 * threshold) << x << ", " << y;
+            }
+            glm::dvec3 difference;
+            for (int c = 0; c < 3; ++c) {
+                mapPower[c] += map.texels[i + c] * solidAngle;
+                residualPower[c] += residual.texels[i + c] * solidAngle;
+                difference[c] = (double(map.texels[i + c]) - residual.texels[i + c]) * solidAngle;
+            }
+            if (before > threshold)
+                excess.push_back({latLongDirection(glm::dvec2((x + 0.5) / map.width, (y + 0.5) / map.height)), difference});
+        }
+    }
+    ASSERT_GT(excess.size(), 64u);
+    std::mt19937 rng(seed);
+    for (const int count : {1, 8, 64, 100000}) {
+        const std::vector<EnvironmentLight> lights = environmentLights(map, threshold, count);
+        ASSERT_EQ(lights.size(), std::min<size_t>(count, excess.size())) << count;
+        glm::dvec3 lightPower(0.0);
+        double boundSum = 0.0;
+        for (const EnvironmentLight& light : lights) {
+            lightPower += light.irradiance;
+            EXPECT_NEAR(glm::length(light.direction), 1.0, 1e-12);
+            boundSum += luminance3(light.irradiance) * light.spread;
+        }
+        for (int c = 0; c < 3; ++c) EXPECT_NEAR(residualPower[c] + lightPower[c], mapPower[c], 1e-12 * mapPower[c]) << count;
+        // A Phong lobe (max(r.l, 0))^n: the radially constant extension's Hessian is bounded
+        // by n (n - 1) + 3 n on the unit sphere.
+        const double exponent = 32.0, hessianBound = exponent * (exponent - 1.0) + 3.0 * exponent;
+        for (int trial = 0; trial < 16; ++trial) {
+            const glm::dvec3 axis = glm::dvec3(randomDirection(rng));
+            const auto lobe = [&](const glm::dvec3& l) { return std::pow(std::max(glm::dot(axis, l), 0.0), exponent); };
+            double quadrature = 0.0, estimate = 0.0;
+            for (const Texel& t : excess) quadrature += lobe(t.direction) * luminance3(t.power);
+            for (const EnvironmentLight& light : lights) estimate += lobe(light.direction) * luminance3(light.irradiance);
+            EXPECT_LE(std::abs(estimate - quadrature), 0.5 * hessianBound * boundSum * 1.001 + 1e-6 * std::abs(quadrature))
+                << count << " lights, trial " << trial;
+        }
+        if (count == 100000) {  // one light per texel: exact
+            EXPECT_LT(boundSum, 1e-12 * luminance3(lightPower));
+        }
+    }
+}
+
 TEST(LightingReference, MisEstimatorMatchesAnIndependentQuadrature) {
     const uint32_t seed = test::freshSeed();
     const ImageRGBA32F map = makeRandomEnvironment(32, seed);

@@ -187,6 +187,10 @@ struct LightingSettings {
     // The sampling tables of the environment's level 0 (EnvironmentMap::pixels()); required
     // by the Jacobian and MIS forms.
     const EnvironmentDistribution* distribution = nullptr;
+    // What the sampled forms integrate when the environment is split (env_lights > 0: the
+    // residual, with the split's lights in `lights`, its distribution in `distribution`); null:
+    // the environment itself. The background and the mirror always see the environment.
+    const MipChain* residual = nullptr;
     // Frames accumulated before this one (its sample block, above); the GPU's accumulated
     // image after K frames is the mean of the estimates for indices 0 .. K-1.
     uint32_t accumulationIndex = 0;

@@ -148,11 +148,11 @@ std::vector<ParamInfo> shadingParams() {
          "environment directions per pixel drawn from the BRDF lobe (0: no environment lighting; the mirror uses one)"},
         {"env_lights",
          ParamType::Int,
-         32,
+         64,
          0.0,
          double(kMaxEnvironmentLights),
          {},
-         "directional lights extracted from the environment's texels brighter than 10 x its mean luminance, "
+         "directional lights extracted from the environment's texels brighter than 2 x its mean luminance, "
          "evaluated exactly like the delta lights while the environment samples see only the bounded residual "
          "(0: the whole map is sampled, the exact path; the mirror always reflects the whole map)"},
         {"env_intensity", ParamType::Float, 1.0, 0.0, 1e4, {}, "scale of the environment radiance (background included)"},
@@ -367,7 +367,8 @@ void LightingPass::setup(NodeSetup& setup, const Node& node, bool warping) {
             const Extent extent = ctx.outputExtent();
             const std::vector<WorldLight>& lights = lights_;
             const glm::mat4 view = inputs->camera.view();
-            const bool split = node.param<int32_t>("env_lights") > 0;
+            // The environment's lights belong to the environment term: none without it (env_samples 0).
+            const bool split = node.param<int32_t>("env_lights") > 0 && node.param<int32_t>("env_samples") > 0;
             const std::vector<GpuLight> environmentLights =
                 split ? environmentLightsInView(*environment, node, view) : std::vector<GpuLight>{};
             const Buffer& buffer = frameBuffer(ctx.context(), ctx.frameIndex(), lights.size() + environmentLights.size());

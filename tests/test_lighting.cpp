@@ -101,8 +101,8 @@ SyntheticFrame makeFrame(uint32_t width, uint32_t height, uint32_t seed, bool ex
     return f;
 }
 
-// A smooth random environment with a few bright spots, as a lat-long map; spots of 60 exceed
-// 10 x its mean (the environment lights' threshold), spots of 8 do not.
+// A smooth random environment with a few bright spots, as a lat-long map (spots of 60 put many
+// texels above the environment lights' threshold).
 ImageRGBA32F makeRandomEnvironment(uint32_t width, uint32_t seed, float spotPeak = 8.0f) {
     std::mt19937 rng(seed);
     std::uniform_real_distribution<float> unit(0.0f, 1.0f);
@@ -410,7 +410,7 @@ TEST_F(LightingTest, GpuMatchesTheCppReferenceForEveryMaterial) {
     const MipChain chain = MipChain::readBack(context(), environment.image());
     const EnvironmentDistribution distribution(environment.pixels());
     ASSERT_EQ(chain.levels(), 7u);
-    // The split (env_lights > 0) of a map whose spots exceed 10 x its mean, so that there are lights.
+    // The split (env_lights > 0) of a map with many texels above the threshold, so that there are lights.
     const EnvironmentMap spotted(context(), compiler(), makeRandomEnvironment(64, seed + 2, 60.0f), "spotted");
     const MipChain spottedChain = MipChain::readBack(context(), spotted.image());
     const SplitReference split(context(), compiler(), spotted, 6);

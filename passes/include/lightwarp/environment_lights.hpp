@@ -15,7 +15,8 @@
 namespace lw {
 
 // T = kEnvironmentThresholdFactor x the map's mean luminance over the sphere.
-constexpr double kEnvironmentThresholdFactor = 10.0;
+// Measured (docs/lighting.md): 2 beats 10, 3 and 1 (1: the glossy bias of the larger clusters).
+constexpr double kEnvironmentThresholdFactor = 2.0;
 
 // The mean luminance over the sphere (texels weighted by their solid angle) of a lat-long map.
 double environmentMeanLuminance(const ImageRGBA32F& map);

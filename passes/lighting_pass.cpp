@@ -146,6 +146,15 @@ std::vector<ParamInfo> shadingParams() {
          256.0,
          {},
          "environment directions per pixel drawn from the BRDF lobe (0: no environment lighting; the mirror uses one)"},
+        {"env_lights",
+         ParamType::Int,
+         64,
+         0.0,
+         double(kMaxEnvironmentLights),
+         {},
+         "directional lights extracted from the environment's texels brighter than 2 x its mean luminance, "
+         "evaluated exactly like the delta lights while the environment samples see only the bounded residual "
+         "(0: the whole map is sampled, the exact path; the mirror always reflects the whole map)"},
         {"env_intensity", ParamType::Float, 1.0, 0.0, 1e4, {}, "scale of the environment radiance (background included)"},
         {"material",
          ParamType::Enum,
@@ -243,6 +252,25 @@ VkBuffer LightingPass::environmentTables(const Context& context, const Environme
     return found->second.handle();
 }
 
+LightingPass::EnvironmentSplit& LightingPass::environmentSplit(const Context& context, ShaderCompiler& compiler,
+                                                               const EnvironmentMap& environment) {
+    EnvironmentSplit& split = environmentSplits_[environment.id()];
+    if (!split.residual) {
+        split.threshold = kEnvironmentThresholdFactor * environmentMeanLuminance(environment.pixels());
+        split.residual = std::make_unique<EnvironmentMap>(
+            context, compiler, environmentResidual(environment.pixels(), split.threshold), environment.name() + " residual");
+    }
+    return split;
+}
+
+const std::vector<EnvironmentLight>& LightingPass::environmentLights(const EnvironmentMap& environment, int count) {
+    EnvironmentSplit& split = environmentSplits_.at(environment.id());
+    auto found = split.lights.find(count);
+    if (found == split.lights.end())
+        found = split.lights.emplace(count, lw::environmentLights(environment.pixels(), split.threshold, count)).first;
+    return found->second;
+}
+
 const Buffer& LightingPass::frameBuffer(const Context& context, uint32_t slot, size_t lightCount) {
     if (slot >= frameBuffers_.size()) frameBuffers_.resize(slot + 1);
     const VkDeviceSize needed = kLightsOffset + sizeof(GpuLight) * std::max<size_t>(lightCount, 1);
@@ -255,6 +283,16 @@ const Buffer& LightingPass::frameBuffer(const Context& context, uint32_t slot, s
                         "lighting frame data " + std::to_string(slot));
     }
     return buffer;
+}
+
+std::vector<GpuLight> LightingPass::environmentLightsInView(const EnvironmentMap& environment, const Node& node,
+                                                            const glm::mat4& view) {
+    const float intensity = node.param<float>("env_intensity");
+    std::vector<GpuLight> gpu;
+    for (const EnvironmentLight& light : environmentLights(environment, node.param<int32_t>("env_lights")))
+        gpu.push_back(
+            toViewSpace({LightType::Directional, glm::vec3(light.direction), glm::vec3(light.irradiance), intensity}, view));
+    return gpu;
 }
 
 void LightingPass::parameterSet(const ParamInfo& param, const Node& node) {
@@ -283,6 +321,11 @@ void LightingPass::setup(NodeSetup& setup, const Node& node, bool warping) {
     const VkBuffer tables = environmentTables(context, *environment);
     const std::string environmentName = setup.scoped("environment");
     graph.importImage(environmentName, environment->image(), sampled, sampled);
+    // The split's residual and its tables, used while env_lights > 0 (a parameter: no rebuild).
+    const EnvironmentMap& residual = *environmentSplit(context, setup.compiler(), *environment).residual;
+    const VkBuffer residualTables = environmentTables(context, residual);
+    const std::string residualName = setup.scoped("environment_residual");
+    graph.importImage(residualName, residual.image(), sampled, sampled);
 
     // A rebuilt graph (scene, environment, extent or graph changed) restarts the accumulation.
     accumulation_.reset();
@@ -317,18 +360,23 @@ void LightingPass::setup(NodeSetup& setup, const Node& node, bool warping) {
         const ImageHandle albedoImage = builder.readImage(albedo, ResourceUse::SampledRead);
         const ImageHandle curvatureImage = builder.readImage(curvature, ResourceUse::SampledRead);
         const ImageHandle environmentImage = builder.readImage(environmentName, ResourceUse::SampledRead);
+        const ImageHandle residualImage = builder.readImage(residualName, ResourceUse::SampledRead);
         const ImageHandle historyImage = builder.modifyImage(historyIn, historyOut, ResourceUse::StorageReadWrite);
         const ImageHandle outputImage =
             builder.createImage(output, {ImageSize::relative(1.0f), VK_FORMAT_R32G32B32A32_SFLOAT}, ResourceUse::StorageWrite);
-        return [this, &node, warping, environment, tables, inputs = &setup.frameInputs(), normalImage, depthImage, albedoImage,
-                curvatureImage, environmentImage, outputImage, historyImage, historyExtent,
+        return [this, &node, warping, environment, tables, residualTables, inputs = &setup.frameInputs(), normalImage, depthImage,
+                albedoImage, curvatureImage, environmentImage, residualImage, outputImage, historyImage, historyExtent,
                 nodeLabel = node.label()](PassContext& ctx) {
             for (const ImageHandle input : {normalImage, depthImage, albedoImage}) ctx.requireOutputExtent(input, nodeLabel);
             if (warping) ctx.requireOutputExtent(curvatureImage, nodeLabel);  // Shade binds a 1x1 stand-in
             const Extent extent = ctx.outputExtent();
             const std::vector<WorldLight>& lights = lights_;
             const glm::mat4 view = inputs->camera.view();
-            const Buffer& buffer = frameBuffer(ctx.context(), ctx.frameIndex(), lights.size());
+            // The environment's lights belong to the environment term: none without it (env_samples 0).
+            const bool split = node.param<int32_t>("env_lights") > 0 && node.param<int32_t>("env_samples") > 0;
+            const std::vector<GpuLight> environmentLights =
+                split ? environmentLightsInView(*environment, node, view) : std::vector<GpuLight>{};
+            const Buffer& buffer = frameBuffer(ctx.context(), ctx.frameIndex(), lights.size() + environmentLights.size());
             auto* bytes = static_cast<std::byte*>(buffer.mapped());
             LightingFrameHeader header;
             header.viewToWorld = glm::mat4(glm::transpose(glm::mat3(view)));
@@ -347,8 +395,10 @@ void LightingPass::setup(NodeSetup& setup, const Node& node, bool warping) {
                 const GpuLight light = toViewSpace(lights[i], view);
                 std::memcpy(bytes + kLightsOffset + i * sizeof(GpuLight), &light, sizeof light);
             }
+            std::memcpy(bytes + kLightsOffset + lights.size() * sizeof(GpuLight), environmentLights.data(),
+                        environmentLights.size() * sizeof(GpuLight));
 
-            constants.lightCount = static_cast<int32_t>(lights.size());
+            constants.lightCount = static_cast<int32_t>(lights.size() + environmentLights.size());
             constants.environmentSamples = node.param<int32_t>("env_samples");
             constants.seed = frame.seed;
             constants.material = static_cast<int32_t>(node.enumIndex("material"));
@@ -368,8 +418,10 @@ void LightingPass::setup(NodeSetup& setup, const Node& node, bool warping) {
                 {ctx.sampledImage("normals", normalImage, texels), ctx.sampledImage("depths", depthImage, texels),
                  ctx.sampledImage("albedos", albedoImage, texels), ctx.sampledImage("curvature", curvatureImage, texels),
                  ctx.sampledImage("environment", environmentImage, environment->sampler()),
+                 ctx.sampledImage("residual", split ? residualImage : environmentImage, environment->sampler()),
                  ctx.storageImage("color", outputImage), DescriptorResource::buffer("frameData", buffer.handle()),
-                 DescriptorResource::buffer("environmentTables", tables), ctx.storageImage("history", historyImage)},
+                 DescriptorResource::buffer("environmentTables", split ? residualTables : tables),
+                 ctx.storageImage("history", historyImage)},
                 constants, extent.width, extent.height);
         };
     });

@@ -97,7 +97,13 @@ TEST(ImageMetrics, CompareMatchesBruteForceWithFloorAndCoverage) {
     const uint32_t seed = test::freshSeed();
     std::mt19937 rng(seed);
     const uint32_t width = 64, height = 48;
-    const std::vector<uint8_t> covered = randomCoverage(rng, width, height);
+    std::vector<uint8_t> covered = randomCoverage(rng, width, height);
+    // One hole-free 24x20 block, so that radius 5 has whole windows whatever the seed
+    // (random rectangles alone left none for seed 9).
+    const uint32_t blockX = std::uniform_int_distribution<uint32_t>(0, width - 24)(rng);
+    const uint32_t blockY = std::uniform_int_distribution<uint32_t>(0, height - 20)(rng);
+    for (uint32_t y = blockY; y < blockY + 20; ++y)
+        for (uint32_t x = blockX; x < blockX + 24; ++x) covered[size_t(y) * width + x] = 1;
     ImageRGBA32F warped{width, height, std::vector<float>(size_t(width) * height * 4)}, unwarped = warped;
     std::uniform_real_distribution<double> logRadiance(-6.0, 3.0), unit(0.0, 1.0);
     for (size_t i = 0; i < covered.size(); ++i)

@@ -265,10 +265,11 @@ LightingPass::EnvironmentSplit& LightingPass::environmentSplit(const Context& co
 
 const std::vector<EnvironmentLight>& LightingPass::environmentLights(const EnvironmentMap& environment, int count) {
     EnvironmentSplit& split = environmentSplits_.at(environment.id());
-    auto found = split.lights.find(count);
-    if (found == split.lights.end())
-        found = split.lights.emplace(count, lw::environmentLights(environment.pixels(), split.threshold, count)).first;
-    return found->second;
+    if (split.lightCount != count) {
+        split.lights = lw::environmentLights(environment.pixels(), split.threshold, count);
+        split.lightCount = count;
+    }
+    return split.lights;
 }
 
 const Buffer& LightingPass::frameBuffer(const Context& context, uint32_t slot, size_t lightCount) {
@@ -283,16 +284,6 @@ const Buffer& LightingPass::frameBuffer(const Context& context, uint32_t slot, s
                         "lighting frame data " + std::to_string(slot));
     }
     return buffer;
-}
-
-std::vector<GpuLight> LightingPass::environmentLightsInView(const EnvironmentMap& environment, const Node& node,
-                                                            const glm::mat4& view) {
-    const float intensity = node.param<float>("env_intensity");
-    std::vector<GpuLight> gpu;
-    for (const EnvironmentLight& light : environmentLights(environment, node.param<int32_t>("env_lights")))
-        gpu.push_back(
-            toViewSpace({LightType::Directional, glm::vec3(light.direction), glm::vec3(light.irradiance), intensity}, view));
-    return gpu;
 }
 
 void LightingPass::parameterSet(const ParamInfo& param, const Node& node) {
@@ -374,9 +365,10 @@ void LightingPass::setup(NodeSetup& setup, const Node& node, bool warping) {
             const glm::mat4 view = inputs->camera.view();
             // The environment's lights belong to the environment term: none without it (env_samples 0).
             const bool split = node.param<int32_t>("env_lights") > 0 && node.param<int32_t>("env_samples") > 0;
-            const std::vector<GpuLight> environmentLights =
-                split ? environmentLightsInView(*environment, node, view) : std::vector<GpuLight>{};
-            const Buffer& buffer = frameBuffer(ctx.context(), ctx.frameIndex(), lights.size() + environmentLights.size());
+            static const std::vector<EnvironmentLight> none;
+            const std::vector<EnvironmentLight>& extracted =
+                split ? environmentLights(*environment, node.param<int32_t>("env_lights")) : none;
+            const Buffer& buffer = frameBuffer(ctx.context(), ctx.frameIndex(), lights.size() + extracted.size());
             auto* bytes = static_cast<std::byte*>(buffer.mapped());
             LightingFrameHeader header;
             header.viewToWorld = glm::mat4(glm::transpose(glm::mat3(view)));
@@ -391,14 +383,19 @@ void LightingPass::setup(NodeSetup& setup, const Node& node, bool warping) {
                                    inputs->frameNumber + static_cast<uint64_t>(node.param<int32_t>("seed")));
             header.accumulationIndex = frame.index;
             std::memcpy(bytes, &header, sizeof header);
-            for (size_t i = 0; i < lights.size(); ++i) {
-                const GpuLight light = toViewSpace(lights[i], view);
-                std::memcpy(bytes + kLightsOffset + i * sizeof(GpuLight), &light, sizeof light);
-            }
-            std::memcpy(bytes + kLightsOffset + lights.size() * sizeof(GpuLight), environmentLights.data(),
-                        environmentLights.size() * sizeof(GpuLight));
+            // The user's lights, then the environment's (times env_intensity), in view space.
+            std::byte* record = bytes + kLightsOffset;
+            const auto write = [&](const WorldLight& world) {
+                const GpuLight light = toViewSpace(world, view);
+                std::memcpy(record, &light, sizeof light);
+                record += sizeof light;
+            };
+            for (const WorldLight& light : lights) write(light);
+            const float environmentIntensity = node.param<float>("env_intensity");
+            for (const EnvironmentLight& light : extracted)
+                write({LightType::Directional, glm::vec3(light.direction), glm::vec3(light.irradiance), environmentIntensity});
 
-            constants.lightCount = static_cast<int32_t>(lights.size() + environmentLights.size());
+            constants.lightCount = static_cast<int32_t>(lights.size() + extracted.size());
             constants.environmentSamples = node.param<int32_t>("env_samples");
             constants.seed = frame.seed;
             constants.material = static_cast<int32_t>(node.enumIndex("material"));

@@ -105,17 +105,17 @@ private:
     // the pass's lifetime (a frame in flight may still read it).
     VkBuffer environmentTables(const Context& context, const EnvironmentMap& environment);
     // The split of `environment` (lightwarp/environment_lights.hpp): its residual map, made on
-    // first use and kept for the pass's lifetime like the tables, and its lights per count.
+    // first use and kept for the pass's lifetime like the tables, and its lights for the last
+    // count asked (recomputed when `env_lights` changes, so one list is kept, not one per value).
     struct EnvironmentSplit {
         std::unique_ptr<EnvironmentMap> residual;
         double threshold = 0.0;
-        std::unordered_map<int, std::vector<EnvironmentLight>> lights;  // by count
+        int lightCount = -1;
+        std::vector<EnvironmentLight> lights;
     };
     EnvironmentSplit& environmentSplit(const Context& context, ShaderCompiler& compiler, const EnvironmentMap& environment);
-    // The `count` lights of the split of `environment` (made in setup), computed on first use.
+    // The `count` lights of the split of `environment` (made in setup).
     const std::vector<EnvironmentLight>& environmentLights(const EnvironmentMap& environment, int count);
-    // The node's `env_lights` lights of `environment`, times env_intensity, in the view space of `view`.
-    std::vector<GpuLight> environmentLightsInView(const EnvironmentMap& environment, const Node& node, const glm::mat4& view);
 
     std::vector<WorldLight> lights_;  // the `lights` parameter, parsed when set
     std::unique_ptr<ComputePipeline> pipeline_;

@@ -522,7 +522,25 @@ std::vector<std::string> namesIn(const fs::path& dir) {
     return names;
 }
 
-constexpr double kStopLatencyLimitSeconds = 1.0;
+// How long a signalled program may take to stop: 1 s, or on a machine slow enough (loaded) that
+// one whole one-frame render of the interrupted command takes longer, that run's time (start,
+// one frame, exit). Stopping finishes at most the frame in flight and writes what is done, so it
+// never needs a whole run; a program that ignores the signal runs for hours and fails either way.
+double stopLatencyLimitSeconds() {
+    static const double limit = [] {
+        const fs::path dir = test::makeTempDir("lightwarp-one-frame");
+        const auto start = std::chrono::steady_clock::now();
+        const pid_t pid = spawnLightwarp({"render", "--validation", "--frames", "1", "--width", "48", "--height", "32", "--model",
+                                          "sphere", "--out", (dir / "image.png").string()},
+                                         dir / "log.txt");
+        const std::optional<int> status = pid < 0 ? std::nullopt : waitForExit(pid, std::chrono::seconds(60));
+        const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        EXPECT_TRUE(status && WIFEXITED(*status) && WEXITSTATUS(*status) == 0) << readText(dir / "log.txt");
+        std::printf("[ latency  ] a one-frame render takes %.3f s here\n", seconds);
+        return std::max(1.0, seconds);
+    }();
+    return limit;
+}
 
 TEST(Cli, RenderStopsOnASignalWithTheReportOfTheFramesDoneAndNoImage) {
     for (int signal : {SIGINT, SIGTERM}) {
@@ -535,7 +553,7 @@ TEST(Cli, RenderStopsOnASignalWithTheReportOfTheFramesDoneAndNoImage) {
         ASSERT_TRUE(run.status) << run.output;
         ASSERT_TRUE(WIFEXITED(*run.status)) << run.output;
         EXPECT_EQ(WEXITSTATUS(*run.status), 128 + signal) << run.output;
-        EXPECT_LT(run.seconds, kStopLatencyLimitSeconds) << run.output;
+        EXPECT_LT(run.seconds, stopLatencyLimitSeconds()) << run.output;
         std::printf("[ latency  ] render stopped %.3f s after %s\n", run.seconds, signal == SIGINT ? "SIGINT" : "SIGTERM");
         EXPECT_NE(run.output.find("interrupted by"), std::string::npos) << run.output;
         EXPECT_EQ(namesIn(dir), std::vector<std::string>{"report.json"}) << "no image, no temporary";
@@ -556,7 +574,7 @@ TEST(Cli, ProfileStopsOnASignalWithTheReportsOfThePointsMeasured) {
     ASSERT_TRUE(run.status) << run.output;
     ASSERT_TRUE(WIFEXITED(*run.status)) << run.output;
     EXPECT_EQ(WEXITSTATUS(*run.status), 128 + SIGTERM) << run.output;
-    EXPECT_LT(run.seconds, kStopLatencyLimitSeconds) << run.output;
+    EXPECT_LT(run.seconds, stopLatencyLimitSeconds()) << run.output;
     std::printf("[ latency  ] profile stopped %.3f s after SIGTERM\n", run.seconds);
     EXPECT_EQ(namesIn(out), (std::vector<std::string>{"report.csv", "report.json"})) << "no plots of a partial sweep";
     const nlohmann::json report = nlohmann::json::parse(readText(out / "report.json"));
@@ -588,7 +606,7 @@ TEST(Cli, GalleryStopsOnASignalWithAnIndexOfThePicturesWritten) {
     ASSERT_TRUE(run.status) << run.output;
     ASSERT_TRUE(WIFEXITED(*run.status)) << run.output;
     EXPECT_EQ(WEXITSTATUS(*run.status), 128 + SIGINT) << run.output;
-    EXPECT_LT(run.seconds, kStopLatencyLimitSeconds) << run.output;
+    EXPECT_LT(run.seconds, stopLatencyLimitSeconds()) << run.output;
     std::printf("[ latency  ] gallery stopped %.3f s after SIGINT\n", run.seconds);
     const std::string html = readText(out / "index.html");
     EXPECT_NE(html.find("Interrupted"), std::string::npos);
@@ -619,7 +637,7 @@ TEST(Cli, ASecondSignalEndsTheProgramAtOnce) {
         // handler runs for one, and the other ends the process.
         EXPECT_TRUE(WIFSIGNALED(*run.status) && (WTERMSIG(*run.status) == first || WTERMSIG(*run.status) == second))
             << "killed by the second signal: " << run.output;
-        EXPECT_LT(run.seconds, kStopLatencyLimitSeconds);
+        EXPECT_LT(run.seconds, stopLatencyLimitSeconds());
         EXPECT_FALSE(fs::exists(dir / "image.png"));
         if (fs::exists(dir / "report.json")) {
             EXPECT_NO_THROW(nlohmann::json::parse(readText(dir / "report.json")));

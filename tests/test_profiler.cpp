@@ -99,7 +99,8 @@ TEST_F(ProfilerTest, IndependentPassesAreEachTimed) {
         graph.markOutput(out);
     }
     FrameLoop loop(context());
-    for (int i = 0; i < 7; ++i) loop.renderFrame(graph);
+    // Medians of 25 frames: a few frames stretched by a busy machine do not move them.
+    for (int i = 0; i < 25; ++i) loop.renderFrame(graph);
     loop.finish();
     const ProfileCapture& capture = loop.profiler().capture();
     std::vector<double> medians;
@@ -141,7 +142,8 @@ TEST_F(ProfilerTest, PassesAccountForTheFrame) {
     addBusy("join", {"h", "l"}, "j", 50);
     graph.markOutput("j");
     FrameLoop loop(context());
-    for (int i = 0; i < 7; ++i) loop.renderFrame(graph);
+    // Medians of 25 frames: a few frames stretched by a busy machine do not move them.
+    for (int i = 0; i < 25; ++i) loop.renderFrame(graph);
     loop.finish();
     const ProfileCapture& capture = loop.profiler().capture();
     ASSERT_EQ(capture.passNames, (std::vector<std::string>{"lead", "heavy", "light", "join"}));

@@ -6,7 +6,10 @@
 #include <cstddef>
 #include <cstring>
 
+#include <glm/gtc/packing.hpp>
+
 #include "lightwarp/context.hpp"
+#include "lightwarp/environment_irradiance.hpp"
 #include "lightwarp/error.hpp"
 #include "lightwarp/render_graph.hpp"
 
@@ -252,6 +255,22 @@ VkBuffer LightingPass::environmentTables(const Context& context, const Environme
     return found->second.handle();
 }
 
+const Image& LightingPass::irradiance(const Context& context, const EnvironmentMap& environment) {
+    auto found = irradiance_.find(environment.id());
+    if (found == irradiance_.end()) {
+        const ImageRGBA32F map = environmentIrradiance(environment.pixels());
+        std::vector<uint16_t> halves(map.texels.size());  // exact: the map holds half values
+        std::transform(map.texels.begin(), map.texels.end(), halves.begin(), [](float v) { return glm::packHalf1x16(v); });
+        Image image(context,
+                    ImageDesc{map.width, map.height, VK_FORMAT_R16G16B16A16_SFLOAT,
+                              VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT, 1},
+                    "irradiance (" + environment.name() + ")");
+        uploadImage(context, image, asBytes(halves), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
+        found = irradiance_.emplace(environment.id(), std::move(image)).first;
+    }
+    return found->second;
+}
+
 LightingPass::EnvironmentSplit& LightingPass::environmentSplit(const Context& context, ShaderCompiler& compiler,
                                                                const EnvironmentMap& environment) {
     EnvironmentSplit& split = environmentSplits_[environment.id()];
@@ -317,6 +336,11 @@ void LightingPass::setup(NodeSetup& setup, const Node& node, bool warping) {
     const VkBuffer residualTables = environmentTables(context, residual);
     const std::string residualName = setup.scoped("environment_residual");
     graph.importImage(residualName, residual.image(), sampled, sampled);
+    // The irradiance of both, for the MIS form's control variate.
+    const std::string irradianceName = setup.scoped("environment_irradiance");
+    graph.importImage(irradianceName, irradiance(context, *environment), sampled, sampled);
+    const std::string residualIrradianceName = setup.scoped("environment_residual_irradiance");
+    graph.importImage(residualIrradianceName, irradiance(context, residual), sampled, sampled);
 
     // A rebuilt graph (scene, environment, extent or graph changed) restarts the accumulation.
     accumulation_.reset();
@@ -352,12 +376,14 @@ void LightingPass::setup(NodeSetup& setup, const Node& node, bool warping) {
         const ImageHandle curvatureImage = builder.readImage(curvature, ResourceUse::SampledRead);
         const ImageHandle environmentImage = builder.readImage(environmentName, ResourceUse::SampledRead);
         const ImageHandle residualImage = builder.readImage(residualName, ResourceUse::SampledRead);
+        const ImageHandle irradianceImage = builder.readImage(irradianceName, ResourceUse::SampledRead);
+        const ImageHandle residualIrradianceImage = builder.readImage(residualIrradianceName, ResourceUse::SampledRead);
         const ImageHandle historyImage = builder.modifyImage(historyIn, historyOut, ResourceUse::StorageReadWrite);
         const ImageHandle outputImage =
             builder.createImage(output, {ImageSize::relative(1.0f), VK_FORMAT_R32G32B32A32_SFLOAT}, ResourceUse::StorageWrite);
         return [this, &node, warping, environment, tables, residualTables, inputs = &setup.frameInputs(), normalImage, depthImage,
-                albedoImage, curvatureImage, environmentImage, residualImage, outputImage, historyImage, historyExtent,
-                nodeLabel = node.label()](PassContext& ctx) {
+                albedoImage, curvatureImage, environmentImage, residualImage, irradianceImage, residualIrradianceImage,
+                outputImage, historyImage, historyExtent, nodeLabel = node.label()](PassContext& ctx) {
             for (const ImageHandle input : {normalImage, depthImage, albedoImage}) ctx.requireOutputExtent(input, nodeLabel);
             if (warping) ctx.requireOutputExtent(curvatureImage, nodeLabel);  // Shade binds a 1x1 stand-in
             const Extent extent = ctx.outputExtent();
@@ -416,6 +442,7 @@ void LightingPass::setup(NodeSetup& setup, const Node& node, bool warping) {
                  ctx.sampledImage("albedos", albedoImage, texels), ctx.sampledImage("curvature", curvatureImage, texels),
                  ctx.sampledImage("environment", environmentImage, environment->sampler()),
                  ctx.sampledImage("residual", split ? residualImage : environmentImage, environment->sampler()),
+                 ctx.sampledImage("irradiance", split ? residualIrradianceImage : irradianceImage, environment->sampler()),
                  ctx.storageImage("color", outputImage), DescriptorResource::buffer("frameData", buffer.handle()),
                  DescriptorResource::buffer("environmentTables", split ? residualTables : tables),
                  ctx.storageImage("history", historyImage)},

@@ -113,6 +113,9 @@ private:
         int lightCount = -1;
         std::vector<EnvironmentLight> lights;
     };
+    // environmentIrradiance() of `environment` (half floats), made and uploaded on first use and
+    // kept for the pass's lifetime like the tables.
+    const Image& irradiance(const Context& context, const EnvironmentMap& environment);
     EnvironmentSplit& environmentSplit(const Context& context, ShaderCompiler& compiler, const EnvironmentMap& environment);
     // The `count` lights of the split of `environment` (made in setup).
     const std::vector<EnvironmentLight>& environmentLights(const EnvironmentMap& environment, int count);
@@ -126,6 +129,7 @@ private:
     std::vector<Buffer> frameBuffers_;
     std::unordered_map<uint64_t, Buffer> environmentTables_;            // by EnvironmentMap::id()
     std::unordered_map<uint64_t, EnvironmentSplit> environmentSplits_;  // by the split map's id()
+    std::unordered_map<uint64_t, Image> irradiance_;                    // by EnvironmentMap::id()
 };
 
 }  // namespace lw

@@ -268,12 +268,22 @@ MisSampleCounts misSampleCounts(int count) { return {count / 2, count - count / 
 
 glm::uvec2 environmentScramble(glm::uvec2 scramble) { return {pcgHash(scramble.x ^ 0x5bd1e995u), pcgHash(scramble.y)}; }
 
+double controlVariateWeight(const Surface& s, const MaterialParams& m) {
+    if (m.kind != ShadingModel::Lambert && m.kind != ShadingModel::Toon) return 0.0;
+    return std::exp(-0.25 * (std::abs(std::log(s.lambda.x)) + std::abs(std::log(s.lambda.y))));
+}
+
 glm::dvec3 misEnvironment(const Surface& s, const MaterialParams& m, const MipChain& environment,
-                          const EnvironmentDistribution& distribution, const glm::dmat3& viewToWorld, int count,
-                          glm::uvec2 scramble, uint32_t accumulationIndex) {
+                          const EnvironmentDistribution& distribution, const MipChain& irradiance, const glm::dmat3& viewToWorld,
+                          int count, glm::uvec2 scramble, uint32_t accumulationIndex) {
     const MisSampleCounts counts = misSampleCounts(count);
     const double brdfCount = counts.brdf, environmentCount = counts.environment;
-    glm::dvec3 sum(0.0);
+    // The control variate h(l') = beta albedo / pi <n.l'>+ L_i(l'): its integral, and its share of each sample.
+    const glm::dvec3 control = controlVariateWeight(s, m) * s.albedo;
+    glm::dvec3 sum = control * irradiance.bilinear(0, latLongUv(viewToWorld * s.n));
+    const auto controlLobe = [&](const glm::dvec3& lookup, double jacobian) {
+        return control * (std::max(glm::dot(s.n, lookup), 0.0) / (kPi * jacobian));
+    };
     // BRDF samples: l from the lobe, looked up at l' = W(l).
     const uint32_t firstBrdf = accumulationIndex * static_cast<uint32_t>(counts.brdf);
     for (int i = 0; i < counts.brdf; ++i) {
@@ -283,7 +293,8 @@ glm::dvec3 misEnvironment(const Surface& s, const MaterialParams& m, const MipCh
         const glm::dvec3 lookup = warpDirection(s, sample.direction, jacobian);
         const glm::dvec2 uv = latLongUv(viewToWorld * lookup);
         const double density = brdfCount * sample.pdf + environmentCount * distribution.pdf(uv) / jacobian;
-        sum += reflectance(s, m, sample.direction) * forwardWeight(s, sample.direction, lookup, jacobian) *
+        sum += (reflectance(s, m, sample.direction) * forwardWeight(s, sample.direction, lookup, jacobian) -
+                controlLobe(lookup, jacobian)) *
                environment.sampleLod(uv, 0.0) / density;
     }
     // Environment samples: l' from the tables, l = W^-1(l').
@@ -298,7 +309,8 @@ glm::dvec3 misEnvironment(const Surface& s, const MaterialParams& m, const MipCh
         const glm::dvec3 lookup = worldToView * latLongDirection(sample.uv);
         const glm::dvec3 l = unwarpDirection(s, lookup, jacobian);
         const double density = brdfCount * brdfPdf(s, m, l) + environmentCount * sample.pdf / jacobian;
-        sum += reflectance(s, m, l) * forwardWeight(s, l, lookup, jacobian) * environment.sampleLod(sample.uv, 0.0) / density;
+        sum += (reflectance(s, m, l) * forwardWeight(s, l, lookup, jacobian) - controlLobe(lookup, jacobian)) *
+               environment.sampleLod(sample.uv, 0.0) / density;
     }
     return sum;
 }
@@ -316,6 +328,8 @@ glm::dvec4 shadePixel(const LightingSettings& settings, const MipChain& environm
         const bool sampled = settings.material.kind != ShadingModel::Mirror;
         if (sampled && settings.form != EnvironmentForm::Forward && !settings.distribution)
             throw Error("shadePixel: the Jacobian and MIS forms need an EnvironmentDistribution");
+        if (sampled && settings.form == EnvironmentForm::Mis && !settings.irradiance)
+            throw Error("shadePixel: the MIS form needs the irradiance map (environmentIrradiance)");
         const int count = settings.environmentSamples;
         const uint32_t block = settings.accumulationIndex;
         const MipChain& integrated = settings.residual ? *settings.residual : environment;
@@ -326,8 +340,8 @@ glm::dvec4 shadePixel(const LightingSettings& settings, const MipChain& environm
             environmentTerm = jacobianEnvironment(s, settings.material, integrated, *settings.distribution, settings.viewToWorld,
                                                   count, scramble, block);
         } else if (settings.form == EnvironmentForm::Mis) {
-            environmentTerm = misEnvironment(s, settings.material, integrated, *settings.distribution, settings.viewToWorld,
-                                             count, scramble, block);
+            environmentTerm = misEnvironment(s, settings.material, integrated, *settings.distribution, *settings.irradiance,
+                                             settings.viewToWorld, count, scramble, block);
         } else {
             environmentTerm =
                 forwardEnvironment(s, settings.material, integrated, settings.viewToWorld, count, scramble, true, block);

@@ -47,6 +47,10 @@ layout(set = 0, binding = 8, rgba32f) uniform image2D history;
 // The background and the mirror always see `environment`.
 layout(set = 0, binding = 9) uniform sampler2D residual;
 
+// The cosine-filtered radiance of `residual` (lw::environmentIrradiance: 1/pi Integral
+// max(d.l, 0) L_i(l) dl per direction d, lat-long): the integral of the MIS form's control variate.
+layout(set = 0, binding = 10) uniform sampler2D irradiance;
+
 // lw::LightingConstants (passes/lighting_pass.hpp), 128 bytes.
 layout(push_constant) uniform Params {
     LwView view;
@@ -126,14 +130,23 @@ vec3 lw_jacobianEnvironment(LwSurface s, LwMaterial m, sampler2D environment, ma
     return sum / float(count);
 }
 
+// lw::controlVariateWeight: beta of the MIS form's control variate, Lambert and toon only.
+float lw_controlVariateWeight(LwSurface s, LwMaterial m) {
+    if (m.kind != LW_MATERIAL_LAMBERT && m.kind != LW_MATERIAL_TOON) return 0.0;
+    return exp(-0.25 * (abs(log(s.lambda.x)) + abs(log(s.lambda.y))));
+}
+
 // The MIS form (lighting_reference.cpp's misEnvironment): floor(count / 2) BRDF samples and the
 // rest from the environment tables, combined by the balance heuristic in the lookup space
-// l' = W(l); every sample adds rho <n.l> L_i(l') / (n_b p_brdf(l) + n_e p_env(l') / J(l')).
+// l' = W(l); every sample adds (rho <n.l> N(l) L_i(l') - h(l') / J(l')) / (n_b p_brdf(l) +
+// n_e p_env(l') / J(l')), where the control variate h(l') = beta albedo / pi <n.l'>+ L_i(l')
+// is the unwarped Lambert lobe, whose integral beta albedo I(n) comes from `irradiance`.
 vec3 lw_misEnvironment(LwSurface s, LwMaterial m, sampler2D environment, mat3 viewToWorld, int count, uvec2 scramble,
                        uint block) {
     const int brdfCount = count / 2;
     const int environmentCount = count - brdfCount;
-    vec3 sum = vec3(0.0);
+    const vec3 control = lw_controlVariateWeight(s, m) * s.albedo;
+    vec3 sum = control * textureLod(irradiance, lw_latLongUv(viewToWorld * s.n), 0.0).rgb;
     const uint firstBrdf = block * uint(brdfCount);
     [[dont_unroll]] for (int i = 0; i < brdfCount; ++i) {
         const lw_DirectionSample smp = lw_sampleBrdf(s, m, lw_samplePoint(firstBrdf + uint(i), scramble));
@@ -141,7 +154,8 @@ vec3 lw_misEnvironment(LwSurface s, LwMaterial m, sampler2D environment, mat3 vi
         const vec3 lookup = lw_warpDirection(s, smp.direction, jacobian);
         const vec2 uv = lw_latLongUv(viewToWorld * lookup);
         const float density = float(brdfCount) * smp.pdf + float(environmentCount) * lw_environmentPdf(uv) / jacobian;
-        sum += lw_reflectance(s, m, smp.direction) * lw_forwardWeight(s, smp.direction, lookup, jacobian) *
+        const vec3 controlLobe = control * (max(dot(s.n, lookup), 0.0) / (LW_PI * jacobian));
+        sum += (lw_reflectance(s, m, smp.direction) * lw_forwardWeight(s, smp.direction, lookup, jacobian) - controlLobe) *
                textureLod(environment, uv, 0.0).rgb / density;
     }
     const mat3 worldToView = transpose(viewToWorld);
@@ -155,8 +169,9 @@ vec3 lw_misEnvironment(LwSurface s, LwMaterial m, sampler2D environment, mat3 vi
         const vec3 lookup = worldToView * lw_latLongDirection(uv);
         const vec3 l = lw_unwarpDirection(s, lookup, jacobian);
         const float density = float(brdfCount) * lw_brdfPdf(s, m, l) + float(environmentCount) * pdf / jacobian;
-        sum += lw_reflectance(s, m, l) * lw_forwardWeight(s, l, lookup, jacobian) * textureLod(environment, uv, 0.0).rgb /
-               density;
+        const vec3 controlLobe = control * (max(dot(s.n, lookup), 0.0) / (LW_PI * jacobian));
+        sum += (lw_reflectance(s, m, l) * lw_forwardWeight(s, l, lookup, jacobian) - controlLobe) *
+               textureLod(environment, uv, 0.0).rgb / density;
     }
     return sum;
 }

@@ -218,6 +218,32 @@ std::pair<int, int> labelPixels(const ImageRGBA32F& picture, uint32_t panelX) {
 // mean luminance ratio recomputed from the same slots written as AOVs, the
 // contrast ratio by the definition (brute force), the summary line prints the
 // same ratios, and the picture has three labelled panels.
+// The comparison is fair only under the same light: the unwarped panel takes the warped node's
+// shading parameters (here all changed from their defaults). With strength 0 the warped node is
+// Shade bit for bit, so the two images are equal exactly when every parameter followed; an
+// explicit --set unwarped.<param> keeps its own value.
+TEST(Cli, CompareShadesTheUnwarpedPanelWithTheWarpedNodesParameters) {
+    const fs::path dir = test::makeTempDir("lightwarp-compare-follow");
+    const std::string common =
+        "render --validation --compare --frames 2 --width 48 --height 36 --model bumpy --out " + (dir / "c.png").string() +
+        " --set lighting.strength=0 --set 'lighting.lights=[{\"type\": \"point\", \"position\": [1, 2, 3]}]'"
+        " --set lighting.material=glossy --set lighting.exponent=7 --set lighting.env_samples=5 --set lighting.env_lights=3"
+        " --set lighting.env_intensity=0.5 --set lighting.form=forward --set lighting.seed=9 --set lighting.accumulate=false" +
+        " --aov color=" + (dir / "warped.exr").string() + " --aov unwarped.color=" + (dir / "unwarped.exr").string();
+    const auto differingTexels = [&] {
+        const ImageRGBA32F warped = loadImageRGBA32F(dir / "warped.exr"), unwarped = loadImageRGBA32F(dir / "unwarped.exr");
+        size_t differing = 0;
+        for (size_t i = 0; i < warped.texels.size(); ++i) differing += warped.texels[i] != unwarped.texels[i];
+        return differing;
+    };
+    RunResult result = runLightwarpToFile(common, dir / "log.txt");
+    ASSERT_EQ(result.exitCode, 0) << result.output;
+    EXPECT_EQ(differingTexels(), 0u) << "the unwarped panel followed every shading parameter";
+    result = runLightwarpToFile(common + " --set unwarped.env_intensity=2", dir / "log.txt");
+    ASSERT_EQ(result.exitCode, 0) << result.output;
+    EXPECT_GT(differingTexels(), 100u) << "its own --set wins";
+}
+
 TEST(Cli, CompareReportMatchesTheImagesWritten) {
     const fs::path dir = test::makeTempDir("lightwarp-compare");
     const uint32_t width = 96, height = 72;

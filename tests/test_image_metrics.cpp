@@ -93,6 +93,67 @@ TEST(ImageMetrics, SummedAreaTablesMatchBruteForceOnRandomImages) {
     }
 }
 
+// windowedCovariance by its definition (pixels covered in both, window means, then the mean
+// product of deviations), and its purpose: for one picture plus two independent noises, the
+// covariance's root stays at the picture's standard deviation where the variance grows.
+TEST(ImageMetrics, WindowedCovarianceMatchesBruteForceAndIgnoresIndependentNoise) {
+    const uint32_t seed = test::freshSeed();
+    std::mt19937 rng(seed);
+    for (int trial = 0; trial < 8; ++trial) {
+        const uint32_t width = std::uniform_int_distribution<uint32_t>(20, 90)(rng);
+        const uint32_t height = std::uniform_int_distribution<uint32_t>(15, 70)(rng);
+        MaskedImage a{width, height, {}, randomCoverage(rng, width, height)};
+        MaskedImage b{width, height, {}, a.covered};
+        for (int hole = 0; hole < 6; ++hole) b.covered[std::uniform_int_distribution<size_t>(0, b.covered.size() - 1)(rng)] = 0;
+        std::normal_distribution<double> value(std::uniform_real_distribution<double>(-8.0, 8.0)(rng), 1.5);
+        for (size_t i = 0; i < a.covered.size(); ++i) {
+            a.values.push_back(value(rng));
+            b.values.push_back(0.5 * a.values.back() + value(rng));
+        }
+        for (uint32_t radius : {1u, 2u, 5u}) {
+            const int r = int(radius), w = int(width), h = int(height);
+            double total = 0.0;
+            size_t windows = 0;
+            for (int y = r; y + r < h; ++y)
+                for (int x = r; x + r < w; ++x) {
+                    bool full = true;
+                    double sumA = 0.0, sumB = 0.0;
+                    for (int dy = -r; dy <= r; ++dy)
+                        for (int dx = -r; dx <= r; ++dx) {
+                            const size_t i = size_t(y + dy) * w + (x + dx);
+                            full = full && a.covered[i] && b.covered[i];
+                            sumA += a.values[i], sumB += b.values[i];
+                        }
+                    if (!full) continue;
+                    const double n = double((2 * r + 1) * (2 * r + 1));
+                    double products = 0.0;
+                    for (int dy = -r; dy <= r; ++dy)
+                        for (int dx = -r; dx <= r; ++dx) {
+                            const size_t i = size_t(y + dy) * w + (x + dx);
+                            products += (a.values[i] - sumA / n) * (b.values[i] - sumB / n);
+                        }
+                    total += std::sqrt(std::max(products / n, 0.0));
+                    ++windows;
+                }
+            const LocalContrast actual = windowedCovariance(a, b, radius);
+            EXPECT_EQ(actual.windows, windows) << "trial " << trial << " radius " << radius;
+            EXPECT_NEAR(actual.mean, windows ? total / double(windows) : 0.0, 1e-9 * (1.0 + actual.mean));
+        }
+    }
+    // A smooth picture (std 0.1 in a 5x5 window) under noise of std 0.2, twice independently.
+    const uint32_t width = 200, height = 150;
+    MaskedImage picture{width, height, std::vector<double>(size_t(width) * height),
+                        std::vector<uint8_t>(size_t(width) * height, 1)};
+    for (uint32_t y = 0; y < height; ++y)
+        for (uint32_t x = 0; x < width; ++x) picture.values[size_t(y) * width + x] = 0.1 * std::sqrt(2.0) * std::sin(0.9 * x);
+    MaskedImage noisyA = picture, noisyB = picture;
+    std::normal_distribution<double> noise(0.0, 0.2);
+    for (size_t i = 0; i < picture.values.size(); ++i) noisyA.values[i] += noise(rng), noisyB.values[i] += noise(rng);
+    const double clean = windowedStdDev(picture, 2).mean;
+    EXPECT_GT(windowedStdDev(noisyA, 2).mean, 1.8 * clean) << "the noise passes for contrast in the variance";
+    EXPECT_NEAR(windowedCovariance(noisyA, noisyB, 2).mean, clean, 0.15 * clean) << "but not in the covariance";
+}
+
 TEST(ImageMetrics, CompareMatchesBruteForceWithFloorAndCoverage) {
     const uint32_t seed = test::freshSeed();
     std::mt19937 rng(seed);

@@ -19,6 +19,7 @@
 
 #include "gpu_test.hpp"
 #include "lighting_pass.hpp"
+#include "lightwarp/environment_irradiance.hpp"
 #include "lightwarp/environment_lights.hpp"
 #include "lightwarp/environment_map.hpp"
 #include "lightwarp/error.hpp"
@@ -214,6 +215,18 @@ struct GpuFrame {
     Image normal, depth, albedo, curvature;
 };
 
+// What the MIS form samples besides the map, as the pass builds it from the map's pixels: the
+// tables and the irradiance of the control variate.
+struct SamplingReference {
+    explicit SamplingReference(const ImageRGBA32F& pixels) : distribution(pixels), irradiance({environmentIrradiance(pixels)}) {}
+    void apply(LightingSettings& settings) const {
+        settings.distribution = &distribution;
+        settings.irradiance = &irradiance;
+    }
+    EnvironmentDistribution distribution;
+    MipChain irradiance;
+};
+
 // What the pass makes of an environment with env_lights = `count` (lightwarp/environment_lights.hpp),
 // rebuilt here from the map for the CPU twin: the residual (on the GPU, for its mip chain),
 // its tables and the lights.
@@ -222,7 +235,7 @@ struct SplitReference {
         : threshold(kEnvironmentThresholdFactor * environmentMeanLuminance(environment.pixels())),
           residual(context, compiler, environmentResidual(environment.pixels(), threshold), "residual"),
           chain(MipChain::readBack(context, residual.image())),
-          distribution(residual.pixels()),
+          sampling(residual.pixels()),
           lights(environmentLights(environment.pixels(), threshold, count)) {}
     // The twin's settings for the split: the residual integrated, the lights (times the
     // intensity, as the pass converts them) after the delta lights.
@@ -231,12 +244,12 @@ struct SplitReference {
             settings.lights.push_back(toViewSpace(
                 {LightType::Directional, glm::vec3(light.direction), glm::vec3(light.irradiance), intensity}, camera.view()));
         settings.residual = &chain;
-        settings.distribution = &distribution;
+        sampling.apply(settings);
     }
     double threshold;
     EnvironmentMap residual;
     MipChain chain;
-    EnvironmentDistribution distribution;
+    SamplingReference sampling;
     std::vector<EnvironmentLight> lights;
 };
 
@@ -327,10 +340,9 @@ protected:
     }
 
     // shadePixel's settings for the node parameters `params`; `form` as the node reads it
-    // (default mis), `distribution` the environment's tables (the Jacobian and MIS forms).
+    // (default mis), `sampling` the environment's tables and irradiance (the Jacobian and MIS forms).
     static LightingSettings settingsFor(const nlohmann::json& params, uint32_t frameNumber, uint32_t width, uint32_t height,
-                                        const EnvironmentDistribution* distribution = nullptr,
-                                        const Camera& camera = testCamera()) {
+                                        const SamplingReference* sampling = nullptr, const Camera& camera = testCamera()) {
         LightingSettings settings;
         settings.view = ViewUniforms::from(camera, width, height);
         const glm::mat4 view = camera.view();
@@ -359,7 +371,7 @@ protected:
         settings.form = form == "forward"    ? EnvironmentForm::Forward
                         : form == "jacobian" ? EnvironmentForm::Jacobian
                                              : EnvironmentForm::Mis;
-        settings.distribution = distribution;
+        if (sampling) sampling->apply(settings);
         return settings;
     }
 };
@@ -408,7 +420,7 @@ TEST_F(LightingTest, GpuMatchesTheCppReferenceForEveryMaterial) {
     const GpuFrame frame(context(), makeFrame(24, 16, seed, false));
     const EnvironmentMap environment(context(), compiler(), makeRandomEnvironment(64, seed + 1), "random");
     const MipChain chain = MipChain::readBack(context(), environment.image());
-    const EnvironmentDistribution distribution(environment.pixels());
+    const SamplingReference sampling(environment.pixels());
     ASSERT_EQ(chain.levels(), 7u);
     // The split (env_lights > 0) of a map with many texels above the threshold, so that there are lights.
     const EnvironmentMap spotted(context(), compiler(), makeRandomEnvironment(64, seed + 2, 60.0f), "spotted");
@@ -439,7 +451,7 @@ TEST_F(LightingTest, GpuMatchesTheCppReferenceForEveryMaterial) {
                     const std::vector<glm::vec4> gpu =
                         run("WarpedLighting", params, frame, splitting ? &spotted : &environment, frameNumber);
                     LightingSettings settings =
-                        settingsFor(params, frameNumber, frame.frame.width, frame.frame.height, &distribution);
+                        settingsFor(params, frameNumber, frame.frame.width, frame.frame.height, &sampling);
                     if (splitting) split.apply(settings, testCamera(), 0.8f);
                     checked += matchingPixels(
                         gpu, settings, splitting ? spottedChain : chain, frame,
@@ -453,7 +465,7 @@ TEST_F(LightingTest, GpuMatchesTheCppReferenceForEveryMaterial) {
         const nlohmann::json params = {
             {"lights", testLights()}, {"env_samples", 8}, {"material", material}, {"exponent", 24.0}, {"env_lights", 0}};
         const std::vector<glm::vec4> gpu = run("Shade", params, frame, &environment, seed + 3);
-        LightingSettings settings = settingsFor(params, seed + 3, frame.frame.width, frame.frame.height, &distribution);
+        LightingSettings settings = settingsFor(params, seed + 3, frame.frame.width, frame.frame.height, &sampling);
         settings.warp.enabled = false;
         checked += matchingPixels(gpu, settings, chain, frame, std::string("Shade mis ") + material);
     }
@@ -470,7 +482,7 @@ TEST_F(LightingTest, AccumulatedFramesAreTheMeanOfTheFrameEstimatesAndRestartOnC
     const GpuFrame frame(context(), makeFrame(24, 16, seed, false));
     const EnvironmentMap environment(context(), compiler(), makeRandomEnvironment(64, seed + 1), "random");
     const MipChain chain = MipChain::readBack(context(), environment.image());
-    const EnvironmentDistribution distribution(environment.pixels());
+    const SamplingReference sampling(environment.pixels());
     const SyntheticFrame& f = frame.frame;
     // The CPU mean of shadePixel over the sample blocks of `blocks` (settings' seed fixed).
     const auto meanOfBlocks = [&](LightingSettings settings, std::vector<uint32_t> blocks) {
@@ -494,7 +506,7 @@ TEST_F(LightingTest, AccumulatedFramesAreTheMeanOfTheFrameEstimatesAndRestartOnC
     for (const char* material : {"lambert", "glossy"}) {
         const nlohmann::json params = {{"lights", testLights()}, {"env_samples", 6},   {"material", material}, {"exponent", 24.0},
                                        {"strength", 1.5},        {"sensitivity", 0.3}, {"env_lights", 0}};
-        const LightingSettings settings = settingsFor(params, seed, f.width, f.height, &distribution);
+        const LightingSettings settings = settingsFor(params, seed, f.width, f.height, &sampling);
 
         // A still camera: frame k is the mean of blocks 0 .. k.
         const auto still = runFrames("WarpedLighting", params, frame, &environment, seed, 4);
@@ -521,18 +533,18 @@ TEST_F(LightingTest, AccumulatedFramesAreTheMeanOfTheFrameEstimatesAndRestartOnC
         nlohmann::json dimmer = params;
         dimmer["env_intensity"] = 0.7;
         expectClose(changed[1], meanOfBlocks(settings, {0, 1}), std::string(material) + " before the change");
-        expectClose(changed[2], meanOfBlocks(settingsFor(dimmer, seed + 2, f.width, f.height, &distribution), {0}),
+        expectClose(changed[2], meanOfBlocks(settingsFor(dimmer, seed + 2, f.width, f.height, &sampling), {0}),
                     std::string(material) + " after a parameter change");
-        expectClose(changed[3], meanOfBlocks(settingsFor(dimmer, seed + 2, f.width, f.height, &distribution), {0, 1}),
+        expectClose(changed[3], meanOfBlocks(settingsFor(dimmer, seed + 2, f.width, f.height, &sampling), {0, 1}),
                     std::string(material) + " accumulating again");
-        expectClose(changed[4], meanOfBlocks(settingsFor(dimmer, seed + 4, f.width, f.height, &distribution, moved), {0}),
+        expectClose(changed[4], meanOfBlocks(settingsFor(dimmer, seed + 4, f.width, f.height, &sampling, moved), {0}),
                     std::string(material) + " after a camera change");
 
         // accumulate = false: frame k is block 0 seeded by its own frame number.
         nlohmann::json single = params;
         single["accumulate"] = false;
         const auto independent = runFrames("WarpedLighting", single, frame, &environment, seed, 2);
-        expectClose(independent[1], meanOfBlocks(settingsFor(single, seed + 1, f.width, f.height, &distribution), {0}),
+        expectClose(independent[1], meanOfBlocks(settingsFor(single, seed + 1, f.width, f.height, &sampling), {0}),
                     std::string(material) + " without accumulation");
     }
 }
@@ -666,7 +678,7 @@ TEST_F(LightingTest, EveryFormAgreesWithAnIndependentQuadratureOnTheGpu) {
                     if (filtered)
                         worstBias = std::max(worstBias, std::abs(mean) / (sumExact[c] / n));
                     else
-                        worstSigma = std::max(worstSigma, std::abs(mean) / standardError);
+                        worstSigma = std::max(worstSigma, std::max(std::abs(mean) - tolerance, 0.0) / standardError);
                     EXPECT_LE(std::abs(mean), 5.0 * standardError + tolerance)
                         << form << " " << material << " strength " << strength << " channel " << c << ": mean of d " << mean
                         << ", standard error " << standardError << ", mean radiance " << sumExact[c] / n;
@@ -674,8 +686,8 @@ TEST_F(LightingTest, EveryFormAgreesWithAnIndependentQuadratureOnTheGpu) {
             }
         }
     }
-    std::printf("GPU vs quadrature: (J) and MIS within %.2f standard errors; (F) blur bias up to %.3f%%\n", worstSigma,
-                100.0 * worstBias);
+    std::printf("GPU vs quadrature: (J) and MIS within the tolerance + %.2f standard errors; (F) blur bias up to %.3f%%\n",
+                worstSigma, 100.0 * worstBias);
 }
 
 TEST_F(LightingTest, StrengthZeroAndWarpOffReproduceShadeBitExactly) {
@@ -906,11 +918,81 @@ TEST(EnvironmentLights, ConserveThePowerAndStayWithinThePointLightBound) {
     }
 }
 
+// Analytic truth: for L(l) = a + b.l + c (l_y^2 - 1/3) (degrees 0, 1 and 2 of the spherical
+// harmonics), the clamped cosine's convolution scales each degree by 1, 2/3 and 1/4 (Ramamoorthi
+// and Hanrahan 2001: A_l / pi), so I(d) = a + 2/3 b.d + 1/4 c (d_y^2 - 1/3).
+TEST(LightingReference, IrradianceMapIsTheCosineConvolutionOfTheMap) {
+    const uint32_t seed = test::freshSeed();
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> unit(-1.0, 1.0);
+    glm::dvec3 a, c;
+    glm::dmat3 b;  // column k: channel k's b
+    for (int k = 0; k < 3; ++k) {
+        b[k] = 0.4 * glm::dvec3(unit(rng), unit(rng), unit(rng));
+        c[k] = 0.5 * unit(rng);
+        a[k] = 1.5 + 0.5 * unit(rng);  // > |b| + |c| (2/3): positive everywhere
+    }
+    const auto radiance = [&](const glm::dvec3& l) {
+        glm::dvec3 value;
+        for (int k = 0; k < 3; ++k) value[k] = a[k] + glm::dot(b[k], l) + c[k] * (l.y * l.y - 1.0 / 3.0);
+        return value;
+    };
+    for (const uint32_t width : {512u, 64u}) {  // finer and coarser than the irradiance grid
+        ImageRGBA32F map{width, width / 2, std::vector<float>(size_t(width) * width / 2 * 4, 1.0f), 0};
+        for (uint32_t y = 0; y < map.height; ++y)
+            for (uint32_t x = 0; x < map.width; ++x) {
+                const glm::dvec3 value = radiance(latLongDirection(glm::dvec2((x + 0.5) / map.width, (y + 0.5) / map.height)));
+                for (int k = 0; k < 3; ++k) map.texels[(size_t(y) * map.width + x) * 4 + k] = float(value[k]);
+            }
+        const MipChain irradiance({environmentIrradiance(map)});
+        double worst = 0.0;
+        for (int trial = 0; trial < 300; ++trial) {
+            const glm::dvec3 d = glm::dvec3(randomDirection(rng));
+            const glm::dvec3 got = irradiance.bilinear(0, latLongUv(d));
+            for (int k = 0; k < 3; ++k) {
+                const double expected = a[k] + 2.0 / 3.0 * glm::dot(b[k], d) + 0.25 * c[k] * (d.y * d.y - 1.0 / 3.0);
+                worst = std::max(worst, std::abs(got[k] - expected) / expected);
+            }
+        }
+        // The map's bilinear texels, the grid's quadrature and interpolation, half floats.
+        EXPECT_LT(worst, 3e-3) << width;
+        std::printf("irradiance of a %ux%u degree-2 map: largest relative error %.2e\n", map.width, map.height, worst);
+    }
+}
+
+// Unwarped, the MIS form's control variate is the Lambert integrand itself: every sample's
+// g - h is 0 and the estimate is albedo I(n), whatever the samples; warped it is not.
+TEST(LightingReference, TheControlVariateMakesUnwarpedLambertExact) {
+    const uint32_t seed = test::freshSeed();
+    const ImageRGBA32F map = makeRandomEnvironment(64, seed);
+    const MipChain chain({map});
+    const EnvironmentDistribution distribution(map);
+    const MipChain irradiance({environmentIrradiance(map)});
+    std::mt19937 rng(seed);
+    const glm::dmat3 viewToWorld(glm::transpose(glm::mat3(testCamera().view())));
+    const MaterialParams lambert{ShadingModel::Lambert, 32.0, 3};
+    for (const glm::dvec2 lambda : {glm::dvec2(1.0), glm::dvec2(2.0, 0.7)}) {
+        const Surface s = randomWarpedSurface(rng, lambda);
+        const glm::dvec3 control = s.albedo * irradiance.bilinear(0, latLongUv(viewToWorld * s.n));
+        double spread = 0.0;
+        for (uint32_t k = 0; k < 16; ++k) {
+            const glm::dvec3 value = misEnvironment(s, lambert, chain, distribution, irradiance, viewToWorld, 16,
+                                                    pixelScramble(glm::uvec2(k, 5), seed));
+            spread = std::max(spread, glm::length(value - control) / glm::length(control));
+        }
+        if (lambda == glm::dvec2(1.0))
+            EXPECT_LT(spread, 1e-12) << "unwarped: the estimate is albedo I(n)";
+        else
+            EXPECT_GT(spread, 1e-3) << "warped: the samples carry what the unwarped lobe misses";
+    }
+}
+
 TEST(LightingReference, MisEstimatorMatchesAnIndependentQuadrature) {
     const uint32_t seed = test::freshSeed();
     const ImageRGBA32F map = makeRandomEnvironment(32, seed);
     const MipChain chain({map});
     const EnvironmentDistribution distribution(map);
+    const MipChain irradiance({environmentIrradiance(map)});
     std::mt19937 rng(seed);
     const glm::dmat3 viewToWorld(glm::transpose(glm::mat3(testCamera().view())));
     const std::array<glm::dvec2, 6> lambdas{glm::dvec2(1.0), {2.5, 1.0}, {3.0, 1.5}, {0.5, 2.0}, {6.0, 6.0}, {4.0, 0.25}};
@@ -925,19 +1007,24 @@ TEST(LightingReference, MisEstimatorMatchesAnIndependentQuadrature) {
             glm::dvec3 mean(0.0), meanSquare(0.0);
             for (int k = 0; k < runs; ++k) {
                 const glm::dvec3 value =
-                    misEnvironment(s, m, chain, distribution, viewToWorld, 64, pixelScramble(glm::uvec2(k, 3), seed));
+                    misEnvironment(s, m, chain, distribution, irradiance, viewToWorld, 64, pixelScramble(glm::uvec2(k, 3), seed));
                 mean += value / double(runs), meanSquare += value * value / double(runs);
             }
+            // The control variate's integral comes from the irradiance map: half floats (2^-11
+            // relative) and the grid's quadrature (IrradianceMapIsTheCosineConvolutionOfTheMap).
+            const glm::dvec3 control =
+                controlVariateWeight(s, m) * s.albedo * irradiance.bilinear(0, latLongUv(viewToWorld * s.n));
             for (int c = 0; c < 3; ++c) {
                 const double standardError = std::sqrt(std::max(meanSquare[c] - mean[c] * mean[c], 0.0) / (runs - 1));
-                worstSigma = std::max(worstSigma, std::abs(mean[c] - exact[c]) / standardError);
-                EXPECT_LE(std::abs(mean[c] - exact[c]), 5.0 * standardError + 2e-4 * exact[c])
+                const double tolerance = 2e-4 * exact[c] + 4e-3 * control[c];
+                worstSigma = std::max(worstSigma, std::max(std::abs(mean[c] - exact[c]) - tolerance, 0.0) / standardError);
+                EXPECT_LE(std::abs(mean[c] - exact[c]), 5.0 * standardError + tolerance)
                     << "lambda (" << lambda.x << ", " << lambda.y << ") glossy " << (kind == ShadingModel::Glossy) << " channel "
                     << c << ": MIS " << mean[c] << ", quadrature " << exact[c] << ", standard error " << standardError;
             }
         }
     }
-    std::printf("MIS vs quadrature: largest difference %.2f standard errors\n", worstSigma);
+    std::printf("MIS vs quadrature: within the tolerance + %.2f standard errors\n", worstSigma);
 }
 
 // (F) with BRDF sampling and (J) with environment importance sampling estimate one integral:
@@ -967,13 +1054,17 @@ TEST(LightingReference, ForwardAndJacobianFormsAgreeOnARealEnvironment) {
             Surface s = randomWarpedSurface(rng, lambda);
             s.weight = WarpWeight::Jacobian;
             const MaterialParams m{kind, 6.0, 3};
-            constexpr int runs = 32;
+            // 128 runs: with 32 (and one scramble for both), 5 seeds in 300 had a difference past 5
+            // standard errors (up to 8.5): rare large samples the sample variance had not seen.
+            constexpr int runs = 128;
             constexpr int count = 2048;
             glm::dvec3 meanF(0.0), squareF(0.0), meanJ(0.0), squareJ(0.0);
             for (int k = 0; k < runs; ++k) {
-                const glm::uvec2 scramble = pixelScramble(glm::uvec2(k, 1), seed);
-                const glm::dvec3 f = forwardEnvironment(s, m, chain, viewToWorld, count, scramble, /*filtered=*/false);
-                const glm::dvec3 j = jacobianEnvironment(s, m, chain, distribution, viewToWorld, count, scramble);
+                // Independent scrambles: the standard error of the difference adds two variances.
+                const glm::dvec3 f = forwardEnvironment(s, m, chain, viewToWorld, count, pixelScramble(glm::uvec2(k, 1), seed),
+                                                        /*filtered=*/false);
+                const glm::dvec3 j =
+                    jacobianEnvironment(s, m, chain, distribution, viewToWorld, count, pixelScramble(glm::uvec2(k, 2), seed));
                 meanF += f / double(runs), squareF += f * f / double(runs);
                 meanJ += j / double(runs), squareJ += j * j / double(runs);
             }

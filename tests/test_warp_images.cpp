@@ -74,25 +74,45 @@ TEST_F(WarpImages, DefaultWarpEnhancesEveryScannedModelWithoutChangingItsBrightn
             inputs.camera.eye = inputs.camera.target + glm::vec3(0.0f, -distance, 0.0f);
             inputs.camera.up = {0.0f, 0.0f, 1.0f};
         }
-        // Delta lights alone (the default key and fill), then the environment alone; the
-        // environment case accumulates 4 frames so that sampling noise does not pass for contrast.
+        // Delta lights alone (the default key and fill), then the environment alone. The
+        // environment case renders two independent estimates (seeds 0 and 1000, 2 accumulated
+        // frames each) and takes each window's covariance of the two instead of its variance, so
+        // that sampling noise, which the warped and unwarped images do not share in equal
+        // measure (the control variate makes unwarped Lambert exact), does not pass for contrast.
         for (const bool delta : {true, false}) {
-            const nlohmann::json lighting =
-                delta ? nlohmann::json{{"env_samples", 0}} : nlohmann::json{{"lights", nlohmann::json::array()}};
             const char* light = delta ? "delta lights" : c.map;
-            NodeGraph nodes = NodeGraph::fromJson(graphJson(lighting), "warp images graph");
-            RenderGraph graph(context());
-            graph.setOutputExtent({width, height});
-            nodes.build(graph, context(), compiler(), inputs);
-            graph.compile();
-            for (int frame = 0; frame < (delta ? 1 : 4); ++frame) graph.executeAndWait();
-            auto read = [&](const char* slot) { return readImageRGBA32F(context(), graph.image(slot), graph.finalLayout(slot)); };
-            const ImageRGBA32F warped = read("lighting.color"), unwarped = read("unwarped.color");
-            for (size_t i = 0; i < warped.texels.size(); ++i) {
-                ASSERT_TRUE(std::isfinite(warped.texels[i])) << light << ": texel " << i / 4;
-                ASSERT_TRUE(std::isfinite(unwarped.texels[i])) << light << ": texel " << i / 4;
+            std::vector<ImageRGBA32F> warped, unwarped;
+            for (const int seed : delta ? std::vector<int>{0} : std::vector<int>{0, 1000}) {
+                const nlohmann::json lighting = delta ? nlohmann::json{{"env_samples", 0}}
+                                                      : nlohmann::json{{"lights", nlohmann::json::array()}, {"seed", seed}};
+                NodeGraph nodes = NodeGraph::fromJson(graphJson(lighting), "warp images graph");
+                RenderGraph graph(context());
+                graph.setOutputExtent({width, height});
+                nodes.build(graph, context(), compiler(), inputs);
+                graph.compile();
+                for (int frame = 0; frame < (delta ? 1 : 2); ++frame) graph.executeAndWait();
+                auto read = [&](const char* slot) {
+                    return readImageRGBA32F(context(), graph.image(slot), graph.finalLayout(slot));
+                };
+                warped.push_back(read("lighting.color"));
+                unwarped.push_back(read("unwarped.color"));
+                for (const ImageRGBA32F* image : {&warped.back(), &unwarped.back()})
+                    for (size_t i = 0; i < image->texels.size(); ++i)
+                        ASSERT_TRUE(std::isfinite(image->texels[i])) << light << ": texel " << i / 4;
             }
-            const ImageComparison measures = compareImages(warped, unwarped, radii);
+            ImageComparison measures = compareImages(warped[0], unwarped[0], radii);
+            if (!delta) {
+                const auto logOf = [&](const ImageRGBA32F& image) {
+                    return logLuminance(image, warped[0], measures.luminanceFloor);
+                };
+                const MaskedImage warpedA = logOf(warped[0]), warpedB = logOf(warped[1]);
+                const MaskedImage unwarpedA = logOf(unwarped[0]), unwarpedB = logOf(unwarped[1]);
+                for (ContrastComparison& contrast : measures.contrast) {
+                    contrast.warped = windowedCovariance(warpedA, warpedB, contrast.radius).mean;
+                    contrast.unwarped = windowedCovariance(unwarpedA, unwarpedB, contrast.radius).mean;
+                    contrast.ratio = contrast.warped / contrast.unwarped;
+                }
+            }
             std::printf("%-14s %-24s luminance %.3f contrast r=2 %.3f r=5 %.3f\n", c.model, light, measures.luminanceRatio,
                         measures.contrast[0].ratio, measures.contrast[1].ratio);
             ASSERT_GT(measures.contrast[1].windows, 5000u) << light << ": the model covers the image";

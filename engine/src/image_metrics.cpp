@@ -40,23 +40,28 @@ double luminanceAt(const ImageRGBA32F& image, size_t pixel) {
 
 }  // namespace
 
-LocalContrast windowedStdDev(const MaskedImage& image, uint32_t radius) {
-    const size_t pixels = size_t(image.width) * image.height;
-    // Sums of (v - shift): with shift the surface mean, the squares stay small
-    // and E[v^2] - E[v]^2 loses little to cancellation.
-    double shift = 0.0;
+LocalContrast windowedCovariance(const MaskedImage& a, const MaskedImage& b, uint32_t radius) {
+    if (a.width != b.width || a.height != b.height)
+        throw Error("windowed covariance: images of " + std::to_string(a.width) + "x" + std::to_string(a.height) + " and " +
+                    std::to_string(b.width) + "x" + std::to_string(b.height));
+    const size_t pixels = size_t(a.width) * a.height;
+    const auto covered = [&](size_t i) { return a.covered[i] && b.covered[i]; };
+    // Sums of (v - shift): with shift the surface mean, the products stay small
+    // and E[ab] - E[a]E[b] loses little to cancellation.
+    double shiftA = 0.0, shiftB = 0.0;
     size_t coveredCount = 0;
     for (size_t i = 0; i < pixels; ++i)
-        if (image.covered[i]) shift += image.values[i], ++coveredCount;
+        if (covered(i)) shiftA += a.values[i], shiftB += b.values[i], ++coveredCount;
     if (coveredCount == 0) return {};
-    shift /= double(coveredCount);
-    auto centered = [&](size_t i) { return image.covered[i] ? image.values[i] - shift : 0.0; };
-    const std::vector<double> count = summedArea(image.width, image.height, [&](size_t i) { return double(image.covered[i]); });
-    const std::vector<double> sum = summedArea(image.width, image.height, centered);
-    const std::vector<double> squares =
-        summedArea(image.width, image.height, [&](size_t i) { return centered(i) * centered(i); });
+    shiftA /= double(coveredCount), shiftB /= double(coveredCount);
+    auto centeredA = [&](size_t i) { return covered(i) ? a.values[i] - shiftA : 0.0; };
+    auto centeredB = [&](size_t i) { return covered(i) ? b.values[i] - shiftB : 0.0; };
+    const std::vector<double> count = summedArea(a.width, a.height, [&](size_t i) { return double(covered(i)); });
+    const std::vector<double> sumA = summedArea(a.width, a.height, centeredA);
+    const std::vector<double> sumB = summedArea(a.width, a.height, centeredB);
+    const std::vector<double> products = summedArea(a.width, a.height, [&](size_t i) { return centeredA(i) * centeredB(i); });
 
-    const size_t stride = size_t(image.width) + 1, side = 2 * size_t(radius) + 1;
+    const size_t stride = size_t(a.width) + 1, side = 2 * size_t(radius) + 1;
     const double area = double(side * side);
     auto box = [&](const std::vector<double>& table, size_t x0,
                    size_t y0) {  // window with top-left (x0, y0)
@@ -65,18 +70,20 @@ LocalContrast windowedStdDev(const MaskedImage& image, uint32_t radius) {
     };
     LocalContrast result;
     double total = 0.0;
-    for (size_t y = radius; y + radius < image.height; ++y) {
-        for (size_t x = radius; x + radius < image.width; ++x) {
-            if (!image.covered[y * image.width + x] || box(count, x - radius, y - radius) != area) continue;
-            const double mean = box(sum, x - radius, y - radius) / area;
-            const double variance = box(squares, x - radius, y - radius) / area - mean * mean;
-            total += std::sqrt(std::max(variance, 0.0));
+    for (size_t y = radius; y + radius < a.height; ++y) {
+        for (size_t x = radius; x + radius < a.width; ++x) {
+            if (!covered(y * a.width + x) || box(count, x - radius, y - radius) != area) continue;
+            const double covariance = box(products, x - radius, y - radius) / area -
+                                      box(sumA, x - radius, y - radius) / area * (box(sumB, x - radius, y - radius) / area);
+            total += std::sqrt(std::max(covariance, 0.0));
             ++result.windows;
         }
     }
     if (result.windows > 0) result.mean = total / double(result.windows);
     return result;
 }
+
+LocalContrast windowedStdDev(const MaskedImage& image, uint32_t radius) { return windowedCovariance(image, image, radius); }
 
 MaskedImage logLuminance(const ImageRGBA32F& image, const ImageRGBA32F& coverageFrom, double floor) {
     requireSameSize(image, coverageFrom);

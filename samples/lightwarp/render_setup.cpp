@@ -36,6 +36,17 @@ void followAnalysisScale(NodeGraph& nodes, const std::vector<std::string>& assig
     }
 }
 
+void followWarpedShading(NodeGraph& nodes, const std::vector<std::string>& assignments) {
+    Node& unwarped = nodes.node("unwarped");
+    const Node& warped = nodes.node("lighting");
+    for (const ParamInfo& param : unwarped.typeInfo().params) {
+        const std::string own = "unwarped." + param.name + "=";
+        const bool setExplicitly =
+            std::any_of(assignments.begin(), assignments.end(), [&](const std::string& a) { return a.rfind(own, 0) == 0; });
+        if (!setExplicitly) unwarped.setParam(param.name, warped.params().at(param.name));
+    }
+}
+
 RenderSetup RenderSetup::fromOptions(const OptionReader& options, bool validation, const ContextOptions& base) {
     RenderSetup setup;
     setup.width = options.positiveInt("--width", 800);
@@ -50,6 +61,7 @@ RenderSetup RenderSetup::fromOptions(const OptionReader& options, bool validatio
     setup.nodes = options.value("--graph") ? NodeGraph::load(*options.value("--graph")) : defaultGraph();
     for (const std::string& assignment : options.values("--set")) setup.nodes.setParam(assignment, "");
     followAnalysisScale(setup.nodes, options.values("--set"));
+    if (!options.value("--graph")) followWarpedShading(setup.nodes, options.values("--set"));
     const std::string modelName = options.value("--model", "default");
     const Scene scene = loadModel(modelName, printDiagnostic);
 

@@ -25,6 +25,11 @@ extern const char* const sceneOptionsHelp;
 // ShapeAnalysis node takes that node's scale unless `--set <lighting>.scale=` says otherwise.
 void followAnalysisScale(NodeGraph& nodes, const std::vector<std::string>& assignments);
 
+// A comparison is fair only under the same light: in the default graph the unwarped baseline
+// (Shade "unwarped") takes every shading parameter of the warped node ("lighting": lights,
+// env_*, material, ...) unless `--set unwarped.<param>=` says otherwise.
+void followWarpedShading(NodeGraph& nodes, const std::vector<std::string>& assignments);
+
 struct RenderSetup {
     std::unique_ptr<Context> context;
     std::unique_ptr<ShaderCompiler> compiler;

@@ -35,6 +35,12 @@ struct LocalContrast {
 // deviations, so a constant window reads about 1e-8 rather than 0.
 LocalContrast windowedStdDev(const MaskedImage& image, uint32_t radius);
 
+// The same over pixels covered in both, with the window's covariance of `a` and `b` in place of
+// the variance: sqrt(max(cov, 0)). For two renders of one view with independent sampling noise
+// (different seeds) the noise drops out of the covariance's expectation, so noise does not pass
+// for contrast; windowedStdDev(image) is windowedCovariance(image, image).
+LocalContrast windowedCovariance(const MaskedImage& a, const MaskedImage& b, uint32_t radius);
+
 // log(max(L, floor)) of every pixel's Rec. 709 luminance, covered where alpha >
 // 0.5 in `coverageFrom` (background pixels hold 0). Throws lw::Error unless
 // floor > 0 and both images have the same size.

@@ -164,15 +164,24 @@ MisSampleCounts misSampleCounts(int count);
 // The scramble of the MIS form's environment samples, independent of the BRDF samples' one.
 glm::uvec2 environmentScramble(glm::uvec2 scramble);
 
+// The weight beta of the MIS form's control variate, the unwarped cosine lobe (Lambert and toon,
+// whose banded cosine is close to it; 0 otherwise): 1 unwarped, where it is Lambert's integrand,
+// shrinking as exp(-(|ln lu| + |ln lv|) / 4) with the warp that moves the integrand away from it
+// (chosen by measurement, docs/lighting.md).
+double controlVariateWeight(const Surface& s, const MaterialParams& m);
+
 // The MIS form (the default): the (F) and (J) estimators combined by the balance heuristic
 // in the lookup space l' = W(l), where a BRDF sample l has density p_brdf(l) J(W(l)) and an
 // environment sample l' has p_env(l') (docs/lighting.md). Each sample contributes
-// rho <n.l> L_i(l') / (n_brdf p_brdf(l) + n_env p_env(l') / J(l')), l = W^-1(l'); L_i the
-// level 0 at lod 0 (unbiased). BRDF point i = samplePoint(first_b + i, scramble), environment
-// point i = samplePoint(first_e + i, environmentScramble(scramble)).
+// (rho <n.l> N(l) L_i(l') - h(l') / J(l')) / (n_brdf p_brdf(l) + n_env p_env(l') / J(l')),
+// l = W^-1(l'), L_i the level 0 at lod 0, with the control variate h(l') = beta albedo / pi
+// <n.l'>+ L_i(l'), whose integral beta albedo I(n) is read from `irradiance`
+// (environmentIrradiance of what is integrated) and added: unbiased. BRDF point i =
+// samplePoint(first_b + i, scramble), environment point i = samplePoint(first_e + i,
+// environmentScramble(scramble)).
 glm::dvec3 misEnvironment(const Surface& s, const MaterialParams& m, const MipChain& environment,
-                          const EnvironmentDistribution& distribution, const glm::dmat3& viewToWorld, int count,
-                          glm::uvec2 scramble, uint32_t accumulationIndex = 0);
+                          const EnvironmentDistribution& distribution, const MipChain& irradiance, const glm::dmat3& viewToWorld,
+                          int count, glm::uvec2 scramble, uint32_t accumulationIndex = 0);
 
 // The `form` parameter: how the environment term is estimated (the mirror ignores it).
 enum class EnvironmentForm : int32_t { Forward = 0, Jacobian = 1, Mis = 2 };
@@ -195,6 +204,9 @@ struct LightingSettings {
     // residual, with the split's lights in `lights`, its distribution in `distribution`); null:
     // the environment itself. The background and the mirror always see the environment.
     const MipChain* residual = nullptr;
+    // environmentIrradiance() of what the sampled forms integrate (the residual when split), as
+    // the GPU reads it (half floats); required by the MIS form.
+    const MipChain* irradiance = nullptr;
     // Frames accumulated before this one (its sample block, above); the GPU's accumulated
     // image after K frames is the mean of the estimates for indices 0 .. K-1.
     uint32_t accumulationIndex = 0;

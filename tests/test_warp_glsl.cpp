@@ -179,9 +179,10 @@ TEST_F(GpuTest, WarpAndShadingGlslMatchTheCppTwins) {
         const double brdf = phongBrdf(glm::dvec3(lp.w), exponent, e, l).x;
         EXPECT_NEAR(v[12].x, brdf, 1e-4 * brdf + 1e-6) << "phongBrdf of case " << i;
         EXPECT_NEAR(v[12].w, lambertBrdf(glm::dvec3(lp.w)).x, 1e-7) << "lambertBrdf of case " << i;
-        // Mesa's atan errs by ~2e-5 relative and sin d - d cos d cancels ~40x at d = 1/4.
-        expectRelative(v[13].x, lambertPhase(l), 1e-4, "lambertPhase", i);
-        expectRelative(v[13].y, brightnessWeight(l, unwarp(l, lambda)), 1e-4, "brightnessWeight", i);
+        // r + d l_z takes d's error at face value (~15x at d = 1/4): measured below 1e-5 with
+        // lw_angle, above 1e-4 with Mesa's atan (~2e-5 relative), which this must keep out.
+        expectRelative(v[13].x, lambertPhase(l), 2e-5, "lambertPhase", i);
+        expectRelative(v[13].y, brightnessWeight(l, unwarp(l, lambda)), 2e-5, "brightnessWeight", i);
     }
 }
 

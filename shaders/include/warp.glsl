@@ -70,8 +70,29 @@ float lw_warpJacobian(vec3 lPrime, vec2 lambda) {
     return 4.0 / (lambda.x * lambda.y * denominator * denominator);
 }
 
-// Lambert's phase law Phi(l) (lw::lambertPhase): (sin d - d cos d) / pi with d the angle from -z;
-// near -z (r = |l.xy| < 1/4) its series in r, which needs no atan.
+// atan(y, x) for y >= 0 (not both 0), to ~2.5e-7 relative: an odd minimax polynomial of degree 15
+// in min / max of (y, |x|) on [0, 1], then reflected. GLSL's atan is not accurate enough for
+// lw_lambertPhase (Mesa's errs by ~2e-5 relative, which r + d l_z turns into up to 3e-4).
+float lw_angle(float y, float x) {
+    const float ax = abs(x);
+    const float t = min(y, ax) / max(y, ax);
+    const float u = t * t;
+    float p = -0.004693274851888418;
+    p = p * u + 0.024252399802207947;
+    p = p * u - 0.05948638916015625;
+    p = p * u + 0.09914292395114899;
+    p = p * u - 0.14019480347633362;
+    p = p * u + 0.19969724118709564;
+    p = p * u - 0.33331990242004395;
+    p = p * u + 0.9999998807907104;
+    p *= t;
+    p = y > ax ? LW_PI / 2.0 - p : p;
+    return x < 0.0 ? LW_PI - p : p;
+}
+
+// Lambert's phase law Phi(l) (lw::lambertPhase): (sin d - d cos d) / pi with d the angle from -z,
+// i.e. (r + d l_z) / pi with r = |l.xy| = sin d and l_z = -cos d; near -z (r < 1/4) its series in
+// r, which needs no angle.
 float lw_lambertPhase(vec3 l) {
     const float r = length(l.xy);
     if (l.z < 0.0 && r < 0.25) {
@@ -81,8 +102,7 @@ float lw_lambertPhase(vec3 l) {
                 r2 * (2.0 / 15.0 + r2 * (8.0 / 105.0 + r2 * (16.0 / 315.0 + r2 * (128.0 / 3465.0 + r2 * (256.0 / 9009.0)))))) /
                LW_PI;
     }
-    const float d = atan(r, -l.z);
-    return (sin(d) - d * cos(d)) / LW_PI;
+    return (r + lw_angle(r, -l.z) * l.z) / LW_PI;
 }
 
 const int LW_WARP_WEIGHT_BRIGHTNESS = 0;

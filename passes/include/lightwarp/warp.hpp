@@ -101,11 +101,13 @@ T warpJacobian(const glm::vec<3, T>& lPrime, const glm::vec<2, T>& lambda) {
 // Lambert's phase law: the light a Lambertian sphere reflects toward a distant viewer on z, lit
 // by a directional light from the unit direction l (frame with z toward the eye), relative to a
 // light at the eye: Phi = (sin a + (pi - a) cos a) / pi, a = the angle between l and z. Written
-// with d = pi - a, the angle from -z, as (sin d - d cos d) / pi, which cancels as d -> 0; there
+// with d = pi - a, the angle from -z, as (sin d - d cos d) / pi = (r + d l_z) / pi (r = |l_xy| =
+// sin d, l_z = -cos d), which cancels as d -> 0; there
 // (r = |l_xy| = sin d < 1/4, l_z < 0) it is the series in r, sum of positive terms
 // r^3 / 3 + 2 r^5 / 15 + 8 r^7 / 105 + ... (truncation < 1e-8 relative), which needs no angle:
-// GPU atan errs by ~2e-5 relative near 0. Phi(z) = 1, Phi(-z) = 0, decreasing in a
-// (docs/warp.md, "Brightness weight").
+// GPU atan errs by ~2e-5 relative near 0. Since r + d l_z takes d's error at face value, the
+// GLSL twin computes d with its own polynomial (lw_angle, ~2.5e-7). Phi(z) = 1, Phi(-z) = 0,
+// decreasing in a (docs/warp.md, "Brightness weight").
 template <std::floating_point T>
 T lambertPhase(const glm::vec<3, T>& l) {
     const T r = std::sqrt(l.x * l.x + l.y * l.y);
@@ -117,8 +119,8 @@ T lambertPhase(const glm::vec<3, T>& l) {
                       r2 * (T(8) / T(105) + r2 * (T(16) / T(315) + r2 * (T(128) / T(3465) + r2 * (T(256) / T(9009))))))) /
                std::numbers::pi_v<T>;
     }
-    const T d = std::atan2(r, -l.z);
-    return (std::sin(d) - d * std::cos(d)) / std::numbers::pi_v<T>;
+    // sin d = r and cos d = -l_z for a unit l: one angle, no sine or cosine.
+    return (r + std::atan2(r, -l.z) * l.z) / std::numbers::pi_v<T>;
 }
 
 // How a warped light is weighted (docs/warp.md, "Brightness weight").

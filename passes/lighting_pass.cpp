@@ -131,6 +131,13 @@ GpuLight toViewSpace(const WorldLight& light, const glm::mat4& view) {
     return gpu;
 }
 
+GpuLight toViewSpace(const EnvironmentLight& light, float intensity, const glm::mat4& view) {
+    GpuLight gpu =
+        toViewSpace({LightType::Directional, glm::vec3(light.direction), glm::vec3(light.irradiance), intensity}, view);
+    gpu.spread = static_cast<float>(light.spread);  // its cluster widens a glossy lobe
+    return gpu;
+}
+
 std::vector<ParamInfo> shadingParams() {
     return {
         {"lights",
@@ -411,15 +418,13 @@ void LightingPass::setup(NodeSetup& setup, const Node& node, bool warping) {
             std::memcpy(bytes, &header, sizeof header);
             // The user's lights, then the environment's (times env_intensity), in view space.
             std::byte* record = bytes + kLightsOffset;
-            const auto write = [&](const WorldLight& world) {
-                const GpuLight light = toViewSpace(world, view);
+            const auto write = [&](const GpuLight& light) {
                 std::memcpy(record, &light, sizeof light);
                 record += sizeof light;
             };
-            for (const WorldLight& light : lights) write(light);
+            for (const WorldLight& light : lights) write(toViewSpace(light, view));
             const float environmentIntensity = node.param<float>("env_intensity");
-            for (const EnvironmentLight& light : extracted)
-                write({LightType::Directional, glm::vec3(light.direction), glm::vec3(light.irradiance), environmentIntensity});
+            for (const EnvironmentLight& light : extracted) write(toViewSpace(light, environmentIntensity, view));
 
             constants.lightCount = static_cast<int32_t>(lights.size() + extracted.size());
             constants.environmentSamples = node.param<int32_t>("env_samples");

@@ -79,6 +79,9 @@ constexpr int kMaxEnvironmentLights = 4096;  // the `env_lights` parameter (refe
 std::vector<WorldLight> parseLights(const nlohmann::json& lights, const std::string& node);
 // The light in the view space of `view` (the camera's world-to-view matrix).
 GpuLight toViewSpace(const WorldLight& light, const glm::mat4& view);
+// An environment light as the pass appends it: directional, times `intensity` (env_intensity),
+// with its cluster's spread.
+GpuLight toViewSpace(const EnvironmentLight& light, float intensity, const glm::mat4& view);
 // Parameters both nodes share: lights, env_samples, env_lights, env_intensity, material, exponent, bands, form, seed,
 // accumulate.
 std::vector<ParamInfo> shadingParams();

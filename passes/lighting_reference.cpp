@@ -115,12 +115,21 @@ glm::dvec3 reflectance(const Surface& s, const MaterialParams& m, const glm::dve
     return lambertBrdf(s.albedo) * response;
 }
 
-glm::dvec3 warpedReflectance(const Surface& s, const MaterialParams& m, const glm::dvec3& l) {
-    if (!s.warped) return reflectance(s, m, l);
+double widenedExponent(double exponent, double spread) { return exponent / (1.0 + 0.5 * exponent * spread); }
+
+glm::dvec3 warpedReflectance(const Surface& s, const MaterialParams& m, const glm::dvec3& l, double spread) {
+    MaterialParams widened = m;
+    if (!s.warped) {
+        if (m.kind == ShadingModel::Glossy && spread > 0.0) widened.exponent = widenedExponent(m.exponent, spread);
+        return reflectance(s, widened, l);
+    }
     const glm::dvec3 local = s.frame.toLocal(l);
     const glm::dvec3 seenFrom = unwarp(local, s.lambda);
-    const double weight = s.weight == WarpWeight::Jacobian ? warpJacobian(local, s.lambda) : brightnessWeight(local, seenFrom);
-    return reflectance(s, m, s.frame.toWorld(seenFrom)) * weight;
+    const bool widen = m.kind == ShadingModel::Glossy && spread > 0.0;
+    const double jacobian = widen || s.weight == WarpWeight::Jacobian ? warpJacobian(local, s.lambda) : 1.0;
+    const double weight = s.weight == WarpWeight::Jacobian ? jacobian : brightnessWeight(local, seenFrom);
+    if (widen) widened.exponent = widenedExponent(m.exponent, spread * jacobian);
+    return reflectance(s, widened, s.frame.toWorld(seenFrom)) * weight;
 }
 
 double forwardWeight(const Surface& s, const glm::dvec3& l, const glm::dvec3& lookup, double jacobian) {
@@ -177,7 +186,7 @@ glm::dvec3 deltaLighting(const Surface& s, const MaterialParams& m, const std::v
     for (const GpuLight& light : lights) {
         glm::dvec3 l;
         const glm::dvec3 irradiance = lightIrradiance(light, s.p, l);
-        radiance += warpedReflectance(s, m, l) * irradiance;
+        radiance += warpedReflectance(s, m, l, light.spread) * irradiance;
     }
     return radiance;
 }

@@ -125,7 +125,7 @@ vec3 lw_jacobianEnvironment(LwSurface s, LwMaterial m, sampler2D environment, ma
         const vec2 uv = lw_sampleEnvironment(lw_samplePoint(first + uint(i), scramble), pdf);
         if (!(pdf > 0.0) || isinf(pdf)) continue;  // a pole: no solid angle
         const vec3 l = worldToView * lw_latLongDirection(uv);
-        sum += lw_warpedReflectance(s, m, l) * textureLod(environment, uv, 0.0).rgb / pdf;
+        sum += lw_warpedReflectance(s, m, l, 0.0) * textureLod(environment, uv, 0.0).rgb / pdf;
     }
     return sum / float(count);
 }
@@ -209,9 +209,10 @@ void main() {
 
     vec3 radiance = vec3(0.0);
     [[dont_unroll]] for (int i = 0; i < params.lightCount; ++i) {
+        const LwLight light = frameData.lights[i];
         vec3 l;
-        const vec3 irradiance = lw_lightIrradiance(frameData.lights[i], s.p, l);
-        radiance += lw_warpedReflectance(s, m, l) * irradiance;
+        const vec3 irradiance = lw_lightIrradiance(light, s.p, l);
+        radiance += lw_warpedReflectance(s, m, l, light.spread) * irradiance;
     }
     if (params.environmentSamples > 0) {
         const uvec2 scramble = lw_pixelScramble(uvec2(pixel), params.seed);

@@ -240,9 +240,7 @@ struct SplitReference {
     // The twin's settings for the split: the residual integrated, the lights (times the
     // intensity, as the pass converts them) after the delta lights.
     void apply(LightingSettings& settings, const Camera& camera, float intensity) const {
-        for (const EnvironmentLight& light : lights)
-            settings.lights.push_back(toViewSpace(
-                {LightType::Directional, glm::vec3(light.direction), glm::vec3(light.irradiance), intensity}, camera.view()));
+        for (const EnvironmentLight& light : lights) settings.lights.push_back(toViewSpace(light, intensity, camera.view()));
         settings.residual = &chain;
         sampling.apply(settings);
     }
@@ -914,6 +912,29 @@ TEST(EnvironmentLights, ConserveThePowerAndStayWithinThePointLightBound) {
         }
         if (count == 100000) {  // one light per texel: exact
             EXPECT_LT(boundSum, 1e-12 * luminance3(lightPower));
+        }
+        // The lights as the glossy lobe weighs them (widenedExponent: each cluster's spread
+        // widens the normalized lobe) err less than as points, on lobes aimed at the excess.
+        if (count == 8 || count == 64) {
+            double pointError = 0.0, widenedError = 0.0;
+            std::uniform_int_distribution<size_t> pick(0, excess.size() - 1);
+            for (int trial = 0; trial < 32; ++trial) {
+                const glm::dvec3 axis = glm::normalize(excess[pick(rng)].direction + 0.1 * glm::dvec3(randomDirection(rng)));
+                const auto normalized = [&](double n, const glm::dvec3& l) {
+                    return (n + 2.0) * std::pow(std::max(glm::dot(axis, l), 0.0), n);
+                };
+                double quadrature = 0.0, point = 0.0, widened = 0.0;
+                for (const Texel& t : excess) quadrature += normalized(exponent, t.direction) * luminance3(t.power);
+                for (const EnvironmentLight& light : lights) {
+                    point += normalized(exponent, light.direction) * luminance3(light.irradiance);
+                    widened +=
+                        normalized(widenedExponent(exponent, light.spread), light.direction) * luminance3(light.irradiance);
+                }
+                pointError += std::abs(point - quadrature), widenedError += std::abs(widened - quadrature);
+            }
+            std::printf("%d lights, glossy 32 aimed at the excess: summed error as points %.4g, widened %.4g\n", count,
+                        pointError, widenedError);
+            EXPECT_LT(widenedError, 0.6 * pointError) << count << " lights";
         }
     }
 }

@@ -19,12 +19,13 @@ const int LW_LIGHT_POINT = 1;
 
 // std430 twin of lw::GpuLight: `vector` is the unit direction toward a directional light or
 // the view-space position of a point light; `radiance` is the irradiance it delivers at
-// normal incidence (directional) or its intensity, divided by the squared distance (point).
+// normal incidence (directional) or its intensity, divided by the squared distance (point);
+// `spread` the mean squared angular distance of the source's directions (lw::GpuLight).
 struct LwLight {
     vec3 vector;
     int type;
     vec3 radiance;
-    float padding;
+    float spread;
 };
 
 struct LwMaterial {
@@ -79,15 +80,28 @@ vec3 lw_reflectance(LwSurface s, LwMaterial m, vec3 l) {
     return lw_lambertBrdf(s.albedo) * response;
 }
 
+// lw::widenedExponent: the Phong exponent that weighs a source of mean squared angular spread
+// `spread` as the exponent-n lobe weighs the whole source, n / (1 + n spread / 2).
+float lw_widenedExponent(float exponent, float spread) {
+    return exponent / (1.0 + 0.5 * exponent * spread);
+}
+
 // The (J) form for light arriving from l: rho(e, W^-1(l)) <n . W^-1(l)> times the warp's weight,
-// J(l) (exact) or the brightness weight Phi(l) / Phi(W^-1(l)) (docs/warp.md).
-vec3 lw_warpedReflectance(LwSurface s, LwMaterial m, vec3 l) {
-    if (!s.warped) return lw_reflectance(s, m, l);
+// J(l) (exact) or the brightness weight Phi(l) / Phi(W^-1(l)) (docs/warp.md); a glossy lobe weighs
+// a source of `spread` around l with lw_widenedExponent(n, spread J(l)).
+vec3 lw_warpedReflectance(LwSurface s, LwMaterial m, vec3 l, float spread) {
+    LwMaterial widened = m;
+    if (!s.warped) {
+        if (m.kind == LW_MATERIAL_GLOSSY && spread > 0.0) widened.exponent = lw_widenedExponent(m.exponent, spread);
+        return lw_reflectance(s, widened, l);
+    }
     const vec3 local = transpose(s.frame) * l;
     const vec3 seenFrom = lw_unwarp(local, s.lambda);
-    const float weight = s.weight == LW_WARP_WEIGHT_JACOBIAN ? lw_warpJacobian(local, s.lambda)
-                                                             : lw_brightnessWeight(local, seenFrom);
-    return lw_reflectance(s, m, s.frame * seenFrom) * weight;
+    const bool widen = m.kind == LW_MATERIAL_GLOSSY && spread > 0.0;
+    const float jacobian = widen || s.weight == LW_WARP_WEIGHT_JACOBIAN ? lw_warpJacobian(local, s.lambda) : 1.0;
+    const float weight = s.weight == LW_WARP_WEIGHT_JACOBIAN ? jacobian : lw_brightnessWeight(local, seenFrom);
+    if (widen) widened.exponent = lw_widenedExponent(m.exponent, spread * jacobian);
+    return lw_reflectance(s, widened, s.frame * seenFrom) * weight;
 }
 
 // Radiance scale of a delta light at p and the unit direction toward it (0 for a point

@@ -26,15 +26,18 @@ enum class LightType : int32_t { Directional = 0, Point = 1 };
 
 // std430 twin of LwLight (lighting.glsl), view space: `vector` is the unit direction toward a
 // directional light or a point light's position; `radiance` is the irradiance at normal
-// incidence (directional) or the intensity, divided by the squared distance (point).
+// incidence (directional) or the intensity, divided by the squared distance (point); `spread`
+// the mean squared angular distance of the source's directions from `vector` (an environment
+// light's cluster, EnvironmentLight::spread; 0 for a point or directional light), which widens
+// the glossy lobe that weighs it (widenedExponent).
 struct GpuLight {
     glm::vec3 vector{0.0f, 0.0f, 1.0f};
     LightType type = LightType::Directional;
     glm::vec3 radiance{0.0f};
-    float padding = 0.0f;
+    float spread = 0.0f;
 };
 inline const HostLayout& gpuLightLayout() {
-    static const HostLayout layout = LW_HOST_LAYOUT(GpuLight, vector, type, radiance, padding);
+    static const HostLayout layout = LW_HOST_LAYOUT(GpuLight, vector, type, radiance, spread);
     return layout;
 }
 
@@ -86,9 +89,15 @@ Surface makeSurface(const ViewUniforms& view, glm::ivec2 pixel, float depth, glm
 
 // rho(e, l) times the cosine response (toon: the quantized response; mirror: 0).
 glm::dvec3 reflectance(const Surface& s, const MaterialParams& m, const glm::dvec3& l);
+// The Phong exponent that weighs a source of directions spread around l (mean squared angular
+// distance `spread`) as the exponent-n lobe weighs the whole source, to second order: the lobe
+// ~ exp(-n theta^2 / 2) convolved with the source's per-axis variance spread / 2,
+// n' = n / (1 + n spread / 2) (docs/lighting.md, "Environment lights").
+double widenedExponent(double exponent, double spread);
 // (J) form for light from l: rho(e, W^-1(l)) <n . W^-1(l)> times the warp's weight, J(l) or
-// brightnessWeight(l, W^-1(l)).
-glm::dvec3 warpedReflectance(const Surface& s, const MaterialParams& m, const glm::dvec3& l);
+// brightnessWeight(l, W^-1(l)); a glossy lobe weighs a source of `spread` around l with
+// widenedExponent(n, spread J(l)) (the unwarp scales squared distances by J).
+glm::dvec3 warpedReflectance(const Surface& s, const MaterialParams& m, const glm::dvec3& l, double spread = 0.0);
 // The factor the warp's weight puts on the (F) integrand at l with lookup W(l), J = dl/dl' there:
 // 1 for WarpWeight::Jacobian, brightnessWeight(W(l), l) / J for WarpWeight::Brightness.
 double forwardWeight(const Surface& s, const glm::dvec3& l, const glm::dvec3& lookup, double jacobian);

@@ -273,7 +273,10 @@ glm::dvec3 jacobianEnvironment(const Surface& s, const MaterialParams& m, const 
     return sum / double(count);
 }
 
-MisSampleCounts misSampleCounts(int count) { return {count / 2, count - count / 2}; }
+MisSampleCounts misSampleCounts(int count, const MaterialParams& m) {
+    const int brdf = m.kind == ShadingModel::Lambert || m.kind == ShadingModel::Toon ? 0 : count / 2;
+    return {brdf, count - brdf};
+}
 
 glm::uvec2 environmentScramble(glm::uvec2 scramble) { return {pcgHash(scramble.x ^ 0x5bd1e995u), pcgHash(scramble.y)}; }
 
@@ -285,7 +288,7 @@ double controlVariateWeight(const Surface& s, const MaterialParams& m) {
 glm::dvec3 misEnvironment(const Surface& s, const MaterialParams& m, const MipChain& environment,
                           const EnvironmentDistribution& distribution, const MipChain& irradiance, const glm::dmat3& viewToWorld,
                           int count, glm::uvec2 scramble, uint32_t accumulationIndex) {
-    const MisSampleCounts counts = misSampleCounts(count);
+    const MisSampleCounts counts = misSampleCounts(count, m);
     const double brdfCount = counts.brdf, environmentCount = counts.environment;
     // The control variate h(l') = beta albedo / pi <n.l'>+ L_i(l'): its integral, and its share of each sample.
     const glm::dvec3 control = controlVariateWeight(s, m) * s.albedo;

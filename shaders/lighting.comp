@@ -136,14 +136,14 @@ float lw_controlVariateWeight(LwSurface s, LwMaterial m) {
     return exp(-0.25 * (abs(log(s.lambda.x)) + abs(log(s.lambda.y))));
 }
 
-// The MIS form (lighting_reference.cpp's misEnvironment): floor(count / 2) BRDF samples and the
-// rest from the environment tables, combined by the balance heuristic in the lookup space
+// The MIS form (lighting_reference.cpp's misEnvironment): floor(count / 2) BRDF samples (none for
+// Lambert and toon, lw::misSampleCounts) and the rest from the environment tables, combined by the balance heuristic in the lookup space
 // l' = W(l); every sample adds (rho <n.l> N(l) L_i(l') - h(l') / J(l')) / (n_b p_brdf(l) +
 // n_e p_env(l') / J(l')), where the control variate h(l') = beta albedo / pi <n.l'>+ L_i(l')
 // is the unwarped Lambert lobe, whose integral beta albedo I(n) comes from `irradiance`.
 vec3 lw_misEnvironment(LwSurface s, LwMaterial m, sampler2D environment, mat3 viewToWorld, int count, uvec2 scramble,
                        uint block) {
-    const int brdfCount = count / 2;
+    const int brdfCount = m.kind == LW_MATERIAL_LAMBERT || m.kind == LW_MATERIAL_TOON ? 0 : count / 2;
     const int environmentCount = count - brdfCount;
     const vec3 control = lw_controlVariateWeight(s, m) * s.albedo;
     vec3 sum = control * textureLod(irradiance, lw_latLongUv(viewToWorld * s.n), 0.0).rgb;

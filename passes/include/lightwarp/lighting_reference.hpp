@@ -164,12 +164,13 @@ glm::dvec3 jacobianEnvironment(const Surface& s, const MaterialParams& m, const 
                                const EnvironmentDistribution& distribution, const glm::dmat3& viewToWorld, int count,
                                glm::uvec2 scramble, uint32_t accumulationIndex = 0);
 
-// How the MIS form splits `count` samples: floor(count / 2) from the BRDF lobe, the rest
-// from the environment.
+// How the MIS form splits `count` samples: floor(count / 2) from the BRDF lobe and the rest from
+// the environment; for the materials with the control variate (Lambert, toon) all from the
+// environment, which estimates what the control variate misses best (docs/lighting.md).
 struct MisSampleCounts {
     int brdf, environment;
 };
-MisSampleCounts misSampleCounts(int count);
+MisSampleCounts misSampleCounts(int count, const MaterialParams& m);
 // The scramble of the MIS form's environment samples, independent of the BRDF samples' one.
 glm::uvec2 environmentScramble(glm::uvec2 scramble);
 

@@ -29,7 +29,12 @@ void main() {
     const bool perspective = camera.projection[2][3] != 0.0;
     const vec3 toEye = perspective ? -viewPosition : vec3(0.0, 0.0, 1.0);
     vec3 n = normalize(viewNormal);
-    if (dot(n, toEye) < 0.0) n = -n;
+    const vec3 eye = normalize(toEye);
+    const float facing = dot(n, eye);
+    // Toward the eye: a back face (a sheet seen from behind) shows its other side, -n. On a front
+    // face the interpolated normal can tip past the silhouette (smooth normals of flat facets);
+    // mirrored about the view plane it stays continuous there, where -n would turn it inside out.
+    if (facing < 0.0) n = gl_FrontFacing ? n - 2.0 * facing * eye : -n;
     outNormal = vec4(n, 1.0);
     outDepth = -viewPosition.z;
     const GpuMaterial m = materials[material];

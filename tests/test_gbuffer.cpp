@@ -231,8 +231,12 @@ private:
         hit.covered = true;
         hit.position = r.origin + plane->s * r.direction;
         hit.normal = glm::normalize(b0 * t.n[0] + plane->b1 * t.n[1] + plane->b2 * t.n[2]);
-        const glm::dvec3 toEye = orthographic_ ? glm::dvec3(0, 0, 1) : -hit.position;
-        if (glm::dot(hit.normal, toEye) < 0.0) hit.normal = -hit.normal;
+        const glm::dvec3 eye = orthographic_ ? glm::dvec3(0, 0, 1) : glm::normalize(-hit.position);
+        // gbuffer.frag's rule: a back face (wound clockwise as seen, its geometric normal away
+        // from the eye) shows -n; a front face's normal tipped away is mirrored about the view plane.
+        const double facing = glm::dot(hit.normal, eye);
+        const bool frontFacing = glm::dot(glm::cross(t.p[1] - t.p[0], t.p[2] - t.p[0]), eye) > 0.0;
+        if (facing < 0.0) hit.normal = frontFacing ? glm::normalize(hit.normal - 2.0 * facing * eye) : -hit.normal;
         hit.uv = b0 * t.uv[0] + plane->b1 * t.uv[1] + plane->b2 * t.uv[2];
         hit.material = t.material;
         hit.triangle = uint32_t(&t - triangles_.data());

@@ -18,7 +18,11 @@ void main() {
     const bool perspective = camera.projection[2][3] != 0.0;
     const vec3 toEye = perspective ? -viewPosition : vec3(0.0, 0.0, 1.0);
     vec3 n = normalize(viewNormal);
-    if (dot(n, toEye) < 0.0) n = -n;
+    // Turned toward the eye as lightwarp's GBuffer does: -n on a back face, mirrored about the
+    // view plane on a front face whose smooth normal tips past the silhouette.
+    const vec3 eye = normalize(toEye);
+    const float facing = dot(n, eye);
+    if (facing < 0.0) n = gl_FrontFacing ? n - 2.0 * facing * eye : -n;
     outNormal = vec4(n, 1.0);
     outDepth = -viewPosition.z;
     outAlbedo = material;

@@ -274,14 +274,16 @@ glm::dvec3 jacobianEnvironment(const Surface& s, const MaterialParams& m, const 
 }
 
 MisSampleCounts misSampleCounts(int count, const MaterialParams& m) {
-    const int brdf = m.kind == ShadingModel::Lambert || m.kind == ShadingModel::Toon ? 0 : count / 2;
+    const int brdf = hasControlVariate(m) ? 0 : count / 2;
     return {brdf, count - brdf};
 }
 
 glm::uvec2 environmentScramble(glm::uvec2 scramble) { return {pcgHash(scramble.x ^ 0x5bd1e995u), pcgHash(scramble.y)}; }
 
+bool hasControlVariate(const MaterialParams& m) { return m.kind == ShadingModel::Lambert || m.kind == ShadingModel::Toon; }
+
 double controlVariateWeight(const Surface& s, const MaterialParams& m) {
-    if (m.kind != ShadingModel::Lambert && m.kind != ShadingModel::Toon) return 0.0;
+    if (!hasControlVariate(m)) return 0.0;
     return std::exp(-0.25 * (std::abs(std::log(s.lambda.x)) + std::abs(std::log(s.lambda.y))));
 }
 

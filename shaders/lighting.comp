@@ -130,20 +130,25 @@ vec3 lw_jacobianEnvironment(LwSurface s, LwMaterial m, sampler2D environment, ma
     return sum / float(count);
 }
 
-// lw::controlVariateWeight: beta of the MIS form's control variate, Lambert and toon only.
+// lw::hasControlVariate: the materials whose MIS form subtracts the unwarped cosine lobe.
+bool lw_hasControlVariate(LwMaterial m) {
+    return m.kind == LW_MATERIAL_LAMBERT || m.kind == LW_MATERIAL_TOON;
+}
+
+// lw::controlVariateWeight: beta of the MIS form's control variate.
 float lw_controlVariateWeight(LwSurface s, LwMaterial m) {
-    if (m.kind != LW_MATERIAL_LAMBERT && m.kind != LW_MATERIAL_TOON) return 0.0;
+    if (!lw_hasControlVariate(m)) return 0.0;
     return exp(-0.25 * (abs(log(s.lambda.x)) + abs(log(s.lambda.y))));
 }
 
-// The MIS form (lighting_reference.cpp's misEnvironment): floor(count / 2) BRDF samples (none for
-// Lambert and toon, lw::misSampleCounts) and the rest from the environment tables, combined by the balance heuristic in the lookup space
-// l' = W(l); every sample adds (rho <n.l> N(l) L_i(l') - h(l') / J(l')) / (n_b p_brdf(l) +
+// The MIS form (lighting_reference.cpp's misEnvironment): floor(count / 2) BRDF samples (none
+// with the control variate, lw::misSampleCounts) and the rest from the environment tables,
+// combined by the balance heuristic in the lookup space l' = W(l); every sample adds (rho <n.l> N(l) L_i(l') - h(l') / J(l')) / (n_b p_brdf(l) +
 // n_e p_env(l') / J(l')), where the control variate h(l') = beta albedo / pi <n.l'>+ L_i(l')
 // is the unwarped Lambert lobe, whose integral beta albedo I(n) comes from `irradiance`.
 vec3 lw_misEnvironment(LwSurface s, LwMaterial m, sampler2D environment, mat3 viewToWorld, int count, uvec2 scramble,
                        uint block) {
-    const int brdfCount = m.kind == LW_MATERIAL_LAMBERT || m.kind == LW_MATERIAL_TOON ? 0 : count / 2;
+    const int brdfCount = lw_hasControlVariate(m) ? 0 : count / 2;
     const int environmentCount = count - brdfCount;
     const vec3 control = lw_controlVariateWeight(s, m) * s.albedo;
     vec3 sum = control * textureLod(irradiance, lw_latLongUv(viewToWorld * s.n), 0.0).rgb;
@@ -211,8 +216,8 @@ void main() {
     [[dont_unroll]] for (int i = 0; i < params.lightCount; ++i) {
         const LwLight light = frameData.lights[i];
         vec3 l;
-        const vec3 irradiance = lw_lightIrradiance(light, s.p, l);
-        radiance += lw_warpedReflectance(s, m, l, light.spread) * irradiance;
+        const vec3 incident = lw_lightIrradiance(light, s.p, l);
+        radiance += lw_warpedReflectance(s, m, l, light.spread) * incident;
     }
     if (params.environmentSamples > 0) {
         const uvec2 scramble = lw_pixelScramble(uvec2(pixel), params.seed);

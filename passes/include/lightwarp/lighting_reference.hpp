@@ -174,6 +174,8 @@ MisSampleCounts misSampleCounts(int count, const MaterialParams& m);
 // The scramble of the MIS form's environment samples, independent of the BRDF samples' one.
 glm::uvec2 environmentScramble(glm::uvec2 scramble);
 
+// The materials whose MIS form subtracts the unwarped cosine lobe as a control variate.
+bool hasControlVariate(const MaterialParams& m);
 // The weight beta of the MIS form's control variate, the unwarped cosine lobe (Lambert and toon,
 // whose banded cosine is close to it; 0 otherwise): 1 unwarped, where it is Lambert's integrand,
 // shrinking as exp(-(|ln lu| + |ln lv|) / 4) with the warp that moves the integrand away from it

@@ -119,13 +119,13 @@ double widenedExponent(double exponent, double spread) { return exponent / (1.0 
 
 glm::dvec3 warpedReflectance(const Surface& s, const MaterialParams& m, const glm::dvec3& l, double spread) {
     MaterialParams widened = m;
+    const bool widen = m.kind == ShadingModel::Glossy && spread > 0.0;
     if (!s.warped) {
-        if (m.kind == ShadingModel::Glossy && spread > 0.0) widened.exponent = widenedExponent(m.exponent, spread);
+        if (widen) widened.exponent = widenedExponent(m.exponent, spread);
         return reflectance(s, widened, l);
     }
     const glm::dvec3 local = s.frame.toLocal(l);
     const glm::dvec3 seenFrom = unwarp(local, s.lambda);
-    const bool widen = m.kind == ShadingModel::Glossy && spread > 0.0;
     const double jacobian = widen || s.weight == WarpWeight::Jacobian ? warpJacobian(local, s.lambda) : 1.0;
     const double weight = s.weight == WarpWeight::Jacobian ? jacobian : brightnessWeight(local, seenFrom);
     if (widen) widened.exponent = widenedExponent(m.exponent, spread * jacobian);

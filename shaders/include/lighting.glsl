@@ -91,13 +91,13 @@ float lw_widenedExponent(float exponent, float spread) {
 // a source of `spread` around l with lw_widenedExponent(n, spread J(l)).
 vec3 lw_warpedReflectance(LwSurface s, LwMaterial m, vec3 l, float spread) {
     LwMaterial widened = m;
+    const bool widen = m.kind == LW_MATERIAL_GLOSSY && spread > 0.0;
     if (!s.warped) {
-        if (m.kind == LW_MATERIAL_GLOSSY && spread > 0.0) widened.exponent = lw_widenedExponent(m.exponent, spread);
+        if (widen) widened.exponent = lw_widenedExponent(m.exponent, spread);
         return lw_reflectance(s, widened, l);
     }
     const vec3 local = transpose(s.frame) * l;
     const vec3 seenFrom = lw_unwarp(local, s.lambda);
-    const bool widen = m.kind == LW_MATERIAL_GLOSSY && spread > 0.0;
     const float jacobian = widen || s.weight == LW_WARP_WEIGHT_JACOBIAN ? lw_warpJacobian(local, s.lambda) : 1.0;
     const float weight = s.weight == LW_WARP_WEIGHT_JACOBIAN ? jacobian : lw_brightnessWeight(local, seenFrom);
     if (widen) widened.exponent = lw_widenedExponent(m.exponent, spread * jacobian);

@@ -582,35 +582,45 @@ TEST_F(LightingTest, JacobianFormGpuMatchesTheCppReference) {
     EXPECT_EQ(checked, 6u * 24 * 16);
 }
 
-// The reflected radiance Integral rho(e, l) <n.l> L_i(W(l)) N(l) dl (N = 1 for the exact
-// Jacobian weight, P(W(l)) / J(W(l)) for the brightness weight) by the midpoint rule over the
-// hemisphere around the lobe's axis (n for Lambert, r for glossy: the integrand is 0 beyond
-// it), L_i the bilinear level 0 of `chain`: no sampling and no filtering, and none of the
-// twin's estimators, only the BRDFs (shading.hpp), the warp (warp.hpp) and the lat-long lookup.
+// The reflected radiance by the midpoint rule on a polar grid, L_i the bilinear level 0 of
+// `chain`: no sampling and no filtering, and none of the twin's estimators, only the BRDFs
+// (shading.hpp), the warp and the brightness weight (warp.hpp) and the lat-long lookup.
+// - Exact Jacobian weight: Integral rho(e, l) <n.l> L_i(W(l)) dl over the light's direction l, on
+//   the hemisphere around the lobe's axis (n for Lambert, r for glossy: the integrand is 0 beyond).
+// - Brightness weight: the same integral with P(W(l)) / J(W(l)), written after the change of
+//   variables l' = W(l) (dl = J dl') as Integral rho(e, W^-1 l') <n.W^-1 l'> L_i(l') P(l') dl'
+//   over the whole sphere of lookups l', poles at +-e. In l, P / J reaches ~1e4 in a wedge a
+//   fraction of a degree wide by -e, into which J folds a wide band of the map (lambda (4, 0.25)):
+//   a grid there is right only by luck (5 % off at 256 rings for one seed in 40). In l', P is
+//   bounded by max(lambda / lambda')^3 and J is not needed at all.
 glm::dvec3 quadrature(const Surface& s, const MaterialParams& m, const MipChain& chain, const glm::dmat3& viewToWorld,
                       int rings) {
     const bool glossy = m.kind == ShadingModel::Glossy;
-    const BasicLocalFrame<double> axis = BasicLocalFrame<double>::fromAxis(glossy ? s.r : s.n);
+    const bool overLookups = s.warped && s.weight == WarpWeight::Brightness;
+    const BasicLocalFrame<double> axis = overLookups ? s.frame : BasicLocalFrame<double>::fromAxis(glossy ? s.r : s.n);
+    const double extent = overLookups ? kPi : 0.5 * kPi;  // polar angle covered
     const int segments = 2 * rings;
     glm::dvec3 sum(0.0);
     for (int a = 0; a < rings; ++a) {
-        const double theta = 0.5 * kPi * (a + 0.5) / rings;
-        const double weight = 0.5 * kPi / rings * (2.0 * kPi / segments) * std::sin(theta);
+        const double theta = extent * (a + 0.5) / rings;
+        const double weight = extent / rings * (2.0 * kPi / segments) * std::sin(theta);
         for (int b = 0; b < segments; ++b) {
             const double phi = 2.0 * kPi * (b + 0.5) / segments;
-            const glm::dvec3 l =
+            const glm::dvec3 direction =
                 axis.toWorld(glm::dvec3(std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi), std::cos(theta)));
-            const double cosine = std::max(glm::dot(s.n, l), 0.0);
-            const glm::dvec3 rho = glossy ? phongBrdf(s.albedo, m.exponent, s.r, l) : lambertBrdf(s.albedo);
-            glm::dvec3 lookup = l;
+            glm::dvec3 l = direction, lookup = direction;
             double warpWeight = 1.0;
-            if (s.warped) {
-                const glm::dvec3 warped = warp(s.frame.toLocal(l), s.lambda);
-                lookup = s.frame.toWorld(warped);
-                // The (F) integrand of the brightness-weighted (J) form: P(W(l)) / J(W(l)) (docs/warp.md).
-                if (s.weight == WarpWeight::Brightness)
-                    warpWeight = brightnessWeight(warped, s.frame.toLocal(l)) / warpJacobian(warped, s.lambda);
+            if (overLookups) {
+                const glm::dvec3 local = s.frame.toLocal(lookup);
+                const glm::dvec3 seenFrom = unwarp(local, s.lambda);
+                l = s.frame.toWorld(seenFrom);
+                warpWeight = brightnessWeight(local, seenFrom);
+            } else if (s.warped) {
+                lookup = s.frame.toWorld(warp(s.frame.toLocal(l), s.lambda));
             }
+            const double cosine = std::max(glm::dot(s.n, l), 0.0);
+            if (cosine == 0.0) continue;
+            const glm::dvec3 rho = glossy ? phongBrdf(s.albedo, m.exponent, s.r, l) : lambertBrdf(s.albedo);
             sum += weight * warpWeight * cosine * rho * chain.bilinear(0, latLongUv(viewToWorld * lookup));
         }
     }

@@ -22,29 +22,12 @@ constexpr std::array<const char*, 2> kWarpWeightNames{"brightness", "jacobian"};
 constexpr std::array<const char*, 3> kFormNames{"forward", "jacobian", "mis"};
 constexpr VkDeviceSize kLightsOffset = sizeof(LightingFrameHeader);
 
-// The guide table of a CDF of n pieces (Chen and Asau 1974): entry j is the first piece whose
-// upper end exceeds (j - 1/2) / n, so the search for xi in [j / n, (j + 1) / n) starts there
-// (the half bin absorbs the rounding of xi n) and takes O(1) steps on average.
-void appendGuide(std::vector<float>& values, const float* cdf, uint32_t n) {
-    uint32_t piece = 0;
-    for (uint32_t j = 0; j < n; ++j) {
-        const double start = (j - 0.5) / n;
-        while (piece + 1 < n && !(double(cdf[piece + 1]) > start)) ++piece;
-        values.push_back(static_cast<float>(piece));  // < 2^24: exact as a float
-    }
-}
-
 // lighting.comp's EnvironmentTables buffer for `distribution`: width, height (uint32), then
-// as floats the marginal and the conditional CDFs, then their guide tables (the marginal's,
-// then each row's).
+// as floats the marginal and the conditional CDFs.
 std::vector<std::byte> environmentTableBytes(const EnvironmentDistribution& distribution) {
-    const uint32_t width = distribution.width(), height = distribution.height();
-    std::vector<float> cdfs;
-    for (const double value : distribution.marginal()) cdfs.push_back(static_cast<float>(value));
-    for (const double value : distribution.conditional()) cdfs.push_back(static_cast<float>(value));
-    std::vector<float> values = cdfs;
-    appendGuide(values, cdfs.data(), height);
-    for (uint32_t row = 0; row < height; ++row) appendGuide(values, cdfs.data() + height + 1 + size_t(row) * (width + 1), width);
+    std::vector<float> values;
+    for (const double value : distribution.marginal()) values.push_back(static_cast<float>(value));
+    for (const double value : distribution.conditional()) values.push_back(static_cast<float>(value));
     const uint32_t size[2] = {distribution.width(), distribution.height()};
     std::vector<std::byte> bytes(sizeof size + values.size() * sizeof(float));
     std::memcpy(bytes.data(), size, sizeof size);
@@ -248,18 +231,34 @@ std::vector<ParamInfo> warpParams() {
     };
 }
 
-VkBuffer LightingPass::environmentTables(const Context& context, const EnvironmentMap& environment) {
-    auto found = environmentTables_.find(environment.id());
-    if (found == environmentTables_.end()) {
-        const std::vector<std::byte> bytes = environmentTableBytes(EnvironmentDistribution(environment.pixels()));
-        Buffer buffer(
-            context,
-            {bytes.size(), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryLocation::Device},
-            "environment tables (" + environment.name() + ")");
-        uploadBuffer(context, buffer, bytes);
-        found = environmentTables_.emplace(environment.id(), std::move(buffer)).first;
+LightingPass::EnvironmentSampling::EnvironmentSampling(const Context& context, const EnvironmentMap& environment)
+    : distribution(environment.pixels()), level({environment.sampledLevel()}) {
+    const std::vector<std::byte> bytes = environmentTableBytes(distribution);
+    tables = Buffer(context,
+                    {bytes.size(), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryLocation::Device},
+                    "environment tables (" + environment.name() + ")");
+    uploadBuffer(context, tables, bytes);
+}
+
+const LightingPass::EnvironmentSampling& LightingPass::environmentSampling(const Context& context,
+                                                                           const EnvironmentMap& environment) {
+    auto found = environmentSampling_.find(environment.id());
+    if (found == environmentSampling_.end())
+        found = environmentSampling_.try_emplace(environment.id(), context, environment).first;
+    return found->second;
+}
+
+const std::vector<EnvironmentPoolSample>& LightingPass::poolSamples(const EnvironmentMap& map, int blockSize,
+                                                                    glm::uvec2 scramble) {
+    if (pool_.mapId != map.id() || pool_.blockSize != blockSize || pool_.scramble != scramble) {
+        const EnvironmentSampling& sampling = environmentSampling_.at(map.id());
+        pool_ = {map.id(), blockSize, scramble, {}};
+        const uint32_t entries = kPoolGroups * kPoolFrames * static_cast<uint32_t>(blockSize);
+        pool_.samples.reserve(entries);
+        for (uint32_t j = 0; j < entries; ++j)
+            pool_.samples.push_back(environmentPoolSample(sampling.distribution, sampling.level, j, scramble));
     }
-    return found->second.handle();
+    return pool_.samples;
 }
 
 const Image& LightingPass::irradiance(const Context& context, const EnvironmentMap& environment) {
@@ -298,19 +297,22 @@ const std::vector<EnvironmentLight>& LightingPass::environmentLights(const Envir
     return split.lights;
 }
 
-const Buffer& LightingPass::frameBuffer(const Context& context, uint32_t slot, size_t lightCount) {
-    if (slot >= frameBuffers_.size()) frameBuffers_.resize(slot + 1);
-    const VkDeviceSize needed = kLightsOffset + sizeof(GpuLight) * std::max<size_t>(lightCount, 1);
-    Buffer& buffer = frameBuffers_[slot];
-    // Slot `slot` is recorded only after its previous frame completed (FrameLoop waits on the
-    // slot's fence; executeAndWait on the whole frame), so it may be rewritten or replaced.
-    if (buffer.handle() == VK_NULL_HANDLE || buffer.size() < needed) {
-        buffer = Buffer(context,
-                        {std::max(needed, 2 * buffer.size()), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryLocation::HostVisible},
-                        "lighting frame data " + std::to_string(slot));
-    }
+namespace {
+
+// buffers[slot], (re)made host-visible with room for `needed` bytes. Slot `slot` is recorded only
+// after its previous frame completed (FrameLoop waits on the slot's fence; executeAndWait on
+// the whole frame), so it may be rewritten or replaced.
+const Buffer& slotBuffer(const Context& context, std::vector<Buffer>& buffers, uint32_t slot, VkDeviceSize needed,
+                         const std::string& name) {
+    if (slot >= buffers.size()) buffers.resize(slot + 1);
+    Buffer& buffer = buffers[slot];
+    if (buffer.handle() == VK_NULL_HANDLE || buffer.size() < needed)
+        buffer = Buffer(context, {std::max(needed, 2 * buffer.size()), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryLocation::HostVisible},
+                        name + " " + std::to_string(slot));
     return buffer;
 }
+
+}  // namespace
 
 void LightingPass::parameterSet(const ParamInfo& param, const Node& node) {
     if (param.name == "lights") lights_ = parseLights(node.params().at("lights"), node.name());
@@ -322,7 +324,9 @@ void LightingPass::setup(NodeSetup& setup, const Node& node, bool warping) {
     if (!pipeline_) {
         pipeline_ =
             std::make_unique<ComputePipeline>(context, setup.compiler(), "lighting.comp",
-                                              HostBlockLayouts{lightingConstantsLayout(), {{"FrameData", frameDataLayout()}}});
+                                              HostBlockLayouts{lightingConstantsLayout(),
+                                                               {{"FrameData", frameDataLayout()},
+                                                                {"EnvironmentSamples", environmentSamplesLayout()}}});
         sampler_ = std::make_unique<Sampler>(context, /*linear=*/false, /*repeatU=*/false, setup.scoped("sampler"));
     }
 
@@ -335,12 +339,12 @@ void LightingPass::setup(NodeSetup& setup, const Node& node, bool warping) {
         environment = fallbackSky_.get();
     }
     // Built here, whatever `form` is: it changes without a graph rebuild.
-    const VkBuffer tables = environmentTables(context, *environment);
+    const EnvironmentSampling* sampling = &environmentSampling(context, *environment);
     const std::string environmentName = setup.scoped("environment");
     graph.importImage(environmentName, environment->image(), sampled, sampled);
     // The split's residual and its tables, used while env_lights > 0 (a parameter: no rebuild).
     const EnvironmentMap& residual = *environmentSplit(context, setup.compiler(), *environment).residual;
-    const VkBuffer residualTables = environmentTables(context, residual);
+    const EnvironmentSampling* residualSampling = &environmentSampling(context, residual);
     const std::string residualName = setup.scoped("environment_residual");
     graph.importImage(residualName, residual.image(), sampled, sampled);
     // The irradiance of both, for the MIS form's control variate.
@@ -388,7 +392,7 @@ void LightingPass::setup(NodeSetup& setup, const Node& node, bool warping) {
         const ImageHandle historyImage = builder.modifyImage(historyIn, historyOut, ResourceUse::StorageReadWrite);
         const ImageHandle outputImage =
             builder.createImage(output, {ImageSize::relative(1.0f), VK_FORMAT_R32G32B32A32_SFLOAT}, ResourceUse::StorageWrite);
-        return [this, &node, warping, environment, tables, residualTables, inputs = &setup.frameInputs(), normalImage, depthImage,
+        return [this, &node, warping, environment, &residual, sampling, residualSampling, inputs = &setup.frameInputs(), normalImage, depthImage,
                 albedoImage, curvatureImage, environmentImage, residualImage, irradianceImage, residualIrradianceImage,
                 outputImage, historyImage, historyExtent, nodeLabel = node.label()](PassContext& ctx) {
             for (const ImageHandle input : {normalImage, depthImage, albedoImage}) ctx.requireOutputExtent(input, nodeLabel);
@@ -401,7 +405,9 @@ void LightingPass::setup(NodeSetup& setup, const Node& node, bool warping) {
             static const std::vector<EnvironmentLight> none;
             const std::vector<EnvironmentLight>& extracted =
                 split ? environmentLights(*environment, node.param<int32_t>("env_lights")) : none;
-            const Buffer& buffer = frameBuffer(ctx.context(), ctx.frameIndex(), lights.size() + extracted.size());
+            const Buffer& buffer = slotBuffer(ctx.context(), frameBuffers_, ctx.frameIndex(),
+                                              kLightsOffset + sizeof(GpuLight) * std::max<size_t>(lights.size() + extracted.size(), 1),
+                                              "lighting frame data");
             auto* bytes = static_cast<std::byte*>(buffer.mapped());
             LightingFrameHeader header;
             header.viewToWorld = glm::mat4(glm::transpose(glm::mat3(view)));
@@ -440,6 +446,25 @@ void LightingPass::setup(NodeSetup& setup, const Node& node, bool warping) {
                 constants.sigma = node.param<float>("scale");
                 constants.profile = static_cast<int32_t>(node.enumIndex("profile"));
             }
+            // The frame's environment sample pool, in view space (none for the forward form and the mirror).
+            const MaterialParams material{static_cast<ShadingModel>(constants.material), constants.exponent, constants.bands};
+            const int blockSize =
+                constants.environmentSamples > 0
+                    ? environmentPoolBlockSize(static_cast<EnvironmentForm>(header.environmentForm), constants.environmentSamples, material)
+                    : 0;
+            const size_t poolEntries = size_t(kPoolGroups) * kPoolFrames * static_cast<size_t>(blockSize);
+            const Buffer& poolBuffer = slotBuffer(ctx.context(), poolBuffers_, ctx.frameIndex(),
+                                                  sizeof(GpuEnvironmentSample) * std::max<size_t>(poolEntries, 1),
+                                                  "environment sample pool");
+            if (blockSize > 0) {
+                const std::vector<EnvironmentPoolSample>& pool =
+                    poolSamples(split ? residual : *environment, blockSize,
+                                environmentPoolScramble(frame.seed, static_cast<uint32_t>(std::max(frame.index, 0))));
+                const glm::dmat3 worldToView(glm::mat3{view});
+                auto* entry = static_cast<GpuEnvironmentSample*>(poolBuffer.mapped());
+                for (const EnvironmentPoolSample& sample : pool)
+                    *entry++ = {glm::vec3(worldToView * sample.direction), float(sample.pdf), glm::vec3(sample.radiance), 0.0f};
+            }
             const VkSampler texels = sampler_->handle();
             pipeline_->dispatch(
                 ctx.cmd(), ctx.descriptors(),
@@ -449,7 +474,8 @@ void LightingPass::setup(NodeSetup& setup, const Node& node, bool warping) {
                  ctx.sampledImage("residual", split ? residualImage : environmentImage, environment->sampler()),
                  ctx.sampledImage("irradiance", split ? residualIrradianceImage : irradianceImage, environment->sampler()),
                  ctx.storageImage("color", outputImage), DescriptorResource::buffer("frameData", buffer.handle()),
-                 DescriptorResource::buffer("environmentTables", split ? residualTables : tables),
+                 DescriptorResource::buffer("environmentTables", (split ? residualSampling : sampling)->tables.handle()),
+                 DescriptorResource::buffer("environmentSamples", poolBuffer.handle()),
                  ctx.storageImage("history", historyImage)},
                 constants, extent.width, extent.height);
         };

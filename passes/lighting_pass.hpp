@@ -64,6 +64,13 @@ inline const HostLayout& frameDataLayout() {
     return layout;
 }
 
+// The EnvironmentSamples block: the frame's pool (GpuEnvironmentSample), kPoolGroups x
+// kPoolFrames blocks of environmentPoolBlockSize entries.
+inline const HostLayout& environmentSamplesLayout() {
+    static const HostLayout layout = HostLayout{"EnvironmentSamples", 0, {}}.runtimeArray("samples", 0, gpuEnvironmentSampleLayout());
+    return layout;
+}
+
 // A light of the `lights` parameter, in world space.
 struct WorldLight {
     LightType type = LightType::Directional;
@@ -102,11 +109,25 @@ public:
     void parameterSet(const ParamInfo& param, const Node& node);
 
 private:
-    // The frame buffer for frame slot `slot`: viewToWorld then the lights (lw::GpuLight).
-    const Buffer& frameBuffer(const Context& context, uint32_t slot, size_t lightCount);
-    // The EnvironmentTables buffer of `environment`, built and uploaded on first use. Kept for
-    // the pass's lifetime (a frame in flight may still read it).
-    VkBuffer environmentTables(const Context& context, const EnvironmentMap& environment);
+    // What the sampled forms draw from a map with: its distribution, level 0 as the GPU samples
+    // it (the pool's radiance) and the EnvironmentTables buffer (the densities), built and
+    // uploaded on first use. Kept for the pass's lifetime (a frame in flight may still read it).
+    struct EnvironmentSampling {
+        EnvironmentSampling(const Context& context, const EnvironmentMap& environment);
+        EnvironmentDistribution distribution;
+        MipChain level;
+        Buffer tables;
+    };
+    // The pool of the last frame that had one (world space), kept while the map, the block
+    // size and the pool's scramble stay (an accumulation's kPoolFrames frames).
+    struct SamplePool {
+        uint64_t mapId = 0;
+        int blockSize = 0;
+        glm::uvec2 scramble{0u};
+        std::vector<EnvironmentPoolSample> samples;
+    };
+    const EnvironmentSampling& environmentSampling(const Context& context, const EnvironmentMap& environment);
+    const std::vector<EnvironmentPoolSample>& poolSamples(const EnvironmentMap& map, int blockSize, glm::uvec2 scramble);
     // The split of `environment` (lightwarp/environment_lights.hpp): its residual map, made on
     // first use and kept for the pass's lifetime like the tables, and its lights for the last
     // count asked (recomputed when `env_lights` changes, so one list is kept, not one per value).
@@ -129,8 +150,10 @@ private:
     std::unique_ptr<EnvironmentMap> fallbackSky_;
     std::unique_ptr<Image> flatCurvature_;
     ProgressiveAccumulation accumulation_;
-    std::vector<Buffer> frameBuffers_;
-    std::unordered_map<uint64_t, Buffer> environmentTables_;            // by EnvironmentMap::id()
+    std::vector<Buffer> frameBuffers_;  // per frame slot: LightingFrameHeader and the lights
+    std::vector<Buffer> poolBuffers_;   // per frame slot: the pool in view space (GpuEnvironmentSample)
+    SamplePool pool_;
+    std::unordered_map<uint64_t, EnvironmentSampling> environmentSampling_;  // by EnvironmentMap::id()
     std::unordered_map<uint64_t, EnvironmentSplit> environmentSplits_;  // by the split map's id()
     std::unordered_map<uint64_t, Image> irradiance_;                    // by EnvironmentMap::id()
 };

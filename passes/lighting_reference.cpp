@@ -257,18 +257,34 @@ double EnvironmentDistribution::pdf(glm::dvec2 uv) const {
     return rowDensity * columnDensity / latLongJacobian(uv.y);
 }
 
+EnvironmentPoolSample environmentPoolSample(const EnvironmentDistribution& distribution, const MipChain& environment,
+                                            uint32_t index, glm::uvec2 poolScramble) {
+    const EnvironmentDistribution::Sample sample = distribution.sample(glm::dvec2(samplePoint(index, poolScramble)));
+    if (!(sample.pdf > 0.0) || !std::isfinite(sample.pdf)) return {glm::dvec3(0.0, 0.0, 1.0), 0.0, glm::dvec3(0.0)};
+    return {latLongDirection(sample.uv), sample.pdf, environment.sampleLod(sample.uv, 0.0)};
+}
+
+glm::uvec2 environmentPoolScramble(uint32_t seed, uint32_t accumulationIndex) {
+    const uint32_t hash = pcgHash(pcgHash(seed ^ 0x27d4eb2fu) + accumulationIndex / kPoolFrames);
+    return {hash, pcgHash(hash)};
+}
+
+uint32_t environmentPoolBlock(glm::uvec2 scramble, uint32_t accumulationIndex) {
+    const glm::uvec2 hash = environmentScramble(scramble);
+    return (hash.x % kPoolGroups) * kPoolFrames + (hash.y + accumulationIndex) % kPoolFrames;
+}
+
 glm::dvec3 jacobianEnvironment(const Surface& s, const MaterialParams& m, const MipChain& environment,
                                const EnvironmentDistribution& distribution, const glm::dmat3& viewToWorld, int count,
-                               glm::uvec2 scramble, uint32_t accumulationIndex) {
+                               glm::uvec2 scramble, glm::uvec2 poolScramble, uint32_t accumulationIndex) {
     const glm::dmat3 worldToView = glm::transpose(viewToWorld);
-    const uint32_t first = accumulationIndex * static_cast<uint32_t>(count);
+    const uint32_t first = environmentPoolBlock(scramble, accumulationIndex) * static_cast<uint32_t>(count);
     glm::dvec3 sum(0.0);
     for (int i = 0; i < count; ++i) {
-        const EnvironmentDistribution::Sample sample =
-            distribution.sample(glm::dvec2(samplePoint(first + static_cast<uint32_t>(i), scramble)));
-        if (!(sample.pdf > 0.0) || !std::isfinite(sample.pdf)) continue;  // a pole: no solid angle
-        const glm::dvec3 l = worldToView * latLongDirection(sample.uv);
-        sum += warpedReflectance(s, m, l) * environment.sampleLod(sample.uv, 0.0) / sample.pdf;
+        const EnvironmentPoolSample sample =
+            environmentPoolSample(distribution, environment, first + static_cast<uint32_t>(i), poolScramble);
+        if (!(sample.pdf > 0.0)) continue;
+        sum += warpedReflectance(s, m, worldToView * sample.direction) * sample.radiance / sample.pdf;
     }
     return sum / double(count);
 }
@@ -289,7 +305,7 @@ double controlVariateWeight(const Surface& s, const MaterialParams& m) {
 
 glm::dvec3 misEnvironment(const Surface& s, const MaterialParams& m, const MipChain& environment,
                           const EnvironmentDistribution& distribution, const MipChain& irradiance, const glm::dmat3& viewToWorld,
-                          int count, glm::uvec2 scramble, uint32_t accumulationIndex) {
+                          int count, glm::uvec2 scramble, glm::uvec2 poolScramble, uint32_t accumulationIndex) {
     const MisSampleCounts counts = misSampleCounts(count, m);
     const double brdfCount = counts.brdf, environmentCount = counts.environment;
     // The control variate h(l') = beta albedo / pi <n.l'>+ L_i(l'): its integral, and its share of each sample.
@@ -311,22 +327,26 @@ glm::dvec3 misEnvironment(const Surface& s, const MaterialParams& m, const MipCh
                 controlLobe(lookup, jacobian)) *
                environment.sampleLod(uv, 0.0) / density;
     }
-    // Environment samples: l' from the tables, l = W^-1(l').
+    // Environment samples: l' from the pool, l = W^-1(l').
     const glm::dmat3 worldToView = glm::transpose(viewToWorld);
-    const glm::uvec2 shifted = environmentScramble(scramble);
-    const uint32_t firstEnvironment = accumulationIndex * static_cast<uint32_t>(counts.environment);
+    const uint32_t firstEnvironment = environmentPoolBlock(scramble, accumulationIndex) * static_cast<uint32_t>(counts.environment);
     for (int i = 0; i < counts.environment; ++i) {
-        const EnvironmentDistribution::Sample sample =
-            distribution.sample(glm::dvec2(samplePoint(firstEnvironment + static_cast<uint32_t>(i), shifted)));
-        if (!(sample.pdf > 0.0) || !std::isfinite(sample.pdf)) continue;  // a pole: no solid angle
+        const EnvironmentPoolSample sample =
+            environmentPoolSample(distribution, environment, firstEnvironment + static_cast<uint32_t>(i), poolScramble);
+        if (!(sample.pdf > 0.0)) continue;
         double jacobian;
-        const glm::dvec3 lookup = worldToView * latLongDirection(sample.uv);
+        const glm::dvec3 lookup = worldToView * sample.direction;
         const glm::dvec3 l = unwarpDirection(s, lookup, jacobian);
         const double density = brdfCount * brdfPdf(s, m, l) + environmentCount * sample.pdf / jacobian;
         sum += (reflectance(s, m, l) * forwardWeight(s, l, lookup, jacobian) - controlLobe(lookup, jacobian)) *
-               environment.sampleLod(sample.uv, 0.0) / density;
+               sample.radiance / density;
     }
     return sum;
+}
+
+int environmentPoolBlockSize(EnvironmentForm form, int count, const MaterialParams& m) {
+    if (m.kind == ShadingModel::Mirror || form == EnvironmentForm::Forward) return 0;
+    return form == EnvironmentForm::Jacobian ? count : misSampleCounts(count, m).environment;
 }
 
 glm::dvec4 shadePixel(const LightingSettings& settings, const MipChain& environment, glm::ivec2 pixel, float depth,
@@ -346,16 +366,17 @@ glm::dvec4 shadePixel(const LightingSettings& settings, const MipChain& environm
             throw Error("shadePixel: the MIS form needs the irradiance map (environmentIrradiance)");
         const int count = settings.environmentSamples;
         const uint32_t block = settings.accumulationIndex;
+        const glm::uvec2 poolScramble = environmentPoolScramble(settings.seed, block);
         const MipChain& integrated = settings.residual ? *settings.residual : environment;
         glm::dvec3 environmentTerm;
         if (!sampled) {
             environmentTerm = forwardEnvironment(s, settings.material, environment, settings.viewToWorld, count, scramble);
         } else if (settings.form == EnvironmentForm::Jacobian) {
             environmentTerm = jacobianEnvironment(s, settings.material, integrated, *settings.distribution, settings.viewToWorld,
-                                                  count, scramble, block);
+                                                  count, scramble, poolScramble, block);
         } else if (settings.form == EnvironmentForm::Mis) {
             environmentTerm = misEnvironment(s, settings.material, integrated, *settings.distribution, *settings.irradiance,
-                                             settings.viewToWorld, count, scramble, block);
+                                             settings.viewToWorld, count, scramble, poolScramble, block);
         } else {
             environmentTerm =
                 forwardEnvironment(s, settings.material, integrated, settings.viewToWorld, count, scramble, true, block);

@@ -30,13 +30,29 @@ layout(set = 0, binding = 6, std430) readonly buffer FrameData {
 
 // The importance-sampling tables of the environment's level 0 (lw::EnvironmentDistribution,
 // as floats), built once per EnvironmentMap: the marginal CDF over rows (height + 1 entries),
-// then one conditional CDF per row (width + 1 entries each), then their guide tables (height
-// entries, then width per row: where the search for xi starts, lighting_pass.cpp's appendGuide).
+// then one conditional CDF per row (width + 1 entries each); read for the density of a
+// BRDF sample (lw_environmentPdf).
 layout(set = 0, binding = 7, std430) readonly buffer EnvironmentTables {
     uint width;
     uint height;
     float cdf[];
 } environmentTables;
+
+// std430 twin of lw::GpuEnvironmentSample: a direction l' drawn from the tables (view space),
+// its density per sr (0: none, a pole) and L_i(l') at lod 0.
+struct LwEnvironmentSample {
+    vec3 direction;
+    float pdf;
+    vec3 radiance;
+    float padding;
+};
+
+// The frame's environment sample pool (lw::environmentPoolSample, written by the host each
+// frame): kPoolGroups x kPoolFrames blocks of the per-pixel count; a pixel reads the block
+// lw_poolBlock gives it.
+layout(set = 0, binding = 11, std430) readonly buffer EnvironmentSamples {
+    LwEnvironmentSample samples[];
+} environmentSamples;
 
 // The running mean of the frames accumulated since the last reset (lw::ProgressiveAccumulation),
 // read and written only while accumulationIndex >= 0.
@@ -68,36 +84,12 @@ layout(push_constant) uniform Params {
     int warp;  // 0: curvature never read, lambda = (1, 1)
 } params;
 
-// Continuous inversion of the CDF of n pieces at cdf[offset .. offset + n] (cdf[offset] = 0,
-// cdf[offset + n] = 1) with its guide table at cdf[guide .. guide + n - 1], as
-// lighting_reference.cpp's invertCdf: the piece std::upper_bound finds (the first whose upper
-// end exceeds xi, searched upward from the guide's entry: O(1) steps on average, and monotone
-// in xi like the binary search, so the sequence's stratification carries over), the position
-// in [0, n) and the density of the piece.
-float lw_invertCdf(uint offset, uint guide, uint n, float xi, out float density) {
-    uint piece = uint(environmentTables.cdf[guide + min(uint(xi * float(n)), n - 1u)]);
-    [[dont_unroll]] while (piece + 1u < n && !(xi < environmentTables.cdf[offset + piece + 1u])) ++piece;
-    const float lower = environmentTables.cdf[offset + piece];
-    const float mass = environmentTables.cdf[offset + piece + 1u] - lower;
-    const float within = mass > 0.0 ? clamp((xi - lower) / mass, 0.0, 1.0) : 0.5;
-    density = mass * float(n);
-    return float(piece) + within;
-}
-
-// lw::EnvironmentDistribution::sample: uv from the tables by continuous inversion, and its pdf
-// per steradian.
-vec2 lw_sampleEnvironment(vec2 xi, out float pdf) {
-    const uint width = environmentTables.width;
-    const uint height = environmentTables.height;
-    const uint guides = height * (width + 2u) + 1u;  // after (height + 1) + height (width + 1) CDF entries
-    float rowDensity;
-    float columnDensity;
-    const float y = lw_invertCdf(0u, guides, height, xi.y, rowDensity);
-    const uint row = min(uint(y), height - 1u);
-    const float x = lw_invertCdf(height + 1u + row * (width + 1u), guides + height + row * width, width, xi.x, columnDensity);
-    const vec2 uv = vec2(x / float(width), y / float(height));
-    pdf = rowDensity * columnDensity / lw_latLongJacobian(uv.y);
-    return uv;
+// lw::environmentPoolBlock: the block of the pool a pixel of `scramble` reads in frame `index`.
+const uint LW_POOL_GROUPS = 16u;  // lw::kPoolGroups
+const uint LW_POOL_FRAMES = 16u;  // lw::kPoolFrames
+uint lw_poolBlock(uvec2 scramble, uint index) {
+    const uvec2 hash = lw_environmentScramble(scramble);
+    return (hash.x % LW_POOL_GROUPS) * LW_POOL_FRAMES + (hash.y + index) % LW_POOL_FRAMES;
 }
 
 // lw::EnvironmentDistribution::pdf: the density lw_sampleEnvironment draws uv with, O(1).
@@ -113,19 +105,14 @@ float lw_environmentPdf(vec2 uv) {
     return rowDensity * columnDensity / lw_latLongJacobian(uv.y);
 }
 
-// The (J) form, L' = Integral rho(e, W^-1(l')) <n . W^-1(l')> L_i(l') J(l') dl', with `count`
-// directions l' drawn from the environment tables (point i = lw_samplePoint(first + i, scramble)),
-// L_i at lod 0: lighting_reference.cpp's jacobianEnvironment.
-vec3 lw_jacobianEnvironment(LwSurface s, LwMaterial m, sampler2D environment, mat3 viewToWorld, int count,
-                            uvec2 scramble, uint first) {
-    const mat3 worldToView = transpose(viewToWorld);
+// The (J) form, L' = Integral rho(e, W^-1(l')) <n . W^-1(l')> L_i(l') J(l') dl', with the `count`
+// directions l' of the pool's entries first .. first + count - 1: lighting_reference.cpp's jacobianEnvironment.
+vec3 lw_jacobianEnvironment(LwSurface s, LwMaterial m, int count, uint first) {
     vec3 sum = vec3(0.0);
     [[dont_unroll]] for (int i = 0; i < count; ++i) {
-        float pdf;
-        const vec2 uv = lw_sampleEnvironment(lw_samplePoint(first + uint(i), scramble), pdf);
-        if (!(pdf > 0.0) || isinf(pdf)) continue;  // a pole: no solid angle
-        const vec3 l = worldToView * lw_latLongDirection(uv);
-        sum += lw_warpedReflectance(s, m, l, 0.0) * textureLod(environment, uv, 0.0).rgb / pdf;
+        const LwEnvironmentSample entry = environmentSamples.samples[first + uint(i)];
+        if (!(entry.pdf > 0.0)) continue;
+        sum += lw_warpedReflectance(s, m, entry.direction, 0.0) * entry.radiance / entry.pdf;
     }
     return sum / float(count);
 }
@@ -142,7 +129,7 @@ float lw_controlVariateWeight(LwSurface s, LwMaterial m) {
 }
 
 // The MIS form (lighting_reference.cpp's misEnvironment): floor(count / 2) BRDF samples (none
-// with the control variate, lw::misSampleCounts) and the rest from the environment tables,
+// with the control variate, lw::misSampleCounts) and the rest from the pool (the environment tables),
 // combined by the balance heuristic in the lookup space l' = W(l); every sample adds (rho <n.l> N(l) L_i(l') - h(l') / J(l')) / (n_b p_brdf(l) +
 // n_e p_env(l') / J(l')), where the control variate h(l') = beta albedo / pi <n.l'>+ L_i(l')
 // is the unwarped Lambert lobe, whose integral beta albedo I(n) comes from `irradiance`.
@@ -163,20 +150,16 @@ vec3 lw_misEnvironment(LwSurface s, LwMaterial m, sampler2D environment, mat3 vi
         sum += (lw_reflectance(s, m, smp.direction) * lw_forwardWeight(s, smp.direction, lookup, jacobian) - controlLobe) *
                textureLod(environment, uv, 0.0).rgb / density;
     }
-    const mat3 worldToView = transpose(viewToWorld);
-    const uvec2 shifted = lw_environmentScramble(scramble);
-    const uint firstEnvironment = block * uint(environmentCount);
+    const uint firstEnvironment = lw_poolBlock(scramble, block) * uint(environmentCount);
     [[dont_unroll]] for (int i = 0; i < environmentCount; ++i) {
-        float pdf;
-        const vec2 uv = lw_sampleEnvironment(lw_samplePoint(firstEnvironment + uint(i), shifted), pdf);
-        if (!(pdf > 0.0) || isinf(pdf)) continue;  // a pole: no solid angle
+        const LwEnvironmentSample entry = environmentSamples.samples[firstEnvironment + uint(i)];
+        if (!(entry.pdf > 0.0)) continue;
         float jacobian;
-        const vec3 lookup = worldToView * lw_latLongDirection(uv);
+        const vec3 lookup = entry.direction;
         const vec3 l = lw_unwarpDirection(s, lookup, jacobian);
-        const float density = float(brdfCount) * lw_brdfPdf(s, m, l) + float(environmentCount) * pdf / jacobian;
+        const float density = float(brdfCount) * lw_brdfPdf(s, m, l) + float(environmentCount) * entry.pdf / jacobian;
         const vec3 controlLobe = control * (max(dot(s.n, lookup), 0.0) / (LW_PI * jacobian));
-        sum += (lw_reflectance(s, m, l) * lw_forwardWeight(s, l, lookup, jacobian) - controlLobe) *
-               textureLod(environment, uv, 0.0).rgb / density;
+        sum += (lw_reflectance(s, m, l) * lw_forwardWeight(s, l, lookup, jacobian) - controlLobe) * entry.radiance / density;
     }
     return sum;
 }
@@ -227,7 +210,7 @@ void main() {
         if (m.kind == LW_MATERIAL_MIRROR) {
             environmentTerm = lw_forwardEnvironment(s, m, environment, viewToWorld, count, scramble, 0u);
         } else if (frameData.environmentForm == 1) {
-            environmentTerm = lw_jacobianEnvironment(s, m, residual, viewToWorld, count, scramble, block * uint(count));
+            environmentTerm = lw_jacobianEnvironment(s, m, count, lw_poolBlock(scramble, block) * uint(count));
         } else if (frameData.environmentForm == 2) {
             environmentTerm = lw_misEnvironment(s, m, residual, viewToWorld, count, scramble, block);
         } else {

@@ -806,8 +806,10 @@ TEST_F(LightingTest, ConstantEnvironmentIsNotChangedByTheWarp) {
             glm::dvec3 mean(0.0), meanSquare(0.0);
             for (int k = 0; k < runs; ++k) {
                 const glm::uvec2 scramble = pixelScramble(glm::uvec2(k, trial), seed);
-                const glm::dvec3 value = jacobianEnvironment(warped, m, constant, uniform, glm::dmat3(1.0), count, scramble) -
-                                         jacobianEnvironment(unwarped, m, constant, uniform, glm::dmat3(1.0), count, scramble);
+                const glm::uvec2 pool = environmentPoolScramble(scramble.x, 0);  // one pool per run
+                const glm::dvec3 value =
+                    jacobianEnvironment(warped, m, constant, uniform, glm::dmat3(1.0), count, scramble, pool) -
+                    jacobianEnvironment(unwarped, m, constant, uniform, glm::dmat3(1.0), count, scramble, pool);
                 mean += value / double(runs);
                 meanSquare += value * value / double(runs);
             }
@@ -1009,8 +1011,9 @@ TEST(LightingReference, TheControlVariateMakesUnwarpedLambertExact) {
         const glm::dvec3 control = s.albedo * irradiance.bilinear(0, latLongUv(viewToWorld * s.n));
         double spread = 0.0;
         for (uint32_t k = 0; k < 16; ++k) {
-            const glm::dvec3 value = misEnvironment(s, lambert, chain, distribution, irradiance, viewToWorld, 16,
-                                                    pixelScramble(glm::uvec2(k, 5), seed));
+            const glm::uvec2 scramble = pixelScramble(glm::uvec2(k, 5), seed);
+            const glm::dvec3 value = misEnvironment(s, lambert, chain, distribution, irradiance, viewToWorld, 16, scramble,
+                                                    environmentPoolScramble(scramble.x, 0));
             spread = std::max(spread, glm::length(value - control) / glm::length(control));
         }
         if (lambda == glm::dvec2(1.0))
@@ -1039,8 +1042,9 @@ TEST(LightingReference, MisEstimatorMatchesAnIndependentQuadrature) {
             constexpr int runs = 64;
             glm::dvec3 mean(0.0), meanSquare(0.0);
             for (int k = 0; k < runs; ++k) {
-                const glm::dvec3 value =
-                    misEnvironment(s, m, chain, distribution, irradiance, viewToWorld, 64, pixelScramble(glm::uvec2(k, 3), seed));
+                const glm::uvec2 scramble = pixelScramble(glm::uvec2(k, 3), seed);  // and one pool per run
+                const glm::dvec3 value = misEnvironment(s, m, chain, distribution, irradiance, viewToWorld, 64, scramble,
+                                                        environmentPoolScramble(scramble.x, 0));
                 mean += value / double(runs), meanSquare += value * value / double(runs);
             }
             // The control variate's integral comes from the irradiance map: half floats (2^-11
@@ -1096,8 +1100,9 @@ TEST(LightingReference, ForwardAndJacobianFormsAgreeOnARealEnvironment) {
                 // Independent scrambles: the standard error of the difference adds two variances.
                 const glm::dvec3 f = forwardEnvironment(s, m, chain, viewToWorld, count, pixelScramble(glm::uvec2(k, 1), seed),
                                                         /*filtered=*/false);
-                const glm::dvec3 j =
-                    jacobianEnvironment(s, m, chain, distribution, viewToWorld, count, pixelScramble(glm::uvec2(k, 2), seed));
+                const glm::uvec2 scramble = pixelScramble(glm::uvec2(k, 2), seed);
+                const glm::dvec3 j = jacobianEnvironment(s, m, chain, distribution, viewToWorld, count, scramble,
+                                                         environmentPoolScramble(scramble.x, 0));
                 meanF += f / double(runs), squareF += f * f / double(runs);
                 meanJ += j / double(runs), squareJ += j * j / double(runs);
             }

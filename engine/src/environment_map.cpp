@@ -94,4 +94,11 @@ EnvironmentMap::EnvironmentMap(const Context& context, ShaderCompiler& compiler,
     buildMips(context, compiler, image_);
 }
 
+ImageRGBA32F EnvironmentMap::sampledLevel() const {
+    ImageRGBA32F level = pixels_;
+    const std::vector<uint16_t> halves = toHalf(pixels_.texels);
+    std::transform(halves.begin(), halves.end(), level.texels.begin(), [](uint16_t half) { return glm::unpackHalf1x16(half); });
+    return level;
+}
+
 }  // namespace lw

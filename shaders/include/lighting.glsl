@@ -160,7 +160,7 @@ float lw_brdfPdf(LwSurface s, LwMaterial m, vec3 l) {
     return m.kind == LW_MATERIAL_GLOSSY ? lw_phongLobePdf(s.r, m.exponent, l) : lw_cosineHemispherePdf(s.n, l);
 }
 
-// The scramble of the MIS form's environment samples (lw::environmentScramble).
+// The hash of a pixel's scramble that picks its pool block (lw::environmentScramble).
 uvec2 lw_environmentScramble(uvec2 scramble) {
     return uvec2(lw_pcgHash(scramble.x ^ 0x5bd1e995u), lw_pcgHash(scramble.y));
 }

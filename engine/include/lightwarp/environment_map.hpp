@@ -27,6 +27,8 @@ public:
     VkSampler sampler() const { return sampler_.handle(); }
     uint32_t mipLevels() const { return image_.desc().mipLevels; }
     const ImageRGBA32F& pixels() const { return pixels_; }
+    // Level 0 as the GPU samples it: `pixels` rounded to half floats.
+    ImageRGBA32F sampledLevel() const;
     const std::string& name() const { return name_; }
     // Unique among the maps of this process, never reused: a cache key that a new map
     // created at a freed map's address cannot collide with.

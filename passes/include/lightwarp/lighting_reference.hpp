@@ -41,6 +41,19 @@ inline const HostLayout& gpuLightLayout() {
     return layout;
 }
 
+// std430 twin of LwEnvironmentSample (lighting.comp): one entry of the frame's environment
+// sample pool (EnvironmentPoolSample) in view space; pdf 0: no sample.
+struct GpuEnvironmentSample {
+    glm::vec3 direction{0.0f, 0.0f, 1.0f};
+    float pdf = 0.0f;
+    glm::vec3 radiance{0.0f};
+    float padding = 0.0f;
+};
+inline const HostLayout& gpuEnvironmentSampleLayout() {
+    static const HostLayout layout = LW_HOST_LAYOUT(GpuEnvironmentSample, direction, pdf, radiance, padding);
+    return layout;
+}
+
 struct MaterialParams {
     ShadingModel kind = ShadingModel::Lambert;
     double exponent = 32.0;  // glossy
@@ -118,9 +131,10 @@ double environmentLod(uint32_t width, uint32_t height, int count, double pdf, do
 // Sum over the delta lights of warpedReflectance * irradiance.
 glm::dvec3 deltaLighting(const Surface& s, const MaterialParams& m, const std::vector<GpuLight>& lights);
 
-// Every environment estimator takes `count` points of the scrambled sequence starting at
-// point `accumulationIndex * count`: frame k of a progressive accumulation continues the
-// sequence of frames 0 .. k-1 (docs/lighting.md, "Progressive accumulation").
+// Every BRDF-lobe estimate takes `count` points of the scrambled sequence starting at point
+// `accumulationIndex * count`: frame k of a progressive accumulation continues the sequence of
+// frames 0 .. k-1 (docs/lighting.md, "Progressive accumulation"); the environment-table samples
+// come from the frame's pool (below), whose blocks a pixel steps through likewise.
 
 // (F) form with `count` BRDF-lobe samples, point i = samplePoint(first + i, scramble). `filtered`
 // uses the GPU's explicit lod; false looks every sample up at lod 0 (the unfiltered map, the
@@ -158,11 +172,41 @@ private:
     std::vector<double> conditional_;  // height rows of width + 1 entries
 };
 
-// (J) form: L' = Integral rho(e, W^-1(l')) <n . W^-1(l')> L_i(l') J dl' with l' drawn from the
-// environment distribution (point i = samplePoint(first + i, scramble)), L_i the map's level 0 at lod 0.
+// The `form` parameter: how the environment term is estimated (the mirror ignores it).
+enum class EnvironmentForm : int32_t { Forward = 0, Jacobian = 1, Mis = 2 };
+
+// The environment sample pool (docs/lighting.md, "Environment sample pool"): the directions
+// drawn from the tables are drawn once per frame for all pixels, kPoolGroups x kPoolFrames blocks
+// of n, entry j the distribution's sample at samplePoint(j, poolScramble); each pixel reads one
+// block. Drawing per pixel (two guided CDF searches of dependent reads, a lat-long direction and
+// a texture fetch) cost more than everything else the sample does. A pixel's group is fixed by
+// its scramble and it steps through the group's kPoolFrames blocks in consecutive frames: the
+// kPoolFrames n consecutive points of the sequence (a (0, m, 2)-net when that is a power of 2)
+// that the per-pixel sequence gave it; the pool is redrawn every kPoolFrames frames.
+constexpr uint32_t kPoolGroups = 16;
+constexpr uint32_t kPoolFrames = 16;
+// One pool entry, world space: L_i the map's level 0 at lod 0; pdf 0 for a sample that landed
+// on a pole (no solid angle), which contributes nothing.
+struct EnvironmentPoolSample {
+    glm::dvec3 direction;
+    double pdf;
+    glm::dvec3 radiance;
+};
+EnvironmentPoolSample environmentPoolSample(const EnvironmentDistribution& distribution, const MipChain& environment,
+                                            uint32_t index, glm::uvec2 poolScramble);
+// The pool's scramble in frame `accumulationIndex` of an accumulation seeded by `seed` (one
+// pool per kPoolFrames frames).
+glm::uvec2 environmentPoolScramble(uint32_t seed, uint32_t accumulationIndex);
+// The block (entries block n .. block n + n - 1) a pixel of scramble `scramble` (pixelScramble)
+// reads in frame `accumulationIndex`: group environmentScramble(scramble).x mod kPoolGroups, its
+// block (environmentScramble(scramble).y + accumulationIndex) mod kPoolFrames.
+uint32_t environmentPoolBlock(glm::uvec2 scramble, uint32_t accumulationIndex);
+
+// (J) form: L' = Integral rho(e, W^-1(l')) <n . W^-1(l')> L_i(l') J dl' with the `count` l' of
+// the pixel's pool block (environmentPoolBlock), L_i the map's level 0 at lod 0.
 glm::dvec3 jacobianEnvironment(const Surface& s, const MaterialParams& m, const MipChain& environment,
                                const EnvironmentDistribution& distribution, const glm::dmat3& viewToWorld, int count,
-                               glm::uvec2 scramble, uint32_t accumulationIndex = 0);
+                               glm::uvec2 scramble, glm::uvec2 poolScramble, uint32_t accumulationIndex = 0);
 
 // How the MIS form splits `count` samples: floor(count / 2) from the BRDF lobe and the rest from
 // the environment; for the materials with the control variate (Lambert, toon) all from the
@@ -171,7 +215,7 @@ struct MisSampleCounts {
     int brdf, environment;
 };
 MisSampleCounts misSampleCounts(int count, const MaterialParams& m);
-// The scramble of the MIS form's environment samples, independent of the BRDF samples' one.
+// The hash of a pixel's scramble that picks its pool block, independent of the BRDF samples' scramble.
 glm::uvec2 environmentScramble(glm::uvec2 scramble);
 
 // The materials whose MIS form subtracts the unwarped cosine lobe as a control variate.
@@ -189,14 +233,14 @@ double controlVariateWeight(const Surface& s, const MaterialParams& m);
 // l = W^-1(l'), L_i the level 0 at lod 0, with the control variate h(l') = beta albedo / pi
 // <n.l'>+ L_i(l'), whose integral beta albedo I(n) is read from `irradiance`
 // (environmentIrradiance of what is integrated) and added: unbiased. BRDF point i =
-// samplePoint(first_b + i, scramble), environment point i = samplePoint(first_e + i,
-// environmentScramble(scramble)).
+// samplePoint(accumulationIndex n_brdf + i, scramble), environment sample i = entry i of the
+// pixel's pool block (environmentPoolBlock).
 glm::dvec3 misEnvironment(const Surface& s, const MaterialParams& m, const MipChain& environment,
                           const EnvironmentDistribution& distribution, const MipChain& irradiance, const glm::dmat3& viewToWorld,
-                          int count, glm::uvec2 scramble, uint32_t accumulationIndex = 0);
-
-// The `form` parameter: how the environment term is estimated (the mirror ignores it).
-enum class EnvironmentForm : int32_t { Forward = 0, Jacobian = 1, Mis = 2 };
+                          int count, glm::uvec2 scramble, glm::uvec2 poolScramble, uint32_t accumulationIndex = 0);
+// How many environment samples per pixel a pool holds blocks of: the MIS form's share
+// (misSampleCounts), the Jacobian form's `count`, 0 for the forward form and the mirror.
+int environmentPoolBlockSize(EnvironmentForm form, int count, const MaterialParams& m);
 
 // Everything lighting.comp reads besides the images: its push constants and frame buffer.
 struct LightingSettings {

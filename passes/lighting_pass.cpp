@@ -307,7 +307,8 @@ const Buffer& slotBuffer(const Context& context, std::vector<Buffer>& buffers, u
     if (slot >= buffers.size()) buffers.resize(slot + 1);
     Buffer& buffer = buffers[slot];
     if (buffer.handle() == VK_NULL_HANDLE || buffer.size() < needed)
-        buffer = Buffer(context, {std::max(needed, 2 * buffer.size()), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryLocation::HostVisible},
+        buffer = Buffer(context,
+                        {std::max(needed, 2 * buffer.size()), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryLocation::HostVisible},
                         name + " " + std::to_string(slot));
     return buffer;
 }
@@ -322,11 +323,10 @@ void LightingPass::setup(NodeSetup& setup, const Node& node, bool warping) {
     const Context& context = setup.context();
     // Made once: a rebuilt graph may be declared while frames that use them are in flight.
     if (!pipeline_) {
-        pipeline_ =
-            std::make_unique<ComputePipeline>(context, setup.compiler(), "lighting.comp",
-                                              HostBlockLayouts{lightingConstantsLayout(),
-                                                               {{"FrameData", frameDataLayout()},
-                                                                {"EnvironmentSamples", environmentSamplesLayout()}}});
+        pipeline_ = std::make_unique<ComputePipeline>(
+            context, setup.compiler(), "lighting.comp",
+            HostBlockLayouts{lightingConstantsLayout(),
+                             {{"FrameData", frameDataLayout()}, {"EnvironmentSamples", environmentSamplesLayout()}}});
         sampler_ = std::make_unique<Sampler>(context, /*linear=*/false, /*repeatU=*/false, setup.scoped("sampler"));
     }
 
@@ -392,9 +392,9 @@ void LightingPass::setup(NodeSetup& setup, const Node& node, bool warping) {
         const ImageHandle historyImage = builder.modifyImage(historyIn, historyOut, ResourceUse::StorageReadWrite);
         const ImageHandle outputImage =
             builder.createImage(output, {ImageSize::relative(1.0f), VK_FORMAT_R32G32B32A32_SFLOAT}, ResourceUse::StorageWrite);
-        return [this, &node, warping, environment, &residual, sampling, residualSampling, inputs = &setup.frameInputs(), normalImage, depthImage,
-                albedoImage, curvatureImage, environmentImage, residualImage, irradianceImage, residualIrradianceImage,
-                outputImage, historyImage, historyExtent, nodeLabel = node.label()](PassContext& ctx) {
+        return [this, &node, warping, environment, &residual, sampling, residualSampling, inputs = &setup.frameInputs(),
+                normalImage, depthImage, albedoImage, curvatureImage, environmentImage, residualImage, irradianceImage,
+                residualIrradianceImage, outputImage, historyImage, historyExtent, nodeLabel = node.label()](PassContext& ctx) {
             for (const ImageHandle input : {normalImage, depthImage, albedoImage}) ctx.requireOutputExtent(input, nodeLabel);
             if (warping) ctx.requireOutputExtent(curvatureImage, nodeLabel);  // Shade binds a 1x1 stand-in
             const Extent extent = ctx.outputExtent();
@@ -405,9 +405,9 @@ void LightingPass::setup(NodeSetup& setup, const Node& node, bool warping) {
             static const std::vector<EnvironmentLight> none;
             const std::vector<EnvironmentLight>& extracted =
                 split ? environmentLights(*environment, node.param<int32_t>("env_lights")) : none;
-            const Buffer& buffer = slotBuffer(ctx.context(), frameBuffers_, ctx.frameIndex(),
-                                              kLightsOffset + sizeof(GpuLight) * std::max<size_t>(lights.size() + extracted.size(), 1),
-                                              "lighting frame data");
+            const Buffer& buffer = slotBuffer(
+                ctx.context(), frameBuffers_, ctx.frameIndex(),
+                kLightsOffset + sizeof(GpuLight) * std::max<size_t>(lights.size() + extracted.size(), 1), "lighting frame data");
             auto* bytes = static_cast<std::byte*>(buffer.mapped());
             LightingFrameHeader header;
             header.viewToWorld = glm::mat4(glm::transpose(glm::mat3(view)));
@@ -448,14 +448,14 @@ void LightingPass::setup(NodeSetup& setup, const Node& node, bool warping) {
             }
             // The frame's environment sample pool, in view space (none for the forward form and the mirror).
             const MaterialParams material{static_cast<ShadingModel>(constants.material), constants.exponent, constants.bands};
-            const int blockSize =
-                constants.environmentSamples > 0
-                    ? environmentPoolBlockSize(static_cast<EnvironmentForm>(header.environmentForm), constants.environmentSamples, material)
-                    : 0;
+            const int blockSize = constants.environmentSamples > 0
+                                      ? environmentPoolBlockSize(static_cast<EnvironmentForm>(header.environmentForm),
+                                                                 constants.environmentSamples, material)
+                                      : 0;
             const size_t poolEntries = size_t(kPoolGroups) * kPoolFrames * static_cast<size_t>(blockSize);
-            const Buffer& poolBuffer = slotBuffer(ctx.context(), poolBuffers_, ctx.frameIndex(),
-                                                  sizeof(GpuEnvironmentSample) * std::max<size_t>(poolEntries, 1),
-                                                  "environment sample pool");
+            const Buffer& poolBuffer =
+                slotBuffer(ctx.context(), poolBuffers_, ctx.frameIndex(),
+                           sizeof(GpuEnvironmentSample) * std::max<size_t>(poolEntries, 1), "environment sample pool");
             if (blockSize > 0) {
                 const std::vector<EnvironmentPoolSample>& pool =
                     poolSamples(split ? residual : *environment, blockSize,

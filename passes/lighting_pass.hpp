@@ -67,7 +67,8 @@ inline const HostLayout& frameDataLayout() {
 // The EnvironmentSamples block: the frame's pool (GpuEnvironmentSample), kPoolGroups x
 // kPoolFrames blocks of environmentPoolBlockSize entries.
 inline const HostLayout& environmentSamplesLayout() {
-    static const HostLayout layout = HostLayout{"EnvironmentSamples", 0, {}}.runtimeArray("samples", 0, gpuEnvironmentSampleLayout());
+    static const HostLayout layout =
+        HostLayout{"EnvironmentSamples", 0, {}}.runtimeArray("samples", 0, gpuEnvironmentSampleLayout());
     return layout;
 }
 
@@ -154,8 +155,8 @@ private:
     std::vector<Buffer> poolBuffers_;   // per frame slot: the pool in view space (GpuEnvironmentSample)
     SamplePool pool_;
     std::unordered_map<uint64_t, EnvironmentSampling> environmentSampling_;  // by EnvironmentMap::id()
-    std::unordered_map<uint64_t, EnvironmentSplit> environmentSplits_;  // by the split map's id()
-    std::unordered_map<uint64_t, Image> irradiance_;                    // by EnvironmentMap::id()
+    std::unordered_map<uint64_t, EnvironmentSplit> environmentSplits_;       // by the split map's id()
+    std::unordered_map<uint64_t, Image> irradiance_;                         // by EnvironmentMap::id()
 };
 
 }  // namespace lw

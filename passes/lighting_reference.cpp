@@ -329,7 +329,8 @@ glm::dvec3 misEnvironment(const Surface& s, const MaterialParams& m, const MipCh
     }
     // Environment samples: l' from the pool, l = W^-1(l').
     const glm::dmat3 worldToView = glm::transpose(viewToWorld);
-    const uint32_t firstEnvironment = environmentPoolBlock(scramble, accumulationIndex) * static_cast<uint32_t>(counts.environment);
+    const uint32_t firstEnvironment =
+        environmentPoolBlock(scramble, accumulationIndex) * static_cast<uint32_t>(counts.environment);
     for (int i = 0; i < counts.environment; ++i) {
         const EnvironmentPoolSample sample =
             environmentPoolSample(distribution, environment, firstEnvironment + static_cast<uint32_t>(i), poolScramble);
@@ -338,8 +339,8 @@ glm::dvec3 misEnvironment(const Surface& s, const MaterialParams& m, const MipCh
         const glm::dvec3 lookup = worldToView * sample.direction;
         const glm::dvec3 l = unwarpDirection(s, lookup, jacobian);
         const double density = brdfCount * brdfPdf(s, m, l) + environmentCount * sample.pdf / jacobian;
-        sum += (reflectance(s, m, l) * forwardWeight(s, l, lookup, jacobian) - controlLobe(lookup, jacobian)) *
-               sample.radiance / density;
+        sum += (reflectance(s, m, l) * forwardWeight(s, l, lookup, jacobian) - controlLobe(lookup, jacobian)) * sample.radiance /
+               density;
     }
     return sum;
 }

@@ -92,7 +92,7 @@ uint lw_poolBlock(uvec2 scramble, uint index) {
     return (hash.x % LW_POOL_GROUPS) * LW_POOL_FRAMES + (hash.y + index) % LW_POOL_FRAMES;
 }
 
-// lw::EnvironmentDistribution::pdf: the density lw_sampleEnvironment draws uv with, O(1).
+// lw::EnvironmentDistribution::pdf: the density the pool's entries are drawn with (EnvironmentDistribution::sample), O(1).
 float lw_environmentPdf(vec2 uv) {
     const uint width = environmentTables.width;
     const uint height = environmentTables.height;

@@ -1023,6 +1023,49 @@ TEST(LightingReference, TheControlVariateMakesUnwarpedLambertExact) {
     }
 }
 
+// The pool's blocks (environmentPoolBlock): in the kPoolFrames frames of an epoch a pixel reads
+// each block of its group once, so its samples over the epoch are the group's kPoolFrames n
+// consecutive points of the pool's sequence, stratified like the per-pixel sequence was (one
+// point in every elementary box of the net); pixels spread over every group and frame slot; the
+// pool's scramble holds for an epoch and changes with the next.
+TEST(LightingReference, APixelReadsEachBlockOfItsPoolGroupOncePerEpoch) {
+    const uint32_t seed = test::freshSeed();
+    constexpr uint32_t pixels = 4096, n = 16;
+    std::vector<int> perGroup(kPoolGroups, 0), perSlot(kPoolFrames, 0);
+    for (uint32_t p = 0; p < pixels; ++p) {
+        const glm::uvec2 scramble = pixelScramble(glm::uvec2(p % 64, p / 64), seed);
+        const uint32_t group = environmentPoolBlock(scramble, 0) / kPoolFrames;
+        ++perGroup[group], ++perSlot[environmentPoolBlock(scramble, 0) % kPoolFrames];
+        std::vector<int> reads(kPoolFrames, 0);
+        for (uint32_t frame = 0; frame < 2 * kPoolFrames; ++frame) {
+            const uint32_t block = environmentPoolBlock(scramble, frame);
+            ASSERT_EQ(block / kPoolFrames, group) << "pixel " << p << " frame " << frame;
+            if (frame < kPoolFrames) ++reads[block % kPoolFrames];
+            if (frame >= kPoolFrames) EXPECT_EQ(block, environmentPoolBlock(scramble, frame - kPoolFrames));
+        }
+        for (const int count : reads) ASSERT_EQ(count, 1) << "pixel " << p;
+    }
+    // 256 pixels per group and per slot on average: a binomial spread of 16, so 64 is 4 of them.
+    for (const int count : perGroup) EXPECT_NEAR(count, int(pixels / kPoolGroups), 64);
+    for (const int count : perSlot) EXPECT_NEAR(count, int(pixels / kPoolFrames), 64);
+
+    const glm::uvec2 pool = environmentPoolScramble(seed, 0);
+    EXPECT_EQ(environmentPoolScramble(seed, kPoolFrames - 1), pool);
+    EXPECT_NE(environmentPoolScramble(seed, kPoolFrames), pool);
+    EXPECT_NE(environmentPoolScramble(seed + 1, 0), pool);
+    // A group's epoch: kPoolFrames n = 256 points, one in every box of 2^-k by 2^-(8-k).
+    for (uint32_t group = 0; group < kPoolGroups; ++group) {
+        for (uint32_t k = 0; k <= 8; ++k) {
+            std::vector<int> occupancy(256, 0);
+            for (uint32_t i = 0; i < kPoolFrames * n; ++i) {
+                const glm::vec2 point = samplePoint(group * kPoolFrames * n + i, pool);
+                ++occupancy[(uint32_t(point.y * float(1u << (8 - k))) << k) | uint32_t(point.x * float(1u << k))];
+            }
+            for (const int occupied : occupancy) ASSERT_EQ(occupied, 1) << "group " << group << " k " << k;
+        }
+    }
+}
+
 TEST(LightingReference, MisEstimatorMatchesAnIndependentQuadrature) {
     const uint32_t seed = test::freshSeed();
     const ImageRGBA32F map = makeRandomEnvironment(32, seed);

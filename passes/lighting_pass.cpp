@@ -232,7 +232,7 @@ std::vector<ParamInfo> warpParams() {
 }
 
 LightingPass::EnvironmentSampling::EnvironmentSampling(const Context& context, const EnvironmentMap& environment)
-    : distribution(environment.pixels()), level({environment.sampledLevel()}) {
+    : distribution(environment.pixels()) {
     const std::vector<std::byte> bytes = environmentTableBytes(distribution);
     tables = Buffer(context,
                     {bytes.size(), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryLocation::Device},
@@ -255,8 +255,17 @@ const std::vector<EnvironmentPoolSample>& LightingPass::poolSamples(const Enviro
         pool_ = {map.id(), blockSize, scramble, {}};
         const uint32_t entries = kPoolGroups * kPoolFrames * static_cast<uint32_t>(blockSize);
         pool_.samples.reserve(entries);
+        // L_i as the GPU samples the map (half floats), without a second copy of the map.
+        const ImageRGBA32F& pixels = map.pixels();
+        const auto levelZero = [&](glm::dvec2 uv) {
+            return latLongBilinear(pixels.width, pixels.height, uv, [&](uint32_t x, uint32_t y) {
+                const float* texel = &pixels.texels[(size_t(y) * pixels.width + x) * 4];
+                return glm::dvec3(EnvironmentMap::sampledValue(texel[0]), EnvironmentMap::sampledValue(texel[1]),
+                                  EnvironmentMap::sampledValue(texel[2]));
+            });
+        };
         for (uint32_t j = 0; j < entries; ++j)
-            pool_.samples.push_back(environmentPoolSample(sampling.distribution, sampling.level, j, scramble));
+            pool_.samples.push_back(environmentPoolSample(sampling.distribution, j, scramble, levelZero));
     }
     return pool_.samples;
 }

@@ -110,13 +110,12 @@ public:
     void parameterSet(const ParamInfo& param, const Node& node);
 
 private:
-    // What the sampled forms draw from a map with: its distribution, level 0 as the GPU samples
-    // it (the pool's radiance) and the EnvironmentTables buffer (the densities), built and
-    // uploaded on first use. Kept for the pass's lifetime (a frame in flight may still read it).
+    // What the sampled forms draw from a map with: its distribution (the pool's samples) and the
+    // EnvironmentTables buffer (the densities), built and uploaded on first use. Kept for the
+    // pass's lifetime (a frame in flight may still read it).
     struct EnvironmentSampling {
         EnvironmentSampling(const Context& context, const EnvironmentMap& environment);
         EnvironmentDistribution distribution;
-        MipChain level;
         Buffer tables;
     };
     // The pool of the last frame that had one (world space), kept while the map, the block

@@ -61,20 +61,7 @@ MipChain MipChain::readBack(const Context& context, const Image& image) {
 
 glm::dvec3 MipChain::bilinear(uint32_t levelIndex, glm::dvec2 uv) const {
     const ImageRGBA32F& image = levels_.at(levelIndex);
-    const double x = uv.x * image.width - 0.5;
-    const double y = uv.y * image.height - 0.5;
-    const double x0 = std::floor(x);
-    const double y0 = std::floor(y);
-    const double fx = x - x0;
-    const double fy = y - y0;
-    const auto wrap = [&](double i) {
-        const auto n = static_cast<int64_t>(image.width);
-        return static_cast<uint32_t>(((static_cast<int64_t>(i) % n) + n) % n);
-    };
-    const auto clampRow = [&](double j) { return static_cast<uint32_t>(std::clamp(j, 0.0, double(image.height - 1))); };
-    const uint32_t xa = wrap(x0), xb = wrap(x0 + 1.0), ya = clampRow(y0), yb = clampRow(y0 + 1.0);
-    return (1.0 - fx) * (1.0 - fy) * texel(image, xa, ya) + fx * (1.0 - fy) * texel(image, xb, ya) +
-           (1.0 - fx) * fy * texel(image, xa, yb) + fx * fy * texel(image, xb, yb);
+    return latLongBilinear(image.width, image.height, uv, [&](uint32_t x, uint32_t y) { return texel(image, x, y); });
 }
 
 glm::dvec3 MipChain::sampleLod(glm::dvec2 uv, double lod) const {
@@ -257,11 +244,11 @@ double EnvironmentDistribution::pdf(glm::dvec2 uv) const {
     return rowDensity * columnDensity / latLongJacobian(uv.y);
 }
 
-EnvironmentPoolSample environmentPoolSample(const EnvironmentDistribution& distribution, const MipChain& environment,
-                                            uint32_t index, glm::uvec2 poolScramble) {
+EnvironmentPoolSample environmentPoolSample(const EnvironmentDistribution& distribution, uint32_t index, glm::uvec2 poolScramble,
+                                            const std::function<glm::dvec3(glm::dvec2 uv)>& radiance) {
     const EnvironmentDistribution::Sample sample = distribution.sample(glm::dvec2(samplePoint(index, poolScramble)));
     if (!(sample.pdf > 0.0) || !std::isfinite(sample.pdf)) return {glm::dvec3(0.0, 0.0, 1.0), 0.0, glm::dvec3(0.0)};
-    return {latLongDirection(sample.uv), sample.pdf, environment.sampleLod(sample.uv, 0.0)};
+    return {latLongDirection(sample.uv), sample.pdf, radiance(sample.uv)};
 }
 
 glm::uvec2 environmentPoolScramble(uint32_t seed, uint32_t accumulationIndex) {
@@ -278,11 +265,12 @@ glm::dvec3 jacobianEnvironment(const Surface& s, const MaterialParams& m, const 
                                const EnvironmentDistribution& distribution, const glm::dmat3& viewToWorld, int count,
                                glm::uvec2 scramble, glm::uvec2 poolScramble, uint32_t accumulationIndex) {
     const glm::dmat3 worldToView = glm::transpose(viewToWorld);
+    const auto levelZero = [&](glm::dvec2 uv) { return environment.sampleLod(uv, 0.0); };
     const uint32_t first = environmentPoolBlock(scramble, accumulationIndex) * static_cast<uint32_t>(count);
     glm::dvec3 sum(0.0);
     for (int i = 0; i < count; ++i) {
         const EnvironmentPoolSample sample =
-            environmentPoolSample(distribution, environment, first + static_cast<uint32_t>(i), poolScramble);
+            environmentPoolSample(distribution, first + static_cast<uint32_t>(i), poolScramble, levelZero);
         if (!(sample.pdf > 0.0)) continue;
         sum += warpedReflectance(s, m, worldToView * sample.direction) * sample.radiance / sample.pdf;
     }
@@ -329,11 +317,12 @@ glm::dvec3 misEnvironment(const Surface& s, const MaterialParams& m, const MipCh
     }
     // Environment samples: l' from the pool, l = W^-1(l').
     const glm::dmat3 worldToView = glm::transpose(viewToWorld);
+    const auto levelZero = [&](glm::dvec2 uv) { return environment.sampleLod(uv, 0.0); };
     const uint32_t firstEnvironment =
         environmentPoolBlock(scramble, accumulationIndex) * static_cast<uint32_t>(counts.environment);
     for (int i = 0; i < counts.environment; ++i) {
         const EnvironmentPoolSample sample =
-            environmentPoolSample(distribution, environment, firstEnvironment + static_cast<uint32_t>(i), poolScramble);
+            environmentPoolSample(distribution, firstEnvironment + static_cast<uint32_t>(i), poolScramble, levelZero);
         if (!(sample.pdf > 0.0)) continue;
         double jacobian;
         const glm::dvec3 lookup = worldToView * sample.direction;

@@ -40,10 +40,11 @@ ImageRGBA32F checkedLatLong(ImageRGBA32F pixels, const std::string& name) {
 }
 
 // Round to nearest half; the clamp keeps values just above 65504 from rounding to infinity.
+uint16_t toHalf(float value) { return glm::packHalf1x16(std::clamp(value, -kLargestHalf, kLargestHalf)); }
+
 std::vector<uint16_t> toHalf(const std::vector<float>& values) {
     std::vector<uint16_t> halves(values.size());
-    std::transform(values.begin(), values.end(), halves.begin(),
-                   [](float value) { return glm::packHalf1x16(std::clamp(value, -kLargestHalf, kLargestHalf)); });
+    std::transform(values.begin(), values.end(), halves.begin(), [](float value) { return toHalf(value); });
     return halves;
 }
 
@@ -94,11 +95,6 @@ EnvironmentMap::EnvironmentMap(const Context& context, ShaderCompiler& compiler,
     buildMips(context, compiler, image_);
 }
 
-ImageRGBA32F EnvironmentMap::sampledLevel() const {
-    ImageRGBA32F level = pixels_;
-    const std::vector<uint16_t> halves = toHalf(pixels_.texels);
-    std::transform(halves.begin(), halves.end(), level.texels.begin(), [](uint16_t half) { return glm::unpackHalf1x16(half); });
-    return level;
-}
+float EnvironmentMap::sampledValue(float value) { return glm::unpackHalf1x16(toHalf(value)); }
 
 }  // namespace lw

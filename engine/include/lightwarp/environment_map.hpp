@@ -27,8 +27,9 @@ public:
     VkSampler sampler() const { return sampler_.handle(); }
     uint32_t mipLevels() const { return image_.desc().mipLevels; }
     const ImageRGBA32F& pixels() const { return pixels_; }
-    // Level 0 as the GPU samples it: `pixels` rounded to half floats.
-    ImageRGBA32F sampledLevel() const;
+    // What the GPU samples for a texel value of `pixels`: rounded to the nearest half float,
+    // clamped to the largest finite one.
+    static float sampledValue(float value);
     const std::string& name() const { return name_; }
     // Unique among the maps of this process, never reused: a cache key that a new map
     // created at a freed map's address cannot collide with.

@@ -5,7 +5,10 @@
 // WarpedLighting) are tested against, for both environment forms: (F) (BRDF-lobe sampling,
 // filtered lookups) and (J) (environment importance sampling, lod-0 lookups, `form = jacobian`),
 // the cross-check of the (F) form.
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include <glm/glm.hpp>
@@ -68,6 +71,26 @@ struct WarpParams {
     WarpProfile profile = WarpProfile::Signed;
     WarpWeight weight = WarpWeight::Brightness;
 };
+
+// Bilinear filtering at uv of a width x height lat-long level as EnvironmentMap's sampler does
+// within a level (u repeats, v clamps to the edge), texel(x, y) giving a texel's RGB.
+template <class Texel>
+glm::dvec3 latLongBilinear(uint32_t width, uint32_t height, glm::dvec2 uv, const Texel& texel) {
+    const double x = uv.x * width - 0.5;
+    const double y = uv.y * height - 0.5;
+    const double x0 = std::floor(x);
+    const double y0 = std::floor(y);
+    const double fx = x - x0;
+    const double fy = y - y0;
+    const auto wrap = [&](double i) {
+        const auto n = static_cast<int64_t>(width);
+        return static_cast<uint32_t>(((static_cast<int64_t>(i) % n) + n) % n);
+    };
+    const auto clampRow = [&](double j) { return static_cast<uint32_t>(std::clamp(j, 0.0, double(height - 1))); };
+    const uint32_t xa = wrap(x0), xb = wrap(x0 + 1.0), ya = clampRow(y0), yb = clampRow(y0 + 1.0);
+    return (1.0 - fx) * (1.0 - fy) * texel(xa, ya) + fx * (1.0 - fy) * texel(xb, ya) + (1.0 - fx) * fy * texel(xa, yb) +
+           fx * fy * texel(xb, yb);
+}
 
 // A mip chain as the GPU samples it, with EnvironmentMap's sampler emulated: textureLod with
 // linear filtering inside a level (u repeats, v clamps to the edge) and linearly between
@@ -185,15 +208,15 @@ enum class EnvironmentForm : int32_t { Forward = 0, Jacobian = 1, Mis = 2 };
 // that the per-pixel sequence gave it; the pool is redrawn every kPoolFrames frames.
 constexpr uint32_t kPoolGroups = 16;
 constexpr uint32_t kPoolFrames = 16;
-// One pool entry, world space: L_i the map's level 0 at lod 0; pdf 0 for a sample that landed
-// on a pole (no solid angle), which contributes nothing.
+// One pool entry, world space: L_i = radiance(uv), the map's level 0 at lod 0 as the GPU
+// samples it; pdf 0 for a sample that landed on a pole (no solid angle), which contributes nothing.
 struct EnvironmentPoolSample {
     glm::dvec3 direction;
     double pdf;
     glm::dvec3 radiance;
 };
-EnvironmentPoolSample environmentPoolSample(const EnvironmentDistribution& distribution, const MipChain& environment,
-                                            uint32_t index, glm::uvec2 poolScramble);
+EnvironmentPoolSample environmentPoolSample(const EnvironmentDistribution& distribution, uint32_t index, glm::uvec2 poolScramble,
+                                            const std::function<glm::dvec3(glm::dvec2 uv)>& radiance);
 // The pool's scramble in frame `accumulationIndex` of an accumulation seeded by `seed` (one
 // pool per kPoolFrames frames).
 glm::uvec2 environmentPoolScramble(uint32_t seed, uint32_t accumulationIndex);

@@ -59,6 +59,20 @@ std::string accumulationKey(const ViewUniforms& view, const glm::mat4& worldToVi
     return key + params.dump();
 }
 
+// buffers[slot], (re)made host-visible with room for `needed` bytes. Slot `slot` is recorded only
+// after its previous frame completed (FrameLoop waits on the slot's fence; executeAndWait on
+// the whole frame), so it may be rewritten or replaced.
+const Buffer& slotBuffer(const Context& context, std::vector<Buffer>& buffers, uint32_t slot, VkDeviceSize needed,
+                         const std::string& name) {
+    if (slot >= buffers.size()) buffers.resize(slot + 1);
+    Buffer& buffer = buffers[slot];
+    if (buffer.handle() == VK_NULL_HANDLE || buffer.size() < needed)
+        buffer = Buffer(context,
+                        {std::max(needed, 2 * buffer.size()), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryLocation::HostVisible},
+                        name + " " + std::to_string(slot));
+    return buffer;
+}
+
 nlohmann::json defaultLights() {
     return nlohmann::json::array({
         {{"type", "directional"}, {"direction", {-0.45, 0.7, 0.55}}, {"color", {1.0, 0.95, 0.85}}, {"intensity", 2.5}},
@@ -305,24 +319,6 @@ const std::vector<EnvironmentLight>& LightingPass::environmentLights(const Envir
     }
     return split.lights;
 }
-
-namespace {
-
-// buffers[slot], (re)made host-visible with room for `needed` bytes. Slot `slot` is recorded only
-// after its previous frame completed (FrameLoop waits on the slot's fence; executeAndWait on
-// the whole frame), so it may be rewritten or replaced.
-const Buffer& slotBuffer(const Context& context, std::vector<Buffer>& buffers, uint32_t slot, VkDeviceSize needed,
-                         const std::string& name) {
-    if (slot >= buffers.size()) buffers.resize(slot + 1);
-    Buffer& buffer = buffers[slot];
-    if (buffer.handle() == VK_NULL_HANDLE || buffer.size() < needed)
-        buffer = Buffer(context,
-                        {std::max(needed, 2 * buffer.size()), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryLocation::HostVisible},
-                        name + " " + std::to_string(slot));
-    return buffer;
-}
-
-}  // namespace
 
 void LightingPass::parameterSet(const ParamInfo& param, const Node& node) {
     if (param.name == "lights") lights_ = parseLights(node.params().at("lights"), node.name());

@@ -221,8 +221,9 @@ EnvironmentDistribution::EnvironmentDistribution(const ImageRGBA32F& map)
         rowWeights[y] = rowSum * std::sin(kPi * (y + 0.5) / height_);
     }
     marginal_ = normalizedCdf(rowWeights.data(), height_);
-    // The GPU reads the tables as floats (environmentTableBytes): the same rounded values here make
-    // the CPU twin pick the same piece for every sample point, ties at piece boundaries included.
+    // The GPU reads the tables as floats (environmentTableBytes) for the densities of its BRDF
+    // samples: the same rounded values here give the twin the same densities, and the pool's
+    // samples the pieces of those tables.
     for (double& value : marginal_) value = double(float(value));
     for (double& value : conditional_) value = double(float(value));
 }

@@ -184,7 +184,7 @@ public:
 
     uint32_t width() const { return width_; }
     uint32_t height() const { return height_; }
-    // The tables lighting.comp inverts (as floats): the marginal CDF over rows (height + 1
+    // The tables lighting.comp reads densities from (as floats): the marginal CDF over rows (height + 1
     // entries, rows weighted by sin(theta)), then each row's conditional CDF (width + 1).
     const std::vector<double>& marginal() const { return marginal_; }
     const std::vector<double>& conditional() const { return conditional_; }

@@ -170,7 +170,8 @@ std::vector<ParamInfo> shadingParams() {
          std::nullopt,
          {kMaterialNames.begin(), kMaterialNames.end()},
          "BRDF: lambert (albedo / pi), glossy (normalized Phong, colored by albedo), mirror (albedo L_i(r)), toon "
-         "(albedo / pi times the banded cosine)"},
+         "(albedo / pi times the banded cosine); the shader is compiled per material",
+         true},
         {"exponent", ParamType::Float, 32.0, 0.0, 1e4, {}, "Phong exponent of the glossy material"},
         {"bands", ParamType::Int, 3, 1.0, 32.0, {}, "lit levels of the toon response"},
         {"form",
@@ -182,7 +183,8 @@ std::vector<ParamInfo> shadingParams() {
          "environment estimator: mis (half the samples from the BRDF lobe, half from the environment, combined by "
          "multiple importance sampling, lod-0 lookups: unbiased), forward ((F) form, BRDF-lobe samples, filtered "
          "lookups at W(l)) or jacobian ((J) form, environment importance sampling, lod-0 lookups, weighted by J). "
-         "The mirror ignores it"},
+         "The mirror ignores it; the shader is compiled per form",
+         true},
         {"seed",
          ParamType::Int,
          0,
@@ -327,13 +329,18 @@ void LightingPass::parameterSet(const ParamInfo& param, const Node& node) {
 void LightingPass::setup(NodeSetup& setup, const Node& node, bool warping) {
     const Context& context = setup.context();
     // Made once: a rebuilt graph may be declared while frames that use them are in flight.
-    if (!pipeline_) {
-        pipeline_ = std::make_unique<ComputePipeline>(
+    if (!sampler_) sampler_ = std::make_unique<Sampler>(context, /*linear=*/false, /*repeatU=*/false, setup.scoped("sampler"));
+    // The variant of this material and form (both rebuild the graph when they change).
+    const int materialIndex = static_cast<int>(node.enumIndex("material"));
+    const int formIndex = static_cast<int>(node.enumIndex("form"));
+    std::unique_ptr<ComputePipeline>& variant = pipelines_[{materialIndex, formIndex}];
+    if (!variant)
+        variant = std::make_unique<ComputePipeline>(
             context, setup.compiler(), "lighting.comp",
+            ShaderDefines{{"LW_MATERIAL", std::to_string(materialIndex)}, {"LW_FORM", std::to_string(formIndex)}},
             HostBlockLayouts{lightingConstantsLayout(),
                              {{"FrameData", frameDataLayout()}, {"EnvironmentSamples", environmentSamplesLayout()}}});
-        sampler_ = std::make_unique<Sampler>(context, /*linear=*/false, /*repeatU=*/false, setup.scoped("sampler"));
-    }
+    const ComputePipeline* pipeline = variant.get();
 
     RenderGraph& graph = setup.graph();
     const ExternalState sampled{VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, VK_ACCESS_2_SHADER_SAMPLED_READ_BIT,
@@ -397,9 +404,10 @@ void LightingPass::setup(NodeSetup& setup, const Node& node, bool warping) {
         const ImageHandle historyImage = builder.modifyImage(historyIn, historyOut, ResourceUse::StorageReadWrite);
         const ImageHandle outputImage =
             builder.createImage(output, {ImageSize::relative(1.0f), VK_FORMAT_R32G32B32A32_SFLOAT}, ResourceUse::StorageWrite);
-        return [this, &node, warping, environment, &residual, sampling, residualSampling, inputs = &setup.frameInputs(),
-                normalImage, depthImage, albedoImage, curvatureImage, environmentImage, residualImage, irradianceImage,
-                residualIrradianceImage, outputImage, historyImage, historyExtent, nodeLabel = node.label()](PassContext& ctx) {
+        return [this, &node, warping, pipeline, materialIndex, formIndex, environment, &residual, sampling, residualSampling,
+                inputs = &setup.frameInputs(), normalImage, depthImage, albedoImage, curvatureImage, environmentImage,
+                residualImage, irradianceImage, residualIrradianceImage, outputImage, historyImage, historyExtent,
+                nodeLabel = node.label()](PassContext& ctx) {
             for (const ImageHandle input : {normalImage, depthImage, albedoImage}) ctx.requireOutputExtent(input, nodeLabel);
             if (warping) ctx.requireOutputExtent(curvatureImage, nodeLabel);  // Shade binds a 1x1 stand-in
             const Extent extent = ctx.outputExtent();
@@ -416,7 +424,6 @@ void LightingPass::setup(NodeSetup& setup, const Node& node, bool warping) {
             auto* bytes = static_cast<std::byte*>(buffer.mapped());
             LightingFrameHeader header;
             header.viewToWorld = glm::mat4(glm::transpose(glm::mat3(view)));
-            header.environmentForm = static_cast<int32_t>(node.enumIndex("form"));
             if (warping) header.warpWeight = static_cast<int32_t>(node.enumIndex("warp_weight"));
             LightingConstants constants;
             constants.view = ViewUniforms::from(inputs->camera, extent.width, extent.height);
@@ -440,7 +447,6 @@ void LightingPass::setup(NodeSetup& setup, const Node& node, bool warping) {
             constants.lightCount = static_cast<int32_t>(lights.size() + extracted.size());
             constants.environmentSamples = node.param<int32_t>("env_samples");
             constants.seed = frame.seed;
-            constants.material = static_cast<int32_t>(node.enumIndex("material"));
             constants.exponent = node.param<float>("exponent");
             constants.bands = node.param<int32_t>("bands");
             constants.environmentIntensity = node.param<float>("env_intensity");
@@ -452,11 +458,11 @@ void LightingPass::setup(NodeSetup& setup, const Node& node, bool warping) {
                 constants.profile = static_cast<int32_t>(node.enumIndex("profile"));
             }
             // The frame's environment sample pool, in view space (none for the forward form and the mirror).
-            const MaterialParams material{static_cast<ShadingModel>(constants.material), constants.exponent, constants.bands};
-            const int blockSize = constants.environmentSamples > 0
-                                      ? environmentPoolBlockSize(static_cast<EnvironmentForm>(header.environmentForm),
-                                                                 constants.environmentSamples, material)
-                                      : 0;
+            const MaterialParams material{static_cast<ShadingModel>(materialIndex), constants.exponent, constants.bands};
+            const int blockSize =
+                constants.environmentSamples > 0
+                    ? environmentPoolBlockSize(static_cast<EnvironmentForm>(formIndex), constants.environmentSamples, material)
+                    : 0;
             const size_t poolEntries = size_t(kPoolGroups) * kPoolFrames * static_cast<size_t>(blockSize);
             const Buffer& poolBuffer =
                 slotBuffer(ctx.context(), poolBuffers_, ctx.frameIndex(),
@@ -471,7 +477,7 @@ void LightingPass::setup(NodeSetup& setup, const Node& node, bool warping) {
                     *entry++ = {glm::vec3(worldToView * sample.direction), float(sample.pdf), glm::vec3(sample.radiance), 0.0f};
             }
             const VkSampler texels = sampler_->handle();
-            pipeline_->dispatch(
+            pipeline->dispatch(
                 ctx.cmd(), ctx.descriptors(),
                 {ctx.sampledImage("normals", normalImage, texels), ctx.sampledImage("depths", depthImage, texels),
                  ctx.sampledImage("albedos", albedoImage, texels), ctx.sampledImage("curvature", curvatureImage, texels),

@@ -4,6 +4,7 @@
 // nodes own a LightingPass and forward their setup to it; Shade is WarpedLighting with
 // warping off, so both run the same shader and the same code path.
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <string>
 #include <unordered_map>
@@ -30,7 +31,6 @@ struct LightingConstants {
     int32_t lightCount = 0;
     int32_t environmentSamples = 0;
     uint32_t seed = 0;
-    int32_t material = 0;
     float exponent = 32.0f;
     int32_t bands = 3;
     float environmentIntensity = 1.0f;
@@ -41,17 +41,16 @@ struct LightingConstants {
     int32_t warp = 0;
 };
 inline const HostLayout& lightingConstantsLayout() {
-    static const HostLayout layout = LW_HOST_LAYOUT(LightingConstants, lightCount, environmentSamples, seed, material, exponent,
-                                                    bands, environmentIntensity, alpha, c0, sigma, profile, warp)
+    static const HostLayout layout = LW_HOST_LAYOUT(LightingConstants, lightCount, environmentSamples, seed, exponent, bands,
+                                                    environmentIntensity, alpha, c0, sigma, profile, warp)
                                          .nest("view", offsetof(LightingConstants, view), viewUniformsLayout());
     return layout;
 }
 
 // std430 twin of the head of lighting.comp's FrameData buffer; the lights (GpuLight) follow.
-// The environment form lives here, not in the push constants, which are full (128 bytes).
 struct LightingFrameHeader {
     glm::mat4 viewToWorld{1.0f};
-    int32_t environmentForm = 0;     // EnvironmentForm
+    int32_t padding1 = 0;
     int32_t warpWeight = 0;          // WarpWeight
     int32_t accumulationIndex = -1;  // ProgressiveAccumulation::Frame::index
     int32_t padding2 = 0;
@@ -59,7 +58,7 @@ struct LightingFrameHeader {
 // The FrameData block: the header, then the lights from sizeof(LightingFrameHeader) on.
 inline const HostLayout& frameDataLayout() {
     static const HostLayout layout =
-        LW_HOST_LAYOUT(LightingFrameHeader, viewToWorld, environmentForm, warpWeight, accumulationIndex, padding2)
+        LW_HOST_LAYOUT(LightingFrameHeader, viewToWorld, padding1, warpWeight, accumulationIndex, padding2)
             .runtimeArray("lights", sizeof(LightingFrameHeader), gpuLightLayout());
     return layout;
 }
@@ -96,7 +95,7 @@ std::vector<ParamInfo> shadingParams();
 // The WarpedLighting parameters: strength, sensitivity, profile, warp, scale.
 std::vector<ParamInfo> warpParams();
 
-// Owns what the pass needs across graph rebuilds: the pipeline, one light buffer per frame in
+// Owns what the pass needs across graph rebuilds: the pipelines, one light buffer per frame in
 // flight, the environment sampling tables, a fallback sky (when FrameInputs has no environment),
 // the progressive accumulation (its history images and reset rule) and, for Shade, a 1x1 flat
 // curvature image bound to the binding the shader never reads with warping off.
@@ -145,7 +144,9 @@ private:
     const std::vector<EnvironmentLight>& environmentLights(const EnvironmentMap& environment, int count);
 
     std::vector<WorldLight> lights_;  // the `lights` parameter, parsed when set
-    std::unique_ptr<ComputePipeline> pipeline_;
+    // lighting.comp compiled per (material, form) (LW_MATERIAL, LW_FORM), each made on first use
+    // and kept: a rebuilt graph may be declared while frames that use another are in flight.
+    std::map<std::pair<int, int>, std::unique_ptr<ComputePipeline>> pipelines_;
     std::unique_ptr<Sampler> sampler_;
     std::unique_ptr<EnvironmentMap> fallbackSky_;
     std::unique_ptr<Image> flatCurvature_;

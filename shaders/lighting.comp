@@ -8,6 +8,13 @@
 // through the pixel (alpha 0); surfaces have alpha 1.
 #include "include/lighting.glsl"
 
+// Compiled once per material and form (LightingPass::setup): LW_MATERIAL is an LW_MATERIAL_*,
+// LW_FORM an lw::EnvironmentForm (0 forward, 1 jacobian, 2 mis), so that each variant carries
+// only its own code.
+#if !defined(LW_MATERIAL) || !defined(LW_FORM)
+#error "lighting.comp needs LW_MATERIAL and LW_FORM"
+#endif
+
 layout(local_size_x = 8, local_size_y = 8) in;
 
 layout(set = 0, binding = 0) uniform sampler2D normals;     // xyz view-space normal, w coverage
@@ -21,7 +28,7 @@ layout(set = 0, binding = 5, rgba32f) uniform writeonly image2D color;
 // the lights (lw::GpuLight).
 layout(set = 0, binding = 6, std430) readonly buffer FrameData {
     mat4 viewToWorld;       // rotation part used
-    int environmentForm;    // lw::EnvironmentForm: 0 forward, 1 jacobian, 2 mis
+    int padding1;
     int warpWeight;         // LW_WARP_WEIGHT_*
     int accumulationIndex;  // frames accumulated in `history` before this one; -1: accumulation off
     int padding2;
@@ -73,7 +80,6 @@ layout(push_constant) uniform Params {
     int lightCount;
     int environmentSamples;
     uint seed;
-    int material;
     float exponent;
     int bands;
     float environmentIntensity;
@@ -193,7 +199,7 @@ void main() {
     const LwSurface s = lw_makeSurface(params.view, pixel, depth, texelFetch(normals, pixel, 0).xyz,
                                        texelFetch(albedos, pixel, 0).rgb, warpOn, curvatureTexel, params.sigma,
                                        params.alpha, params.c0, params.profile, frameData.warpWeight);
-    const LwMaterial m = LwMaterial(params.material, params.exponent, params.bands);
+    const LwMaterial m = LwMaterial(LW_MATERIAL, params.exponent, params.bands);
 
     vec3 radiance = vec3(0.0);
     [[dont_unroll]] for (int i = 0; i < params.lightCount; ++i) {
@@ -209,9 +215,9 @@ void main() {
         vec3 environmentTerm;
         if (m.kind == LW_MATERIAL_MIRROR) {
             environmentTerm = lw_forwardEnvironment(s, m, environment, viewToWorld, count, scramble, 0u);
-        } else if (frameData.environmentForm == 1) {
+        } else if (LW_FORM == 1) {
             environmentTerm = lw_jacobianEnvironment(s, m, count, lw_poolBlock(scramble, block) * uint(count));
-        } else if (frameData.environmentForm == 2) {
+        } else if (LW_FORM == 2) {
             environmentTerm = lw_misEnvironment(s, m, residual, viewToWorld, count, scramble, block);
         } else {
             environmentTerm = lw_forwardEnvironment(s, m, residual, viewToWorld, count, scramble, block * uint(count));

@@ -332,7 +332,9 @@ void LightingPass::setup(NodeSetup& setup, const Node& node, bool warping) {
     if (!sampler_) sampler_ = std::make_unique<Sampler>(context, /*linear=*/false, /*repeatU=*/false, setup.scoped("sampler"));
     // The variant of this material and form (both rebuild the graph when they change).
     const int materialIndex = static_cast<int>(node.enumIndex("material"));
-    const int formIndex = static_cast<int>(node.enumIndex("form"));
+    // The mirror ignores the form: one variant for all three.
+    const int formIndex =
+        materialIndex == int(ShadingModel::Mirror) ? int(EnvironmentForm::Forward) : static_cast<int>(node.enumIndex("form"));
     std::unique_ptr<ComputePipeline>& variant = pipelines_[{materialIndex, formIndex}];
     if (!variant)
         variant = std::make_unique<ComputePipeline>(

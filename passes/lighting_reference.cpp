@@ -258,7 +258,7 @@ glm::uvec2 environmentPoolScramble(uint32_t seed, uint32_t accumulationIndex) {
 }
 
 uint32_t environmentPoolBlock(glm::uvec2 scramble, uint32_t accumulationIndex) {
-    const glm::uvec2 hash = environmentScramble(scramble);
+    const glm::uvec2 hash(pcgHash(scramble.x ^ 0x5bd1e995u), pcgHash(scramble.y));  // independent of the BRDF points
     return (hash.x % kPoolGroups) * kPoolFrames + (hash.y + accumulationIndex) % kPoolFrames;
 }
 
@@ -282,8 +282,6 @@ MisSampleCounts misSampleCounts(int count, const MaterialParams& m) {
     const int brdf = hasControlVariate(m) ? 0 : count / 2;
     return {brdf, count - brdf};
 }
-
-glm::uvec2 environmentScramble(glm::uvec2 scramble) { return {pcgHash(scramble.x ^ 0x5bd1e995u), pcgHash(scramble.y)}; }
 
 bool hasControlVariate(const MaterialParams& m) { return m.kind == ShadingModel::Lambert || m.kind == ShadingModel::Toon; }
 

@@ -94,7 +94,7 @@ layout(push_constant) uniform Params {
 const uint LW_POOL_GROUPS = 16u;  // lw::kPoolGroups
 const uint LW_POOL_FRAMES = 16u;  // lw::kPoolFrames
 uint lw_poolBlock(uvec2 scramble, uint index) {
-    const uvec2 hash = lw_environmentScramble(scramble);
+    const uvec2 hash = uvec2(lw_pcgHash(scramble.x ^ 0x5bd1e995u), lw_pcgHash(scramble.y));  // independent of the BRDF points
     return (hash.x % LW_POOL_GROUPS) * LW_POOL_FRAMES + (hash.y + index) % LW_POOL_FRAMES;
 }
 

@@ -160,11 +160,6 @@ float lw_brdfPdf(LwSurface s, LwMaterial m, vec3 l) {
     return m.kind == LW_MATERIAL_GLOSSY ? lw_phongLobePdf(s.r, m.exponent, l) : lw_cosineHemispherePdf(s.n, l);
 }
 
-// The hash of a pixel's scramble that picks its pool block (lw::environmentScramble).
-uvec2 lw_environmentScramble(uvec2 scramble) {
-    return uvec2(lw_pcgHash(scramble.x ^ 0x5bd1e995u), lw_pcgHash(scramble.y));
-}
-
 // Filtered importance sampling (Colbert and Krivanek 2007) with the footprint of a sample
 // taken literally: a sample of pdf `pdf` (per sr) out of N covers Omega_s = 1 / (N pdf); the
 // warp maps it to Omega_s / J at the lookup; a texel of level 0 covers on average

@@ -221,8 +221,8 @@ EnvironmentPoolSample environmentPoolSample(const EnvironmentDistribution& distr
 // pool per kPoolFrames frames).
 glm::uvec2 environmentPoolScramble(uint32_t seed, uint32_t accumulationIndex);
 // The block (entries block n .. block n + n - 1) a pixel of scramble `scramble` (pixelScramble)
-// reads in frame `accumulationIndex`: group environmentScramble(scramble).x mod kPoolGroups, its
-// block (environmentScramble(scramble).y + accumulationIndex) mod kPoolFrames.
+// reads in frame `accumulationIndex`: with h a hash of the scramble (independent of the BRDF
+// points), group h.x mod kPoolGroups, its block (h.y + accumulationIndex) mod kPoolFrames.
 uint32_t environmentPoolBlock(glm::uvec2 scramble, uint32_t accumulationIndex);
 
 // (J) form: L' = Integral rho(e, W^-1(l')) <n . W^-1(l')> L_i(l') J dl' with the `count` l' of
@@ -238,8 +238,6 @@ struct MisSampleCounts {
     int brdf, environment;
 };
 MisSampleCounts misSampleCounts(int count, const MaterialParams& m);
-// The hash of a pixel's scramble that picks its pool block, independent of the BRDF samples' scramble.
-glm::uvec2 environmentScramble(glm::uvec2 scramble);
 
 // The materials whose MIS form subtracts the unwarped cosine lobe as a control variate.
 bool hasControlVariate(const MaterialParams& m);

@@ -294,30 +294,50 @@ protected:
         return runFrames(type, params, frame, environment, frameNumber, 1).front();
     }
 
-    // How many pixels of `gpu` match `cpu` within 1e-3 relative (+1e-6), every channel, up to the
-    // first that does not; a failure names `what`, the pixel and the channel. Up to two pixels may
-    // differ by up to 2e-2: the environment density is piecewise constant per texel, and a sample
-    // on a texel or table-piece boundary (a float BRDF direction is accurate to ~1e-4 next to a
-    // narrow lobe's axis) can fall on the other side in float than in double, which changes that
-    // sample's MIS weight. A wrong formula moves every pixel, not two.
-    static size_t agreeingPixels(const std::vector<glm::vec4>& gpu, const std::vector<glm::dvec4>& cpu, uint32_t width,
+    // A pixel's reference value with its normal nudged by trial `trial` (0: as given).
+    using PixelReference = std::function<glm::dvec4(size_t pixel, uint32_t trial)>;
+
+    // `normal` moved by ~1e-5 in a direction fixed by `trial` (unchanged for trial 0): about how
+    // far float arithmetic moves a sample direction derived from it.
+    static glm::vec3 nudged(glm::vec3 normal, uint32_t trial) {
+        if (trial == 0) return normal;
+        std::mt19937 random(trial);
+        std::uniform_real_distribution<float> offset(-1e-5f, 1e-5f);
+        return normal + glm::vec3(offset(random), offset(random), offset(random));
+    }
+
+    // How many pixels of `gpu` match reference(i, 0) within 1e-3 relative (+1e-6), every channel,
+    // up to the first that does not; a failure names `what`, the pixel and the channel. Up to two
+    // pixels may match only a reference whose normal is nudged (kNudges trials): the environment
+    // density and the toon response are piecewise constant, and a sample next to a boundary of
+    // theirs falls on the other side in float than in double. Such a sample's MIS weight can
+    // change by any factor (a BRDF sample looked up where J << 1 has a density dominated by
+    // n_env p_env / J): no tolerance on the value is right, but the GPU value must be one that
+    // the reference takes within float rounding of the inputs. A wrong formula moves every pixel,
+    // and matches no nudge.
+    static size_t agreeingPixels(const std::vector<glm::vec4>& gpu, const PixelReference& reference, uint32_t width,
                                  const std::string& what) {
-        EXPECT_EQ(gpu.size(), cpu.size()) << what;
         constexpr int kDiscontinuities = 2;
+        constexpr uint32_t kNudges = 16;
         int discontinuities = 0;
-        for (size_t i = 0; i < std::min(gpu.size(), cpu.size()); ++i) {
-            auto within = [&](int c, double tolerance) {
-                return std::abs(gpu[i][c] - cpu[i][c]) <= tolerance * std::abs(cpu[i][c]) + 1e-6;
+        for (size_t i = 0; i < gpu.size(); ++i) {
+            const auto matches = [&](const glm::dvec4& cpu) {
+                for (int c = 0; c < 4; ++c)
+                    if (!(std::abs(gpu[i][c] - cpu[c]) <= 1e-3 * std::abs(cpu[c]) + 1e-6)) return false;
+                return true;
             };
-            bool close = true, tolerable = true;
-            for (int c = 0; c < 4; ++c) {
-                close = close && within(c, 1e-3);
-                tolerable = tolerable && within(c, 2e-2);
+            const glm::dvec4 cpu = reference(i, 0);
+            if (matches(cpu)) continue;
+            bool nudgeMatches = false;
+            for (uint32_t trial = 1; trial <= kNudges && !nudgeMatches && discontinuities < kDiscontinuities; ++trial)
+                nudgeMatches = matches(reference(i, trial));
+            if (nudgeMatches) {
+                ++discontinuities;
+                continue;
             }
-            if (close || (tolerable && discontinuities++ < kDiscontinuities)) continue;
             for (int c = 0; c < 4; ++c)
-                EXPECT_TRUE(within(c, 1e-3)) << what << " pixel (" << i % width << ", " << i / width << ") channel " << c
-                                             << ": GPU " << gpu[i][c] << ", reference " << cpu[i][c];
+                EXPECT_NEAR(gpu[i][c], cpu[c], 1e-3 * std::abs(cpu[c]) + 1e-6)
+                    << what << " pixel (" << i % width << ", " << i / width << ") channel " << c;
             return i;  // one report, not thousands
         }
         return gpu.size();
@@ -327,13 +347,12 @@ protected:
     static size_t matchingPixels(const std::vector<glm::vec4>& gpu, const LightingSettings& settings, const MipChain& chain,
                                  const GpuFrame& frame, const std::string& what) {
         const SyntheticFrame& f = frame.frame;
-        std::vector<glm::dvec4> reference(f.depth.size());
-        for (uint32_t y = 0; y < f.height; ++y)
-            for (uint32_t x = 0; x < f.width; ++x) {
-                const size_t i = size_t(y) * f.width + x;
-                reference[i] = shadePixel(settings, chain, glm::ivec2(x, y), f.depth[i], glm::vec3(f.normal[i]),
-                                          glm::vec3(f.albedo[i]), f.curvature[i]);
-            }
+        EXPECT_EQ(gpu.size(), f.depth.size()) << what;
+        const auto reference = [&](size_t i, uint32_t trial) {
+            const glm::ivec2 pixel(int(i % f.width), int(i / f.width));
+            return shadePixel(settings, chain, pixel, f.depth[i], nudged(glm::vec3(f.normal[i]), trial), glm::vec3(f.albedo[i]),
+                              f.curvature[i]);
+        };
         return agreeingPixels(gpu, reference, f.width, what);
     }
 
@@ -482,24 +501,26 @@ TEST_F(LightingTest, AccumulatedFramesAreTheMeanOfTheFrameEstimatesAndRestartOnC
     const MipChain chain = MipChain::readBack(context(), environment.image());
     const SamplingReference sampling(environment.pixels());
     const SyntheticFrame& f = frame.frame;
-    // The CPU mean of shadePixel over the sample blocks of `blocks` (settings' seed fixed).
-    const auto meanOfBlocks = [&](LightingSettings settings, std::vector<uint32_t> blocks) {
-        std::vector<glm::dvec4> mean(f.depth.size(), glm::dvec4(0.0));
+    // The CPU mean of shadePixel over the sample blocks of `blocks` (settings' seed fixed), at
+    // every pixel with its normal nudged by `trial` (agreeingPixels).
+    const auto pixelMean = [&](const LightingSettings& settings, const std::vector<uint32_t>& blocks, size_t i,
+                               uint32_t trial) {
+        LightingSettings frameSettings = settings;
+        glm::dvec4 mean(0.0);
         for (const uint32_t block : blocks) {
-            settings.accumulationIndex = block;
-            for (uint32_t y = 0; y < f.height; ++y)
-                for (uint32_t x = 0; x < f.width; ++x) {
-                    const size_t i = size_t(y) * f.width + x;
-                    mean[i] += shadePixel(settings, chain, glm::ivec2(x, y), f.depth[i], glm::vec3(f.normal[i]),
-                                          glm::vec3(f.albedo[i]), f.curvature[i]) /
-                               double(blocks.size());
-                }
+            frameSettings.accumulationIndex = block;
+            mean += shadePixel(frameSettings, chain, glm::ivec2(int(i % f.width), int(i / f.width)), f.depth[i],
+                               nudged(glm::vec3(f.normal[i]), trial), glm::vec3(f.albedo[i]), f.curvature[i]) /
+                    double(blocks.size());
         }
         return mean;
     };
     // Every pixel as agreeingPixels counts them.
-    const auto expectClose = [&](const std::vector<glm::vec4>& gpu, const std::vector<glm::dvec4>& cpu, const std::string& what) {
-        EXPECT_EQ(agreeingPixels(gpu, cpu, f.width, what), gpu.size()) << what;
+    const auto expectClose = [&](const std::vector<glm::vec4>& gpu, const LightingSettings& settings,
+                                 const std::vector<uint32_t>& blocks, const std::string& what) {
+        ASSERT_EQ(gpu.size(), f.depth.size()) << what;
+        const auto reference = [&](size_t i, uint32_t trial) { return pixelMean(settings, blocks, i, trial); };
+        EXPECT_EQ(agreeingPixels(gpu, reference, f.width, what), gpu.size()) << what;
     };
     for (const char* material : {"lambert", "glossy"}) {
         const nlohmann::json params = {{"lights", testLights()}, {"env_samples", 6},   {"material", material}, {"exponent", 24.0},
@@ -511,13 +532,12 @@ TEST_F(LightingTest, AccumulatedFramesAreTheMeanOfTheFrameEstimatesAndRestartOnC
         for (uint32_t k = 0; k < 4; ++k) {
             std::vector<uint32_t> blocks(k + 1);
             for (uint32_t b = 0; b <= k; ++b) blocks[b] = b;
-            expectClose(still[k], meanOfBlocks(settings, blocks),
-                        std::string(material) + " accumulated frame " + std::to_string(k));
+            expectClose(still[k], settings, blocks, std::string(material) + " accumulated frame " + std::to_string(k));
         }
         // Accumulation is not the same as one frame alone (else the test above proves nothing).
-        const std::vector<glm::dvec4> alone = meanOfBlocks(settings, {0});
         double change = 0.0;
-        for (size_t i = 0; i < alone.size(); ++i) change = std::max(change, double(std::abs(still[3][i].x - alone[i].x)));
+        for (size_t i = 0; i < still[3].size(); ++i)
+            change = std::max(change, std::abs(still[3][i].x - pixelMean(settings, {0}, i, 0).x));
         EXPECT_GT(change, 1e-3) << material;
 
         // env_intensity changes before frame 2, the camera before frame 4: each restarts.
@@ -530,19 +550,18 @@ TEST_F(LightingTest, AccumulatedFramesAreTheMeanOfTheFrameEstimatesAndRestartOnC
             });
         nlohmann::json dimmer = params;
         dimmer["env_intensity"] = 0.7;
-        expectClose(changed[1], meanOfBlocks(settings, {0, 1}), std::string(material) + " before the change");
-        expectClose(changed[2], meanOfBlocks(settingsFor(dimmer, seed + 2, f.width, f.height, &sampling), {0}),
-                    std::string(material) + " after a parameter change");
-        expectClose(changed[3], meanOfBlocks(settingsFor(dimmer, seed + 2, f.width, f.height, &sampling), {0, 1}),
-                    std::string(material) + " accumulating again");
-        expectClose(changed[4], meanOfBlocks(settingsFor(dimmer, seed + 4, f.width, f.height, &sampling, moved), {0}),
+        expectClose(changed[1], settings, {0, 1}, std::string(material) + " before the change");
+        const LightingSettings restarted = settingsFor(dimmer, seed + 2, f.width, f.height, &sampling);
+        expectClose(changed[2], restarted, {0}, std::string(material) + " after a parameter change");
+        expectClose(changed[3], restarted, {0, 1}, std::string(material) + " accumulating again");
+        expectClose(changed[4], settingsFor(dimmer, seed + 4, f.width, f.height, &sampling, moved), {0},
                     std::string(material) + " after a camera change");
 
         // accumulate = false: frame k is block 0 seeded by its own frame number.
         nlohmann::json single = params;
         single["accumulate"] = false;
         const auto independent = runFrames("WarpedLighting", single, frame, &environment, seed, 2);
-        expectClose(independent[1], meanOfBlocks(settingsFor(single, seed + 1, f.width, f.height, &sampling), {0}),
+        expectClose(independent[1], settingsFor(single, seed + 1, f.width, f.height, &sampling), {0},
                     std::string(material) + " without accumulation");
     }
 }
@@ -1041,7 +1060,9 @@ TEST(LightingReference, APixelReadsEachBlockOfItsPoolGroupOncePerEpoch) {
             const uint32_t block = environmentPoolBlock(scramble, frame);
             ASSERT_EQ(block / kPoolFrames, group) << "pixel " << p << " frame " << frame;
             if (frame < kPoolFrames) ++reads[block % kPoolFrames];
-            if (frame >= kPoolFrames) EXPECT_EQ(block, environmentPoolBlock(scramble, frame - kPoolFrames));
+            if (frame >= kPoolFrames) {
+                EXPECT_EQ(block, environmentPoolBlock(scramble, frame - kPoolFrames));
+            }
         }
         for (const int count : reads) ASSERT_EQ(count, 1) << "pixel " << p;
     }

@@ -13,12 +13,12 @@ namespace lw {
 namespace {
 
 // The meter (shaders/tone_map_meter.comp) runs 8 x 8 invocations per tile, on a grid of at
-// most 16 x 16 tiles, one partial of 12 bytes per invocation: at most 16384 partials
-// (192 KiB) whatever the resolution.
+// most 16 x 16 tiles, one partial of 16 bytes per invocation: at most 16384 partials
+// (256 KiB) whatever the resolution.
 constexpr uint32_t kMeterGroupSize = 8;
 constexpr uint32_t kMeterGridMax = 16;
 constexpr uint32_t kMeterMaxPartials = kMeterGridMax * kMeterGridMax * kMeterGroupSize * kMeterGroupSize;
-constexpr VkDeviceSize kMeterPartialBytes = 12;  // LwMeterPartial
+constexpr VkDeviceSize kMeterPartialBytes = 16;  // LwMeterPartial
 constexpr uint32_t kExposureGroupSize = 256;     // shaders/tone_map_exposure.comp
 
 struct MeterGrid {
@@ -47,7 +47,6 @@ struct ExposureConstants {
     float key;
     float compensation;
     uint32_t partialCount;
-    uint32_t pixelCount;
 };
 struct ToneMapConstants {
     int32_t toneOperator;
@@ -55,8 +54,7 @@ struct ToneMapConstants {
 };
 HostBlockLayouts meterLayouts() { return {LW_HOST_LAYOUT(MeterConstants, tileSize), {}}; }
 HostBlockLayouts exposureLayouts() {
-    return {LW_HOST_LAYOUT(ExposureConstants, automatic, key, compensation, partialCount, pixelCount),
-            {{"Exposure", exposureBlockLayout()}}};
+    return {LW_HOST_LAYOUT(ExposureConstants, automatic, key, compensation, partialCount), {{"Exposure", exposureBlockLayout()}}};
 }
 HostBlockLayouts toneMapLayouts() {
     return {LW_HOST_LAYOUT(ToneMapConstants, toneOperator, opaque), {{"Exposure", exposureBlockLayout()}}};
@@ -160,8 +158,7 @@ void ToneMap::setup(NodeSetup& setup) {
                 const ExposureConstants constants{enumIndex("exposure_mode") == kAutoExposure ? 1u : 0u,
                                                   static_cast<float>(param<double>("key")),
                                                   static_cast<float>(param<double>("exposure")),
-                                                  grid.groupsX * grid.groupsY * kMeterGroupSize * kMeterGroupSize,
-                                                  ctx.outputExtent().width * ctx.outputExtent().height};
+                                                  grid.groupsX * grid.groupsY * kMeterGroupSize * kMeterGroupSize};
                 exposure_->dispatch(ctx.cmd(), ctx.descriptors(),
                                     {ctx.storageBuffer("meter", meter), ctx.storageBuffer("exposure", exposure)}, constants,
                                     kExposureGroupSize, 1);

@@ -443,6 +443,7 @@ TEST(Cli, BadInputIsOneLineAndLeavesNoOutput) {
     expectOneLineError(runLightwarp("render --set lighting.strength=-3 --out " + out), "strength");
     expectOneLineError(runLightwarp("render --set nobody.x=1 --out " + out), "nobody");
     expectOneLineError(runLightwarp("render --width 0 --out " + out), "--width");
+    expectOneLineError(runLightwarp("render --up x --out " + out), "--up");
     expectOneLineError(runLightwarp("render --out " + (dir / "image.bmp").string()), "image.bmp");
     expectOneLineError(runLightwarp("render --validation --device NoSuchGpu --out " + out), "NoSuchGpu");
     expectOneLineError(

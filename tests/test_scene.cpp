@@ -888,6 +888,21 @@ TEST(Camera, OverridesAndVectorParsing) {
     EXPECT_GT(camera.nearPlane, 0.0f);
     EXPECT_LT(camera.nearPlane, 20.0f - std::sqrt(3.0f));
 
+    // A +Z-up model: seen from -Y at the framed distance, world +Z up in the image, world +X
+    // to the right, the target in front; the planes unchanged.
+    lw::Camera framed = lw::frameBounds(bounds, lw::Camera::Projection::Perspective, 1.0f);
+    lw::Camera zUp = framed;
+    lw::applyOverrides(zUp, {.zUp = true});
+    EXPECT_NEAR(glm::length(zUp.eye - zUp.target), glm::length(framed.eye - framed.target), 1e-5f);
+    const glm::mat4 view = zUp.view();
+    const auto inView = [&](glm::vec3 world) { return glm::vec3(view * glm::vec4(world, 1.0f)); };
+    EXPECT_LT(inView(zUp.target).z, 0.0f);
+    EXPECT_GT(inView(zUp.target + glm::vec3(0, 0, 1)).y, inView(zUp.target).y + 0.99f);
+    EXPECT_GT(inView(zUp.target + glm::vec3(1, 0, 0)).x, inView(zUp.target).x + 0.99f);
+    EXPECT_LT(inView(zUp.target + glm::vec3(0, 1, 0)).z, inView(zUp.target).z - 0.99f);
+    EXPECT_EQ(zUp.nearPlane, framed.nearPlane);
+    EXPECT_EQ(zUp.farPlane, framed.farPlane);
+
     EXPECT_EQ(lw::parseVec3("1,2.5,-3", "--eye"), glm::vec3(1.0f, 2.5f, -3.0f));
     EXPECT_EQ(lw::parseVec3(" 0 , -1e-1 ,4 ", "--eye"), glm::vec3(0.0f, -0.1f, 4.0f));
     for (const char* bad : {"1,2", "1,2,3,4", "a,b,c", "1;2;3", "", "nan,0,0", "1,,3", "1,2,3x"}) {

@@ -40,19 +40,22 @@ bool covered(double alpha) { return alpha > 0.5; }  // lw_isCovered
 
 ReferenceExposure meteredExposure(const std::vector<double>& rgba, double key, double compensation) {
     double coveredSum = 0, allSum = 0;
-    uint32_t coveredCount = 0;
-    const uint32_t pixels = static_cast<uint32_t>(rgba.size() / 4);
-    for (uint32_t i = 0; i < pixels; ++i) {
-        const double logL = meteredLogLuminance(glm::dvec3(rgba[i * 4], rgba[i * 4 + 1], rgba[i * 4 + 2]));
+    uint32_t coveredCount = 0, allCount = 0;
+    for (size_t i = 0; i < rgba.size() / 4; ++i) {
+        const glm::dvec3 radiance(rgba[i * 4], rgba[i * 4 + 1], rgba[i * 4 + 2]);
+        if (!isMetered(radiance)) continue;
+        const double logL = meteredLogLuminance(radiance);
         allSum += logL;
+        ++allCount;
         if (covered(rgba[i * 4 + 3])) {
             coveredSum += logL;
             ++coveredCount;
         }
     }
     const bool any = coveredCount > 0;
-    const double meanLog = any ? coveredSum / coveredCount : allSum / pixels;
-    return {autoExposureEv(meanLog, key, compensation), std::exp(meanLog), any ? coveredCount : pixels,
+    const uint32_t count = any ? coveredCount : allCount;
+    const double meanLog = count > 0 ? (any ? coveredSum : allSum) / count : std::log(kMeteredLuminanceFloor);
+    return {autoExposureEv(meanLog, key, compensation), std::exp(meanLog), count,
             any ? ExposureSource::CoveredPixels : ExposureSource::AllPixels};
 }
 
@@ -66,7 +69,7 @@ protected:
     double uniform(double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(random); }
     uint32_t uniformInt(uint32_t lo, uint32_t hi) { return std::uniform_int_distribution<uint32_t>(lo, hi)(random); }
 
-    // Radiance over 14 stops with a few black and negative values (they meter as the floor);
+    // Radiance over 14 stops with a few black and negative values (the meter skips them);
     // a `coverage` fraction of the pixels covered (alpha above 0.5), alpha partly outside [0, 1].
     std::vector<double> randomRadiance(uint32_t width, uint32_t height, double coverage) {
         std::vector<double> rgba(size_t(width) * height * 4);
@@ -183,9 +186,12 @@ TEST_F(ToneMapTest, ReferenceMathMatchesHandDerivedValues) {
     // An average at the key needs no exposure; twice the key needs one stop less.
     EXPECT_NEAR(autoExposureEv(std::log(0.18), 0.18, 0.0), 0.0, 1e-15);
     EXPECT_NEAR(autoExposureEv(std::log(0.36), 0.18, 0.5), -0.5, 1e-15);
-    // Black and NaN meter as the floor, +inf as the ceiling.
-    EXPECT_EQ(meteredLogLuminance(glm::dvec3(0.0)), std::log(kMeteredLuminanceFloor));
-    EXPECT_EQ(meteredLogLuminance(glm::dvec3(std::nan(""))), std::log(kMeteredLuminanceFloor));
+    // Black, negative and NaN pixels are not metered, the floor on is; +inf meters as the ceiling.
+    EXPECT_FALSE(isMetered(glm::dvec3(0.0)));
+    EXPECT_FALSE(isMetered(glm::dvec3(-1.0)));
+    EXPECT_FALSE(isMetered(glm::dvec3(std::nan(""))));
+    EXPECT_FALSE(isMetered(glm::dvec3(0.99 * kMeteredLuminanceFloor)));
+    EXPECT_TRUE(isMetered(glm::dvec3(1.01 * kMeteredLuminanceFloor)));
     EXPECT_EQ(meteredLogLuminance(glm::dvec3(INFINITY)), std::log(kMeteredLuminanceCeiling));
 }
 
@@ -292,6 +298,41 @@ TEST_F(ToneMapTest, BackgroundPixelsOfHugeLuminanceDoNotChangeTheExposure) {
     std::vector<double> allCovered = input.texels;
     for (size_t i = 3; i < allCovered.size(); i += 4) allCovered[i] = 1.0;
     ASSERT_LT(meteredExposure(allCovered, 0.18, 0.0).ev, record.ev - 5.0);
+}
+
+// A model under delta lights alone: its shadow is exactly black. The exposure is the lit
+// part's, EV = log2(key / L), however much of the model is in shadow; an all-black image
+// meters as the floor.
+TEST_F(ToneMapTest, BlackShadowPixelsDoNotChangeTheExposure) {
+    const uint32_t width = uniformInt(20, 120), height = uniformInt(20, 120);
+    const double L = std::exp2(uniform(-4.0, 4.0)), shadow = uniform(0.2, 0.8);
+    std::vector<double> rgba(size_t(width) * height * 4);
+    for (size_t i = 0; i < rgba.size() / 4; ++i) {
+        const double value = uniform(0.0, 1.0) < shadow ? 0.0 : L;
+        rgba[i * 4] = rgba[i * 4 + 1] = rgba[i * 4 + 2] = value;
+        rgba[i * 4 + 3] = 1.0;
+    }
+    rgba[0] = rgba[1] = rgba[2] = L;  // at least one lit pixel
+    const HdrInput input = upload(width, height, rgba, VK_FORMAT_R16G16B16A16_SFLOAT, "hdr");
+    RenderGraph graph(context());
+    build(graph, input);
+    graph.executeAndWait();
+    const ExposureRecord record = readExposure(graph);
+    const double litL = input.texels[0];  // L as the half float stores it
+    EXPECT_NEAR(record.ev, std::log2(0.18 / litL), 1e-4) << "shadow fraction " << shadow;
+    EXPECT_NEAR(record.logAverage, litL, 1e-4 * litL);
+    size_t lit = 0;
+    for (size_t i = 0; i < input.texels.size(); i += 4) lit += input.texels[i] > 0.0;
+    EXPECT_EQ(record.meteredPixels, lit);
+
+    const HdrInput black = upload(width, height, std::vector<double>(rgba.size(), 0.0), VK_FORMAT_R16G16B16A16_SFLOAT, "black");
+    RenderGraph blackGraph(context());
+    build(blackGraph, black);
+    blackGraph.executeAndWait();
+    const ExposureRecord none = readExposure(blackGraph);
+    EXPECT_NEAR(none.ev, std::log2(0.18 / kMeteredLuminanceFloor), 1e-3);
+    EXPECT_EQ(none.meteredPixels, 0u);
+    EXPECT_EQ(none.source, uint32_t(ExposureSource::AllPixels));
 }
 
 TEST_F(ToneMapTest, WithNoCoveredPixelTheWholeImageIsMetered) {

@@ -69,11 +69,7 @@ TEST_F(WarpImages, DefaultWarpEnhancesEveryScannedModelWithoutChangingItsBrightn
         inputs.scene = &gpuScene;
         inputs.environment = environment.get();
         inputs.camera = frameBounds(scene.bounds, Camera::Projection::Perspective, float(width) / height);
-        if (c.zUp) {
-            const float distance = glm::length(inputs.camera.eye - inputs.camera.target);
-            inputs.camera.eye = inputs.camera.target + glm::vec3(0.0f, -distance, 0.0f);
-            inputs.camera.up = {0.0f, 0.0f, 1.0f};
-        }
+        applyOverrides(inputs.camera, {.zUp = c.zUp});
         // Delta lights alone (the default key and fill), then the environment alone. The
         // environment case renders two independent estimates (seeds 0 and 1000, 2 accumulated
         // frames each) and takes each window's covariance of the two instead of its variance, so

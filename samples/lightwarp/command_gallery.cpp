@@ -29,7 +29,7 @@ namespace {
 namespace fs = std::filesystem;
 
 constexpr const char* kHelp =
-    "usage: lightwarp gallery --out DIR [--models DIR|FILE|NAME]... [--env FILE] [--width W --height H]\n"
+    "usage: lightwarp gallery --out DIR [--models DIR|FILE|NAME]... [--env FILE] [--up y|z] [--width W --height H]\n"
     "                         [--frames N] [--device NAME] [--validation]\n"
     "  Renders every .gltf/.glb of the --models folders (and the files or built-in models named)\n"
     "  under four looks, writing DIR/<model>_<look>.png (unwarped | warped | curvature, labelled)\n"
@@ -37,6 +37,7 @@ constexpr const char* kHelp =
     "  --models   default: shared/assets/models in the nearest folder above the executable or the\n"
     "             current directory that has one (../shared/assets/models of a source checkout)\n"
     "  --env      lat-long environment map (default: the procedural sky)\n"
+    "  --up y|z   the models' up axis (default y, as glTF says), as for render\n"
     "  --width W --height H   panel size (default 400x300); --frames N (default 1)\n"
     "  SIGINT/SIGTERM stops at the next frame: index.html lists the pictures written so far (exit 128+signal)\n";
 
@@ -148,7 +149,7 @@ void writeIndex(const fs::path& dir, const std::vector<Row>& rows, const RenderS
 }  // namespace
 
 int runGallery(const Arguments& args) {
-    OptionReader options("gallery", args, {"--out", "--models", "--env", "--width", "--height", "--frames", "--device"},
+    OptionReader options("gallery", args, {"--out", "--models", "--env", "--width", "--height", "--frames", "--device", "--up"},
                          {"--help", "--validation"});
     if (options.flag("--help")) {
         std::fputs(kHelp, stdout);
@@ -171,7 +172,7 @@ int runGallery(const Arguments& args) {
     // The scene options of render, at the gallery's default panel size.
     Arguments sceneArgs{"--width", std::to_string(options.positiveInt("--width", 400)), "--height",
                         std::to_string(options.positiveInt("--height", 300))};
-    for (const char* name : {"--env", "--device"})
+    for (const char* name : {"--env", "--device", "--up"})
         if (const auto value = options.value(name)) sceneArgs.insert(sceneArgs.end(), {name, *value});
     RenderSetup setup =
         RenderSetup::fromOptions(OptionReader("gallery", sceneArgs, sceneValueOptions(), {}), options.flag("--validation"));

@@ -14,13 +14,14 @@ const char* const sceneOptionsHelp =
     "  --env FILE            lat-long environment map (.hdr, .exr, .png...); default: procedural sky\n"
     "  --width W --height H  resolution (default 800x600)\n"
     "  --camera perspective|ortho, --eye x,y,z, --target x,y,z, --fov DEG, --ortho-height H\n"
+    "  --up y|z              the model's up axis (default y, as glTF says); z: seen from -Y, +Z at the top\n"
     "  --graph FILE.json     node graph (default: the built-in lightwarp graph, `lightwarp graph --json`)\n"
     "  --set node.param=value   set a node parameter (repeatable)\n"
     "  --device NAME         Vulkan device (or LIGHTWARP_DEVICE)\n";
 
 std::set<std::string> sceneValueOptions() {
-    return {"--model",  "--env", "--width",        "--height", "--camera", "--eye",
-            "--target", "--fov", "--ortho-height", "--graph",  "--set",    "--device"};
+    return {"--model", "--env",          "--width", "--height", "--camera", "--eye", "--target",
+            "--fov",   "--ortho-height", "--graph", "--set",    "--device", "--up"};
 }
 
 void followAnalysisScale(NodeGraph& nodes, const std::vector<std::string>& assignments) {
@@ -56,6 +57,9 @@ RenderSetup RenderSetup::fromOptions(const OptionReader& options, bool validatio
     if (projection != "perspective" && projection != "ortho")
         throw Error("--camera must be perspective or ortho, got '" + projection + "'");
     setup.projection = projection == "ortho" ? Camera::Projection::Orthographic : Camera::Projection::Perspective;
+    const std::string up = options.value("--up", "y");
+    if (up != "y" && up != "z") throw Error("--up must be y or z (the model's up axis), got '" + up + "'");
+    setup.cameraOverrides.zUp = up == "z";
 
     // Parse every file and option before touching the GPU: bad input fails fast.
     setup.nodes = options.value("--graph") ? NodeGraph::load(*options.value("--graph")) : defaultGraph();

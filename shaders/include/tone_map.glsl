@@ -45,10 +45,15 @@ float lw_luminance(vec3 radiance) {
     return 0.2126 * radiance.r + 0.7152 * radiance.g + 0.0722 * radiance.b;
 }
 
-// ln of the clamped luminance (NaN counts as the floor): what the meter averages.
+// lw::isMetered: the meter counts pixels whose luminance reaches the floor (not black,
+// negative or NaN).
+bool lw_isMetered(vec3 radiance) {
+    return lw_luminance(radiance) >= LW_METERED_LUMINANCE_FLOOR;
+}
+
+// ln of the luminance clamped to the ceiling: what the meter averages over metered pixels.
 float lw_meteredLogLuminance(vec3 radiance) {
-    const float l = lw_luminance(radiance);
-    return log(l >= LW_METERED_LUMINANCE_FLOOR ? min(l, LW_METERED_LUMINANCE_CEILING) : LW_METERED_LUMINANCE_FLOOR);
+    return log(min(lw_luminance(radiance), LW_METERED_LUMINANCE_CEILING));
 }
 
 // log2(key / exp(meanLog)) + compensation.
@@ -67,11 +72,12 @@ const uint LW_EXPOSURE_MANUAL = 0u;
 const uint LW_EXPOSURE_COVERED = 1u;     // metered over the covered (surface) pixels
 const uint LW_EXPOSURE_ALL_PIXELS = 2u;  // no pixel covered: metered over the whole image
 
-// One meter workgroup's partial sums (std430, 12 bytes).
+// One meter invocation's partial sums over its metered pixels (std430, 16 bytes).
 struct LwMeterPartial {
-    float coveredLogSum;  // sum of ln L over covered pixels
-    float allLogSum;      // sum of ln L over every pixel
+    float coveredLogSum;  // sum of ln L over the covered ones
+    float allLogSum;      // sum of ln L over all of them
     uint coveredCount;
+    uint allCount;
 };
 
 // A pixel is a surface pixel when the lighting pass wrote alpha 1 (background: 0).

@@ -49,10 +49,10 @@ glm::vec<3, T> toneMap(const glm::vec<3, T>& radiance, T exposureScale, ToneOper
 
 // --- automatic exposure -----------------------------------------------------------------
 
-// Metered luminance is clamped to [floor, ceiling] before its log is averaged: the floor
-// keeps black pixels (log 0 = -inf) from dragging the average to -inf; 1e-4 is ~11 stops
-// under the default key, already black on an 8-bit display. The ceiling only catches
-// +inf; NaN counts as the floor.
+// The meter averages ln L over the pixels whose luminance reaches the floor, clamped to the
+// ceiling. Below the floor a pixel carries no exposure information: black (a shadow under
+// delta lights alone is exactly 0), negative, NaN. 1e-4 is ~11 stops under the default key,
+// already black on an 8-bit display. The ceiling only catches +inf.
 inline constexpr double kMeteredLuminanceFloor = 1e-4;
 inline constexpr double kMeteredLuminanceCeiling = 1e8;
 
@@ -62,11 +62,16 @@ T luminance(const glm::vec<3, T>& radiance) {
     return T(0.2126) * radiance.r + T(0.7152) * radiance.g + T(0.0722) * radiance.b;
 }
 
-// ln of the clamped luminance: what the meter averages.
+// Whether the meter counts a pixel of this radiance: its luminance reaches the floor.
+template <std::floating_point T>
+bool isMetered(const glm::vec<3, T>& radiance) {
+    return luminance(radiance) >= T(kMeteredLuminanceFloor);
+}
+
+// ln of the luminance clamped to the ceiling: what the meter averages over metered pixels.
 template <std::floating_point T>
 T meteredLogLuminance(const glm::vec<3, T>& radiance) {
-    const T l = luminance(radiance);
-    return std::log(l >= T(kMeteredLuminanceFloor) ? std::min(l, T(kMeteredLuminanceCeiling)) : T(kMeteredLuminanceFloor));
+    return std::log(std::min(luminance(radiance), T(kMeteredLuminanceCeiling)));
 }
 
 // EV that maps the log-average luminance exp(meanLog) to `key`, plus `compensation` EV:

@@ -202,6 +202,37 @@ TEST(View, ScriptedOrbitParameterSplitResizeAndUi) {
     EXPECT_LT(meanDifference(ui, resized, {260, 100, 400, 250}), 0.01);
 }
 
+// In the default graph the split's unwarped side takes the warped node's shading parameters as
+// they change (a fair comparison), except those set on it explicitly, which stay.
+TEST(View, TheUnwarpedSideFollowsLiveShadingChangesButNotItsOwn) {
+    REQUIRE_XVFB();
+    const fs::path dir = test::makeTempDir("view_follow");
+    auto at = [&](const char* name) { return (dir / name).string(); };
+    std::ofstream(dir / "script.txt") << "at 1 key S\n"
+                                      << "at 4 screenshot " << at("lambert.png") << "\n"
+                                      << "at 5 set lighting.material=mirror\n"
+                                      << "at 8 screenshot " << at("mirror.png") << "\n"
+                                      << "at 9 set unwarped.material=lambert\n"
+                                      << "at 12 screenshot " << at("pinned.png") << "\n"
+                                      << "at 13 set lighting.material=toon\n"
+                                      << "at 16 screenshot " << at("toon.png") << "\n"
+                                      << "at 17 quit\n";
+    FILE* viewer = startViewer("", "--validation --no-ui --width 320 --height 240 --script " + at("script.txt"), dir / "log.txt");
+    ASSERT_NE(viewer, nullptr);
+    expectCleanExit(finish(viewer, dir / "log.txt"));
+    const ImageRGBA32F lambert = loadImageRGBA32F(at("lambert.png")), mirror = loadImageRGBA32F(at("mirror.png"));
+    const ImageRGBA32F pinned = loadImageRGBA32F(at("pinned.png")), toon = loadImageRGBA32F(at("toon.png"));
+    const Region left{0, 0, 150, 190}, right{170, 0, 320, 190};
+    const double followed = meanDifference(lambert, mirror, left), back = meanDifference(lambert, pinned, left);
+    const double kept = meanDifference(pinned, toon, left), warpedMoved = meanDifference(pinned, toon, right);
+    std::printf("left: lambert -> mirror %.4f, pinned lambert %.4f, pinned under toon %.4f; right under toon %.4f\n", followed,
+                back, kept, warpedMoved);
+    EXPECT_GT(followed, 0.03) << "the unwarped side kept its material";
+    EXPECT_LT(back, 0.01);
+    EXPECT_LT(kept, 0.01) << "a parameter set on the unwarped node was overwritten";
+    EXPECT_GT(warpedMoved, 0.03);
+}
+
 // The keys that write files, and a bad file dropped onto the window.
 TEST(View, KeysWriteGraphReportScreenshotAndABadDropKeepsTheScene) {
     REQUIRE_XVFB();

@@ -37,15 +37,20 @@ void followAnalysisScale(NodeGraph& nodes, const std::vector<std::string>& assig
     }
 }
 
-void followWarpedShading(NodeGraph& nodes, const std::vector<std::string>& assignments) {
+std::set<std::string> assignedParams(const std::string& node, const std::vector<std::string>& assignments) {
+    std::set<std::string> params;
+    const std::string prefix = node + ".";
+    for (const std::string& assignment : assignments)
+        if (assignment.rfind(prefix, 0) == 0)
+            params.insert(assignment.substr(prefix.size(), assignment.find('=') - prefix.size()));
+    return params;
+}
+
+void followWarpedShading(NodeGraph& nodes, const std::set<std::string>& pinned) {
     Node& unwarped = nodes.node("unwarped");
     const Node& warped = nodes.node("lighting");
-    for (const ParamInfo& param : unwarped.typeInfo().params) {
-        const std::string own = "unwarped." + param.name + "=";
-        const bool setExplicitly =
-            std::any_of(assignments.begin(), assignments.end(), [&](const std::string& a) { return a.rfind(own, 0) == 0; });
-        if (!setExplicitly) unwarped.setParam(param.name, warped.params().at(param.name));
-    }
+    for (const ParamInfo& param : unwarped.typeInfo().params)
+        if (!pinned.contains(param.name)) unwarped.setParam(param.name, warped.params().at(param.name));
 }
 
 RenderSetup RenderSetup::fromOptions(const OptionReader& options, bool validation, const ContextOptions& base) {
@@ -65,7 +70,11 @@ RenderSetup RenderSetup::fromOptions(const OptionReader& options, bool validatio
     setup.nodes = options.value("--graph") ? NodeGraph::load(*options.value("--graph")) : defaultGraph();
     for (const std::string& assignment : options.values("--set")) setup.nodes.setParam(assignment, "");
     followAnalysisScale(setup.nodes, options.values("--set"));
-    if (!options.value("--graph")) followWarpedShading(setup.nodes, options.values("--set"));
+    if (!options.value("--graph")) {
+        setup.unwarpedFollows = true;
+        setup.pinnedUnwarpedParams = assignedParams("unwarped", options.values("--set"));
+        followWarpedShading(setup.nodes, setup.pinnedUnwarpedParams);
+    }
     const std::string modelName = options.value("--model", "default");
     const Scene scene = loadModel(modelName, printDiagnostic);
 
@@ -115,6 +124,29 @@ void RenderSetup::setModel(const Scene& model, std::string name) {
 void RenderSetup::build(RenderGraph& graph) const {
     graph.setOutputExtent({width, height});
     nodes.build(graph, *context, *compiler, inputs);
+}
+
+bool RenderSetup::setParam(const std::string& node, const std::string& param, const nlohmann::json& value) {
+    const bool rebuild = nodes.node(node).setParam(param, value);
+    return followLighting(node, param) || rebuild;
+}
+
+bool RenderSetup::setParamFromText(const std::string& node, const std::string& param, const std::string& text) {
+    const bool rebuild = nodes.node(node).setParamFromText(param, text);
+    return followLighting(node, param) || rebuild;
+}
+
+bool RenderSetup::followLighting(const std::string& node, const std::string& param) {
+    if (!unwarpedFollows) return false;
+    if (node == "unwarped") {
+        pinnedUnwarpedParams.insert(param);
+        return false;
+    }
+    Node& unwarped = nodes.node("unwarped");
+    const std::vector<ParamInfo>& shared = unwarped.typeInfo().params;
+    const bool follows = node == "lighting" && !pinnedUnwarpedParams.contains(param) &&
+                         std::any_of(shared.begin(), shared.end(), [&](const ParamInfo& info) { return info.name == param; });
+    return follows && unwarped.setParam(param, nodes.node("lighting").params().at(param));
 }
 
 }  // namespace lw::cli

@@ -2,6 +2,7 @@
 // What `render`, `profile`, `gallery` and `view` share: the scene, environment, camera and graph
 // built from the common command-line options.
 #include <memory>
+#include <set>
 #include <string>
 
 #include "lightwarp/camera.hpp"
@@ -25,10 +26,13 @@ extern const char* const sceneOptionsHelp;
 // ShapeAnalysis node takes that node's scale unless `--set <lighting>.scale=` says otherwise.
 void followAnalysisScale(NodeGraph& nodes, const std::vector<std::string>& assignments);
 
+// The parameters of `node` that `--set node.<param>=` assignments name.
+std::set<std::string> assignedParams(const std::string& node, const std::vector<std::string>& assignments);
+
 // A comparison is fair only under the same light: in the default graph the unwarped baseline
 // (Shade "unwarped") takes every shading parameter of the warped node ("lighting": lights,
-// env_*, material, ...) unless `--set unwarped.<param>=` says otherwise.
-void followWarpedShading(NodeGraph& nodes, const std::vector<std::string>& assignments);
+// env_*, material, ...) but the `pinned` ones, set on it explicitly.
+void followWarpedShading(NodeGraph& nodes, const std::set<std::string>& pinned);
 
 struct RenderSetup {
     std::unique_ptr<Context> context;
@@ -41,6 +45,10 @@ struct RenderSetup {
     std::string modelName;
     Camera::Projection projection = Camera::Projection::Perspective;
     CameraOverrides cameraOverrides;
+    // The default graph's "unwarped" node follows "lighting" (followWarpedShading), but for
+    // the parameters set on it explicitly; false for a graph of the user's.
+    bool unwarpedFollows = false;
+    std::set<std::string> pinnedUnwarpedParams;
 
     // Builds everything from the options; bad input throws lw::Error naming the option.
     // `base` carries what the caller adds to the context (the viewer's window surface);
@@ -51,6 +59,14 @@ struct RenderSetup {
     void setModel(const Scene& model, std::string name);
     // (Re)declares the node graph's passes into `graph` at the chosen resolution.
     void build(RenderGraph& graph) const;
+    // Node::setParam / setParamFromText of `node`, and while unwarpedFollows the same value on
+    // "unwarped" when `node` is "lighting" (an unwarped parameter set here is pinned from then
+    // on). True when the graph must be rebuilt.
+    bool setParam(const std::string& node, const std::string& param, const nlohmann::json& value);
+    bool setParamFromText(const std::string& node, const std::string& param, const std::string& text);
+
+private:
+    bool followLighting(const std::string& node, const std::string& param);
 };
 
 }  // namespace lw::cli

@@ -279,7 +279,7 @@ void Viewer::applyScriptEvent(const ScriptEvent& event) {
         const std::string node = a[0].substr(0, dot), param = a[0].substr(dot + 1, equals - dot - 1);
         const std::string text = a[0].substr(equals + 1);
         if (Node* target = setup_.nodes.findNode(node); !target) throw Error("no node '" + node + "' in the graph");
-        if (setup_.nodes.node(node).setParamFromText(param, text)) rebuild();
+        if (setup_.setParamFromText(node, param, text)) rebuild();
     } else if (event.command == "resize") {
         glfwSetWindowSize(window_, static_cast<int>(parseFloat(a[0], "resize")), static_cast<int>(parseFloat(a[1], "resize")));
     } else if (event.command == "view") {
@@ -555,6 +555,7 @@ void Viewer::loadGraph(const fs::path& file) {
         mode_ = previousMode;
         throw;
     }
+    setup_.unwarpedFollows = false;  // a graph of the user's: its nodes are its own
     report("loaded " + file.string(), false);
 }
 
@@ -571,7 +572,7 @@ void Viewer::saveGraph(const fs::path& file) {
 
 void Viewer::applyParameter(const std::string& node, const std::string& param, const nlohmann::json& value) {
     try {
-        if (setup_.nodes.node(node).setParam(param, value)) rebuild();
+        if (setup_.setParam(node, param, value)) rebuild();
     } catch (const Error& error) {
         report(error.what(), true);
     }

@@ -431,9 +431,10 @@ void LightingPass::setup(NodeSetup& setup, const Node& node, bool warping) {
             constants.view = ViewUniforms::from(inputs->camera, extent.width, extent.height);
             // A resize without a rebuild leaves the history at its old size: no accumulation then.
             const bool accumulate = node.param<bool>("accumulate") && extent == historyExtent;
+            const uint32_t seedOffset = static_cast<uint32_t>(node.param<int32_t>("seed"));
             const ProgressiveAccumulation::Frame frame =
                 accumulation_.next(accumulate, accumulationKey(constants.view, view, node.params(), *inputs, environment->id()),
-                                   inputs->frameNumber + static_cast<uint64_t>(node.param<int32_t>("seed")));
+                                   inputs->frameNumber + seedOffset);
             header.accumulationIndex = frame.index;
             std::memcpy(bytes, &header, sizeof header);
             // The user's lights, then the environment's (times env_intensity), in view space.
@@ -472,7 +473,8 @@ void LightingPass::setup(NodeSetup& setup, const Node& node, bool warping) {
             if (blockSize > 0) {
                 const std::vector<EnvironmentPoolSample>& pool =
                     poolSamples(split ? residual : *environment, blockSize,
-                                environmentPoolScramble(frame.seed, static_cast<uint32_t>(std::max(frame.index, 0))));
+                                environmentPoolScramble(seedOffset, frame.seed - seedOffset,
+                                                        static_cast<uint32_t>(std::max(frame.index, 0))));
                 const glm::dmat3 worldToView(glm::mat3{view});
                 auto* entry = static_cast<GpuEnvironmentSample*>(poolBuffer.mapped());
                 for (const EnvironmentPoolSample& sample : pool)

@@ -252,8 +252,9 @@ EnvironmentPoolSample environmentPoolSample(const EnvironmentDistribution& distr
     return {latLongDirection(sample.uv), sample.pdf, radiance(sample.uv)};
 }
 
-glm::uvec2 environmentPoolScramble(uint32_t seed, uint32_t accumulationIndex) {
-    const uint32_t hash = pcgHash(pcgHash(seed ^ 0x27d4eb2fu) + accumulationIndex / kPoolFrames);
+glm::uvec2 environmentPoolScramble(uint32_t seedOffset, uint32_t firstFrame, uint32_t accumulationIndex) {
+    const uint32_t epoch = pcgHash(pcgHash(seedOffset ^ 0x27d4eb2fu) + firstFrame / kPoolFrames);
+    const uint32_t hash = pcgHash(epoch + accumulationIndex / kPoolFrames);
     return {hash, pcgHash(hash)};
 }
 
@@ -355,7 +356,7 @@ glm::dvec4 shadePixel(const LightingSettings& settings, const MipChain& environm
             throw Error("shadePixel: the MIS form needs the irradiance map (environmentIrradiance)");
         const int count = settings.environmentSamples;
         const uint32_t block = settings.accumulationIndex;
-        const glm::uvec2 poolScramble = environmentPoolScramble(settings.seed, block);
+        const glm::uvec2 poolScramble = environmentPoolScramble(settings.seedOffset, settings.seed - settings.seedOffset, block);
         const MipChain& integrated = settings.residual ? *settings.residual : environment;
         glm::dvec3 environmentTerm;
         if (!sampled) {

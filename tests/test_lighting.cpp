@@ -367,7 +367,8 @@ protected:
         for (const WorldLight& light : parseLights(params.value("lights", nlohmann::json::array()), "test"))
             settings.lights.push_back(toViewSpace(light, view));
         settings.environmentSamples = params.value("env_samples", 16);
-        settings.seed = frameNumber + uint32_t(params.value("seed", 0));
+        settings.seedOffset = uint32_t(params.value("seed", 0));
+        settings.seed = frameNumber + settings.seedOffset;
         const std::string material = params.value("material", "lambert");
         settings.material.kind = material == "glossy"   ? ShadingModel::Glossy
                                  : material == "mirror" ? ShadingModel::Mirror
@@ -503,8 +504,7 @@ TEST_F(LightingTest, AccumulatedFramesAreTheMeanOfTheFrameEstimatesAndRestartOnC
     const SyntheticFrame& f = frame.frame;
     // The CPU mean of shadePixel over the sample blocks of `blocks` (settings' seed fixed), at
     // every pixel with its normal nudged by `trial` (agreeingPixels).
-    const auto pixelMean = [&](const LightingSettings& settings, const std::vector<uint32_t>& blocks, size_t i,
-                               uint32_t trial) {
+    const auto pixelMean = [&](const LightingSettings& settings, const std::vector<uint32_t>& blocks, size_t i, uint32_t trial) {
         LightingSettings frameSettings = settings;
         glm::dvec4 mean(0.0);
         for (const uint32_t block : blocks) {
@@ -557,9 +557,11 @@ TEST_F(LightingTest, AccumulatedFramesAreTheMeanOfTheFrameEstimatesAndRestartOnC
         expectClose(changed[4], settingsFor(dimmer, seed + 4, f.width, f.height, &sampling, moved), {0},
                     std::string(material) + " after a camera change");
 
-        // accumulate = false: frame k is block 0 seeded by its own frame number.
+        // accumulate = false: frame k is block 0 seeded by its own frame number plus the seed
+        // offset (more than a pool window: the pool takes the frame number without it).
         nlohmann::json single = params;
         single["accumulate"] = false;
+        single["seed"] = 21;
         const auto independent = runFrames("WarpedLighting", single, frame, &environment, seed, 2);
         expectClose(independent[1], settingsFor(single, seed + 1, f.width, f.height, &sampling), {0},
                     std::string(material) + " without accumulation");
@@ -825,7 +827,7 @@ TEST_F(LightingTest, ConstantEnvironmentIsNotChangedByTheWarp) {
             glm::dvec3 mean(0.0), meanSquare(0.0);
             for (int k = 0; k < runs; ++k) {
                 const glm::uvec2 scramble = pixelScramble(glm::uvec2(k, trial), seed);
-                const glm::uvec2 pool = environmentPoolScramble(scramble.x, 0);  // one pool per run
+                const glm::uvec2 pool = environmentPoolScramble(scramble.x, 0, 0);  // one pool per run
                 const glm::dvec3 value =
                     jacobianEnvironment(warped, m, constant, uniform, glm::dmat3(1.0), count, scramble, pool) -
                     jacobianEnvironment(unwarped, m, constant, uniform, glm::dmat3(1.0), count, scramble, pool);
@@ -1032,7 +1034,7 @@ TEST(LightingReference, TheControlVariateMakesUnwarpedLambertExact) {
         for (uint32_t k = 0; k < 16; ++k) {
             const glm::uvec2 scramble = pixelScramble(glm::uvec2(k, 5), seed);
             const glm::dvec3 value = misEnvironment(s, lambert, chain, distribution, irradiance, viewToWorld, 16, scramble,
-                                                    environmentPoolScramble(scramble.x, 0));
+                                                    environmentPoolScramble(scramble.x, 0, 0));
             spread = std::max(spread, glm::length(value - control) / glm::length(control));
         }
         if (lambda == glm::dvec2(1.0))
@@ -1070,10 +1072,18 @@ TEST(LightingReference, APixelReadsEachBlockOfItsPoolGroupOncePerEpoch) {
     for (const int count : perGroup) EXPECT_NEAR(count, int(pixels / kPoolGroups), 64);
     for (const int count : perSlot) EXPECT_NEAR(count, int(pixels / kPoolFrames), 64);
 
-    const glm::uvec2 pool = environmentPoolScramble(seed, 0);
-    EXPECT_EQ(environmentPoolScramble(seed, kPoolFrames - 1), pool);
-    EXPECT_NE(environmentPoolScramble(seed, kPoolFrames), pool);
-    EXPECT_NE(environmentPoolScramble(seed + 1, 0), pool);
+    // One pool per kPoolFrames frames of an accumulation, another for another seed offset.
+    const uint32_t first = seed >> 1;
+    const glm::uvec2 pool = environmentPoolScramble(seed, first, 0);
+    EXPECT_EQ(environmentPoolScramble(seed, first, kPoolFrames - 1), pool);
+    EXPECT_NE(environmentPoolScramble(seed, first, kPoolFrames), pool);
+    EXPECT_NE(environmentPoolScramble(seed + 1, first, 0), pool);
+    // Frames that each start anew (index 0) share a pool within a window of kPoolFrames frame
+    // numbers, and only there.
+    const uint32_t window = first - first % kPoolFrames;
+    EXPECT_EQ(environmentPoolScramble(seed, window, 0), environmentPoolScramble(seed, window + kPoolFrames - 1, 0));
+    EXPECT_NE(environmentPoolScramble(seed, window + kPoolFrames - 1, 0), environmentPoolScramble(seed, window + kPoolFrames, 0));
+    EXPECT_NE(environmentPoolScramble(seed, window, 0), environmentPoolScramble(seed, window, kPoolFrames));
     // A group's epoch: kPoolFrames n = 256 points, one in every box of 2^-k by 2^-(8-k).
     for (uint32_t group = 0; group < kPoolGroups; ++group) {
         for (uint32_t k = 0; k <= 8; ++k) {
@@ -1108,7 +1118,7 @@ TEST(LightingReference, MisEstimatorMatchesAnIndependentQuadrature) {
             for (int k = 0; k < runs; ++k) {
                 const glm::uvec2 scramble = pixelScramble(glm::uvec2(k, 3), seed);  // and one pool per run
                 const glm::dvec3 value = misEnvironment(s, m, chain, distribution, irradiance, viewToWorld, 64, scramble,
-                                                        environmentPoolScramble(scramble.x, 0));
+                                                        environmentPoolScramble(scramble.x, 0, 0));
                 mean += value / double(runs), meanSquare += value * value / double(runs);
             }
             // The control variate's integral comes from the irradiance map: half floats (2^-11
@@ -1166,7 +1176,7 @@ TEST(LightingReference, ForwardAndJacobianFormsAgreeOnARealEnvironment) {
                                                         /*filtered=*/false);
                 const glm::uvec2 scramble = pixelScramble(glm::uvec2(k, 2), seed);
                 const glm::dvec3 j = jacobianEnvironment(s, m, chain, distribution, viewToWorld, count, scramble,
-                                                         environmentPoolScramble(scramble.x, 0));
+                                                         environmentPoolScramble(scramble.x, 0, 0));
                 meanF += f / double(runs), squareF += f * f / double(runs);
                 meanJ += j / double(runs), squareJ += j * j / double(runs);
             }

@@ -217,9 +217,13 @@ struct EnvironmentPoolSample {
 };
 EnvironmentPoolSample environmentPoolSample(const EnvironmentDistribution& distribution, uint32_t index, glm::uvec2 poolScramble,
                                             const std::function<glm::dvec3(glm::dvec2 uv)>& radiance);
-// The pool's scramble in frame `accumulationIndex` of an accumulation seeded by `seed` (one
-// pool per kPoolFrames frames).
-glm::uvec2 environmentPoolScramble(uint32_t seed, uint32_t accumulationIndex);
+// The pool's scramble in frame `accumulationIndex` of an accumulation that started at frame
+// number `firstFrame` (the frame itself when not accumulating), for the node's `seed` offset:
+// one pool per kPoolFrames frames of an accumulation, and, for frames that each start anew (a
+// moving camera, accumulation off), one per kPoolFrames frame numbers (firstFrame /
+// kPoolFrames), so that the host does not redraw the pool every frame. Different seed offsets
+// give different pools: renders with different seeds stay independent.
+glm::uvec2 environmentPoolScramble(uint32_t seedOffset, uint32_t firstFrame, uint32_t accumulationIndex);
 // The block (entries block n .. block n + n - 1) a pixel of scramble `scramble` (pixelScramble)
 // reads in frame `accumulationIndex`: with h a hash of the scramble (independent of the BRDF
 // points), group h.x mod kPoolGroups, its block (h.y + accumulationIndex) mod kPoolFrames.
@@ -269,7 +273,10 @@ struct LightingSettings {
     glm::dmat3 viewToWorld{1.0};
     std::vector<GpuLight> lights;
     int environmentSamples = 0;
+    // The frame's scramble seed: the node's `seed` offset plus the number of the accumulation's
+    // first frame (of the frame itself when not accumulating); the pool's scramble takes both.
     uint32_t seed = 0;
+    uint32_t seedOffset = 0;
     MaterialParams material;
     double environmentIntensity = 1.0;
     WarpParams warp;

@@ -876,6 +876,37 @@ TEST(Camera, VulkanConventions) {
     EXPECT_NEAR(toNdc(camera.projectionMatrix(2.0f), {4.0f, 2.0f, -3.0f}).y, -1.0f, 1e-6f);
 }
 
+// A +Z-up model turned to +Y up: every position (x, y, z) -> (x, z, -y) exactly, every normal
+// with it, the same triangles wound the same way (each face still turns toward its normals),
+// and the bounds of the turned vertices.
+TEST(SceneTransform, TurningZUpToYUpRotatesAboutXAndKeepsTheWinding) {
+    lw::Scene scene = lw::makeProceduralModel("torus");
+    const lw::Scene original = scene;
+    lw::turnZUpToYUp(scene);
+    ASSERT_EQ(scene.meshes.size(), original.meshes.size());
+    for (size_t m = 0; m < scene.meshes.size(); ++m) {
+        const lw::Mesh &turned = scene.meshes[m], &before = original.meshes[m];
+        ASSERT_EQ(turned.indices, before.indices);
+        for (size_t v = 0; v < turned.vertices.size(); ++v) {
+            const glm::vec3 p = before.vertices[v].position, n = before.vertices[v].normal;
+            EXPECT_EQ(turned.vertices[v].position, glm::vec3(p.x, p.z, -p.y)) << v;
+            EXPECT_LT(glm::length(turned.vertices[v].normal - glm::vec3(n.x, n.z, -n.y)), 1e-6f) << v;
+        }
+        size_t agreeing = 0;
+        for (size_t t = 0; t + 2 < turned.indices.size(); t += 3) {
+            const lw::Vertex &a = turned.vertices[turned.indices[t]], &b = turned.vertices[turned.indices[t + 1]],
+                             &c = turned.vertices[turned.indices[t + 2]];
+            const glm::vec3 face = glm::cross(b.position - a.position, c.position - a.position);
+            agreeing += glm::dot(face, a.normal + b.normal + c.normal) > 0.0f;
+        }
+        EXPECT_EQ(agreeing, turned.indices.size() / 3);
+    }
+    const lw::Bounds expected = lw::computeBounds(scene.meshes);
+    EXPECT_EQ(scene.bounds.min, expected.min);
+    EXPECT_EQ(scene.bounds.max, expected.max);
+    EXPECT_EQ(scene.bounds.min, glm::vec3(original.bounds.min.x, original.bounds.min.z, -original.bounds.max.y));
+}
+
 TEST(Camera, OverridesAndVectorParsing) {
     lw::Bounds bounds{glm::vec3(-1), glm::vec3(1)};
     lw::Camera camera = lw::frameBounds(bounds, lw::Camera::Projection::Perspective, 1.0f);
@@ -887,21 +918,6 @@ TEST(Camera, OverridesAndVectorParsing) {
     EXPECT_NEAR(camera.farPlane - 20.0f, depthBehindTarget, 1e-4f);
     EXPECT_GT(camera.nearPlane, 0.0f);
     EXPECT_LT(camera.nearPlane, 20.0f - std::sqrt(3.0f));
-
-    // A +Z-up model: seen from -Y at the framed distance, world +Z up in the image, world +X
-    // to the right, the target in front; the planes unchanged.
-    lw::Camera framed = lw::frameBounds(bounds, lw::Camera::Projection::Perspective, 1.0f);
-    lw::Camera zUp = framed;
-    lw::applyOverrides(zUp, {.zUp = true});
-    EXPECT_NEAR(glm::length(zUp.eye - zUp.target), glm::length(framed.eye - framed.target), 1e-5f);
-    const glm::mat4 view = zUp.view();
-    const auto inView = [&](glm::vec3 world) { return glm::vec3(view * glm::vec4(world, 1.0f)); };
-    EXPECT_LT(inView(zUp.target).z, 0.0f);
-    EXPECT_GT(inView(zUp.target + glm::vec3(0, 0, 1)).y, inView(zUp.target).y + 0.99f);
-    EXPECT_GT(inView(zUp.target + glm::vec3(1, 0, 0)).x, inView(zUp.target).x + 0.99f);
-    EXPECT_LT(inView(zUp.target + glm::vec3(0, 1, 0)).z, inView(zUp.target).z - 0.99f);
-    EXPECT_EQ(zUp.nearPlane, framed.nearPlane);
-    EXPECT_EQ(zUp.farPlane, framed.farPlane);
 
     EXPECT_EQ(lw::parseVec3("1,2.5,-3", "--eye"), glm::vec3(1.0f, 2.5f, -3.0f));
     EXPECT_EQ(lw::parseVec3(" 0 , -1e-1 ,4 ", "--eye"), glm::vec3(0.0f, -0.1f, 4.0f));

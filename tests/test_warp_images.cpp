@@ -2,11 +2,10 @@
 // models"), with default parameters at the default 800x600: the warp keeps the mean surface
 // luminance within 5 % under delta lights alone and under an environment alone, raises the
 // local contrast (the windowed standard deviation of log luminance of lw::compareImages,
-// r = 2 and r = 5) at least 1.2x under delta lights and 1.05x under an environment,
-// and never produces NaN or Inf. The previous design (compress profile, exact Jacobian) fails
-// every one of these: delta means 0.73-0.93 and contrast 0.7-0.97x, environment means up to
-// 1.38 and contrast 0.93-0.99x. Issue 10 asks 1.25x under both; measured 1.24-1.66x under delta
-// lights and 1.07-1.49x under an environment (two of six models below 1.25x, docs/warp.md).
+// r = 2 and r = 5) at least 1.25x (issue 10) under both, and never produces NaN or Inf.
+// Measured 1.26-1.67x under delta lights and 1.28-1.58x under an environment (docs/warp.md).
+// The previous design (compress profile, exact Jacobian) fails every one of these: delta means
+// 0.73-0.93 and contrast 0.7-0.97x, environment means up to 1.38 and contrast 0.93-0.99x.
 #include <cmath>
 #include <cstdio>
 
@@ -43,7 +42,7 @@ nlohmann::json graphJson(const nlohmann::json& lighting) {
 struct Case {
     const char* model;
     const char* map;  // the environment of the environment-only case
-    bool zUp;         // nefertiti is modelled with +Z up: seen from the front, not from its crown
+    bool zUp;         // nefertiti is modelled with +Z up: turned, seen from the front, not from its crown
 };
 
 constexpr Case kScannedModels[] = {
@@ -62,14 +61,14 @@ TEST_F(WarpImages, DefaultWarpEnhancesEveryScannedModelWithoutChangingItsBrightn
     const std::array<uint32_t, 2> radii{2, 5};
     for (const Case& c : kScannedModels) {
         SCOPED_TRACE(c.model);
-        const Scene scene = loadModel((assets / "models" / c.model).string());
+        Scene scene = loadModel((assets / "models" / c.model).string());
+        if (c.zUp) turnZUpToYUp(scene);
         GpuScene gpuScene(context(), scene);
         auto environment = EnvironmentMap::load(context(), compiler(), assets / "env" / c.map);
         FrameInputs inputs;
         inputs.scene = &gpuScene;
         inputs.environment = environment.get();
         inputs.camera = frameBounds(scene.bounds, Camera::Projection::Perspective, float(width) / height);
-        applyOverrides(inputs.camera, {.zUp = c.zUp});
         // Delta lights alone (the default key and fill), then the environment alone. The
         // environment case renders two independent estimates (seeds 0 and 1000, 2 accumulated
         // frames each) and takes each window's covariance of the two instead of its variance, so
@@ -114,7 +113,7 @@ TEST_F(WarpImages, DefaultWarpEnhancesEveryScannedModelWithoutChangingItsBrightn
             ASSERT_GT(measures.contrast[1].windows, 5000u) << light << ": the model covers the image";
             EXPECT_NEAR(measures.luminanceRatio, 1.0, 0.05) << light;
             for (const ContrastComparison& contrast : measures.contrast)
-                EXPECT_GE(contrast.ratio, delta ? 1.2 : 1.05) << light << ", r = " << contrast.radius;
+                EXPECT_GE(contrast.ratio, 1.25) << light << ", r = " << contrast.radius;
         }
     }
 }

@@ -50,10 +50,6 @@ Camera frameBounds(const Bounds& bounds, Camera::Projection projection, float as
 
 void applyOverrides(Camera& camera, const CameraOverrides& overrides) {
     const float oldDistance = glm::length(camera.eye - camera.target);
-    if (overrides.zUp) {
-        camera.eye = camera.target + glm::vec3(0.0f, -oldDistance, 0.0f);
-        camera.up = {0.0f, 0.0f, 1.0f};
-    }
     if (overrides.eye) camera.eye = *overrides.eye;
     if (overrides.target) camera.target = *overrides.target;
     if (overrides.fovYDegrees) camera.fovYDegrees = *overrides.fovYDegrees;

@@ -86,6 +86,12 @@ void transformMesh(Mesh& mesh, const glm::mat4& transform) {
     }
 }
 
+void turnZUpToYUp(Scene& scene) {
+    const glm::mat4 rotation(glm::vec4(1, 0, 0, 0), glm::vec4(0, 0, -1, 0), glm::vec4(0, 1, 0, 0), glm::vec4(0, 0, 0, 1));
+    for (Mesh& mesh : scene.meshes) transformMesh(mesh, rotation);
+    scene.bounds = computeBounds(scene.meshes);
+}
+
 Bounds computeBounds(const std::vector<Mesh>& meshes) {
     Bounds bounds{glm::vec3(std::numeric_limits<float>::max()), glm::vec3(std::numeric_limits<float>::lowest())};
     bool any = false;

@@ -14,7 +14,7 @@ const char* const sceneOptionsHelp =
     "  --env FILE            lat-long environment map (.hdr, .exr, .png...); default: procedural sky\n"
     "  --width W --height H  resolution (default 800x600)\n"
     "  --camera perspective|ortho, --eye x,y,z, --target x,y,z, --fov DEG, --ortho-height H\n"
-    "  --up y|z              the model's up axis (default y, as glTF says); z: seen from -Y, +Z at the top\n"
+    "  --up y|z              the model's up axis (default y, as glTF says); z: turned to +Y up\n"
     "  --graph FILE.json     node graph (default: the built-in lightwarp graph, `lightwarp graph --json`)\n"
     "  --set node.param=value   set a node parameter (repeatable)\n"
     "  --device NAME         Vulkan device (or LIGHTWARP_DEVICE)\n";
@@ -64,7 +64,7 @@ RenderSetup RenderSetup::fromOptions(const OptionReader& options, bool validatio
     setup.projection = projection == "ortho" ? Camera::Projection::Orthographic : Camera::Projection::Perspective;
     const std::string up = options.value("--up", "y");
     if (up != "y" && up != "z") throw Error("--up must be y or z (the model's up axis), got '" + up + "'");
-    setup.cameraOverrides.zUp = up == "z";
+    setup.zUp = up == "z";
 
     // Parse every file and option before touching the GPU: bad input fails fast.
     setup.nodes = options.value("--graph") ? NodeGraph::load(*options.value("--graph")) : defaultGraph();
@@ -114,9 +114,15 @@ RenderSetup RenderSetup::fromOptions(const OptionReader& options, bool validatio
 }
 
 void RenderSetup::setModel(const Scene& model, std::string name) {
-    scene = std::make_unique<GpuScene>(*context, model);
+    Scene turned;
+    if (zUp) {
+        turned = model;
+        turnZUpToYUp(turned);
+    }
+    const Scene& shown = zUp ? turned : model;
+    scene = std::make_unique<GpuScene>(*context, shown);
     inputs.scene = scene.get();
-    inputs.camera = frameBounds(model.bounds, projection, float(width) / float(height));
+    inputs.camera = frameBounds(shown.bounds, projection, float(width) / float(height));
     applyOverrides(inputs.camera, cameraOverrides);
     modelName = std::move(name);
 }

@@ -45,6 +45,8 @@ struct RenderSetup {
     std::string modelName;
     Camera::Projection projection = Camera::Projection::Perspective;
     CameraOverrides cameraOverrides;
+    // The models are modelled with +Z up (`--up z`): setModel turns them to +Y up.
+    bool zUp = false;
     // The default graph's "unwarped" node follows "lighting" (followWarpedShading), but for
     // the parameters set on it explicitly; false for a graph of the user's.
     bool unwarpedFollows = false;
@@ -54,8 +56,8 @@ struct RenderSetup {
     // `base` carries what the caller adds to the context (the viewer's window surface);
     // its device and validation settings come from the options.
     static RenderSetup fromOptions(const OptionReader& options, bool validation, const ContextOptions& base = {});
-    // Replaces the model and frames the camera on it (with the options' overrides). No frame
-    // that draws the previous model may still be in flight.
+    // Replaces the model (turned to +Y up when zUp) and frames the camera on it (with the
+    // options' overrides). No frame that draws the previous model may still be in flight.
     void setModel(const Scene& model, std::string name);
     // (Re)declares the node graph's passes into `graph` at the chosen resolution.
     void build(RenderGraph& graph) const;

@@ -32,17 +32,12 @@ struct Camera {
 Camera frameBounds(const Bounds& bounds, Camera::Projection projection, float aspect);
 
 struct CameraOverrides {
-    // The model is modelled with +Z up (glTF says +Y; some scans, such as nefertiti.glb, are
-    // not): the framed camera looks at it from -Y, with +Z at the top of the image, instead
-    // of from +Z, which would show it from above.
-    bool zUp = false;
     std::optional<glm::vec3> eye, target;
     std::optional<float> fovYDegrees, orthoHeight;
 };
 
-// zUp turns the framed camera about the target first (same distance and planes). Moving
-// the eye or target then shifts the depth range with the eye-target distance, so a framed
-// scene stays between the planes.
+// Moving the eye or target shifts the depth range with the eye-target distance, so a
+// framed scene stays between the planes.
 void applyOverrides(Camera& camera, const CameraOverrides& overrides);
 
 // Parses "x,y,z"; throws lw::Error naming `what` (for example "--eye") otherwise.

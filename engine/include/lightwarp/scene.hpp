@@ -107,4 +107,9 @@ void transformMesh(Mesh& mesh, const glm::mat4& transform);
 
 Bounds computeBounds(const std::vector<Mesh>& meshes);
 
+// Turns a scene modelled with +Z up (some scans, such as nefertiti.glb, though glTF says +Y)
+// into +Y up: a rotation of -90 degrees about X, (x, y, z) -> (x, z, -y). Its front (-Y) then
+// faces +Z, where frameBounds puts the camera, and an environment map's zenith is above it.
+void turnZUpToYUp(Scene& scene);
+
 }  // namespace lw

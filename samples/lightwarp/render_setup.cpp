@@ -8,6 +8,19 @@
 #include <algorithm>
 
 namespace lw::cli {
+namespace {
+
+// The parameters of `node` that `--set node.<param>=` assignments name.
+std::set<std::string> assignedParams(const std::string& node, const std::vector<std::string>& assignments) {
+    std::set<std::string> params;
+    const std::string prefix = node + ".";
+    for (const std::string& assignment : assignments)
+        if (assignment.rfind(prefix, 0) == 0)
+            params.insert(assignment.substr(prefix.size(), assignment.find('=') - prefix.size()));
+    return params;
+}
+
+}  // namespace
 
 const char* const sceneOptionsHelp =
     "  --model FILE|sphere|cylinder|torus|bumpy|default   glTF/GLB file or built-in model (default: default)\n"
@@ -35,15 +48,6 @@ void followAnalysisScale(NodeGraph& nodes, const std::vector<std::string>& assig
             std::any_of(assignments.begin(), assignments.end(), [&](const std::string& a) { return a.rfind(own, 0) == 0; });
         if (!setExplicitly) lighting.setParam("scale", analysis.params().at("scale"));
     }
-}
-
-std::set<std::string> assignedParams(const std::string& node, const std::vector<std::string>& assignments) {
-    std::set<std::string> params;
-    const std::string prefix = node + ".";
-    for (const std::string& assignment : assignments)
-        if (assignment.rfind(prefix, 0) == 0)
-            params.insert(assignment.substr(prefix.size(), assignment.find('=') - prefix.size()));
-    return params;
 }
 
 void followWarpedShading(NodeGraph& nodes, const std::set<std::string>& pinned) {

@@ -26,9 +26,6 @@ extern const char* const sceneOptionsHelp;
 // ShapeAnalysis node takes that node's scale unless `--set <lighting>.scale=` says otherwise.
 void followAnalysisScale(NodeGraph& nodes, const std::vector<std::string>& assignments);
 
-// The parameters of `node` that `--set node.<param>=` assignments name.
-std::set<std::string> assignedParams(const std::string& node, const std::vector<std::string>& assignments);
-
 // A comparison is fair only under the same light: in the default graph the unwarped baseline
 // (Shade "unwarped") takes every shading parameter of the warped node ("lighting": lights,
 // env_*, material, ...) but the `pinned` ones, set on it explicitly.

@@ -385,7 +385,35 @@ TEST(Cli, GalleryRejectsAnUnwritableFolderAndAFolderWithoutModels) {
     oneLine("gallery --validation --models " + (dir / "empty").string() + " --out " + (dir / "site").string(),
             (dir / "empty").string());
     oneLine("gallery --models sphere", "--out");
+    oneLine("gallery --models torus --up sphere=z --out " + (dir / "site").string(), "--up sphere=z");
+    oneLine("gallery --models torus --up torus=x --out " + (dir / "site").string(), "--up torus=x");
     EXPECT_FALSE(fs::exists(dir / "site"));
+}
+
+// --up MODEL=z turns that model only (lw::turnZUpToYUp: the torus, lying in the xy plane, is
+// seen edge-on), a bare --up z every model; the pictures of the others stay the same.
+TEST(Cli, GalleryTurnsTheModelsItsUpOptionNames) {
+    const fs::path dir = test::makeTempDir("lightwarp-gallery-up");
+    const auto gallery = [&](const std::string& up, const std::string& site) {
+        const RunResult result =
+            runLightwarpToFile("gallery --validation --width 64 --height 48 --models torus --models sphere " + up + " --out " +
+                                   (dir / site).string(),
+                               dir / "log.txt");
+        EXPECT_EQ(result.exitCode, 0) << result.output;
+        return std::pair{loadImageRGBA32F(dir / site / "torus_lambert.png"), loadImageRGBA32F(dir / site / "sphere_lambert.png")};
+    };
+    const auto difference = [](const ImageRGBA32F& a, const ImageRGBA32F& b) {
+        double sum = 0.0;
+        for (size_t i = 0; i < a.texels.size(); ++i) sum += std::abs(a.texels[i] - b.texels[i]);
+        return sum / double(a.texels.size());
+    };
+    const auto [torus, sphere] = gallery("", "plain");
+    const auto [turnedTorus, sameSphere] = gallery("--up torus=z", "named");
+    const auto [allTorus, turnedSphere] = gallery("--up z", "all");
+    EXPECT_GT(difference(torus, turnedTorus), 0.02) << "the named model was not turned";
+    EXPECT_EQ(difference(sphere, sameSphere), 0.0) << "a model not named was turned";
+    EXPECT_EQ(difference(turnedTorus, allTorus), 0.0);
+    EXPECT_GT(difference(sphere, turnedSphere), 0.0) << "--up z leaves a model as it was";
 }
 
 // Every command and its main options exit 0 with their output in a file, not a terminal or a

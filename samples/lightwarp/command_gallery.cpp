@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iterator>
+#include <map>
 #include <optional>
 #include <sstream>
 
@@ -29,15 +30,16 @@ namespace {
 namespace fs = std::filesystem;
 
 constexpr const char* kHelp =
-    "usage: lightwarp gallery --out DIR [--models DIR|FILE|NAME]... [--env FILE] [--up y|z] [--width W --height H]\n"
-    "                         [--frames N] [--device NAME] [--validation]\n"
+    "usage: lightwarp gallery --out DIR [--models DIR|FILE|NAME]... [--env FILE] [--up [MODEL=]y|z]...\n"
+    "                         [--width W --height H] [--frames N] [--device NAME] [--validation]\n"
     "  Renders every .gltf/.glb of the --models folders (and the files or built-in models named)\n"
     "  under four looks, writing DIR/<model>_<look>.png (unwarped | warped | curvature, labelled)\n"
     "  and DIR/index.html, a table of the pictures with their compare measures (docs/reports.md).\n"
     "  --models   default: shared/assets/models in the nearest folder above the executable or the\n"
     "             current directory that has one (../shared/assets/models of a source checkout)\n"
     "  --env      lat-long environment map (default: the procedural sky)\n"
-    "  --up y|z   the models' up axis (default y, as glTF says), as for render\n"
+    "  --up       the models' up axis (default y, as glTF says; z: turned to +Y up, as for render),\n"
+    "             or one model's, named by its file or built-in name: --up nefertiti.glb=z\n"
     "  --width W --height H   panel size (default 400x300); --frames N (default 1)\n"
     "  SIGINT/SIGTERM stops at the next frame: index.html lists the pictures written so far (exit 128+signal)\n";
 
@@ -106,6 +108,36 @@ std::vector<std::string> collectModels(const std::vector<std::string>& requests)
     return models;
 }
 
+// The --up values: a bare y or z for every model, MODEL=y|z for the model of that file (or
+// built-in) name; a name that is not among `models` is an error, before any rendering.
+struct UpAxes {
+    bool zUp = false;
+    std::map<std::string, bool> byName;
+
+    static UpAxes parse(const std::vector<std::string>& values, const std::vector<std::string>& models) {
+        UpAxes axes;
+        for (const std::string& value : values) {
+            const size_t equals = value.find('=');
+            const std::string axis = equals == std::string::npos ? value : value.substr(equals + 1);
+            if (axis != "y" && axis != "z") throw Error("--up " + value + ": the axis must be y or z");
+            if (equals == std::string::npos) {
+                axes.zUp = axis == "z";
+                continue;
+            }
+            const std::string name = value.substr(0, equals);
+            if (std::none_of(models.begin(), models.end(), [&](const std::string& m) { return modelName(m) == name; }))
+                throw Error("--up " + value + ": no model named '" + name + "' among --models");
+            axes.byName[name] = axis == "z";
+        }
+        return axes;
+    }
+    static std::string modelName(const std::string& model) { return fs::path(model).filename().string(); }
+    bool zUpFor(const std::string& model) const {
+        const auto found = byName.find(modelName(model));
+        return found == byName.end() ? zUp : found->second;
+    }
+};
+
 std::string times(double ratio) {
     char buffer[32];
     std::snprintf(buffer, sizeof buffer, "&times;%.3f", ratio);
@@ -166,13 +198,14 @@ int runGallery(const Arguments& args) {
         requests.push_back(folder->string());
     }
     const std::vector<std::string> models = collectModels(requests);
+    const UpAxes upAxes = UpAxes::parse(options.values("--up"), models);
     const fs::path dir = *out;
     requireWritableFolder("--out", dir);
 
     // The scene options of render, at the gallery's default panel size.
     Arguments sceneArgs{"--width", std::to_string(options.positiveInt("--width", 400)), "--height",
                         std::to_string(options.positiveInt("--height", 300))};
-    for (const char* name : {"--env", "--device", "--up"})
+    for (const char* name : {"--env", "--device"})
         if (const auto value = options.value(name)) sceneArgs.insert(sceneArgs.end(), {name, *value});
     RenderSetup setup =
         RenderSetup::fromOptions(OptionReader("gallery", sceneArgs, sceneValueOptions(), {}), options.flag("--validation"));
@@ -190,6 +223,7 @@ int runGallery(const Arguments& args) {
         if ((interrupted = interruptRequested())) break;
         Row& row = rows.emplace_back(Row{model, {}, {}});
         try {
+            setup.zUp = upAxes.zUpFor(model);
             setup.setModel(loadModel(model, printDiagnostic), model);
         } catch (const Error& error) {
             row.error = error.what();

@@ -50,13 +50,6 @@ void followAnalysisScale(NodeGraph& nodes, const std::vector<std::string>& assig
     }
 }
 
-void followWarpedShading(NodeGraph& nodes, const std::set<std::string>& pinned) {
-    Node& unwarped = nodes.node("unwarped");
-    const Node& warped = nodes.node("lighting");
-    for (const ParamInfo& param : unwarped.typeInfo().params)
-        if (!pinned.contains(param.name)) unwarped.setParam(param.name, warped.params().at(param.name));
-}
-
 RenderSetup RenderSetup::fromOptions(const OptionReader& options, bool validation, const ContextOptions& base) {
     RenderSetup setup;
     setup.width = options.positiveInt("--width", 800);
@@ -77,10 +70,11 @@ RenderSetup RenderSetup::fromOptions(const OptionReader& options, bool validatio
     if (!options.value("--graph")) {
         setup.unwarpedFollows = true;
         setup.pinnedUnwarpedParams = assignedParams("unwarped", options.values("--set"));
-        followWarpedShading(setup.nodes, setup.pinnedUnwarpedParams);
+        for (const ParamInfo& param : setup.nodes.node("unwarped").typeInfo().params)
+            setup.followLighting("lighting", param.name);
     }
     const std::string modelName = options.value("--model", "default");
-    const Scene scene = loadModel(modelName, printDiagnostic);
+    Scene scene = loadModel(modelName, printDiagnostic);
 
     ContextOptions contextOptions = gatedContextOptions(options.value("--device", ""), validation);
     contextOptions.instanceExtensions = base.instanceExtensions;
@@ -113,20 +107,15 @@ RenderSetup RenderSetup::fromOptions(const OptionReader& options, bool validatio
     overrides.orthoHeight = positiveFloat("--ortho-height");
     if (overrides.fovYDegrees && *overrides.fovYDegrees >= 180.0f) throw Error("--fov must be below 180 degrees");
     setup.inputs.environment = setup.environment.get();
-    setup.setModel(scene, modelName);
+    setup.setModel(std::move(scene), modelName);
     return setup;
 }
 
-void RenderSetup::setModel(const Scene& model, std::string name) {
-    Scene turned;
-    if (zUp) {
-        turned = model;
-        turnZUpToYUp(turned);
-    }
-    const Scene& shown = zUp ? turned : model;
-    scene = std::make_unique<GpuScene>(*context, shown);
+void RenderSetup::setModel(Scene model, std::string name) {
+    if (zUp) turnZUpToYUp(model);
+    scene = std::make_unique<GpuScene>(*context, model);
     inputs.scene = scene.get();
-    inputs.camera = frameBounds(shown.bounds, projection, float(width) / float(height));
+    inputs.camera = frameBounds(model.bounds, projection, float(width) / float(height));
     applyOverrides(inputs.camera, cameraOverrides);
     modelName = std::move(name);
 }

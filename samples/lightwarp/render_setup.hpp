@@ -26,11 +26,6 @@ extern const char* const sceneOptionsHelp;
 // ShapeAnalysis node takes that node's scale unless `--set <lighting>.scale=` says otherwise.
 void followAnalysisScale(NodeGraph& nodes, const std::vector<std::string>& assignments);
 
-// A comparison is fair only under the same light: in the default graph the unwarped baseline
-// (Shade "unwarped") takes every shading parameter of the warped node ("lighting": lights,
-// env_*, material, ...) but the `pinned` ones, set on it explicitly.
-void followWarpedShading(NodeGraph& nodes, const std::set<std::string>& pinned);
-
 struct RenderSetup {
     std::unique_ptr<Context> context;
     std::unique_ptr<ShaderCompiler> compiler;
@@ -44,8 +39,11 @@ struct RenderSetup {
     CameraOverrides cameraOverrides;
     // The models are modelled with +Z up (`--up z`): setModel turns them to +Y up.
     bool zUp = false;
-    // The default graph's "unwarped" node follows "lighting" (followWarpedShading), but for
-    // the parameters set on it explicitly; false for a graph of the user's.
+    // A comparison is fair only under the same light: in the default graph the unwarped
+    // baseline (Shade "unwarped") takes every shading parameter of the warped node
+    // ("lighting": lights, env_*, material, ...), at start-up and on every setParam, but the
+    // pinned ones, set on it explicitly (`--set unwarped.<param>=`, setParam on "unwarped").
+    // False for a graph of the user's.
     bool unwarpedFollows = false;
     std::set<std::string> pinnedUnwarpedParams;
 
@@ -55,7 +53,7 @@ struct RenderSetup {
     static RenderSetup fromOptions(const OptionReader& options, bool validation, const ContextOptions& base = {});
     // Replaces the model (turned to +Y up when zUp) and frames the camera on it (with the
     // options' overrides). No frame that draws the previous model may still be in flight.
-    void setModel(const Scene& model, std::string name);
+    void setModel(Scene model, std::string name);
     // (Re)declares the node graph's passes into `graph` at the chosen resolution.
     void build(RenderGraph& graph) const;
     // Node::setParam / setParamFromText of `node`, and while unwarpedFollows the same value on
@@ -65,6 +63,7 @@ struct RenderSetup {
     bool setParamFromText(const std::string& node, const std::string& param, const std::string& text);
 
 private:
+    // After `node`.`param` changed: the unwarped rule above. True when the graph must be rebuilt.
     bool followLighting(const std::string& node, const std::string& param);
 };
 

@@ -758,9 +758,9 @@ void Viewer::onDrop(const fs::path& path) {
     try {
         const std::string extension = lowerExtension(path);
         if (extension == ".gltf" || extension == ".glb") {
-            const Scene model = loadModel(path.string(), [&](const LogMessage& note) { report(note.text, false); });
+            Scene model = loadModel(path.string(), [&](const LogMessage& note) { report(note.text, false); });
             loop_.finish();
-            setup_.setModel(model, path.filename().string());
+            setup_.setModel(std::move(model), path.filename().string());
             rebuild();
         } else if (extension == ".json") {
             loadGraph(path);

@@ -9,7 +9,7 @@
 #include <glm/gtc/packing.hpp>
 
 #include "lightwarp/context.hpp"
-#include "lightwarp/environment_irradiance.hpp"
+#include "lightwarp/environment_cosine_power.hpp"
 #include "lightwarp/error.hpp"
 #include "lightwarp/render_graph.hpp"
 
@@ -78,6 +78,11 @@ nlohmann::json defaultLights() {
         {{"type", "directional"}, {"direction", {-0.45, 0.7, 0.55}}, {"color", {1.0, 0.95, 0.85}}, {"intensity", 2.5}},
         {{"type", "directional"}, {"direction", {0.7, 0.1, 0.35}}, {"color", {0.75, 0.85, 1.0}}, {"intensity", 0.6}},
     });
+}
+
+// controlExponent of the node's material and exponent: which cosine-power map its graph binds.
+int nodeControlExponent(const Node& node) {
+    return controlExponent({static_cast<ShadingModel>(node.enumIndex("material")), node.param<float>("exponent"), 0});
 }
 
 }  // namespace
@@ -286,18 +291,18 @@ const std::vector<EnvironmentPoolSample>& LightingPass::poolSamples(const Enviro
     return pool_.samples;
 }
 
-const Image& LightingPass::irradiance(const Context& context, const EnvironmentMap& environment) {
-    auto found = irradiance_.find(environment.id());
-    if (found == irradiance_.end()) {
-        const ImageRGBA32F map = environmentIrradiance(environment.pixels());
+const Image& LightingPass::filteredMap(const Context& context, const EnvironmentMap& environment, int exponent) {
+    auto found = filteredMaps_.find({environment.id(), exponent});
+    if (found == filteredMaps_.end()) {
+        const ImageRGBA32F map = environmentCosinePower(environment.pixels(), exponent);
         std::vector<uint16_t> halves(map.texels.size());  // exact: the map holds half values
         std::transform(map.texels.begin(), map.texels.end(), halves.begin(), [](float v) { return glm::packHalf1x16(v); });
         Image image(context,
                     ImageDesc{map.width, map.height, VK_FORMAT_R16G16B16A16_SFLOAT,
                               VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT, 1},
-                    "irradiance (" + environment.name() + ")");
+                    "cosine power " + std::to_string(exponent) + " (" + environment.name() + ")");
         uploadImage(context, image, asBytes(halves), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
-        found = irradiance_.emplace(environment.id(), std::move(image)).first;
+        found = filteredMaps_.emplace(std::pair{environment.id(), exponent}, std::move(image)).first;
     }
     return found->second;
 }
@@ -324,6 +329,11 @@ const std::vector<EnvironmentLight>& LightingPass::environmentLights(const Envir
 
 void LightingPass::parameterSet(const ParamInfo& param, const Node& node) {
     if (param.name == "lights") lights_ = parseLights(node.params().at("lights"), node.name());
+}
+
+bool LightingPass::changesGraph(const ParamInfo& param, const Node& node) const {
+    if (param.name == "exponent") return nodeControlExponent(node) != controlExponent_;
+    return param.changesGraph;
 }
 
 void LightingPass::setup(NodeSetup& setup, const Node& node, bool warping) {
@@ -361,11 +371,14 @@ void LightingPass::setup(NodeSetup& setup, const Node& node, bool warping) {
     const EnvironmentSampling* residualSampling = &environmentSampling(context, residual);
     const std::string residualName = setup.scoped("environment_residual");
     graph.importImage(residualName, residual.image(), sampled, sampled);
-    // The irradiance of both, for the MIS form's control variate.
-    const std::string irradianceName = setup.scoped("environment_irradiance");
-    graph.importImage(irradianceName, irradiance(context, *environment), sampled, sampled);
-    const std::string residualIrradianceName = setup.scoped("environment_residual_irradiance");
-    graph.importImage(residualIrradianceName, irradiance(context, residual), sampled, sampled);
+    // The MIS form's control variate: the cosine-power map of both for this material and exponent
+    // (an `exponent` that moves controlExponent rebuilds the graph: changesGraph). Without one, the weight is 0 and
+    // the irradiance stands in.
+    const int controlExponent = controlExponent_ = nodeControlExponent(node);
+    const std::string filteredName = setup.scoped("environment_filtered");
+    graph.importImage(filteredName, filteredMap(context, *environment, std::max(controlExponent, 1)), sampled, sampled);
+    const std::string residualFilteredName = setup.scoped("environment_residual_filtered");
+    graph.importImage(residualFilteredName, filteredMap(context, residual, std::max(controlExponent, 1)), sampled, sampled);
 
     // A rebuilt graph (scene, environment, extent or graph changed) restarts the accumulation.
     accumulation_.reset();
@@ -401,14 +414,14 @@ void LightingPass::setup(NodeSetup& setup, const Node& node, bool warping) {
         const ImageHandle curvatureImage = builder.readImage(curvature, ResourceUse::SampledRead);
         const ImageHandle environmentImage = builder.readImage(environmentName, ResourceUse::SampledRead);
         const ImageHandle residualImage = builder.readImage(residualName, ResourceUse::SampledRead);
-        const ImageHandle irradianceImage = builder.readImage(irradianceName, ResourceUse::SampledRead);
-        const ImageHandle residualIrradianceImage = builder.readImage(residualIrradianceName, ResourceUse::SampledRead);
+        const ImageHandle filteredImage = builder.readImage(filteredName, ResourceUse::SampledRead);
+        const ImageHandle residualFilteredImage = builder.readImage(residualFilteredName, ResourceUse::SampledRead);
         const ImageHandle historyImage = builder.modifyImage(historyIn, historyOut, ResourceUse::StorageReadWrite);
         const ImageHandle outputImage =
             builder.createImage(output, {ImageSize::relative(1.0f), VK_FORMAT_R32G32B32A32_SFLOAT}, ResourceUse::StorageWrite);
         return [this, &node, warping, pipeline, materialIndex, formIndex, environment, &residual, sampling, residualSampling,
                 inputs = &setup.frameInputs(), normalImage, depthImage, albedoImage, curvatureImage, environmentImage,
-                residualImage, irradianceImage, residualIrradianceImage, outputImage, historyImage, historyExtent,
+                residualImage, filteredImage, residualFilteredImage, controlExponent, outputImage, historyImage, historyExtent,
                 nodeLabel = node.label()](PassContext& ctx) {
             for (const ImageHandle input : {normalImage, depthImage, albedoImage}) ctx.requireOutputExtent(input, nodeLabel);
             if (warping) ctx.requireOutputExtent(curvatureImage, nodeLabel);  // Shade binds a 1x1 stand-in
@@ -427,6 +440,7 @@ void LightingPass::setup(NodeSetup& setup, const Node& node, bool warping) {
             LightingFrameHeader header;
             header.viewToWorld = glm::mat4(glm::transpose(glm::mat3(view)));
             if (warping) header.warpWeight = static_cast<int32_t>(node.enumIndex("warp_weight"));
+            header.controlExponent = static_cast<float>(controlExponent);
             LightingConstants constants;
             constants.view = ViewUniforms::from(inputs->camera, extent.width, extent.height);
             // A resize without a rebuild leaves the history at its old size: no accumulation then.
@@ -487,7 +501,7 @@ void LightingPass::setup(NodeSetup& setup, const Node& node, bool warping) {
                  ctx.sampledImage("albedos", albedoImage, texels), ctx.sampledImage("curvature", curvatureImage, texels),
                  ctx.sampledImage("environment", environmentImage, environment->sampler()),
                  ctx.sampledImage("residual", split ? residualImage : environmentImage, environment->sampler()),
-                 ctx.sampledImage("irradiance", split ? residualIrradianceImage : irradianceImage, environment->sampler()),
+                 ctx.sampledImage("filtered", split ? residualFilteredImage : filteredImage, environment->sampler()),
                  ctx.storageImage("color", outputImage), DescriptorResource::buffer("frameData", buffer.handle()),
                  DescriptorResource::buffer("environmentTables", (split ? residualSampling : sampling)->tables.handle()),
                  DescriptorResource::buffer("environmentSamples", poolBuffer.handle()),

@@ -50,7 +50,7 @@ inline const HostLayout& lightingConstantsLayout() {
 // std430 twin of the head of lighting.comp's FrameData buffer; the lights (GpuLight) follow.
 struct LightingFrameHeader {
     glm::mat4 viewToWorld{1.0f};
-    int32_t padding1 = 0;
+    float controlExponent = 0.0f;    // lw::controlExponent of the material, the map bound as `filtered`
     int32_t warpWeight = 0;          // WarpWeight
     int32_t accumulationIndex = -1;  // ProgressiveAccumulation::Frame::index
     int32_t padding2 = 0;
@@ -58,7 +58,7 @@ struct LightingFrameHeader {
 // The FrameData block: the header, then the lights from sizeof(LightingFrameHeader) on.
 inline const HostLayout& frameDataLayout() {
     static const HostLayout layout =
-        LW_HOST_LAYOUT(LightingFrameHeader, viewToWorld, padding1, warpWeight, accumulationIndex, padding2)
+        LW_HOST_LAYOUT(LightingFrameHeader, viewToWorld, controlExponent, warpWeight, accumulationIndex, padding2)
             .runtimeArray("lights", sizeof(LightingFrameHeader), gpuLightLayout());
     return layout;
 }
@@ -107,6 +107,9 @@ public:
     void setup(NodeSetup& setup, const Node& node, bool warping);
     // The owning node's Node::parameterSet: parses `lights` once, when it is set.
     void parameterSet(const ParamInfo& param, const Node& node);
+    // The owning node's Node::changesGraph: also `exponent`, when it moves the control variate to
+    // another map (controlExponent) than the graph was set up with.
+    bool changesGraph(const ParamInfo& param, const Node& node) const;
 
 private:
     // What the sampled forms draw from a map with: its distribution (the pool's samples) and the
@@ -136,14 +139,15 @@ private:
         int lightCount = -1;
         std::vector<EnvironmentLight> lights;
     };
-    // environmentIrradiance() of `environment` (half floats), made and uploaded on first use and
-    // kept for the pass's lifetime like the tables.
-    const Image& irradiance(const Context& context, const EnvironmentMap& environment);
+    // environmentCosinePower(exponent) of `environment` (half floats), made and uploaded on first use
+    // and kept for the pass's lifetime like the tables (one per exponent used: powers of 2).
+    const Image& filteredMap(const Context& context, const EnvironmentMap& environment, int exponent);
     EnvironmentSplit& environmentSplit(const Context& context, ShaderCompiler& compiler, const EnvironmentMap& environment);
     // The `count` lights of the split of `environment` (made in setup).
     const std::vector<EnvironmentLight>& environmentLights(const EnvironmentMap& environment, int count);
 
     std::vector<WorldLight> lights_;  // the `lights` parameter, parsed when set
+    int controlExponent_ = -1;        // controlExponent of the last setup (-1: none yet)
     // lighting.comp compiled per (material, form) (LW_MATERIAL, LW_FORM), each made on first use
     // and kept: a rebuilt graph may be declared while frames that use another are in flight.
     std::map<std::pair<int, int>, std::unique_ptr<ComputePipeline>> pipelines_;
@@ -156,7 +160,7 @@ private:
     SamplePool pool_;
     std::unordered_map<uint64_t, EnvironmentSampling> environmentSampling_;  // by EnvironmentMap::id()
     std::unordered_map<uint64_t, EnvironmentSplit> environmentSplits_;       // by the split map's id()
-    std::unordered_map<uint64_t, Image> irradiance_;                         // by EnvironmentMap::id()
+    std::map<std::pair<uint64_t, int>, Image> filteredMaps_;                 // by EnvironmentMap::id(), exponent
 };
 
 }  // namespace lw

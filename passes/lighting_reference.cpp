@@ -6,6 +6,7 @@
 
 #include <glm/gtc/packing.hpp>
 
+#include "lightwarp/environment_cosine_power.hpp"
 #include "lightwarp/error.hpp"
 #include "lightwarp/resources.hpp"
 #include "lightwarp/shading.hpp"
@@ -280,27 +281,48 @@ glm::dvec3 jacobianEnvironment(const Surface& s, const MaterialParams& m, const 
 }
 
 MisSampleCounts misSampleCounts(int count, const MaterialParams& m) {
-    const int brdf = hasControlVariate(m) ? 0 : count / 2;
+    const bool cosineLobe = m.kind == ShadingModel::Lambert || m.kind == ShadingModel::Toon;
+    const int brdf = cosineLobe ? 0 : count / 2;
     return {brdf, count - brdf};
 }
 
-bool hasControlVariate(const MaterialParams& m) { return m.kind == ShadingModel::Lambert || m.kind == ShadingModel::Toon; }
+int controlExponent(const MaterialParams& m) {
+    if (m.kind == ShadingModel::Lambert || m.kind == ShadingModel::Toon) return 1;
+    if (m.kind != ShadingModel::Glossy || !(m.exponent <= std::sqrt(2.0) * kMaxCosinePowerExponent)) return 0;
+    const int power = static_cast<int>(std::lround(std::log2(std::max(m.exponent, 1.0))));
+    return 1 << std::clamp(power, 0, static_cast<int>(std::lround(std::log2(kMaxCosinePowerExponent))));
+}
 
 double controlVariateWeight(const Surface& s, const MaterialParams& m) {
-    if (!hasControlVariate(m)) return 0.0;
-    return std::exp(-0.25 * (std::abs(std::log(s.lambda.x)) + std::abs(std::log(s.lambda.y))));
+    if (controlExponent(m) == 0) return 0.0;
+    const double warp = std::abs(std::log(s.lambda.x)) + std::abs(std::log(s.lambda.y));
+    return std::exp(-(m.kind == ShadingModel::Glossy ? kGlossyControlFalloff : 0.25) * warp);
+}
+
+ControlVariate controlVariate(const Surface& s, const MaterialParams& m) {
+    const double beta = controlVariateWeight(s, m);
+    if (m.kind != ShadingModel::Glossy) return {beta * s.albedo, s.n, 1.0};
+    const double exponent = controlExponent(m);
+    double jacobian;
+    const glm::dvec3 axis = warpDirection(s, s.r, jacobian);
+    const double peak = (m.exponent + 2.0) / (exponent + 1.0) * std::max(glm::dot(s.n, s.r), 0.0) *
+                        forwardWeight(s, s.r, axis, jacobian) * jacobian;
+    return {beta * peak * s.albedo, axis, exponent};
 }
 
 glm::dvec3 misEnvironment(const Surface& s, const MaterialParams& m, const MipChain& environment,
-                          const EnvironmentDistribution& distribution, const MipChain& irradiance, const glm::dmat3& viewToWorld,
+                          const EnvironmentDistribution& distribution, const MipChain* filtered, const glm::dmat3& viewToWorld,
                           int count, glm::uvec2 scramble, glm::uvec2 poolScramble, uint32_t accumulationIndex) {
     const MisSampleCounts counts = misSampleCounts(count, m);
     const double brdfCount = counts.brdf, environmentCount = counts.environment;
-    // The control variate h(l') = beta albedo / pi <n.l'>+ L_i(l'): its integral, and its share of each sample.
-    const glm::dvec3 control = controlVariateWeight(s, m) * s.albedo;
-    glm::dvec3 sum = control * irradiance.bilinear(0, latLongUv(viewToWorld * s.n));
+    // The control variate h: its integral, and its share of each sample (h(l') / J(l')).
+    const ControlVariate control = controlVariate(s, m);
+    if (controlExponent(m) > 0 && !filtered)
+        throw Error("misEnvironment: the control variate needs its map (environmentCosinePower)");
+    glm::dvec3 sum = filtered ? control.weight * filtered->bilinear(0, latLongUv(viewToWorld * control.axis)) : glm::dvec3(0.0);
     const auto controlLobe = [&](const glm::dvec3& lookup, double jacobian) {
-        return control * (std::max(glm::dot(s.n, lookup), 0.0) / (kPi * jacobian));
+        const double cosine = std::max(glm::dot(control.axis, lookup), 0.0);
+        return control.weight * ((control.exponent + 1.0) / (2.0 * kPi) * std::pow(cosine, control.exponent) / jacobian);
     };
     // BRDF samples: l from the lobe, looked up at l' = W(l).
     const uint32_t firstBrdf = accumulationIndex * static_cast<uint32_t>(counts.brdf);
@@ -352,8 +374,6 @@ glm::dvec4 shadePixel(const LightingSettings& settings, const MipChain& environm
         const bool sampled = settings.material.kind != ShadingModel::Mirror;
         if (sampled && settings.form != EnvironmentForm::Forward && !settings.distribution)
             throw Error("shadePixel: the Jacobian and MIS forms need an EnvironmentDistribution");
-        if (sampled && settings.form == EnvironmentForm::Mis && !settings.irradiance)
-            throw Error("shadePixel: the MIS form needs the irradiance map (environmentIrradiance)");
         const int count = settings.environmentSamples;
         const uint32_t block = settings.accumulationIndex;
         const glm::uvec2 poolScramble = environmentPoolScramble(settings.seedOffset, settings.seed - settings.seedOffset, block);
@@ -365,7 +385,7 @@ glm::dvec4 shadePixel(const LightingSettings& settings, const MipChain& environm
             environmentTerm = jacobianEnvironment(s, settings.material, integrated, *settings.distribution, settings.viewToWorld,
                                                   count, scramble, poolScramble, block);
         } else if (settings.form == EnvironmentForm::Mis) {
-            environmentTerm = misEnvironment(s, settings.material, integrated, *settings.distribution, *settings.irradiance,
+            environmentTerm = misEnvironment(s, settings.material, integrated, *settings.distribution, settings.filtered,
                                              settings.viewToWorld, count, scramble, poolScramble, block);
         } else {
             environmentTerm =

@@ -12,6 +12,7 @@ public:
 
 private:
     void parameterSet(const ParamInfo& param) override { pass_.parameterSet(param, *this); }
+    bool changesGraph(const ParamInfo& param) const override { return pass_.changesGraph(param, *this); }
     LightingPass pass_;
 };
 

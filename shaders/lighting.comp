@@ -28,7 +28,7 @@ layout(set = 0, binding = 5, rgba32f) uniform writeonly image2D color;
 // the lights (lw::GpuLight).
 layout(set = 0, binding = 6, std430) readonly buffer FrameData {
     mat4 viewToWorld;       // rotation part used
-    int padding1;
+    float controlExponent;  // lw::controlExponent of the material (0: no control variate): `filtered` is its map
     int warpWeight;         // LW_WARP_WEIGHT_*
     int accumulationIndex;  // frames accumulated in `history` before this one; -1: accumulation off
     int padding2;
@@ -70,9 +70,10 @@ layout(set = 0, binding = 8, rgba32f) uniform image2D history;
 // The background and the mirror always see `environment`.
 layout(set = 0, binding = 9) uniform sampler2D residual;
 
-// The cosine-filtered radiance of `residual` (lw::environmentIrradiance: 1/pi Integral
-// max(d.l, 0) L_i(l) dl per direction d, lat-long): the integral of the MIS form's control variate.
-layout(set = 0, binding = 10) uniform sampler2D irradiance;
+// The cosine-power-filtered radiance of `residual` (lw::environmentCosinePower: (m + 1) / (2 pi)
+// Integral max(d.l, 0)^m L_i(l) dl per direction d, lat-long, m = controlExponent): the integral
+// of the MIS form's control variate.
+layout(set = 0, binding = 10) uniform sampler2D filtered;
 
 // lw::LightingConstants (passes/lighting_pass.hpp), 128 bytes.
 layout(push_constant) uniform Params {
@@ -123,28 +124,46 @@ vec3 lw_jacobianEnvironment(LwSurface s, LwMaterial m, int count, uint first) {
     return sum / float(count);
 }
 
-// lw::hasControlVariate: the materials whose MIS form subtracts the unwarped cosine lobe.
-bool lw_hasControlVariate(LwMaterial m) {
-    return m.kind == LW_MATERIAL_LAMBERT || m.kind == LW_MATERIAL_TOON;
+// lw::controlVariate: h(l') = weight (m + 1) / (2 pi) max(axis . l', 0)^m L_i(l'), its integral
+// weight P_m(axis) from `filtered`. Lambert and toon: the unwarped cosine lobe (axis n, m = 1);
+// glossy: a Phong lobe about W(r), where the warped integrand peaks, with its peak. beta
+// (lw::controlVariateWeight) shrinks with the warp.
+const float LW_COSINE_CONTROL_FALLOFF = 0.25;  // lw::controlVariateWeight
+const float LW_GLOSSY_CONTROL_FALLOFF = 1.0;   // lw::kGlossyControlFalloff
+struct LwControlVariate {
+    vec3 weight;
+    vec3 axis;
+};
+LwControlVariate lw_controlVariate(LwSurface s, LwMaterial m) {
+    const float m_h = frameData.controlExponent;
+    if (!(m_h > 0.0)) return LwControlVariate(vec3(0.0), s.n);
+    const float warp = abs(log(s.lambda.x)) + abs(log(s.lambda.y));
+    if (m.kind != LW_MATERIAL_GLOSSY) return LwControlVariate(exp(-LW_COSINE_CONTROL_FALLOFF * warp) * s.albedo, s.n);
+    float jacobian;
+    const vec3 axis = lw_warpDirection(s, s.r, jacobian);
+    const float peak = (m.exponent + 2.0) / (m_h + 1.0) * max(dot(s.n, s.r), 0.0) * lw_forwardWeight(s, s.r, axis, jacobian) *
+                       jacobian;
+    return LwControlVariate(exp(-LW_GLOSSY_CONTROL_FALLOFF * warp) * peak * s.albedo, axis);
 }
-
-// lw::controlVariateWeight: beta of the MIS form's control variate.
-float lw_controlVariateWeight(LwSurface s, LwMaterial m) {
-    if (!lw_hasControlVariate(m)) return 0.0;
-    return exp(-0.25 * (abs(log(s.lambda.x)) + abs(log(s.lambda.y))));
+// h(lookup) / J: a sample's share of the control variate.
+vec3 lw_controlLobe(LwControlVariate control, LwMaterial m, vec3 lookup, float jacobian) {
+    const float cosine = max(dot(control.axis, lookup), 0.0);
+    const float m_h = frameData.controlExponent;
+    const float lobe = m.kind == LW_MATERIAL_GLOSSY ? (m_h + 1.0) / (2.0 * LW_PI) * pow(cosine, m_h) : cosine / LW_PI;
+    return control.weight * (lobe / jacobian);
 }
 
 // The MIS form (lighting_reference.cpp's misEnvironment): floor(count / 2) BRDF samples (none
-// with the control variate, lw::misSampleCounts) and the rest from the pool (the environment tables),
-// combined by the balance heuristic in the lookup space l' = W(l); every sample adds (rho <n.l> N(l) L_i(l') - h(l') / J(l')) / (n_b p_brdf(l) +
-// n_e p_env(l') / J(l')), where the control variate h(l') = beta albedo / pi <n.l'>+ L_i(l')
-// is the unwarped Lambert lobe, whose integral beta albedo I(n) comes from `irradiance`.
+// for Lambert and toon, lw::misSampleCounts) and the rest from the pool (the environment tables),
+// combined by the balance heuristic in the lookup space l' = W(l); every sample adds
+// (rho <n.l> N(l) L_i(l') - h(l') / J(l')) / (n_b p_brdf(l) + n_e p_env(l') / J(l')), with the
+// control variate h (lw_controlVariate), whose integral comes from `filtered`.
 vec3 lw_misEnvironment(LwSurface s, LwMaterial m, sampler2D environment, mat3 viewToWorld, int count, uvec2 scramble,
                        uint block) {
-    const int brdfCount = lw_hasControlVariate(m) ? 0 : count / 2;
+    const int brdfCount = m.kind == LW_MATERIAL_GLOSSY ? count / 2 : 0;
     const int environmentCount = count - brdfCount;
-    const vec3 control = lw_controlVariateWeight(s, m) * s.albedo;
-    vec3 sum = control * textureLod(irradiance, lw_latLongUv(viewToWorld * s.n), 0.0).rgb;
+    const LwControlVariate control = lw_controlVariate(s, m);
+    vec3 sum = control.weight * textureLod(filtered, lw_latLongUv(viewToWorld * control.axis), 0.0).rgb;
     const uint firstBrdf = block * uint(brdfCount);
     [[dont_unroll]] for (int i = 0; i < brdfCount; ++i) {
         const lw_DirectionSample smp = lw_sampleBrdf(s, m, lw_samplePoint(firstBrdf + uint(i), scramble));
@@ -152,8 +171,8 @@ vec3 lw_misEnvironment(LwSurface s, LwMaterial m, sampler2D environment, mat3 vi
         const vec3 lookup = lw_warpDirection(s, smp.direction, jacobian);
         const vec2 uv = lw_latLongUv(viewToWorld * lookup);
         const float density = float(brdfCount) * smp.pdf + float(environmentCount) * lw_environmentPdf(uv) / jacobian;
-        const vec3 controlLobe = control * (max(dot(s.n, lookup), 0.0) / (LW_PI * jacobian));
-        sum += (lw_reflectance(s, m, smp.direction) * lw_forwardWeight(s, smp.direction, lookup, jacobian) - controlLobe) *
+        sum += (lw_reflectance(s, m, smp.direction) * lw_forwardWeight(s, smp.direction, lookup, jacobian) -
+                lw_controlLobe(control, m, lookup, jacobian)) *
                textureLod(environment, uv, 0.0).rgb / density;
     }
     const uint firstEnvironment = lw_poolBlock(scramble, block) * uint(environmentCount);
@@ -164,8 +183,8 @@ vec3 lw_misEnvironment(LwSurface s, LwMaterial m, sampler2D environment, mat3 vi
         const vec3 lookup = entry.direction;
         const vec3 l = lw_unwarpDirection(s, lookup, jacobian);
         const float density = float(brdfCount) * lw_brdfPdf(s, m, l) + float(environmentCount) * entry.pdf / jacobian;
-        const vec3 controlLobe = control * (max(dot(s.n, lookup), 0.0) / (LW_PI * jacobian));
-        sum += (lw_reflectance(s, m, l) * lw_forwardWeight(s, l, lookup, jacobian) - controlLobe) * entry.radiance / density;
+        sum += (lw_reflectance(s, m, l) * lw_forwardWeight(s, l, lookup, jacobian) - lw_controlLobe(control, m, lookup, jacobian)) *
+               entry.radiance / density;
     }
     return sum;
 }

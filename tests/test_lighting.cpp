@@ -19,7 +19,7 @@
 
 #include "gpu_test.hpp"
 #include "lighting_pass.hpp"
-#include "lightwarp/environment_irradiance.hpp"
+#include "lightwarp/environment_cosine_power.hpp"
 #include "lightwarp/environment_lights.hpp"
 #include "lightwarp/environment_map.hpp"
 #include "lightwarp/error.hpp"
@@ -216,15 +216,21 @@ struct GpuFrame {
 };
 
 // What the MIS form samples besides the map, as the pass builds it from the map's pixels: the
-// tables and the irradiance of the control variate.
+// tables and the control variate's cosine-power map (for the settings' material, made on first use).
 struct SamplingReference {
-    explicit SamplingReference(const ImageRGBA32F& pixels) : distribution(pixels), irradiance({environmentIrradiance(pixels)}) {}
+    explicit SamplingReference(const ImageRGBA32F& pixels) : pixels(pixels), distribution(pixels) {}
     void apply(LightingSettings& settings) const {
         settings.distribution = &distribution;
-        settings.irradiance = &irradiance;
+        const int exponent = controlExponent(settings.material);
+        if (exponent == 0) return;
+        auto found = filtered.find(exponent);
+        if (found == filtered.end())
+            found = filtered.emplace(exponent, MipChain({environmentCosinePower(pixels, exponent)})).first;
+        settings.filtered = &found->second;
     }
+    ImageRGBA32F pixels;
     EnvironmentDistribution distribution;
-    MipChain irradiance;
+    mutable std::map<int, MipChain> filtered;
 };
 
 // What the pass makes of an environment with env_lights = `count` (lightwarp/environment_lights.hpp),
@@ -479,15 +485,34 @@ TEST_F(LightingTest, GpuMatchesTheCppReferenceForEveryMaterial) {
         }
     }
     // The MIS form unwarped (Shade): the same estimator with lambda = (1, 1).
-    for (const char* material : {"lambert", "glossy"}) {
+    // Glossy at exponents whose control variate uses another map (128) or none (above 362).
+    for (const auto& [material, exponent] :
+         {std::pair{"lambert", 24.0}, {"glossy", 24.0}, {"glossy", 100.0}, {"glossy", 500.0}}) {
         const nlohmann::json params = {
-            {"lights", testLights()}, {"env_samples", 8}, {"material", material}, {"exponent", 24.0}, {"env_lights", 0}};
+            {"lights", testLights()}, {"env_samples", 8}, {"material", material}, {"exponent", exponent}, {"env_lights", 0}};
         const std::vector<glm::vec4> gpu = run("Shade", params, frame, &environment, seed + 3);
         LightingSettings settings = settingsFor(params, seed + 3, frame.frame.width, frame.frame.height, &sampling);
         settings.warp.enabled = false;
-        checked += matchingPixels(gpu, settings, chain, frame, std::string("Shade mis ") + material);
+        checked +=
+            matchingPixels(gpu, settings, chain, frame, std::string("Shade mis ") + material + " " + std::to_string(exponent));
     }
-    EXPECT_EQ(checked, 34u * 24 * 16);
+    EXPECT_EQ(checked, 36u * 24 * 16);
+}
+
+// The glossy control variate's map is bound when the graph is set up, for controlExponent of the
+// exponent then: an exponent that moves it to another map rebuilds the graph (setParam says so),
+// one that keeps it does not; Lambert's map does not depend on the exponent.
+TEST_F(LightingTest, AnExponentThatChangesTheControlVariatesMapRebuildsTheGraph) {
+    const uint32_t seed = test::freshSeed();
+    const GpuFrame frame(context(), makeFrame(8, 8, seed, false));
+    const EnvironmentMap environment(context(), compiler(), makeRandomEnvironment(32, seed + 1), "random");
+    std::vector<bool> rebuilds;
+    for (const char* material : {"glossy", "lambert"})
+        runFrames("WarpedLighting", {{"material", material}, {"exponent", 32.0}}, frame, &environment, seed, 2,
+                  [&](uint32_t, FrameInputs&, Node& node) {
+                      for (const double exponent : {40.0, 32.0, 100.0}) rebuilds.push_back(node.setParam("exponent", exponent));
+                  });
+    EXPECT_EQ(rebuilds, (std::vector<bool>{false, false, true, false, false, false}));
 }
 
 // Progressive accumulation: K frames with a still camera are the mean of the K per-frame
@@ -975,9 +1000,11 @@ TEST(EnvironmentLights, ConserveThePowerAndStayWithinThePointLightBound) {
 }
 
 // Analytic truth: for L(l) = a + b.l + c (l_y^2 - 1/3) (degrees 0, 1 and 2 of the spherical
-// harmonics), the clamped cosine's convolution scales each degree by 1, 2/3 and 1/4 (Ramamoorthi
-// and Hanrahan 2001: A_l / pi), so I(d) = a + 2/3 b.d + 1/4 c (d_y^2 - 1/3).
-TEST(LightingReference, IrradianceMapIsTheCosineConvolutionOfTheMap) {
+// harmonics), the normalized kernel (m + 1) / (2 pi) max(cos, 0)^m scales each degree by its
+// Funk-Hecke factor 2 pi Integral_0^1 k(t) P_l(t) dt: 1, (m + 1) / (m + 2) and m / (m + 3), so
+// P_m(d) = a + (m + 1) / (m + 2) b.d + m / (m + 3) c (d_y^2 - 1/3); m = 1 is the irradiance,
+// a + 2/3 b.d + 1/4 c (d_y^2 - 1/3) (Ramamoorthi and Hanrahan 2001: A_l / pi).
+TEST(LightingReference, CosinePowerMapsAreTheConvolutionsOfTheMap) {
     const uint32_t seed = test::freshSeed();
     std::mt19937 rng(seed);
     std::uniform_real_distribution<double> unit(-1.0, 1.0);
@@ -1000,19 +1027,27 @@ TEST(LightingReference, IrradianceMapIsTheCosineConvolutionOfTheMap) {
                 const glm::dvec3 value = radiance(latLongDirection(glm::dvec2((x + 0.5) / map.width, (y + 0.5) / map.height)));
                 for (int k = 0; k < 3; ++k) map.texels[(size_t(y) * map.width + x) * 4 + k] = float(value[k]);
             }
-        const MipChain irradiance({environmentIrradiance(map)});
-        double worst = 0.0;
-        for (int trial = 0; trial < 300; ++trial) {
-            const glm::dvec3 d = glm::dvec3(randomDirection(rng));
-            const glm::dvec3 got = irradiance.bilinear(0, latLongUv(d));
-            for (int k = 0; k < 3; ++k) {
-                const double expected = a[k] + 2.0 / 3.0 * glm::dot(b[k], d) + 0.25 * c[k] * (d.y * d.y - 1.0 / 3.0);
-                worst = std::max(worst, std::abs(got[k] - expected) / expected);
+        for (const int m : {1, 8, 64}) {
+            const ImageRGBA32F filtered = m == 1 ? environmentIrradiance(map) : environmentCosinePower(map, m);
+            ASSERT_EQ(filtered.height, cosinePowerGridHeight(m));
+            const MipChain chain({filtered});
+            const double degree1 = (m + 1.0) / (m + 2.0), degree2 = m / (m + 3.0);
+            double worst = 0.0;
+            for (int trial = 0; trial < 300; ++trial) {
+                const glm::dvec3 d = glm::dvec3(randomDirection(rng));
+                const glm::dvec3 got = chain.bilinear(0, latLongUv(d));
+                for (int k = 0; k < 3; ++k) {
+                    const double expected = a[k] + degree1 * glm::dot(b[k], d) + degree2 * c[k] * (d.y * d.y - 1.0 / 3.0);
+                    worst = std::max(worst, std::abs(got[k] - expected) / expected);
+                }
             }
+            // The map's bilinear texels, the grid's quadrature and interpolation, half floats. The
+            // 64x32 map's own bilinear error (its texels 5.6 degrees apart) is what narrow kernels see
+            // (seen up to 2.9e-3 at m = 64; 1.1e-3 for the 512x256 map, over 16 seeds).
+            EXPECT_LT(worst, width == 512 ? 2e-3 : 5e-3) << width << " m " << m;
+            std::printf("cosine power %d of a %ux%u degree-2 map: largest relative error %.2e\n", m, map.width, map.height,
+                        worst);
         }
-        // The map's bilinear texels, the grid's quadrature and interpolation, half floats.
-        EXPECT_LT(worst, 3e-3) << width;
-        std::printf("irradiance of a %ux%u degree-2 map: largest relative error %.2e\n", map.width, map.height, worst);
     }
 }
 
@@ -1033,7 +1068,7 @@ TEST(LightingReference, TheControlVariateMakesUnwarpedLambertExact) {
         double spread = 0.0;
         for (uint32_t k = 0; k < 16; ++k) {
             const glm::uvec2 scramble = pixelScramble(glm::uvec2(k, 5), seed);
-            const glm::dvec3 value = misEnvironment(s, lambert, chain, distribution, irradiance, viewToWorld, 16, scramble,
+            const glm::dvec3 value = misEnvironment(s, lambert, chain, distribution, &irradiance, viewToWorld, 16, scramble,
                                                     environmentPoolScramble(scramble.x, 0, 0));
             spread = std::max(spread, glm::length(value - control) / glm::length(control));
         }
@@ -1042,6 +1077,72 @@ TEST(LightingReference, TheControlVariateMakesUnwarpedLambertExact) {
         else
             EXPECT_GT(spread, 1e-3) << "warped: the samples carry what the unwarped lobe misses";
     }
+}
+
+// Glossy: the control variate is a Phong lobe about W(r) with the integrand's peak. Seen head-on
+// (e = n, so r = n) and unwarped, the glossy integrand of exponent 31 is albedo 33 / (2 pi)
+// <r.l>+^32 L_i, exactly h for m = 32 (controlExponent(31)): every sample's g - h is 0 and the
+// estimate is albedo P_32(n), whatever the samples. Not so at another exponent, another view or warped.
+TEST(LightingReference, TheControlVariateMakesHeadOnUnwarpedGlossyExact) {
+    const uint32_t seed = test::freshSeed();
+    const ImageRGBA32F map = makeRandomEnvironment(64, seed);
+    const MipChain chain({map});
+    const EnvironmentDistribution distribution(map);
+    const MipChain filtered({environmentCosinePower(map, 32)});
+    std::mt19937 rng(seed);
+    const glm::dmat3 viewToWorld(glm::transpose(glm::mat3(testCamera().view())));
+    const auto spread = [&](const Surface& s, const MaterialParams& m, const glm::dvec3& expected) {
+        double largest = 0.0;
+        for (uint32_t k = 0; k < 16; ++k) {
+            const glm::uvec2 scramble = pixelScramble(glm::uvec2(k, 9), seed);
+            const glm::dvec3 value = misEnvironment(s, m, chain, distribution, &filtered, viewToWorld, 16, scramble,
+                                                    environmentPoolScramble(scramble.x, 0, 0));
+            largest = std::max(largest, glm::length(value - expected) / glm::length(expected));
+        }
+        return largest;
+    };
+    Surface headOn = randomWarpedSurface(rng, glm::dvec2(1.0));
+    headOn.e = headOn.n;
+    headOn.r = mirror(headOn.e, headOn.n);
+    headOn.frame = LocalFrameD::fromDirection(glm::dvec2(1.0, 0.0), headOn.e);
+    const MaterialParams glossy31{ShadingModel::Glossy, 31.0, 3};
+    ASSERT_EQ(controlExponent(glossy31), 32);
+    const glm::dvec3 exact = headOn.albedo * filtered.bilinear(0, latLongUv(viewToWorld * headOn.n));
+    EXPECT_LT(spread(headOn, glossy31, exact), 1e-12);
+    const MaterialParams glossy24{ShadingModel::Glossy, 24.0, 3};  // m = 32 too, but h is not the integrand
+    ASSERT_EQ(controlExponent(glossy24), 32);
+    EXPECT_GT(spread(headOn, glossy24, headOn.albedo * (26.0 / 33.0) * filtered.bilinear(0, latLongUv(viewToWorld * headOn.n))),
+              1e-3);
+    const Surface oblique = randomWarpedSurface(rng, glm::dvec2(1.0));  // e != n: <n.l> varies over the lobe
+    const ControlVariate obliqueControl = controlVariate(oblique, glossy31);
+    EXPECT_GT(
+        spread(oblique, glossy31, obliqueControl.weight * filtered.bilinear(0, latLongUv(viewToWorld * obliqueControl.axis))),
+        1e-3);
+    Surface warped = headOn;
+    warped.lambda = glm::dvec2(1.6, 0.8);
+    warped.warped = true;
+    const ControlVariate warpedControl = controlVariate(warped, glossy31);
+    EXPECT_GT(spread(warped, glossy31, warpedControl.weight * filtered.bilinear(0, latLongUv(viewToWorld * warpedControl.axis))),
+              1e-3);
+}
+
+// controlExponent: the power of 2 nearest the glossy exponent in log, 1 for the cosine lobes, none
+// for the mirror and above sqrt(2) kMaxCosinePowerExponent.
+TEST(LightingReference, ControlExponentIsTheNearestPowerOfTwo) {
+    const auto of = [](ShadingModel kind, double exponent) { return controlExponent({kind, exponent, 3}); };
+    EXPECT_EQ(of(ShadingModel::Lambert, 500.0), 1);
+    EXPECT_EQ(of(ShadingModel::Toon, 32.0), 1);
+    EXPECT_EQ(of(ShadingModel::Mirror, 32.0), 0);
+    EXPECT_EQ(of(ShadingModel::Glossy, 0.0), 1);
+    EXPECT_EQ(of(ShadingModel::Glossy, 1.3), 1);
+    EXPECT_EQ(of(ShadingModel::Glossy, 1.5), 2);
+    EXPECT_EQ(of(ShadingModel::Glossy, 24.0), 32);
+    EXPECT_EQ(of(ShadingModel::Glossy, 32.0), 32);
+    EXPECT_EQ(of(ShadingModel::Glossy, 45.0), 32);
+    EXPECT_EQ(of(ShadingModel::Glossy, 46.0), 64);
+    EXPECT_EQ(of(ShadingModel::Glossy, 362.0), 256);
+    EXPECT_EQ(of(ShadingModel::Glossy, 363.0), 0);
+    EXPECT_EQ(of(ShadingModel::Glossy, 1e4), 0);
 }
 
 // The pool's blocks (environmentPoolBlock): in the kPoolFrames frames of an epoch a pixel reads
@@ -1102,29 +1203,29 @@ TEST(LightingReference, MisEstimatorMatchesAnIndependentQuadrature) {
     const ImageRGBA32F map = makeRandomEnvironment(32, seed);
     const MipChain chain({map});
     const EnvironmentDistribution distribution(map);
-    const MipChain irradiance({environmentIrradiance(map)});
     std::mt19937 rng(seed);
     const glm::dmat3 viewToWorld(glm::transpose(glm::mat3(testCamera().view())));
     const std::array<glm::dvec2, 6> lambdas{glm::dvec2(1.0), {2.5, 1.0}, {3.0, 1.5}, {0.5, 2.0}, {6.0, 6.0}, {4.0, 0.25}};
     double worstSigma = 0.0;
     for (const ShadingModel kind : {ShadingModel::Lambert, ShadingModel::Glossy}) {
+        const MaterialParams m{kind, 12.0, 3};
+        const MipChain filtered({environmentCosinePower(map, controlExponent(m))});
         for (const glm::dvec2& lambda : lambdas) {
             Surface s = randomWarpedSurface(rng, lambda);
             s.weight = &lambda - lambdas.data() < 3 ? WarpWeight::Jacobian : WarpWeight::Brightness;
-            const MaterialParams m{kind, 12.0, 3};
             const glm::dvec3 exact = quadrature(s, m, chain, viewToWorld, 256);
             constexpr int runs = 64;
             glm::dvec3 mean(0.0), meanSquare(0.0);
             for (int k = 0; k < runs; ++k) {
                 const glm::uvec2 scramble = pixelScramble(glm::uvec2(k, 3), seed);  // and one pool per run
-                const glm::dvec3 value = misEnvironment(s, m, chain, distribution, irradiance, viewToWorld, 64, scramble,
+                const glm::dvec3 value = misEnvironment(s, m, chain, distribution, &filtered, viewToWorld, 64, scramble,
                                                         environmentPoolScramble(scramble.x, 0, 0));
                 mean += value / double(runs), meanSquare += value * value / double(runs);
             }
-            // The control variate's integral comes from the irradiance map: half floats (2^-11
+            // The control variate's integral comes from the cosine-power map: half floats (2^-11
             // relative) and the grid's quadrature (IrradianceMapIsTheCosineConvolutionOfTheMap).
-            const glm::dvec3 control =
-                controlVariateWeight(s, m) * s.albedo * irradiance.bilinear(0, latLongUv(viewToWorld * s.n));
+            const ControlVariate cv = controlVariate(s, m);
+            const glm::dvec3 control = cv.weight * filtered.bilinear(0, latLongUv(viewToWorld * cv.axis));
             for (int c = 0; c < 3; ++c) {
                 const double standardError = std::sqrt(std::max(meanSquare[c] - mean[c] * mean[c], 0.0) / (runs - 1));
                 const double tolerance = 2e-4 * exact[c] + 4e-3 * control[c];

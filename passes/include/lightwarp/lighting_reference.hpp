@@ -243,25 +243,41 @@ struct MisSampleCounts {
 };
 MisSampleCounts misSampleCounts(int count, const MaterialParams& m);
 
-// The materials whose MIS form subtracts the unwarped cosine lobe as a control variate.
-bool hasControlVariate(const MaterialParams& m);
-// The weight beta of the MIS form's control variate, the unwarped cosine lobe (Lambert and toon,
-// whose banded cosine is close to it; 0 otherwise): 1 unwarped, where it is Lambert's integrand,
-// shrinking as exp(-(|ln lu| + |ln lv|) / 4) with the warp that moves the integrand away from it
-// (chosen by measurement, docs/lighting.md).
+// The MIS form's control variate (docs/lighting.md, "The filtered map as a control variate"):
+// h(l') = weight (m + 1) / (2 pi) max(axis . l', 0)^m L_i(l'), whose integral weight P_m(axis)
+// is read from the cosine-power map (environmentCosinePower) of what is integrated, so the
+// samples estimate only g - h: unbiased for any weight. Lambert and toon: the unwarped cosine
+// lobe (axis n, m = 1, weight beta albedo), Lambert's integrand exactly when unwarped; glossy:
+// a Phong lobe about W(r), where the warped integrand g(l') = rho <n.l> N(l) J(l') L_i(l') peaks
+// (m = controlExponent, weight beta albedo (n + 2) / (m + 1) <n.r>+ N(r) J(W(r)): g's peak, so
+// unwarped it is the Phong lobe with its cosine frozen at r); beta = controlVariateWeight.
+constexpr double kGlossyControlFalloff = 1.0;
+struct ControlVariate {
+    glm::dvec3 weight{0.0};
+    glm::dvec3 axis{0.0, 0.0, 1.0};
+    double exponent = 1.0;
+};
+// m of the material's control variate: 1 for Lambert and toon; for glossy the power of 2 nearest
+// the exponent in log (1 .. kMaxCosinePowerExponent, so a map serves a range of exponents), 0 (no
+// control variate) above sqrt(2) kMaxCosinePowerExponent and for the mirror.
+int controlExponent(const MaterialParams& m);
+// beta: 1 unwarped; shrinking with the warp that moves the integrand away from the unwarped lobe,
+// exp(-(|ln lu| + |ln lv|) / 4) for the cosine lobe, exp(-k (|ln lu| + |ln lv|)) with a steeper k
+// for the narrower Phong lobe (chosen by measurement, docs/lighting.md); 0 without a control variate.
 double controlVariateWeight(const Surface& s, const MaterialParams& m);
+ControlVariate controlVariate(const Surface& s, const MaterialParams& m);
 
 // The MIS form (the default): the (F) and (J) estimators combined by the balance heuristic
 // in the lookup space l' = W(l), where a BRDF sample l has density p_brdf(l) J(W(l)) and an
 // environment sample l' has p_env(l') (docs/lighting.md). Each sample contributes
 // (rho <n.l> N(l) L_i(l') - h(l') / J(l')) / (n_brdf p_brdf(l) + n_env p_env(l') / J(l')),
-// l = W^-1(l'), L_i the level 0 at lod 0, with the control variate h(l') = beta albedo / pi
-// <n.l'>+ L_i(l'), whose integral beta albedo I(n) is read from `irradiance`
-// (environmentIrradiance of what is integrated) and added: unbiased. BRDF point i =
+// l = W^-1(l'), L_i the level 0 at lod 0, with the control variate h (controlVariate), whose
+// integral is read from `filtered` (environmentCosinePower(controlExponent(m)) of what is
+// integrated; may be null only when controlExponent(m) is 0) and added: unbiased. BRDF point i =
 // samplePoint(accumulationIndex n_brdf + i, scramble), environment sample i = entry i of the
 // pixel's pool block (environmentPoolBlock).
 glm::dvec3 misEnvironment(const Surface& s, const MaterialParams& m, const MipChain& environment,
-                          const EnvironmentDistribution& distribution, const MipChain& irradiance, const glm::dmat3& viewToWorld,
+                          const EnvironmentDistribution& distribution, const MipChain* filtered, const glm::dmat3& viewToWorld,
                           int count, glm::uvec2 scramble, glm::uvec2 poolScramble, uint32_t accumulationIndex = 0);
 // How many environment samples per pixel a pool holds blocks of: the MIS form's share
 // (misSampleCounts), the Jacobian form's `count`, 0 for the forward form and the mirror.
@@ -288,9 +304,10 @@ struct LightingSettings {
     // residual, with the split's lights in `lights`, its distribution in `distribution`); null:
     // the environment itself. The background and the mirror always see the environment.
     const MipChain* residual = nullptr;
-    // environmentIrradiance() of what the sampled forms integrate (the residual when split), as
-    // the GPU reads it (half floats); required by the MIS form.
-    const MipChain* irradiance = nullptr;
+    // environmentCosinePower(controlExponent(material)) of what the sampled forms integrate (the
+    // residual when split), as the GPU reads it (half floats); required by the MIS form with a
+    // control variate.
+    const MipChain* filtered = nullptr;
     // Frames accumulated before this one (its sample block, above); the GPU's accumulated
     // image after K frames is the mean of the estimates for indices 0 .. K-1.
     uint32_t accumulationIndex = 0;

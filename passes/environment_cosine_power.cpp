@@ -1,21 +1,35 @@
-#include "lightwarp/environment_irradiance.hpp"
+#include "lightwarp/environment_cosine_power.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <string>
 #include <vector>
 
 #include <glm/gtc/packing.hpp>
 
 #include "lightwarp/environment_lights.hpp"
+#include "lightwarp/error.hpp"
 #include "lightwarp/lighting_reference.hpp"
 
 namespace lw {
 
-ImageRGBA32F environmentIrradiance(const ImageRGBA32F& map) {
-    requireLatLong(map, "environmentIrradiance");
-    constexpr uint32_t width = kIrradianceWidth, height = kIrradianceHeight;
+uint32_t cosinePowerGridHeight(int exponent) {
+    if (exponent <= 1) return 64;
+    uint32_t height = 128;
+    while (double(height) < 16.0 * std::sqrt(double(exponent))) height *= 2;
+    return height;
+}
+
+ImageRGBA32F environmentCosinePower(const ImageRGBA32F& map, int exponent) {
+    requireLatLong(map, "environmentCosinePower");
+    if (exponent < 1 || exponent > kMaxCosinePowerExponent)
+        throw Error("environmentCosinePower: exponent " + std::to_string(exponent) + " is outside 1.." +
+                    std::to_string(kMaxCosinePowerExponent));
+    const uint32_t height = cosinePowerGridHeight(exponent), width = 2 * height;
     constexpr double pi = std::numbers::pi;
+    // Taps below this share of the kernel's peak are left out (their sum is below 1e-7 of the total).
+    const double smallest = 1e-7;
     // The input grid: the map's bilinear lookups averaged over each cell.
     const MipChain sampler({map});
     const uint32_t k = std::max(4u, (map.height + height - 1) / height);
@@ -50,8 +64,10 @@ ImageRGBA32F environmentIrradiance(const ImageRGBA32F& map) {
             for (uint32_t dx = 0; dx < width; ++dx) {
                 const double c = cosTheta[yo] * cosTheta[yi] + sinTheta[yo] * sinTheta[yi] * cosPhi[dx];
                 if (!(c > 0.0)) continue;
-                taps.push_back({yi, dx, c * solidAngle[yi]});
-                total += c * solidAngle[yi];
+                const double kernel = std::pow(c, exponent);
+                if (kernel < smallest) continue;
+                taps.push_back({yi, dx, kernel * solidAngle[yi]});
+                total += kernel * solidAngle[yi];
             }
         glm::dvec3* row = &out[size_t(yo) * width];
         for (const Tap& tap : taps) {
@@ -62,11 +78,11 @@ ImageRGBA32F environmentIrradiance(const ImageRGBA32F& map) {
             for (uint32_t x = wrapped; x < width; ++x) row[x] += w * in[x - wrapped];
         }
     }
-    ImageRGBA32F irradiance{width, height, std::vector<float>(size_t(width) * height * 4, 1.0f), 0};
+    ImageRGBA32F filtered{width, height, std::vector<float>(size_t(width) * height * 4, 1.0f), 0};
     for (size_t i = 0; i < out.size(); ++i)
         for (int c = 0; c < 3; ++c)  // rounded to the GPU's half floats: the CPU twin reads what the GPU does
-            irradiance.texels[i * 4 + c] = glm::unpackHalf1x16(glm::packHalf1x16(static_cast<float>(out[i][c])));
-    return irradiance;
+            filtered.texels[i * 4 + c] = glm::unpackHalf1x16(glm::packHalf1x16(static_cast<float>(out[i][c])));
+    return filtered;
 }
 
 }  // namespace lw

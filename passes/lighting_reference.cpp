@@ -301,13 +301,50 @@ double controlVariateWeight(const Surface& s, const MaterialParams& m) {
 
 ControlVariate controlVariate(const Surface& s, const MaterialParams& m) {
     const double beta = controlVariateWeight(s, m);
-    if (m.kind != ShadingModel::Glossy) return {beta * s.albedo, s.n, 1.0};
+    if (m.kind != ShadingModel::Glossy) return {beta * s.albedo, 1, {s.n}, 1.0};
     const double exponent = controlExponent(m);
     double jacobian;
     const glm::dvec3 axis = warpDirection(s, s.r, jacobian);
-    const double peak = (m.exponent + 2.0) / (exponent + 1.0) * std::max(glm::dot(s.n, s.r), 0.0) *
-                        forwardWeight(s, s.r, axis, jacobian) * jacobian;
-    return {beta * peak * s.albedo, axis, exponent};
+    // The lobe's image: the warp's secants one standard deviation (per axis 1 / sqrt(n + 3)) either
+    // side of r. Their Gram matrix's eigenvalues are the squared stretches of its axes; the taps'
+    // spread along the major one supplies its variance beyond the minor one's, (major - minor) /
+    // (n + 3): continuous, 0 where the image is round and its axes are arbitrary. Five taps
+    // (1, 4, 6, 4, 1) / 16 at -2t .. 2t have variance t^2.
+    glm::dvec3 offset(0.0);
+    if (s.warped) {
+        const double delta = 1.0 / std::sqrt(m.exponent + 3.0);
+        const glm::dvec3 t1 =
+            glm::normalize(glm::cross(s.r, std::abs(s.r.z) < 0.9 ? glm::dvec3(0.0, 0.0, 1.0) : glm::dvec3(1.0, 0.0, 0.0)));
+        const glm::dvec3 t2 = glm::cross(s.r, t1);
+        double unused;
+        const auto secant = [&](const glm::dvec3& t) {
+            return (warpDirection(s, glm::normalize(s.r + delta * t), unused) -
+                    warpDirection(s, glm::normalize(s.r - delta * t), unused)) /
+                   (2.0 * delta);
+        };
+        const glm::dvec3 d1 = secant(t1), d2 = secant(t2);
+        const double g11 = glm::dot(d1, d1), g22 = glm::dot(d2, d2), g12 = glm::dot(d1, d2);
+        const double angle = 0.5 * std::atan2(2.0 * g12, g11 - g22);                       // of the major eigenvector
+        const double difference = std::sqrt((g11 - g22) * (g11 - g22) + 4.0 * g12 * g12);  // major - minor
+        glm::dvec3 majorAxis = std::cos(angle) * d1 + std::sin(angle) * d2;
+        majorAxis -= glm::dot(majorAxis, axis) * axis;  // tangent at W(r): the taps lie symmetric about it
+        if (glm::dot(majorAxis, majorAxis) > 0.0) offset = std::sqrt(difference / (m.exponent + 3.0)) * glm::normalize(majorAxis);
+    }
+    ControlVariate control{
+        beta * std::max(glm::dot(s.n, s.r), 0.0) * forwardWeight(s, s.r, axis, jacobian) * s.albedo, kControlTaps, {}, exponent};
+    for (int j = 0; j < kControlTaps; ++j) control.taps[j] = glm::normalize(axis + double(j - 2) * offset);
+    return control;
+}
+
+namespace {
+double tapWeight(const ControlVariate& control, int j) { return control.tapCount == 1 ? 1.0 : kControlTapWeights[j]; }
+}  // namespace
+
+glm::dvec3 controlIntegral(const ControlVariate& control, const MipChain& filtered, const glm::dmat3& viewToWorld) {
+    glm::dvec3 sum(0.0);
+    for (int j = 0; j < control.tapCount; ++j)
+        sum += tapWeight(control, j) * filtered.bilinear(0, latLongUv(viewToWorld * control.taps[j]));
+    return control.weight * sum;
 }
 
 glm::dvec3 misEnvironment(const Surface& s, const MaterialParams& m, const MipChain& environment,
@@ -319,10 +356,12 @@ glm::dvec3 misEnvironment(const Surface& s, const MaterialParams& m, const MipCh
     const ControlVariate control = controlVariate(s, m);
     if (controlExponent(m) > 0 && !filtered)
         throw Error("misEnvironment: the control variate needs its map (environmentCosinePower)");
-    glm::dvec3 sum = filtered ? control.weight * filtered->bilinear(0, latLongUv(viewToWorld * control.axis)) : glm::dvec3(0.0);
+    glm::dvec3 sum = filtered ? controlIntegral(control, *filtered, viewToWorld) : glm::dvec3(0.0);
     const auto controlLobe = [&](const glm::dvec3& lookup, double jacobian) {
-        const double cosine = std::max(glm::dot(control.axis, lookup), 0.0);
-        return control.weight * ((control.exponent + 1.0) / (2.0 * kPi) * std::pow(cosine, control.exponent) / jacobian);
+        double lobe = 0.0;
+        for (int j = 0; j < control.tapCount; ++j)
+            lobe += tapWeight(control, j) * std::pow(std::max(glm::dot(control.taps[j], lookup), 0.0), control.exponent);
+        return control.weight * ((control.exponent + 1.0) / (2.0 * kPi) * lobe / jacobian);
     };
     // BRDF samples: l from the lobe, looked up at l' = W(l).
     const uint32_t firstBrdf = accumulationIndex * static_cast<uint32_t>(counts.brdf);

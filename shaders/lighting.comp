@@ -124,33 +124,77 @@ vec3 lw_jacobianEnvironment(LwSurface s, LwMaterial m, int count, uint first) {
     return sum / float(count);
 }
 
-// lw::controlVariate: h(l') = weight (m + 1) / (2 pi) max(axis . l', 0)^m L_i(l'), its integral
-// weight P_m(axis) from `filtered`. Lambert and toon: the unwarped cosine lobe (axis n, m = 1);
-// glossy: a Phong lobe about W(r), where the warped integrand peaks, with its peak. beta
-// (lw::controlVariateWeight) shrinks with the warp.
+// lw::controlVariate: h(l') = weight (m + 1) / (2 pi) sum_j w_j max(a_j . l', 0)^m L_i(l'), its
+// integral weight sum_j w_j P_m(a_j) from `filtered`. Lambert and toon: the unwarped cosine lobe
+// (one tap, a = n, m = 1); glossy: the image of the Phong lobe under the warp, five taps along
+// its major axis about W(r), with the integrand's integral. beta (lw::controlVariateWeight)
+// shrinks with the warp.
 const float LW_COSINE_CONTROL_FALLOFF = 0.25;  // lw::controlVariateWeight
 const float LW_GLOSSY_CONTROL_FALLOFF = 1.0;   // lw::kGlossyControlFalloff
+const int LW_CONTROL_TAPS = 5;                 // lw::kControlTaps
+const float LW_CONTROL_TAP_WEIGHTS[LW_CONTROL_TAPS] = float[](0.0625, 0.25, 0.375, 0.25, 0.0625);
 struct LwControlVariate {
     vec3 weight;
-    vec3 axis;
+    vec3 taps[LW_CONTROL_TAPS];  // unit axes; all but the middle one unused for Lambert and toon
 };
 LwControlVariate lw_controlVariate(LwSurface s, LwMaterial m) {
+    LwControlVariate control;
+    control.weight = vec3(0.0);
     const float m_h = frameData.controlExponent;
-    if (!(m_h > 0.0)) return LwControlVariate(vec3(0.0), s.n);
     const float warp = abs(log(s.lambda.x)) + abs(log(s.lambda.y));
-    if (m.kind != LW_MATERIAL_GLOSSY) return LwControlVariate(exp(-LW_COSINE_CONTROL_FALLOFF * warp) * s.albedo, s.n);
+    if (m.kind != LW_MATERIAL_GLOSSY) {
+        control.taps[2] = s.n;
+        if (m_h > 0.0) control.weight = exp(-LW_COSINE_CONTROL_FALLOFF * warp) * s.albedo;
+        return control;
+    }
     float jacobian;
     const vec3 axis = lw_warpDirection(s, s.r, jacobian);
-    const float peak = (m.exponent + 2.0) / (m_h + 1.0) * max(dot(s.n, s.r), 0.0) * lw_forwardWeight(s, s.r, axis, jacobian) *
-                       jacobian;
-    return LwControlVariate(exp(-LW_GLOSSY_CONTROL_FALLOFF * warp) * peak * s.albedo, axis);
+    // The lobe's image: the warp's secants one standard deviation (per axis 1 / sqrt(n + 3))
+    // either side of r. Their Gram matrix's eigenvalues are the squared stretches of its axes; the
+    // taps' spread along the major one supplies its variance beyond the minor one's,
+    // (major - minor) / (n + 3): continuous, 0 where the image is round and its axes are arbitrary.
+    vec3 offset = vec3(0.0);
+    if (s.warped) {
+        const float delta = inversesqrt(m.exponent + 3.0);
+        const vec3 t1 = normalize(cross(s.r, abs(s.r.z) < 0.9 ? vec3(0.0, 0.0, 1.0) : vec3(1.0, 0.0, 0.0)));
+        const vec3 t2 = cross(s.r, t1);
+        float unused;
+        const vec3 d1 = (lw_warpDirection(s, normalize(s.r + delta * t1), unused) -
+                         lw_warpDirection(s, normalize(s.r - delta * t1), unused)) / (2.0 * delta);
+        const vec3 d2 = (lw_warpDirection(s, normalize(s.r + delta * t2), unused) -
+                         lw_warpDirection(s, normalize(s.r - delta * t2), unused)) / (2.0 * delta);
+        const float g11 = dot(d1, d1), g22 = dot(d2, d2), g12 = dot(d1, d2);
+        const float angle = 0.5 * atan(2.0 * g12, g11 - g22);  // of the major eigenvector, free of cancellation
+        const float difference = sqrt((g11 - g22) * (g11 - g22) + 4.0 * g12 * g12);  // major - minor
+        vec3 majorAxis = cos(angle) * d1 + sin(angle) * d2;
+        majorAxis -= dot(majorAxis, axis) * axis;  // tangent at W(r): the taps lie symmetric about it
+        // Five taps (1, 4, 6, 4, 1) / 16 at -2t .. 2t have variance t^2.
+        if (dot(majorAxis, majorAxis) > 0.0) offset = sqrt(difference / (m.exponent + 3.0)) * normalize(majorAxis);
+    }
+    for (int j = 0; j < LW_CONTROL_TAPS; ++j) control.taps[j] = normalize(axis + float(j - 2) * offset);
+    // The integral of rho <n.l> N(l) over the lobe: albedo <n.r>+ N(r).
+    if (m_h > 0.0)
+        control.weight = exp(-LW_GLOSSY_CONTROL_FALLOFF * warp) * max(dot(s.n, s.r), 0.0) *
+                         lw_forwardWeight(s, s.r, axis, jacobian) * s.albedo;
+    return control;
 }
-// h(lookup) / J: a sample's share of the control variate.
+// Integral h = weight sum_j w_j P_m(a_j).
+vec3 lw_controlIntegral(LwControlVariate control, LwMaterial m, mat3 viewToWorld) {
+    if (m.kind != LW_MATERIAL_GLOSSY)
+        return control.weight * textureLod(filtered, lw_latLongUv(viewToWorld * control.taps[2]), 0.0).rgb;
+    vec3 sum = vec3(0.0);
+    for (int j = 0; j < LW_CONTROL_TAPS; ++j)
+        sum += LW_CONTROL_TAP_WEIGHTS[j] * textureLod(filtered, lw_latLongUv(viewToWorld * control.taps[j]), 0.0).rgb;
+    return control.weight * sum;
+}
+// h(lookup) / J: a sample's share of the control variate (m at least 1: pow(0, 0) is undefined,
+// and without a control variate the weight is 0 anyway).
 vec3 lw_controlLobe(LwControlVariate control, LwMaterial m, vec3 lookup, float jacobian) {
-    const float cosine = max(dot(control.axis, lookup), 0.0);
-    const float m_h = frameData.controlExponent;
-    const float lobe = m.kind == LW_MATERIAL_GLOSSY ? (m_h + 1.0) / (2.0 * LW_PI) * pow(cosine, m_h) : cosine / LW_PI;
-    return control.weight * (lobe / jacobian);
+    if (m.kind != LW_MATERIAL_GLOSSY) return control.weight * (max(dot(control.taps[2], lookup), 0.0) / (LW_PI * jacobian));
+    const float m_h = max(frameData.controlExponent, 1.0);
+    float lobe = 0.0;
+    for (int j = 0; j < LW_CONTROL_TAPS; ++j) lobe += LW_CONTROL_TAP_WEIGHTS[j] * pow(max(dot(control.taps[j], lookup), 0.0), m_h);
+    return control.weight * ((m_h + 1.0) / (2.0 * LW_PI) * lobe / jacobian);
 }
 
 // The MIS form (lighting_reference.cpp's misEnvironment): floor(count / 2) BRDF samples (none
@@ -163,7 +207,7 @@ vec3 lw_misEnvironment(LwSurface s, LwMaterial m, sampler2D environment, mat3 vi
     const int brdfCount = m.kind == LW_MATERIAL_GLOSSY ? count / 2 : 0;
     const int environmentCount = count - brdfCount;
     const LwControlVariate control = lw_controlVariate(s, m);
-    vec3 sum = control.weight * textureLod(filtered, lw_latLongUv(viewToWorld * control.axis), 0.0).rgb;
+    vec3 sum = lw_controlIntegral(control, m, viewToWorld);
     const uint firstBrdf = block * uint(brdfCount);
     [[dont_unroll]] for (int i = 0; i < brdfCount; ++i) {
         const lw_DirectionSample smp = lw_sampleBrdf(s, m, lw_samplePoint(firstBrdf + uint(i), scramble));

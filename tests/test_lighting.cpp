@@ -1111,19 +1111,74 @@ TEST(LightingReference, TheControlVariateMakesHeadOnUnwarpedGlossyExact) {
     EXPECT_LT(spread(headOn, glossy31, exact), 1e-12);
     const MaterialParams glossy24{ShadingModel::Glossy, 24.0, 3};  // m = 32 too, but h is not the integrand
     ASSERT_EQ(controlExponent(glossy24), 32);
-    EXPECT_GT(spread(headOn, glossy24, headOn.albedo * (26.0 / 33.0) * filtered.bilinear(0, latLongUv(viewToWorld * headOn.n))),
-              1e-3);
+    EXPECT_GT(spread(headOn, glossy24, controlIntegral(controlVariate(headOn, glossy24), filtered, viewToWorld)), 1e-3);
     const Surface oblique = randomWarpedSurface(rng, glm::dvec2(1.0));  // e != n: <n.l> varies over the lobe
-    const ControlVariate obliqueControl = controlVariate(oblique, glossy31);
-    EXPECT_GT(
-        spread(oblique, glossy31, obliqueControl.weight * filtered.bilinear(0, latLongUv(viewToWorld * obliqueControl.axis))),
-        1e-3);
+    EXPECT_GT(spread(oblique, glossy31, controlIntegral(controlVariate(oblique, glossy31), filtered, viewToWorld)), 1e-3);
     Surface warped = headOn;
     warped.lambda = glm::dvec2(1.6, 0.8);
     warped.warped = true;
-    const ControlVariate warpedControl = controlVariate(warped, glossy31);
-    EXPECT_GT(spread(warped, glossy31, warpedControl.weight * filtered.bilinear(0, latLongUv(viewToWorld * warpedControl.axis))),
-              1e-3);
+    EXPECT_GT(spread(warped, glossy31, controlIntegral(controlVariate(warped, glossy31), filtered, viewToWorld)), 1e-3);
+}
+
+// The glossy taps follow the warped lobe: directions drawn from the Phong lobe about r (by this
+// test's own inversion, cos theta = u^(1 / (n + 1))) and warped spread around W(r) with a
+// covariance whose major axis the taps lie along, their spacing^2 its eigenvalues' difference
+// (controlVariate takes both from the warp's secants instead); unwarped, the taps coincide.
+TEST(LightingReference, TheGlossyControlTapsFollowTheWarpedLobe) {
+    const uint32_t seed = test::freshSeed();
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    const MaterialParams glossy{ShadingModel::Glossy, 32.0, 3};
+    const ControlVariate unwarped = controlVariate(randomWarpedSurface(rng, glm::dvec2(1.0)), glossy);
+    for (const glm::dvec3& tap : unwarped.taps) EXPECT_LT(glm::length(tap - unwarped.taps[2]), 1e-12);
+    // Per lambda, over random surfaces: the median error is what the fit does (measured 0.015 to
+    // 0.13 over 12 seeds); a few surfaces, whose lobe the warp bends beyond the secants' reach (its
+    // tails), are worse (seen up to 1.1), so only the median is bounded.
+    for (const glm::dvec2 lambda : {glm::dvec2(2.0, 0.6), glm::dvec2(0.5, 1.8), glm::dvec2(2.5, 1.6), glm::dvec2(0.6, 0.9)}) {
+        std::vector<double> errors, alignments;
+        for (int trial = 0; trial < 7; ++trial) {
+            const Surface s = randomWarpedSurface(rng, lambda);
+            const ControlVariate control = controlVariate(s, glossy);
+            const glm::dvec3 axis = control.taps[2];
+            const glm::dvec3 b1 =
+                glm::normalize(glm::cross(axis, std::abs(axis.x) < 0.9 ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 1, 0)));
+            const glm::dvec3 b2 = glm::cross(axis, b1);
+            const glm::dvec3 r1 =
+                glm::normalize(glm::cross(s.r, std::abs(s.r.x) < 0.9 ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 1, 0)));
+            const glm::dvec3 r2 = glm::cross(s.r, r1);
+            glm::dmat2 covariance(0.0);
+            constexpr int count = 20000;
+            for (int i = 0; i < count; ++i) {
+                const double cosTheta = std::pow(unit(rng), 1.0 / (glossy.exponent + 1.0));
+                const double sinTheta = std::sqrt(std::max(1.0 - cosTheta * cosTheta, 0.0)), phi = 2.0 * kPi * unit(rng);
+                const glm::dvec3 l = cosTheta * s.r + sinTheta * (std::cos(phi) * r1 + std::sin(phi) * r2);
+                double jacobian;
+                const glm::dvec3 lookup = warpDirection(s, l, jacobian);
+                const glm::dvec2 x(glm::dot(lookup, b1), glm::dot(lookup, b2));
+                covariance += glm::outerProduct(x, x) / double(count);
+            }
+            const double halfDifference = 0.5 * (covariance[0][0] - covariance[1][1]);
+            const double difference = 2.0 * std::sqrt(halfDifference * halfDifference + covariance[0][1] * covariance[0][1]);
+            const double major = 0.5 * (covariance[0][0] + covariance[1][1]) + 0.5 * difference;
+            const double angle = 0.5 * std::atan2(2.0 * covariance[0][1], covariance[0][0] - covariance[1][1]);
+            const glm::dvec3 majorAxis = std::cos(angle) * b1 + std::sin(angle) * b2;
+            const glm::dvec3 spacing = control.taps[3] - axis;
+            errors.push_back(std::abs(glm::dot(spacing, spacing) - difference) / major);
+            if (difference > 0.25 * major) alignments.push_back(std::abs(glm::dot(glm::normalize(spacing), majorAxis)));
+            EXPECT_NEAR(glm::dot(control.taps[1], axis), glm::dot(control.taps[3], axis), 1e-12) << "symmetric taps";
+            EXPECT_NEAR(glm::dot(control.taps[0], axis), glm::dot(control.taps[4], axis), 1e-12) << "symmetric taps";
+            EXPECT_LT(glm::dot(control.taps[0], axis), glm::dot(control.taps[1], axis)) << "the outer taps outside";
+        }
+        std::sort(errors.begin(), errors.end());
+        std::sort(alignments.begin(), alignments.end());
+        std::printf(
+            "lambda (%.1f, %.1f): tap spacing^2 - eigenvalue difference, of the major: median %.3f, largest %.3f; "
+            "alignment with the major axis: median %.4f\n",
+            lambda.x, lambda.y, errors[errors.size() / 2], errors.back(),
+            alignments.empty() ? 1.0 : alignments[alignments.size() / 2]);
+        EXPECT_LT(errors[errors.size() / 2], 0.15) << lambda.x << " " << lambda.y;
+        if (!alignments.empty()) EXPECT_GT(alignments[alignments.size() / 2], 0.97) << lambda.x << " " << lambda.y;
+    }
 }
 
 // controlExponent: the power of 2 nearest the glossy exponent in log, 1 for the cosine lobes, none
@@ -1224,8 +1279,7 @@ TEST(LightingReference, MisEstimatorMatchesAnIndependentQuadrature) {
             }
             // The control variate's integral comes from the cosine-power map: half floats (2^-11
             // relative) and the grid's quadrature (IrradianceMapIsTheCosineConvolutionOfTheMap).
-            const ControlVariate cv = controlVariate(s, m);
-            const glm::dvec3 control = cv.weight * filtered.bilinear(0, latLongUv(viewToWorld * cv.axis));
+            const glm::dvec3 control = controlIntegral(controlVariate(s, m), filtered, viewToWorld);
             for (int c = 0; c < 3; ++c) {
                 const double standardError = std::sqrt(std::max(meanSquare[c] - mean[c] * mean[c], 0.0) / (runs - 1));
                 const double tolerance = 2e-4 * exact[c] + 4e-3 * control[c];

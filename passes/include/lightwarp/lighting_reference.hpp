@@ -6,6 +6,7 @@
 // filtered lookups) and (J) (environment importance sampling, lod-0 lookups, `form = jacobian`),
 // the cross-check of the (F) form.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <functional>
@@ -244,17 +245,24 @@ struct MisSampleCounts {
 MisSampleCounts misSampleCounts(int count, const MaterialParams& m);
 
 // The MIS form's control variate (docs/lighting.md, "The filtered map as a control variate"):
-// h(l') = weight (m + 1) / (2 pi) max(axis . l', 0)^m L_i(l'), whose integral weight P_m(axis)
-// is read from the cosine-power map (environmentCosinePower) of what is integrated, so the
-// samples estimate only g - h: unbiased for any weight. Lambert and toon: the unwarped cosine
-// lobe (axis n, m = 1, weight beta albedo), Lambert's integrand exactly when unwarped; glossy:
-// a Phong lobe about W(r), where the warped integrand g(l') = rho <n.l> N(l) J(l') L_i(l') peaks
-// (m = controlExponent, weight beta albedo (n + 2) / (m + 1) <n.r>+ N(r) J(W(r)): g's peak, so
-// unwarped it is the Phong lobe with its cosine frozen at r); beta = controlVariateWeight.
+// h(l') = weight (m + 1) / (2 pi) sum_j w_j max(a_j . l', 0)^m L_i(l'), whose integral
+// weight sum_j w_j P_m(a_j) is read from the cosine-power map (environmentCosinePower) of what is
+// integrated, so the samples estimate only g - h: unbiased for any h. Lambert and toon: the
+// unwarped cosine lobe (one tap a = n, m = 1, weight beta albedo), Lambert's integrand exactly
+// when unwarped. Glossy: the image under the warp of the Phong lobe about r, where the warped
+// integrand g(l') = rho <n.l> N(l) J(l') L_i(l') lies, as kControlTaps round lobes of exponent
+// m = controlExponent along its major axis about W(r) (the secants of the warp either side of r
+// give the axis and its stretch; the taps' spread supplies the major axis's variance beyond
+// their own), weighted (1, 4, 6, 4, 1) / 16, with g's integral over the lobe, weight =
+// beta albedo <n.r>+ N(r): unwarped, one Phong lobe about r, the integrand itself seen head-on
+// (r = n) for exponent m - 1. beta = controlVariateWeight.
 constexpr double kGlossyControlFalloff = 1.0;
+constexpr int kControlTaps = 5;
+constexpr std::array<double, kControlTaps> kControlTapWeights{0.0625, 0.25, 0.375, 0.25, 0.0625};
 struct ControlVariate {
     glm::dvec3 weight{0.0};
-    glm::dvec3 axis{0.0, 0.0, 1.0};
+    int tapCount = 1;                             // 1: the middle one, taps[0], weight 1
+    std::array<glm::dvec3, kControlTaps> taps{};  // unit axes
     double exponent = 1.0;
 };
 // m of the material's control variate: 1 for Lambert and toon; for glossy the power of 2 nearest
@@ -266,6 +274,8 @@ int controlExponent(const MaterialParams& m);
 // for the narrower Phong lobe (chosen by measurement, docs/lighting.md); 0 without a control variate.
 double controlVariateWeight(const Surface& s, const MaterialParams& m);
 ControlVariate controlVariate(const Surface& s, const MaterialParams& m);
+// The integral of h: weight sum_j w_j P_m(a_j), P_m read (bilinear) from `filtered`.
+glm::dvec3 controlIntegral(const ControlVariate& control, const MipChain& filtered, const glm::dmat3& viewToWorld);
 
 // The MIS form (the default): the (F) and (J) estimators combined by the balance heuristic
 // in the lookup space l' = W(l), where a BRDF sample l has density p_brdf(l) J(W(l)) and an

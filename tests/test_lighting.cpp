@@ -1051,6 +1051,21 @@ TEST(LightingReference, CosinePowerMapsAreTheConvolutionsOfTheMap) {
     }
 }
 
+// The largest relative deviation from `expected` of 16 MIS estimates (16 samples, scrambles of
+// 16 pixels, a pool each): 0 when every sample's g - h is 0.
+double largestDeviation(const Surface& s, const MaterialParams& m, const MipChain& chain,
+                        const EnvironmentDistribution& distribution, const MipChain& filtered, const glm::dmat3& viewToWorld,
+                        const glm::dvec3& expected, uint32_t seed) {
+    double largest = 0.0;
+    for (uint32_t k = 0; k < 16; ++k) {
+        const glm::uvec2 scramble = pixelScramble(glm::uvec2(k, 5), seed);
+        const glm::dvec3 value = misEnvironment(s, m, chain, distribution, &filtered, viewToWorld, 16, scramble,
+                                                environmentPoolScramble(scramble.x, 0, 0));
+        largest = std::max(largest, glm::length(value - expected) / glm::length(expected));
+    }
+    return largest;
+}
+
 // Unwarped, the MIS form's control variate is the Lambert integrand itself: every sample's
 // g - h is 0 and the estimate is albedo I(n), whatever the samples; warped it is not.
 TEST(LightingReference, TheControlVariateMakesUnwarpedLambertExact) {
@@ -1065,13 +1080,7 @@ TEST(LightingReference, TheControlVariateMakesUnwarpedLambertExact) {
     for (const glm::dvec2 lambda : {glm::dvec2(1.0), glm::dvec2(2.0, 0.7)}) {
         const Surface s = randomWarpedSurface(rng, lambda);
         const glm::dvec3 control = s.albedo * irradiance.bilinear(0, latLongUv(viewToWorld * s.n));
-        double spread = 0.0;
-        for (uint32_t k = 0; k < 16; ++k) {
-            const glm::uvec2 scramble = pixelScramble(glm::uvec2(k, 5), seed);
-            const glm::dvec3 value = misEnvironment(s, lambert, chain, distribution, &irradiance, viewToWorld, 16, scramble,
-                                                    environmentPoolScramble(scramble.x, 0, 0));
-            spread = std::max(spread, glm::length(value - control) / glm::length(control));
-        }
+        const double spread = largestDeviation(s, lambert, chain, distribution, irradiance, viewToWorld, control, seed);
         if (lambda == glm::dvec2(1.0))
             EXPECT_LT(spread, 1e-12) << "unwarped: the estimate is albedo I(n)";
         else
@@ -1079,10 +1088,11 @@ TEST(LightingReference, TheControlVariateMakesUnwarpedLambertExact) {
     }
 }
 
-// Glossy: the control variate is a Phong lobe about W(r) with the integrand's peak. Seen head-on
-// (e = n, so r = n) and unwarped, the glossy integrand of exponent 31 is albedo 33 / (2 pi)
-// <r.l>+^32 L_i, exactly h for m = 32 (controlExponent(31)): every sample's g - h is 0 and the
-// estimate is albedo P_32(n), whatever the samples. Not so at another exponent, another view or warped.
+// Glossy: the control variate is the image of the Phong lobe under the warp, with the integrand's
+// integral. Seen head-on (e = n, so r = n) and unwarped, the glossy integrand of exponent 31 is
+// albedo 33 / (2 pi) <r.l>+^32 L_i, exactly h for m = 32 (controlExponent(31)): every sample's
+// g - h is 0 and the estimate is albedo P_32(n), whatever the samples. Not so at another
+// exponent, another view or warped.
 TEST(LightingReference, TheControlVariateMakesHeadOnUnwarpedGlossyExact) {
     const uint32_t seed = test::freshSeed();
     const ImageRGBA32F map = makeRandomEnvironment(64, seed);
@@ -1092,14 +1102,7 @@ TEST(LightingReference, TheControlVariateMakesHeadOnUnwarpedGlossyExact) {
     std::mt19937 rng(seed);
     const glm::dmat3 viewToWorld(glm::transpose(glm::mat3(testCamera().view())));
     const auto spread = [&](const Surface& s, const MaterialParams& m, const glm::dvec3& expected) {
-        double largest = 0.0;
-        for (uint32_t k = 0; k < 16; ++k) {
-            const glm::uvec2 scramble = pixelScramble(glm::uvec2(k, 9), seed);
-            const glm::dvec3 value = misEnvironment(s, m, chain, distribution, &filtered, viewToWorld, 16, scramble,
-                                                    environmentPoolScramble(scramble.x, 0, 0));
-            largest = std::max(largest, glm::length(value - expected) / glm::length(expected));
-        }
-        return largest;
+        return largestDeviation(s, m, chain, distribution, filtered, viewToWorld, expected, seed);
     };
     Surface headOn = randomWarpedSurface(rng, glm::dvec2(1.0));
     headOn.e = headOn.n;
@@ -1184,20 +1187,26 @@ TEST(LightingReference, TheGlossyControlTapsFollowTheWarpedLobe) {
 // controlExponent: the power of 2 nearest the glossy exponent in log, 1 for the cosine lobes, none
 // for the mirror and above sqrt(2) kMaxCosinePowerExponent.
 TEST(LightingReference, ControlExponentIsTheNearestPowerOfTwo) {
-    const auto of = [](ShadingModel kind, double exponent) { return controlExponent({kind, exponent, 3}); };
-    EXPECT_EQ(of(ShadingModel::Lambert, 500.0), 1);
-    EXPECT_EQ(of(ShadingModel::Toon, 32.0), 1);
-    EXPECT_EQ(of(ShadingModel::Mirror, 32.0), 0);
-    EXPECT_EQ(of(ShadingModel::Glossy, 0.0), 1);
-    EXPECT_EQ(of(ShadingModel::Glossy, 1.3), 1);
-    EXPECT_EQ(of(ShadingModel::Glossy, 1.5), 2);
-    EXPECT_EQ(of(ShadingModel::Glossy, 24.0), 32);
-    EXPECT_EQ(of(ShadingModel::Glossy, 32.0), 32);
-    EXPECT_EQ(of(ShadingModel::Glossy, 45.0), 32);
-    EXPECT_EQ(of(ShadingModel::Glossy, 46.0), 64);
-    EXPECT_EQ(of(ShadingModel::Glossy, 362.0), 256);
-    EXPECT_EQ(of(ShadingModel::Glossy, 363.0), 0);
-    EXPECT_EQ(of(ShadingModel::Glossy, 1e4), 0);
+    struct Case {
+        ShadingModel kind;
+        double exponent;
+        int expected;
+    };
+    using enum ShadingModel;
+    for (const Case& c : {Case{Lambert, 500.0, 1},
+                          {Toon, 32.0, 1},
+                          {Mirror, 32.0, 0},
+                          {Glossy, 0.0, 1},
+                          {Glossy, 1.3, 1},
+                          {Glossy, 1.5, 2},
+                          {Glossy, 24.0, 32},
+                          {Glossy, 32.0, 32},
+                          {Glossy, 45.0, 32},
+                          {Glossy, 46.0, 64},
+                          {Glossy, 362.0, 256},
+                          {Glossy, 363.0, 0},
+                          {Glossy, 1e4, 0}})
+        EXPECT_EQ(controlExponent({c.kind, c.exponent, 3}), c.expected) << int(c.kind) << " " << c.exponent;
 }
 
 // The pool's blocks (environmentPoolBlock): in the kPoolFrames frames of an epoch a pixel reads

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numbers>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <glm/gtc/packing.hpp>
@@ -50,14 +51,13 @@ ImageRGBA32F environmentCosinePower(const ImageRGBA32F& map, int exponent) {
     }
     for (uint32_t dx = 0; dx < width; ++dx) cosPhi[dx] = std::cos(2.0 * pi * dx / width);
     // Around an output texel the kernel depends only on the two rows and the column offset:
-    // built once per output row, then slid along it.
+    // built once per output row, then slid along it. Rows are independent: spread over threads.
     struct Tap {
         uint32_t row, offset;
         double weight;
     };
-    std::vector<Tap> taps;
     std::vector<glm::dvec3> out(size_t(width) * height, glm::dvec3(0.0));
-    for (uint32_t yo = 0; yo < height; ++yo) {
+    const auto filterRow = [&](uint32_t yo, std::vector<Tap>& taps) {
         taps.clear();
         double total = 0.0;
         for (uint32_t yi = 0; yi < height; ++yi)
@@ -77,6 +77,15 @@ ImageRGBA32F environmentCosinePower(const ImageRGBA32F& map, int exponent) {
             for (uint32_t x = 0; x < wrapped; ++x) row[x] += w * in[x + tap.offset];
             for (uint32_t x = wrapped; x < width; ++x) row[x] += w * in[x - wrapped];
         }
+    };
+    const uint32_t threadCount = std::clamp(std::thread::hardware_concurrency(), 1u, 8u);
+    {
+        std::vector<std::jthread> threads;  // joined on leaving the scope, also if starting one throws
+        for (uint32_t t = 0; t < threadCount; ++t)
+            threads.emplace_back([&, t] {
+                std::vector<Tap> taps;
+                for (uint32_t yo = t; yo < height; yo += threadCount) filterRow(yo, taps);
+            });
     }
     ImageRGBA32F filtered{width, height, std::vector<float>(size_t(width) * height * 4, 1.0f), 0};
     for (size_t i = 0; i < out.size(); ++i)

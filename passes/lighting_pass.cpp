@@ -372,8 +372,8 @@ void LightingPass::setup(NodeSetup& setup, const Node& node, bool warping) {
     const std::string residualName = setup.scoped("environment_residual");
     graph.importImage(residualName, residual.image(), sampled, sampled);
     // The MIS form's control variate: the cosine-power map of both for this material and exponent
-    // (an `exponent` that moves controlExponent rebuilds the graph: changesGraph). Without one, the weight is 0 and
-    // the irradiance stands in.
+    // (an `exponent` that moves controlExponent rebuilds the graph: changesGraph). Without a
+    // control variate its weight is 0 and the irradiance stands in.
     const int controlExponent = controlExponent_ = nodeControlExponent(node);
     const std::string filteredName = setup.scoped("environment_filtered");
     graph.importImage(filteredName, filteredMap(context, *environment, std::max(controlExponent, 1)), sampled, sampled);

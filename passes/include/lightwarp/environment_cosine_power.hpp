@@ -5,7 +5,7 @@
 // the kernel normalized to 1. P_1 = 1/pi Integral max(d . l, 0) L(l) dl is the irradiance I(d),
 // the radiance a white Lambert surface facing d reflects. The MIS form subtracts a lobe of this
 // shape from its samples and adds its integral back from this map (Lambert and toon: the cosine
-// lobe about n, P_1; glossy: a Phong lobe about the mirror direction, P_m).
+// lobe about n, P_1; glossy: round lobes of exponent m along the warped mirror lobe, P_m).
 #include <cstdint>
 
 #include "lightwarp/image_io.hpp"

@@ -261,7 +261,7 @@ constexpr int kControlTaps = 5;
 constexpr std::array<double, kControlTaps> kControlTapWeights{0.0625, 0.25, 0.375, 0.25, 0.0625};
 struct ControlVariate {
     glm::dvec3 weight{0.0};
-    int tapCount = 1;                             // 1: the middle one, taps[0], weight 1
+    int tapCount = 1;                             // 1 (Lambert, toon): taps[0] alone, weight 1
     std::array<glm::dvec3, kControlTaps> taps{};  // unit axes
     double exponent = 1.0;
 };

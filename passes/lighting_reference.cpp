@@ -280,14 +280,18 @@ glm::dvec3 jacobianEnvironment(const Surface& s, const MaterialParams& m, const 
     return sum / double(count);
 }
 
+namespace {
+// Lambert and toon: their control variate is the cosine lobe, and all their MIS samples come from the map.
+bool hasCosineLobe(const MaterialParams& m) { return m.kind == ShadingModel::Lambert || m.kind == ShadingModel::Toon; }
+}  // namespace
+
 MisSampleCounts misSampleCounts(int count, const MaterialParams& m) {
-    const bool cosineLobe = m.kind == ShadingModel::Lambert || m.kind == ShadingModel::Toon;
-    const int brdf = cosineLobe ? 0 : count / 2;
+    const int brdf = hasCosineLobe(m) ? 0 : count / 2;
     return {brdf, count - brdf};
 }
 
 int controlExponent(const MaterialParams& m) {
-    if (m.kind == ShadingModel::Lambert || m.kind == ShadingModel::Toon) return 1;
+    if (hasCosineLobe(m)) return 1;
     if (m.kind != ShadingModel::Glossy || !(m.exponent <= std::sqrt(2.0) * kMaxCosinePowerExponent)) return 0;
     const int power = static_cast<int>(std::lround(std::log2(std::max(m.exponent, 1.0))));
     return 1 << std::clamp(power, 0, static_cast<int>(std::lround(std::log2(kMaxCosinePowerExponent))));

@@ -118,16 +118,15 @@ struct UpAxes {
         UpAxes axes;
         for (const std::string& value : values) {
             const size_t equals = value.find('=');
-            const std::string axis = equals == std::string::npos ? value : value.substr(equals + 1);
-            if (axis != "y" && axis != "z") throw Error("--up " + value + ": the axis must be y or z");
+            const bool zUp = parseZUp(equals == std::string::npos ? value : value.substr(equals + 1), "--up " + value);
             if (equals == std::string::npos) {
-                axes.zUp = axis == "z";
+                axes.zUp = zUp;
                 continue;
             }
             const std::string name = value.substr(0, equals);
             if (std::none_of(models.begin(), models.end(), [&](const std::string& m) { return modelName(m) == name; }))
                 throw Error("--up " + value + ": no model named '" + name + "' among --models");
-            axes.byName[name] = axis == "z";
+            axes.byName[name] = zUp;
         }
         return axes;
     }

@@ -50,6 +50,11 @@ void followAnalysisScale(NodeGraph& nodes, const std::vector<std::string>& assig
     }
 }
 
+bool parseZUp(const std::string& axis, const std::string& option) {
+    if (axis != "y" && axis != "z") throw Error(option + ": the model's up axis must be y or z, got '" + axis + "'");
+    return axis == "z";
+}
+
 RenderSetup RenderSetup::fromOptions(const OptionReader& options, bool validation, const ContextOptions& base) {
     RenderSetup setup;
     setup.width = options.positiveInt("--width", 800);
@@ -59,9 +64,7 @@ RenderSetup RenderSetup::fromOptions(const OptionReader& options, bool validatio
     if (projection != "perspective" && projection != "ortho")
         throw Error("--camera must be perspective or ortho, got '" + projection + "'");
     setup.projection = projection == "ortho" ? Camera::Projection::Orthographic : Camera::Projection::Perspective;
-    const std::string up = options.value("--up", "y");
-    if (up != "y" && up != "z") throw Error("--up must be y or z (the model's up axis), got '" + up + "'");
-    setup.zUp = up == "z";
+    setup.zUp = parseZUp(options.value("--up", "y"), "--up");
 
     // Parse every file and option before touching the GPU: bad input fails fast.
     setup.nodes = options.value("--graph") ? NodeGraph::load(*options.value("--graph")) : defaultGraph();

@@ -25,6 +25,9 @@ extern const char* const sceneOptionsHelp;
 // The warp normalizes curvature by the analysis scale: a WarpedLighting node fed by a
 // ShapeAnalysis node takes that node's scale unless `--set <lighting>.scale=` says otherwise.
 void followAnalysisScale(NodeGraph& nodes, const std::vector<std::string>& assignments);
+// A model's up axis, "y" (false) or "z" (true: RenderSetup::zUp); throws lw::Error naming
+// `option` (for example "--up" or "--up bust.glb=x") otherwise.
+bool parseZUp(const std::string& axis, const std::string& option);
 
 struct RenderSetup {
     std::unique_ptr<Context> context;

@@ -1134,12 +1134,14 @@ TEST(LightingReference, TheGlossyControlTapsFollowTheWarpedLobe) {
     const MaterialParams glossy{ShadingModel::Glossy, 32.0, 3};
     const ControlVariate unwarped = controlVariate(randomWarpedSurface(rng, glm::dvec2(1.0)), glossy);
     for (const glm::dvec3& tap : unwarped.taps) EXPECT_LT(glm::length(tap - unwarped.taps[2]), 1e-12);
-    // Per lambda, over random surfaces: the median error is what the fit does (measured 0.015 to
-    // 0.13 over 12 seeds); a few surfaces, whose lobe the warp bends beyond the secants' reach (its
-    // tails), are worse (seen up to 1.1), so only the median is bounded.
+    // Per lambda, over random surfaces: the median error is what the fit does. Surfaces whose r
+    // points away from the eye (r.e below about -0.15), where the lobe nears the warp's antipode
+    // and the warp bends it beyond the secants' reach, are worse (seen up to 1.1): 8 to 18 % of the
+    // surfaces per lambda exceeded 0.15 (1120 surfaces, 40 seeds), so only the median of many is
+    // bounded (7 surfaces per lambda failed one CI run in tens, seed 1961123644).
     for (const glm::dvec2 lambda : {glm::dvec2(2.0, 0.6), glm::dvec2(0.5, 1.8), glm::dvec2(2.5, 1.6), glm::dvec2(0.6, 0.9)}) {
         std::vector<double> errors, alignments;
-        for (int trial = 0; trial < 7; ++trial) {
+        for (int trial = 0; trial < 31; ++trial) {
             const Surface s = randomWarpedSurface(rng, lambda);
             const ControlVariate control = controlVariate(s, glossy);
             const glm::dvec3 axis = control.taps[2];

@@ -242,9 +242,9 @@ void expectOneIntegral(lw::WarpWeight weight) {
             const double w = exact ? lw::warpJacobian(l, lambda) : lw::brightnessWeight(l, seenFrom);
             return lighting(l) * lobe(seenFrom) * w;
         });
-        // Quadrature error grows with the warp's anisotropy: 1.8e-6 seen once at lambda
-        // (0.126, 7.04) (seed 368788872); a wrong weight is off by percents.
-        EXPECT_LT(relativeError(jacobianForm, forward), 1e-5) << "lambda " << lambda.x << ", " << lambda.y;
+        // Quadrature error grows with the warp's anisotropy: 1.0e-5 seen once in 300 seeds at
+        // lambda (0.127, 7.24) (seed 553053425); a wrong weight is off by percents.
+        EXPECT_LT(relativeError(jacobianForm, forward), 5e-5) << "lambda " << lambda.x << ", " << lambda.y;
     }
 }
 

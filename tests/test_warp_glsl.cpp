@@ -147,9 +147,16 @@ TEST_F(GpuTest, WarpAndShadingGlslMatchTheCppTwins) {
                     "fromStereographic", i);
         EXPECT_NEAR(v[3].w, toonResponse(double(c.directionExponent.z), c.profileBands.y), 1e-6) << "toonResponse of case " << i;
 
-        const LocalFrameD frame = LocalFrameD::fromDirection(glm::dvec2(c.imageDirectionAb.x, c.imageDirectionAb.y), e);
-        expectClose(glm::vec3(v[4]), frame.u, 1e-5, "localFrame.u", i);
-        expectClose(glm::vec3(v[5]), frame.v, 1e-5, "localFrame.v", i);
+        const glm::dvec2 uImage(c.imageDirectionAb.x, c.imageDirectionAb.y);
+        const LocalFrameD frame = LocalFrameD::fromDirection(uImage, e);
+        // u is the image direction less its part along e, normalized: float cancellation leaves a few
+        // ulps (2^-22) of the image direction, divided by the remaining length (down to 1e-3 at the
+        // branch to fromAxis). Without the conditioning, 1e-5 failed one run in ~20 (2.3e-5, seed-dependent).
+        const glm::dvec3 uPlane(uImage, 0.0);
+        const double remaining = glm::length(uPlane - glm::dot(uPlane, e) * e);
+        const double frameTolerance = 1e-5 + (remaining > 0.0 ? std::ldexp(1.0, -22) / remaining : 0.0);
+        expectClose(glm::vec3(v[4]), frame.u, frameTolerance, "localFrame.u", i);
+        expectClose(glm::vec3(v[5]), frame.v, frameTolerance, "localFrame.v", i);
         expectClose(glm::vec3(v[6]), frame.z, 0.0, "localFrame.z", i);
 
         const glm::uvec2 scramble = pixelScramble(glm::uvec2(c.pixelSeedIndex), c.pixelSeedIndex.z);
@@ -161,8 +168,12 @@ TEST_F(GpuTest, WarpAndShadingGlslMatchTheCppTwins) {
         expectClose(glm::vec3(v[7]), cosine.direction, 1e-5, "sampleCosineHemisphere", i);
         expectRelative(v[7].w, cosine.pdf, 1e-5, "sampleCosineHemisphere pdf", i);
         const DirectionSample<double> phong = samplePhongLobe(e, exponent, glm::dvec2(xi));
-        // sin from 1 - cos^2 loses digits in float right next to a narrow lobe's axis.
-        expectClose(glm::vec3(v[8]), phong.direction, 1e-4, "samplePhongLobe", i);
+        // sin from 1 - cos^2 loses digits in float next to the lobe's axis: a few ulps (2^-22) of cos
+        // become 2^-22 / sin in sin, at most sqrt(2^-21) (about 4.9e-4) where sin reaches 0. A fixed
+        // 1e-4 failed one run in ~30 (1.1e-4).
+        const double sinAlpha = glm::length(glm::cross(e, phong.direction));
+        const double phongTolerance = 1e-4 + std::ldexp(1.0, -22) / std::max(sinAlpha, std::ldexp(1.0, -11));
+        expectClose(glm::vec3(v[8]), phong.direction, phongTolerance, "samplePhongLobe", i);
         expectRelative(v[8].w, phong.pdf, 1e-4, "samplePhongLobe pdf", i);
 
         const glm::dvec2 uv = latLongUv(l);

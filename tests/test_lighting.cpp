@@ -1032,21 +1032,31 @@ TEST(LightingReference, CosinePowerMapsAreTheConvolutionsOfTheMap) {
             ASSERT_EQ(filtered.height, cosinePowerGridHeight(m));
             const MipChain chain({filtered});
             const double degree1 = (m + 1.0) / (m + 2.0), degree2 = m / (m + 3.0);
-            double worst = 0.0;
+            // Within half a row of a pole the lookup clamps to the first row's centre: there the error
+            // grows by at most the gradient times half a row, which the polar bound adds (without it,
+            // m = 1's 64 rows failed one seed in ~3 at 3.7e-3, all polar).
+            const double halfRow = std::numbers::pi / (2.0 * filtered.height);
+            double worst = 0.0, worstPolar = 0.0;
             for (int trial = 0; trial < 300; ++trial) {
                 const glm::dvec3 d = glm::dvec3(randomDirection(rng));
                 const glm::dvec3 got = chain.bilinear(0, latLongUv(d));
+                const bool polar = std::acos(std::abs(d.y)) < halfRow;
                 for (int k = 0; k < 3; ++k) {
                     const double expected = a[k] + degree1 * glm::dot(b[k], d) + degree2 * c[k] * (d.y * d.y - 1.0 / 3.0);
-                    worst = std::max(worst, std::abs(got[k] - expected) / expected);
+                    const double error = std::abs(got[k] - expected) / expected;
+                    const double gradient = degree1 * glm::length(b[k]) + 2.0 * degree2 * std::abs(c[k]);
+                    if (polar) worstPolar = std::max(worstPolar, error - gradient * halfRow / expected);
+                    else worst = std::max(worst, error);
                 }
             }
             // The map's bilinear texels, the grid's quadrature and interpolation, half floats. The
             // 64x32 map's own bilinear error (its texels 5.6 degrees apart) is what narrow kernels see
-            // (seen up to 2.9e-3 at m = 64; 1.1e-3 for the 512x256 map, over 16 seeds).
-            EXPECT_LT(worst, width == 512 ? 2e-3 : 5e-3) << width << " m " << m;
-            std::printf("cosine power %d of a %ux%u degree-2 map: largest relative error %.2e\n", m, map.width, map.height,
-                        worst);
+            // (seen up to 3.3e-3 at m = 64; 5.8e-4 for the 512x256 map away from the poles, over 30 seeds).
+            const double bound = width == 512 ? 2e-3 : 5e-3;
+            EXPECT_LT(worst, bound) << width << " m " << m;
+            EXPECT_LT(worstPolar, bound) << width << " m " << m << ", within half a row of a pole";
+            std::printf("cosine power %d of a %ux%u degree-2 map: largest relative error %.2e (polar, beyond the clamp: %.2e)\n",
+                        m, map.width, map.height, worst, worstPolar);
         }
     }
 }

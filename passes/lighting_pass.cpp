@@ -160,13 +160,14 @@ std::vector<ParamInfo> shadingParams() {
          "environment directions per pixel drawn from the BRDF lobe (0: no environment lighting; the mirror uses one)"},
         {"env_lights",
          ParamType::Int,
-         64,
-         0.0,
+         kMaterialEnvironmentLights,
+         double(kMaterialEnvironmentLights),
          double(kMaxEnvironmentLights),
          {},
          "directional lights extracted from the environment's texels brighter than 2 x its mean luminance, "
          "evaluated exactly like the delta lights while the environment samples see only the bounded residual "
-         "(0: the whole map is sampled, the exact path; the mirror always reflects the whole map)"},
+         "(-1: the material's count, 32 for lambert, 64 for glossy and toon, none for the mirror; 0: the whole map "
+         "is sampled, the exact path; the mirror always reflects the whole map)"},
         {"env_intensity", ParamType::Float, 1.0, 0.0, 1e4, {}, "scale of the environment radiance (background included)"},
         {"material",
          ParamType::Enum,
@@ -318,6 +319,17 @@ LightingPass::EnvironmentSplit& LightingPass::environmentSplit(const Context& co
     return split;
 }
 
+int environmentLightCount(int requested, ShadingModel material) {
+    if (requested != kMaterialEnvironmentLights) return requested;
+    switch (material) {
+        case ShadingModel::Lambert: return 32;
+        case ShadingModel::Mirror: return 0;
+        case ShadingModel::Glossy:
+        case ShadingModel::Toon: break;
+    }
+    return 64;
+}
+
 const std::vector<EnvironmentLight>& LightingPass::environmentLights(const EnvironmentMap& environment, int count) {
     EnvironmentSplit& split = environmentSplits_.at(environment.id());
     if (split.lightCount != count) {
@@ -366,7 +378,7 @@ void LightingPass::setup(NodeSetup& setup, const Node& node, bool warping) {
     const EnvironmentSampling* sampling = &environmentSampling(context, *environment);
     const std::string environmentName = setup.scoped("environment");
     graph.importImage(environmentName, environment->image(), sampled, sampled);
-    // The split's residual and its tables, used while env_lights > 0 (a parameter: no rebuild).
+    // The split's residual and its tables, used while environmentLightCount > 0 (a parameter: no rebuild).
     const EnvironmentMap& residual = *environmentSplit(context, setup.compiler(), *environment).residual;
     const EnvironmentSampling* residualSampling = &environmentSampling(context, residual);
     const std::string residualName = setup.scoped("environment_residual");
@@ -429,10 +441,10 @@ void LightingPass::setup(NodeSetup& setup, const Node& node, bool warping) {
             const std::vector<WorldLight>& lights = lights_;
             const glm::mat4 view = inputs->camera.view();
             // The environment's lights belong to the environment term: none without it (env_samples 0).
-            const bool split = node.param<int32_t>("env_lights") > 0 && node.param<int32_t>("env_samples") > 0;
+            const int lightCount = environmentLightCount(node.param<int32_t>("env_lights"), ShadingModel(materialIndex));
+            const bool split = lightCount > 0 && node.param<int32_t>("env_samples") > 0;
             static const std::vector<EnvironmentLight> none;
-            const std::vector<EnvironmentLight>& extracted =
-                split ? environmentLights(*environment, node.param<int32_t>("env_lights")) : none;
+            const std::vector<EnvironmentLight>& extracted = split ? environmentLights(*environment, lightCount) : none;
             const Buffer& buffer = slotBuffer(
                 ctx.context(), frameBuffers_, ctx.frameIndex(),
                 kLightsOffset + sizeof(GpuLight) * std::max<size_t>(lights.size() + extracted.size(), 1), "lighting frame data");

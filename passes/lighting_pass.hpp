@@ -81,6 +81,15 @@ struct WorldLight {
 
 constexpr uint32_t kMaxLights = 256;
 constexpr int kMaxEnvironmentLights = 4096;  // the `env_lights` parameter (references use the most)
+constexpr int kMaterialEnvironmentLights = -1;  // `env_lights`' default: environmentLightCount picks the count
+
+// The environment lights a node with `env_lights = requested` evaluates for `material`: the
+// requested count, or for kMaterialEnvironmentLights as many as the material's lobe needs. A
+// light stands for its cluster within M/2 x power x spread (environment_lights.hpp), M the
+// curvature of the lobe that weighs it: about 1 for Lambert's cosine, about n for a Phong lobe
+// of exponent n, unbounded at the toon's band edges. Lambert: 32 (as accurate as 64,
+// docs/lighting.md); glossy and toon: 64; the mirror: 0 (its one direction weighs no light).
+int environmentLightCount(int requested, ShadingModel material);
 
 // Parses the `lights` parameter; throws lw::Error naming the node, the parameter and the entry.
 std::vector<WorldLight> parseLights(const nlohmann::json& lights, const std::string& node);

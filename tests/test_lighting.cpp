@@ -744,6 +744,38 @@ TEST_F(LightingTest, EveryFormAgreesWithAnIndependentQuadratureOnTheGpu) {
                 worstSigma, 100.0 * worstBias);
 }
 
+// env_lights = -1 (the default) evaluates the material's count of environment lights
+// (environmentLightCount): every material's image is bit for bit the one of its count given
+// explicitly, and Lambert's (32) not the one of 64 lights, so a default that kept 64 would fail.
+TEST_F(LightingTest, TheDefaultEnvironmentLightCountIsTheMaterials) {
+    const uint32_t seed = test::freshSeed();
+    const GpuFrame frame(context(), makeFrame(24, 16, seed, false));
+    const EnvironmentMap spotted(context(), compiler(), makeRandomEnvironment(64, seed + 2, 60.0f), "spotted");
+    const double threshold = kEnvironmentThresholdFactor * environmentMeanLuminance(spotted.pixels());
+    ASSERT_EQ(environmentLights(spotted.pixels(), threshold, 64).size(), 64u) << "too few excess texels for 64 lights";
+    const std::vector<std::pair<const char*, ShadingModel>> materials = {
+        {"lambert", ShadingModel::Lambert}, {"glossy", ShadingModel::Glossy}, {"mirror", ShadingModel::Mirror}, {"toon", ShadingModel::Toon}};
+    const std::map<ShadingModel, int> expected = {
+        {ShadingModel::Lambert, 32}, {ShadingModel::Glossy, 64}, {ShadingModel::Mirror, 0}, {ShadingModel::Toon, 64}};
+    const auto same = [](const std::vector<glm::vec4>& a, const std::vector<glm::vec4>& b) {
+        return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(glm::vec4)) == 0;
+    };
+    for (const auto& [material, model] : materials) {
+        const int count = environmentLightCount(kMaterialEnvironmentLights, model);
+        EXPECT_EQ(count, expected.at(model)) << material;
+        EXPECT_EQ(environmentLightCount(7, model), 7) << material << ": an explicit count is kept";
+        const nlohmann::json params = {{"env_samples", 8}, {"material", material}, {"lights", nlohmann::json::array()}};
+        nlohmann::json given = params;
+        given["env_lights"] = count;
+        const std::vector<glm::vec4> byDefault = run("WarpedLighting", params, frame, &spotted, seed);
+        EXPECT_TRUE(same(byDefault, run("WarpedLighting", given, frame, &spotted, seed))) << material;
+        if (count != 64 && model != ShadingModel::Mirror) {
+            given["env_lights"] = 64;
+            EXPECT_FALSE(same(byDefault, run("WarpedLighting", given, frame, &spotted, seed))) << material;
+        }
+    }
+}
+
 TEST_F(LightingTest, StrengthZeroAndWarpOffReproduceShadeBitExactly) {
     const uint32_t seed = test::freshSeed();
     const GpuFrame frame(context(), makeFrame(24, 16, seed, false));

@@ -164,9 +164,9 @@ std::vector<ParamInfo> shadingParams() {
          double(kMaterialEnvironmentLights),
          double(kMaxEnvironmentLights),
          {},
-         "directional lights extracted from the environment's texels brighter than 2 x its mean luminance, "
+         "directional lights extracted from the environment's texels brighter than 0.7 x its mean luminance, "
          "evaluated exactly like the delta lights while the environment samples see only the bounded residual "
-         "(-1: the material's count, 32 for lambert, 64 for glossy and toon, none for the mirror; 0: the whole map "
+         "(-1: the material's count, 32 for lambert, 128 for glossy and toon, none for the mirror; 0: the whole map "
          "is sampled, the exact path; the mirror always reflects the whole map)"},
         {"env_intensity", ParamType::Float, 1.0, 0.0, 1e4, {}, "scale of the environment radiance (background included)"},
         {"material",
@@ -327,7 +327,7 @@ int environmentLightCount(int requested, ShadingModel material) {
         case ShadingModel::Glossy:
         case ShadingModel::Toon: break;
     }
-    return 64;
+    return 128;
 }
 
 const std::vector<EnvironmentLight>& LightingPass::environmentLights(const EnvironmentMap& environment, int count) {

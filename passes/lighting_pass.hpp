@@ -87,8 +87,8 @@ constexpr int kMaterialEnvironmentLights = -1;  // `env_lights`' default: enviro
 // requested count, or for kMaterialEnvironmentLights as many as the material's lobe needs. A
 // light stands for its cluster within M/2 x power x spread (environment_lights.hpp), M the
 // curvature of the lobe that weighs it: about 1 for Lambert's cosine, about n for a Phong lobe
-// of exponent n, unbounded at the toon's band edges. Lambert: 32 (as accurate as 64,
-// docs/lighting.md); glossy and toon: 64; the mirror: 0 (its one direction weighs no light).
+// of exponent n, unbounded at the toon's band edges. Lambert: 32; glossy and toon: 128
+// (docs/lighting.md, "A lower threshold"); the mirror: 0 (its one direction weighs no light).
 int environmentLightCount(int requested, ShadingModel material);
 
 // Parses the `lights` parameter; throws lw::Error naming the node, the parameter and the entry.

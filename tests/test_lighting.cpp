@@ -690,8 +690,12 @@ TEST_F(LightingTest, EveryFormAgreesWithAnIndependentQuadratureOnTheGpu) {
     double worstSigma = 0.0, worstBias = 0.0;
     for (const char* material : {"lambert", "glossy"}) {
         for (const double strength : {0.0, 1.5}) {
+            // The exact path (env_lights 0): the split's lights stand for their clusters within a
+            // bound of their own (EnvironmentLights.ConserveThePowerAndStayWithinThePointLightBound),
+            // a bias this test would count (0.15% of the mean with the default count here).
             nlohmann::json params = {{"lights", nlohmann::json::array()},
                                      {"env_samples", 128},
+                                     {"env_lights", 0},
                                      {"material", material},
                                      {"exponent", 8.0},
                                      {"strength", strength},
@@ -746,17 +750,17 @@ TEST_F(LightingTest, EveryFormAgreesWithAnIndependentQuadratureOnTheGpu) {
 
 // env_lights = -1 (the default) evaluates the material's count of environment lights
 // (environmentLightCount): every material's image is bit for bit the one of its count given
-// explicitly, and Lambert's (32) not the one of 64 lights, so a default that kept 64 would fail.
+// explicitly, and Lambert's (32) not the one of 128 lights, so one count for all would fail.
 TEST_F(LightingTest, TheDefaultEnvironmentLightCountIsTheMaterials) {
     const uint32_t seed = test::freshSeed();
     const GpuFrame frame(context(), makeFrame(24, 16, seed, false));
     const EnvironmentMap spotted(context(), compiler(), makeRandomEnvironment(64, seed + 2, 60.0f), "spotted");
     const double threshold = kEnvironmentThresholdFactor * environmentMeanLuminance(spotted.pixels());
-    ASSERT_EQ(environmentLights(spotted.pixels(), threshold, 64).size(), 64u) << "too few excess texels for 64 lights";
+    ASSERT_EQ(environmentLights(spotted.pixels(), threshold, 128).size(), 128u) << "too few excess texels for 128 lights";
     const std::vector<std::pair<const char*, ShadingModel>> materials = {
         {"lambert", ShadingModel::Lambert}, {"glossy", ShadingModel::Glossy}, {"mirror", ShadingModel::Mirror}, {"toon", ShadingModel::Toon}};
     const std::map<ShadingModel, int> expected = {
-        {ShadingModel::Lambert, 32}, {ShadingModel::Glossy, 64}, {ShadingModel::Mirror, 0}, {ShadingModel::Toon, 64}};
+        {ShadingModel::Lambert, 32}, {ShadingModel::Glossy, 128}, {ShadingModel::Mirror, 0}, {ShadingModel::Toon, 128}};
     const auto same = [](const std::vector<glm::vec4>& a, const std::vector<glm::vec4>& b) {
         return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(glm::vec4)) == 0;
     };
@@ -769,8 +773,8 @@ TEST_F(LightingTest, TheDefaultEnvironmentLightCountIsTheMaterials) {
         given["env_lights"] = count;
         const std::vector<glm::vec4> byDefault = run("WarpedLighting", params, frame, &spotted, seed);
         EXPECT_TRUE(same(byDefault, run("WarpedLighting", given, frame, &spotted, seed))) << material;
-        if (count != 64 && model != ShadingModel::Mirror) {
-            given["env_lights"] = 64;
+        if (count != 128 && model != ShadingModel::Mirror) {
+            given["env_lights"] = 128;
             EXPECT_FALSE(same(byDefault, run("WarpedLighting", given, frame, &spotted, seed))) << material;
         }
     }
@@ -835,8 +839,13 @@ TEST_F(LightingTest, ConstantEnvironmentIsNotChangedByTheWarp) {
     const glm::vec3 value(0.7f, 0.5f, 0.25f);
     const EnvironmentMap environment(context(), compiler(), constantEnvironment(64, value), "constant");
     for (const char* material : {"lambert", "glossy"}) {
-        const nlohmann::json base = {
-            {"lights", nlohmann::json::array()}, {"env_samples", 16}, {"material", material}, {"form", "forward"}};
+        // env_lights 0: the whole map sampled. A constant map is above T = 0.7 x its mean
+        // everywhere, so the split would give 30% of it to lights evaluated in the (J) form.
+        const nlohmann::json base = {{"lights", nlohmann::json::array()},
+                                     {"env_samples", 16},
+                                     {"env_lights", 0},
+                                     {"material", material},
+                                     {"form", "forward"}};
         nlohmann::json warped = base;
         warped["strength"] = 4.0;
         warped["warp_weight"] = "jacobian";  // the exact change of variables: moves light, creates none

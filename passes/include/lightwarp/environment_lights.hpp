@@ -14,9 +14,10 @@
 
 namespace lw {
 
-// T = kEnvironmentThresholdFactor x the map's mean luminance over the sphere.
-// Measured (docs/lighting.md): 2 beats 10, 3 and 1 (1: the glossy bias of the larger clusters).
-constexpr double kEnvironmentThresholdFactor = 2.0;
+// T = kEnvironmentThresholdFactor x the map's mean luminance over the sphere. Measured
+// (docs/lighting.md, "A lower threshold"): with the control variates and the material's light
+// count, 0.7 beats 2, 1 and 0.5 (0.5: Lambert's bias after 16 frames under venice_sunset).
+constexpr double kEnvironmentThresholdFactor = 0.7;
 
 // The mean luminance over the sphere (texels weighted by their solid angle) of a lat-long map.
 double environmentMeanLuminance(const ImageRGBA32F& map);

@@ -178,7 +178,14 @@ std::vector<ParamInfo> shadingParams() {
          "BRDF: lambert (albedo / pi), glossy (normalized Phong, colored by albedo), mirror (albedo L_i(r)), toon "
          "(albedo / pi times the banded cosine); the shader is compiled per material",
          true},
-        {"exponent", ParamType::Float, 32.0, 0.0, 1e4, {}, "Phong exponent of the glossy material"},
+        {"exponent",
+         ParamType::Float,
+         32.0,
+         0.0,
+         1e4,
+         {},
+         "Phong exponent of the glossy material; a change that moves its nearest power of 2 (the control variate's "
+         "map) rebuilds the render graph"},
         {"bands", ParamType::Int, 3, 1.0, 32.0, {}, "lit levels of the toon response"},
         {"form",
          ParamType::Enum,

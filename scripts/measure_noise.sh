@@ -5,8 +5,9 @@
 # reference by scripts/noise_error.py (numpy + OpenImageIO: a local tool, not for CI).
 #   scripts/measure_noise.sh OUT_DIR [--set NODE.PARAM=VALUE]...   (extra settings: the tested path)
 # The reference: MIS, 256 samples x 6 accumulated frames of the residual with the excess of the
-# map as 4096 lights (one light per one or two excess texels: the point-light bias is
-# sub-texel), seed 1000003; the first line compares the exact path with it (env_lights 0, the
+# map as 4096 lights (at T = 2 x mean one light per one or two excess texels, a sub-texel
+# point-light bias; at 0.7, tens of texels per light, glossy references agree with those of T = 2
+# within 0.6% RMS), seed 1000003; the first line compares the exact path with it (env_lights 0, the
 # whole map sampled, 256 x 16 samples): their difference is mostly the exact path's noise.
 set -euo pipefail
 out=${1:?usage: measure_noise.sh OUT_DIR [--set ...]...}

@@ -80,7 +80,7 @@ struct WorldLight {
 };
 
 constexpr uint32_t kMaxLights = 256;
-constexpr int kMaxEnvironmentLights = 4096;  // the `env_lights` parameter (references use the most)
+constexpr int kMaxEnvironmentLights = 4096;     // the `env_lights` parameter (references use the most)
 constexpr int kMaterialEnvironmentLights = -1;  // `env_lights`' default: environmentLightCount picks the count
 
 // The environment lights a node with `env_lights = requested` evaluates for `material`: the

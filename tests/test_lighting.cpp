@@ -757,16 +757,21 @@ TEST_F(LightingTest, TheDefaultEnvironmentLightCountIsTheMaterials) {
     const EnvironmentMap spotted(context(), compiler(), makeRandomEnvironment(64, seed + 2, 60.0f), "spotted");
     const double threshold = kEnvironmentThresholdFactor * environmentMeanLuminance(spotted.pixels());
     ASSERT_EQ(environmentLights(spotted.pixels(), threshold, 128).size(), 128u) << "too few excess texels for 128 lights";
-    const std::vector<std::pair<const char*, ShadingModel>> materials = {
-        {"lambert", ShadingModel::Lambert}, {"glossy", ShadingModel::Glossy}, {"mirror", ShadingModel::Mirror}, {"toon", ShadingModel::Toon}};
-    const std::map<ShadingModel, int> expected = {
-        {ShadingModel::Lambert, 32}, {ShadingModel::Glossy, 128}, {ShadingModel::Mirror, 0}, {ShadingModel::Toon, 128}};
+    struct Case {
+        const char* material;
+        ShadingModel model;
+        int count;
+    };
+    const Case cases[] = {{"lambert", ShadingModel::Lambert, 32},
+                          {"glossy", ShadingModel::Glossy, 128},
+                          {"mirror", ShadingModel::Mirror, 0},
+                          {"toon", ShadingModel::Toon, 128}};
     const auto same = [](const std::vector<glm::vec4>& a, const std::vector<glm::vec4>& b) {
         return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(glm::vec4)) == 0;
     };
-    for (const auto& [material, model] : materials) {
+    for (const auto& [material, model, expected] : cases) {
         const int count = environmentLightCount(kMaterialEnvironmentLights, model);
-        EXPECT_EQ(count, expected.at(model)) << material;
+        EXPECT_EQ(count, expected) << material;
         EXPECT_EQ(environmentLightCount(7, model), 7) << material << ": an explicit count is kept";
         const nlohmann::json params = {{"env_samples", 8}, {"material", material}, {"lights", nlohmann::json::array()}};
         nlohmann::json given = params;
@@ -1086,8 +1091,10 @@ TEST(LightingReference, CosinePowerMapsAreTheConvolutionsOfTheMap) {
                     const double expected = a[k] + degree1 * glm::dot(b[k], d) + degree2 * c[k] * (d.y * d.y - 1.0 / 3.0);
                     const double error = std::abs(got[k] - expected) / expected;
                     const double gradient = degree1 * glm::length(b[k]) + 2.0 * degree2 * std::abs(c[k]);
-                    if (polar) worstPolar = std::max(worstPolar, error - gradient * halfRow / expected);
-                    else worst = std::max(worst, error);
+                    if (polar)
+                        worstPolar = std::max(worstPolar, error - gradient * halfRow / expected);
+                    else
+                        worst = std::max(worst, error);
                 }
             }
             // The map's bilinear texels, the grid's quadrature and interpolation, half floats. The

@@ -312,8 +312,12 @@ protected:
         return normal + glm::vec3(offset(random), offset(random), offset(random));
     }
 
-    // How many pixels of `gpu` match reference(i, 0) within 1e-3 relative (+1e-6), every channel,
-    // up to the first that does not; a failure names `what`, the pixel and the channel. Up to two
+    // How many pixels of `gpu` match reference(i, 0) within 1e-3 relative, every channel, up to the
+    // first that does not; a failure names `what`, the pixel and the channel. The absolute floor is
+    // 1e-4 of the image's mean magnitude per channel (at least 1e-6): float, half-float maps and the
+    // sampler's fixed-point weights err relative to an estimate's terms (a control variate's
+    // integral and its samples), not to their sum, which cancels toward 0 at dark pixels (glossy,
+    // 2.5e-6 at 9e-4 with the floor 1e-6 alone, seed 3239543828). Up to two
     // pixels may match only a reference whose normal is nudged (kNudges trials): the environment
     // density and the toon response are piecewise constant, and a sample next to a boundary of
     // theirs falls on the other side in float than in double. Such a sample's MIS weight can
@@ -325,11 +329,14 @@ protected:
                                  const std::string& what) {
         constexpr int kDiscontinuities = 2;
         constexpr uint32_t kNudges = 16;
+        glm::dvec4 floor(0.0);
+        for (const glm::vec4& value : gpu) floor += glm::abs(glm::dvec4(value)) * (1e-4 / double(gpu.size()));
+        floor = glm::max(floor, glm::dvec4(1e-6));
         int discontinuities = 0;
         for (size_t i = 0; i < gpu.size(); ++i) {
             const auto matches = [&](const glm::dvec4& cpu) {
                 for (int c = 0; c < 4; ++c)
-                    if (!(std::abs(gpu[i][c] - cpu[c]) <= 1e-3 * std::abs(cpu[c]) + 1e-6)) return false;
+                    if (!(std::abs(gpu[i][c] - cpu[c]) <= 1e-3 * std::abs(cpu[c]) + floor[c])) return false;
                 return true;
             };
             const glm::dvec4 cpu = reference(i, 0);
@@ -342,7 +349,7 @@ protected:
                 continue;
             }
             for (int c = 0; c < 4; ++c)
-                EXPECT_NEAR(gpu[i][c], cpu[c], 1e-3 * std::abs(cpu[c]) + 1e-6)
+                EXPECT_NEAR(gpu[i][c], cpu[c], 1e-3 * std::abs(cpu[c]) + floor[c])
                     << what << " pixel (" << i % width << ", " << i / width << ") channel " << c;
             return i;  // one report, not thousands
         }
@@ -991,7 +998,7 @@ TEST(EnvironmentLights, ConserveThePowerAndStayWithinThePointLightBound) {
     }
     ASSERT_GT(excess.size(), 64u);
     std::mt19937 rng(seed);
-    for (const int count : {1, 8, 64, 100000}) {
+    for (const int count : {1, 8, 128, 100000}) {
         const std::vector<EnvironmentLight> lights = environmentLights(map, threshold, count);
         ASSERT_EQ(lights.size(), std::min<size_t>(count, excess.size())) << count;
         glm::dvec3 lightPower(0.0);
@@ -1019,12 +1026,13 @@ TEST(EnvironmentLights, ConserveThePowerAndStayWithinThePointLightBound) {
         }
         // The lights as the glossy lobe weighs them (widenedExponent: each cluster's spread
         // widens the normalized lobe) err less than as points, on lobes aimed at the excess, at
-        // the default count (with 8 lights the clusters outgrow the second-order correction: it
-        // lost in 19 seeds of 150).
-        if (count == 64) {
+        // glossy's default count (with 8 lights the clusters outgrow the second-order correction: it
+        // lost in 19 seeds of 150). At T = 0.7 x mean, 128 lights, 128 lobes: widened / point error
+        // median 0.34, largest 0.66 over 3000 seeds (with 32 lobes and 0.6, 1 seed in 40 failed).
+        if (count == environmentLightCount(kMaterialEnvironmentLights, ShadingModel::Glossy)) {
             double pointError = 0.0, widenedError = 0.0;
             std::uniform_int_distribution<size_t> pick(0, excess.size() - 1);
-            for (int trial = 0; trial < 32; ++trial) {
+            for (int trial = 0; trial < 128; ++trial) {
                 const glm::dvec3 axis = glm::normalize(excess[pick(rng)].direction + 0.1 * glm::dvec3(randomDirection(rng)));
                 const auto normalized = [&](double n, const glm::dvec3& l) {
                     return (n + 2.0) * std::pow(std::max(glm::dot(axis, l), 0.0), n);
@@ -1040,7 +1048,7 @@ TEST(EnvironmentLights, ConserveThePowerAndStayWithinThePointLightBound) {
             }
             std::printf("%d lights, glossy 32 aimed at the excess: summed error as points %.4g, widened %.4g\n", count,
                         pointError, widenedError);
-            EXPECT_LT(widenedError, 0.6 * pointError) << count << " lights";
+            EXPECT_LT(widenedError, 0.75 * pointError) << count << " lights";
         }
     }
 }

@@ -135,7 +135,7 @@ const int LW_CONTROL_TAPS = 5;                 // lw::kControlTaps
 const float LW_CONTROL_TAP_WEIGHTS[LW_CONTROL_TAPS] = float[](0.0625, 0.25, 0.375, 0.25, 0.0625);
 struct LwControlVariate {
     vec3 weight;
-    vec3 taps[LW_CONTROL_TAPS];  // unit axes; all but the middle one unused for Lambert and toon
+    vec3 taps[LW_CONTROL_TAPS];  // unit axes; taps[0] alone for Lambert and toon (lw::ControlVariate::tapCount 1)
 };
 LwControlVariate lw_controlVariate(LwSurface s, LwMaterial m) {
     LwControlVariate control;
@@ -143,7 +143,7 @@ LwControlVariate lw_controlVariate(LwSurface s, LwMaterial m) {
     const float m_h = frameData.controlExponent;
     const float warp = abs(log(s.lambda.x)) + abs(log(s.lambda.y));
     if (m.kind != LW_MATERIAL_GLOSSY) {
-        control.taps[2] = s.n;
+        control.taps[0] = s.n;
         if (m_h > 0.0) control.weight = exp(-LW_COSINE_CONTROL_FALLOFF * warp) * s.albedo;
         return control;
     }
@@ -181,7 +181,7 @@ LwControlVariate lw_controlVariate(LwSurface s, LwMaterial m) {
 // Integral h = weight sum_j w_j P_m(a_j).
 vec3 lw_controlIntegral(LwControlVariate control, LwMaterial m, mat3 viewToWorld) {
     if (m.kind != LW_MATERIAL_GLOSSY)
-        return control.weight * textureLod(filtered, lw_latLongUv(viewToWorld * control.taps[2]), 0.0).rgb;
+        return control.weight * textureLod(filtered, lw_latLongUv(viewToWorld * control.taps[0]), 0.0).rgb;
     vec3 sum = vec3(0.0);
     for (int j = 0; j < LW_CONTROL_TAPS; ++j)
         sum += LW_CONTROL_TAP_WEIGHTS[j] * textureLod(filtered, lw_latLongUv(viewToWorld * control.taps[j]), 0.0).rgb;
@@ -190,7 +190,7 @@ vec3 lw_controlIntegral(LwControlVariate control, LwMaterial m, mat3 viewToWorld
 // h(lookup) / J: a sample's share of the control variate (m at least 1: pow(0, 0) is undefined,
 // and without a control variate the weight is 0 anyway).
 vec3 lw_controlLobe(LwControlVariate control, LwMaterial m, vec3 lookup, float jacobian) {
-    if (m.kind != LW_MATERIAL_GLOSSY) return control.weight * (max(dot(control.taps[2], lookup), 0.0) / (LW_PI * jacobian));
+    if (m.kind != LW_MATERIAL_GLOSSY) return control.weight * (max(dot(control.taps[0], lookup), 0.0) / (LW_PI * jacobian));
     const float m_h = max(frameData.controlExponent, 1.0);
     float lobe = 0.0;
     for (int j = 0; j < LW_CONTROL_TAPS; ++j) lobe += LW_CONTROL_TAP_WEIGHTS[j] * pow(max(dot(control.taps[j], lookup), 0.0), m_h);

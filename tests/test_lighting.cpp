@@ -300,6 +300,11 @@ protected:
         return runFrames(type, params, frame, environment, frameNumber, 1).front();
     }
 
+    // The same image, bit for bit.
+    static bool bitIdentical(const std::vector<glm::vec4>& a, const std::vector<glm::vec4>& b) {
+        return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(glm::vec4)) == 0;
+    }
+
     // A pixel's reference value with its normal nudged by trial `trial` (0: as given).
     using PixelReference = std::function<glm::dvec4(size_t pixel, uint32_t trial)>;
 
@@ -628,7 +633,7 @@ TEST_F(LightingTest, JacobianFormGpuMatchesTheCppReference) {
                 nlohmann::json forward = params;
                 forward["form"] = "forward";
                 const std::vector<glm::vec4> mirror = run(type, forward, frame, &environment, frameNumber);
-                EXPECT_EQ(std::memcmp(mirror.data(), gpu.data(), gpu.size() * sizeof(glm::vec4)), 0) << type;
+                EXPECT_TRUE(bitIdentical(mirror, gpu)) << type;
             }
         }
     }
@@ -773,9 +778,6 @@ TEST_F(LightingTest, TheDefaultEnvironmentLightCountIsTheMaterials) {
                           {"glossy", ShadingModel::Glossy, 128},
                           {"mirror", ShadingModel::Mirror, 0},
                           {"toon", ShadingModel::Toon, 128}};
-    const auto same = [](const std::vector<glm::vec4>& a, const std::vector<glm::vec4>& b) {
-        return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(glm::vec4)) == 0;
-    };
     for (const auto& [material, model, expected] : cases) {
         const int count = environmentLightCount(kMaterialEnvironmentLights, model);
         EXPECT_EQ(count, expected) << material;
@@ -784,10 +786,10 @@ TEST_F(LightingTest, TheDefaultEnvironmentLightCountIsTheMaterials) {
         nlohmann::json given = params;
         given["env_lights"] = count;
         const std::vector<glm::vec4> byDefault = run("WarpedLighting", params, frame, &spotted, seed);
-        EXPECT_TRUE(same(byDefault, run("WarpedLighting", given, frame, &spotted, seed))) << material;
+        EXPECT_TRUE(bitIdentical(byDefault, run("WarpedLighting", given, frame, &spotted, seed))) << material;
         if (count != 128 && model != ShadingModel::Mirror) {
             given["env_lights"] = 128;
-            EXPECT_FALSE(same(byDefault, run("WarpedLighting", given, frame, &spotted, seed))) << material;
+            EXPECT_FALSE(bitIdentical(byDefault, run("WarpedLighting", given, frame, &spotted, seed))) << material;
         }
     }
 }
@@ -810,8 +812,7 @@ TEST_F(LightingTest, StrengthZeroAndWarpOffReproduceShadeBitExactly) {
              {std::tuple{"strength 0", zero, true}, std::tuple{"warp off", off, true}, std::tuple{"warped", on, false}}) {
             const std::vector<glm::vec4> warped = run("WarpedLighting", params, frame, &environment, seed);
             ASSERT_EQ(warped.size(), shade.size());
-            const bool equal = std::memcmp(warped.data(), shade.data(), shade.size() * sizeof(glm::vec4)) == 0;
-            EXPECT_EQ(equal, expectEqual) << material << ", " << what;  // warping does change the image
+            EXPECT_EQ(bitIdentical(warped, shade), expectEqual) << material << ", " << what;  // warping does change the image
         }
     }
 }

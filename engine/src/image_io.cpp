@@ -1,7 +1,10 @@
 #include "lightwarp/image_io.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdint>
+#include <fstream>
 #include <limits>
 #include <memory>
 #include <string>
@@ -109,10 +112,55 @@ void writeWithOiio(const std::filesystem::path& path, uint32_t width, uint32_t h
     });
 }
 
+// OpenEXR allocates every header attribute at the size the file declares before reading it (a
+// few bytes can ask for gigabytes; found by fuzz_environment_map). An attribute's data lies in
+// the file, so a size beyond the bytes left is malformed: refused before OpenImageIO opens it.
+// Layout: magic, version (bit 12: multi-part, headers until an empty one), then per header
+// attributes `name\0 type\0 int32 size, data`, ended by an empty name.
+void checkExrHeaders(const std::filesystem::path& path) {
+    std::ifstream file(path, std::ios::binary);
+    std::array<unsigned char, 8> start{};
+    if (!file.read(reinterpret_cast<char*>(start.data()), start.size())) return;  // OpenImageIO reports it
+    if (start[0] != 0x76 || start[1] != 0x2f || start[2] != 0x31 || start[3] != 0x01) return;
+    std::error_code error;
+    const uint64_t fileSize = std::filesystem::file_size(path, error);
+    if (error) return;
+    const bool multiPart = (start[5] & 0x10) != 0;
+    const auto readName = [&](const char* what) {
+        std::string name;
+        for (char c; file.get(c) && c != '\0';) {
+            name += c;
+            if (name.size() > 255)
+                throwLoadError(path, std::string("malformed OpenEXR header: ") + what + " longer than 255 bytes");
+        }
+        if (!file) throwLoadError(path, "malformed OpenEXR header: the file ends inside it");
+        return name;
+    };
+    for (bool firstHeader = true;; firstHeader = false) {
+        std::string name = readName("an attribute name");
+        if (name.empty() && (!multiPart || !firstHeader)) return;  // the end of the (last) header
+        for (; !name.empty(); name = readName("an attribute name")) {
+            readName("an attribute type");
+            std::array<unsigned char, 4> bytes{};
+            if (!file.read(reinterpret_cast<char*>(bytes.data()), bytes.size()))
+                throwLoadError(path, "malformed OpenEXR header: the file ends inside it");
+            const int32_t size = static_cast<int32_t>(uint32_t{bytes[0]} | uint32_t{bytes[1]} << 8 | uint32_t{bytes[2]} << 16 |
+                                                      uint32_t{bytes[3]} << 24);
+            const uint64_t left = fileSize - static_cast<uint64_t>(file.tellg());
+            if (size < 0 || static_cast<uint64_t>(size) > left)
+                throwLoadError(path, "malformed OpenEXR header: attribute '" + name + "' declares " + std::to_string(size) +
+                                         " bytes, " + std::to_string(left) + " are left in the file");
+            file.seekg(size, std::ios::cur);
+        }
+        if (!multiPart) return;
+    }
+}
+
 }  // namespace
 
 ImageRGBA32F loadImageRGBA32F(const std::filesystem::path& path, const ImageLoadLimits& limits) {
     // Alpha as stored; OpenImageIO would otherwise multiply PNG colour by it.
+    checkExrHeaders(path);
     OIIO::ImageSpec config;
     config.attribute("oiio:UnassociatedAlpha", 1);
     std::unique_ptr<OIIO::ImageInput> input = OIIO::ImageInput::open(path.string(), &config);

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numbers>
 #include <numeric>
+#include <utility>
 
 #include "lightwarp/shading.hpp"
 
@@ -43,6 +44,43 @@ Cluster makeCluster(const std::vector<ExcessTexel>& texels, size_t begin, size_t
     return c;
 }
 
+// Splits c at the power median along the axis of its largest spread (c has two texels or more).
+std::pair<Cluster, Cluster> splitCluster(std::vector<ExcessTexel>& texels, const Cluster& c) {
+    const int axis = c.variance.x >= c.variance.y && c.variance.x >= c.variance.z ? 0 : c.variance.y >= c.variance.z ? 1 : 2;
+    std::sort(texels.begin() + ptrdiff_t(c.begin), texels.begin() + ptrdiff_t(c.end),
+              [axis](const ExcessTexel& a, const ExcessTexel& b) { return a.direction[axis] < b.direction[axis]; });
+    double below = 0.0;
+    size_t split = c.begin;
+    while (split + 1 < c.end && below + texels[split].weight < 0.5 * c.weight) below += texels[split++].weight;
+    split = std::max(split, c.begin + 1);
+    return {makeCluster(texels, c.begin, split), makeCluster(texels, split, c.end)};
+}
+
+// Cuts the cluster with the largest power x spread until `count` clusters (or none can split).
+std::vector<Cluster> medianCut(std::vector<ExcessTexel>& texels, std::vector<Cluster> clusters, size_t count) {
+    while (clusters.size() < count) {
+        const auto widest = std::max_element(clusters.begin(), clusters.end(),
+                                             [](const Cluster& a, const Cluster& b) { return a.score() < b.score(); });
+        if (widest->score() <= 0.0) break;  // every cluster is one texel (or one direction)
+        const auto [below, above] = splitCluster(texels, *widest);
+        *widest = below;
+        clusters.push_back(above);
+    }
+    return clusters;
+}
+
+// An empty cluster (an unused place) gives a light without power in its centroid's direction.
+EnvironmentLight toLight(const std::vector<ExcessTexel>& texels, const Cluster& c) {
+    if (c.end == c.begin) return {glm::normalize(c.centroid), glm::dvec3(0.0), 0.0};
+    EnvironmentLight light;
+    for (size_t i = c.begin; i < c.end; ++i) light.irradiance += texels[i].power;
+    light.direction = glm::normalize(c.centroid);
+    // About the unit centroid: sum w |d - c / |c||^2 / W = variance + (1 - |c|)^2.
+    const double shortfall = 1.0 - glm::length(c.centroid);
+    light.spread = c.variance.x + c.variance.y + c.variance.z + shortfall * shortfall;
+    return light;
+}
+
 }  // namespace
 
 double latLongTexelSolidAngle(uint32_t width, uint32_t height, uint32_t y) {
@@ -71,7 +109,7 @@ ImageRGBA32F environmentResidual(const ImageRGBA32F& map, double threshold) {
     return residual;
 }
 
-std::vector<EnvironmentLight> environmentLights(const ImageRGBA32F& map, double threshold, int count) {
+EnvironmentLights environmentLights(const ImageRGBA32F& map, double threshold, int count) {
     std::vector<ExcessTexel> texels;
     for (uint32_t y = 0; y < map.height; ++y) {
         const double solidAngle = latLongTexelSolidAngle(map.width, map.height, y);
@@ -88,34 +126,17 @@ std::vector<EnvironmentLight> environmentLights(const ImageRGBA32F& map, double 
             texels.push_back({latLongDirection(uv), excess * solidAngle, (lum - threshold) * solidAngle});
         }
     }
-    std::vector<EnvironmentLight> lights;
-    if (texels.empty() || count <= 0) return lights;
-    std::vector<Cluster> clusters{makeCluster(texels, 0, texels.size())};
-    while (clusters.size() < size_t(count)) {
-        const auto widest = std::max_element(clusters.begin(), clusters.end(),
-                                             [](const Cluster& a, const Cluster& b) { return a.score() < b.score(); });
-        if (widest->score() <= 0.0) break;  // every cluster is one texel (or one direction)
-        const Cluster c = *widest;
-        const int axis = c.variance.x >= c.variance.y && c.variance.x >= c.variance.z ? 0 : c.variance.y >= c.variance.z ? 1 : 2;
-        std::sort(texels.begin() + ptrdiff_t(c.begin), texels.begin() + ptrdiff_t(c.end),
-                  [axis](const ExcessTexel& a, const ExcessTexel& b) { return a.direction[axis] < b.direction[axis]; });
-        double below = 0.0;
-        size_t split = c.begin;
-        while (split + 1 < c.end && below + texels[split].weight < 0.5 * c.weight) below += texels[split++].weight;
-        split = std::max(split, c.begin + 1);
-        *widest = makeCluster(texels, c.begin, split);
-        clusters.push_back(makeCluster(texels, split, c.end));
+    EnvironmentLights result;
+    if (texels.empty() || count <= 0) return result;
+    for (const Cluster& c : medianCut(texels, {makeCluster(texels, 0, texels.size())}, size_t(count))) {
+        result.lights.push_back(toLight(texels, c));
+        // The same cut within the cluster, into kEnvironmentLightChildren parts; a part that
+        // cannot split (one texel or one direction) stays whole, the unused places are empty.
+        std::vector<Cluster> parts = medianCut(texels, {c}, size_t(kEnvironmentLightChildren));
+        parts.resize(kEnvironmentLightChildren, Cluster{c.begin, c.begin, 0.0, c.centroid});
+        for (const Cluster& part : parts) result.children.push_back(toLight(texels, part));
     }
-    for (const Cluster& c : clusters) {
-        EnvironmentLight light;
-        for (size_t i = c.begin; i < c.end; ++i) light.irradiance += texels[i].power;
-        light.direction = glm::normalize(c.centroid);
-        // About the unit centroid: sum w |d - c / |c||^2 / W = variance + (1 - |c|)^2.
-        const double shortfall = 1.0 - glm::length(c.centroid);
-        light.spread = c.variance.x + c.variance.y + c.variance.z + shortfall * shortfall;
-        lights.push_back(light);
-    }
-    return lights;
+    return result;
 }
 
 }  // namespace lw

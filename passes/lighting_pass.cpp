@@ -18,8 +18,8 @@ namespace {
 
 constexpr std::array<const char*, 4> kMaterialNames{"lambert", "glossy", "mirror", "toon"};
 constexpr std::array<const char*, 2> kProfileNames{"compress", "signed"};
-constexpr std::array<const char*, 2> kWarpWeightNames{"brightness", "jacobian"};  // WarpWeight
-constexpr std::array<const char*, 3> kFormNames{"forward", "jacobian", "mis"};
+constexpr std::array<const char*, 2> kWarpWeightNames{"brightness", "jacobian"};        // WarpWeight
+constexpr std::array<const char*, 4> kFormNames{"forward", "jacobian", "mis", "auto"};  // EnvironmentForm, then kMaterialForm
 constexpr VkDeviceSize kLightsOffset = sizeof(LightingFrameHeader);
 
 // lighting.comp's EnvironmentTables buffer for `distribution`: width, height (uint32), then
@@ -189,14 +189,15 @@ std::vector<ParamInfo> shadingParams() {
         {"bands", ParamType::Int, 3, 1.0, 32.0, {}, "lit levels of the toon response"},
         {"form",
          ParamType::Enum,
-         "mis",
+         "auto",
          std::nullopt,
          std::nullopt,
          {kFormNames.begin(), kFormNames.end()},
-         "environment estimator: mis (half the samples from the BRDF lobe, half from the environment, combined by "
-         "multiple importance sampling, lod-0 lookups: unbiased), forward ((F) form, BRDF-lobe samples, filtered "
-         "lookups at W(l)) or jacobian ((J) form, environment importance sampling, lod-0 lookups, weighted by J). "
-         "The mirror ignores it; the shader is compiled per form",
+         "environment estimator: mis (samples from the environment, for glossy half from the BRDF lobe, combined by "
+         "multiple importance sampling, lod-0 lookups, a control variate: unbiased), forward ((F) form, BRDF-lobe "
+         "samples, filtered lookups at W(l), the filter narrowing as frames accumulate), jacobian ((J) form, "
+         "environment importance sampling, lod-0 lookups, weighted by J) or auto (the material's: mis for lambert "
+         "and toon, forward for glossy). The mirror ignores it; the shader is compiled per form",
          true},
         {"seed",
          ParamType::Int,
@@ -326,6 +327,11 @@ LightingPass::EnvironmentSplit& LightingPass::environmentSplit(const Context& co
     return split;
 }
 
+EnvironmentForm environmentForm(int requested, ShadingModel material) {
+    if (requested != kMaterialForm) return static_cast<EnvironmentForm>(requested);
+    return material == ShadingModel::Glossy ? EnvironmentForm::Forward : EnvironmentForm::Mis;
+}
+
 int environmentLightCount(int requested, ShadingModel material) {
     if (requested != kMaterialEnvironmentLights) return requested;
     switch (material) {
@@ -337,7 +343,7 @@ int environmentLightCount(int requested, ShadingModel material) {
     return 128;
 }
 
-const std::vector<EnvironmentLight>& LightingPass::environmentLights(const EnvironmentMap& environment, int count) {
+const EnvironmentLights& LightingPass::environmentLights(const EnvironmentMap& environment, int count) {
     EnvironmentSplit& split = environmentSplits_.at(environment.id());
     if (split.lightCount != count) {
         split.lights = lw::environmentLights(environment.pixels(), split.threshold, count);
@@ -361,9 +367,10 @@ void LightingPass::setup(NodeSetup& setup, const Node& node, bool warping) {
     if (!sampler_) sampler_ = std::make_unique<Sampler>(context, /*linear=*/false, /*repeatU=*/false, setup.scoped("sampler"));
     // The variant of this material and form (both rebuild the graph when they change).
     const int materialIndex = static_cast<int>(node.enumIndex("material"));
-    // The mirror ignores the form: one variant for all three.
-    const int formIndex =
-        materialIndex == int(ShadingModel::Mirror) ? int(EnvironmentForm::Forward) : static_cast<int>(node.enumIndex("form"));
+    // The mirror ignores the form: one variant for all.
+    const int formIndex = materialIndex == int(ShadingModel::Mirror)
+                              ? int(EnvironmentForm::Forward)
+                              : int(environmentForm(static_cast<int>(node.enumIndex("form")), ShadingModel(materialIndex)));
     std::unique_ptr<ComputePipeline>& variant = pipelines_[{materialIndex, formIndex}];
     if (!variant)
         variant = std::make_unique<ComputePipeline>(
@@ -450,11 +457,12 @@ void LightingPass::setup(NodeSetup& setup, const Node& node, bool warping) {
             // The environment's lights belong to the environment term: none without it (env_samples 0).
             const int lightCount = environmentLightCount(node.param<int32_t>("env_lights"), ShadingModel(materialIndex));
             const bool split = lightCount > 0 && node.param<int32_t>("env_samples") > 0;
-            static const std::vector<EnvironmentLight> none;
-            const std::vector<EnvironmentLight>& extracted = split ? environmentLights(*environment, lightCount) : none;
-            const Buffer& buffer = slotBuffer(
-                ctx.context(), frameBuffers_, ctx.frameIndex(),
-                kLightsOffset + sizeof(GpuLight) * std::max<size_t>(lights.size() + extracted.size(), 1), "lighting frame data");
+            static const EnvironmentLights none;
+            const EnvironmentLights& extracted = split ? environmentLights(*environment, lightCount) : none;
+            const size_t records = lights.size() + extracted.lights.size() + extracted.children.size();
+            const Buffer& buffer =
+                slotBuffer(ctx.context(), frameBuffers_, ctx.frameIndex(),
+                           kLightsOffset + sizeof(GpuLight) * std::max<size_t>(records, 1), "lighting frame data");
             auto* bytes = static_cast<std::byte*>(buffer.mapped());
             LightingFrameHeader header;
             header.viewToWorld = glm::mat4(glm::transpose(glm::mat3(view)));
@@ -469,8 +477,9 @@ void LightingPass::setup(NodeSetup& setup, const Node& node, bool warping) {
                 accumulation_.next(accumulate, accumulationKey(constants.view, view, node.params(), *inputs, environment->id()),
                                    inputs->frameNumber + seedOffset);
             header.accumulationIndex = frame.index;
+            header.environmentLightBegin = static_cast<int32_t>(lights.size());
             std::memcpy(bytes, &header, sizeof header);
-            // The user's lights, then the environment's (times env_intensity), in view space.
+            // The user's lights, then the environment's (times env_intensity) and their children, in view space.
             std::byte* record = bytes + kLightsOffset;
             const auto write = [&](const GpuLight& light) {
                 std::memcpy(record, &light, sizeof light);
@@ -478,9 +487,10 @@ void LightingPass::setup(NodeSetup& setup, const Node& node, bool warping) {
             };
             for (const WorldLight& light : lights) write(toViewSpace(light, view));
             const float environmentIntensity = node.param<float>("env_intensity");
-            for (const EnvironmentLight& light : extracted) write(toViewSpace(light, environmentIntensity, view));
+            for (const EnvironmentLight& light : extracted.lights) write(toViewSpace(light, environmentIntensity, view));
+            for (const EnvironmentLight& light : extracted.children) write(toViewSpace(light, environmentIntensity, view));
 
-            constants.lightCount = static_cast<int32_t>(lights.size() + extracted.size());
+            constants.lightCount = static_cast<int32_t>(lights.size() + extracted.lights.size());
             constants.environmentSamples = node.param<int32_t>("env_samples");
             constants.seed = frame.seed;
             constants.exponent = node.param<float>("exponent");

@@ -53,12 +53,14 @@ struct LightingFrameHeader {
     float controlExponent = 0.0f;    // lw::controlExponent of the material, the map bound as `filtered`
     int32_t warpWeight = 0;          // WarpWeight
     int32_t accumulationIndex = -1;  // ProgressiveAccumulation::Frame::index
-    int32_t padding2 = 0;
+    // lights[environmentLightBegin .. lightCount - 1] are the environment's, their children
+    // (EnvironmentLights::children) after them: child j of light i at lightCount + k (i - begin) + j.
+    int32_t environmentLightBegin = 0;
 };
 // The FrameData block: the header, then the lights from sizeof(LightingFrameHeader) on.
 inline const HostLayout& frameDataLayout() {
     static const HostLayout layout =
-        LW_HOST_LAYOUT(LightingFrameHeader, viewToWorld, controlExponent, warpWeight, accumulationIndex, padding2)
+        LW_HOST_LAYOUT(LightingFrameHeader, viewToWorld, controlExponent, warpWeight, accumulationIndex, environmentLightBegin)
             .runtimeArray("lights", sizeof(LightingFrameHeader), gpuLightLayout());
     return layout;
 }
@@ -90,6 +92,16 @@ constexpr int kMaterialEnvironmentLights = -1;  // `env_lights`' default: enviro
 // of exponent n, unbounded at the toon's band edges. Lambert: 32; glossy and toon: 128
 // (docs/lighting.md, "A lower threshold"); the mirror: 0 (its one direction weighs no light).
 int environmentLightCount(int requested, ShadingModel material);
+
+// `form`'s "auto" (after the EnvironmentForm values), its default.
+constexpr int kMaterialForm = 3;
+// The estimator a node with `form` index `requested` uses for `material`: the requested one, or
+// for kMaterialForm the material's (docs/lighting.md, "The glossy estimator"): mis for Lambert
+// and toon, whose control variate (the unwarped cosine lobe) cancels most of the residual;
+// forward for glossy, where the warped lobe's weight P / J varies across the lobe, which
+// the environment samples and the control variate follow worse than the lobe's own samples,
+// and its filtered lookups smooth the residual.
+EnvironmentForm environmentForm(int requested, ShadingModel material);
 
 // Parses the `lights` parameter; throws lw::Error naming the node, the parameter and the entry.
 std::vector<WorldLight> parseLights(const nlohmann::json& lights, const std::string& node);
@@ -146,14 +158,14 @@ private:
         std::unique_ptr<EnvironmentMap> residual;
         double threshold = 0.0;
         int lightCount = -1;
-        std::vector<EnvironmentLight> lights;
+        EnvironmentLights lights;
     };
     // environmentCosinePower(exponent) of `environment` (half floats), made and uploaded on first use
     // and kept for the pass's lifetime like the tables (one per exponent used: powers of 2).
     const Image& filteredMap(const Context& context, const EnvironmentMap& environment, int exponent);
     EnvironmentSplit& environmentSplit(const Context& context, ShaderCompiler& compiler, const EnvironmentMap& environment);
     // The `count` lights of the split of `environment` (made in setup).
-    const std::vector<EnvironmentLight>& environmentLights(const EnvironmentMap& environment, int count);
+    const EnvironmentLights& environmentLights(const EnvironmentMap& environment, int count);
 
     std::vector<WorldLight> lights_;  // the `lights` parameter, parsed when set
     int controlExponent_ = -1;        // controlExponent of the last setup (-1: none yet)

@@ -105,19 +105,32 @@ glm::dvec3 reflectance(const Surface& s, const MaterialParams& m, const glm::dve
 
 double widenedExponent(double exponent, double spread) { return exponent / (1.0 + 0.5 * exponent * spread); }
 
-glm::dvec3 warpedReflectance(const Surface& s, const MaterialParams& m, const glm::dvec3& l, double spread) {
+glm::dvec3 warpedReflectance(const Surface& s, const MaterialParams& m, const glm::dvec3& l, double spread, double& share) {
     MaterialParams widened = m;
     const bool widen = m.kind == ShadingModel::Glossy && spread > 0.0;
-    if (!s.warped) {
-        if (widen) widened.exponent = widenedExponent(m.exponent, spread);
-        return reflectance(s, widened, l);
+    share = 0.0;
+    glm::dvec3 seenFrom = l;
+    double weight = 1.0;
+    if (s.warped) {
+        const glm::dvec3 local = s.frame.toLocal(l);
+        const glm::dvec3 unwarped = unwarp(local, s.lambda);
+        const double jacobian = widen || s.weight == WarpWeight::Jacobian ? warpJacobian(local, s.lambda) : 1.0;
+        weight = s.weight == WarpWeight::Jacobian ? jacobian : brightnessWeight(local, unwarped);
+        seenFrom = s.frame.toWorld(unwarped);
+        spread *= jacobian;
     }
-    const glm::dvec3 local = s.frame.toLocal(l);
-    const glm::dvec3 seenFrom = unwarp(local, s.lambda);
-    const double jacobian = widen || s.weight == WarpWeight::Jacobian ? warpJacobian(local, s.lambda) : 1.0;
-    const double weight = s.weight == WarpWeight::Jacobian ? jacobian : brightnessWeight(local, seenFrom);
-    if (widen) widened.exponent = widenedExponent(m.exponent, spread * jacobian);
-    return reflectance(s, widened, s.frame.toWorld(seenFrom)) * weight;
+    if (widen) {
+        widened.exponent = widenedExponent(m.exponent, spread);
+        const double cosToMirror = glm::dot(s.r, seenFrom);
+        share = cosToMirror > 0.0 ? std::pow(cosToMirror, widened.exponent) : 0.0;
+    }
+    const glm::dvec3 reflected = reflectance(s, widened, seenFrom);
+    return s.warped ? reflected * weight : reflected;
+}
+
+glm::dvec3 warpedReflectance(const Surface& s, const MaterialParams& m, const glm::dvec3& l, double spread) {
+    double share;
+    return warpedReflectance(s, m, l, spread, share);
 }
 
 double forwardWeight(const Surface& s, const glm::dvec3& l, const glm::dvec3& lookup, double jacobian) {
@@ -169,12 +182,24 @@ double environmentLod(uint32_t width, uint32_t height, int count, double pdf, do
     return std::clamp(0.5 * (lodBase - std::log2(pdf * jacobian)), 0.0, double(levels - 1));
 }
 
-glm::dvec3 deltaLighting(const Surface& s, const MaterialParams& m, const std::vector<GpuLight>& lights) {
+glm::dvec3 deltaLighting(const Surface& s, const MaterialParams& m, const std::vector<GpuLight>& lights,
+                         size_t environmentLightBegin, const std::vector<GpuLight>& children) {
     glm::dvec3 radiance(0.0);
-    for (const GpuLight& light : lights) {
+    for (size_t i = 0; i < lights.size(); ++i) {
         glm::dvec3 l;
-        const glm::dvec3 irradiance = lightIrradiance(light, s.p, l);
-        radiance += warpedReflectance(s, m, l, light.spread) * irradiance;
+        const glm::dvec3 irradiance = lightIrradiance(lights[i], s.p, l);
+        double share;
+        const glm::dvec3 reflected = warpedReflectance(s, m, l, lights[i].spread, share) * irradiance;
+        if (children.empty() || !(share > kLightRefineShare)) {
+            radiance += reflected;
+            continue;
+        }
+        const size_t first = kEnvironmentLightChildren * (i - environmentLightBegin);
+        glm::dvec3 refined(0.0);
+        for (size_t j = first; j < first + kEnvironmentLightChildren; ++j)
+            refined +=
+                warpedReflectance(s, m, glm::dvec3(children[j].vector), children[j].spread) * glm::dvec3(children[j].radiance);
+        radiance += glm::mix(reflected, refined, std::min(share / kLightRefineShare - 1.0, 1.0));
     }
     return radiance;
 }
@@ -188,6 +213,7 @@ glm::dvec3 forwardEnvironment(const Surface& s, const MaterialParams& m, const M
     }
     const ImageRGBA32F& top = environment.level(0);
     const uint32_t first = accumulationIndex * static_cast<uint32_t>(count);
+    const int filterCount = count * static_cast<int>(accumulationIndex + 1);  // the samples the accumulated mean holds
     glm::dvec3 sum(0.0);
     for (int i = 0; i < count; ++i) {
         const glm::dvec2 xi(samplePoint(first + static_cast<uint32_t>(i), scramble));
@@ -196,7 +222,7 @@ glm::dvec3 forwardEnvironment(const Surface& s, const MaterialParams& m, const M
         const glm::dvec3 weight =
             reflectance(s, m, sample.direction) * forwardWeight(s, sample.direction, lookup, jacobian) / sample.pdf;
         const double lod =
-            filtered ? environmentLod(top.width, top.height, count, sample.pdf, jacobian, environment.levels()) : 0.0;
+            filtered ? environmentLod(top.width, top.height, filterCount, sample.pdf, jacobian, environment.levels()) : 0.0;
         sum += weight * environment.sampleLod(latLongUv(viewToWorld * lookup), lod);
     }
     return sum / double(count);
@@ -411,7 +437,8 @@ glm::dvec4 shadePixel(const LightingSettings& settings, const MipChain& environm
         return {settings.environmentIntensity * environment.sampleLod(latLongUv(settings.viewToWorld * ray), 0.0), 0.0};
     }
     const Surface s = makeSurface(settings.view, pixel, depth, normal, albedo, settings.warp, curvature);
-    glm::dvec3 radiance = deltaLighting(s, settings.material, settings.lights);
+    glm::dvec3 radiance =
+        deltaLighting(s, settings.material, settings.lights, settings.environmentLightBegin, settings.lightChildren);
     if (settings.environmentSamples > 0) {
         const glm::uvec2 scramble = pixelScramble(glm::uvec2(pixel), settings.seed);
         const bool sampled = settings.material.kind != ShadingModel::Mirror;

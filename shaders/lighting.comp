@@ -1,9 +1,10 @@
 #version 450
 #extension GL_EXT_control_flow_attributes : require
 // Shade and WarpedLighting (docs/lighting.md): reflected radiance of delta lights ((J) form,
-// exact per light) and of the environment (by default BRDF and environment samples combined
-// by multiple importance sampling; form = forward: the (F) form, filtered importance
-// sampling; form = jacobian: the (J) form, environment importance sampling) at every G-buffer pixel,
+// exact per light) and of the environment (form = mis: BRDF and environment samples combined
+// by multiple importance sampling, Lambert's and toon's default; form = forward: the (F) form,
+// filtered importance sampling, glossy's default; form = jacobian: the (J) form, environment
+// importance sampling) at every G-buffer pixel,
 // warped by the curvature when warping is on. Background pixels show the environment seen
 // through the pixel (alpha 0); surfaces have alpha 1.
 #include "include/lighting.glsl"
@@ -31,7 +32,7 @@ layout(set = 0, binding = 6, std430) readonly buffer FrameData {
     float controlExponent;  // lw::controlExponent of the material (0: no control variate): `filtered` is its map
     int warpWeight;         // LW_WARP_WEIGHT_*
     int accumulationIndex;  // frames accumulated in `history` before this one; -1: accumulation off
-    int padding2;
+    int environmentLightBegin;  // lights[begin .. lightCount - 1] are the environment's, their children after them
     LwLight lights[];       // at byte 80
 } frameData;
 
@@ -233,6 +234,28 @@ vec3 lw_misEnvironment(LwSurface s, LwMaterial m, sampler2D environment, mat3 vi
     return sum;
 }
 
+// Light i's reflected radiance. An environment light whose widened glossy lobe reaches it with a
+// share above LW_REFINE_SHARE of its peak is weighed as its children instead
+// (lw::kEnvironmentLightChildren, docs/lighting.md "Refined lights"), fully from twice that share
+// on and blended below, so that the image stays continuous where the refinement starts.
+const int LW_LIGHT_CHILDREN = 4;       // lw::kEnvironmentLightChildren
+const float LW_REFINE_SHARE = 0.01;    // lw::kLightRefineShare
+vec3 lw_light(LwSurface s, LwMaterial m, int i) {
+    const LwLight light = frameData.lights[i];
+    vec3 l;
+    const vec3 incident = lw_lightIrradiance(light, s.p, l);
+    float share;
+    const vec3 reflected = lw_warpedReflectance(s, m, l, light.spread, share) * incident;
+    if (!(share > LW_REFINE_SHARE)) return reflected;
+    const int first = params.lightCount + LW_LIGHT_CHILDREN * (i - frameData.environmentLightBegin);
+    vec3 refined = vec3(0.0);
+    [[dont_unroll]] for (int j = first; j < first + LW_LIGHT_CHILDREN; ++j) {
+        const LwLight child = frameData.lights[j];
+        refined += lw_warpedReflectance(s, m, child.vector, child.spread) * child.radiance;
+    }
+    return mix(reflected, refined, min(share / LW_REFINE_SHARE - 1.0, 1.0));
+}
+
 // Writes `value` (this frame's estimate) to `color`, or, while accumulating, the running mean
 // of the frames since the reset: mean_k = mean_(k-1) + (value - mean_(k-1)) / (k + 1).
 void lw_store(ivec2 pixel, vec4 value) {
@@ -265,12 +288,7 @@ void main() {
     const LwMaterial m = LwMaterial(LW_MATERIAL, params.exponent, params.bands);
 
     vec3 radiance = vec3(0.0);
-    [[dont_unroll]] for (int i = 0; i < params.lightCount; ++i) {
-        const LwLight light = frameData.lights[i];
-        vec3 l;
-        const vec3 incident = lw_lightIrradiance(light, s.p, l);
-        radiance += lw_warpedReflectance(s, m, l, light.spread) * incident;
-    }
+    [[dont_unroll]] for (int i = 0; i < params.lightCount; ++i) radiance += lw_light(s, m, i);
     if (params.environmentSamples > 0) {
         const uvec2 scramble = lw_pixelScramble(uvec2(pixel), params.seed);
         const uint block = uint(max(frameData.accumulationIndex, 0));
@@ -283,7 +301,7 @@ void main() {
         } else if (LW_FORM == 2) {
             environmentTerm = lw_misEnvironment(s, m, residual, viewToWorld, count, scramble, block);
         } else {
-            environmentTerm = lw_forwardEnvironment(s, m, residual, viewToWorld, count, scramble, block * uint(count));
+            environmentTerm = lw_forwardEnvironment(s, m, residual, viewToWorld, count, scramble, block);
         }
         radiance += params.environmentIntensity * environmentTerm;
     }

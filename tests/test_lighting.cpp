@@ -246,7 +246,11 @@ struct SplitReference {
     // The twin's settings for the split: the residual integrated, the lights (times the
     // intensity, as the pass converts them) after the delta lights.
     void apply(LightingSettings& settings, const Camera& camera, float intensity) const {
-        for (const EnvironmentLight& light : lights) settings.lights.push_back(toViewSpace(light, intensity, camera.view()));
+        settings.environmentLightBegin = settings.lights.size();
+        for (const EnvironmentLight& light : lights.lights)
+            settings.lights.push_back(toViewSpace(light, intensity, camera.view()));
+        for (const EnvironmentLight& child : lights.children)
+            settings.lightChildren.push_back(toViewSpace(child, intensity, camera.view()));
         settings.residual = &chain;
         sampling.apply(settings);
     }
@@ -254,7 +258,7 @@ struct SplitReference {
     EnvironmentMap residual;
     MipChain chain;
     SamplingReference sampling;
-    std::vector<EnvironmentLight> lights;
+    EnvironmentLights lights;
 };
 
 class LightingTest : public GpuTest {
@@ -375,7 +379,7 @@ protected:
     }
 
     // shadePixel's settings for the node parameters `params`; `form` as the node reads it
-    // (default mis), `sampling` the environment's tables and irradiance (the Jacobian and MIS forms).
+    // (default auto), `sampling` the environment's tables and irradiance (the Jacobian and MIS forms).
     static LightingSettings settingsFor(const nlohmann::json& params, uint32_t frameNumber, uint32_t width, uint32_t height,
                                         const SamplingReference* sampling = nullptr, const Camera& camera = testCamera()) {
         LightingSettings settings;
@@ -403,10 +407,11 @@ protected:
             params.value("profile", "signed") == std::string("compress") ? WarpProfile::Compress : WarpProfile::Signed;
         settings.warp.weight =
             params.value("warp_weight", "brightness") == std::string("jacobian") ? WarpWeight::Jacobian : WarpWeight::Brightness;
-        const std::string form = params.value("form", "mis");
+        const std::string form = params.value("form", "auto");
         settings.form = form == "forward"    ? EnvironmentForm::Forward
                         : form == "jacobian" ? EnvironmentForm::Jacobian
-                                             : EnvironmentForm::Mis;
+                        : form == "mis"      ? EnvironmentForm::Mis
+                                             : environmentForm(kMaterialForm, settings.material.kind);
         if (sampling) sampling->apply(settings);
         return settings;
     }
@@ -462,7 +467,7 @@ TEST_F(LightingTest, GpuMatchesTheCppReferenceForEveryMaterial) {
     const EnvironmentMap spotted(context(), compiler(), makeRandomEnvironment(64, seed + 2, 60.0f), "spotted");
     const MipChain spottedChain = MipChain::readBack(context(), spotted.image());
     const SplitReference split(context(), compiler(), spotted, 6);
-    ASSERT_EQ(split.lights.size(), 6u);
+    ASSERT_EQ(split.lights.lights.size(), 6u);
     size_t checked = 0;
     for (const int environmentLights : {0, 6}) {
         for (const char* form : {"mis", "forward"}) {
@@ -500,8 +505,8 @@ TEST_F(LightingTest, GpuMatchesTheCppReferenceForEveryMaterial) {
     // Glossy at exponents whose control variate uses another map (128) or none (above 362).
     for (const auto& [material, exponent] :
          {std::pair{"lambert", 24.0}, {"glossy", 24.0}, {"glossy", 100.0}, {"glossy", 500.0}}) {
-        const nlohmann::json params = {
-            {"lights", testLights()}, {"env_samples", 8}, {"material", material}, {"exponent", exponent}, {"env_lights", 0}};
+        const nlohmann::json params = {{"lights", testLights()}, {"env_samples", 8}, {"material", material},
+                                       {"exponent", exponent},   {"env_lights", 0},  {"form", "mis"}};
         const std::vector<glm::vec4> gpu = run("Shade", params, frame, &environment, seed + 3);
         LightingSettings settings = settingsFor(params, seed + 3, frame.frame.width, frame.frame.height, &sampling);
         settings.warp.enabled = false;
@@ -760,34 +765,45 @@ TEST_F(LightingTest, EveryFormAgreesWithAnIndependentQuadratureOnTheGpu) {
                 worstSigma, 100.0 * worstBias);
 }
 
-// env_lights = -1 (the default) evaluates the material's count of environment lights
-// (environmentLightCount): every material's image is bit for bit the one of its count given
-// explicitly, and Lambert's (32) not the one of 128 lights, so one count for all would fail.
-TEST_F(LightingTest, TheDefaultEnvironmentLightCountIsTheMaterials) {
+// env_lights = -1 and form = auto (the defaults) evaluate the material's count of environment
+// lights (environmentLightCount) with the material's estimator (environmentForm): every material's
+// image is bit for bit the one of its count and form given explicitly; Lambert's (32) is not the
+// one of 128 lights, and glossy's (forward) and Lambert's and toon's (mis) not the other form's,
+// so one choice for all would fail.
+TEST_F(LightingTest, TheDefaultEnvironmentLightCountAndFormAreTheMaterials) {
     const uint32_t seed = test::freshSeed();
     const GpuFrame frame(context(), makeFrame(24, 16, seed, false));
     const EnvironmentMap spotted(context(), compiler(), makeRandomEnvironment(64, seed + 2, 60.0f), "spotted");
     const double threshold = kEnvironmentThresholdFactor * environmentMeanLuminance(spotted.pixels());
-    ASSERT_EQ(environmentLights(spotted.pixels(), threshold, 128).size(), 128u) << "too few excess texels for 128 lights";
+    ASSERT_EQ(environmentLights(spotted.pixels(), threshold, 128).lights.size(), 128u) << "too few excess texels for 128 lights";
     struct Case {
         const char* material;
         ShadingModel model;
         int count;
+        EnvironmentForm form;
     };
-    const Case cases[] = {{"lambert", ShadingModel::Lambert, 32},
-                          {"glossy", ShadingModel::Glossy, 128},
-                          {"mirror", ShadingModel::Mirror, 0},
-                          {"toon", ShadingModel::Toon, 128}};
-    for (const auto& [material, model, expected] : cases) {
+    const Case cases[] = {{"lambert", ShadingModel::Lambert, 32, EnvironmentForm::Mis},
+                          {"glossy", ShadingModel::Glossy, 128, EnvironmentForm::Forward},
+                          {"mirror", ShadingModel::Mirror, 0, EnvironmentForm::Forward},
+                          {"toon", ShadingModel::Toon, 128, EnvironmentForm::Mis}};
+    const auto formName = [](EnvironmentForm form) { return form == EnvironmentForm::Forward ? "forward" : "mis"; };
+    for (const auto& [material, model, expected, expectedForm] : cases) {
         const int count = environmentLightCount(kMaterialEnvironmentLights, model);
         EXPECT_EQ(count, expected) << material;
         EXPECT_EQ(environmentLightCount(7, model), 7) << material << ": an explicit count is kept";
+        if (model != ShadingModel::Mirror) EXPECT_EQ(environmentForm(kMaterialForm, model), expectedForm) << material;
+        EXPECT_EQ(environmentForm(int(EnvironmentForm::Jacobian), model), EnvironmentForm::Jacobian) << material;
         const nlohmann::json params = {{"env_samples", 8}, {"material", material}, {"lights", nlohmann::json::array()}};
         nlohmann::json given = params;
         given["env_lights"] = count;
+        given["form"] = formName(expectedForm);
         const std::vector<glm::vec4> byDefault = run("WarpedLighting", params, frame, &spotted, seed);
         EXPECT_TRUE(bitIdentical(byDefault, run("WarpedLighting", given, frame, &spotted, seed))) << material;
-        if (count != 128 && model != ShadingModel::Mirror) {
+        if (model == ShadingModel::Mirror) continue;
+        nlohmann::json otherForm = given;
+        otherForm["form"] = formName(expectedForm == EnvironmentForm::Mis ? EnvironmentForm::Forward : EnvironmentForm::Mis);
+        EXPECT_FALSE(bitIdentical(byDefault, run("WarpedLighting", otherForm, frame, &spotted, seed))) << material;
+        if (count != 128) {
             given["env_lights"] = 128;
             EXPECT_FALSE(bitIdentical(byDefault, run("WarpedLighting", given, frame, &spotted, seed))) << material;
         }
@@ -1000,8 +1016,25 @@ TEST(EnvironmentLights, ConserveThePowerAndStayWithinThePointLightBound) {
     ASSERT_GT(excess.size(), 64u);
     std::mt19937 rng(seed);
     for (const int count : {1, 8, 128, 100000}) {
-        const std::vector<EnvironmentLight> lights = environmentLights(map, threshold, count);
+        const EnvironmentLights split = environmentLights(map, threshold, count);
+        const std::vector<EnvironmentLight>& lights = split.lights;
         ASSERT_EQ(lights.size(), std::min<size_t>(count, excess.size())) << count;
+        // Each light's children carry its power, point along unit directions and, each about its
+        // own unit centroid (the one nearest its texels), spread no more on average than the light.
+        ASSERT_EQ(split.children.size(), kEnvironmentLightChildren * lights.size()) << count;
+        for (size_t i = 0; i < lights.size(); ++i) {
+            glm::dvec3 power(0.0);
+            double spreadSum = 0.0;
+            for (size_t j = kEnvironmentLightChildren * i; j < kEnvironmentLightChildren * (i + 1); ++j) {
+                const EnvironmentLight& child = split.children[j];
+                power += child.irradiance;
+                spreadSum += luminance3(child.irradiance) * child.spread;
+                EXPECT_NEAR(glm::length(child.direction), 1.0, 1e-12) << count << " lights, child " << j;
+            }
+            for (int c = 0; c < 3; ++c) EXPECT_NEAR(power[c], lights[i].irradiance[c], 1e-12 * lights[i].irradiance[c]);
+            EXPECT_LE(spreadSum, luminance3(lights[i].irradiance) * lights[i].spread * (1.0 + 1e-6) + 1e-15)
+                << count << " lights, light " << i;
+        }
         glm::dvec3 lightPower(0.0);
         double boundSum = 0.0;
         for (const EnvironmentLight& light : lights) {
@@ -1052,6 +1085,70 @@ TEST(EnvironmentLights, ConserveThePowerAndStayWithinThePointLightBound) {
             EXPECT_LT(widenedError, 0.75 * pointError) << count << " lights";
         }
     }
+}
+
+// Refined lights (deltaLighting with the children, docs/lighting.md "Refined lights") weigh the
+// excess closer to its per-texel sum than the lights alone, under glossy lobes aimed at it, warped
+// and not: the truth is the sum over the excess texels of the exact (J) integrand at each.
+TEST(EnvironmentLights, RefinedLightsWeighTheExcessCloserThanTheLights) {
+    const uint32_t seed = test::freshSeed();
+    const ImageRGBA32F map = makeRandomEnvironment(128, seed, 60.0f);
+    const double threshold = kEnvironmentThresholdFactor * environmentMeanLuminance(map);
+    const ImageRGBA32F residual = environmentResidual(map, threshold);
+    struct Texel {
+        glm::dvec3 direction, power;
+    };
+    std::vector<Texel> excess;
+    for (uint32_t y = 0; y < map.height; ++y) {
+        const double solidAngle = latLongTexelSolidAngle(map.width, map.height, y);
+        for (uint32_t x = 0; x < map.width; ++x) {
+            const size_t i = (size_t(y) * map.width + x) * 4;
+            const glm::dvec3 difference = (glm::dvec3(map.texels[i], map.texels[i + 1], map.texels[i + 2]) -
+                                           glm::dvec3(residual.texels[i], residual.texels[i + 1], residual.texels[i + 2])) *
+                                          solidAngle;
+            if (difference != glm::dvec3(0.0))
+                excess.push_back({latLongDirection(glm::dvec2((x + 0.5) / map.width, (y + 0.5) / map.height)), difference});
+        }
+    }
+    const int count = environmentLightCount(kMaterialEnvironmentLights, ShadingModel::Glossy);
+    const EnvironmentLights split = environmentLights(map, threshold, count);
+    std::vector<GpuLight> lights, children;
+    for (const EnvironmentLight& light : split.lights) lights.push_back(toViewSpace(light, 1.0f, glm::mat4(1.0f)));
+    for (const EnvironmentLight& child : split.children) children.push_back(toViewSpace(child, 1.0f, glm::mat4(1.0f)));
+    const MaterialParams m{ShadingModel::Glossy, 32.0, 3};
+    const auto luminance = [](const glm::dvec3& c) { return 0.2126 * c.x + 0.7152 * c.y + 0.0722 * c.z; };
+    std::mt19937 rng(seed);
+    std::uniform_int_distribution<size_t> pick(0, excess.size() - 1);
+    std::uniform_real_distribution<double> stretch(std::log(0.5), std::log(2.0));
+    double lightsError = 0.0, refinedError = 0.0;
+    int refinedSurfaces = 0;
+    for (int trial = 0; trial < 128; ++trial) {
+        // r aimed near an excess texel, e within 60 degrees of it, n their half vector; every
+        // other trial warped by random lambdas in [1/2, 2].
+        Surface s;
+        s.r = glm::normalize(excess[pick(rng)].direction + 0.1 * glm::dvec3(randomDirection(rng)));
+        do s.e = glm::dvec3(randomDirection(rng));
+        while (glm::dot(s.e, s.r) < 0.5);
+        s.n = glm::normalize(s.e + s.r);
+        s.albedo = glm::dvec3(1.0);
+        if (trial % 2 == 1) {
+            s.lambda = glm::dvec2(std::exp(stretch(rng)), std::exp(stretch(rng)));
+            s.frame = LocalFrameD::fromDirection(glm::dvec2(std::cos(trial), std::sin(trial)), s.e);
+            s.warped = true;
+        }
+        double truth = 0.0;
+        for (const Texel& t : excess) truth += luminance(warpedReflectance(s, m, t.direction) * t.power);
+        const double alone = luminance(deltaLighting(s, m, lights));
+        const double refined = luminance(deltaLighting(s, m, lights, 0, children));
+        lightsError += std::abs(alone - truth), refinedError += std::abs(refined - truth);
+        refinedSurfaces += alone != refined;
+    }
+    std::printf(
+        "%d lights, glossy 32 aimed at the excess: summed error of the lights %.4g, refined %.4g (%d of 128 "
+        "surfaces refined)\n",
+        count, lightsError, refinedError, refinedSurfaces);
+    EXPECT_GT(refinedSurfaces, 64);
+    EXPECT_LT(refinedError, 0.5 * lightsError);  // 1000 seeds: median 0.19, largest 0.34
 }
 
 // Analytic truth: for L(l) = a + b.l + c (l_y^2 - 1/3) (degrees 0, 1 and 2 of the spherical

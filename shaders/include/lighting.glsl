@@ -88,20 +88,35 @@ float lw_widenedExponent(float exponent, float spread) {
 
 // The (J) form for light arriving from l: rho(e, W^-1(l)) <n . W^-1(l)> times the warp's weight,
 // J(l) (exact) or the brightness weight Phi(l) / Phi(W^-1(l)) (docs/warp.md); a glossy lobe weighs
-// a source of `spread` around l with lw_widenedExponent(n, spread J(l)).
-vec3 lw_warpedReflectance(LwSurface s, LwMaterial m, vec3 l, float spread) {
+// a source of `spread` around l with lw_widenedExponent(n, spread J(l)), and `share` is then that
+// lobe's value at W^-1(l) over its peak (else 0), which decides whether a light is refined
+// (lw_environmentLight).
+vec3 lw_warpedReflectance(LwSurface s, LwMaterial m, vec3 l, float spread, out float share) {
     LwMaterial widened = m;
     const bool widen = m.kind == LW_MATERIAL_GLOSSY && spread > 0.0;
-    if (!s.warped) {
-        if (widen) widened.exponent = lw_widenedExponent(m.exponent, spread);
-        return lw_reflectance(s, widened, l);
+    share = 0.0;
+    vec3 seenFrom = l;
+    float weight = 1.0;
+    if (s.warped) {
+        const vec3 local = transpose(s.frame) * l;
+        const vec3 unwarped = lw_unwarp(local, s.lambda);
+        const float jacobian = widen || s.weight == LW_WARP_WEIGHT_JACOBIAN ? lw_warpJacobian(local, s.lambda) : 1.0;
+        weight = s.weight == LW_WARP_WEIGHT_JACOBIAN ? jacobian : lw_brightnessWeight(local, unwarped);
+        seenFrom = s.frame * unwarped;
+        spread *= jacobian;
     }
-    const vec3 local = transpose(s.frame) * l;
-    const vec3 seenFrom = lw_unwarp(local, s.lambda);
-    const float jacobian = widen || s.weight == LW_WARP_WEIGHT_JACOBIAN ? lw_warpJacobian(local, s.lambda) : 1.0;
-    const float weight = s.weight == LW_WARP_WEIGHT_JACOBIAN ? jacobian : lw_brightnessWeight(local, seenFrom);
-    if (widen) widened.exponent = lw_widenedExponent(m.exponent, spread * jacobian);
-    return lw_reflectance(s, widened, s.frame * seenFrom) * weight;
+    if (widen) {
+        widened.exponent = lw_widenedExponent(m.exponent, spread);
+        const float cosToMirror = dot(s.r, seenFrom);
+        share = cosToMirror > 0.0 ? pow(cosToMirror, widened.exponent) : 0.0;
+    }
+    const vec3 reflected = lw_reflectance(s, widened, seenFrom);
+    return s.warped ? reflected * weight : reflected;
+}
+
+vec3 lw_warpedReflectance(LwSurface s, LwMaterial m, vec3 l, float spread) {
+    float share;
+    return lw_warpedReflectance(s, m, l, spread, share);
 }
 
 // Radiance scale of a delta light at p and the unit direction toward it (0 for a point
@@ -179,15 +194,18 @@ vec3 lw_environment(sampler2D environment, mat3 viewToWorld, vec3 d, float lod) 
 
 // The (F) form, L' = Integral rho(e, l) <n.l> L_i(W(l)) dl, estimated with `count` directions
 // from the BRDF lobe (cosine for Lambert and toon, the Phong lobe around r for glossy),
-// point i = lw_samplePoint(first + i, scramble); the mirror takes its one direction, L_i(W(r)) at lod 0.
+// point i = lw_samplePoint(block count + i, scramble); the mirror takes its one direction,
+// L_i(W(r)) at lod 0. Frame `block` of an accumulation filters for the (block + 1) count samples
+// the mean holds by then, so that the filter's blur fades as frames accumulate.
 vec3 lw_forwardEnvironment(LwSurface s, LwMaterial m, sampler2D environment, mat3 viewToWorld, int count,
-                           uvec2 scramble, uint first) {
+                           uvec2 scramble, uint block) {
     float jacobian;
     if (m.kind == LW_MATERIAL_MIRROR) {
         return s.albedo * lw_environment(environment, viewToWorld, lw_warpDirection(s, s.r, jacobian), 0.0);
     }
     const int levels = textureQueryLevels(environment);
-    const float lodBase = lw_environmentLodBase(textureSize(environment, 0), count);
+    const float lodBase = lw_environmentLodBase(textureSize(environment, 0), count * int(block + 1u));
+    const uint first = block * uint(count);
     vec3 sum = vec3(0.0);
     [[dont_unroll]] for (int i = 0; i < count; ++i) {
         const lw_DirectionSample smp = lw_sampleBrdf(s, m, lw_samplePoint(first + uint(i), scramble));

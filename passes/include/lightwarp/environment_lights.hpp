@@ -39,9 +39,21 @@ struct EnvironmentLight {
     double spread = 0.0;
 };
 
+// Sub-lights per environment light: its cluster cut into this many by the same median cut
+// (docs/lighting.md, "Refined lights"). A glossy lobe narrow against a light's cluster weighs its
+// sub-lights instead.
+constexpr int kEnvironmentLightChildren = 4;
+
 // At most `count` lights of the excess max(L - T, 0) (fewer when fewer excess texels), by
 // median cut: the cluster with the largest power x spread is split at the power median along
-// the axis of its largest spread, until `count` clusters.
-std::vector<EnvironmentLight> environmentLights(const ImageRGBA32F& map, double threshold, int count);
+// the axis of its largest spread, until `count` clusters. `children` holds
+// kEnvironmentLightChildren per light, children[k i .. k i + k - 1] the parts of lights[i]'s
+// cluster by the same cut (the places of a cluster with fewer texels carry no power): each
+// light's children carry exactly its power.
+struct EnvironmentLights {
+    std::vector<EnvironmentLight> lights;
+    std::vector<EnvironmentLight> children;
+};
+EnvironmentLights environmentLights(const ImageRGBA32F& map, double threshold, int count);
 
 }  // namespace lw

@@ -14,6 +14,7 @@
 
 #include <glm/glm.hpp>
 
+#include "lightwarp/environment_lights.hpp"
 #include "lightwarp/frame_inputs.hpp"
 #include "lightwarp/host_layout.hpp"
 #include "lightwarp/image_io.hpp"
@@ -133,7 +134,9 @@ glm::dvec3 reflectance(const Surface& s, const MaterialParams& m, const glm::dve
 double widenedExponent(double exponent, double spread);
 // (J) form for light from l: rho(e, W^-1(l)) <n . W^-1(l)> times the warp's weight, J(l) or
 // brightnessWeight(l, W^-1(l)); a glossy lobe weighs a source of `spread` around l with
-// widenedExponent(n, spread J(l)) (the unwarp scales squared distances by J).
+// widenedExponent(n, spread J(l)) (the unwarp scales squared distances by J), and `share` is then
+// that lobe's value at W^-1(l) over its peak (else 0).
+glm::dvec3 warpedReflectance(const Surface& s, const MaterialParams& m, const glm::dvec3& l, double spread, double& share);
 glm::dvec3 warpedReflectance(const Surface& s, const MaterialParams& m, const glm::dvec3& l, double spread = 0.0);
 // The factor the warp's weight puts on the (F) integrand at l with lookup W(l), J = dl/dl' there:
 // 1 for WarpWeight::Jacobian, brightnessWeight(W(l), l) / J for WarpWeight::Brightness.
@@ -152,8 +155,18 @@ double brdfPdf(const Surface& s, const MaterialParams& m, const glm::dvec3& l);
 // lod = clamp(0.5 (log2(w h / (4 pi N)) - log2(pdf J)), 0, levels - 1).
 double environmentLod(uint32_t width, uint32_t height, int count, double pdf, double jacobian, uint32_t levels);
 
-// Sum over the delta lights of warpedReflectance * irradiance.
-glm::dvec3 deltaLighting(const Surface& s, const MaterialParams& m, const std::vector<GpuLight>& lights);
+// A light whose widened glossy lobe reaches it with a share above this of its peak is weighed
+// as its children (docs/lighting.md, "Refined lights"). Measured on bunny under venice_sunset,
+// glossy, 16 frames: 0.01 leaves 0.85 % RMS against 0.81 % for 1e-4 (and 1.64 % unrefined) at
+// about half the extra cost; selecting by the widened light's own value instead skews the mean.
+constexpr double kLightRefineShare = 0.01;
+// Sum over the lights of warpedReflectance * irradiance. lights[environmentLightBegin ..] are
+// environment lights with kEnvironmentLightChildren children each, lights[begin + i]'s at
+// children[k i .. k i + k - 1] (EnvironmentLights::children); one with a share
+// (warpedReflectance) above kLightRefineShare is weighed as its children, fully from twice that
+// share on and blended linearly below (a continuous image). No children: no refinement.
+glm::dvec3 deltaLighting(const Surface& s, const MaterialParams& m, const std::vector<GpuLight>& lights,
+                         size_t environmentLightBegin = 0, const std::vector<GpuLight>& children = {});
 
 // Every BRDF-lobe estimate takes `count` points of the scrambled sequence starting at point
 // `accumulationIndex * count`: frame k of a progressive accumulation continues the sequence of
@@ -161,8 +174,9 @@ glm::dvec3 deltaLighting(const Surface& s, const MaterialParams& m, const std::v
 // come from the frame's pool (below), whose blocks a pixel steps through likewise.
 
 // (F) form with `count` BRDF-lobe samples, point i = samplePoint(first + i, scramble). `filtered`
-// uses the GPU's explicit lod; false looks every sample up at lod 0 (the unfiltered map, the
-// function the (J) cross-check integrates).
+// uses the GPU's explicit lod for the (accumulationIndex + 1) count samples the accumulated mean
+// holds after this frame (the filter narrows as frames accumulate); false looks every sample up
+// at lod 0 (the unfiltered map, the function the (J) cross-check integrates).
 glm::dvec3 forwardEnvironment(const Surface& s, const MaterialParams& m, const MipChain& environment,
                               const glm::dmat3& viewToWorld, int count, glm::uvec2 scramble, bool filtered = true,
                               uint32_t accumulationIndex = 0);
@@ -277,7 +291,7 @@ ControlVariate controlVariate(const Surface& s, const MaterialParams& m);
 // The integral of h: weight sum_j w_j P_m(a_j), P_m read (bilinear) from `filtered`.
 glm::dvec3 controlIntegral(const ControlVariate& control, const MipChain& filtered, const glm::dmat3& viewToWorld);
 
-// The MIS form (the default): the (F) and (J) estimators combined by the balance heuristic
+// The MIS form (Lambert's and toon's default): the (F) and (J) estimators combined by the balance heuristic
 // in the lookup space l' = W(l), where a BRDF sample l has density p_brdf(l) J(W(l)) and an
 // environment sample l' has p_env(l') (docs/lighting.md). Each sample contributes
 // (rho <n.l> N(l) L_i(l') - h(l') / J(l')) / (n_brdf p_brdf(l) + n_env p_env(l') / J(l')),
@@ -298,6 +312,10 @@ struct LightingSettings {
     ViewUniforms view;
     glm::dmat3 viewToWorld{1.0};
     std::vector<GpuLight> lights;
+    // lights[environmentLightBegin ..] are the environment's, refined into `lightChildren`
+    // (deltaLighting); the GPU reads the children after the lights.
+    size_t environmentLightBegin = 0;
+    std::vector<GpuLight> lightChildren;
     int environmentSamples = 0;
     // The frame's scramble seed: the node's `seed` offset plus the number of the accumulation's
     // first frame (of the frame itself when not accumulating); the pool's scramble takes both.

@@ -170,11 +170,13 @@ glm::dvec3 unwarpDirection(const Surface& s, const glm::dvec3& d, double& jacobi
 }
 
 DirectionSample<double> sampleBrdf(const Surface& s, const MaterialParams& m, glm::dvec2 xi) {
-    return m.kind == ShadingModel::Glossy ? samplePhongLobe(s.r, m.exponent, xi) : sampleCosineHemisphere(s.n, xi);
+    if (m.kind == ShadingModel::Glossy) return samplePhongLobe(s.r, m.exponent, xi);
+    return m.kind == ShadingModel::Toon ? samplePhongLobe(s.n, 0.0, xi) : sampleCosineHemisphere(s.n, xi);
 }
 
 double brdfPdf(const Surface& s, const MaterialParams& m, const glm::dvec3& l) {
-    return m.kind == ShadingModel::Glossy ? phongLobePdf(s.r, m.exponent, l) : cosineHemispherePdf(s.n, l);
+    if (m.kind == ShadingModel::Glossy) return phongLobePdf(s.r, m.exponent, l);
+    return m.kind == ShadingModel::Toon ? phongLobePdf(s.n, 0.0, l) : cosineHemispherePdf(s.n, l);
 }
 
 double environmentLod(uint32_t width, uint32_t height, int count, double pdf, double jacobian, uint32_t levels) {

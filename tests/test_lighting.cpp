@@ -791,7 +791,9 @@ TEST_F(LightingTest, TheDefaultEnvironmentLightCountAndFormAreTheMaterials) {
         const int count = environmentLightCount(kMaterialEnvironmentLights, model);
         EXPECT_EQ(count, expected) << material;
         EXPECT_EQ(environmentLightCount(7, model), 7) << material << ": an explicit count is kept";
-        if (model != ShadingModel::Mirror) EXPECT_EQ(environmentForm(kMaterialForm, model), expectedForm) << material;
+        if (model != ShadingModel::Mirror) {
+            EXPECT_EQ(environmentForm(kMaterialForm, model), expectedForm) << material;
+        }
         EXPECT_EQ(environmentForm(int(EnvironmentForm::Jacobian), model), EnvironmentForm::Jacobian) << material;
         const nlohmann::json params = {{"env_samples", 8}, {"material", material}, {"lights", nlohmann::json::array()}};
         nlohmann::json given = params;
@@ -1346,7 +1348,9 @@ TEST(LightingReference, TheGlossyControlTapsFollowTheWarpedLobe) {
             lambda.x, lambda.y, errors[errors.size() / 2], errors.back(),
             alignments.empty() ? 1.0 : alignments[alignments.size() / 2]);
         EXPECT_LT(errors[errors.size() / 2], 0.15) << lambda.x << " " << lambda.y;
-        if (!alignments.empty()) EXPECT_GT(alignments[alignments.size() / 2], 0.97) << lambda.x << " " << lambda.y;
+        if (!alignments.empty()) {
+            EXPECT_GT(alignments[alignments.size() / 2], 0.97) << lambda.x << " " << lambda.y;
+        }
     }
 }
 

@@ -90,7 +90,7 @@ float lw_widenedExponent(float exponent, float spread) {
 // J(l) (exact) or the brightness weight Phi(l) / Phi(W^-1(l)) (docs/warp.md); a glossy lobe weighs
 // a source of `spread` around l with lw_widenedExponent(n, spread J(l)), and `share` is then that
 // lobe's value at W^-1(l) over its peak (else 0), which decides whether a light is refined
-// (lw_environmentLight).
+// (lighting.comp's lw_light).
 vec3 lw_warpedReflectance(LwSurface s, LwMaterial m, vec3 l, float spread, out float share) {
     LwMaterial widened = m;
     const bool widen = m.kind == LW_MATERIAL_GLOSSY && spread > 0.0;
@@ -165,14 +165,18 @@ float lw_forwardWeight(LwSurface s, vec3 l, vec3 lookup, float jacobian) {
     return lw_brightnessWeight(toLocal * lookup, toLocal * l) / jacobian;
 }
 
-// A direction from the BRDF lobe (cosine around n for Lambert and toon, the Phong lobe around
-// r for glossy) and its density; lw_brdfPdf is that density at any l.
+// A direction from the BRDF lobe (cosine around n for Lambert, the Phong lobe around r for
+// glossy, uniform over the hemisphere for toon: its response stays 1 / bands as n.l -> 0, so over
+// the cosine density it is unbounded, over the uniform one at most 2 pi) and its density;
+// lw_brdfPdf is that density at any l.
 lw_DirectionSample lw_sampleBrdf(LwSurface s, LwMaterial m, vec2 xi) {
-    return m.kind == LW_MATERIAL_GLOSSY ? lw_samplePhongLobe(s.r, m.exponent, xi) : lw_sampleCosineHemisphere(s.n, xi);
+    if (m.kind == LW_MATERIAL_GLOSSY) return lw_samplePhongLobe(s.r, m.exponent, xi);
+    return m.kind == LW_MATERIAL_TOON ? lw_samplePhongLobe(s.n, 0.0, xi) : lw_sampleCosineHemisphere(s.n, xi);
 }
 
 float lw_brdfPdf(LwSurface s, LwMaterial m, vec3 l) {
-    return m.kind == LW_MATERIAL_GLOSSY ? lw_phongLobePdf(s.r, m.exponent, l) : lw_cosineHemispherePdf(s.n, l);
+    if (m.kind == LW_MATERIAL_GLOSSY) return lw_phongLobePdf(s.r, m.exponent, l);
+    return m.kind == LW_MATERIAL_TOON ? lw_phongLobePdf(s.n, 0.0, l) : lw_cosineHemispherePdf(s.n, l);
 }
 
 // Filtered importance sampling (Colbert and Krivanek 2007) with the footprint of a sample
@@ -193,7 +197,7 @@ vec3 lw_environment(sampler2D environment, mat3 viewToWorld, vec3 d, float lod) 
 }
 
 // The (F) form, L' = Integral rho(e, l) <n.l> L_i(W(l)) dl, estimated with `count` directions
-// from the BRDF lobe (cosine for Lambert and toon, the Phong lobe around r for glossy),
+// from the BRDF lobe (lw_sampleBrdf),
 // point i = lw_samplePoint(block count + i, scramble); the mirror takes its one direction,
 // L_i(W(r)) at lod 0. Frame `block` of an accumulation filters for the (block + 1) count samples
 // the mean holds by then, so that the filter's blur fades as frames accumulate.

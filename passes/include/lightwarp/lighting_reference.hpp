@@ -147,8 +147,9 @@ glm::dvec3 lightIrradiance(const GpuLight& light, const glm::dvec3& p, glm::dvec
 glm::dvec3 warpDirection(const Surface& s, const glm::dvec3& d, double& jacobian);
 // W^-1(d) in view space and J = dl/dl' at d (1 when not warped).
 glm::dvec3 unwarpDirection(const Surface& s, const glm::dvec3& d, double& jacobian);
-// A direction from the BRDF lobe (cosine around n for Lambert and toon, the Phong lobe around
-// r for glossy) and its density.
+// A direction from the BRDF lobe (cosine around n for Lambert, the Phong lobe around r for
+// glossy, uniform over the hemisphere around n for toon, whose response over the cosine density
+// is unbounded at grazing angles) and its density.
 DirectionSample<double> sampleBrdf(const Surface& s, const MaterialParams& m, glm::dvec2 xi);
 // The density sampleBrdf draws l with.
 double brdfPdf(const Surface& s, const MaterialParams& m, const glm::dvec3& l);

@@ -388,7 +388,8 @@ void LightingPass::setup(NodeSetup& setup, const Node& node, bool warping) {
         if (!fallbackSky_) fallbackSky_ = EnvironmentMap::proceduralSky(context, setup.compiler());
         environment = fallbackSky_.get();
     }
-    // Built here, whatever `form` is: it changes without a graph rebuild.
+    // The tables, built whatever the form is (the background and the mirror need none, but a
+    // form's variant binds them all).
     const EnvironmentSampling* sampling = &environmentSampling(context, *environment);
     const std::string environmentName = setup.scoped("environment");
     graph.importImage(environmentName, environment->image(), sampled, sampled);
@@ -399,12 +400,19 @@ void LightingPass::setup(NodeSetup& setup, const Node& node, bool warping) {
     graph.importImage(residualName, residual.image(), sampled, sampled);
     // The MIS form's control variate: the cosine-power map of both for this material and exponent
     // (an `exponent` that moves controlExponent rebuilds the graph: changesGraph). Without a
-    // control variate its weight is 0 and the irradiance stands in.
+    // control variate its weight is 0 and the irradiance stands in. The other forms never read
+    // them (the form rebuilds the graph too): the maps themselves stand in, and the convolution
+    // (~1.7 s of CPU for glossy's m = 32 under a 1k map) is not made.
     const int controlExponent = controlExponent_ = nodeControlExponent(node);
+    const bool controlVariate = formIndex == int(EnvironmentForm::Mis);
     const std::string filteredName = setup.scoped("environment_filtered");
-    graph.importImage(filteredName, filteredMap(context, *environment, std::max(controlExponent, 1)), sampled, sampled);
+    graph.importImage(filteredName,
+                      controlVariate ? filteredMap(context, *environment, std::max(controlExponent, 1)) : environment->image(),
+                      sampled, sampled);
     const std::string residualFilteredName = setup.scoped("environment_residual_filtered");
-    graph.importImage(residualFilteredName, filteredMap(context, residual, std::max(controlExponent, 1)), sampled, sampled);
+    graph.importImage(residualFilteredName,
+                      controlVariate ? filteredMap(context, residual, std::max(controlExponent, 1)) : residual.image(), sampled,
+                      sampled);
 
     // A rebuilt graph (scene, environment, extent or graph changed) restarts the accumulation.
     accumulation_.reset();

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstring>
+#include <string_view>
 
 #include <glm/gtc/packing.hpp>
 
@@ -20,6 +21,7 @@ constexpr std::array<const char*, 4> kMaterialNames{"lambert", "glossy", "mirror
 constexpr std::array<const char*, 2> kProfileNames{"compress", "signed"};
 constexpr std::array<const char*, 2> kWarpWeightNames{"brightness", "jacobian"};        // WarpWeight
 constexpr std::array<const char*, 4> kFormNames{"forward", "jacobian", "mis", "auto"};  // EnvironmentForm, then kMaterialForm
+static_assert(std::string_view(kFormNames[kMaterialForm]) == "auto");
 constexpr VkDeviceSize kLightsOffset = sizeof(LightingFrameHeader);
 
 // lighting.comp's EnvironmentTables buffer for `distribution`: width, height (uint32), then

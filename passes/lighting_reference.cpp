@@ -124,8 +124,7 @@ glm::dvec3 warpedReflectance(const Surface& s, const MaterialParams& m, const gl
         const double cosToMirror = glm::dot(s.r, seenFrom);
         share = cosToMirror > 0.0 ? std::pow(cosToMirror, widened.exponent) : 0.0;
     }
-    const glm::dvec3 reflected = reflectance(s, widened, seenFrom);
-    return s.warped ? reflected * weight : reflected;
+    return reflectance(s, widened, seenFrom) * weight;  // weight 1 unwarped: the same bits
 }
 
 glm::dvec3 warpedReflectance(const Surface& s, const MaterialParams& m, const glm::dvec3& l, double spread) {

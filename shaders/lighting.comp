@@ -250,7 +250,7 @@ vec3 lw_light(LwSurface s, LwMaterial m, int i) {
     const int first = params.lightCount + LW_LIGHT_CHILDREN * (i - frameData.environmentLightBegin);
     vec3 refined = vec3(0.0);
     [[dont_unroll]] for (int j = first; j < first + LW_LIGHT_CHILDREN; ++j) {
-        const LwLight child = frameData.lights[j];
+        const LwLight child = frameData.lights[j];  // directional, as the environment's lights
         refined += lw_warpedReflectance(s, m, child.vector, child.spread) * child.radiance;
     }
     return mix(reflected, refined, min(share / LW_REFINE_SHARE - 1.0, 1.0));

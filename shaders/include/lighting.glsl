@@ -110,8 +110,7 @@ vec3 lw_warpedReflectance(LwSurface s, LwMaterial m, vec3 l, float spread, out f
         const float cosToMirror = dot(s.r, seenFrom);
         share = cosToMirror > 0.0 ? pow(cosToMirror, widened.exponent) : 0.0;
     }
-    const vec3 reflected = lw_reflectance(s, widened, seenFrom);
-    return s.warped ? reflected * weight : reflected;
+    return lw_reflectance(s, widened, seenFrom) * weight;  // weight 1 unwarped: the same bits
 }
 
 vec3 lw_warpedReflectance(LwSurface s, LwMaterial m, vec3 l, float spread) {
@@ -197,9 +196,8 @@ vec3 lw_environment(sampler2D environment, mat3 viewToWorld, vec3 d, float lod) 
 }
 
 // The (F) form, L' = Integral rho(e, l) <n.l> L_i(W(l)) dl, estimated with `count` directions
-// from the BRDF lobe (lw_sampleBrdf),
-// point i = lw_samplePoint(block count + i, scramble); the mirror takes its one direction,
-// L_i(W(r)) at lod 0. Frame `block` of an accumulation filters for the (block + 1) count samples
+// from the BRDF lobe (lw_sampleBrdf), point i = lw_samplePoint(block count + i, scramble); the
+// mirror takes its one direction, L_i(W(r)) at lod 0. Frame `block` of an accumulation filters for the (block + 1) count samples
 // the mean holds by then, so that the filter's blur fades as frames accumulate.
 vec3 lw_forwardEnvironment(LwSurface s, LwMaterial m, sampler2D environment, mat3 viewToWorld, int count,
                            uvec2 scramble, uint block) {

@@ -17,6 +17,7 @@
 
 #include "lightwarp/error.hpp"
 #include "lightwarp/render_graph_compiler.hpp"
+#include "test_seed.hpp"
 
 namespace lw {
 namespace {
@@ -607,10 +608,10 @@ TEST(RenderGraphCompiler, ThousandsOfRandomGraphsMatchTheOracle) {
         return;
     }
     for (uint32_t seed = 1; seed <= 4000 && !HasFailure(); ++seed) checkRandomGraph(seed);
-    // And a few hundred never seen before.
-    const uint32_t fresh = std::random_device{}();
-    std::printf("fresh random graph seeds %u..%u\n", fresh, fresh + 499);
-    for (uint32_t i = 0; i < 500 && !HasFailure(); ++i) checkRandomGraph(fresh + i);
+    // And 500 more from the test's seed (fresh ones with LIGHTWARP_TEST_SEED=random).
+    const uint32_t first = test::testSeed();
+    std::printf("random graph seeds %u..%u\n", first, first + 499);
+    for (uint32_t i = 0; i < 500 && !HasFailure(); ++i) checkRandomGraph(first + i);
 }
 
 // The oracle must be able to fail: a compiled graph with one barrier removed, or one

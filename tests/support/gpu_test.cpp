@@ -66,14 +66,6 @@ ShaderCompiler& shaderCompiler() {
     return compiler;
 }
 
-uint32_t freshSeed() {
-    if (const char* fixed = std::getenv("LIGHTWARP_TEST_SEED")) return static_cast<uint32_t>(std::strtoul(fixed, nullptr, 10));
-    const uint32_t seed = std::random_device{}();
-    ::testing::Test::RecordProperty("seed", std::to_string(seed));
-    std::printf("random seed %u (replay with LIGHTWARP_TEST_SEED=%u)\n", seed, seed);
-    return seed;
-}
-
 void GpuTest::SetUp() { context().resetValidationMessages(); }
 
 void GpuTest::TearDown() {

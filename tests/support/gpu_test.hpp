@@ -10,6 +10,7 @@
 
 #include "lightwarp/context.hpp"
 #include "lightwarp/shader.hpp"
+#include "test_seed.hpp"
 
 namespace lw::test {
 
@@ -19,8 +20,8 @@ ShaderCompiler& shaderCompiler();
 std::filesystem::path sourceDir();
 // Fresh temporary folder, removed at exit.
 std::filesystem::path makeTempDir(const std::string& prefix);
-// Seed from std::random_device, logged so a failure can be replayed (LIGHTWARP_TEST_SEED).
-uint32_t freshSeed();
+// Until the tests are renamed: the seed of test_seed.hpp.
+inline uint32_t freshSeed() { return testSeed(); }
 
 class GpuTest : public ::testing::Test {
 protected:

@@ -41,8 +41,8 @@ TEST(ShaderCompiler, MissingShaderIsNamed) {
     EXPECT_NE(message.find("shader not found: does/not/exist.comp"), std::string::npos) << message;
 }
 
-// docs/limits.md: glslang would follow an include cycle forever.
-TEST(ShaderCompiler, IncludeNestingIsBoundedSoACycleEndsInAnError) {
+// docs/limits.md: glslang expands whatever it is given, a cycle forever.
+TEST(ShaderCompiler, IncludeNestingIsBounded) {
     const fs::path dir = test::makeTempDir("lightwarp-includes");
     const auto chain = [&](size_t depth) {
         const std::string name = "chain" + std::to_string(depth);
@@ -58,11 +58,55 @@ TEST(ShaderCompiler, IncludeNestingIsBoundedSoACycleEndsInAnError) {
     EXPECT_EQ(compiler.compile(chain(kMaxShaderIncludeDepth)).includes.size(), kMaxShaderIncludeDepth);
     const std::string tooDeep = compileError(compiler, chain(kMaxShaderIncludeDepth + 1));
     EXPECT_NE(tooDeep.find("nested deeper than 32 levels"), std::string::npos) << tooDeep;
+}
+
+TEST(ShaderCompiler, AnIncludeCycleIsAnErrorNamingTheChain) {
+    const fs::path dir = test::makeTempDir("lightwarp-include-cycle");
     writeText(dir / "cycle.comp", "#version 450\n#include \"a.glsl\"\nvoid main() {}\n");
     writeText(dir / "a.glsl", "#include \"b.glsl\"\n");
     writeText(dir / "b.glsl", "#include \"a.glsl\"\n");
+    // Guarded, as C headers are: still a cycle.
+    writeText(dir / "self.comp", "#version 450\n#include \"self.glsl\"\nvoid main() {}\n");
+    writeText(dir / "self.glsl", "#ifndef SELF\n#define SELF\n#include \"self.glsl\"\n#endif\n");
+    ShaderCompiler compiler({dir}, {});
     const std::string cycle = compileError(compiler, "cycle.comp");
-    EXPECT_NE(cycle.find("cycle.comp: #include \"a.glsl\" nested deeper than 32 levels"), std::string::npos) << cycle;
+    EXPECT_NE(cycle.find("cycle.comp: include cycle: cycle.comp -> a.glsl -> b.glsl -> a.glsl"), std::string::npos) << cycle;
+    const std::string self = compileError(compiler, "self.comp");
+    EXPECT_NE(self.find("self.comp: include cycle: self.comp -> self.glsl -> self.glsl"), std::string::npos) << self;
+}
+
+// A file that includes another twice, down 20 levels, is no cycle but 2^20 expansions.
+TEST(ShaderCompiler, IncludeExpansionsAreBoundedPerCompile) {
+    const fs::path dir = test::makeTempDir("lightwarp-include-doubling");
+    constexpr int kLevels = 20;
+    writeText(dir / "doubling.comp", "#version 450\n#include \"level1.glsl\"\nvoid main() {}\n");
+    for (int level = 1; level <= kLevels; ++level) {
+        const std::string next = "#include \"level" + std::to_string(level + 1) + ".glsl\"\n";
+        writeText(dir / ("level" + std::to_string(level) + ".glsl"), level < kLevels ? next + next : "\n");
+    }
+    ShaderCompiler compiler({dir}, {});
+    const std::string message = compileError(compiler, "doubling.comp");
+    EXPECT_NE(message.find("doubling.comp: more than 256 #include expansions (at doubling.comp -> level1.glsl"), std::string::npos)
+        << message;
+    // Below the bound the same shape compiles: 2^7 - 1 expansions.
+    writeText(dir / "level7.glsl", "\n");
+    EXPECT_EQ(compiler.compile("doubling.comp").includes.size(), 7u) << "distinct files";
+}
+
+TEST(ShaderCompiler, IncludedBytesAreBoundedPerCompile) {
+    const fs::path dir = test::makeTempDir("lightwarp-include-bytes");
+    const std::string comment = "// " + std::string(size_t(1) << 20, 'x') + "\n";
+    std::string includes;
+    for (int i = 0; i < 17; ++i) {
+        writeText(dir / ("big" + std::to_string(i) + ".glsl"), comment);
+        includes += "#include \"big" + std::to_string(i) + ".glsl\"\n";
+    }
+    writeText(dir / "big.comp", "#version 450\n" + includes + "void main() {}\n");
+    ShaderCompiler compiler({dir}, {});
+    const std::string message = compileError(compiler, "big.comp");
+    EXPECT_NE(message.find("big.comp: more than 16 MiB of source with its includes (at big.comp -> big15.glsl)"),
+              std::string::npos)
+        << message;
 }
 
 TEST(ShaderCompiler, DefinesSelectVariants) {

@@ -2,6 +2,7 @@
 #include <glslang/Public/ShaderLang.h>
 #include <glslang/SPIRV/GlslangToSpv.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <fstream>
 #include <memory>
@@ -69,31 +70,40 @@ void initializeGlslangOnce() {
     });
 }
 
+// Resolves #include against the includer's folder, then the search paths, and bounds what one
+// compile may include (docs/limits.md): nesting, cycles, and the files and bytes in all. glslang
+// follows whatever it is given, so without these a file that includes itself twice would expand
+// 2^depth times. The first refusal ends every later include at once; compile() reports it.
 class Includer : public glslang::TShader::Includer {
 public:
-    explicit Includer(const std::vector<fs::path>& searchPaths) : searchPaths_(searchPaths) {}
+    Includer(const std::vector<fs::path>& searchPaths, const fs::path& mainFile, size_t mainBytes)
+        : searchPaths_(searchPaths), stack_{mainFile}, bytes_(mainBytes) {}
 
     IncludeResult* includeLocal(const char* headerName, const char* includerName, size_t inclusionDepth) override {
-        if (inclusionDepth > kMaxShaderIncludeDepth) {
-            tooDeep_ = headerName;
-            return nullptr;
-        }
-        std::vector<fs::path> candidates;
-        if (includerName && *includerName) candidates.push_back(fs::path(includerName).parent_path() / headerName);
-        for (const fs::path& dir : searchPaths_) candidates.push_back(dir / headerName);
-        for (const fs::path& candidate : candidates) {
-            std::error_code error;
-            if (!fs::is_regular_file(candidate, error)) continue;
-            const fs::path resolved = fs::weakly_canonical(candidate);
-            auto content = std::make_unique<std::string>(readText(resolved));
-            auto* name = new std::string(resolved.string());
-            resolved_.push_back(resolved);
-            auto* result = new IncludeResult(*name, content->data(), content->size(), content.get());
-            owned_.push_back({std::move(content), std::unique_ptr<std::string>(name)});
-            return result;
-        }
-        missing_ = headerName;
-        return nullptr;  // glslang reports the failure; compile() replaces it with a clear message
+        if (!refusal_.empty()) return nullptr;
+        // Depth d: the main file and d - 1 includes are open; deeper ones have ended.
+        stack_.resize(std::min(stack_.size(), inclusionDepth));
+        if (inclusionDepth > kMaxShaderIncludeDepth)
+            return refuse("#include \"" + std::string(headerName) + "\" nested deeper than " +
+                          std::to_string(kMaxShaderIncludeDepth) + " levels");
+        const std::optional<fs::path> found = find(headerName, includerName);
+        if (!found) return refuse("include file not found: \"" + std::string(headerName) + "\"");
+        if (std::find(stack_.begin(), stack_.end(), *found) != stack_.end()) return refuse("include cycle: " + chain(*found));
+        if (++includes_ > kMaxShaderIncludes)
+            return refuse("more than " + std::to_string(kMaxShaderIncludes) + " #include expansions (at " + chain(*found) + ")");
+        std::error_code error;
+        const uintmax_t size = fs::file_size(*found, error);
+        if (error || size > kMaxShaderSourceBytes - bytes_)
+            return refuse("more than " + std::to_string(kMaxShaderSourceBytes >> 20) + " MiB of source with its includes (at " +
+                          chain(*found) + ")");
+        auto content = std::make_unique<std::string>(readText(*found));
+        bytes_ += content->size();
+        stack_.push_back(*found);
+        resolved_.push_back(*found);
+        auto name = std::make_unique<std::string>(found->string());
+        auto* result = new IncludeResult(*name, content->data(), content->size(), nullptr);
+        owned_.push_back({std::move(content), std::move(name)});
+        return result;
     }
     IncludeResult* includeSystem(const char* headerName, const char* includerName, size_t depth) override {
         return includeLocal(headerName, includerName, depth);
@@ -101,20 +111,42 @@ public:
     void releaseInclude(IncludeResult* result) override { delete result; }
 
     const std::vector<fs::path>& resolved() const { return resolved_; }
-    const std::string& missing() const { return missing_; }
-    // The include refused for nesting deeper than kMaxShaderIncludeDepth, or "".
-    const std::string& tooDeep() const { return tooDeep_; }
+    // Why an include was refused (the first refusal), or "".
+    const std::string& refusal() const { return refusal_; }
 
 private:
     struct Owned {
         std::unique_ptr<std::string> content;
         std::unique_ptr<std::string> name;
     };
+    IncludeResult* refuse(std::string why) {
+        refusal_ = std::move(why);
+        return nullptr;  // glslang reports a failure; compile() replaces it with refusal_
+    }
+    std::optional<fs::path> find(const char* headerName, const char* includerName) const {
+        std::vector<fs::path> candidates;
+        if (includerName && *includerName) candidates.push_back(fs::path(includerName).parent_path() / headerName);
+        for (const fs::path& dir : searchPaths_) candidates.push_back(dir / headerName);
+        for (const fs::path& candidate : candidates) {
+            std::error_code error;
+            if (fs::is_regular_file(candidate, error)) return fs::weakly_canonical(candidate);
+        }
+        return std::nullopt;
+    }
+    // "a.comp -> b.glsl -> next": the open includes, then `next`, by file name.
+    std::string chain(const fs::path& next) const {
+        std::string text;
+        for (const fs::path& open : stack_) text += open.filename().string() + " -> ";
+        return text + next.filename().string();
+    }
+
     const std::vector<fs::path>& searchPaths_;
+    std::vector<fs::path> stack_;  // the main file, then the includes open at the current one
+    size_t includes_ = 0;
+    uintmax_t bytes_ = 0;
     std::vector<fs::path> resolved_;
     std::vector<Owned> owned_;
-    std::string missing_;
-    std::string tooDeep_;
+    std::string refusal_;
 };
 
 // glslang logs "ERROR: <file>:<line>: <message>"; keep the first error as one line,
@@ -259,6 +291,9 @@ ShaderBinary ShaderCompiler::compile(const fs::path& shader, const ShaderDefines
     ShaderBinary binary;
     binary.path = resolve(shader);
     binary.stage = shaderStageFromPath(binary.path);
+    std::error_code sizeError;
+    if (fs::file_size(binary.path, sizeError) > kMaxShaderSourceBytes && !sizeError)
+        throw Error("shader " + binary.path.string() + ": larger than " + std::to_string(kMaxShaderSourceBytes >> 20) + " MiB");
     const std::string source = readText(binary.path);
     const std::string preamble = definesPreamble(defines);
 
@@ -290,12 +325,9 @@ ShaderBinary ShaderCompiler::compile(const fs::path& shader, const ShaderDefines
     // SPIR-V 1.5: 1.6 would emit LocalSizeId, which needs maintenance4 on the device.
     glsl.setEnvTarget(glslang::EShTargetSpv, glslang::EShTargetSpv_1_5);
     const auto messages = static_cast<EShMessages>(EShMsgSpvRules | EShMsgVulkanRules);
-    Includer includer(searchPaths_);
+    Includer includer(searchPaths_, binary.path, source.size());
     if (!glsl.parse(GetDefaultResources(), 450, false, messages, includer)) {
-        if (!includer.tooDeep().empty())
-            throw Error(mainName + ": #include \"" + includer.tooDeep() + "\" nested deeper than " +
-                        std::to_string(kMaxShaderIncludeDepth) + " levels (an include cycle?)");
-        if (!includer.missing().empty()) throw Error(mainName + ": include file not found: \"" + includer.missing() + "\"");
+        if (!includer.refusal().empty()) throw Error(mainName + ": " + includer.refusal());
         throw Error(firstErrorLine(glsl.getInfoLog(), binary.path));
     }
     glslang::TProgram program;

@@ -14,8 +14,13 @@
 
 namespace lw {
 
-// How deep #include may nest (docs/limits.md): glslang would follow an include cycle forever.
+// What one compile may include (docs/limits.md). glslang expands whatever it is given: a cycle
+// forever, and a file that includes another twice 2^depth times.
 inline constexpr size_t kMaxShaderIncludeDepth = 32;
+// #include expansions per compile, repeated files counted each time.
+inline constexpr size_t kMaxShaderIncludes = 256;
+// The main file and every expansion together.
+inline constexpr uintmax_t kMaxShaderSourceBytes = uintmax_t(16) << 20;
 
 // Macro definitions of one shader variant: NAME -> value ("" defines NAME as 1).
 using ShaderDefines = std::map<std::string, std::string>;

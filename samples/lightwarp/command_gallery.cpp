@@ -232,6 +232,7 @@ int runGallery(const Arguments& args) {
         }
         std::string line = fs::path(model).filename().string() + ":";
         for (const Look& look : kLooks) {
+            if ((interrupted = interruptRequested())) break;
             for (const char* node : {"lighting", "unwarped"}) {
                 setup.nodes.node(node).setParam("material", look.material);
                 setup.nodes.node(node).setParam("env_samples", look.environment ? environmentSamples : nlohmann::json(0));

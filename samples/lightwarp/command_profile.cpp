@@ -194,6 +194,7 @@ private:
         throwIfInterrupted();
         FrameLoop loop(*setup_.context);
         graph.compile();
+        stopAtFrameBoundaries();  // and keep what is measured from here on
         for (uint32_t i = 0; i < warmup_ && !interruptRequested(); ++i) loop.renderFrame(graph);
         loop.finish();
         loop.profiler().clearFrames();

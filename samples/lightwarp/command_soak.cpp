@@ -110,6 +110,7 @@ int runSoak(const Arguments& args) {
     };
 
     stopOnInterrupt();
+    stopAtFrameBoundaries();
     const auto start = std::chrono::steady_clock::now();
     Sample atCheck;
     uint32_t frame = 0;

@@ -9,23 +9,32 @@ namespace lw::cli {
 namespace {
 
 std::atomic<int> receivedSignal{0};
+std::atomic<bool> stopsAtFrameBoundaries{false};
 
-extern "C" void onInterrupt(int signal) {
+void restoreDefaultAction(int signal) {
     struct sigaction defaults {};
     defaults.sa_handler = SIG_DFL;
     sigemptyset(&defaults.sa_mask);
+    sigaction(signal, &defaults, nullptr);
+}
+
+// Ends the process by `signal`'s default action, from inside its handler (where it is blocked).
+void endBy(int signal) {
+    restoreDefaultAction(signal);
+    sigset_t own;
+    sigemptyset(&own);
+    sigaddset(&own, signal);
+    pthread_sigmask(SIG_UNBLOCK, &own, nullptr);
+    raise(signal);
+}
+
+extern "C" void onInterrupt(int signal) {
+    if (!stopsAtFrameBoundaries.load()) endBy(signal);  // nothing to keep yet
     // The next SIGINT or SIGTERM takes the default action: the process ends at once.
-    sigaction(SIGINT, &defaults, nullptr);
-    sigaction(SIGTERM, &defaults, nullptr);
-    // A second signal may reach another thread (the driver's) before the line above ran:
-    // the handler then ends the process itself, by the default action of that signal.
-    if (receivedSignal.exchange(signal) != 0) {
-        sigset_t own;
-        sigemptyset(&own);
-        sigaddset(&own, signal);
-        pthread_sigmask(SIG_UNBLOCK, &own, nullptr);
-        raise(signal);
-    }
+    restoreDefaultAction(SIGINT);
+    restoreDefaultAction(SIGTERM);
+    // A second signal may reach another thread (the driver's) before the lines above ran.
+    if (receivedSignal.exchange(signal) != 0) endBy(signal);
 }
 
 }  // namespace
@@ -39,6 +48,8 @@ void stopOnInterrupt() {
     sigaction(SIGINT, &action, nullptr);
     sigaction(SIGTERM, &action, nullptr);
 }
+
+void stopAtFrameBoundaries() { stopsAtFrameBoundaries = true; }
 
 bool interruptRequested() { return receivedSignal.load() != 0; }
 

@@ -19,10 +19,6 @@ RenderResult renderAndRead(RenderSetup& setup, uint32_t frames, const std::vecto
             setup.nodes.addOutput(slot);
     }
     RenderResult result;
-    if (interruptRequested()) {
-        result.interrupted = true;
-        return result;
-    }
     RenderGraph graph(*setup.context);
     try {
         setup.build(graph);
@@ -32,6 +28,7 @@ RenderResult renderAndRead(RenderSetup& setup, uint32_t frames, const std::vecto
     }
     FrameLoop loop(*setup.context);
     injectResultFromEnvironment();  // test-only; counts from the first frame
+    stopAtFrameBoundaries();
     // Long renders tell how far they are, once a second, on stderr.
     auto nextProgress = std::chrono::steady_clock::now() + std::chrono::seconds(1);
     for (uint32_t frame = 0; frame < frames && !interruptRequested(); ++frame) {

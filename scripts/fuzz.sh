@@ -1,19 +1,37 @@
 #!/usr/bin/env bash
-# Runs every libFuzzer target (or the ones named) for SECONDS each (default 30), as many
-# at a time as there are cores, in the clang sanitizer build (build-sanitize, made here if
-# missing). Seeds: fuzz/seeds/<target>, fuzz/regressions/<target> and, by path, the shared
-# assets; what a run discovers is kept in build-sanitize/fuzz/corpus/<target> for the next
-# run. A crash, hang (over 10 s) or out-of-memory (over 2 GiB) leaves its input in
-# build-sanitize/fuzz/artifacts/<target>/ and makes the script fail. docs/fuzzing.md.
-#   bash scripts/fuzz.sh [SECONDS] [TARGET...]
+# Runs every libFuzzer target (or the ones named) in the clang sanitizer build (build-sanitize,
+# made here if missing), as many at a time as there are cores. docs/fuzzing.md.
+#
+#   bash scripts/fuzz.sh [TARGET...]                  repeatable (CI): a fixed -seed and -runs count
+#   bash scripts/fuzz.sh --explore [SECONDS] [TARGET...]   fresh mutations for SECONDS each (default 300)
+#
+# The repeatable run starts from the committed inputs alone (fuzz/seeds, fuzz/regressions and,
+# by path, the shared assets) in a folder emptied first, with LIGHTWARP_FUZZ_SEED (default 1) and
+# LIGHTWARP_FUZZ_RUNS executions per target: two runs of one commit fuzz the same inputs, and a
+# red one replays. --explore draws a fresh seed, keeps what it discovers in
+# build-sanitize/fuzz/corpus/<target> for the next exploration, and copies every input that
+# fails into fuzz/regressions/<target>/, where test_fuzz_inputs replays it from then on.
+# A crash, hang (over 10 s) or out-of-memory (over 2 GiB) makes the script fail.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-seconds="${1:-30}"
-shift || true
+mode=repeatable
+seconds=300
+if [ "${1:-}" = --explore ]; then
+  mode=explore
+  shift
+  if [[ "${1:-}" =~ ^[0-9]+$ ]]; then seconds="$1"; shift; fi
+fi
 all_targets=(gltf_memory gltf_files environment_map graph_json set_param shader_includes)
 targets=("${@:-${all_targets[@]}}")
+seed="${LIGHTWARP_FUZZ_SEED:-1}"
 build=build-sanitize
 assets=../shared/assets
+
+# Executions per target in the repeatable run, about 30 s each on the CI machine (the
+# environment_map target is slow under AddressSanitizer: OpenImageIO's buffers).
+declare -A repeatable_runs=(
+  [gltf_memory]=20000 [gltf_files]=4000 [environment_map]=1500 [graph_json]=40000 [set_param]=20000 [shader_includes]=4000
+)
 
 bash scripts/sanitize.sh --configure
 ninja -C "$build" "${targets[@]/#/fuzz_}"
@@ -26,28 +44,46 @@ declare -A asset_seeds=(
 work="$build/fuzz"
 for target in "${targets[@]}"; do
   mkdir -p "$work/corpus/$target" "$work/artifacts/$target" "$work/assets/$target" fuzz/regressions/"$target"
+  rm -rf "$work/repeatable/$target" "$work/artifacts/$target"/*
+  mkdir -p "$work/repeatable/$target"
   for asset in ${asset_seeds[$target]:-}; do
     [ -f "$assets/$asset" ] && ln -sf "$(realpath "$assets/$asset")" "$work/assets/$target/"
   done
 done
 
 run_target() {
-  local target="$1" seconds="$2" work="$3" build="$4"
-  local log="$work/$target.log"
+  local target="$1" mode="$2" seconds="$3" seed="$4" runs="$5" work="$6" build="$7"
+  local log="$work/$target.log" budget corpus
+  if [ "$mode" = explore ]; then
+    budget=(-max_total_time="$seconds" -seed=0)
+    corpus="$work/corpus/$target"
+  else
+    budget=(-runs="$runs" -seed="$seed")
+    corpus="$work/repeatable/$target"
+  fi
   # stderr closed (-close_fd_mask=2): the loaders' notes would flood the log; libFuzzer
   # and the sanitizers keep reporting on a copy of it.
-  if "$build/bin/fuzz_$target" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
+  if "$build/bin/fuzz_$target" "${budget[@]}" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
     -close_fd_mask=2 -artifact_prefix="$work/artifacts/$target/" \
-    "$work/corpus/$target" "fuzz/seeds/$target" "fuzz/regressions/$target" "$work/assets/$target" >"$log" 2>&1; then
+    "$corpus" "fuzz/seeds/$target" "fuzz/regressions/$target" "$work/assets/$target" >"$log" 2>&1; then
     result=ok
   else
     result="FAILED (log $log, input in $work/artifacts/$target/)"
+    if [ "$mode" = explore ]; then
+      for found in "$work/artifacts/$target"/*; do
+        [ -f "$found" ] && cp "$found" "fuzz/regressions/$target/explored-$(basename "$found")"
+      done
+      result+="; copied into fuzz/regressions/$target/"
+    fi
   fi
-  local runs rate
-  runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
+  local executed rate used_seed
+  executed=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
   rate=$(sed -n 's/^stat::average_exec_per_sec: *//p' "$log" | tail -1)
-  printf 'fuzz %-16s %8s executions in %ss (%s/s): %s\n' "$target" "${runs:-?}" "$seconds" "${rate:-?}" "$result"
+  used_seed=$(sed -n 's/^INFO: Seed: *//p' "$log" | head -1)
+  printf 'fuzz %-16s seed %-10s %8s executions (%s/s): %s\n' "$target" "${used_seed:-?}" "${executed:-?}" "${rate:-?}" "$result"
   [ "$result" = ok ]
 }
 export -f run_target
-printf '%s\n' "${targets[@]}" | xargs -P "$(nproc)" -I{} bash -c 'run_target "$@"' _ {} "$seconds" "$work" "$build"
+for target in "${targets[@]}"; do
+  echo "$target ${repeatable_runs[$target]}"
+done | xargs -P "$(nproc)" -L1 bash -c 'run_target "$0" "$2" "$3" "$4" "$1" "$5" "$6"' "$mode" "$seconds" "$seed" "$work" "$build"

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The AddressSanitizer + UndefinedBehaviorSanitizer build (build-sanitize: clang, with
 # libFuzzer's coverage instrumentation, so the fuzz programs come from the same objects)
-# and its tests, then every fuzz target for LIGHTWARP_FUZZ_SECONDS (default 30) each.
+# and its tests, then the repeatable run of every fuzz target (scripts/fuzz.sh: a fixed seed and
+# number of executions).
 # By default the tests are the ones that reach the parsers and the graph (what CI runs);
 # --all builds and runs the whole suite. docs/fuzzing.md.
 #   bash scripts/sanitize.sh [--all]
@@ -26,4 +27,4 @@ else
 fi
 # Test programs not built here are listed by ctest as <program>_NOT_BUILT.
 ctest --test-dir "$build" --output-on-failure -j "$(nproc)" -E '_NOT_BUILT$'
-bash scripts/fuzz.sh "${LIGHTWARP_FUZZ_SECONDS:-30}"
+bash scripts/fuzz.sh

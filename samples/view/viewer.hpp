@@ -1,6 +1,8 @@
 #pragma once
 // `lightwarp view`: the render graph of a RenderSetup presented in a GLFW window, with a
 // Dear ImGui panel for its parameters, views, timings, and an orbit camera. docs/viewer.md.
+// The viewer coordinates: the presenter shows the graph's images, the UI draws the panels
+// and hands the input over, the orbit camera moves the camera; the graph changes are its own.
 #include <chrono>
 #include <cstdint>
 #include <filesystem>
@@ -12,10 +14,11 @@
 
 #include "lightwarp/frame_loop.hpp"
 #include "lightwarp/render_graph.hpp"
-#include "lightwarp/resources.hpp"
+#include "orbit_camera.hpp"
+#include "presenter.hpp"
 #include "render_setup.hpp"
-#include "swapchain.hpp"
 #include "view_script.hpp"
+#include "viewer_ui.hpp"
 
 struct GLFWwindow;
 
@@ -32,11 +35,7 @@ struct ViewerOptions {
     std::filesystem::path screenshotStem = "lightwarp_view";  // the P key: STEM_N.png and STEM_N.exr
 };
 
-// What the window shows: the graph's final image, unwarped | warped around a divider, the
-// curvature picture, or any image slot of the graph.
-enum class ViewMode { Final, Split, Curvature, Slot };
-
-class Viewer {
+class Viewer : private ViewerControls {
 public:
     Viewer(cli::RenderSetup& setup, GLFWwindow* window, ViewerOptions options);
     ~Viewer();
@@ -49,40 +48,32 @@ public:
     std::string summary();
 
     // Input, from the GLFW callbacks and the script alike (window coordinates).
-    void onMouseButton(int button, bool pressed, double x, double y);
-    void onCursor(double x, double y);
-    void onScroll(double dy);
-    void onKey(int key, int mods);
-    void onDrop(const std::filesystem::path& path);
+    void onMouseButton(int button, bool pressed, double x, double y) override;
+    void onCursor(double x, double y) override;
+    void onScroll(double dy) override;
+    void onKey(int key, int mods) override;
+    void onDrop(const std::filesystem::path& path) override;
 
 private:
-    struct Capture;
-    void startUi();
-    void stopUi();
     void replayScript();
     void applyScriptEvent(const ScriptEvent& event);
     bool drawFrame();
     void resizeIfNeeded();
-    void buildUi();
-    void recordPresentation(VkCommandBuffer cmd, uint32_t image);
-    void writeScreenshot(const std::filesystem::path& file);
+    std::vector<PresentedSlot> presentedSlots() const;
+    void recordFrameTime();
     void writeLinearImage(const std::filesystem::path& file);
 
     // Graph changes. Each keeps the last good graph running when it throws.
     void rebuild();
     void reloadNodes();
-    void applyParameter(const std::string& node, const std::string& param, const nlohmann::json& value);
-    void setView(ViewMode mode, const std::string& slot = {});
-    void loadGraph(const std::filesystem::path& file);
-    void saveGraph(const std::filesystem::path& file);
-    void writeReport();
+    void applyParameter(const std::string& node, const std::string& param, const nlohmann::json& value) override;
+    void setView(ViewMode mode, const std::string& slot = {}) override;
+    void loadGraph(const std::filesystem::path& file) override;
+    void saveGraph(const std::filesystem::path& file) override;
+    void writeReport() override;
     bool shadersChanged();
-    void report(const std::string& line, bool error);
+    void report(const std::string& line, bool error) override;
 
-    void orbit(float dx, float dy);
-    void pan(float dx, float dy);
-    void zoom(float factor);
-    void resetCamera();
     std::vector<std::string> viewSlots() const;
     std::string linearSlot() const;
     double dividerX() const;
@@ -91,11 +82,9 @@ private:
     GLFWwindow* window_;
     ViewerOptions options_;
     FrameLoop loop_;
-    Swapchain swapchain_;
+    Presenter presenter_;
+    OrbitCamera camera_;
     std::unique_ptr<RenderGraph> graph_;
-    VkDescriptorPool uiDescriptors_ = VK_NULL_HANDLE;
-    bool glfwBackendStarted_ = false, vulkanBackendStarted_ = false;
-    std::unique_ptr<Capture> capture_;
 
     std::vector<std::string> baseOutputs_;
     std::string finalSlot_;
@@ -103,9 +92,7 @@ private:
     std::string slot_;  // ViewMode::Slot
     float divider_ = 0.5f;
 
-    bool showHelp_ = false;
     bool quit_ = false;
-    bool swapchainStale_ = true;
     int dragButton_ = -1;
     bool draggingDivider_ = false;
     double cursorX_ = 0, cursorY_ = 0;
@@ -118,14 +105,16 @@ private:
     std::optional<std::filesystem::path> pendingScreenshot_;
     uint32_t screenshotCount_ = 0;
 
-    std::string status_;
-    bool statusIsError_ = false;
     std::map<std::filesystem::path, std::filesystem::file_time_type> shaderTimes_;
     std::chrono::steady_clock::time_point lastShaderPoll_{};
     std::chrono::steady_clock::time_point lastPresent_{};
     std::vector<float> frameMs_;      // wall time between presents, the last few seconds
     std::vector<double> allFrameMs_;  // the whole run, for the summary
     std::vector<double> buildMs_;     // each graph build (declare + compile), in order
+
+    // Last: made once the presenter's render pass exists, and stopped (the device idle)
+    // before the graph, the swapchain and the frame loop go.
+    ViewerUi ui_;
 };
 
 }  // namespace lw::view

@@ -168,8 +168,19 @@ private:
         return static_cast<uint32_t>(graph_.resources.size() - 1);
     }
 
-    // 1. Names to resources and physical resources; every declaration error.
+    // 1. Names to resources and physical resources; every declaration error. Each stage
+    // needs every name the stages before it made.
     void resolveResources() {
+        importResources();
+        createResources();
+        aliasModifyOutputs();
+        resolveUses();
+        resolveSizes();
+        markOutputs();
+    }
+
+    // Imports are named before any pass, so that a pass creating an imported name is caught.
+    void importResources() {
         for (const ImportDeclaration& import : decl_.imports) {
             if (graph_.resourceByName.count(import.name))
                 throw Error("render graph: resource '" + import.name + "' imported twice");
@@ -184,44 +195,61 @@ private:
             physical.buffer = import.buffer;
             graph_.physical.push_back(physical);
         }
-        // Creations first, so reads may name a resource whose pass is declared later.
-        // modify() outputs get a physical resource below, when their input is known.
+    }
+
+    // Creations before any use is resolved, so reads may name a resource whose pass is
+    // declared later. modify() outputs get a physical resource in aliasModifyOutputs, when
+    // their input is known.
+    void createResources() {
         for (uint32_t p = 0; p < decl_.passes.size(); ++p) {
             const PassDeclaration& declared = pass(p);
             for (size_t u = 0; u < declared.uses.size(); ++u) {
+                checkDeclaredOnce(declared, u);
                 const UseDeclaration& use = declared.uses[u];
-                for (size_t v = 0; v < u; ++v) {
-                    const UseDeclaration& other = declared.uses[v];
-                    const bool clash = other.resource == use.resource || other.modifyOutput == use.resource ||
-                                       (use.kind == Kind::Modify &&
-                                        (other.resource == use.modifyOutput || other.modifyOutput == use.modifyOutput));
-                    if (clash)
-                        throw Error("pass '" + declared.name + "' declares '" + use.resource + "' twice (" +
-                                    resourceUseName(other.use) + ", " + resourceUseName(use.use) + ")");
-                }
-                if (use.kind == Kind::Create) {
-                    const uint32_t r = addResource(use.resource, static_cast<int>(p), p);
-                    PhysicalResource physical;
-                    physical.name = use.resource;
-                    if (const auto* image = std::get_if<TransientImageDesc>(&use.created)) {
-                        physical.image = {0, 0, image->format, 0, image->mipLevels};  // sized by resolveSizes
-                    } else {
-                        physical.isImage = false;
-                        physical.buffer = {std::get<TransientBufferDesc>(use.created).size, 0};
-                        if (physical.buffer.size == 0)
-                            throw Error("pass '" + declared.name + "' creates buffer '" + use.resource + "' of size 0");
-                    }
-                    graph_.resources[r].physical = static_cast<uint32_t>(graph_.physical.size());
-                    graph_.physical.push_back(physical);
-                } else if (use.kind == Kind::Modify) {
+                if (use.kind == Kind::Create)
+                    createTransient(p, use);
+                else if (use.kind == Kind::Modify)
                     addResource(use.modifyOutput, static_cast<int>(p), p);
-                }
             }
         }
-        graph_.uses.resize(decl_.passes.size());
+    }
+
+    // A pass names a resource once: two uses of it in one pass would need two states at once.
+    void checkDeclaredOnce(const PassDeclaration& declared, size_t u) const {
+        const UseDeclaration& use = declared.uses[u];
+        for (size_t v = 0; v < u; ++v) {
+            const UseDeclaration& other = declared.uses[v];
+            const bool clash =
+                other.resource == use.resource || other.modifyOutput == use.resource ||
+                (use.kind == Kind::Modify && (other.resource == use.modifyOutput || other.modifyOutput == use.modifyOutput));
+            if (clash)
+                throw Error("pass '" + declared.name + "' declares '" + use.resource + "' twice (" + resourceUseName(other.use) +
+                            ", " + resourceUseName(use.use) + ")");
+        }
+    }
+
+    // A created name is a physical resource of its own, which the graph allocates.
+    void createTransient(uint32_t p, const UseDeclaration& use) {
+        const uint32_t r = addResource(use.resource, static_cast<int>(p), p);
+        PhysicalResource physical;
+        physical.name = use.resource;
+        if (const auto* image = std::get_if<TransientImageDesc>(&use.created)) {
+            physical.image = {0, 0, image->format, 0, image->mipLevels};  // sized by resolveSizes
+        } else {
+            physical.isImage = false;
+            physical.buffer = {std::get<TransientBufferDesc>(use.created).size, 0};
+            if (physical.buffer.size == 0)
+                throw Error("pass '" + pass(p).name + "' creates buffer '" + use.resource + "' of size 0");
+        }
+        graph_.resources[r].physical = static_cast<uint32_t>(graph_.physical.size());
+        graph_.physical.push_back(physical);
+    }
+
+    // A modify() output is a new name for its input's memory, so it takes the physical
+    // resource at the root of its chain (a chain may be declared in any order). One modifier
+    // per input keeps the chain a line.
+    void aliasModifyOutputs() {
         std::vector<int> modifier(graph_.resources.size(), -1);
-        // A modify() output's physical resource is its input's (a chain may be declared in
-        // any order).
         std::vector<int> modifyInputOf(graph_.resources.size(), -1);
         for (uint32_t p = 0; p < decl_.passes.size(); ++p)
             for (const UseDeclaration& use : pass(p).uses)
@@ -241,42 +269,41 @@ private:
             while (modifyInputOf[root] >= 0) root = static_cast<uint32_t>(modifyInputOf[root]);
             graph_.resources[r].physical = graph_.resources[root].physical;
         }
+    }
 
-        for (uint32_t p = 0; p < decl_.passes.size(); ++p) {
-            const PassDeclaration& declared = pass(p);
-            for (const UseDeclaration& use : declared.uses) {
-                auto it = graph_.resourceByName.find(use.resource);
-                if (it == graph_.resourceByName.end()) {
-                    if (use.kind == Kind::Write)
-                        throw Error("pass '" + declared.name + "' writes '" + use.resource +
-                                    "', which is neither created nor imported");
-                    throw Error("pass '" + declared.name + "' reads '" + use.resource +
-                                "', which no pass writes and nothing imports");
-                }
-                const uint32_t r = it->second;
-                CompiledResource& resource = graph_.resources[r];
-                const PhysicalResource& physical = graph_.physical[resource.physical];
-                if (use.kind == Kind::Write) {
-                    if (physical.transient() || resource.physical != r)
-                        throw Error("pass '" + declared.name + "' writes '" + use.resource + "', which pass '" +
-                                    pass(resource.writer).name + "' creates (use modify() to update it)");
-                    if (resource.writer >= 0 && resource.writer != int(p))
-                        throw Error("passes '" + pass(resource.writer).name + "' and '" + declared.name + "' both write '" +
-                                    use.resource + "'");
-                    resource.writer = static_cast<int>(p);
-                }
-                checkUseFits(declared, use, physical);
-                graph_.uses[p].push_back({r, use.use, use.stages ? use.stages : defaultStages(use.use, declared.queue)});
-            }
+    // Every use to the index of its resource, with its stages, so that no later stage looks
+    // up a name; once every name is known, a use can be checked against what it names.
+    void resolveUses() {
+        graph_.uses.resize(decl_.passes.size());
+        for (uint32_t p = 0; p < decl_.passes.size(); ++p)
+            for (const UseDeclaration& use : pass(p).uses) graph_.uses[p].push_back(resolveUse(p, use));
+    }
+
+    ResolvedUse resolveUse(uint32_t p, const UseDeclaration& use) {
+        const PassDeclaration& declared = pass(p);
+        auto it = graph_.resourceByName.find(use.resource);
+        if (it == graph_.resourceByName.end()) {
+            if (use.kind == Kind::Write)
+                throw Error("pass '" + declared.name + "' writes '" + use.resource + "', which is neither created nor imported");
+            throw Error("pass '" + declared.name + "' reads '" + use.resource + "', which no pass writes and nothing imports");
         }
-        resolveSizes();
-        for (const std::string& name : decl_.outputs) {
-            auto it = graph_.resourceByName.find(name);
-            if (it == graph_.resourceByName.end())
-                throw Error("render graph: output '" + name + "' is not a resource of the graph");
-            graph_.resources[it->second].output = true;
-            graph_.physical[graph_.resources[it->second].physical].output = true;
-        }
+        const uint32_t r = it->second;
+        if (use.kind == Kind::Write) claimWrite(p, r);
+        checkUseFits(declared, use, graph_.physical[graph_.resources[r].physical]);
+        return {r, use.use, use.stages ? use.stages : defaultStages(use.use, declared.queue)};
+    }
+
+    // write() is for imports: it makes the pass the one writer of the name. A created
+    // resource already has its writer; an update of it goes through modify().
+    void claimWrite(uint32_t p, uint32_t r) {
+        CompiledResource& resource = graph_.resources[r];
+        if (graph_.physical[resource.physical].transient() || resource.physical != r)
+            throw Error("pass '" + pass(p).name + "' writes '" + resource.name + "', which pass '" + pass(resource.writer).name +
+                        "' creates (use modify() to update it)");
+        if (resource.writer >= 0 && resource.writer != int(p))
+            throw Error("passes '" + pass(resource.writer).name + "' and '" + pass(p).name + "' both write '" + resource.name +
+                        "'");
+        resource.writer = static_cast<int>(p);
     }
 
     // Uses that cannot apply to the kind, format or import of the resource.
@@ -349,6 +376,18 @@ private:
             return extent;
         };
         for (uint32_t p = 0; p < graph_.physical.size(); ++p) resolve(p);
+    }
+
+    // Outputs, once every name is known: an output may be any name, and it keeps its
+    // writers alive (cullPasses) and its memory unshared (planMemory).
+    void markOutputs() {
+        for (const std::string& name : decl_.outputs) {
+            auto it = graph_.resourceByName.find(name);
+            if (it == graph_.resourceByName.end())
+                throw Error("render graph: output '" + name + "' is not a resource of the graph");
+            graph_.resources[it->second].output = true;
+            graph_.physical[graph_.resources[it->second].physical].output = true;
+        }
     }
 
     // 2. Edges: reader -> writer of what it reads (data), and modifier -> every other

@@ -5,8 +5,8 @@
 // the passes' declarations, then allocates and records what it planned.
 //
 // Stages of compileGraph(), in order (each a function in render_graph_compiler.cpp):
-//   resolveResources -> buildDependencies -> orderPasses -> cullPasses
-//   -> computeLifetimes -> planMemory -> planBarriers
+//   resolveResources (importResources, createResources, aliasModifyOutputs, resolveUses, resolveSizes, markOutputs)
+//   -> buildDependencies -> orderPasses -> cullPasses -> computeLifetimes -> planMemory -> planBarriers
 //
 // Resources are single-assignment: one pass writes a name. A pass that updates a resource
 // in place declares `modify(input, output)`: the output is a new name for the same memory,

@@ -720,6 +720,18 @@ TEST(RenderGraphCompiler, ImagesSizedRelativeToAnotherFollowItWhereverItIsDeclar
     EXPECT_EQ(compileError(graph), "pass 'a' sizes 'x' relative to 'nothing', which is not an image of the graph");
 }
 
+// A chain of modify() whose first name nothing creates, closed on itself, has no memory to name.
+TEST(RenderGraphCompiler, AModifyChainThatLoopsIsAnError) {
+    GraphDeclaration graph;
+    graph.passes = {computePass("self", {modify("a", "a")})};
+    graph.outputs = {"a"};
+    EXPECT_EQ(compileError(graph),
+              "pass 'self' modifies 'a' in a chain of modify() that loops back to it: nothing creates or imports its first resource");
+    graph.passes = {computePass("there", {modify("a", "b")}), computePass("back", {modify("b", "a")})};
+    graph.outputs = {"b"};
+    EXPECT_NE(compileError(graph).find("in a chain of modify() that loops back to it"), std::string::npos) << compileError(graph);
+}
+
 TEST(RenderGraphCompiler, DeclarationErrorsNameThePassAndTheResource) {
     GraphDeclaration graph;
     graph.passes = {computePass("p", {read("nothing")})};

@@ -265,8 +265,15 @@ private:
                     modifyInputOf[graph_.resourceByName.at(use.modifyOutput)] = static_cast<int>(it->second);
                 }
         for (uint32_t r = 0; r < graph_.resources.size(); ++r) {
-            uint32_t root = r;  // no loop: a modify() output is a new name, never an earlier one
-            while (modifyInputOf[root] >= 0) root = static_cast<uint32_t>(modifyInputOf[root]);
+            uint32_t root = r;
+            // A chain longer than there are resources returns to a name of its own: modify(a -> a),
+            // or a -> b and b -> a, with nothing that creates or imports the first.
+            for (size_t steps = 0; modifyInputOf[root] >= 0; ++steps) {
+                if (steps == graph_.resources.size())
+                    throw Error("pass '" + pass(modifier[root]).name + "' modifies '" + graph_.resources[root].name +
+                                "' in a chain of modify() that loops back to it: nothing creates or imports its first resource");
+                root = static_cast<uint32_t>(modifyInputOf[root]);
+            }
             graph_.resources[r].physical = graph_.resources[root].physical;
         }
     }

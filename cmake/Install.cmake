@@ -4,6 +4,8 @@
 include(CMakePackageConfigHelpers)
 
 install(DIRECTORY engine/include/lightwarp passes/include/lightwarp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+# The headers include the constants they share with the shaders from their own folder.
+install(FILES shaders/include/shared_constants.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/lightwarp)
 install(DIRECTORY shaders/ DESTINATION ${LIGHTWARP_INSTALL_SHADERDIR})
 install(TARGETS lightwarp_engine lightwarp_passes_library lightwarp_passes EXPORT lightwarpTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}

@@ -12,9 +12,9 @@
 #include <stdexcept>
 
 #include "lighting_pass.hpp"
+#include "lightwarp/environment_sampling.hpp"
 #include "lightwarp/error.hpp"
 #include "lightwarp/image_io.hpp"
-#include "lightwarp/lighting_reference.hpp"
 #include "lightwarp/node_graph.hpp"
 #include "lightwarp/scene.hpp"
 #include "lightwarp/shader.hpp"

@@ -10,8 +10,8 @@
 #include <glm/gtc/packing.hpp>
 
 #include "lightwarp/environment_lights.hpp"
+#include "lightwarp/environment_sampling.hpp"
 #include "lightwarp/error.hpp"
-#include "lightwarp/lighting_reference.hpp"
 
 namespace lw {
 

@@ -15,9 +15,10 @@
 
 #include "lightwarp/environment_lights.hpp"
 #include "lightwarp/environment_map.hpp"
+#include "lightwarp/environment_sampling.hpp"
 #include "lightwarp/frame_inputs.hpp"
 #include "lightwarp/host_layout.hpp"
-#include "lightwarp/lighting_reference.hpp"
+#include "lightwarp/lighting_types.hpp"
 #include "lightwarp/node.hpp"
 #include "lightwarp/pipeline.hpp"
 #include "lightwarp/resources.hpp"

@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-#include "lightwarp/curvature_reference.hpp"
+#include "lightwarp/curvature_scale.hpp"
 #include "lightwarp/error.hpp"
 #include "lightwarp/render_graph.hpp"
 
@@ -119,7 +119,7 @@ std::string ShapeAnalysis::addTensorPass(NodeSetup& setup, const std::string& re
 
 void ShapeAnalysis::setupDiffusion(NodeSetup& setup) {
     const int requested = param<int>("passes");
-    const int passes = requested > 0 ? requested : reference::diffusionPassesForSigma(param<double>("scale"));
+    const int passes = requested > 0 ? requested : diffusionPassesForSigma(param<double>("scale"));
     const std::string curvature = setup.output("curvature");
     // The tensor once, then k passes on it; the last one writes the curvature.
     std::string tensor = addTensorPass(setup, passes == 0 ? curvature : setup.scoped("tensor"), passes == 0);
@@ -144,7 +144,7 @@ void ShapeAnalysis::setupDiffusion(NodeSetup& setup) {
 
 void ShapeAnalysis::setupPyramid(NodeSetup& setup) {
     const Extent extent = setup.graph().outputExtent();
-    const int top = reference::topPyramidLevel(extent.width, extent.height);
+    const int top = topPyramidLevel(extent.width, extent.height);
     const std::string base = addTensorPass(setup, setup.scoped("tensor"), false);
     // Level l: half of level l - 1, rounded up, exactly as reference::downsample. Relative
     // sizes follow a resize; the number of levels was chosen for this extent (checked below).
@@ -182,13 +182,12 @@ void ShapeAnalysis::setupPyramid(NodeSetup& setup) {
             b.createImage(curvature, {ImageSize::relative(1.0f), kCurvatureFormat}, ResourceUse::StorageWrite);
         return [this, baseImage, levelImages, curvatureImage, top](PassContext& ctx) {
             const Extent now = ctx.outputExtent();
-            if (reference::topPyramidLevel(now.width, now.height) != top)
+            if (topPyramidLevel(now.width, now.height) != top)
                 throw Error(label() + ": the pyramid has " + std::to_string(top) + " levels, but a " + std::to_string(now.width) +
                             "x" + std::to_string(now.height) + " output needs " +
-                            std::to_string(reference::topPyramidLevel(now.width, now.height)) +
-                            ": rebuild the graph after this resize");
+                            std::to_string(topPyramidLevel(now.width, now.height)) + ": rebuild the graph after this resize");
             const Image& target = ctx.image(curvatureImage);
-            const reference::LevelBlend blend = reference::levelBlend(param<double>("scale"), top);
+            const LevelBlend blend = levelBlend(param<double>("scale"), top);
             const auto levelImage = [&](int level) {
                 if (level >= 1) return levelImages[size_t(level - 1)];
                 return levelImages.empty() ? baseImage : levelImages[0];

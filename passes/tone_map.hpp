@@ -10,6 +10,7 @@
 #include "lightwarp/node.hpp"
 #include "lightwarp/pipeline.hpp"
 #include "lightwarp/resources.hpp"
+#include "shared_constants.h"
 
 namespace lw {
 
@@ -27,7 +28,11 @@ inline const HostLayout& exposureBlockLayout() {
         "record", 0, LW_HOST_LAYOUT(ExposureRecord, ev, logAverage, meteredPixels, source));
     return layout;
 }
-enum class ExposureSource : uint32_t { Manual = 0, CoveredPixels = 1, AllPixels = 2 };
+enum class ExposureSource : uint32_t {
+    Manual = LW_EXPOSURE_MANUAL,
+    CoveredPixels = LW_EXPOSURE_COVERED,
+    AllPixels = LW_EXPOSURE_ALL_PIXELS
+};
 
 class ToneMap : public Node {
 public:

@@ -15,7 +15,7 @@ layout(set = 0, binding = 1) uniform sampler2D lowerTensor;
 layout(set = 0, binding = 2) uniform sampler2D upperTensor;
 layout(set = 0, binding = 3, rgba32f) uniform writeonly image2D curvature;
 
-// From lw::reference::levelBlend(sigma, topPyramidLevel(width, height)).
+// From lw::levelBlend(sigma, topPyramidLevel(width, height)).
 layout(push_constant) uniform Params {
     float depthThreshold;
     float upperWeight;

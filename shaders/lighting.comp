@@ -10,8 +10,7 @@
 #include "include/lighting.glsl"
 
 // Compiled once per material and form (LightingPass::setup): LW_MATERIAL is an LW_MATERIAL_*,
-// LW_FORM an lw::EnvironmentForm (0 forward, 1 jacobian, 2 mis), so that each variant carries
-// only its own code.
+// LW_FORM an LW_FORM_* (lw::EnvironmentForm), so that each variant carries only its own code.
 #if !defined(LW_MATERIAL) || !defined(LW_FORM)
 #error "lighting.comp needs LW_MATERIAL and LW_FORM"
 #endif
@@ -92,11 +91,10 @@ layout(push_constant) uniform Params {
     int warp;  // 0: curvature never read, lambda = (1, 1)
 } params;
 
-// lw::environmentPoolBlock: the block of the pool a pixel of `scramble` reads in frame `index`.
-const uint LW_POOL_GROUPS = 16u;  // lw::kPoolGroups
-const uint LW_POOL_FRAMES = 16u;  // lw::kPoolFrames
+// lw::reference::environmentPoolBlock: the block of the pool a pixel of `scramble` reads in frame `index`;
+// the salt keeps it independent of the BRDF points.
 uint lw_poolBlock(uvec2 scramble, uint index) {
-    const uvec2 hash = uvec2(lw_pcgHash(scramble.x ^ 0x5bd1e995u), lw_pcgHash(scramble.y));  // independent of the BRDF points
+    const uvec2 hash = uvec2(lw_pcgHash(scramble.x ^ LW_POOL_BLOCK_SALT), lw_pcgHash(scramble.y));
     return (hash.x % LW_POOL_GROUPS) * LW_POOL_FRAMES + (hash.y + index) % LW_POOL_FRAMES;
 }
 
@@ -114,7 +112,7 @@ float lw_environmentPdf(vec2 uv) {
 }
 
 // The (J) form, L' = Integral rho(e, W^-1(l')) <n . W^-1(l')> L_i(l') J(l') dl', with the `count`
-// directions l' of the pool's entries first .. first + count - 1: lighting_reference.cpp's jacobianEnvironment.
+// directions l' of the pool's entries first .. first + count - 1: lw::reference::jacobianEnvironment.
 vec3 lw_jacobianEnvironment(LwSurface s, LwMaterial m, int count, uint first) {
     vec3 sum = vec3(0.0);
     [[dont_unroll]] for (int i = 0; i < count; ++i) {
@@ -125,18 +123,15 @@ vec3 lw_jacobianEnvironment(LwSurface s, LwMaterial m, int count, uint first) {
     return sum / float(count);
 }
 
-// lw::controlVariate: h(l') = weight (m + 1) / (2 pi) sum_j w_j max(a_j . l', 0)^m L_i(l'), its
+// lw::reference::controlVariate: h(l') = weight (m + 1) / (2 pi) sum_j w_j max(a_j . l', 0)^m L_i(l'), its
 // integral weight sum_j w_j P_m(a_j) from `filtered`. Lambert and toon: the unwarped cosine lobe
 // (one tap, a = n, m = 1); glossy: the image of the Phong lobe under the warp, five taps along
-// its major axis about W(r), with the integrand's integral. beta (lw::controlVariateWeight)
+// its major axis about W(r), with the integrand's integral. beta (lw::reference::controlVariateWeight)
 // shrinks with the warp.
-const float LW_COSINE_CONTROL_FALLOFF = 0.25;  // lw::controlVariateWeight
-const float LW_GLOSSY_CONTROL_FALLOFF = 1.0;   // lw::kGlossyControlFalloff
-const int LW_CONTROL_TAPS = 5;                 // lw::kControlTaps
-const float LW_CONTROL_TAP_WEIGHTS[LW_CONTROL_TAPS] = float[](0.0625, 0.25, 0.375, 0.25, 0.0625);
+const float LW_CONTROL_TAP_WEIGHTS[LW_CONTROL_TAPS] = float[](LW_CONTROL_TAP_WEIGHT_LIST);
 struct LwControlVariate {
     vec3 weight;
-    vec3 taps[LW_CONTROL_TAPS];  // unit axes; taps[0] alone for Lambert and toon (lw::ControlVariate::tapCount 1)
+    vec3 taps[LW_CONTROL_TAPS];  // unit axes; taps[0] alone for Lambert and toon (lw::reference::ControlVariate::tapCount 1)
 };
 LwControlVariate lw_controlVariate(LwSurface s, LwMaterial m) {
     LwControlVariate control;
@@ -198,7 +193,7 @@ vec3 lw_controlLobe(LwControlVariate control, LwMaterial m, vec3 lookup, float j
     return control.weight * ((m_h + 1.0) / (2.0 * LW_PI) * lobe / jacobian);
 }
 
-// The MIS form (lighting_reference.cpp's misEnvironment): floor(count / 2) BRDF samples (none
+// The MIS form (lw::reference::misEnvironment): floor(count / 2) BRDF samples (none
 // for Lambert and toon, lw::misSampleCounts) and the rest from the pool (the environment tables),
 // combined by the balance heuristic in the lookup space l' = W(l); every sample adds
 // (rho <n.l> N(l) L_i(l') - h(l') / J(l')) / (n_b p_brdf(l) + n_e p_env(l') / J(l')), with the
@@ -238,8 +233,6 @@ vec3 lw_misEnvironment(LwSurface s, LwMaterial m, sampler2D environment, mat3 vi
 // share above LW_REFINE_SHARE of its peak is weighed as its children instead
 // (lw::kEnvironmentLightChildren, docs/lighting.md "Refined lights"), fully from twice that share
 // on and blended below, so that the image stays continuous where the refinement starts.
-const int LW_LIGHT_CHILDREN = 4;       // lw::kEnvironmentLightChildren
-const float LW_REFINE_SHARE = 0.01;    // lw::kLightRefineShare
 vec3 lw_light(LwSurface s, LwMaterial m, int i) {
     const LwLight light = frameData.lights[i];
     vec3 l;
@@ -296,9 +289,9 @@ void main() {
         vec3 environmentTerm;
         if (m.kind == LW_MATERIAL_MIRROR) {
             environmentTerm = lw_forwardEnvironment(s, m, environment, viewToWorld, count, scramble, 0u);
-        } else if (LW_FORM == 1) {
+        } else if (LW_FORM == LW_FORM_JACOBIAN) {
             environmentTerm = lw_jacobianEnvironment(s, m, count, lw_poolBlock(scramble, block) * uint(count));
-        } else if (LW_FORM == 2) {
+        } else if (LW_FORM == LW_FORM_MIS) {
             environmentTerm = lw_misEnvironment(s, m, residual, viewToWorld, count, scramble, block);
         } else {
             environmentTerm = lw_forwardEnvironment(s, m, residual, viewToWorld, count, scramble, block);

@@ -12,7 +12,8 @@ foreach(test_source ${TEST_SOURCES})
   get_filename_component(test_name ${test_source} NAME_WE)
   add_executable(${test_name} ${test_source})
   # lightwarp::passes links every member of the passes archive: every node registers.
-  target_link_libraries(${test_name} PRIVATE lightwarp::passes lightwarp_test_support GTest::gtest_main lightwarp_warnings)
+  target_link_libraries(${test_name} PRIVATE lightwarp::passes lightwarp_reference lightwarp_test_support GTest::gtest_main
+                                             lightwarp_warnings)
   set(test_properties TIMEOUT 600)
   if(test_name STREQUAL "test_view")
     # xvfb-run -a picks a free display number racily: one viewer test at a time.

@@ -11,12 +11,19 @@
 #include <random>
 
 #include "curvature_scenes.hpp"
-#include "lightwarp/curvature_reference.hpp"
+#include "lightwarp/curvature_scale.hpp"
+#include "lightwarp/reference/curvature.hpp"
 
 namespace {
 
 using namespace lw::reference;
 using namespace lw::test;
+// The analysis scale is the runtime's (ShapeAnalysis builds its passes from it).
+using lw::diffusionPassesForSigma;
+using lw::LevelBlend;
+using lw::levelBlend;
+using lw::levelSigma;
+using lw::topPyramidLevel;
 constexpr double kThreshold = 0.03;
 
 // Both scale paths at analysis scale sigma.

@@ -1,5 +1,5 @@
 // The lighting shader (shaders/lighting.comp) behind the Shade and WarpedLighting nodes
-// against its CPU twin (lighting_reference.hpp), and the estimator's physics on the CPU:
+// against its CPU twin (lightwarp/reference/lighting.hpp), and the estimator's physics on the CPU:
 // the warp moves light and creates none, and the (F) and (J) forms agree.
 #include <algorithm>
 #include <array>
@@ -24,8 +24,8 @@
 #include "lightwarp/environment_map.hpp"
 #include "lightwarp/error.hpp"
 #include "lightwarp/frame_inputs.hpp"
-#include "lightwarp/lighting_reference.hpp"
 #include "lightwarp/node.hpp"
+#include "lightwarp/reference/lighting.hpp"
 #include "lightwarp/render_graph.hpp"
 #include "lightwarp/resources.hpp"
 #include "lightwarp/shading.hpp"
@@ -35,6 +35,7 @@
 namespace lw {
 namespace {
 
+using namespace reference;
 using test::GpuTest;
 constexpr double kPi = std::numbers::pi;
 
@@ -240,7 +241,7 @@ struct SplitReference {
     SplitReference(const Context& context, ShaderCompiler& compiler, const EnvironmentMap& environment, int count)
         : threshold(kEnvironmentThresholdFactor * environmentMeanLuminance(environment.pixels())),
           residual(context, compiler, environmentResidual(environment.pixels(), threshold), "residual"),
-          chain(MipChain::readBack(context, residual.image())),
+          chain(readBackMipChain(context, residual.image())),
           sampling(residual.pixels()),
           lights(environmentLights(environment.pixels(), threshold, count)) {}
     // The twin's settings for the split: the residual integrated, the lights (times the
@@ -460,12 +461,12 @@ TEST_F(LightingTest, GpuMatchesTheCppReferenceForEveryMaterial) {
     const uint32_t seed = test::freshSeed();
     const GpuFrame frame(context(), makeFrame(24, 16, seed, false));
     const EnvironmentMap environment(context(), compiler(), makeRandomEnvironment(64, seed + 1), "random");
-    const MipChain chain = MipChain::readBack(context(), environment.image());
+    const MipChain chain = readBackMipChain(context(), environment.image());
     const SamplingReference sampling(environment.pixels());
     ASSERT_EQ(chain.levels(), 7u);
     // The split (env_lights > 0) of a map with many texels above the threshold, so that there are lights.
     const EnvironmentMap spotted(context(), compiler(), makeRandomEnvironment(64, seed + 2, 60.0f), "spotted");
-    const MipChain spottedChain = MipChain::readBack(context(), spotted.image());
+    const MipChain spottedChain = readBackMipChain(context(), spotted.image());
     const SplitReference split(context(), compiler(), spotted, 6);
     ASSERT_EQ(split.lights.lights.size(), 6u);
     size_t checked = 0;
@@ -541,7 +542,7 @@ TEST_F(LightingTest, AccumulatedFramesAreTheMeanOfTheFrameEstimatesAndRestartOnC
     const uint32_t seed = test::freshSeed();
     const GpuFrame frame(context(), makeFrame(24, 16, seed, false));
     const EnvironmentMap environment(context(), compiler(), makeRandomEnvironment(64, seed + 1), "random");
-    const MipChain chain = MipChain::readBack(context(), environment.image());
+    const MipChain chain = readBackMipChain(context(), environment.image());
     const SamplingReference sampling(environment.pixels());
     const SyntheticFrame& f = frame.frame;
     // The CPU mean of shadePixel over the sample blocks of `blocks` (settings' seed fixed), at
@@ -618,7 +619,7 @@ TEST_F(LightingTest, JacobianFormGpuMatchesTheCppReference) {
     const uint32_t seed = test::freshSeed();
     const GpuFrame frame(context(), makeFrame(24, 16, seed, false));
     const EnvironmentMap environment(context(), compiler(), makeRandomEnvironment(64, seed + 1), "random");
-    const MipChain chain = MipChain::readBack(context(), environment.image());
+    const MipChain chain = readBackMipChain(context(), environment.image());
     const EnvironmentDistribution distribution(environment.pixels());
     size_t checked = 0;
     for (const char* material : {"lambert", "glossy", "mirror"}) {
@@ -703,7 +704,7 @@ TEST_F(LightingTest, EveryFormAgreesWithAnIndependentQuadratureOnTheGpu) {
     const uint32_t seed = test::freshSeed();
     const GpuFrame frame(context(), makeFrame(24, 16, seed, false));
     const EnvironmentMap environment(context(), compiler(), makeSmoothEnvironment(128, seed + 1), "smooth");
-    const MipChain chain = MipChain::readBack(context(), environment.image());
+    const MipChain chain = readBackMipChain(context(), environment.image());
     double worstSigma = 0.0, worstBias = 0.0;
     for (const char* material : {"lambert", "glossy"}) {
         for (const double strength : {0.0, 1.5}) {

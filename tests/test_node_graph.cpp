@@ -7,7 +7,7 @@
 
 #include "gpu_test.hpp"
 #include "lightwarp/camera.hpp"
-#include "lightwarp/curvature_reference.hpp"
+#include "lightwarp/curvature_scale.hpp"
 #include "lightwarp/error.hpp"
 #include "lightwarp/frame_inputs.hpp"
 #include "lightwarp/frame_loop.hpp"
@@ -310,8 +310,7 @@ TEST_F(NodeGraphGpu, ThePipelineSurvivesAChangeEveryFrameWithThreeFramesInFlight
                 const Extent before = extent;
                 extent = frame % 20 == 0 ? Extent{40, 36} : Extent{16 + frame % 13, 16 + frame % 11};
                 graph.setOutputExtent(extent);
-                rebuild = reference::topPyramidLevel(extent.width, extent.height) !=
-                          reference::topPyramidLevel(before.width, before.height);
+                rebuild = topPyramidLevel(extent.width, extent.height) != topPyramidLevel(before.width, before.height);
                 break;
             }
             case 1:

@@ -13,6 +13,7 @@
 
 #include "curvature_scenes.hpp"
 #include "gpu_test.hpp"
+#include "lightwarp/curvature_scale.hpp"
 #include "lightwarp/error.hpp"
 #include "lightwarp/frame_inputs.hpp"
 #include "lightwarp/gpu_profiler.hpp"
@@ -126,9 +127,8 @@ struct Method {
     const char* name;
     nlohmann::json params(double sigma) const { return {{"method", name}, {"scale", sigma}}; }
     std::vector<CurvatureSample> reference(const GBufferView& g, double sigma) const {
-        return std::string(name) == "diffusion"
-                   ? reference::curvatureDiffusion(g, reference::diffusionPassesForSigma(sigma), kThreshold)
-                   : reference::curvaturePyramid(g, sigma, kThreshold);
+        return std::string(name) == "diffusion" ? reference::curvatureDiffusion(g, diffusionPassesForSigma(sigma), kThreshold)
+                                                : reference::curvaturePyramid(g, sigma, kThreshold);
     }
 };
 const Method kMethods[] = {{"diffusion"}, {"pyramid"}};
@@ -322,7 +322,7 @@ TEST_F(ShapeAnalysisTest, PyramidMatchesDiffusionAtTheSameScale) {
     const GBufferView bumps = quantized(test::randomTwoScaleField(random).render(width, height));
     for (double sigma : {1.0, 2.0, 3.0, 6.0}) {
         SCOPED_TRACE("sigma " + std::to_string(sigma));
-        const int passes = reference::diffusionPassesForSigma(sigma);
+        const int passes = diffusionPassesForSigma(sigma);
         const double matched = std::sqrt(passes / 2.0);
         std::vector<size_t> spherePixels, bumpPixels;
         for (uint32_t j = 0; j < height; ++j)
@@ -485,7 +485,7 @@ TEST_F(ShapeAnalysisTest, PyramidScaleIsAPushConstantAndDiffusionScaleSetsThePas
     EXPECT_TRUE(pyramid.node().setParam("method", "diffusion"));
     pyramid.build();
     // Diffusion with passes = 0: the scale sets the pass count, so it recompiles.
-    EXPECT_EQ(passNames(pyramid.graph()).size(), size_t(reference::diffusionPassesForSigma(30.0)) + 1);
+    EXPECT_EQ(passNames(pyramid.graph()).size(), size_t(diffusionPassesForSigma(30.0)) + 1);
     EXPECT_TRUE(pyramid.node().setParam("scale", 2.0));
     pyramid.build();
     const std::vector<std::string> diffusion = passNames(pyramid.graph());

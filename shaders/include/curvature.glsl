@@ -1,5 +1,5 @@
 // Shape analysis math shared by the curvature_*.comp passes, the same operations in the
-// same order as passes/curvature_reference.cpp (see docs/shape_analysis.md).
+// same order as passes/reference/curvature.cpp (see docs/shape_analysis.md).
 // Pixel (i, j) has j counted from the top; tensors are in x right, y UP: d/dy = -d/dj.
 // The surface is read from the G-buffer (normal: xy = s, w = coverage; depth); texelFetch
 // reads any format and never filters. Tensor images are rgba32f (xx, xy, yy, signed

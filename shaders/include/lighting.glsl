@@ -1,5 +1,5 @@
 // Per-pixel reflected radiance with light warping, GLSL twin of
-// passes/include/lightwarp/lighting_reference.hpp (docs/lighting.md): same formulas, same
+// passes/reference/include/lightwarp/reference/lighting.hpp (docs/lighting.md): same formulas, same
 // order of operations and branches. Used by shaders/lighting.comp, which serves both the
 // Shade and the WarpedLighting nodes. Directions are view-space unit vectors pointing away
 // from the surface. The including shader enables GL_EXT_control_flow_attributes.
@@ -7,15 +7,8 @@
 #define LW_LIGHTING_GLSL
 
 #include "shading.glsl"
+#include "shared_constants.h"
 #include "view.glsl"
-
-const int LW_MATERIAL_LAMBERT = 0;
-const int LW_MATERIAL_GLOSSY = 1;
-const int LW_MATERIAL_MIRROR = 2;
-const int LW_MATERIAL_TOON = 3;
-
-const int LW_LIGHT_DIRECTIONAL = 0;
-const int LW_LIGHT_POINT = 1;
 
 // std430 twin of lw::GpuLight: `vector` is the unit direction toward a directional light or
 // the view-space position of a point light; `radiance` is the irradiance it delivers at
@@ -80,7 +73,7 @@ vec3 lw_reflectance(LwSurface s, LwMaterial m, vec3 l) {
     return lw_lambertBrdf(s.albedo) * response;
 }
 
-// lw::widenedExponent: the Phong exponent that weighs a source of mean squared angular spread
+// lw::reference::widenedExponent: the Phong exponent that weighs a source of mean squared angular spread
 // `spread` as the exponent-n lobe weighs the whole source, n / (1 + n spread / 2).
 float lw_widenedExponent(float exponent, float spread) {
     return exponent / (1.0 + 0.5 * exponent * spread);

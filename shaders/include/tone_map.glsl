@@ -3,10 +3,7 @@
 #ifndef LW_TONE_MAP_GLSL
 #define LW_TONE_MAP_GLSL
 
-// The `operator` parameter's choices, in order.
-const int LW_TONE_ACES = 0;
-const int LW_TONE_REINHARD = 1;
-const int LW_TONE_CLAMP = 2;
+#include "shared_constants.h"
 
 // Narkowicz 2015 fit of the ACES RRT + ODT, clamped to [0, 1].
 float lw_acesFitted(float x) {
@@ -36,8 +33,6 @@ vec3 lw_toneMap(vec3 radiance, float exposureScale, int op) {
 
 // --- automatic exposure -----------------------------------------------------------------
 
-const float LW_METERED_LUMINANCE_FLOOR = 1e-4;
-const float LW_METERED_LUMINANCE_CEILING = 1e8;
 const float LW_LOG2E = 1.4426950408889634;
 
 // Rec. 709 / linear sRGB luminance.
@@ -68,9 +63,6 @@ struct LwExposureRecord {
     uint meteredPixels;     // pixels the average is over; 0 in manual mode
     uint source;            // LW_EXPOSURE_*
 };
-const uint LW_EXPOSURE_MANUAL = 0u;
-const uint LW_EXPOSURE_COVERED = 1u;     // metered over the covered (surface) pixels
-const uint LW_EXPOSURE_ALL_PIXELS = 2u;  // no pixel covered: metered over the whole image
 
 // One meter invocation's partial sums over its metered pixels (std430, 16 bytes).
 struct LwMeterPartial {

@@ -4,10 +4,9 @@
 #ifndef LW_WARP_GLSL
 #define LW_WARP_GLSL
 
-const float LW_PI = 3.14159265358979323846;
+#include "shared_constants.h"
 
-const int LW_PROFILE_COMPRESS = 0;
-const int LW_PROFILE_SIGNED = 1;
+const float LW_PI = 3.14159265358979323846;
 
 // (1 + l_z, ((k_u l_u)^2 + (k_v l_v)^2) / (1 + l_z)) for a unit l that is not the antipode;
 // below the equator 1 + l_z = (l_u^2 + l_v^2) / (1 - l_z) with the tangential part rescaled,
@@ -104,9 +103,6 @@ float lw_lambertPhase(vec3 l) {
     }
     return (r + lw_angle(r, -l.z) * l.z) / LW_PI;
 }
-
-const int LW_WARP_WEIGHT_BRIGHTNESS = 0;
-const int LW_WARP_WEIGHT_JACOBIAN = 1;
 
 // Phi(l') / Phi(l) for light from l' seen from l = W^-1(l') (lw::brightnessWeight); 1 where Phi(l) is 0.
 float lw_brightnessWeight(vec3 lPrime, vec3 l) {

@@ -15,7 +15,7 @@
 
 #include <glm/gtc/packing.hpp>
 
-#include "lightwarp/curvature_reference.hpp"
+#include "lightwarp/reference/curvature.hpp"
 
 namespace lw::test {
 

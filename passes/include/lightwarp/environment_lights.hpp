@@ -11,6 +11,7 @@
 #include <glm/glm.hpp>
 
 #include "lightwarp/image_io.hpp"
+#include "shared_constants.h"
 
 namespace lw {
 
@@ -42,7 +43,7 @@ struct EnvironmentLight {
 // Sub-lights per environment light: its cluster cut into this many by the same median cut
 // (docs/lighting.md, "Refined lights"). A glossy lobe narrow against a light's cluster weighs its
 // sub-lights instead.
-constexpr int kEnvironmentLightChildren = 4;
+constexpr int kEnvironmentLightChildren = LW_LIGHT_CHILDREN;
 
 // At most `count` lights of the excess max(L - T, 0) (fewer when fewer excess texels), by
 // median cut: the cluster with the largest power x spread is split at the power median along

@@ -10,10 +10,12 @@
 
 #include <glm/glm.hpp>
 
+#include "shared_constants.h"
+
 namespace lw {
 
 // Order = the `operator` parameter's choices = the shader's operator index.
-enum class ToneOperator { Aces, Reinhard, Clamp };
+enum class ToneOperator { Aces = LW_TONE_ACES, Reinhard = LW_TONE_REINHARD, Clamp = LW_TONE_CLAMP };
 inline constexpr std::array<const char*, 3> kToneOperatorNames{"aces", "reinhard", "clamp"};
 
 // Narkowicz 2015, "ACES Filmic Tone Mapping Curve": a rational fit of the ACES RRT + ODT,
@@ -53,8 +55,8 @@ glm::vec<3, T> toneMap(const glm::vec<3, T>& radiance, T exposureScale, ToneOper
 // ceiling. Below the floor a pixel carries no exposure information: black (a shadow under
 // delta lights alone is exactly 0), negative, NaN. 1e-4 is ~11 stops under the default key,
 // already black on an 8-bit display. The ceiling only catches +inf.
-inline constexpr double kMeteredLuminanceFloor = 1e-4;
-inline constexpr double kMeteredLuminanceCeiling = 1e8;
+inline constexpr double kMeteredLuminanceFloor = LW_METERED_LUMINANCE_FLOOR;
+inline constexpr double kMeteredLuminanceCeiling = LW_METERED_LUMINANCE_CEILING;
 
 // Rec. 709 / linear sRGB luminance.
 template <std::floating_point T>

@@ -11,6 +11,8 @@
 
 #include <glm/glm.hpp>
 
+#include "shared_constants.h"
+
 namespace lw {
 
 namespace detail {
@@ -125,8 +127,8 @@ T lambertPhase(const glm::vec<3, T>& l) {
 
 // How a warped light is weighted (docs/warp.md, "Brightness weight").
 enum class WarpWeight {
-    Brightness,  // Phi(l') / Phi(W^-1(l')): an average (spherical) surface keeps its brightness.
-    Jacobian,    // J = dl/dl': the exact change of variables, (F) == (J).
+    Brightness = LW_WARP_WEIGHT_BRIGHTNESS,  // Phi(l') / Phi(W^-1(l')): an average (spherical) surface keeps its brightness.
+    Jacobian = LW_WARP_WEIGHT_JACOBIAN,      // J = dl/dl': the exact change of variables, (F) == (J).
 };
 
 // The brightness weight of light arriving from lPrime that the warped surface sees from
@@ -179,8 +181,8 @@ using LocalFrameD = BasicLocalFrame<double>;
 
 // How curvature becomes compression (docs/warp.md, "lambda from curvature").
 enum class WarpProfile {
-    Compress,  // lambda = exp(alpha tanh(|c| / c0)) >= 1: every feature compresses.
-    Signed,    // lambda = exp(alpha tanh(c / c0)): convex compresses, concave stretches.
+    Compress = LW_PROFILE_COMPRESS,  // lambda = exp(alpha tanh(|c| / c0)) >= 1: every feature compresses.
+    Signed = LW_PROFILE_SIGNED,      // lambda = exp(alpha tanh(c / c0)): convex compresses, concave stretches.
 };
 
 // lambda for curvature kappa (1/pixel) at analysis scale sigma (pixels), c = kappa max(sigma, 1);

@@ -6,7 +6,9 @@
 // or by an edge-aware pyramid: renormalized averages of H keep a linear s
 // (constant H) exact up to every contour. Every stage is exposed so tests and
 // the GPU comparison can check them one by one; the shaders in
-// shaders/curvature_*.comp follow these functions operation by operation.
+// shaders/curvature_*.comp follow these functions operation by operation. Tests
+// only; the scale's passes and pyramid levels, which ShapeAnalysis builds from,
+// are the runtime's (lightwarp/curvature_scale.hpp).
 //
 // Pixel (i, j): i = column (x right), j = row from the top. The analysis uses
 // METHOD's image coordinates, x right and y UP, so d/dy = -d/dj; tensors and u
@@ -15,6 +17,8 @@
 #include <vector>
 
 #include <glm/glm.hpp>
+
+#include "lightwarp/curvature_scale.hpp"
 
 namespace lw::reference {
 
@@ -77,13 +81,6 @@ struct CurvatureSample {
     double uy = 0.0;
 };
 
-// Level l and l+1 of the pyramid mixed as (1 - upperWeight) * lower + upperWeight * upper.
-struct LevelBlend {
-    int lower = 0;
-    int upper = 0;
-    double upperWeight = 0.0;
-};
-
 SurfaceField surfaceFromGBuffer(const GBufferView& gbuffer);
 
 // Two covered samples are connected when |a - b| < threshold * min(a, b) (relative depth).
@@ -104,9 +101,6 @@ TensorField curvatureTensor(const SurfaceField& field, double depthThreshold);
 // connected region.
 TensorField diffusionPass(const TensorField& field, double depthThreshold);
 
-// Passes of diffusion for an analysis scale: k = round(2 sigma^2) (sigma = sqrt(k / 2)).
-int diffusionPassesForSigma(double sigma);
-
 // Eigen-decomposition with the ordering and sign convention of CurvatureSample.
 CurvatureSample eigenDecompose(const SymmetricTensor& tensor);
 // kappa_u u u^T + kappa_v v v^T, the inverse of eigenDecompose (for tests and comparison).
@@ -121,17 +115,6 @@ std::vector<CurvatureSample> curvatureSamples(const TensorField& field);
 // that connect to that depth, weights [1 3 3 1] / 8 per axis; a block without
 // full child holds no tensor. The result holds full tensors only.
 TensorField downsample(const TensorField& fine, double depthThreshold);
-
-// Highest pyramid level used for a width x height image: floor(log2(min side)) - 1, so the
-// coarsest level is at least 2 pixels on each side (never below 0).
-int topPyramidLevel(uint32_t width, uint32_t height);
-// Analysis scale of pyramid level l, matched to diffusion: sigma_0 = 0 and
-// sigma_l^2 = (5 * 4^l - 3) / 12 for l >= 1 (derivation in
-// docs/shape_analysis.md).
-double levelSigma(int level);
-// The two levels around sigma, weights linear in sigma^2 (so the blended effective
-// variance is sigma^2); clamped to level topLevel above its scale.
-LevelBlend levelBlend(double sigma, int topLevel);
 
 // Depth-guided bilinear upsampling of a level's tensor (level >= 1) to
 // full-resolution pixel (i, j) whose depth is pixelDepth: the 2x2 bilinear taps

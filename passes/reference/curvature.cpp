@@ -1,4 +1,4 @@
-#include "lightwarp/curvature_reference.hpp"
+#include "lightwarp/reference/curvature.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -64,11 +64,6 @@ bool depthsConnected(double depthA, double depthB, double depthThreshold) {
 
 bool connected(const SurfaceField& field, size_t a, size_t b, double depthThreshold) {
     return field.covered[a] && field.covered[b] && depthsConnected(field.depth[a], field.depth[b], depthThreshold);
-}
-
-int diffusionPassesForSigma(double sigma) {
-    if (!(sigma >= 0.0)) throw Error("curvature reference: sigma must be >= 0");
-    return int(std::lround(2.0 * sigma * sigma));
 }
 
 TensorField curvatureTensor(const SurfaceField& field, double depthThreshold) {
@@ -207,29 +202,6 @@ TensorField downsample(const TensorField& fine, double depthThreshold) {
         }
     }
     return coarse;
-}
-
-int topPyramidLevel(uint32_t width, uint32_t height) {
-    const uint32_t side = std::min(width, height);
-    int level = 0;
-    while ((side >> (level + 2)) != 0) ++level;
-    return level;
-}
-
-double levelSigma(int level) {
-    if (level <= 0) return 0.0;
-    return std::sqrt((5.0 * std::ldexp(1.0, 2 * level) - 3.0) / 12.0);
-}
-
-LevelBlend levelBlend(double sigma, int topLevel) {
-    if (!(sigma >= 0.0)) throw Error("curvature reference: sigma must be >= 0");
-    if (topLevel <= 0) return {0, 0, 0.0};
-    if (sigma >= levelSigma(topLevel)) return {topLevel, topLevel, 0.0};
-    int lower = 0;
-    while (levelSigma(lower + 1) <= sigma) ++lower;
-    const double lowerVariance = levelSigma(lower) * levelSigma(lower);
-    const double upperVariance = levelSigma(lower + 1) * levelSigma(lower + 1);
-    return {lower, lower + 1, (sigma * sigma - lowerVariance) / (upperVariance - lowerVariance)};
 }
 
 bool upsampleTensor(const TensorField& level, int levelIndex, uint32_t i, uint32_t j, double pixelDepth, double depthThreshold,

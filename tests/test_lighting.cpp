@@ -310,8 +310,20 @@ protected:
         return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(glm::vec4)) == 0;
     }
 
-    // A pixel's reference value with its normal nudged by trial `trial` (0: as given).
-    using PixelReference = std::function<glm::dvec4(size_t pixel, uint32_t trial)>;
+    // A pixel's reference value, and the magnitudes of its terms (shadePixel), with its normal
+    // nudged by trial `trial` (0: as given).
+    struct ReferencePixel {
+        glm::dvec4 value;
+        glm::dvec4 magnitude;
+    };
+    using PixelReference = std::function<ReferencePixel(size_t pixel, uint32_t trial)>;
+    // shadePixel with its magnitudes; alpha is exact.
+    static ReferencePixel referencePixel(const LightingSettings& settings, const MipChain& chain, glm::ivec2 pixel, float depth,
+                                         glm::vec3 normal, glm::vec3 albedo, glm::vec4 curvature) {
+        glm::dvec3 magnitude;
+        const glm::dvec4 value = shadePixel(settings, chain, pixel, depth, normal, albedo, curvature, &magnitude);
+        return {value, glm::dvec4(magnitude, std::abs(value.w))};
+    }
 
     // `normal` moved by ~1e-5 in a direction fixed by `trial` (unchanged for trial 0): about how
     // far float arithmetic moves a sample direction derived from it.
@@ -322,19 +334,14 @@ protected:
         return normal + glm::vec3(offset(random), offset(random), offset(random));
     }
 
-    // How many pixels of `gpu` match reference(i, 0) within 1e-3 relative, every channel, up to the
-    // first that does not; a failure names `what`, the pixel and the channel. The absolute floor is
-    // 1e-4 of the image's mean magnitude per channel (at least 1e-6): float, half-float maps and the
-    // sampler's fixed-point weights err relative to an estimate's terms (a control variate's
-    // integral and its samples), not to their sum, which cancels toward 0 at dark pixels (glossy,
-    // 2.5e-6 at 9e-4 with the floor 1e-6 alone, seed 3239543828). Up to two
-    // pixels may match only a reference whose normal is nudged (kNudges trials): the environment
-    // density and the toon response are piecewise constant, and a sample next to a boundary of
-    // theirs falls on the other side in float than in double. Such a sample's MIS weight can
-    // change by any factor (a BRDF sample looked up where J << 1 has a density dominated by
-    // n_env p_env / J): no tolerance on the value is right, but the GPU value must be one that
-    // the reference takes within float rounding of the inputs. A wrong formula moves every pixel,
-    // and matches no nudge.
+    // How many pixels of `gpu` match reference(i, 0), every channel, up to the first that does
+    // not; a failure names `what`, the pixel and the channel. The tolerance is 1e-3 of the
+    // magnitudes of the estimate's terms: float, half-float maps and the sampler's fixed-point
+    // weights err relative to each term (a control variate's integral and its samples), not to
+    // their sum, which cancels toward 0 at dark pixels and can be a small part of its terms where
+    // the warp compresses (J << 1 makes h / J large: mis glossy, J = 0.004, a term of -29 in a sum
+    // of -21, seed 4106520074). The absolute floor is 1e-4 of the image's mean magnitude per
+    // channel (at least 1e-6). Up to two
     static size_t agreeingPixels(const std::vector<glm::vec4>& gpu, const PixelReference& reference, uint32_t width,
                                  const std::string& what) {
         constexpr int kDiscontinuities = 2;
@@ -344,12 +351,13 @@ protected:
         floor = glm::max(floor, glm::dvec4(1e-6));
         int discontinuities = 0;
         for (size_t i = 0; i < gpu.size(); ++i) {
-            const auto matches = [&](const glm::dvec4& cpu) {
+            const auto tolerance = [&](const ReferencePixel& cpu, int c) { return 1e-3 * cpu.magnitude[c] + floor[c]; };
+            const auto matches = [&](const ReferencePixel& cpu) {
                 for (int c = 0; c < 4; ++c)
-                    if (!(std::abs(gpu[i][c] - cpu[c]) <= 1e-3 * std::abs(cpu[c]) + floor[c])) return false;
+                    if (!(std::abs(gpu[i][c] - cpu.value[c]) <= tolerance(cpu, c))) return false;
                 return true;
             };
-            const glm::dvec4 cpu = reference(i, 0);
+            const ReferencePixel cpu = reference(i, 0);
             if (matches(cpu)) continue;
             bool nudgeMatches = false;
             for (uint32_t trial = 1; trial <= kNudges && !nudgeMatches && discontinuities < kDiscontinuities; ++trial)
@@ -359,7 +367,7 @@ protected:
                 continue;
             }
             for (int c = 0; c < 4; ++c)
-                EXPECT_NEAR(gpu[i][c], cpu[c], 1e-3 * std::abs(cpu[c]) + floor[c])
+                EXPECT_NEAR(gpu[i][c], cpu.value[c], tolerance(cpu, c))
                     << what << " pixel (" << i % width << ", " << i / width << ") channel " << c;
             return i;  // one report, not thousands
         }
@@ -373,8 +381,8 @@ protected:
         EXPECT_EQ(gpu.size(), f.depth.size()) << what;
         const auto reference = [&](size_t i, uint32_t trial) {
             const glm::ivec2 pixel(int(i % f.width), int(i / f.width));
-            return shadePixel(settings, chain, pixel, f.depth[i], nudged(glm::vec3(f.normal[i]), trial), glm::vec3(f.albedo[i]),
-                              f.curvature[i]);
+            return referencePixel(settings, chain, pixel, f.depth[i], nudged(glm::vec3(f.normal[i]), trial),
+                                  glm::vec3(f.albedo[i]), f.curvature[i]);
         };
         return agreeingPixels(gpu, reference, f.width, what);
     }
@@ -549,12 +557,14 @@ TEST_F(LightingTest, AccumulatedFramesAreTheMeanOfTheFrameEstimatesAndRestartOnC
     // every pixel with its normal nudged by `trial` (agreeingPixels).
     const auto pixelMean = [&](const LightingSettings& settings, const std::vector<uint32_t>& blocks, size_t i, uint32_t trial) {
         LightingSettings frameSettings = settings;
-        glm::dvec4 mean(0.0);
+        ReferencePixel mean{glm::dvec4(0.0), glm::dvec4(0.0)};
         for (const uint32_t block : blocks) {
             frameSettings.accumulationIndex = block;
-            mean += shadePixel(frameSettings, chain, glm::ivec2(int(i % f.width), int(i / f.width)), f.depth[i],
-                               nudged(glm::vec3(f.normal[i]), trial), glm::vec3(f.albedo[i]), f.curvature[i]) /
-                    double(blocks.size());
+            const ReferencePixel estimate =
+                referencePixel(frameSettings, chain, glm::ivec2(int(i % f.width), int(i / f.width)), f.depth[i],
+                               nudged(glm::vec3(f.normal[i]), trial), glm::vec3(f.albedo[i]), f.curvature[i]);
+            mean.value += estimate.value / double(blocks.size());
+            mean.magnitude += estimate.magnitude / double(blocks.size());
         }
         return mean;
     };
@@ -580,7 +590,7 @@ TEST_F(LightingTest, AccumulatedFramesAreTheMeanOfTheFrameEstimatesAndRestartOnC
         // Accumulation is not the same as one frame alone (else the test above proves nothing).
         double change = 0.0;
         for (size_t i = 0; i < still[3].size(); ++i)
-            change = std::max(change, std::abs(still[3][i].x - pixelMean(settings, {0}, i, 0).x));
+            change = std::max(change, std::abs(still[3][i].x - pixelMean(settings, {0}, i, 0).value.x));
         EXPECT_GT(change, 1e-3) << material;
 
         // env_intensity changes before frame 2, the camera before frame 4: each restarts.

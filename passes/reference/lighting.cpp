@@ -260,7 +260,8 @@ glm::dvec3 controlIntegral(const ControlVariate& control, const MipChain& filter
 
 glm::dvec3 misEnvironment(const Surface& s, const MaterialParams& m, const MipChain& environment,
                           const EnvironmentDistribution& distribution, const MipChain* filtered, const glm::dmat3& viewToWorld,
-                          int count, glm::uvec2 scramble, glm::uvec2 poolScramble, uint32_t accumulationIndex) {
+                          int count, glm::uvec2 scramble, glm::uvec2 poolScramble, uint32_t accumulationIndex,
+                          glm::dvec3* magnitude) {
     const MisSampleCounts counts = misSampleCounts(count, m);
     const double brdfCount = counts.brdf, environmentCount = counts.environment;
     // The control variate h: its integral, and its share of each sample (h(l') / J(l')).
@@ -268,6 +269,11 @@ glm::dvec3 misEnvironment(const Surface& s, const MaterialParams& m, const MipCh
     if (controlExponent(m) > 0 && !filtered)
         throw Error("misEnvironment: the control variate needs its map (environmentCosinePower)");
     glm::dvec3 sum = filtered ? controlIntegral(control, *filtered, viewToWorld) : glm::dvec3(0.0);
+    glm::dvec3 terms = glm::abs(sum);  // the magnitudes of what is summed, before the control variate cancels
+    const auto add = [&](const glm::dvec3& weighted, const glm::dvec3& control, const glm::dvec3& radiance, double density) {
+        sum += (weighted - control) * radiance / density;
+        terms += (glm::abs(weighted) + glm::abs(control)) * radiance / density;
+    };
     const auto controlLobe = [&](const glm::dvec3& lookup, double jacobian) {
         double lobe = 0.0;
         for (int j = 0; j < control.tapCount; ++j)
@@ -283,9 +289,8 @@ glm::dvec3 misEnvironment(const Surface& s, const MaterialParams& m, const MipCh
         const glm::dvec3 lookup = warpDirection(s, sample.direction, jacobian);
         const glm::dvec2 uv = latLongUv(viewToWorld * lookup);
         const double density = brdfCount * sample.pdf + environmentCount * distribution.pdf(uv) / jacobian;
-        sum += (reflectance(s, m, sample.direction) * forwardWeight(s, sample.direction, lookup, jacobian) -
-                controlLobe(lookup, jacobian)) *
-               environment.sampleLod(uv, 0.0) / density;
+        add(reflectance(s, m, sample.direction) * forwardWeight(s, sample.direction, lookup, jacobian), controlLobe(lookup, jacobian),
+            environment.sampleLod(uv, 0.0), density);
     }
     // Environment samples: l' from the pool, l = W^-1(l').
     const glm::dmat3 worldToView = glm::transpose(viewToWorld);
@@ -300,21 +305,26 @@ glm::dvec3 misEnvironment(const Surface& s, const MaterialParams& m, const MipCh
         const glm::dvec3 lookup = worldToView * sample.direction;
         const glm::dvec3 l = unwarpDirection(s, lookup, jacobian);
         const double density = brdfCount * brdfPdf(s, m, l) + environmentCount * sample.pdf / jacobian;
-        sum += (reflectance(s, m, l) * forwardWeight(s, l, lookup, jacobian) - controlLobe(lookup, jacobian)) * sample.radiance /
-               density;
+        add(reflectance(s, m, l) * forwardWeight(s, l, lookup, jacobian), controlLobe(lookup, jacobian), sample.radiance,
+            density);
     }
+    if (magnitude) *magnitude = terms;
     return sum;
 }
 
 glm::dvec4 shadePixel(const LightingSettings& settings, const MipChain& environment, glm::ivec2 pixel, float depth,
-                      glm::vec3 normal, glm::vec3 albedo, glm::vec4 curvature) {
+                      glm::vec3 normal, glm::vec3 albedo, glm::vec4 curvature, glm::dvec3* magnitude) {
     if (!(depth > 0.0f)) {
         const glm::dvec3 ray = -glm::dvec3(settings.view.toEye(pixel, 1.0f));
-        return {settings.environmentIntensity * environment.sampleLod(latLongUv(settings.viewToWorld * ray), 0.0), 0.0};
+        const glm::dvec3 background = settings.environmentIntensity * environment.sampleLod(latLongUv(settings.viewToWorld * ray), 0.0);
+        if (magnitude) *magnitude = background;
+        return {background, 0.0};
     }
     const Surface s = makeSurface(settings.view, pixel, depth, normal, albedo, settings.warp, curvature);
     glm::dvec3 radiance =
         deltaLighting(s, settings.material, settings.lights, settings.environmentLightBegin, settings.lightChildren);
+    // Every term but the control variate's is non-negative: their magnitudes sum to the value.
+    glm::dvec3 terms = radiance;
     if (settings.environmentSamples > 0) {
         const glm::uvec2 scramble = pixelScramble(glm::uvec2(pixel), settings.seed);
         const bool sampled = settings.material.kind != ShadingModel::Mirror;
@@ -324,7 +334,8 @@ glm::dvec4 shadePixel(const LightingSettings& settings, const MipChain& environm
         const uint32_t block = settings.accumulationIndex;
         const glm::uvec2 poolScramble = environmentPoolScramble(settings.seedOffset, settings.seed - settings.seedOffset, block);
         const MipChain& integrated = settings.residual ? *settings.residual : environment;
-        glm::dvec3 environmentTerm;
+        glm::dvec3 environmentTerm, misTerms(0.0);
+        const bool cancels = sampled && settings.form == EnvironmentForm::Mis;
         if (!sampled) {
             environmentTerm = forwardEnvironment(s, settings.material, environment, settings.viewToWorld, count, scramble);
         } else if (settings.form == EnvironmentForm::Jacobian) {
@@ -332,13 +343,15 @@ glm::dvec4 shadePixel(const LightingSettings& settings, const MipChain& environm
                                                   count, scramble, poolScramble, block);
         } else if (settings.form == EnvironmentForm::Mis) {
             environmentTerm = misEnvironment(s, settings.material, integrated, *settings.distribution, settings.filtered,
-                                             settings.viewToWorld, count, scramble, poolScramble, block);
+                                             settings.viewToWorld, count, scramble, poolScramble, block, &misTerms);
         } else {
             environmentTerm =
                 forwardEnvironment(s, settings.material, integrated, settings.viewToWorld, count, scramble, true, block);
         }
         radiance += settings.environmentIntensity * environmentTerm;
+        terms += settings.environmentIntensity * (cancels ? misTerms : environmentTerm);
     }
+    if (magnitude) *magnitude = terms;
     return {radiance, 1.0};
 }
 

@@ -149,10 +149,13 @@ glm::dvec3 controlIntegral(const ControlVariate& control, const MipChain& filter
 // integral is read from `filtered` (environmentCosinePower(controlExponent(m)) of what is
 // integrated; may be null only when controlExponent(m) is 0) and added: unbiased. BRDF point i =
 // samplePoint(accumulationIndex n_brdf + i, scramble), environment sample i = entry i of the
-// pixel's pool block (environmentPoolBlock).
+// pixel's pool block (environmentPoolBlock). `magnitude`, when given, receives the sum of the
+// magnitudes of the terms before they cancel (the control variate's integral, and each sample's
+// two products): float rounding on the GPU is relative to them, not to their sum.
 glm::dvec3 misEnvironment(const Surface& s, const MaterialParams& m, const MipChain& environment,
                           const EnvironmentDistribution& distribution, const MipChain* filtered, const glm::dmat3& viewToWorld,
-                          int count, glm::uvec2 scramble, glm::uvec2 poolScramble, uint32_t accumulationIndex = 0);
+                          int count, glm::uvec2 scramble, glm::uvec2 poolScramble, uint32_t accumulationIndex = 0,
+                          glm::dvec3* magnitude = nullptr);
 
 // Everything lighting.comp reads besides the images: its push constants and frame buffer.
 struct LightingSettings {
@@ -189,9 +192,11 @@ struct LightingSettings {
 };
 
 // What lighting.comp writes at one pixel: RGB radiance, alpha 1 for a surface, 0 for the
-// background (the environment at lod 0 along the view ray).
+// background (the environment at lod 0 along the view ray). `magnitude`, when given, receives the
+// sum of the magnitudes of its RGB's terms (misEnvironment's; the value itself for the other
+// forms, whose terms are all non-negative).
 glm::dvec4 shadePixel(const LightingSettings& settings, const MipChain& environment, glm::ivec2 pixel, float depth,
-                      glm::vec3 normal, glm::vec3 albedo, glm::vec4 curvature);
+                      glm::vec3 normal, glm::vec3 albedo, glm::vec4 curvature, glm::dvec3* magnitude = nullptr);
 
 }  // namespace reference
 }  // namespace lw

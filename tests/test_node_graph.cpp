@@ -1,8 +1,9 @@
 // Pluggable nodes and the JSON graph format: registration from outside the engine,
-// parameter reflection and validation, the error messages for bad files, round trips,
+// parameter reflection and validation, checked parameter reads, the error messages for bad files, round trips,
 // parameter changes that need no recompile, and the lightwarp pipeline changed every frame
 // with three frames in flight.
 #include <fstream>
+#include <functional>
 #include <random>
 
 #include "gpu_test.hpp"
@@ -87,6 +88,33 @@ public:
     std::unique_ptr<ComputePipeline> pipeline;
 };
 LW_REGISTER_NODE(SumNode)
+
+// Derives its state from every parameter whenever one is set, as the lighting nodes do.
+class SettingsNode : public Node {
+public:
+    static const NodeTypeInfo& typeInfo() {
+        static const NodeTypeInfo info{
+            "TestSettings",
+            "derives its state from every parameter",
+            {},
+            {},
+            {{"table", ParamType::Json, nlohmann::json::array({1, 2}), {}, {}, {}, "a JSON array of integers", false},
+             {"shape", ParamType::Enum, "round", {}, {}, {"square", "round"}, "declared after the table", false}}};
+        return info;
+    }
+    void setup(NodeSetup&) override {}
+    std::vector<int> table;
+    uint32_t shape = 0;
+    int parameterSets = 0;
+
+protected:
+    void parameterSet(const ParamInfo&) override {
+        table = param<std::vector<int>>("table");
+        shape = enumIndex("shape");
+        ++parameterSets;
+    }
+};
+LW_REGISTER_NODE(SettingsNode)
 
 namespace fs = std::filesystem;
 
@@ -240,6 +268,67 @@ TEST(NodeParams, IntegersOutsideThe32BitRangeAreRefusedNamingTheParameter) {
         }
     }
     EXPECT_EQ(graph.node("f1").param<int32_t>("salt"), -2147483648LL) << "a refused value leaves the last one";
+}
+
+// The error of `read`, which must throw lw::Error.
+std::string readError(const std::function<void()>& read) {
+    try {
+        read();
+    } catch (const Error& error) {
+        return error.what();
+    }
+    ADD_FAILURE() << "the read did not throw";
+    return "";
+}
+
+// A read that does not fit the declaration fails at once, naming the node and the parameter,
+// instead of converting silently (a float read as an integer would truncate).
+TEST(NodeParams, UndeclaredAndMistypedReadsNameTheNodeAndTheParameter) {
+    const NodeGraph graph = NodeGraph::load(writeGraph(kGraph));
+    const Node& node = graph.node("f1");
+    EXPECT_EQ(node.param<int>("size"), 0);
+    EXPECT_EQ(node.param<float>("gain"), 3.0f);
+    EXPECT_EQ(node.param<std::string>("mode"), "ramp");
+    EXPECT_TRUE(node.param<bool>("enabled"));
+    EXPECT_EQ(node.param<std::vector<double>>("tint"), (std::vector<double>{1, 2, 3}));
+    EXPECT_EQ(node.enumIndex("mode"), 0u);
+
+    const std::string undeclared = readError([&] { node.param<double>("gian"); });
+    EXPECT_NE(undeclared.find("node 'f1' (TestFill) has no parameter 'gian'"), std::string::npos) << undeclared;
+    EXPECT_NE(undeclared.find("gain, size"), std::string::npos) << "it lists the parameters: " << undeclared;
+    EXPECT_NE(readError([&] { node.enumIndex("shape"); }).find("has no parameter 'shape'"), std::string::npos);
+    const std::vector<std::pair<std::function<void()>, std::string>> mistyped{
+        {[&] { node.param<int>("gain"); }, "parameter 'gain' is declared float, read as an integer"},
+        {[&] { node.param<double>("size"); }, "parameter 'size' is declared int, read as a floating-point number"},
+        {[&] { node.param<bool>("salt"); }, "parameter 'salt' is declared int, read as bool"},
+        {[&] { node.param<int>("enabled"); }, "parameter 'enabled' is declared bool, read as an integer"},
+        {[&] { node.param<int>("mode"); }, "parameter 'mode' is declared enum, read as an integer"},
+        {[&] { node.param<std::string>("tint"); }, "parameter 'tint' is declared vec3, read as a string"},
+        {[&] { node.param<std::vector<double>>("gain"); }, "parameter 'gain' is declared float, read as a non-scalar type"},
+        {[&] { node.enumIndex("gain"); }, "parameter 'gain' is declared float, read as an enum index"},
+    };
+    for (const auto& [read, expected] : mistyped) {
+        const std::string message = readError(read);
+        EXPECT_NE(message.find("node 'f1' (TestFill): " + expected), std::string::npos) << message;
+    }
+}
+
+// parameterSet may read any parameter, at creation too; a Json value it cannot convert is
+// refused like an invalid one, naming the parameter, and the previous value stays.
+TEST(NodeParams, ParameterSetReadsEveryParameterAndRefusesAnUnconvertibleValue) {
+    std::unique_ptr<Node> created = NodeRegistry::instance().create("TestSettings", "settings");
+    auto& node = static_cast<SettingsNode&>(*created);
+    EXPECT_EQ(node.parameterSets, 2) << "once per parameter";
+    EXPECT_EQ(node.table, (std::vector<int>{1, 2}));
+    EXPECT_EQ(node.shape, 1u) << "the enum declared after the first parameter is resolved for the first call";
+
+    EXPECT_FALSE(node.setParam("table", nlohmann::json::array({4, 5, 6})));
+    EXPECT_EQ(node.table, (std::vector<int>{4, 5, 6}));
+    const std::string message = readError([&] { node.setParam("table", nlohmann::json::array({"four"})); });
+    EXPECT_NE(message.find("node 'settings' (TestSettings): parameter 'table' = [\"four\"] does not convert"), std::string::npos)
+        << message;
+    EXPECT_EQ(node.params().at("table"), nlohmann::json::array({4, 5, 6})) << "the previous value stays";
+    EXPECT_EQ(node.table, (std::vector<int>{4, 5, 6}));
 }
 
 using NodeGraphGpu = test::GpuTest;

@@ -115,36 +115,66 @@ nlohmann::json checked(const ParamInfo& info, const nlohmann::json& value, std::
     return {};
 }
 
+bool readsAs(ParamType type, ParamReadType as) {
+    switch (type) {
+        case ParamType::Bool: return as == ParamReadType::Bool;
+        case ParamType::Int: return as == ParamReadType::Integer;
+        case ParamType::Float: return as == ParamReadType::Floating;
+        case ParamType::Enum: return as == ParamReadType::String;
+        case ParamType::Vec3: return as == ParamReadType::Other;
+        case ParamType::Json: return true;
+    }
+    return false;
+}
+
+const char* readTypeName(ParamReadType as) {
+    switch (as) {
+        case ParamReadType::Bool: return "bool";
+        case ParamReadType::Integer: return "an integer";
+        case ParamReadType::Floating: return "a floating-point number";
+        case ParamReadType::String: return "a string";
+        case ParamReadType::Other: return "a non-scalar type";
+    }
+    return "?";
+}
+
 }  // namespace
 
 std::string Node::label() const { return "node '" + name_ + "' (" + info_->type + ")"; }
 
+const ParamInfo& Node::declared(const std::string& name) const {
+    if (const ParamInfo* info = info_->param(name)) return *info;
+    std::string known;
+    for (const ParamInfo& p : info_->params) known += (known.empty() ? "" : ", ") + p.name;
+    throw Error(label() + " has no parameter '" + name + "' (parameters: " + (known.empty() ? "none" : known) + ")");
+}
+
 bool Node::setParam(const std::string& name, const nlohmann::json& value) {
-    const ParamInfo* info = info_->param(name);
-    if (!info) {
-        std::string known;
-        for (const ParamInfo& p : info_->params) known += (known.empty() ? "" : ", ") + p.name;
-        throw Error(label() + " has no parameter '" + name + "' (parameters: " + (known.empty() ? "none" : known) + ")");
-    }
+    const ParamInfo& info = declared(name);
     std::string error;
-    nlohmann::json canonical = checked(*info, value, error);
+    nlohmann::json canonical = checked(info, value, error);
     if (!error.empty() || canonical.is_null())
         throw Error("node '" + name_ + "': parameter '" + name + "' = " + describe(value) + " " +
                     (error.empty() ? "has the wrong type" : error));
     if (params_.contains(name) && params_[name] == canonical) return false;
-    const bool graphChangeBefore = changesGraph(*info);
+    const bool graphChangeBefore = changesGraph(info);
     nlohmann::json previous = std::exchange(params_[name], std::move(canonical));
     try {
-        apply(*info);
+        apply(info);
     } catch (const Error&) {
         params_[name] = std::move(previous);
-        apply(*info);
+        apply(info);
         throw;
     }
-    return graphChangeBefore || changesGraph(*info);
+    return graphChangeBefore || changesGraph(info);
 }
 
 void Node::apply(const ParamInfo& info) {
+    resolveEnumIndex(info);
+    parameterSet(info);
+}
+
+void Node::resolveEnumIndex(const ParamInfo& info) {
     if (info.type == ParamType::Enum) {
         const std::string value = params_.at(info.name).get<std::string>();
         const auto found = std::find(info.choices.begin(), info.choices.end(), value);
@@ -155,13 +185,25 @@ void Node::apply(const ParamInfo& info) {
         }
         enumIndices_[info.name] = static_cast<uint32_t>(found - info.choices.begin());
     }
-    parameterSet(info);
 }
 
 uint32_t Node::enumIndex(const std::string& name) const {
-    auto found = enumIndices_.find(name);
-    if (found == enumIndices_.end()) throw Error(label() + " has no enum parameter '" + name + "'");
-    return found->second;
+    const ParamInfo& info = declared(name);
+    if (info.type != ParamType::Enum)
+        throw Error(label() + ": parameter '" + name + "' is declared " + paramTypeName(info.type) + ", read as an enum index");
+    return enumIndices_.at(name);
+}
+
+const nlohmann::json& Node::paramValue(const std::string& name, ParamReadType as) const {
+    const ParamInfo& info = declared(name);
+    if (!readsAs(info.type, as))
+        throw Error(label() + ": parameter '" + name + "' is declared " + paramTypeName(info.type) + ", read as " +
+                    readTypeName(as));
+    return params_.at(name);
+}
+
+void Node::throwUnconvertible(const std::string& name, const std::string& reason) const {
+    throw Error(label() + ": parameter '" + name + "' = " + describe(params_.at(name)) + " does not convert: " + reason);
 }
 
 bool Node::setParamFromText(const std::string& name, const std::string& text) {
@@ -224,7 +266,9 @@ std::unique_ptr<Node> NodeRegistry::create(const std::string& type, const std::s
         node->name_ = name;
         node->info_ = entry.info;
         for (const ParamInfo& param : entry.info->params) node->params_[param.name] = param.defaultValue;
-        for (const ParamInfo& param : entry.info->params) node->apply(param);
+        // parameterSet may read any parameter: every value and enum index is in place before its first call.
+        for (const ParamInfo& param : entry.info->params) node->resolveEnumIndex(param);
+        for (const ParamInfo& param : entry.info->params) node->parameterSet(param);
         return node;
     }
     std::string known;

@@ -14,6 +14,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <type_traits>
 #include <unordered_map>
 #include <vector>
 
@@ -28,6 +29,24 @@ struct FrameInputs;
 
 enum class ParamType { Bool, Int, Float, Enum, Vec3, Json };
 const char* paramTypeName(ParamType type);
+
+// What C++ type Node::param<T> reads a value as: bool for Bool, an integer type for Int, a
+// floating-point type for Float, std::string for Enum, anything else (an array, a JSON value)
+// for Vec3; a Json parameter reads as any type its value converts to.
+enum class ParamReadType { Bool, Integer, Floating, String, Other };
+template <class T>
+constexpr ParamReadType paramReadType() {
+    if constexpr (std::is_same_v<T, bool>)
+        return ParamReadType::Bool;
+    else if constexpr (std::is_integral_v<T>)
+        return ParamReadType::Integer;
+    else if constexpr (std::is_floating_point_v<T>)
+        return ParamReadType::Floating;
+    else if constexpr (std::is_same_v<T, std::string>)
+        return ParamReadType::String;
+    else
+        return ParamReadType::Other;
+}
 
 struct ParamInfo {
     std::string name;
@@ -105,27 +124,44 @@ public:
 
     // Parameter values, always complete (defaults filled) and valid.
     const nlohmann::json& params() const { return params_; }
+    // A parameter's value as T (paramReadType). An undeclared name, a T that does not fit the
+    // declared type (an Int read as float, a Float as int, ...) or a Json value that does not
+    // convert throws lw::Error naming the node and the parameter: a mistyped read fails at
+    // once instead of converting silently.
     template <class T>
     T param(const std::string& name) const {
-        return params_.at(name).get<T>();
+        const nlohmann::json& value = paramValue(name, paramReadType<T>());
+        try {
+            return value.get<T>();
+        } catch (const nlohmann::json::exception& error) {
+            throwUnconvertible(name, error.what());
+        }
     }
     // Validates type and range; throws lw::Error naming the node and the parameter.
     // Returns true when the change needs a graph recompile.
     bool setParam(const std::string& name, const nlohmann::json& value);
     // Parses text as the parameter's type ("0.5", "true", "glossy", "1,2,3", JSON).
     bool setParamFromText(const std::string& name, const std::string& text);
-    // Index of an Enum parameter's value among its choices, resolved when it was set.
+    // Index of an Enum parameter's value among its choices, resolved when it was set. Throws
+    // lw::Error naming the node and the parameter for an undeclared or non-Enum one.
     uint32_t enumIndex(const std::string& name) const;
 
 protected:
-    // Called once a parameter has a new value (and for every default at creation): a node
-    // derives what it needs from the value here (a parsed JSON, a table), once rather than
-    // every frame. Throwing lw::Error rejects the value; the previous one stays.
+    // Called once a parameter has a new value (and for every default at creation, once every
+    // parameter has its default and enum index, so it may read any of them): a node derives
+    // what it needs from the value here (a parsed JSON, a table), once rather than every
+    // frame. Throwing lw::Error rejects the value; the previous one stays.
     virtual void parameterSet(const ParamInfo& param) { (void)param; }
 
 private:
     friend class NodeRegistry;
     void apply(const ParamInfo& param);
+    void resolveEnumIndex(const ParamInfo& param);
+    // The declaration of `name`; throws lw::Error listing the node's parameters if none.
+    const ParamInfo& declared(const std::string& name) const;
+    // The value of `name` after checking that `as` fits its declared type.
+    const nlohmann::json& paramValue(const std::string& name, ParamReadType as) const;
+    [[noreturn]] void throwUnconvertible(const std::string& name, const std::string& reason) const;
     std::unordered_map<std::string, uint32_t> enumIndices_;
     std::string name_;
     const NodeTypeInfo* info_ = nullptr;

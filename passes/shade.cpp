@@ -16,7 +16,7 @@ const NodeTypeInfo& Shade::typeInfo() {
     return info;
 }
 
-void Shade::setup(NodeSetup& setup) { pass_.setup(setup, *this, /*warping=*/false); }
+void Shade::setup(NodeSetup& setup) { pass_.setup(setup, *this); }
 
 LW_REGISTER_NODE(Shade)
 

@@ -23,7 +23,7 @@ const NodeTypeInfo& WarpedLighting::typeInfo() {
     return info;
 }
 
-void WarpedLighting::setup(NodeSetup& setup) { pass_.setup(setup, *this, /*warping=*/true); }
+void WarpedLighting::setup(NodeSetup& setup) { pass_.setup(setup, *this); }
 
 LW_REGISTER_NODE(WarpedLighting)
 

@@ -11,9 +11,9 @@ public:
     void setup(NodeSetup& setup) override;
 
 private:
-    void parameterSet(const ParamInfo& param) override { pass_.parameterSet(param, *this); }
-    bool changesGraph(const ParamInfo& param) const override { return pass_.changesGraph(param, *this); }
-    LightingPass pass_;
+    void parameterSet(const ParamInfo&) override { pass_.parameterSet(*this); }
+    bool changesGraph(const ParamInfo& param) const override { return pass_.changesGraph(param); }
+    LightingPass pass_{/*warping=*/true};
 };
 
 }  // namespace lw

@@ -21,7 +21,7 @@ struct KnownFunctionParams {
 };
 
 TEST_F(GpuTest, ComputeShaderMatchesCpuOnRandomInputs) {
-    std::mt19937 random(test::freshSeed());
+    std::mt19937 random(test::testSeed());
     std::uniform_real_distribution<float> value(-20.0f, 20.0f);
     std::uniform_int_distribution<uint32_t> extent(17, 97);  // odd sizes exercise partial workgroups
     const uint32_t width = extent(random), height = extent(random);

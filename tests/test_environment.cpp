@@ -110,7 +110,7 @@ protected:
 };
 
 TEST_F(EnvironmentTest, MipsAreBoxReductionsAndPowerOfTwoMapsKeepTheirMean) {
-    std::mt19937 random(test::freshSeed());
+    std::mt19937 random(test::testSeed());
     ImageRGBA32F pixels = randomMap(random, 64, 32);
     pixels.texels[4] = 1.0e6f;  // beyond fp16: saturates to 65504 instead of becoming infinite
     const EnvironmentMap map(context(), compiler(), pixels, "random 64x32");
@@ -123,7 +123,7 @@ TEST_F(EnvironmentTest, MipsAreBoxReductionsAndPowerOfTwoMapsKeepTheirMean) {
 }
 
 TEST_F(EnvironmentTest, OddSizedLevelsFollowTheClampedBoxRule) {
-    std::mt19937 random(test::freshSeed());
+    std::mt19937 random(test::testSeed());
     // 48x24 halves to 6x3, then 3x1 (a row dropped), then 1x1 (a column dropped, the row reused).
     const EnvironmentMap map(context(), compiler(), randomMap(random, 48, 24), "random 48x24");
     EXPECT_EQ(map.mipLevels(), 6u);
@@ -155,7 +155,7 @@ TEST_F(EnvironmentTest, RefusesTruncatedAndNonLatLongFiles) {
     // A flat (not run-length encoded) Radiance file cut in half.
     const fs::path truncated = directory / "truncated.hdr";
     std::string radiance = "#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 32 +X 64\n";
-    std::mt19937 random(test::freshSeed());
+    std::mt19937 random(test::testSeed());
     for (int texel = 0; texel < 64 * 32 / 2; ++texel)
         radiance += {char(128 + random() % 128), char(128 + random() % 128), char(128 + random() % 128), char(129)};
     std::ofstream(truncated, std::ios::binary) << radiance;

@@ -289,7 +289,7 @@ class GBufferTest : public test::GpuTest {
 protected:
     void SetUp() override {
         test::GpuTest::SetUp();
-        random.seed(test::freshSeed());
+        random.seed(test::testSeed());
     }
     void TearDown() override {
         graph.reset();

@@ -87,7 +87,7 @@ std::array<float, 4> expectedRgba(const float* sample, uint32_t channels, const 
 }
 
 TEST_F(ImageIo, Float32ExrRoundTripsExactly) {
-    std::mt19937_64 rng(lw::test::freshSeed());
+    std::mt19937_64 rng(lw::test::testSeed());
     std::uniform_real_distribution<float> radiance(0.0f, 1000.0f);
     for (uint32_t channels = 1; channels <= 4; ++channels) {
         const uint32_t width = 1 + rng() % 64, height = 1 + rng() % 64;
@@ -110,7 +110,7 @@ TEST_F(ImageIo, Float32ExrRoundTripsExactly) {
 }
 
 TEST_F(ImageIo, HalfExrRoundTripsWithinHalfPrecision) {
-    std::mt19937_64 rng(lw::test::freshSeed());
+    std::mt19937_64 rng(lw::test::testSeed());
     // Within the normal half range, where rounding is at most 2^-11 relative.
     std::uniform_real_distribution<float> exponent(-10.0f, 15.0f);
     const uint32_t width = 2 + rng() % 100, height = 1 + rng() % 50;
@@ -130,7 +130,7 @@ TEST_F(ImageIo, HalfExrRoundTripsWithinHalfPrecision) {
 }
 
 TEST_F(ImageIo, PngRoundTripsWithinQuantization) {
-    std::mt19937_64 rng(lw::test::freshSeed());
+    std::mt19937_64 rng(lw::test::testSeed());
     // Some values outside [0, 1] and NaN, which the writer clamps (NaN to 0).
     std::uniform_real_distribution<float> display(-0.2f, 1.2f);
     for (uint32_t channels = 1; channels <= 4; ++channels) {
@@ -158,7 +158,7 @@ TEST_F(ImageIo, PngRoundTripsWithinQuantization) {
 }
 
 TEST_F(ImageIo, Rgba8PngRoundTripsExactly) {
-    std::mt19937_64 rng(lw::test::freshSeed());
+    std::mt19937_64 rng(lw::test::testSeed());
     const uint32_t width = 1 + rng() % 64, height = 1 + rng() % 64;
     std::vector<uint8_t> rgba(size_t{width} * height * 4);
     for (uint8_t& value : rgba) value = static_cast<uint8_t>(rng() & 0xff);
@@ -175,7 +175,7 @@ TEST_F(ImageIo, Rgba8PngRoundTripsExactly) {
 }
 
 TEST_F(ImageIo, JpegDropsAlphaAndKeepsColourClose) {
-    std::mt19937_64 rng(lw::test::freshSeed());
+    std::mt19937_64 rng(lw::test::testSeed());
     std::uniform_real_distribution<float> display(0.1f, 0.9f);
     const float color[4] = {display(rng), display(rng), display(rng), display(rng)};
     const uint32_t width = 32, height = 16;
@@ -193,7 +193,7 @@ TEST_F(ImageIo, JpegDropsAlphaAndKeepsColourClose) {
 }
 
 TEST_F(ImageIo, NanNegativeAndInfiniteValuesAreClampedAndCounted) {
-    std::mt19937_64 rng(lw::test::freshSeed());
+    std::mt19937_64 rng(lw::test::testSeed());
     std::uniform_real_distribution<float> radiance(0.0f, 100.0f);
     const float inf = std::numeric_limits<float>::infinity();
     const float specials[] = {std::nanf(""), -1e-6f, -5.0f, -inf, inf};
@@ -220,7 +220,7 @@ TEST_F(ImageIo, NanNegativeAndInfiniteValuesAreClampedAndCounted) {
 }
 
 TEST_F(ImageIo, ReadsRadianceFilesTopRowFirst) {
-    std::mt19937_64 rng(lw::test::freshSeed());
+    std::mt19937_64 rng(lw::test::testSeed());
     const RgbeImage rgbe = randomRgbe(rng, 8 + rng() % 60, 1 + rng() % 30);
     const fs::path path = directory_ / "flat.hdr";
     writeBytes(path, radianceFile(rgbe));
@@ -238,7 +238,7 @@ TEST_F(ImageIo, ReadsRadianceFilesTopRowFirst) {
 }
 
 TEST_F(ImageIo, TruncatedFilesThrowNamingTheFile) {
-    std::mt19937_64 rng(lw::test::freshSeed());
+    std::mt19937_64 rng(lw::test::testSeed());
     const fs::path hdr = directory_ / "truncated.hdr";
     const std::string radiance = radianceFile(randomRgbe(rng, 64, 32));
     writeBytes(hdr, radiance.substr(0, radiance.size() / 2));
@@ -266,7 +266,7 @@ TEST_F(ImageIo, OversizedFilesFailTheLimitCheckBeforeReading) {
     expectErrorNaming(huge, [&] { lw::loadImageRGBA32F(huge); });
     EXPECT_NE(errorMessageOf([&] { lw::loadImageRGBA32F(huge); }).find("limit"), std::string::npos);
 
-    std::mt19937_64 rng(lw::test::freshSeed());
+    std::mt19937_64 rng(lw::test::testSeed());
     const uint32_t width = 8 + rng() % 60, height = 1 + rng() % 30;
     const fs::path small = directory_ / "small.hdr";
     writeBytes(small, radianceFile(randomRgbe(rng, width, height)));
@@ -277,7 +277,7 @@ TEST_F(ImageIo, OversizedFilesFailTheLimitCheckBeforeReading) {
 }
 
 TEST(RequireLatLong, AcceptsOnlyTwoToOneImages) {
-    std::mt19937_64 rng(lw::test::freshSeed());
+    std::mt19937_64 rng(lw::test::testSeed());
     for (int trial = 0; trial < 20; ++trial) {
         const uint32_t height = 1 + rng() % 4096;
         const uint32_t width = 2 * height + (trial % 2 == 0 ? 0 : 1 + rng() % 100) * (rng() % 2 ? 1 : -1);
@@ -330,7 +330,7 @@ TEST_F(ImageIo, FailedWritesThrowNamingThePathAndLeaveNoFile) {
 // ---------------------------------------------------------------------------------------
 
 TEST(ProceduralSky, HasTheDocumentedSunSkyAndGround) {
-    std::mt19937_64 rng(lw::test::freshSeed());
+    std::mt19937_64 rng(lw::test::testSeed());
     // Tall enough that the 2 degree horizon fade spans several rows.
     const uint32_t height = 512 + rng() % 512, width = 2 * height;
     const lw::ImageRGBA32F sky = lw::makeProceduralSky(width, height);

@@ -73,7 +73,7 @@ ImageRGBA32F grayImage(uint32_t width, uint32_t height, uint32_t x0, uint32_t x1
 }
 
 TEST(ImageMetrics, SummedAreaTablesMatchBruteForceOnRandomImages) {
-    const uint32_t seed = test::freshSeed();
+    const uint32_t seed = test::testSeed();
     std::mt19937 rng(seed);
     for (int trial = 0; trial < 12; ++trial) {
         const uint32_t width = std::uniform_int_distribution<uint32_t>(20, 90)(rng);
@@ -97,7 +97,7 @@ TEST(ImageMetrics, SummedAreaTablesMatchBruteForceOnRandomImages) {
 // product of deviations), and its purpose: for one picture plus two independent noises, the
 // covariance's root stays at the picture's standard deviation where the variance grows.
 TEST(ImageMetrics, WindowedCovarianceMatchesBruteForceAndIgnoresIndependentNoise) {
-    const uint32_t seed = test::freshSeed();
+    const uint32_t seed = test::testSeed();
     std::mt19937 rng(seed);
     for (int trial = 0; trial < 8; ++trial) {
         const uint32_t width = std::uniform_int_distribution<uint32_t>(20, 90)(rng);
@@ -155,7 +155,7 @@ TEST(ImageMetrics, WindowedCovarianceMatchesBruteForceAndIgnoresIndependentNoise
 }
 
 TEST(ImageMetrics, CompareMatchesBruteForceWithFloorAndCoverage) {
-    const uint32_t seed = test::freshSeed();
+    const uint32_t seed = test::testSeed();
     std::mt19937 rng(seed);
     const uint32_t width = 64, height = 48;
     std::vector<uint8_t> covered = randomCoverage(rng, width, height);

@@ -466,7 +466,7 @@ TEST(LightingNodes, AreRegisteredWithTheirSlotsAndParameters) {
 }
 
 TEST_F(LightingTest, GpuMatchesTheCppReferenceForEveryMaterial) {
-    const uint32_t seed = test::freshSeed();
+    const uint32_t seed = test::testSeed();
     const GpuFrame frame(context(), makeFrame(24, 16, seed, false));
     const EnvironmentMap environment(context(), compiler(), makeRandomEnvironment(64, seed + 1), "random");
     const MipChain chain = readBackMipChain(context(), environment.image());
@@ -529,7 +529,7 @@ TEST_F(LightingTest, GpuMatchesTheCppReferenceForEveryMaterial) {
 // exponent then: an exponent that moves it to another map rebuilds the graph (setParam says so),
 // one that keeps it does not; Lambert's map does not depend on the exponent.
 TEST_F(LightingTest, AnExponentThatChangesTheControlVariatesMapRebuildsTheGraph) {
-    const uint32_t seed = test::freshSeed();
+    const uint32_t seed = test::testSeed();
     const GpuFrame frame(context(), makeFrame(8, 8, seed, false));
     const EnvironmentMap environment(context(), compiler(), makeRandomEnvironment(32, seed + 1), "random");
     std::vector<bool> rebuilds;
@@ -547,7 +547,7 @@ TEST_F(LightingTest, AnExponentThatChangesTheControlVariatesMapRebuildsTheGraph)
 // frame after the change is that frame's estimate alone, block 0, its own seed), and with
 // accumulate = false every frame is its own estimate.
 TEST_F(LightingTest, AccumulatedFramesAreTheMeanOfTheFrameEstimatesAndRestartOnChanges) {
-    const uint32_t seed = test::freshSeed();
+    const uint32_t seed = test::testSeed();
     const GpuFrame frame(context(), makeFrame(24, 16, seed, false));
     const EnvironmentMap environment(context(), compiler(), makeRandomEnvironment(64, seed + 1), "random");
     const MipChain chain = readBackMipChain(context(), environment.image());
@@ -626,7 +626,7 @@ TEST_F(LightingTest, AccumulatedFramesAreTheMeanOfTheFrameEstimatesAndRestartOnC
 // points reproduces it. Warped (WarpedLighting) and unwarped (Shade), Lambert and glossy; the
 // mirror ignores `form`.
 TEST_F(LightingTest, JacobianFormGpuMatchesTheCppReference) {
-    const uint32_t seed = test::freshSeed();
+    const uint32_t seed = test::testSeed();
     const GpuFrame frame(context(), makeFrame(24, 16, seed, false));
     const EnvironmentMap environment(context(), compiler(), makeRandomEnvironment(64, seed + 1), "random");
     const MipChain chain = readBackMipChain(context(), environment.image());
@@ -711,7 +711,7 @@ glm::dvec3 quadrature(const Surface& s, const MaterialParams& m, const MipChain&
 // to ~7% with it (docs/lighting.md); the brightness-weighted MIS and (J) are unbiased by the CPU
 // quadrature test below and match the GPU per pixel (GpuMatchesTheCppReferenceForEveryMaterial).
 TEST_F(LightingTest, EveryFormAgreesWithAnIndependentQuadratureOnTheGpu) {
-    const uint32_t seed = test::freshSeed();
+    const uint32_t seed = test::testSeed();
     const GpuFrame frame(context(), makeFrame(24, 16, seed, false));
     const EnvironmentMap environment(context(), compiler(), makeSmoothEnvironment(128, seed + 1), "smooth");
     const MipChain chain = readBackMipChain(context(), environment.image());
@@ -782,7 +782,7 @@ TEST_F(LightingTest, EveryFormAgreesWithAnIndependentQuadratureOnTheGpu) {
 // one of 128 lights, and glossy's (forward) and Lambert's and toon's (mis) not the other form's,
 // so one choice for all would fail.
 TEST_F(LightingTest, TheDefaultEnvironmentLightCountAndFormAreTheMaterials) {
-    const uint32_t seed = test::freshSeed();
+    const uint32_t seed = test::testSeed();
     const GpuFrame frame(context(), makeFrame(24, 16, seed, false));
     const EnvironmentMap spotted(context(), compiler(), makeRandomEnvironment(64, seed + 2, 60.0f), "spotted");
     const double threshold = kEnvironmentThresholdFactor * environmentMeanLuminance(spotted.pixels());
@@ -824,7 +824,7 @@ TEST_F(LightingTest, TheDefaultEnvironmentLightCountAndFormAreTheMaterials) {
 }
 
 TEST_F(LightingTest, StrengthZeroAndWarpOffReproduceShadeBitExactly) {
-    const uint32_t seed = test::freshSeed();
+    const uint32_t seed = test::testSeed();
     const GpuFrame frame(context(), makeFrame(24, 16, seed, false));
     const EnvironmentMap environment(context(), compiler(), makeRandomEnvironment(64, seed + 1), "random");
     for (const char* material : {"lambert", "glossy", "mirror", "toon"}) {
@@ -847,7 +847,7 @@ TEST_F(LightingTest, StrengthZeroAndWarpOffReproduceShadeBitExactly) {
 }
 
 TEST_F(LightingTest, NoNanOrInfForExtremeInputs) {
-    const uint32_t seed = test::freshSeed();
+    const uint32_t seed = test::testSeed();
     const GpuFrame frame(context(), makeFrame(24, 16, seed, true));
     const EnvironmentMap environment(context(), compiler(), makeRandomEnvironment(64, seed + 1), "random");
     nlohmann::json lights = testLights();
@@ -876,7 +876,7 @@ TEST_F(LightingTest, NoNanOrInfForExtremeInputs) {
 // rho(W^-1 l) <n.W^-1 l> J over the sphere is the unwarped directional albedo; checked on the
 // CPU at high N, for constant environment lighting and for a dense set of directional lights.
 TEST_F(LightingTest, ConstantEnvironmentIsNotChangedByTheWarp) {
-    const uint32_t seed = test::freshSeed();
+    const uint32_t seed = test::testSeed();
     const GpuFrame frame(context(), makeFrame(24, 16, seed, false));
     const glm::vec3 value(0.7f, 0.5f, 0.25f);
     const EnvironmentMap environment(context(), compiler(), constantEnvironment(64, value), "constant");
@@ -995,7 +995,7 @@ Surface randomWarpedSurface(std::mt19937& rng, const glm::dvec2& lambda) {
 // M/2 sum_c P_c spread_c (environment_lights.hpp), against the per-texel quadrature of the
 // excess computed here from the map and the residual.
 TEST(EnvironmentLights, ConserveThePowerAndStayWithinThePointLightBound) {
-    const uint32_t seed = test::freshSeed();
+    const uint32_t seed = test::testSeed();
     const ImageRGBA32F map = makeRandomEnvironment(128, seed, 60.0f);
     const double threshold = kEnvironmentThresholdFactor * environmentMeanLuminance(map);
     const ImageRGBA32F residual = environmentResidual(map, threshold);
@@ -1104,7 +1104,7 @@ TEST(EnvironmentLights, ConserveThePowerAndStayWithinThePointLightBound) {
 // excess closer to its per-texel sum than the lights alone, under glossy lobes aimed at it, warped
 // and not: the truth is the sum over the excess texels of the exact (J) integrand at each.
 TEST(EnvironmentLights, RefinedLightsWeighTheExcessCloserThanTheLights) {
-    const uint32_t seed = test::freshSeed();
+    const uint32_t seed = test::testSeed();
     const ImageRGBA32F map = makeRandomEnvironment(128, seed, 60.0f);
     const double threshold = kEnvironmentThresholdFactor * environmentMeanLuminance(map);
     const ImageRGBA32F residual = environmentResidual(map, threshold);
@@ -1170,7 +1170,7 @@ TEST(EnvironmentLights, RefinedLightsWeighTheExcessCloserThanTheLights) {
 // P_m(d) = a + (m + 1) / (m + 2) b.d + m / (m + 3) c (d_y^2 - 1/3); m = 1 is the irradiance,
 // a + 2/3 b.d + 1/4 c (d_y^2 - 1/3) (Ramamoorthi and Hanrahan 2001: A_l / pi).
 TEST(LightingReference, CosinePowerMapsAreTheConvolutionsOfTheMap) {
-    const uint32_t seed = test::freshSeed();
+    const uint32_t seed = test::testSeed();
     std::mt19937 rng(seed);
     std::uniform_real_distribution<double> unit(-1.0, 1.0);
     glm::dvec3 a, c;
@@ -1246,7 +1246,7 @@ double largestDeviation(const Surface& s, const MaterialParams& m, const MipChai
 // Unwarped, the MIS form's control variate is the Lambert integrand itself: every sample's
 // g - h is 0 and the estimate is albedo I(n), whatever the samples; warped it is not.
 TEST(LightingReference, TheControlVariateMakesUnwarpedLambertExact) {
-    const uint32_t seed = test::freshSeed();
+    const uint32_t seed = test::testSeed();
     const ImageRGBA32F map = makeRandomEnvironment(64, seed);
     const MipChain chain({map});
     const EnvironmentDistribution distribution(map);
@@ -1271,7 +1271,7 @@ TEST(LightingReference, TheControlVariateMakesUnwarpedLambertExact) {
 // g - h is 0 and the estimate is albedo P_32(n), whatever the samples. Not so at another
 // exponent, another view or warped.
 TEST(LightingReference, TheControlVariateMakesHeadOnUnwarpedGlossyExact) {
-    const uint32_t seed = test::freshSeed();
+    const uint32_t seed = test::testSeed();
     const ImageRGBA32F map = makeRandomEnvironment(64, seed);
     const MipChain chain({map});
     const EnvironmentDistribution distribution(map);
@@ -1305,7 +1305,7 @@ TEST(LightingReference, TheControlVariateMakesHeadOnUnwarpedGlossyExact) {
 // covariance whose major axis the taps lie along, their spacing^2 its eigenvalues' difference
 // (controlVariate takes both from the warp's secants instead); unwarped, the taps coincide.
 TEST(LightingReference, TheGlossyControlTapsFollowTheWarpedLobe) {
-    const uint32_t seed = test::freshSeed();
+    const uint32_t seed = test::testSeed();
     std::mt19937 rng(seed);
     std::uniform_real_distribution<double> unit(0.0, 1.0);
     const MaterialParams glossy{ShadingModel::Glossy, 32.0, 3};
@@ -1396,7 +1396,7 @@ TEST(LightingReference, ControlExponentIsTheNearestPowerOfTwo) {
 // point in every elementary box of the net); pixels spread over every group and frame slot; the
 // pool's scramble holds for an epoch and changes with the next.
 TEST(LightingReference, APixelReadsEachBlockOfItsPoolGroupOncePerEpoch) {
-    const uint32_t seed = test::freshSeed();
+    const uint32_t seed = test::testSeed();
     constexpr uint32_t pixels = 4096, n = 16;
     std::vector<int> perGroup(kPoolGroups, 0), perSlot(kPoolFrames, 0);
     for (uint32_t p = 0; p < pixels; ++p) {
@@ -1444,7 +1444,7 @@ TEST(LightingReference, APixelReadsEachBlockOfItsPoolGroupOncePerEpoch) {
 }
 
 TEST(LightingReference, MisEstimatorMatchesAnIndependentQuadrature) {
-    const uint32_t seed = test::freshSeed();
+    const uint32_t seed = test::testSeed();
     const ImageRGBA32F map = makeRandomEnvironment(32, seed);
     const MipChain chain({map});
     const EnvironmentDistribution distribution(map);
@@ -1497,7 +1497,7 @@ TEST(LightingReference, ForwardAndJacobianFormsAgreeOnARealEnvironment) {
     const ImageRGBA32F map = boxDownsample(loadImageRGBA32F(file), 4);
     const MipChain chain({map});
     const EnvironmentDistribution distribution(map);
-    const uint32_t seed = test::freshSeed();
+    const uint32_t seed = test::testSeed();
     std::mt19937 rng(seed);
     const glm::dmat3 viewToWorld(glm::transpose(glm::mat3(testCamera().view())));
     // Up to 3x compression: at (5, 0.4) the (F) lookups scatter over the map's bright spots and

@@ -31,7 +31,7 @@ class GraphTest : public test::GpuTest {
 protected:
     void SetUp() override {
         test::GpuTest::SetUp();
-        std::mt19937 random(test::freshSeed());
+        std::mt19937 random(test::testSeed());
         std::uniform_real_distribution<float> k(-2.0f, 2.0f);
         fillA = {k(random), k(random), k(random), k(random)};
         fillB = {k(random), k(random), k(random), k(random)};

@@ -66,7 +66,7 @@ protected:
 // ---------------------------------------------------------------------------------------
 
 TEST(Summarize, MatchesSortBasedComputationForOddAndEvenCounts) {
-    std::mt19937_64 rng(lw::test::freshSeed());
+    std::mt19937_64 rng(lw::test::testSeed());
     std::lognormal_distribution<double> milliseconds(0.0, 1.0);
     for (size_t count = 1; count <= 64; ++count) {
         std::vector<double> samples(count);
@@ -93,7 +93,7 @@ TEST(Summarize, RejectsEmptyAndNonFiniteSamples) {
 }
 
 TEST(FitLine, RecoversSlopeAndInterceptOfNoisyLines) {
-    std::mt19937_64 rng(lw::test::freshSeed());
+    std::mt19937_64 rng(lw::test::testSeed());
     std::uniform_real_distribution<double> slopeMagnitude(0.5, 5.0), intercept(-10.0, 10.0), xs(0.0, 100.0);
     std::normal_distribution<double> noise(0.0, 0.5);
     for (int line = 0; line < 20; ++line) {
@@ -127,7 +127,7 @@ TEST(FitLine, RecoversSlopeAndInterceptOfNoisyLines) {
 }
 
 TEST(FitLine, ExactLinesHaveR2One) {
-    std::mt19937_64 rng(lw::test::freshSeed());
+    std::mt19937_64 rng(lw::test::testSeed());
     std::uniform_real_distribution<double> coefficient(-100.0, 100.0), xs(-1000.0, 1000.0);
     for (int line = 0; line < 20; ++line) {
         const double slope = coefficient(rng), offset = coefficient(rng);
@@ -150,7 +150,7 @@ TEST(FitLine, ExactLinesHaveR2One) {
 }
 
 TEST(FitLine, UnrelatedNoiseHasR2NearZero) {
-    std::mt19937_64 rng(lw::test::freshSeed());
+    std::mt19937_64 rng(lw::test::testSeed());
     std::uniform_real_distribution<double> uniform(0.0, 1.0);
     std::vector<double> x(4000), y(4000);
     for (size_t i = 0; i < x.size(); ++i) {
@@ -223,7 +223,7 @@ std::vector<std::string> keysOf(const nlohmann::ordered_json& object) {
 }
 
 TEST(ProfileJson, HasTheDocumentedFieldsInOrder) {
-    std::mt19937_64 rng(lw::test::freshSeed());
+    std::mt19937_64 rng(lw::test::testSeed());
     for (int trial = 0; trial < 10; ++trial) {
         const lw::ProfileCapture capture = randomCapture(rng);
         // Through text and back, as a reader of the file sees it.
@@ -257,7 +257,7 @@ TEST(ProfileJson, HasTheDocumentedFieldsInOrder) {
 }
 
 TEST(ProfileJson, RejectsInconsistentCaptures) {
-    std::mt19937_64 rng(lw::test::freshSeed());
+    std::mt19937_64 rng(lw::test::testSeed());
     lw::ProfileCapture capture = randomCapture(rng);
 
     lw::ProfileCapture noFrames = capture;
@@ -318,7 +318,7 @@ std::vector<std::vector<std::string>> parseCsv(const std::string& text) {
 }
 
 TEST(ProfileCsv, HasOneRowPerPassThatParsesBack) {
-    std::mt19937_64 rng(lw::test::freshSeed());
+    std::mt19937_64 rng(lw::test::testSeed());
     for (int trial = 0; trial < 10; ++trial) {
         const lw::ProfileCapture capture = randomCapture(rng);
         const auto rows = parseCsv(lw::toCsv(capture));
@@ -338,7 +338,7 @@ TEST(ProfileCsv, HasOneRowPerPassThatParsesBack) {
 }
 
 TEST(ChromeTrace, HasOneGpuEventPerPassPerFrameAndNamedTracks) {
-    std::mt19937_64 rng(lw::test::freshSeed());
+    std::mt19937_64 rng(lw::test::testSeed());
     for (int trial = 0; trial < 10; ++trial) {
         const lw::ProfileCapture capture = randomCapture(rng);
         const auto trace = nlohmann::json::parse(lw::toChromeTrace(capture).dump());
@@ -400,7 +400,7 @@ std::string randomBytes(std::mt19937_64& rng, size_t size) {
 }
 
 TEST_F(AtomicFile, ReplacesTheTargetWhole) {
-    std::mt19937_64 rng(lw::test::freshSeed());
+    std::mt19937_64 rng(lw::test::testSeed());
     const fs::path target = directory_ / "report.bin";
     const std::string longer = randomBytes(rng, 100000 + rng() % 900000);
     lw::writeFileAtomically(target, longer);
@@ -477,7 +477,7 @@ TEST_F(AtomicFile, EnsureParentDirectoryCreatesMissingDirectories) {
 }
 
 TEST_F(AtomicFile, WriteJsonAtomicallyWritesParseableJson) {
-    std::mt19937_64 rng(lw::test::freshSeed());
+    std::mt19937_64 rng(lw::test::testSeed());
     const lw::ProfileCapture capture = randomCapture(rng);
     const fs::path target = directory_ / "profile.json";
     lw::writeJsonAtomically(target, lw::toJson(capture));

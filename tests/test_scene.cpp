@@ -352,7 +352,7 @@ TEST(SceneGltf, MissingNormalsBecomeSmoothAreaWeightedNormals) {
 }
 
 TEST(SceneGltf, NodeTransformsFlattenIntoWorldSpace) {
-    const uint32_t seed = lw::test::freshSeed();
+    const uint32_t seed = lw::test::testSeed();
     SCOPED_TRACE("seed " + std::to_string(seed));
     std::mt19937 random(seed);
     std::uniform_real_distribution<float> uniform(-1.0f, 1.0f);
@@ -384,7 +384,7 @@ TEST(SceneGltf, NodeTransformsFlattenIntoWorldSpace) {
 }
 
 TEST(SceneGltf, BaseColorTextureAndMaterialFactorsLoad) {
-    const uint32_t seed = lw::test::freshSeed();
+    const uint32_t seed = lw::test::testSeed();
     SCOPED_TRACE("seed " + std::to_string(seed));
     std::mt19937 random(seed);
     const uint32_t width = 5, height = 3;
@@ -481,7 +481,7 @@ TEST_F(SceneMalformed, BrokenGlbContainers) {
     writeBytes(dir_ / "lying-bin-chunk.glb", lyingBin);
     expectLoadError(dir_ / "lying-bin-chunk.glb", "chunk 1");
 
-    const uint32_t seed = lw::test::freshSeed();
+    const uint32_t seed = lw::test::testSeed();
     SCOPED_TRACE("seed " + std::to_string(seed));
     std::mt19937 random(seed);
     std::vector<uint8_t> garbage = bytes;
@@ -658,7 +658,7 @@ TEST_F(SceneMalformed, HierarchyDepthAndJsonSizeLimits) {
 
 // Random corruption of a valid file must end in a model or an lw::Error, never a crash.
 TEST_F(SceneMalformed, RandomCorruptionNeverCrashes) {
-    const uint32_t seed = lw::test::freshSeed();
+    const uint32_t seed = lw::test::testSeed();
     SCOPED_TRACE("seed " + std::to_string(seed));
     std::mt19937 random(seed);
     GltfModel model = octahedron();
@@ -800,7 +800,7 @@ glm::vec3 toNdc(const glm::mat4& viewProjection, const glm::vec3& point) {
 }
 
 TEST(Camera, FramingKeepsTheWholeBoundingSphereInView) {
-    const uint32_t seed = lw::test::freshSeed();
+    const uint32_t seed = lw::test::testSeed();
     SCOPED_TRACE("seed " + std::to_string(seed));
     std::mt19937 random(seed);
     std::uniform_real_distribution<float> uniform(-1.0f, 1.0f);

@@ -224,7 +224,7 @@ GBufferView randomScene(Seeded& random, uint32_t width, uint32_t height) {
 }
 
 TEST_F(ShapeAnalysisTest, MatchesTheReferenceOnRandomScenes) {
-    Seeded random(test::freshSeed());
+    Seeded random(test::testSeed());
     const uint32_t width = 97,
                    height = 75;  // odd sides: ceil halving at every level
     const GBufferView g = randomScene(random, width, height);
@@ -247,7 +247,7 @@ TEST_F(ShapeAnalysisTest, MatchesTheReferenceOnRandomScenes) {
 }
 
 TEST_F(ShapeAnalysisTest, DepthThresholdReachesTheShaders) {
-    Seeded random(test::freshSeed());
+    Seeded random(test::testSeed());
     const GBufferView g = randomScene(random, 64, 48);
     for (const Method& method : kMethods) {
         nlohmann::json params = method.params(2.0);
@@ -264,7 +264,7 @@ TEST_F(ShapeAnalysisTest, DepthThresholdReachesTheShaders) {
 // (docs/shape_analysis.md, "Limits"); the CPU reference checks every scale, the
 // GPU the smallest and the largest required.
 TEST_F(ShapeAnalysisTest, SphereCylinderAndBowlHaveTheirAnalyticCurvatureUpToTheSilhouette) {
-    Seeded random(test::freshSeed());
+    Seeded random(test::testSeed());
     const test::ConstantTensorScenes scenes = test::ConstantTensorScenes::random(random, 180, 170).withHalfPrecisionNormals();
     for (const Method& method : kMethods) {
         for (double sigma : {2.0, 8.0}) {
@@ -282,7 +282,7 @@ TEST_F(ShapeAnalysisTest, SphereCylinderAndBowlHaveTheirAnalyticCurvatureUpToThe
 }
 
 TEST_F(ShapeAnalysisTest, OccludingContourCreatesNoCurvature) {
-    Seeded random(test::freshSeed());
+    Seeded random(test::testSeed());
     const double frontRadius = random.uniform(40, 50), backRadius = random.uniform(60, 70);
     const double fx = random.uniform(-35, -25), bx = random.uniform(20, 30), cy = random.uniform(-5, 5);
     const uint32_t width = 240, height = 180;
@@ -314,7 +314,7 @@ TEST_F(ShapeAnalysisTest, OccludingContourCreatesNoCurvature) {
 }
 
 TEST_F(ShapeAnalysisTest, PyramidMatchesDiffusionAtTheSameScale) {
-    Seeded random(test::freshSeed());
+    Seeded random(test::testSeed());
     const uint32_t width = 160, height = 160;
     const double radius = random.uniform(55, 70);
     const GBufferView sphere = quantized(test::makeGBuffer(
@@ -459,7 +459,7 @@ std::vector<std::string> passNames(const RenderGraph& graph) {
 }
 
 TEST_F(ShapeAnalysisTest, PyramidScaleIsAPushConstantAndDiffusionScaleSetsThePasses) {
-    Seeded random(test::freshSeed());
+    Seeded random(test::testSeed());
     const GBufferView g = randomScene(random, 90, 70);
     NodeRun pyramid(context(), compiler(), g, {{"ShapeAnalysis", {{"method", "pyramid"}, {"scale", 1.0}}}});
     const std::vector<std::string> passes = passNames(pyramid.graph());
@@ -500,7 +500,7 @@ TEST_F(ShapeAnalysisTest, PyramidScaleIsAPushConstantAndDiffusionScaleSetsThePas
 }
 
 TEST_F(ShapeAnalysisTest, AGBufferOfAnotherSizeIsAnErrorNamingTheNode) {
-    Seeded random(test::freshSeed());
+    Seeded random(test::testSeed());
     const GBufferView g = quantized(test::randomTwoScaleField(random).render(40, 32));
     for (const char* method : {"pyramid", "diffusion"}) {
         NodeRun run(context(), compiler(), g, {{"ShapeAnalysis", {{"method", method}, {"scale", 2.0}}}});

@@ -63,7 +63,7 @@ class ToneMapTest : public test::GpuTest {
 protected:
     void SetUp() override {
         test::GpuTest::SetUp();
-        random.seed(test::freshSeed());
+        random.seed(test::testSeed());
     }
 
     double uniform(double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(random); }

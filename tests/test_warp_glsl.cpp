@@ -93,7 +93,7 @@ void expectRelative(double gpu, double reference, double tolerance, const char* 
 }
 
 TEST_F(GpuTest, WarpAndShadingGlslMatchTheCppTwins) {
-    CaseGenerator generator(test::freshSeed());
+    CaseGenerator generator(test::testSeed());
     constexpr uint32_t count = 4096;
     std::vector<WarpCase> cases;
     for (uint32_t i = 0; i < count; ++i) cases.push_back(generator.next(i));

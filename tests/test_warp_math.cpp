@@ -21,7 +21,7 @@ namespace {
 constexpr double kPi = std::numbers::pi;
 
 struct SeededRng {
-    uint32_t seed = lw::test::freshSeed();  // replay with LIGHTWARP_TEST_SEED
+    uint32_t seed = lw::test::testSeed();  // replay with LIGHTWARP_TEST_SEED
     std::mt19937 engine{seed};
     std::string trace() const { return "seed " + std::to_string(seed); }
 

@@ -16,6 +16,7 @@
 #include <glm/gtc/packing.hpp>
 
 #include "lightwarp/reference/curvature.hpp"
+#include "test_seed.hpp"
 
 namespace lw::test {
 
@@ -95,7 +96,7 @@ inline double relativeRms(const std::vector<reference::CurvatureSample>& a, cons
 struct Seeded {
     uint32_t seed;
     std::mt19937 rng{seed};
-    explicit Seeded(uint32_t seed = std::random_device{}()) : seed(seed) {}
+    explicit Seeded(uint32_t seed = test::testSeed()) : seed(seed) {}
     double uniform(double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(rng); }
 };
 

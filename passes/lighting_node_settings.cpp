@@ -90,7 +90,8 @@ std::vector<ParamInfo> shadingParams() {
          0.0,
          256.0,
          {},
-         "environment directions per pixel drawn from the BRDF lobe (0: no environment lighting; the mirror uses one)"},
+         "environment samples per pixel, drawn as `form` says (forward: from the BRDF lobe; jacobian: from the map; mis: "
+         "both) (0: no environment lighting; the mirror uses one)"},
         {"env_lights",
          ParamType::Int,
          kMaterialEnvironmentLights,

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Cost of the lighting pass (issue 10 item 4, docs/lighting.md "Measured noise and cost"):
+# Cost of the lighting pass (issue 10 item 4, docs/lighting_measurements.md):
 # WarpedLighting nodes side by side in one graph, rendered in the same frames, so that their
 # GPU times are comparable on a shared machine: the forward form (the reference of the cost
 # budget), the exact MIS path (env_lights 0) and the default path with K environment lights.

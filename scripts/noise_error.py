@@ -1,6 +1,6 @@
 #!/usr/bin/python3
-"""RMS error of surface luminance relative to the mean reference luminance (docs/lighting.md,
-"Measured noise and cost"): noise_error.py REFERENCE.exr IMAGE.exr... prints, per image, the
+"""RMS error of surface luminance relative to the mean reference luminance (measured in
+docs/lighting_measurements.md): noise_error.py REFERENCE.exr IMAGE.exr... prints, per image, the
 RMS over surface pixels (reference alpha 1) of (Y - Y_ref) / mean(Y_ref), its median |error|
 and the relative shift of the mean. A local measuring tool: it needs numpy and OpenImageIO,
 which CI does not have; no test uses it."""

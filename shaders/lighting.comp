@@ -75,7 +75,7 @@ layout(set = 0, binding = 9) uniform sampler2D residual;
 // of the MIS form's control variate.
 layout(set = 0, binding = 10) uniform sampler2D filtered;
 
-// lw::LightingConstants (passes/lighting_pass.hpp), 128 bytes.
+// lw::LightingConstants (passes/lighting_blocks.hpp), 128 bytes.
 layout(push_constant) uniform Params {
     LwView view;
     int lightCount;

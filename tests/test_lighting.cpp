@@ -708,7 +708,7 @@ glm::dvec3 quadrature(const Surface& s, const MaterialParams& m, const MipChain&
 // (J) and MIS; the (F) form's filtered lookups blur, a bias by design that must stay below
 // 0.5% of the mean here (measured ~0.1%). With the exact weight: the brightness weight's
 // N = P / J varies across a filtered footprint, which the lod does not follow, so (F) blurs by up
-// to ~7% with it (docs/lighting.md); the brightness-weighted MIS and (J) are unbiased by the CPU
+// by up to several percent with it (docs/lighting_measurements.md); the brightness-weighted MIS and (J) are unbiased by the CPU
 // quadrature test below and match the GPU per pixel (GpuMatchesTheCppReferenceForEveryMaterial).
 TEST_F(LightingTest, EveryFormAgreesWithAnIndependentQuadratureOnTheGpu) {
     const uint32_t seed = test::testSeed();

@@ -20,8 +20,6 @@ ShaderCompiler& shaderCompiler();
 std::filesystem::path sourceDir();
 // Fresh temporary folder, removed at exit.
 std::filesystem::path makeTempDir(const std::string& prefix);
-// Until the tests are renamed: the seed of test_seed.hpp.
-inline uint32_t testSeed() { return testSeed(); }
 
 class GpuTest : public ::testing::Test {
 protected:

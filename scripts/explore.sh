@@ -3,18 +3,26 @@
 # docs/testing.md. The suite itself draws fixed seeds (tests/support/test_seed.hpp); here every
 # test that draws one runs again with LIGHTWARP_TEST_SEED=random, N rounds in one process per
 # test program (--gtest_repeat), as many programs at a time as there are cores.
-#   bash scripts/explore.sh [N] [PROGRAM...]     e.g. bash scripts/explore.sh 500 test_lighting
-# A failure replays with LIGHTWARP_TEST_SEED=<seed> build/bin/<program> --gtest_filter=<test>.
+#   bash scripts/explore.sh [N] [PROGRAM[/REGEX]...]   e.g. bash scripts/explore.sh 500 test_lighting/Reference
+# /REGEX keeps the program's randomized tests whose names match it (grep -E); LIGHTWARP_EXPLORE_DIR
+# (default build/explore) holds the logs. A failure replays with
+# LIGHTWARP_TEST_SEED=<seed> build/bin/<program> --gtest_filter=<test>.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 rounds="${1:-500}"
 shift || true
 ninja -C build >/dev/null
-out=build/explore
+out="${LIGHTWARP_EXPLORE_DIR:-build/explore}"
 rm -rf "$out"
 mkdir -p "$out"
-if (($#)); then programs=("$@"); else
-  programs=()
+programs=()
+declare -A patterns=()
+if (($#)); then
+  for request in "$@"; do
+    programs+=("${request%%/*}")
+    [[ "$request" == */* ]] && patterns[${request%%/*}]="${request#*/}"
+  done
+else
   for program in build/bin/test_*; do programs+=("$(basename "$program")"); done
 fi
 
@@ -44,6 +52,10 @@ explore() {
 }
 export -f discover explore
 printf '%s\n' "${programs[@]}" | xargs -P "$(nproc)" -I{} bash -c 'discover "$@"' _ {} "$out"
+for program in "${!patterns[@]}"; do
+  grep -E "${patterns[$program]}" "$out/$program.tests" >"$out/$program.kept" || true
+  mv "$out/$program.kept" "$out/$program.tests"
+done
 printf '%s\n' "${programs[@]}" | xargs -P "$(nproc)" -I{} bash -c 'explore "$@"' _ {} "$out" "$rounds"
 
 cat "$out"/*.runs >"$out/all.runs" 2>/dev/null || true

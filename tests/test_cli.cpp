@@ -691,31 +691,36 @@ TEST(Cli, GalleryStopsOnASignalWithAnIndexOfThePicturesWritten) {
     for (const std::string& name : written) EXPECT_EQ(loadImageRGBA32F(out / name).width, 3u * 32) << name;
 }
 
-// Before the frame loop (here: compiling a shader that takes seconds) there is nothing to keep:
-// a signal ends the program at once, by its default action, and leaves no file.
+// Before the frame loop (here: building the graph, whose first shader takes seconds to compile)
+// there is nothing to keep: a signal ends the program at once, by its default action, and leaves
+// no file.
 TEST(Cli, ASignalWhileShadersCompileEndsTheProgramAtOnce) {
     const fs::path dir = test::makeTempDir("lightwarp-interrupt-compile");
     const fs::path shaders = dir / "shaders", cache = dir / "cache", out = dir / "out";
     for (const fs::path& folder : {shaders, cache, out}) fs::create_directories(folder);
-    // tone_map.comp with 150,000 functions nobody calls, still under kMaxShaderSourceBytes.
-    std::string source = readText(test::sourceDir() / "shaders" / "tone_map.comp");
+    // gbuffer.vert with 150,000 functions nobody calls, still under kMaxShaderSourceBytes.
+    std::string source = readText(test::sourceDir() / "shaders" / "gbuffer.vert");
     std::string unused;
     for (int i = 0; i < 150000; ++i) unused += "float unused" + std::to_string(i) + "(float x) { return x * 2.0 + 1.0; }\n";
     const size_t afterVersion = source.find('\n', source.find("#version")) + 1;
     source.insert(afterVersion, unused);
     ASSERT_LT(source.size(), kMaxShaderSourceBytes);
-    std::ofstream(shaders / "tone_map.comp") << source;
+    std::ofstream(shaders / "gbuffer.vert") << source;
     const pid_t pid = spawnLightwarp({"render", "--validation", "--frames", "1000000", "--width", "48", "--height", "32",
                                       "--model", "sphere", "--out", (out / "image.png").string()},
                                      dir / "log.txt",
                                      {"LIGHTWARP_SHADER_CACHE=" + cache.string(),
                                       "LIGHTWARP_SHADER_PATH=" + shaders.string() + ":" + (test::sourceDir() / "shaders").string()});
     ASSERT_GT(pid, 0);
-    // The first shader in the cache: the graph is being built, the large one still to compile.
+    // The first shader in the cache is the procedural sky's, made with the device; the handlers
+    // come next, then the graph with the large shader. A signal before the handlers would end
+    // the program by default and prove nothing: it goes well after them, well before the frames.
     const auto giveUp = std::chrono::steady_clock::now() + std::chrono::seconds(120);
     while (filesIn(cache).empty() && std::chrono::steady_clock::now() < giveUp)
         std::this_thread::sleep_for(std::chrono::milliseconds(5));
     ASSERT_FALSE(filesIn(cache).empty()) << readText(dir / "log.txt");
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    ASSERT_EQ(filesIn(cache).size(), 1u) << "the large shader still compiles";
     const auto sent = std::chrono::steady_clock::now();
     kill(pid, SIGTERM);
     const std::optional<int> status = waitForExit(pid, std::chrono::seconds(60));

@@ -60,8 +60,14 @@ bool validName(std::string_view name) {
 }
 
 // A folder of this process, emptied for each input.
+// LIGHTWARP_FUZZ_SCRATCH names it for a repeatable run (scripts/fuzz.sh: the paths reach error
+// messages and so the coverage); otherwise a fresh temporary folder.
 const fs::path& scratchFolder() {
     static const fs::path folder = [] {
+        if (const char* fixed = std::getenv("LIGHTWARP_FUZZ_SCRATCH"); fixed && *fixed) {
+            fs::create_directories(fixed);
+            return fs::path(fixed);
+        }
         std::string pattern = (fs::temp_directory_path() / "lightwarp-fuzz-XXXXXX").string();
         if (!mkdtemp(pattern.data())) throw std::runtime_error("cannot create a scratch folder in " + pattern);
         std::atexit([] {

@@ -11,7 +11,8 @@
 # red one replays. --explore draws a fresh seed, keeps what it discovers in
 # build-sanitize/fuzz/corpus/<target> for the next exploration, and copies every input that
 # fails into fuzz/regressions/<target>/, where test_fuzz_inputs replays it from then on.
-# A crash, hang (over 10 s) or out-of-memory (over 2 GiB) makes the script fail.
+# A crash, hang (over 10 s exploring, 300 s repeatable) or out-of-memory (over 2 GiB) makes the
+# script fail.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 mode=repeatable
@@ -30,7 +31,7 @@ assets=../shared/assets
 # Executions per target in the repeatable run, about 30 s each on the CI machine (the
 # environment_map target is slow under AddressSanitizer: OpenImageIO's buffers).
 declare -A repeatable_runs=(
-  [gltf_memory]=20000 [gltf_files]=4000 [environment_map]=1500 [graph_json]=40000 [set_param]=20000 [shader_includes]=4000
+  [gltf_memory]=5000 [gltf_files]=50000 [environment_map]=2000 [graph_json]=200000 [set_param]=16000 [shader_includes]=16000
 )
 
 bash scripts/sanitize.sh --configure
@@ -53,17 +54,23 @@ done
 
 run_target() {
   local target="$1" mode="$2" seconds="$3" seed="$4" runs="$5" work="$6" build="$7"
-  local log="$work/$target.log" budget corpus
+  local log="$work/$target.log" budget corpus launcher=()
   if [ "$mode" = explore ]; then
-    budget=(-max_total_time="$seconds" -seed=0)
+    budget=(-max_total_time="$seconds" -seed=0 -timeout=10)
     corpus="$work/corpus/$target"
   else
-    budget=(-runs="$runs" -seed="$seed")
+    # No corpus reloads, and a hang limit whose alarm (every half of it) never fires in a run:
+    # both would make what is found depend on timing.
+    budget=(-runs="$runs" -seed="$seed" -reload=0 -timeout=300)
     corpus="$work/repeatable/$target"
+    # The same paths and addresses in every run, wherever the checkout is: they reach error
+    # messages, hashes and orderings, and so what the fuzzer sees as new coverage.
+    export LIGHTWARP_FUZZ_SCRATCH="/tmp/lightwarp-fuzz-scratch/$target"
+    launcher=(setarch "$(uname -m)" --addr-no-randomize)
   fi
   # stderr closed (-close_fd_mask=2): the loaders' notes would flood the log; libFuzzer
   # and the sanitizers keep reporting on a copy of it.
-  if "$build/bin/fuzz_$target" "${budget[@]}" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
+  if "${launcher[@]}" "$build/bin/fuzz_$target" "${budget[@]}" -rss_limit_mb=2048 -print_final_stats=1 \
     -close_fd_mask=2 -artifact_prefix="$work/artifacts/$target/" \
     "$corpus" "fuzz/seeds/$target" "fuzz/regressions/$target" "$work/assets/$target" >"$log" 2>&1; then
     result=ok
@@ -86,4 +93,4 @@ run_target() {
 export -f run_target
 for target in "${targets[@]}"; do
   echo "$target ${repeatable_runs[$target]}"
-done | xargs -P "$(nproc)" -L1 bash -c 'run_target "$0" "$2" "$3" "$4" "$1" "$5" "$6"' "$mode" "$seconds" "$seed" "$work" "$build"
+done | xargs -P "$(nproc)" -L1 bash -c 'run_target "$5" "$0" "$1" "$2" "$6" "$3" "$4"' "$mode" "$seconds" "$seed" "$work" "$build"

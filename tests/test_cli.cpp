@@ -706,11 +706,12 @@ TEST(Cli, ASignalWhileShadersCompileEndsTheProgramAtOnce) {
     source.insert(afterVersion, unused);
     ASSERT_LT(source.size(), kMaxShaderSourceBytes);
     std::ofstream(shaders / "gbuffer.vert") << source;
-    const pid_t pid = spawnLightwarp({"render", "--validation", "--frames", "1000000", "--width", "48", "--height", "32",
-                                      "--model", "sphere", "--out", (out / "image.png").string()},
-                                     dir / "log.txt",
-                                     {"LIGHTWARP_SHADER_CACHE=" + cache.string(),
-                                      "LIGHTWARP_SHADER_PATH=" + shaders.string() + ":" + (test::sourceDir() / "shaders").string()});
+    const pid_t pid =
+        spawnLightwarp({"render", "--validation", "--frames", "1000000", "--width", "48", "--height", "32", "--model", "sphere",
+                        "--out", (out / "image.png").string()},
+                       dir / "log.txt",
+                       {"LIGHTWARP_SHADER_CACHE=" + cache.string(),
+                        "LIGHTWARP_SHADER_PATH=" + shaders.string() + ":" + (test::sourceDir() / "shaders").string()});
     ASSERT_GT(pid, 0);
     // The first shader in the cache is the procedural sky's, made with the device; the handlers
     // come next, then the graph with the large shader. A signal before the handlers would end

@@ -725,8 +725,9 @@ TEST(RenderGraphCompiler, AModifyChainThatLoopsIsAnError) {
     GraphDeclaration graph;
     graph.passes = {computePass("self", {modify("a", "a")})};
     graph.outputs = {"a"};
-    EXPECT_EQ(compileError(graph),
-              "pass 'self' modifies 'a' in a chain of modify() that loops back to it: nothing creates or imports its first resource");
+    EXPECT_EQ(
+        compileError(graph),
+        "pass 'self' modifies 'a' in a chain of modify() that loops back to it: nothing creates or imports its first resource");
     graph.passes = {computePass("there", {modify("a", "b")}), computePass("back", {modify("b", "a")})};
     graph.outputs = {"b"};
     EXPECT_NE(compileError(graph).find("in a chain of modify() that loops back to it"), std::string::npos) << compileError(graph);

@@ -86,7 +86,8 @@ TEST(ShaderCompiler, IncludeExpansionsAreBoundedPerCompile) {
     }
     ShaderCompiler compiler({dir}, {});
     const std::string message = compileError(compiler, "doubling.comp");
-    EXPECT_NE(message.find("doubling.comp: more than 256 #include expansions (at doubling.comp -> level1.glsl"), std::string::npos)
+    EXPECT_NE(message.find("doubling.comp: more than 256 #include expansions (at doubling.comp -> level1.glsl"),
+              std::string::npos)
         << message;
     // Below the bound the same shape compiles: 2^7 - 1 expansions.
     writeText(dir / "level7.glsl", "\n");

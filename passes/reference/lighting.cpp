@@ -289,8 +289,8 @@ glm::dvec3 misEnvironment(const Surface& s, const MaterialParams& m, const MipCh
         const glm::dvec3 lookup = warpDirection(s, sample.direction, jacobian);
         const glm::dvec2 uv = latLongUv(viewToWorld * lookup);
         const double density = brdfCount * sample.pdf + environmentCount * distribution.pdf(uv) / jacobian;
-        add(reflectance(s, m, sample.direction) * forwardWeight(s, sample.direction, lookup, jacobian), controlLobe(lookup, jacobian),
-            environment.sampleLod(uv, 0.0), density);
+        add(reflectance(s, m, sample.direction) * forwardWeight(s, sample.direction, lookup, jacobian),
+            controlLobe(lookup, jacobian), environment.sampleLod(uv, 0.0), density);
     }
     // Environment samples: l' from the pool, l = W^-1(l').
     const glm::dmat3 worldToView = glm::transpose(viewToWorld);
@@ -316,7 +316,8 @@ glm::dvec4 shadePixel(const LightingSettings& settings, const MipChain& environm
                       glm::vec3 normal, glm::vec3 albedo, glm::vec4 curvature, glm::dvec3* magnitude) {
     if (!(depth > 0.0f)) {
         const glm::dvec3 ray = -glm::dvec3(settings.view.toEye(pixel, 1.0f));
-        const glm::dvec3 background = settings.environmentIntensity * environment.sampleLod(latLongUv(settings.viewToWorld * ray), 0.0);
+        const glm::dvec3 background =
+            settings.environmentIntensity * environment.sampleLod(latLongUv(settings.viewToWorld * ray), 0.0);
         if (magnitude) *magnitude = background;
         return {background, 0.0};
     }

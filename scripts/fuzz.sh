@@ -59,9 +59,10 @@ run_target() {
     budget=(-max_total_time="$seconds" -seed=0 -timeout=10)
     corpus="$work/corpus/$target"
   else
-    # No corpus reloads, and a hang limit whose alarm (every half of it) never fires in a run:
-    # both would make what is found depend on timing.
-    budget=(-runs="$runs" -seed="$seed" -reload=0 -timeout=300)
+    # No corpus reloads, no per-input leak check (LeakSanitizer stops the world with a thread
+    # of its own) and a hang limit whose alarm (every half of it) never fires in a run: each
+    # made what is found depend on timing. Exploring checks for leaks.
+    budget=(-runs="$runs" -seed="$seed" -reload=0 -detect_leaks=0 -timeout=300)
     corpus="$work/repeatable/$target"
     # The same paths and addresses in every run, wherever the checkout is: they reach error
     # messages, hashes and orderings, and so what the fuzzer sees as new coverage.

@@ -7,8 +7,8 @@
 #
 # The repeatable run starts from the committed inputs alone (fuzz/seeds, fuzz/regressions and,
 # by path, the shared assets) in a folder emptied first, with LIGHTWARP_FUZZ_SEED (default 1) and
-# LIGHTWARP_FUZZ_RUNS executions per target: two runs of one commit fuzz the same inputs, and a
-# red one replays. --explore draws a fresh seed, keeps what it discovers in
+# the executions per target below: two runs of one commit fuzz the same inputs, and a red one
+# replays. --explore draws a fresh seed, keeps what it discovers in
 # build-sanitize/fuzz/corpus/<target> for the next exploration, and copies every input that
 # fails into fuzz/regressions/<target>/, where test_fuzz_inputs replays it from then on.
 # A crash, hang (over 10 s exploring, 300 s repeatable) or out-of-memory (over 2 GiB) makes the
@@ -60,13 +60,16 @@ run_target() {
     corpus="$work/corpus/$target"
   else
     # No corpus reloads, no per-input leak check (LeakSanitizer stops the world with a thread
-    # of its own) and a hang limit whose alarm (every half of it) never fires in a run: each
-    # made what is found depend on timing. Exploring checks for leaks.
-    budget=(-runs="$runs" -seed="$seed" -reload=0 -detect_leaks=0 -timeout=300)
+    # of its own), no mutations from compared values (they include heap addresses) and a hang
+    # limit whose alarm (every half of it) never fires in a run: each made what is found depend
+    # on timing or memory layout. Exploring keeps all of them.
+    budget=(-runs="$runs" -seed="$seed" -reload=0 -detect_leaks=0 -use_cmp=0 -timeout=300)
     corpus="$work/repeatable/$target"
     # The same paths and addresses in every run, wherever the checkout is: they reach error
     # messages, hashes and orderings, and so what the fuzzer sees as new coverage.
     export LIGHTWARP_FUZZ_SCRATCH="/tmp/lightwarp-fuzz-scratch/$target"
+    # One decoding thread in OpenImageIO and OpenEXR, and no timed release of freed memory.
+    export OPENIMAGEIO_THREADS=1 ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}allocator_release_to_os_interval_ms=-1"
     launcher=(setarch "$(uname -m)" --addr-no-randomize)
   fi
   # stderr closed (-close_fd_mask=2): the loaders' notes would flood the log; libFuzzer
@@ -94,4 +97,4 @@ run_target() {
 export -f run_target
 for target in "${targets[@]}"; do
   echo "$target ${repeatable_runs[$target]}"
-done | xargs -P "$(nproc)" -L1 bash -c 'run_target "$5" "$0" "$1" "$2" "$6" "$3" "$4"' "$mode" "$seconds" "$seed" "$work" "$build"
+done | xargs -P "$(nproc)" -n 2 bash -c 'run_target "$5" "$0" "$1" "$2" "$6" "$3" "$4"' "$mode" "$seconds" "$seed" "$work" "$build"

@@ -15,7 +15,19 @@ constexpr std::array<const char*, 4> kMaterialNames{"lambert", "glossy", "mirror
 constexpr std::array<const char*, 2> kProfileNames{"compress", "signed"};                    // WarpProfile
 constexpr std::array<const char*, 2> kWarpWeightNames{"brightness", "jacobian"};             // WarpWeight
 constexpr std::array<const char*, 4> kFormNames{"forward", "jacobian", "mis", "auto"};  // EnvironmentForm, then kMaterialForm
-static_assert(std::string_view(kFormNames[kMaterialForm]) == "auto");
+// An enum parameter's value is its index among the choices: each name at its enum's value.
+static_assert(std::string_view(kMaterialNames[int(ShadingModel::Lambert)]) == "lambert" &&
+              std::string_view(kMaterialNames[int(ShadingModel::Glossy)]) == "glossy" &&
+              std::string_view(kMaterialNames[int(ShadingModel::Mirror)]) == "mirror" &&
+              std::string_view(kMaterialNames[int(ShadingModel::Toon)]) == "toon");
+static_assert(std::string_view(kProfileNames[int(WarpProfile::Compress)]) == "compress" &&
+              std::string_view(kProfileNames[int(WarpProfile::Signed)]) == "signed");
+static_assert(std::string_view(kWarpWeightNames[int(WarpWeight::Brightness)]) == "brightness" &&
+              std::string_view(kWarpWeightNames[int(WarpWeight::Jacobian)]) == "jacobian");
+static_assert(std::string_view(kFormNames[int(EnvironmentForm::Forward)]) == "forward" &&
+              std::string_view(kFormNames[int(EnvironmentForm::Jacobian)]) == "jacobian" &&
+              std::string_view(kFormNames[int(EnvironmentForm::Mis)]) == "mis" &&
+              std::string_view(kFormNames[kMaterialForm]) == "auto");
 
 glm::vec3 finiteVec3(const nlohmann::json& entry, const char* key, glm::vec3 fallback, const std::string& where) {
     if (!entry.contains(key)) return fallback;

@@ -3,6 +3,7 @@
 #include <glslang/SPIRV/GlslangToSpv.h>
 
 #include <algorithm>
+#include <array>
 #include <cstdlib>
 #include <fstream>
 #include <memory>
@@ -29,6 +30,20 @@ std::string readText(const fs::path& path) {
     std::ostringstream text;
     text << file.rdbuf();
     return text.str();
+}
+
+// The text of `path` if it holds at most `budget` bytes, reading no further; else nothing.
+std::optional<std::string> readWithin(const fs::path& path, uintmax_t budget) {
+    std::ifstream file(path, std::ios::binary);
+    if (!file) throw Error("cannot read shader " + path.string());
+    std::string text;
+    std::array<char, 1 << 16> chunk;
+    while (file.read(chunk.data(), chunk.size()) || file.gcount() > 0) {
+        const auto count = static_cast<size_t>(file.gcount());
+        if (text.size() + count > budget) return std::nullopt;
+        text.append(chunk.data(), count);
+    }
+    return text;
 }
 
 // 64-bit FNV-1a; two seeds make a 128-bit key, plenty for a local cache.
@@ -91,12 +106,16 @@ public:
         if (std::find(stack_.begin(), stack_.end(), *found) != stack_.end()) return refuse("include cycle: " + chain(*found));
         if (++includes_ > kMaxShaderIncludes)
             return refuse("more than " + std::to_string(kMaxShaderIncludes) + " #include expansions (at " + chain(*found) + ")");
-        std::error_code error;
-        const uintmax_t size = fs::file_size(*found, error);
-        if (error || size > kMaxShaderSourceBytes - bytes_)
+        std::optional<std::string> text;
+        try {
+            text = readWithin(*found, kMaxShaderSourceBytes - bytes_);
+        } catch (const Error& error) {
+            return refuse(error.what());  // not through glslang
+        }
+        if (!text)
             return refuse("more than " + std::to_string(kMaxShaderSourceBytes >> 20) + " MiB of source with its includes (at " +
                           chain(*found) + ")");
-        auto content = std::make_unique<std::string>(readText(*found));
+        auto content = std::make_unique<std::string>(std::move(*text));
         bytes_ += content->size();
         stack_.push_back(*found);
         resolved_.push_back(*found);
@@ -291,10 +310,10 @@ ShaderBinary ShaderCompiler::compile(const fs::path& shader, const ShaderDefines
     ShaderBinary binary;
     binary.path = resolve(shader);
     binary.stage = shaderStageFromPath(binary.path);
-    std::error_code sizeError;
-    if (fs::file_size(binary.path, sizeError) > kMaxShaderSourceBytes && !sizeError)
+    const std::optional<std::string> text = readWithin(binary.path, kMaxShaderSourceBytes);
+    if (!text)
         throw Error("shader " + binary.path.string() + ": larger than " + std::to_string(kMaxShaderSourceBytes >> 20) + " MiB");
-    const std::string source = readText(binary.path);
+    const std::string& source = *text;
     const std::string preamble = definesPreamble(defines);
 
     fs::path cacheFile;

@@ -1310,7 +1310,12 @@ TEST(LightingReference, TheControlVariateMakesHeadOnUnwarpedGlossyExact) {
     const MaterialParams glossy24{ShadingModel::Glossy, 24.0, 3};  // m = 32 too, but h is not the integrand
     ASSERT_EQ(controlExponent(glossy24), 32);
     EXPECT_GT(spread(headOn, glossy24, controlIntegral(controlVariate(headOn, glossy24), filtered, viewToWorld)), 1e-3);
-    const Surface oblique = randomWarpedSurface(rng, glm::dvec2(1.0));  // e != n: <n.l> varies over the lobe
+    // Seen 45 degrees off the normal, <n.l> varies over the lobe (a random surface may be seen
+    // almost head-on: seed 4003043895's deviated by 8.8e-4).
+    Surface oblique = headOn;
+    oblique.e = glm::normalize(headOn.n + glm::normalize(glm::cross(headOn.n, glm::dvec3(0.3, 1.0, 0.2))));
+    oblique.r = mirror(oblique.e, oblique.n);
+    oblique.frame = LocalFrameD::fromDirection(glm::dvec2(1.0, 0.0), oblique.e);
     EXPECT_GT(spread(oblique, glossy31, controlIntegral(controlVariate(oblique, glossy31), filtered, viewToWorld)), 1e-3);
     Surface warped = headOn;
     warped.lambda = glm::dvec2(1.6, 0.8);

@@ -315,14 +315,20 @@ protected:
     struct ReferencePixel {
         glm::dvec4 value;
         glm::dvec4 magnitude;
+        // How far the GPU's lod snapping can move it: shadePixel's lod sensitivity times half
+        // a step of the device's mipmapPrecisionBits.
+        glm::dvec4 lodError{0.0};
     };
     using PixelReference = std::function<ReferencePixel(size_t pixel, uint32_t trial)>;
     // shadePixel with its magnitudes; alpha is exact.
     static ReferencePixel referencePixel(const LightingSettings& settings, const MipChain& chain, glm::ivec2 pixel, float depth,
                                          glm::vec3 normal, glm::vec3 albedo, glm::vec4 curvature) {
-        glm::dvec3 magnitude;
-        const glm::dvec4 value = shadePixel(settings, chain, pixel, depth, normal, albedo, curvature, &magnitude);
-        return {value, glm::dvec4(magnitude, std::abs(value.w))};
+        glm::dvec3 magnitude, lodSensitivity;
+        const glm::dvec4 value =
+            shadePixel(settings, chain, pixel, depth, normal, albedo, curvature, &magnitude, &lodSensitivity);
+        // Rounded to 2^-bits, a lod is off by up to half of that.
+        const double halfStep = std::ldexp(0.5, -int(test::gpuContext().properties().limits.mipmapPrecisionBits));
+        return {value, glm::dvec4(magnitude, std::abs(value.w)), glm::dvec4(lodSensitivity * halfStep, 0.0)};
     }
 
     // `normal` moved by ~1e-5 in a direction fixed by `trial` (unchanged for trial 0): about how
@@ -333,6 +339,14 @@ protected:
         std::uniform_real_distribution<float> offset(-1e-5f, 1e-5f);
         return normal + glm::vec3(offset(random), offset(random), offset(random));
     }
+    // The curvature scaled by 1 +- 1e-5 per component (trial 0: unchanged): the warp's lambda
+    // and frame come from it, in float on the GPU.
+    static glm::vec4 nudged(glm::vec4 curvature, uint32_t trial) {
+        if (trial == 0) return curvature;
+        std::mt19937 random(trial + 0x9e3779b9u);
+        std::uniform_real_distribution<float> factor(1.0f - 1e-5f, 1.0f + 1e-5f);
+        return curvature * glm::vec4(factor(random), factor(random), factor(random), factor(random));
+    }
 
     // How many pixels of `gpu` match reference(i, 0), every channel, up to the first that does
     // not; a failure names `what`, the pixel and the channel. The tolerance is 1e-3 of the
@@ -341,7 +355,9 @@ protected:
     // their sum, which cancels toward 0 at dark pixels and can be a small part of its terms where
     // the warp compresses (J << 1 makes h / J large: mis glossy, J = 0.004, a term of -29 in a sum
     // of -21, seed 4106520074). The absolute floor is 1e-4 of the image's mean magnitude per
-    // channel (at least 1e-6).
+    // channel (at least 1e-6). The (F) form's filtered lookups add what the sampler's lod snapping
+    // may move them by (ReferencePixel::lodError; seed 3545203083: a sample at lod 3.4 between
+    // levels that differ 2x, the GPU 0.2% above).
     // Up to kIllConditioned pixels per image may instead lie within the envelope of references
     // whose normal is nudged by float-sized steps (trials 1 .. kNudges), widened by its own width
     // on either side: where the reference moves by more than the tolerance under such a step it
@@ -359,7 +375,9 @@ protected:
         floor = glm::max(floor, glm::dvec4(1e-6));
         int illConditioned = 0;
         for (size_t i = 0; i < gpu.size(); ++i) {
-            const auto tolerance = [&](const ReferencePixel& cpu, int c) { return 1e-3 * cpu.magnitude[c] + floor[c]; };
+            const auto tolerance = [&](const ReferencePixel& cpu, int c) {
+                return 1e-3 * cpu.magnitude[c] + cpu.lodError[c] + floor[c];
+            };
             const ReferencePixel cpu = reference(i, 0);
             const auto matches = [&](const ReferencePixel& cpu) {
                 for (int c = 0; c < 4; ++c)
@@ -400,7 +418,7 @@ protected:
         const auto reference = [&](size_t i, uint32_t trial) {
             const glm::ivec2 pixel(int(i % f.width), int(i / f.width));
             return referencePixel(settings, chain, pixel, f.depth[i], nudged(glm::vec3(f.normal[i]), trial),
-                                  glm::vec3(f.albedo[i]), f.curvature[i]);
+                                  glm::vec3(f.albedo[i]), nudged(f.curvature[i], trial));
         };
         return agreeingPixels(gpu, reference, f.width, what);
     }
@@ -575,14 +593,15 @@ TEST_F(LightingTest, AccumulatedFramesAreTheMeanOfTheFrameEstimatesAndRestartOnC
     // every pixel with its normal nudged by `trial` (agreeingPixels).
     const auto pixelMean = [&](const LightingSettings& settings, const std::vector<uint32_t>& blocks, size_t i, uint32_t trial) {
         LightingSettings frameSettings = settings;
-        ReferencePixel mean{glm::dvec4(0.0), glm::dvec4(0.0)};
+        ReferencePixel mean{glm::dvec4(0.0), glm::dvec4(0.0), glm::dvec4(0.0)};
         for (const uint32_t block : blocks) {
             frameSettings.accumulationIndex = block;
             const ReferencePixel estimate =
                 referencePixel(frameSettings, chain, glm::ivec2(int(i % f.width), int(i / f.width)), f.depth[i],
-                               nudged(glm::vec3(f.normal[i]), trial), glm::vec3(f.albedo[i]), f.curvature[i]);
+                               nudged(glm::vec3(f.normal[i]), trial), glm::vec3(f.albedo[i]), nudged(f.curvature[i], trial));
             mean.value += estimate.value / double(blocks.size());
             mean.magnitude += estimate.magnitude / double(blocks.size());
+            mean.lodError += estimate.lodError / double(blocks.size());
         }
         return mean;
     };

@@ -161,7 +161,8 @@ glm::dvec3 deltaLighting(const Surface& s, const MaterialParams& m, const std::v
 
 glm::dvec3 forwardEnvironment(const Surface& s, const MaterialParams& m, const MipChain& environment,
                               const glm::dmat3& viewToWorld, int count, glm::uvec2 scramble, bool filtered,
-                              uint32_t accumulationIndex) {
+                              uint32_t accumulationIndex, glm::dvec3* lodSensitivity) {
+    if (lodSensitivity) *lodSensitivity = glm::dvec3(0.0);
     double jacobian;
     if (m.kind == ShadingModel::Mirror) {
         return s.albedo * environment.sampleLod(latLongUv(viewToWorld * warpDirection(s, s.r, jacobian)), 0.0);
@@ -178,7 +179,14 @@ glm::dvec3 forwardEnvironment(const Surface& s, const MaterialParams& m, const M
             reflectance(s, m, sample.direction) * forwardWeight(s, sample.direction, lookup, jacobian) / sample.pdf;
         const double lod =
             filtered ? environmentLod(top.width, top.height, filterCount, sample.pdf, jacobian, environment.levels()) : 0.0;
-        sum += weight * environment.sampleLod(latLongUv(viewToWorld * lookup), lod);
+        const glm::dvec2 uv = latLongUv(viewToWorld * lookup);
+        sum += weight * environment.sampleLod(uv, lod);
+        // Between two levels the lookup is linear in the lod: the slope is their difference.
+        if (lodSensitivity && lod > 0.0 && lod < double(environment.levels() - 1)) {
+            const double lower = std::floor(lod);
+            *lodSensitivity +=
+                glm::abs(weight * (environment.sampleLod(uv, lower + 1.0) - environment.sampleLod(uv, lower))) / double(count);
+        }
     }
     return sum / double(count);
 }
@@ -313,7 +321,9 @@ glm::dvec3 misEnvironment(const Surface& s, const MaterialParams& m, const MipCh
 }
 
 glm::dvec4 shadePixel(const LightingSettings& settings, const MipChain& environment, glm::ivec2 pixel, float depth,
-                      glm::vec3 normal, glm::vec3 albedo, glm::vec4 curvature, glm::dvec3* magnitude) {
+                      glm::vec3 normal, glm::vec3 albedo, glm::vec4 curvature, glm::dvec3* magnitude,
+                      glm::dvec3* lodSensitivity) {
+    if (lodSensitivity) *lodSensitivity = glm::dvec3(0.0);
     if (!(depth > 0.0f)) {
         const glm::dvec3 ray = -glm::dvec3(settings.view.toEye(pixel, 1.0f));
         const glm::dvec3 background =
@@ -346,8 +356,9 @@ glm::dvec4 shadePixel(const LightingSettings& settings, const MipChain& environm
             environmentTerm = misEnvironment(s, settings.material, integrated, *settings.distribution, settings.filtered,
                                              settings.viewToWorld, count, scramble, poolScramble, block, &misTerms);
         } else {
-            environmentTerm =
-                forwardEnvironment(s, settings.material, integrated, settings.viewToWorld, count, scramble, true, block);
+            environmentTerm = forwardEnvironment(s, settings.material, integrated, settings.viewToWorld, count, scramble, true,
+                                                 block, lodSensitivity);
+            if (lodSensitivity) *lodSensitivity *= settings.environmentIntensity;
         }
         radiance += settings.environmentIntensity * environmentTerm;
         terms += settings.environmentIntensity * (cancels ? misTerms : environmentTerm);

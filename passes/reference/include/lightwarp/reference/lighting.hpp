@@ -99,10 +99,13 @@ glm::dvec3 deltaLighting(const Surface& s, const MaterialParams& m, const std::v
 // (F) form with `count` BRDF-lobe samples, point i = samplePoint(first + i, scramble). `filtered`
 // uses the GPU's explicit lod for the (accumulationIndex + 1) count samples the accumulated mean
 // holds after this frame (the filter narrows as frames accumulate); false looks every sample up
-// at lod 0 (the unfiltered map, the function the (J) cross-check integrates).
+// at lod 0 (the unfiltered map, the function the (J) cross-check integrates). `lodSensitivity`,
+// when given, receives sum_i |weight_i dL/dlod| / count over the filtered samples whose lod is
+// not clamped: how far the estimate moves per unit of every lod, which a sampler that snaps
+// the lod to mipmapPrecisionBits moves (lavapipe advertises 4 bits).
 glm::dvec3 forwardEnvironment(const Surface& s, const MaterialParams& m, const MipChain& environment,
                               const glm::dmat3& viewToWorld, int count, glm::uvec2 scramble, bool filtered = true,
-                              uint32_t accumulationIndex = 0);
+                              uint32_t accumulationIndex = 0, glm::dvec3* lodSensitivity = nullptr);
 
 // The block (entries block n .. block n + n - 1) a pixel of scramble `scramble` (pixelScramble)
 // reads in frame `accumulationIndex`: with h a hash of the scramble (independent of the BRDF
@@ -194,9 +197,11 @@ struct LightingSettings {
 // What lighting.comp writes at one pixel: RGB radiance, alpha 1 for a surface, 0 for the
 // background (the environment at lod 0 along the view ray). `magnitude`, when given, receives the
 // sum of the magnitudes of its RGB's terms (misEnvironment's; the value itself for the other
-// forms, whose terms are all non-negative).
+// forms, whose terms are all non-negative); `lodSensitivity` the (F) form's (forwardEnvironment,
+// times the intensity; 0 for the other forms, which look up at lod 0).
 glm::dvec4 shadePixel(const LightingSettings& settings, const MipChain& environment, glm::ivec2 pixel, float depth,
-                      glm::vec3 normal, glm::vec3 albedo, glm::vec4 curvature, glm::dvec3* magnitude = nullptr);
+                      glm::vec3 normal, glm::vec3 albedo, glm::vec4 curvature, glm::dvec3* magnitude = nullptr,
+                      glm::dvec3* lodSensitivity = nullptr);
 
 }  // namespace reference
 }  // namespace lw

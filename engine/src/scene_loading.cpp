@@ -1,10 +1,13 @@
-// The loaders of the public API: a model by name or path, and glTF from a file or memory.
+// The loaders of the public API: a model by name or path, glTF and the mesh formats (PLY,
+// OBJ, STL) from a file or memory.
 #include <algorithm>
 #include <cctype>
+#include <optional>
 
 #include "lightwarp/error.hpp"
 #include "lightwarp/scene.hpp"
 #include "scene_gltf.hpp"
+#include "scene_mesh_files.hpp"
 
 namespace lw {
 
@@ -16,15 +19,49 @@ std::string lowercaseExtension(const std::filesystem::path& path) {
     return extension;
 }
 
+std::optional<MeshFormat> meshFormatOf(const std::string& extension) {
+    if (extension == ".ply") return MeshFormat::Ply;
+    if (extension == ".obj") return MeshFormat::Obj;
+    if (extension == ".stl") return MeshFormat::Stl;
+    return std::nullopt;
+}
+
 }  // namespace
 
-Scene loadModel(const std::string& nameOrPath, const LogCallback& log) {
+bool isModelFile(const std::filesystem::path& path) {
+    const std::string extension = lowercaseExtension(path);
+    return extension == ".gltf" || extension == ".glb" || meshFormatOf(extension).has_value();
+}
+
+std::string modelFileExtensions() { return ".gltf/.glb/.ply/.obj/.stl"; }
+
+Scene loadModel(const std::string& nameOrPath, const LogCallback& log, const ModelOptions& options) {
     if (isProceduralModel(nameOrPath)) return makeProceduralModel(nameOrPath);
     const std::string extension = lowercaseExtension(nameOrPath);
     if (extension == ".gltf" || extension == ".glb") return loadGltf(nameOrPath, {}, log);
+    if (meshFormatOf(extension)) return loadMeshFile(nameOrPath, {}, log, options);
     std::string names;
     for (const std::string& name : proceduralModelNames()) names += (names.empty() ? "" : ", ") + name;
-    throw Error(nameOrPath + ": not a .gltf/.glb file nor a procedural model (" + names + ")");
+    throw Error(nameOrPath + ": not a " + modelFileExtensions() + " file nor a procedural model (" + names + ")");
+}
+
+Scene loadMeshFile(const std::filesystem::path& file, const SceneLimits& limits, const LogCallback& log,
+                   const ModelOptions& options) {
+    const std::string label = file.string();
+    const auto format = meshFormatOf(lowercaseExtension(file));
+    if (!format) throw Error(label + ": expected a .ply, .obj or .stl file");
+    const std::vector<unsigned char> bytes = gltf::readBoundedFile(file, limits.maxFileBytes, label);
+    return loadMeshFromMemory(bytes, *format, label, limits, log, options);
+}
+
+Scene loadMeshFromMemory(std::span<const unsigned char> bytes, MeshFormat format, const std::string& label,
+                         const SceneLimits& limits, const LogCallback& log, const ModelOptions& options) {
+    const meshfile::Context context{label, limits, log, options};
+    if (bytes.empty()) throw context.fail("empty file");
+    meshfile::MeshData mesh = format == MeshFormat::Ply   ? meshfile::readPly(bytes, context)
+                              : format == MeshFormat::Obj ? meshfile::readObj(bytes, context)
+                                                          : meshfile::readStl(bytes, context);
+    return meshfile::buildMeshScene(std::move(mesh), context);
 }
 
 Scene loadGltf(const std::filesystem::path& file, const SceneLimits& limits, const LogCallback& log) {

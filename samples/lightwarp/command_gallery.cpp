@@ -1,7 +1,6 @@
 // `lightwarp gallery`: every model of a folder under a few looks, as labelled compare
 // pictures with their measures, on one HTML page.
 #include <algorithm>
-#include <cctype>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -31,9 +30,9 @@ namespace fs = std::filesystem;
 
 constexpr const char* kHelp =
     "usage: lightwarp gallery --out DIR [--models DIR|FILE|NAME]... [--env FILE] [--up [MODEL=]y|z]...\n"
-    "                         [--width W --height H] [--frames N] [--device NAME] [--validation]\n"
-    "  Renders every .gltf/.glb of the --models folders (and the files or built-in models named)\n"
-    "  under four looks, writing DIR/<model>_<look>.png (unwarped | warped | curvature, labelled)\n"
+    "                         [--width W --height H] [--frames N] [--device NAME] [--no-vertex-colors] [--validation]\n"
+    "  Renders every .gltf/.glb/.ply/.obj/.stl of the --models folders (and the files or built-in models\n"
+    "  named) under four looks, writing DIR/<model>_<look>.png (unwarped | warped | curvature, labelled)\n"
     "  and DIR/index.html, a table of the pictures with their compare measures (docs/reports.md).\n"
     "  --models   default: shared/assets/models in the nearest folder above the executable or the\n"
     "             current directory that has one (../shared/assets/models of a source checkout)\n"
@@ -41,6 +40,7 @@ constexpr const char* kHelp =
     "  --up       the models' up axis (default y, as glTF says; z: turned to +Y up, as for render),\n"
     "             or one model's, named by its file or built-in name: --up nefertiti.glb=z\n"
     "  --width W --height H   panel size (default 400x300); --frames N (default 1)\n"
+    "  --no-vertex-colors     ignore PLY/OBJ vertex colours (default: they are the albedo)\n"
     "  SIGINT/SIGTERM stops at the next frame: index.html lists the pictures written so far (exit 128+signal)\n";
 
 // The looks: the built-in light rig under four BRDFs; the "delta lights" looks switch the
@@ -69,12 +69,6 @@ struct Row {
     std::vector<Cell> cells;
 };
 
-bool isModelFile(const fs::path& path) {
-    std::string extension = path.extension().string();
-    for (char& c : extension) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-    return extension == ".gltf" || extension == ".glb";
-}
-
 std::optional<fs::path> defaultModelsFolder() {
     std::vector<fs::path> starts;
     std::error_code error;
@@ -101,7 +95,7 @@ std::vector<std::string> collectModels(const std::vector<std::string>& requests)
         std::vector<std::string> found;
         for (const auto& entry : fs::directory_iterator(request))
             if (entry.is_regular_file() && isModelFile(entry.path())) found.push_back(entry.path().string());
-        if (found.empty()) throw Error("--models " + request + ": no .gltf or .glb file in this folder");
+        if (found.empty()) throw Error("--models " + request + ": no " + modelFileExtensions() + " file in this folder");
         std::sort(found.begin(), found.end());
         models.insert(models.end(), found.begin(), found.end());
     }
@@ -181,7 +175,7 @@ void writeIndex(const fs::path& dir, const std::vector<Row>& rows, const RenderS
 
 int runGallery(const Arguments& args) {
     OptionReader options("gallery", args, {"--out", "--models", "--env", "--width", "--height", "--frames", "--device", "--up"},
-                         {"--help", "--validation"});
+                         {"--help", "--validation", "--no-vertex-colors"});
     if (options.flag("--help")) {
         std::fputs(kHelp, stdout);
         return 0;
@@ -206,8 +200,9 @@ int runGallery(const Arguments& args) {
                         std::to_string(options.positiveInt("--height", 300))};
     for (const char* name : {"--env", "--device"})
         if (const auto value = options.value(name)) sceneArgs.insert(sceneArgs.end(), {name, *value});
-    RenderSetup setup =
-        RenderSetup::fromOptions(OptionReader("gallery", sceneArgs, sceneValueOptions(), {}), options.flag("--validation"));
+    if (options.flag("--no-vertex-colors")) sceneArgs.push_back("--no-vertex-colors");
+    RenderSetup setup = RenderSetup::fromOptions(OptionReader("gallery", sceneArgs, sceneValueOptions(), sceneFlags()),
+                                                 options.flag("--validation"));
     // Every panel at one exposure, the unwarped image's (docs/tone_map.md), as in render --compare.
     setup.nodes.connect(DefaultSlots::unwarpedExposure, DefaultSlots::finalExposureInput);
     const nlohmann::json environmentSamples = setup.nodes.node("lighting").params().at("env_samples");
@@ -223,7 +218,7 @@ int runGallery(const Arguments& args) {
         Row& row = rows.emplace_back(Row{model, {}, {}});
         try {
             setup.zUp = upAxes.zUpFor(model);
-            setup.setModel(loadModel(model, printDiagnostic), model);
+            setup.setModel(loadModel(model, printDiagnostic, setup.modelOptions), model);
         } catch (const Error& error) {
             row.error = error.what();
             std::printf("%s: failed: %s\n", model.c_str(), error.what());

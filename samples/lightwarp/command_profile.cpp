@@ -334,7 +334,9 @@ void addTargets(SweepReport& report) {
 int runProfile(const Arguments& args) {
     std::set<std::string> valueOptions = sceneValueOptions();
     valueOptions.insert({"--sweep", "--range", "--frames", "--warmup", "--out", "--max-diffusion-passes"});
-    OptionReader options("profile", args, valueOptions, {"--help", "--validation"});
+    std::set<std::string> flags = sceneFlags();
+    flags.insert({"--help", "--validation"});
+    OptionReader options("profile", args, valueOptions, flags);
     if (options.flag("--help")) {
         std::printf("%s%s", kHelp, sceneOptionsHelp);
         return 0;

@@ -85,7 +85,9 @@ std::string summaryLine(const ProfileCapture& capture, const RenderSetup& setup)
 int runRender(const Arguments& args) {
     std::set<std::string> valueOptions = sceneValueOptions();
     valueOptions.insert({"--out", "--report", "--frames", "--aov"});
-    OptionReader options("render", args, valueOptions, {"--help", "--compare", "--validation"});
+    std::set<std::string> flags = sceneFlags();
+    flags.insert({"--help", "--compare", "--validation"});
+    OptionReader options("render", args, valueOptions, flags);
     if (options.flag("--help")) {
         std::printf("%s%s", kHelp, sceneOptionsHelp);
         return 0;

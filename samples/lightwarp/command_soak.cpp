@@ -71,7 +71,9 @@ nlohmann::ordered_json memoryJson(uint64_t first, uint64_t last) {
 int runSoak(const Arguments& args) {
     std::set<std::string> valueOptions = sceneValueOptions();
     valueOptions.insert({"--frames", "--check-at", "--report"});
-    OptionReader options("soak", args, valueOptions, {"--help", "--validation"});
+    std::set<std::string> flags = sceneFlags();
+    flags.insert({"--help", "--validation"});
+    OptionReader options("soak", args, valueOptions, flags);
     if (options.flag("--help")) {
         std::printf("%s%s", kHelp, sceneOptionsHelp);
         return 0;
@@ -85,8 +87,8 @@ int runSoak(const Arguments& args) {
     Arguments sceneArgs = args;  // the soak's default resolution, unless given
     if (!options.value("--width")) sceneArgs.insert(sceneArgs.end(), {"--width", "160"});
     if (!options.value("--height")) sceneArgs.insert(sceneArgs.end(), {"--height", "120"});
-    RenderSetup setup = RenderSetup::fromOptions(OptionReader("soak", sceneArgs, valueOptions, {"--help", "--validation"}),
-                                                 options.flag("--validation"));
+    RenderSetup setup =
+        RenderSetup::fromOptions(OptionReader("soak", sceneArgs, valueOptions, flags), options.flag("--validation"));
     for (const auto& node : setup.nodes.nodes())
         if (node->params().contains("accumulate")) node->setParam("accumulate", false);
     const std::string slot = setup.nodes.outputs().front().text();

@@ -23,7 +23,9 @@ std::set<std::string> assignedParams(const std::string& node, const std::vector<
 }  // namespace
 
 const char* const sceneOptionsHelp =
-    "  --model FILE|sphere|cylinder|torus|bumpy|default   glTF/GLB file or built-in model (default: default)\n"
+    "  --model FILE|sphere|cylinder|torus|bumpy|default   .gltf/.glb/.ply/.obj/.stl file or built-in model\n"
+    "                        (default: default)\n"
+    "  --no-vertex-colors    ignore PLY/OBJ vertex colours (default: they are the albedo)\n"
     "  --env FILE            lat-long environment map (.hdr, .exr, .png...); default: procedural sky\n"
     "  --width W --height H  resolution (default 800x600)\n"
     "  --camera perspective|ortho, --eye x,y,z, --target x,y,z, --fov DEG, --ortho-height H\n"
@@ -31,6 +33,8 @@ const char* const sceneOptionsHelp =
     "  --graph FILE.json     node graph (default: the built-in lightwarp graph, `lightwarp graph --json`)\n"
     "  --set node.param=value   set a node parameter (repeatable)\n"
     "  --device NAME         Vulkan device (or LIGHTWARP_DEVICE)\n";
+
+std::set<std::string> sceneFlags() { return {"--no-vertex-colors"}; }
 
 std::set<std::string> sceneValueOptions() {
     return {"--model", "--env",          "--width", "--height", "--camera", "--eye", "--target",
@@ -77,7 +81,8 @@ RenderSetup RenderSetup::fromOptions(const OptionReader& options, bool validatio
             setup.followLighting("lighting", param.name);
     }
     const std::string modelName = options.value("--model", "default");
-    Scene scene = loadModel(modelName, printDiagnostic);
+    setup.modelOptions.vertexColors = !options.flag("--no-vertex-colors");
+    Scene scene = loadModel(modelName, printDiagnostic, setup.modelOptions);
 
     ContextOptions contextOptions = gatedContextOptions(options.value("--device", ""), validation);
     contextOptions.instanceExtensions = base.instanceExtensions;

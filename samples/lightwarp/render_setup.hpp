@@ -18,8 +18,9 @@
 
 namespace lw::cli {
 
-// Options every rendering command takes (see sceneOptionsHelp).
+// Options every rendering command takes (see sceneOptionsHelp): with values, and flags.
 std::set<std::string> sceneValueOptions();
+std::set<std::string> sceneFlags();
 extern const char* const sceneOptionsHelp;
 
 // The warp normalizes curvature by the analysis scale: a WarpedLighting node fed by a
@@ -42,6 +43,8 @@ struct RenderSetup {
     CameraOverrides cameraOverrides;
     // The models are modelled with +Z up (`--up z`): setModel turns them to +Y up.
     bool zUp = false;
+    // How models are loaded (`--no-vertex-colors`), for every model: later ones included.
+    ModelOptions modelOptions;
     // A comparison is fair only under the same light: in the default graph the unwarped
     // baseline (Shade "unwarped") takes every shading parameter of the warped node
     // ("lighting": lights, env_*, material, ...), at start-up and on every setParam, but the

@@ -71,7 +71,9 @@ bool hasDisplay() {
 int runView(const Arguments& args) {
     std::set<std::string> valueOptions = sceneValueOptions();
     valueOptions.insert({"--frames", "--screenshot", "--script", "--report", "--report-frames", "--save-graph"});
-    OptionReader options("view", args, valueOptions, {"--help", "--validation", "--no-ui"});
+    std::set<std::string> flags = sceneFlags();
+    flags.insert({"--help", "--validation", "--no-ui"});
+    OptionReader options("view", args, valueOptions, flags);
     if (options.flag("--help")) {
         std::printf("%s%s", kHelp, sceneOptionsHelp);
         return 0;

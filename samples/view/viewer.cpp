@@ -482,8 +482,9 @@ void Viewer::onKey(int key, int mods) {
 void Viewer::onDrop(const fs::path& path) {
     try {
         const std::string extension = lowerExtension(path);
-        if (extension == ".gltf" || extension == ".glb") {
-            Scene model = loadModel(path.string(), [&](const LogMessage& note) { report(note.text, false); });
+        if (isModelFile(path)) {
+            Scene model = loadModel(
+                path.string(), [&](const LogMessage& note) { report(note.text, false); }, setup_.modelOptions);
             loop_.finish();
             setup_.setModel(std::move(model), path.filename().string());
             rebuild();

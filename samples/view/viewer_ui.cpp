@@ -23,7 +23,7 @@ constexpr const char* kHelpText =
     "U       show or hide the panels         P       screenshot (PNG + EXR of the linear image)\n"
     "R       reload the shaders              Ctrl+S  save the graph JSON\n"
     "T       write the profile report of the last frames\n"
-    "drop    a .gltf/.glb (model), .json (graph) or image (environment map) onto the window\n"
+    "drop    a .gltf/.glb/.ply/.obj/.stl (model), .json (graph) or image (environment map) onto the window\n"
     "Esc     quit";
 
 void checkImgui(VkResult result) { check(result, "Dear ImGui Vulkan backend"); }

@@ -1,6 +1,6 @@
 #pragma once
 // CPU-side scene input: triangle meshes flattened into world space, their materials and
-// base-color textures, from glTF files or from built-in procedural models.
+// base-color textures, from glTF, PLY, OBJ or STL files or from built-in procedural models.
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
@@ -89,17 +89,49 @@ Scene loadGltf(const std::filesystem::path& file, const SceneLimits& limits = {}
 Scene loadGltfFromMemory(std::span<const unsigned char> bytes, bool binary, const std::filesystem::path& folder,
                          const std::string& label, const SceneLimits& limits = {}, const LogCallback& log = {});
 
+// The mesh file formats read by loadMeshFile (docs/scene.md): one mesh each, no materials.
+enum class MeshFormat { Ply, Obj, Stl };
+
+// Choices about what a mesh file offers.
+struct ModelOptions {
+    // PLY and OBJ per-vertex colours become the albedo (baked into a base-color texture);
+    // false keeps the neutral default material.
+    bool vertexColors = true;
+};
+
+// Loads a .ply (ASCII or binary), .obj or .stl (ASCII or binary) file as one mesh with the
+// default material, the way loadGltf loads a glTF mesh without a material. Meshes without
+// normals get crease-split angle-weighted normals (computeCreaseNormals). Throws
+// lw::Error("<file>: <what>") on one line for anything malformed or over the limits; notes
+// go to `log`. OBJ `mtllib` is ignored: nothing but the file itself is read.
+Scene loadMeshFile(const std::filesystem::path& file, const SceneLimits& limits = {}, const LogCallback& log = {},
+                   const ModelOptions& options = {});
+// The same from bytes in memory; errors and notes name `label`.
+Scene loadMeshFromMemory(std::span<const unsigned char> bytes, MeshFormat format, const std::string& label,
+                         const SceneLimits& limits = {}, const LogCallback& log = {}, const ModelOptions& options = {});
+
 // Built-in models that need no files: see proceduralModelNames() and docs/scene.md.
 Scene makeProceduralModel(std::string_view name);
 bool isProceduralModel(std::string_view name);
 std::vector<std::string> proceduralModelNames();
 
-// A procedural model name, or a path to a .gltf/.glb file.
-Scene loadModel(const std::string& nameOrPath, const LogCallback& log = {});
+// A procedural model name, or a path to a .gltf, .glb, .ply, .obj or .stl file.
+Scene loadModel(const std::string& nameOrPath, const LogCallback& log = {}, const ModelOptions& options = {});
+// Whether loadModel reads files with this path's extension (case-insensitive).
+bool isModelFile(const std::filesystem::path& path);
+// The extensions of isModelFile, for messages: ".gltf/.glb/.ply/.obj/.stl".
+std::string modelFileExtensions();
 
 // Replaces the normals of a mesh by smooth area-weighted vertex normals; vertices that
 // share a position exactly share the normal, so seams and triangle soups shade smoothly.
 void computeSmoothNormals(Mesh& mesh);
+
+// Replaces the normals of a mesh by angle-weighted vertex normals over the triangles around
+// each position (vertices at bitwise-equal positions count as one); where two triangles
+// there meet at more than creaseAngleDegrees, the vertex is split so that each side keeps its
+// own normal. Vertices of no triangle get +Z.
+inline constexpr float kDefaultCreaseAngleDegrees = 60.0f;
+void computeCreaseNormals(Mesh& mesh, float creaseAngleDegrees = kDefaultCreaseAngleDegrees);
 
 // Applies an affine transform: normals by the inverse transpose, renormalized; the
 // winding is flipped when the transform mirrors.

@@ -76,6 +76,10 @@ bool bakeVertexColors(Mesh& mesh, const std::vector<glm::vec3>& colors, Scene& s
     return true;
 }
 
+// In double, as glTF normals are renormalized (transformMesh): the same file in either
+// format gives the same normals.
+glm::vec3 unit(const glm::vec3& v) { return glm::vec3(glm::dvec3(v) / glm::length(glm::dvec3(v))); }
+
 }  // namespace
 
 Scene buildMeshScene(MeshData data, const Context& context) {
@@ -90,7 +94,7 @@ Scene buildMeshScene(MeshData data, const Context& context) {
     Mesh mesh;
     mesh.vertices.resize(data.positions.size());
     for (size_t i = 0; i < data.positions.size(); ++i) {
-        mesh.vertices[i] = {data.positions[i], normalsUsable ? glm::normalize(data.normals[i]) : glm::vec3(0.0f),
+        mesh.vertices[i] = {data.positions[i], normalsUsable ? unit(data.normals[i]) : glm::vec3(0.0f),
                             data.uvs.empty() ? glm::vec2(0.0f) : data.uvs[i]};
     }
     data.positions = {};

@@ -135,23 +135,51 @@ private:
             faceCorners_.insert(faceCorners_.end(), {polygon_[0], polygon_[i], polygon_[i + 1]});
     }
 
-    // One vertex per distinct corner; normals only when every corner has one.
+    // One vertex per distinct corner; normals only when every corner has one. A position's
+    // first corner keeps the position's index, so a file whose corners use one texture
+    // coordinate and normal per position keeps its vertex order; other combinations are
+    // appended.
     MeshData build() {
         const bool withNormals = !cornersWithoutNormal_, withTexcoords = !texcoords_.empty();
+        const bool withColors = allColored_ && !colors_.empty();
         MeshData mesh;
-        std::unordered_map<Corner, uint32_t, CornerHash> vertexOfCorner;
+        mesh.positions = std::move(positions_);
+        if (withColors) mesh.colors = std::move(colors_);
+        // Positions no face uses still need a unit normal.
+        if (withNormals) mesh.normals.assign(mesh.positions.size(), glm::vec3(0, 0, 1));
+        if (withTexcoords) mesh.uvs.assign(mesh.positions.size(), glm::vec2(0.0f));
+        const auto setAttributes = [&](size_t vertex, const Corner& corner) {
+            if (withNormals) mesh.normals[vertex] = normals_[size_t(corner.normal)];
+            // OBJ's v is up from the bottom; glTF's, which the renderer follows, down from the top.
+            if (withTexcoords && corner.texcoord >= 0) {
+                const glm::vec2 uv = texcoords_[size_t(corner.texcoord)];
+                mesh.uvs[vertex] = {uv.x, 1.0f - uv.y};
+            }
+        };
+        constexpr int64_t kUnused = -2;
+        std::vector<Corner> cornerOfPosition(mesh.positions.size(), Corner{kUnused});
+        std::unordered_map<Corner, uint32_t, CornerHash> furtherVertices;
         mesh.indices.reserve(faceCorners_.size());
         for (Corner corner : faceCorners_) {
             if (!withNormals) corner.normal = -1;
-            const auto [found, added] = vertexOfCorner.try_emplace(corner, uint32_t(mesh.positions.size()));
+            const size_t position = size_t(corner.position);
+            if (cornerOfPosition[position].position == kUnused) {
+                cornerOfPosition[position] = corner;
+                setAttributes(position, corner);
+            }
+            if (cornerOfPosition[position] == corner) {
+                mesh.indices.push_back(uint32_t(position));
+                continue;
+            }
+            const auto [found, added] = furtherVertices.try_emplace(corner, uint32_t(mesh.positions.size()));
             if (added) {
                 context_.checkVertices(mesh.positions.size() + 1);
-                mesh.positions.push_back(positions_[size_t(corner.position)]);
-                if (withNormals) mesh.normals.push_back(normals_[size_t(corner.normal)]);
-                if (allColored_ && !colors_.empty()) mesh.colors.push_back(colors_[size_t(corner.position)]);
-                // OBJ's v is up from the bottom; glTF's, which the renderer follows, down from the top.
-                const glm::vec2 uv = corner.texcoord < 0 ? glm::vec2(0.0f, 1.0f) : texcoords_[size_t(corner.texcoord)];
-                if (withTexcoords) mesh.uvs.push_back({uv.x, 1.0f - uv.y});
+                const glm::vec3 point = mesh.positions[position];
+                mesh.positions.push_back(point);
+                if (withColors) mesh.colors.push_back(glm::vec3(mesh.colors[position]));
+                if (withNormals) mesh.normals.emplace_back();
+                if (withTexcoords) mesh.uvs.emplace_back();
+                setAttributes(found->second, corner);
             }
             mesh.indices.push_back(found->second);
         }

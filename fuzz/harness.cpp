@@ -132,6 +132,12 @@ void gltfFiles(std::span<const uint8_t> input) {
     checkScene(loadGltf(writeFiles(input, isGlb(input) ? "model.glb" : "model.gltf"), sceneLimits()));
 }
 
+// The mesh formats read no other file: the bytes alone, as loadMeshFile reads them.
+template <MeshFormat format>
+void meshFile(std::span<const uint8_t> input) {
+    checkScene(loadMeshFromMemory(input, format, "fuzz", sceneLimits()));
+}
+
 void environmentMap(std::span<const uint8_t> input) {
     static constexpr std::string_view exrMagic("\x76\x2f\x31\x01", 4);
     const fs::path file = writeFiles(input, text(input).substr(0, 4) == exrMagic ? "map.exr" : "map.hdr");
@@ -196,8 +202,15 @@ void shaderIncludes(std::span<const uint8_t> input) {
 }
 
 constexpr std::array kTargets{
-    Target{"gltf_memory", &gltfMemory}, Target{"gltf_files", &gltfFiles}, Target{"environment_map", &environmentMap},
-    Target{"graph_json", &graphJson},   Target{"set_param", &setParam},   Target{"shader_includes", &shaderIncludes},
+    Target{"gltf_memory", &gltfMemory},
+    Target{"gltf_files", &gltfFiles},
+    Target{"environment_map", &environmentMap},
+    Target{"graph_json", &graphJson},
+    Target{"set_param", &setParam},
+    Target{"shader_includes", &shaderIncludes},
+    Target{"mesh_ply", &meshFile<MeshFormat::Ply>},
+    Target{"mesh_obj", &meshFile<MeshFormat::Obj>},
+    Target{"mesh_stl", &meshFile<MeshFormat::Stl>},
 };
 
 }  // namespace

@@ -18,7 +18,8 @@ struct Target {
     void (*run)(std::span<const uint8_t> input);
 };
 
-// Every target: gltf_memory, gltf_files, environment_map, graph_json, set_param, shader_includes.
+// Every target: gltf_memory, gltf_files, environment_map, graph_json, set_param, shader_includes,
+// mesh_ply, mesh_obj, mesh_stl.
 std::span<const Target> targets();
 // Throws std::invalid_argument for an unknown name.
 const Target& target(std::string_view name);

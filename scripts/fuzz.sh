@@ -22,7 +22,7 @@ if [ "${1:-}" = --explore ]; then
   shift
   if [[ "${1:-}" =~ ^[0-9]+$ ]]; then seconds="$1"; shift; fi
 fi
-all_targets=(gltf_memory gltf_files environment_map graph_json set_param shader_includes)
+all_targets=(gltf_memory gltf_files environment_map graph_json set_param shader_includes mesh_ply mesh_obj mesh_stl)
 targets=("${@:-${all_targets[@]}}")
 seed="${LIGHTWARP_FUZZ_SEED:-1}"
 build=build-sanitize

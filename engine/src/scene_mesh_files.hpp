@@ -106,6 +106,15 @@ bool parseNumber(std::string_view token, T& value) {
     return error == std::errc() && end == token.data() + token.size() && !token.empty();
 }
 
+// A token of the file for a message, in quotes: at most 32 characters, anything but
+// printable ASCII shown as '?', so a binary file's bytes cannot garble the line.
+inline std::string quoted(std::string_view token) {
+    std::string text(token.substr(0, 32));
+    for (char& c : text)
+        if (c < ' ' || c > '~') c = '?';
+    return "'" + text + (token.size() > 32 ? "...'" : "'");
+}
+
 inline bool isFinite(const glm::vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
 
 }  // namespace lw::meshfile

@@ -31,21 +31,27 @@ public:
     MeshData read() {
         do {
             const std::string_view keyword = scanner_.tokenOnLine();
-            if (keyword == "v")
+            if (keyword == "v") {
                 readPosition();
-            else if (keyword == "vt")
+            } else if (keyword == "vt") {
                 push(texcoords_, readVector<2>(1));
-            else if (keyword == "vn")
+            } else if (keyword == "vn") {
                 push(normals_, readVector<3>(3));
-            else if (keyword == "f")
+            } else if (keyword == "f") {
                 readFace();
-            else if (!keyword.empty() && keyword.front() != '#')
-                ++ignored_[std::string(keyword.substr(0, 16))];
+            } else if (!keyword.empty() && keyword.front() != '#') {
+                // Counted by kind for one note; a few kinds are named, the rest only counted.
+                const std::string kind = quoted(keyword);
+                if (ignored_.size() < kNamedKinds || ignored_.count(kind))
+                    ++ignored_[kind];
+                else
+                    ++ignoredOthers_;
+            }
         } while (scanner_.nextLine());
         if (!ignored_.empty()) {
             std::string kinds;
-            for (const auto& [keyword, count] : ignored_)
-                kinds += (kinds.empty() ? "" : ", ") + keyword + " x" + std::to_string(count);
+            for (const auto& [kind, count] : ignored_) kinds += (kinds.empty() ? "" : ", ") + kind + " x" + std::to_string(count);
+            if (ignoredOthers_ > 0) kinds += ", " + std::to_string(ignoredOthers_) + " others";
             context_.note("ignored statements (" + kinds + "); mtllib is never read");
         }
         return build();
@@ -65,8 +71,8 @@ private:
         const std::string_view token = scanner_.tokenOnLine();
         float value = 0.0f;
         if (token.empty()) throw fail("a number is missing");
-        if (!parseNumber(token, value)) throw fail("'" + std::string(token.substr(0, 32)) + "' is not a number");
-        if (!std::isfinite(value)) throw fail("non-finite value '" + std::string(token.substr(0, 32)) + "'");
+        if (!parseNumber(token, value)) throw fail(quoted(token) + " is not a number");
+        if (!std::isfinite(value)) throw fail("non-finite value " + quoted(token));
         return value;
     }
 
@@ -105,7 +111,7 @@ private:
     // One index of a corner: 1-based, or negative counting back from the latest element.
     int64_t resolve(std::string_view token, size_t count, const char* what) {
         int64_t index = 0;
-        if (!parseNumber(token, index)) throw fail("'" + std::string(token.substr(0, 32)) + "' is not an index");
+        if (!parseNumber(token, index)) throw fail(quoted(token) + " is not an index");
         const int64_t resolved = index < 0 ? int64_t(count) + index : index - 1;
         if (index == 0 || resolved < 0 || resolved >= int64_t(count)) {
             throw fail(std::string(what) + " index " + std::to_string(index) + " out of range (" + std::to_string(count) +
@@ -193,7 +199,9 @@ private:
     bool allColored_ = true;
     bool cornersWithoutNormal_ = false;
     std::vector<Corner> polygon_, faceCorners_;
+    static constexpr size_t kNamedKinds = 8;
     std::map<std::string, size_t> ignored_;
+    size_t ignoredOthers_ = 0;
 };
 
 }  // namespace

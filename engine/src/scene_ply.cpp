@@ -136,10 +136,10 @@ private:
         double value = 0.0;
         if (isInteger(type)) {
             int64_t integer = 0;
-            if (!parseNumber(token, integer)) throw fail("'" + std::string(token.substr(0, 32)) + "' is not an integer");
+            if (!parseNumber(token, integer)) throw fail(quoted(token) + " is not an integer");
             value = double(integer);
         } else if (!parseNumber(token, value)) {
-            throw fail("'" + std::string(token.substr(0, 32)) + "' is not a number");
+            throw fail(quoted(token) + " is not a number");
         }
         return value;
     }
@@ -176,8 +176,8 @@ Header readHeader(std::span<const unsigned char> bytes, const Context& context) 
             else if (name == "binary_big_endian")
                 format = PlyFormat::BinaryBigEndian;
             else
-                throw fail("unknown format '" + std::string(name.substr(0, 32)) + "'");
-            if (version != "1.0") throw fail("unknown format version '" + std::string(version.substr(0, 32)) + "'");
+                throw fail("unknown format " + quoted(name));
+            if (version != "1.0") throw fail("unknown format version " + quoted(version));
         } else if (keyword == "element") {
             const std::string name(scanner.tokenOnLine());
             uint64_t count = 0;
@@ -197,13 +197,13 @@ Header readHeader(std::span<const unsigned char> bytes, const Context& context) 
             } else if (const auto type = scalarType(first)) {
                 property.type = *type;
             } else {
-                throw fail("unknown property type '" + std::string(first.substr(0, 32)) + "'");
+                throw fail("unknown property type " + quoted(first));
             }
             property.name = std::string(scanner.tokenOnLine());
             if (property.name.empty()) throw fail("a property needs a name");
             elements.back().properties.push_back(std::move(property));
         } else {
-            throw fail("unknown keyword '" + std::string(keyword.substr(0, 32)) + "'");
+            throw fail("unknown keyword " + quoted(keyword));
         }
     }
     if (!format) throw context.fail("the header has no format line");

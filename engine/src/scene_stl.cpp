@@ -95,7 +95,7 @@ public:
                 if (facetVertices != 3) throw fail("a facet has " + std::to_string(facetVertices) + " vertices, not 3");
                 facetVertices = 0;
             } else {
-                throw fail("unexpected '" + std::string(keyword.substr(0, 32)) + "'");
+                throw fail("unexpected " + quoted(keyword));
             }
         }
         if (facetVertices != 0) throw fail("the file ends inside a facet");
@@ -107,13 +107,14 @@ private:
 
     void expect(std::string_view word) {
         const std::string_view token = scanner_.token();
-        if (token != word) throw fail("expected '" + std::string(word) + "', found '" + std::string(token.substr(0, 32)) + "'");
+        if (token != word) throw fail("expected '" + std::string(word) + "', found " + quoted(token));
     }
 
     float readNumber() {
         const std::string_view token = scanner_.token();
         float value = 0.0f;
-        if (!parseNumber(token, value)) throw fail("'" + std::string(token.substr(0, 32)) + "' is not a number");
+        if (token.empty()) throw fail("the file ends inside a facet");
+        if (!parseNumber(token, value)) throw fail(quoted(token) + " is not a number");
         return value;
     }
 
@@ -132,11 +133,13 @@ MeshData readStl(std::span<const unsigned char> bytes, const Context& context) {
         if (bytes.size() == kHeaderBytes + uint64_t(facets) * kFacetBytes) return readBinary(bytes, facets, context);
     }
     const std::string_view start(reinterpret_cast<const char*>(bytes.data()), std::min<size_t>(bytes.size(), 5));
-    if (start != "solid") {
-        throw context.fail("not an STL file: neither ASCII (starting 'solid') nor binary (" + std::to_string(bytes.size()) +
-                           " bytes, not 84 + 50 per facet of its count)");
-    }
-    return AsciiReader(bytes, context).read();
+    const std::string binaryMismatch = "binary (" + std::to_string(bytes.size()) + " bytes, not 84 + 50 per facet of its count)";
+    if (start != "solid") throw context.fail("not an STL file: neither ASCII (starting 'solid') nor " + binaryMismatch);
+    MeshData mesh = AsciiReader(bytes, context).read();
+    // A binary file whose header starts with "solid" and whose size is off reads as text
+    // without a facet.
+    if (mesh.indices.empty()) throw context.fail("no facets: neither ASCII facets nor " + binaryMismatch);
+    return mesh;
 }
 
 }  // namespace lw::meshfile

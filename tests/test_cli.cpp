@@ -483,6 +483,44 @@ TEST(Cli, BadInputIsOneLineAndLeavesNoOutput) {
     EXPECT_FALSE(fs::exists(dir / "image.bmp"));
 }
 
+TEST(Cli, HostileMeshFilesAreOneLineAndLeaveNoOutput) {
+    const fs::path dir = test::makeTempDir("lightwarp-bad-mesh");
+    const std::string out = (dir / "never.png").string();
+    const fs::path regressions = test::sourceDir() / "fuzz" / "regressions";
+    for (const char* input : {"mesh_ply/vertex-count-lies.ply", "mesh_ply/unknown-format.ply", "mesh_ply/truncated-binary.ply",
+                              "mesh_obj/zero-index.obj", "mesh_obj/mtllib-outside-folder.obj", "mesh_stl/count-lies.stl",
+                              "mesh_stl/nan-vertex.stl", "mesh_stl/empty.stl"}) {
+        const std::string file = (regressions / input).string();
+        expectOneLineError(runLightwarp("render --validation --frames 1 --model " + file + " --out " + out), file + ": ");
+    }
+    EXPECT_FALSE(fs::exists(out));
+}
+
+// A folder of scans in every format: each renders, pictures of a shared stem apart.
+TEST(Cli, GalleryRendersAFolderOfMixedMeshFormats) {
+    const fs::path models = test::makeTempDir("lightwarp-gallery-scans");
+    const fs::path out = test::makeTempDir("lightwarp-gallery") / "site";
+    const char* positions = "1 1 1\n-1 -1 1\n-1 1 -1\n1 -1 -1\n";
+    std::ofstream(models / "tetra.ply") << "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\n"
+                                           "property float z\nelement face 4\nproperty list uchar int vertex_indices\n"
+                                           "end_header\n"
+                                        << positions << "3 0 1 2\n3 0 3 1\n3 0 2 3\n3 1 3 2\n";
+    std::ofstream(models / "tetra.obj") << "v 1 1 1\nv -1 -1 1\nv -1 1 -1\nv 1 -1 -1\nf 1 2 3\nf 1 4 2\nf 1 3 4\nf 2 4 3\n";
+    std::ofstream stl(models / "other.STL");
+    stl << "solid t\n";
+    for (const char* facet : {"1 1 1\nvertex -1 -1 1\nvertex -1 1 -1", "1 1 1\nvertex 1 -1 -1\nvertex -1 -1 1",
+                              "1 1 1\nvertex -1 1 -1\nvertex 1 -1 -1", "-1 -1 1\nvertex 1 -1 -1\nvertex -1 1 -1"})
+        stl << "facet normal 0 0 0\nouter loop\nvertex " << facet << "\nendloop\nendfacet\n";
+    stl << "endsolid t\n";
+    stl.close();
+    const RunResult result =
+        runLightwarpToFile("gallery --validation --width 64 --height 48 --models " + models.string() + " --out " + out.string(),
+                           out.parent_path() / "log.txt");
+    ASSERT_EQ(result.exitCode, 0) << result.output;
+    for (const char* picture : {"tetra-ply_lambert.png", "tetra-obj_lambert.png", "other_lambert.png"})
+        EXPECT_GT(contrast(loadImageRGBA32F(out / picture)), 0.01) << picture;
+}
+
 // ---- Interruption: a process started as a script's job, a signal once it renders ----
 
 // Starts the program with stdout and stderr in `log`.

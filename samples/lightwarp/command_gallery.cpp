@@ -102,6 +102,24 @@ std::vector<std::string> collectModels(const std::vector<std::string>& requests)
     return models;
 }
 
+// The pictures' name of each model: its file's stem, or, where two models share a stem (a
+// scan as bunny.glb and bunny.ply), its file name with the dot as '-' (bunny-ply).
+std::map<std::string, std::string> pictureNames(const std::vector<std::string>& models) {
+    std::map<std::string, size_t> modelsOfStem;
+    for (const std::string& model : models) ++modelsOfStem[fs::path(model).stem().string()];
+    std::map<std::string, std::string> names;
+    for (const std::string& model : models) {
+        const fs::path path(model);
+        std::string name = path.stem().string();
+        if (modelsOfStem[name] > 1) {
+            const std::string extension = path.extension().string();
+            name += "-" + (extension.empty() ? extension : extension.substr(1));
+        }
+        names[model] = name;
+    }
+    return names;
+}
+
 // The --up values: a bare y or z for every model, MODEL=y|z for the model of that file (or
 // built-in) name; a name that is not among `models` is an error, before any rendering.
 struct UpAxes {
@@ -192,6 +210,7 @@ int runGallery(const Arguments& args) {
     }
     const std::vector<std::string> models = collectModels(requests);
     const UpAxes upAxes = UpAxes::parse(options.values("--up"), models);
+    const std::map<std::string, std::string> pictureOf = pictureNames(models);
     const fs::path dir = *out;
     requireWritableFolder("--out", dir);
 
@@ -235,7 +254,7 @@ int runGallery(const Arguments& args) {
             const RenderResult result = renderAndRead(setup, frames, slots);
             if ((interrupted = result.interrupted)) break;
             Comparison comparison = makeComparison(result.images);
-            const std::string image = fs::path(model).stem().string() + "_" + look.name + ".png";
+            const std::string image = pictureOf.at(model) + "_" + look.name + ".png";
             writeImage(dir / image, comparison.picture.width, comparison.picture.height, 4, comparison.picture.texels);
             line += std::string(" ") + look.name + " (" + ratiosText(comparison.measures) + ")";
             row.cells.push_back({image, std::move(comparison.measures)});

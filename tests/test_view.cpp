@@ -300,6 +300,33 @@ TEST(View, KeysWriteGraphReportScreenshotAndABadDropKeepsTheScene) {
     EXPECT_GT(meanDifference(zoomed, normal, whole(after)), 0.03);
 }
 
+// Scans dropped onto the window replace the model, whatever their format.
+TEST(View, DroppedMeshFilesReplaceTheModel) {
+    REQUIRE_XVFB();
+    const fs::path dir = test::makeTempDir("view_drop_mesh");
+    std::ofstream(dir / "tetra.ply") << "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\n"
+                                        "property float z\nelement face 4\nproperty list uchar int vertex_indices\nend_header\n"
+                                        "1 1 1\n-1 -1 1\n-1 1 -1\n1 -1 -1\n3 0 1 2\n3 0 3 1\n3 0 2 3\n3 1 3 2\n";
+    std::ofstream(dir / "tetra.obj") << "v 1 1 1\nv -1 -1 1\nv -1 1 -1\nv 1 -1 -1\nf 1 2 3\nf 1 4 2\nf 1 3 4\nf 2 4 3\n";
+    std::ofstream(dir / "script.txt") << "at 2 screenshot before.png\n"
+                                      << "at 3 drop tetra.ply\n"
+                                      << "at 5 screenshot ply.png\n"
+                                      << "at 6 drop tetra.obj\n"
+                                      << "at 8 screenshot obj.png\n"
+                                      << "at 9 quit\n";
+    FILE* viewer =
+        startViewer("cd " + dir.string() + " &&",
+                    "--validation --no-ui --width 200 --height 150 --model sphere --script script.txt", dir / "log.txt");
+    ASSERT_NE(viewer, nullptr);
+    const RunResult result = finish(viewer, dir / "log.txt");
+    expectCleanExit(result);
+    const ImageRGBA32F before = loadImageRGBA32F(dir / "before.png"), ply = loadImageRGBA32F(dir / "ply.png"),
+                       obj = loadImageRGBA32F(dir / "obj.png");
+    EXPECT_GT(meanDifference(before, ply, whole(before)), 0.01) << "the sphere is still shown";
+    // The same tetrahedron from either file (both get the same computed normals).
+    EXPECT_LT(meanDifference(ply, obj, whole(ply)), 1e-3);
+}
+
 // Rewrites a copy of tone_map.comp while the viewer runs: a compile error is reported with
 // its file and line and the last good image stays; the fixed shader (inverted colours) runs.
 TEST(View, ShaderHotReloadKeepsTheLastGoodPipeline) {

@@ -226,6 +226,18 @@ TEST(SceneFormats, PlyColoursBecomeTheBaseColorUnlessTurnedOff) {
             EXPECT_LT(glm::length(vertex.normal - written.normals[written.indices[c]]), 1e-7f) << c;
             EXPECT_EQ(texelAt(scene, vertex), written.colors[written.indices[c]]) << c;
         }
+        // Without normals: computed (and split) before the colours unshare the vertices.
+        WrittenMesh bare = written;
+        bare.normals.clear();
+        writePly(dir / "bare.ply", bare, encoding);
+        const Scene bareScene = load(dir / "bare.ply");
+        const Mesh& bareMesh = bareScene.meshes.at(0);
+        ASSERT_EQ(bareMesh.indices.size(), written.indices.size());
+        for (size_t c = 0; c < bareMesh.indices.size(); ++c) {
+            const Vertex& vertex = bareMesh.vertices.at(bareMesh.indices[c]);
+            EXPECT_EQ(vertex.position, written.positions[written.indices[c]]) << c;
+            EXPECT_EQ(texelAt(bareScene, vertex), written.colors[written.indices[c]]) << c;
+        }
         const Scene plain = load(file, ModelOptions{.vertexColors = false});
         EXPECT_TRUE(plain.textures.empty());
         EXPECT_EQ(plain.meshes.at(0).indices, written.indices);

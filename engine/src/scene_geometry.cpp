@@ -6,8 +6,8 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <numeric>
 #include <span>
-#include <unordered_map>
 #include <utility>
 
 namespace lw {
@@ -20,28 +20,30 @@ size_t Scene::triangleCount() const {
 
 namespace {
 
-// Vertices at bitwise-equal positions, numbered in order of first appearance.
+// Vertices at bitwise-equal positions, numbered in the order of their positions' bits:
+// sorting the bits rather than hashing them keeps scans of millions of vertices fast.
 struct PositionGroups {
     std::vector<uint32_t> groupOfVertex;
     size_t count = 0;
 };
 
 PositionGroups groupByPosition(const Mesh& mesh) {
-    struct PositionHash {
-        size_t operator()(const glm::vec3& p) const {
-            std::array<uint32_t, 3> bits;
-            std::memcpy(bits.data(), &p, sizeof bits);
-            return (size_t(bits[0]) * 73856093u) ^ (size_t(bits[1]) * 19349663u) ^ (size_t(bits[2]) * 83492791u);
-        }
-    };
-    std::unordered_map<glm::vec3, uint32_t, PositionHash> groupOfPosition;
-    PositionGroups groups{std::vector<uint32_t>(mesh.vertices.size())};
-    for (size_t i = 0; i < mesh.vertices.size(); ++i) {
+    const size_t n = mesh.vertices.size();
+    std::vector<std::array<uint32_t, 3>> bits(n);
+    for (size_t i = 0; i < n; ++i) {
         // Adding +0 turns -0 into +0, so both spellings of a coordinate weld together.
         const glm::vec3 key = mesh.vertices[i].position + glm::vec3(0.0f);
-        groups.groupOfVertex[i] = groupOfPosition.try_emplace(key, uint32_t(groupOfPosition.size())).first->second;
+        std::memcpy(bits[i].data(), &key, sizeof bits[i]);
     }
-    groups.count = groupOfPosition.size();
+    std::vector<uint32_t> order(n);
+    std::iota(order.begin(), order.end(), 0u);
+    std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) { return bits[a] < bits[b]; });
+    PositionGroups groups{std::vector<uint32_t>(n)};
+    for (size_t k = 0; k < n; ++k) {
+        if (k > 0 && bits[order[k]] != bits[order[k - 1]]) ++groups.count;
+        groups.groupOfVertex[order[k]] = uint32_t(groups.count);
+    }
+    if (n > 0) ++groups.count;
     return groups;
 }
 
@@ -68,7 +70,7 @@ void computeSmoothNormals(Mesh& mesh) {
     }
 }
 
-void computeCreaseNormals(Mesh& mesh, float creaseAngleDegrees) {
+std::vector<uint32_t> computeCreaseNormals(Mesh& mesh, float creaseAngleDegrees) {
     const PositionGroups groups = groupByPosition(mesh);
     const size_t cornerCount = mesh.indices.size() - mesh.indices.size() % 3;
     // Unit face normals, and each corner's angle as its weight (zero for degenerate triangles).
@@ -103,6 +105,8 @@ void computeCreaseNormals(Mesh& mesh, float creaseAngleDegrees) {
     const float cosCrease = std::cos(glm::radians(creaseAngleDegrees));
     std::vector<uint8_t> clusterOfCorner(cornerCount, 0);
     std::vector<Vertex> vertices = mesh.vertices;
+    std::vector<uint32_t> source(vertices.size());
+    std::iota(source.begin(), source.end(), 0u);
     std::vector<uint8_t> clusterOfVertex(vertices.size(), UINT8_MAX);  // the one a vertex kept
     struct SplitCorner {
         uint32_t vertex;
@@ -158,6 +162,7 @@ void computeCreaseNormals(Mesh& mesh, float creaseAngleDegrees) {
                 } else {
                     current = uint32_t(vertices.size());
                     vertices.push_back(mesh.vertices[vertex]);
+                    source.push_back(vertex);
                 }
                 vertices[current].normal = clusterNormal(cluster);
             }
@@ -167,6 +172,7 @@ void computeCreaseNormals(Mesh& mesh, float creaseAngleDegrees) {
     for (size_t v = 0; v < mesh.vertices.size(); ++v)
         if (clusterOfVertex[v] == UINT8_MAX) vertices[v].normal = glm::vec3(0, 0, 1);
     mesh.vertices = std::move(vertices);
+    return source;
 }
 
 void transformMesh(Mesh& mesh, const glm::mat4& transform) {

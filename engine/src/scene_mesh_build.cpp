@@ -26,8 +26,10 @@ uint8_t srgbByte(float c) { return uint8_t(std::lround(std::clamp(c, 0.0f, 1.0f)
 // centres interpolates the three colours across the triangle, as a vertex colour would be
 // (in linear space, where the texture is filtered). The fourth texel, which the triangle's
 // half of the block still weighs, continues that plane. Vertices are unshared for it.
-// Returns false, leaving the mesh as it is, when the texture would exceed the limits.
-bool bakeVertexColors(Mesh& mesh, const std::vector<glm::vec3>& colors, Scene& scene, const Context& context) {
+// colorOf(vertex) is a vertex's colour. Returns false, leaving the mesh as it is, when the
+// texture would exceed the limits.
+template <typename ColorOf>
+bool bakeVertexColors(Mesh& mesh, const ColorOf& colorOf, Scene& scene, const Context& context) {
     const uint64_t triangles = mesh.indices.size() / 3;
     const uint32_t maxSide = context.limits.maxTextureDimension & ~1u;
     const uint64_t blocksPerRow = std::min<uint64_t>(maxSide / 2, uint64_t(std::ceil(std::sqrt(double(triangles)))));
@@ -45,7 +47,7 @@ bool bakeVertexColors(Mesh& mesh, const std::vector<glm::vec3>& colors, Scene& s
     for (uint64_t t = 0; t < triangles; ++t) {
         const uint64_t column = 2 * (t % blocksPerRow), row = 2 * (t / blocksPerRow);
         glm::vec3 corner[3];
-        for (int k = 0; k < 3; ++k) corner[k] = colors[mesh.indices[3 * t + k]];
+        for (int k = 0; k < 3; ++k) corner[k] = colorOf(mesh.indices[3 * t + k]);
         const auto linear = [](const glm::vec3& c) {
             return glm::vec3(linearFromSrgb(c.r), linearFromSrgb(c.g), linearFromSrgb(c.b));
         };
@@ -101,17 +103,20 @@ Scene buildMeshScene(MeshData data, const Context& context) {
     data.normals = {};
     data.uvs = {};
     mesh.indices = std::move(data.indices);
-    Scene scene;
-    const bool colorsBaked =
-        !data.colors.empty() && context.options.vertexColors && bakeVertexColors(mesh, data.colors, scene, context);
-    if (!colorsBaked) scene.materials.emplace_back();
+    // Normals first, on the shared vertices: the colours' texture unshares them.
+    std::vector<uint32_t> sourceVertex;
     if (!normalsUsable) {
-        computeCreaseNormals(mesh);
+        sourceVertex = computeCreaseNormals(mesh);
         context.checkVertices(mesh.vertices.size());
         context.note(std::string(hadNormals ? "has zero-length normals" : "has no normals") +
                      "; computed angle-weighted normals, split at creases over " +
                      std::to_string(int(kDefaultCreaseAngleDegrees)) + " degrees");
     }
+    Scene scene;
+    const auto colorOf = [&](uint32_t vertex) { return data.colors[sourceVertex.empty() ? vertex : sourceVertex[vertex]]; };
+    const bool colorsBaked =
+        !data.colors.empty() && context.options.vertexColors && bakeVertexColors(mesh, colorOf, scene, context);
+    if (!colorsBaked) scene.materials.emplace_back();
     scene.meshes.push_back(std::move(mesh));
     scene.bounds = computeBounds(scene.meshes);
     return scene;

@@ -127,11 +127,14 @@ std::string modelFileExtensions();
 void computeSmoothNormals(Mesh& mesh);
 
 // Replaces the normals of a mesh by angle-weighted vertex normals over the triangles around
-// each position (vertices at bitwise-equal positions count as one); where two triangles
-// there meet at more than creaseAngleDegrees, the vertex is split so that each side keeps its
-// own normal. Vertices of no triangle get +Z.
+// each position (vertices at bitwise-equal positions count as one). The triangles there are
+// clustered by normal, a triangle joining the first cluster whose first triangle lies within
+// creaseAngleDegrees of it, and a vertex in several clusters is split, one copy per further
+// cluster (appended), so that both sides of a crease keep their normals. Vertices of no
+// triangle get +Z. Returns, for every vertex, the vertex it was copied from (its own index
+// for those that were there).
 inline constexpr float kDefaultCreaseAngleDegrees = 60.0f;
-void computeCreaseNormals(Mesh& mesh, float creaseAngleDegrees = kDefaultCreaseAngleDegrees);
+std::vector<uint32_t> computeCreaseNormals(Mesh& mesh, float creaseAngleDegrees = kDefaultCreaseAngleDegrees);
 
 // Applies an affine transform: normals by the inverse transpose, renormalized; the
 // winding is flipped when the transform mirrors.

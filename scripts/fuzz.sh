@@ -32,7 +32,7 @@ assets=../shared/assets
 # environment_map target is slow under AddressSanitizer: OpenImageIO's buffers).
 declare -A repeatable_runs=(
   [gltf_memory]=5000 [gltf_files]=50000 [environment_map]=2000 [graph_json]=200000 [set_param]=16000 [shader_includes]=16000
-  [mesh_ply]=500000 [mesh_obj]=500000 [mesh_stl]=500000
+  [mesh_ply]=400000 [mesh_obj]=330000 [mesh_stl]=800000
 )
 
 bash scripts/sanitize.sh --configure

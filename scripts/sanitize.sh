@@ -23,7 +23,7 @@ fi
 if [ "${1:-}" = --all ]; then
   ninja -C "$build"
 else
-  ninja -C "$build" test_scene test_image_io test_node_graph test_shader_compiler test_environment test_fuzz_inputs
+  ninja -C "$build" test_scene test_scene_formats test_image_io test_node_graph test_shader_compiler test_environment test_fuzz_inputs
 fi
 # Test programs not built here are listed by ctest as <program>_NOT_BUILT.
 ctest --test-dir "$build" --output-on-failure -j "$(nproc)" -E '_NOT_BUILT$'

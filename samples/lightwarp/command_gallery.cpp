@@ -83,8 +83,8 @@ std::optional<fs::path> defaultModelsFolder() {
     return std::nullopt;
 }
 
-// Every model asked for: the glTF/GLB files of folders (sorted), files and built-in names as
-// given (loading reports a bad one on its row).
+// Every model asked for: the model files of folders (isModelFile, sorted), files and
+// built-in names as given (loading reports a bad one on its row).
 std::vector<std::string> collectModels(const std::vector<std::string>& requests) {
     std::vector<std::string> models;
     for (const std::string& request : requests) {

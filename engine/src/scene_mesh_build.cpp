@@ -8,7 +8,9 @@
 namespace lw::meshfile {
 
 void Context::checkVertices(uint64_t count) const {
-    if (count > limits.maxVertices) throw fail("more than the limit of " + std::to_string(limits.maxVertices) + " vertices");
+    // Indices are 32-bit whatever the limit says.
+    const uint64_t limit = std::min<uint64_t>(limits.maxVertices, UINT32_MAX - 1);
+    if (count > limit) throw fail("more than the limit of " + std::to_string(limit) + " vertices");
 }
 
 void Context::checkTriangles(uint64_t count) const {

@@ -12,9 +12,11 @@ namespace lw::meshfile {
 
 namespace {
 
-// A face corner's position, texture coordinate and normal indices, 0-based (-1: none).
+// A face corner's position, texture coordinate and normal indices, 0-based. Every count is
+// within the vertex limit, itself below 2^32 (Context::checkVertices), so kNone is free.
+constexpr uint32_t kNone = UINT32_MAX;
 struct Corner {
-    int64_t position, texcoord = -1, normal = -1;
+    uint32_t position, texcoord = kNone, normal = kNone;
     bool operator==(const Corner&) const = default;
 };
 
@@ -109,7 +111,7 @@ private:
     }
 
     // One index of a corner: 1-based, or negative counting back from the latest element.
-    int64_t resolve(std::string_view token, size_t count, const char* what) {
+    uint32_t resolve(std::string_view token, size_t count, const char* what) {
         int64_t index = 0;
         if (!parseNumber(token, index)) throw fail(quoted(token) + " is not an index");
         const int64_t resolved = index < 0 ? int64_t(count) + index : index - 1;
@@ -117,7 +119,7 @@ private:
             throw fail(std::string(what) + " index " + std::to_string(index) + " out of range (" + std::to_string(count) +
                        " defined so far)");
         }
-        return resolved;
+        return uint32_t(resolved);
     }
 
     void readFace() {
@@ -132,11 +134,11 @@ private:
                 if (!texcoord.empty()) corner.texcoord = resolve(texcoord, texcoords_.size(), "texture coordinate");
                 if (second != std::string_view::npos) corner.normal = resolve(rest.substr(second + 1), normals_.size(), "normal");
             }
-            if (corner.normal < 0) cornersWithoutNormal_ = true;
+            if (corner.normal == kNone) cornersWithoutNormal_ = true;
             polygon_.push_back(corner);
+            if (polygon_.size() >= 3) context_.checkTriangles(faceCorners_.size() / 3 + polygon_.size() - 2);
         }
         if (polygon_.size() < 3) throw fail("a face needs at least 3 vertices");
-        context_.checkTriangles(faceCorners_.size() / 3 + polygon_.size() - 2);
         for (size_t i = 1; i + 1 < polygon_.size(); ++i)
             faceCorners_.insert(faceCorners_.end(), {polygon_[0], polygon_[i], polygon_[i + 1]});
     }
@@ -157,19 +159,18 @@ private:
         const auto setAttributes = [&](size_t vertex, const Corner& corner) {
             if (withNormals) mesh.normals[vertex] = normals_[size_t(corner.normal)];
             // OBJ's v is up from the bottom; glTF's, which the renderer follows, down from the top.
-            if (withTexcoords && corner.texcoord >= 0) {
+            if (withTexcoords && corner.texcoord != kNone) {
                 const glm::vec2 uv = texcoords_[size_t(corner.texcoord)];
                 mesh.uvs[vertex] = {uv.x, 1.0f - uv.y};
             }
         };
-        constexpr int64_t kUnused = -2;
-        std::vector<Corner> cornerOfPosition(mesh.positions.size(), Corner{kUnused});
+        std::vector<Corner> cornerOfPosition(mesh.positions.size(), Corner{kNone});
         std::unordered_map<Corner, uint32_t, CornerHash> furtherVertices;
         mesh.indices.reserve(faceCorners_.size());
         for (Corner corner : faceCorners_) {
-            if (!withNormals) corner.normal = -1;
+            if (!withNormals) corner.normal = kNone;
             const size_t position = size_t(corner.position);
-            if (cornerOfPosition[position].position == kUnused) {
+            if (cornerOfPosition[position].position == kNone) {
                 cornerOfPosition[position] = corner;
                 setAttributes(position, corner);
             }

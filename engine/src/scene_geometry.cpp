@@ -104,10 +104,12 @@ std::vector<uint32_t> computeCreaseNormals(Mesh& mesh, float creaseAngleDegrees)
     constexpr size_t kMaxClusters = 16;
     const float cosCrease = std::cos(glm::radians(creaseAngleDegrees));
     std::vector<uint8_t> clusterOfCorner(cornerCount, 0);
-    std::vector<Vertex> vertices = mesh.vertices;
-    std::vector<uint32_t> source(vertices.size());
+    // Split vertices are appended in place; a vertex's own slot only changes its normal.
+    std::vector<Vertex>& vertices = mesh.vertices;
+    const size_t originalVertices = vertices.size();
+    std::vector<uint32_t> source(originalVertices);
     std::iota(source.begin(), source.end(), 0u);
-    std::vector<uint8_t> clusterOfVertex(vertices.size(), UINT8_MAX);  // the one a vertex kept
+    std::vector<uint8_t> clusterOfVertex(originalVertices, UINT8_MAX);  // the one a vertex kept
     struct SplitCorner {
         uint32_t vertex;
         uint8_t cluster;
@@ -161,7 +163,8 @@ std::vector<uint32_t> computeCreaseNormals(Mesh& mesh, float creaseAngleDegrees)
                     current = vertex;
                 } else {
                     current = uint32_t(vertices.size());
-                    vertices.push_back(mesh.vertices[vertex]);
+                    const Vertex copy = vertices[vertex];
+                    vertices.push_back(copy);
                     source.push_back(vertex);
                 }
                 vertices[current].normal = clusterNormal(cluster);
@@ -169,9 +172,8 @@ std::vector<uint32_t> computeCreaseNormals(Mesh& mesh, float creaseAngleDegrees)
             mesh.indices[c] = current;
         }
     }
-    for (size_t v = 0; v < mesh.vertices.size(); ++v)
+    for (size_t v = 0; v < originalVertices; ++v)
         if (clusterOfVertex[v] == UINT8_MAX) vertices[v].normal = glm::vec3(0, 0, 1);
-    mesh.vertices = std::move(vertices);
     return source;
 }
 

@@ -26,6 +26,16 @@ std::optional<MeshFormat> meshFormatOf(const std::string& extension) {
     return std::nullopt;
 }
 
+meshfile::MeshData readMesh(std::span<const unsigned char> bytes, MeshFormat format, const meshfile::Context& context) {
+    if (bytes.empty()) throw context.fail("empty file");
+    switch (format) {
+        case MeshFormat::Ply: return meshfile::readPly(bytes, context);
+        case MeshFormat::Obj: return meshfile::readObj(bytes, context);
+        case MeshFormat::Stl: return meshfile::readStl(bytes, context);
+    }
+    throw context.fail("unknown mesh format");
+}
+
 }  // namespace
 
 bool isModelFile(const std::filesystem::path& path) {
@@ -50,18 +60,16 @@ Scene loadMeshFile(const std::filesystem::path& file, const SceneLimits& limits,
     const std::string label = file.string();
     const auto format = meshFormatOf(lowercaseExtension(file));
     if (!format) throw Error(label + ": expected a .ply, .obj or .stl file");
-    const std::vector<unsigned char> bytes = gltf::readBoundedFile(file, limits.maxFileBytes, label);
-    return loadMeshFromMemory(bytes, *format, label, limits, log, options);
+    const meshfile::Context context{label, limits, log, options};
+    // The file's bytes are released before the mesh is built: at the peak, for a large scan.
+    meshfile::MeshData mesh = readMesh(gltf::readBoundedFile(file, limits.maxFileBytes, label), *format, context);
+    return meshfile::buildMeshScene(std::move(mesh), context);
 }
 
 Scene loadMeshFromMemory(std::span<const unsigned char> bytes, MeshFormat format, const std::string& label,
                          const SceneLimits& limits, const LogCallback& log, const ModelOptions& options) {
     const meshfile::Context context{label, limits, log, options};
-    if (bytes.empty()) throw context.fail("empty file");
-    meshfile::MeshData mesh = format == MeshFormat::Ply   ? meshfile::readPly(bytes, context)
-                              : format == MeshFormat::Obj ? meshfile::readObj(bytes, context)
-                                                          : meshfile::readStl(bytes, context);
-    return meshfile::buildMeshScene(std::move(mesh), context);
+    return meshfile::buildMeshScene(readMesh(bytes, format, context), context);
 }
 
 Scene loadGltf(const std::filesystem::path& file, const SceneLimits& limits, const LogCallback& log) {

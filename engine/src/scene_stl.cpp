@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <array>
 #include <cstring>
-#include <optional>
 #include <unordered_map>
 
 #include "scene_mesh_files.hpp"
@@ -75,36 +74,37 @@ public:
         : scanner_(bytes), welder_(context), context_(context) {}
 
     MeshData read() {
-        // Vertices of the open facet; none outside one.
-        std::optional<size_t> facetVertices;
+        bool inFacet = false;
+        size_t facetVertices = 0;  // of the open facet
         for (std::string_view keyword = scanner_.token(); !keyword.empty(); keyword = scanner_.token()) {
             if (keyword == "solid" || keyword == "endsolid") {
-                if (facetVertices) throw fail(quoted(keyword) + " inside a facet");
+                if (inFacet) throw fail(quoted(keyword) + " inside a facet");
                 scanner_.nextLine();  // the rest of the line is the solid's name
             } else if (keyword == "facet") {
-                if (facetVertices) throw fail("a facet starts inside another");
+                if (inFacet) throw fail("a facet starts inside another");
                 expect("normal");
                 for (int axis = 0; axis < 3; ++axis) readNumber();
+                inFacet = true;
                 facetVertices = 0;
             } else if (keyword == "outer") {
                 expect("loop");
             } else if (keyword == "vertex") {
-                if (!facetVertices) throw fail("a vertex outside a facet");
-                if (++*facetVertices > 3) throw fail("a facet has more than 3 vertices");
+                if (!inFacet) throw fail("a vertex outside a facet");
+                if (++facetVertices > 3) throw fail("a facet has more than 3 vertices");
                 glm::vec3 position;
                 for (int axis = 0; axis < 3; ++axis) position[axis] = readNumber();
-                if (*facetVertices == 1) context_.checkTriangles(++triangles_);
+                if (facetVertices == 1) context_.checkTriangles(++triangles_);
                 welder_.add(position, [this] { return "the facet at line " + std::to_string(scanner_.line()); });
             } else if (keyword == "endloop") {
             } else if (keyword == "endfacet") {
-                if (facetVertices.value_or(0) != 3)
-                    throw fail("a facet has " + std::to_string(facetVertices.value_or(0)) + " vertices, not 3");
-                facetVertices.reset();
+                if (!inFacet || facetVertices != 3)
+                    throw fail("a facet has " + std::to_string(facetVertices) + " vertices, not 3");
+                inFacet = false;
             } else {
                 throw fail("unexpected " + quoted(keyword));
             }
         }
-        if (facetVertices) throw fail("the file ends inside a facet");
+        if (inFacet) throw fail("the file ends inside a facet");
         return welder_.take();
     }
 

@@ -22,7 +22,7 @@ if [ "${1:-}" = --explore ]; then
   shift
   if [[ "${1:-}" =~ ^[0-9]+$ ]]; then seconds="$1"; shift; fi
 fi
-all_targets=(gltf_memory gltf_files environment_map graph_json set_param shader_includes)
+all_targets=(gltf_memory gltf_files environment_map graph_json set_param shader_includes mesh_ply mesh_obj mesh_stl)
 targets=("${@:-${all_targets[@]}}")
 seed="${LIGHTWARP_FUZZ_SEED:-1}"
 build=build-sanitize
@@ -32,6 +32,7 @@ assets=../shared/assets
 # environment_map target is slow under AddressSanitizer: OpenImageIO's buffers).
 declare -A repeatable_runs=(
   [gltf_memory]=5000 [gltf_files]=50000 [environment_map]=2000 [graph_json]=200000 [set_param]=16000 [shader_includes]=16000
+  [mesh_ply]=400000 [mesh_obj]=330000 [mesh_stl]=800000
 )
 
 bash scripts/sanitize.sh --configure

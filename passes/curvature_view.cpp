@@ -38,6 +38,7 @@ void CurvatureView::setup(NodeSetup& setup) {
     const std::string curvature = setup.input("curvature");
     const std::string color = setup.output("color");
     setup.graph().addPass(setup.scoped(), PassQueue::Compute, [&](PassBuilder& b) {
+        b.cacheWhileUnchanged(parameterState());
         const ImageHandle curvatureImage = b.readImage(curvature, ResourceUse::SampledRead);
         const ImageHandle colorImage =
             b.createImage(color, {ImageSize::relative(1.0f), VK_FORMAT_R16G16B16A16_SFLOAT}, ResourceUse::StorageWrite);

@@ -13,6 +13,7 @@
 #include "lightwarp/gpu_scene.hpp"
 #include "lightwarp/pipeline.hpp"
 #include "lightwarp/render_graph.hpp"
+#include "lightwarp/state_hash.hpp"
 
 namespace lw {
 
@@ -121,6 +122,10 @@ void GBufferNode::setup(NodeSetup& setup) {
     const std::string zbuffer = setup.scoped("zbuffer");
     const FrameInputs& inputs = setup.frameInputs();
     setup.graph().addPass(setup.scoped(), PassQueue::Graphics, [&](PassBuilder& b) {
+        // What drawScene reads besides the node's `cull`.
+        b.cacheWhileUnchanged([this, &inputs] {
+            return StateHash().add(paramsVersion()).add(inputs.camera).add(inputs.scene ? inputs.scene->id() : 0u).value();
+        });
         std::array<ImageHandle, 3> colorImages;
         for (size_t i = 0; i < colors.size(); ++i)
             colorImages[i] = b.createImage(colors[i], {ImageSize::relative(1.0f), colorFormats[i]}, ResourceUse::ColorAttachment);

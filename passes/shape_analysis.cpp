@@ -100,6 +100,7 @@ std::string ShapeAnalysis::addTensorPass(NodeSetup& setup, const std::string& re
     const std::string normal = setup.input("normal");
     const std::string depth = setup.input("depth");
     setup.graph().addPass(setup.scoped("tensor"), PassQueue::Compute, [&](PassBuilder& b) {
+        b.cacheWhileUnchanged(parameterState());
         const ImageHandle normalImage = b.readImage(normal, ResourceUse::SampledRead);
         const ImageHandle depthImage = b.readImage(depth, ResourceUse::SampledRead);
         const ImageHandle resultImage = b.createImage(
@@ -127,6 +128,7 @@ void ShapeAnalysis::setupDiffusion(NodeSetup& setup) {
         const bool last = step == passes;
         const std::string smoothed = last ? curvature : setup.scoped("smoothed" + std::to_string(step));
         setup.graph().addPass(setup.scoped("diffuse" + std::to_string(step)), PassQueue::Compute, [&](PassBuilder& b) {
+            b.cacheWhileUnchanged(parameterState());
             const ImageHandle source = b.readImage(tensor, ResourceUse::SampledRead);
             const ImageHandle result = b.createImage(
                 smoothed, {ImageSize::relative(1.0f), last ? kCurvatureFormat : kTensorFormat}, ResourceUse::StorageWrite);
@@ -155,6 +157,7 @@ void ShapeAnalysis::setupPyramid(NodeSetup& setup) {
         const std::string coarse = setup.scoped("tensor" + suffix);
         const ImageSize size = ImageSize::relativeTo(fine, 0.5f);
         setup.graph().addPass(setup.scoped("downsample" + suffix), PassQueue::Compute, [&](PassBuilder& b) {
+            b.cacheWhileUnchanged(parameterState());
             const ImageHandle fineImage = b.readImage(fine, ResourceUse::SampledRead);
             const ImageHandle coarseImage = b.createImage(coarse, {size, kTensorFormat}, ResourceUse::StorageWrite);
             return [this, fineImage, coarseImage](PassContext& ctx) {
@@ -175,6 +178,7 @@ void ShapeAnalysis::setupPyramid(NodeSetup& setup) {
     // tensor when there is none.
     const std::string curvature = setup.output("curvature");
     setup.graph().addPass(setup.scoped("blend"), PassQueue::Compute, [&](PassBuilder& b) {
+        b.cacheWhileUnchanged(parameterState());
         const ImageHandle baseImage = b.readImage(base, ResourceUse::SampledRead);
         std::vector<ImageHandle> levelImages;
         for (const std::string& level : levels) levelImages.push_back(b.readImage(level, ResourceUse::SampledRead));

@@ -135,6 +135,7 @@ void ToneMap::setup(NodeSetup& setup) {
     if (shared.empty()) {
         const std::string partials = setup.scoped("partials");
         graph.addPass(setup.scoped("meter"), PassQueue::Compute, [&](PassBuilder& builder) {
+            builder.cacheWhileUnchanged(parameterState());
             const ImageHandle radiance = builder.readImage(input, ResourceUse::SampledRead);
             const BufferHandle meter =
                 builder.createBuffer(partials, {kMeterMaxPartials * kMeterPartialBytes}, ResourceUse::StorageWrite);
@@ -151,6 +152,7 @@ void ToneMap::setup(NodeSetup& setup) {
             };
         });
         graph.addPass(setup.scoped("exposure"), PassQueue::Compute, [&](PassBuilder& builder) {
+            builder.cacheWhileUnchanged(parameterState());
             const BufferHandle meter = builder.readBuffer(partials, ResourceUse::StorageRead);
             const BufferHandle exposure = builder.createBuffer(exposureOut, {sizeof(ExposureRecord)}, ResourceUse::StorageWrite);
             return [this, meter, exposure](PassContext& ctx) {
@@ -167,6 +169,7 @@ void ToneMap::setup(NodeSetup& setup) {
     } else {
         // The applied EV is the connected one; the output passes it on (culled unless used).
         graph.addPass(setup.scoped("exposure"), PassQueue::Transfer, [&](PassBuilder& builder) {
+            builder.cacheWhileUnchanged(parameterState());
             const BufferHandle source = builder.readBuffer(shared, ResourceUse::TransferRead);
             const BufferHandle copy = builder.createBuffer(exposureOut, {sizeof(ExposureRecord)}, ResourceUse::TransferWrite);
             return [source, copy](PassContext& ctx) {
@@ -177,6 +180,7 @@ void ToneMap::setup(NodeSetup& setup) {
     }
     const std::string applied = shared.empty() ? exposureOut : shared;
     graph.addPass(setup.scoped(), PassQueue::Compute, [&](PassBuilder& builder) {
+        builder.cacheWhileUnchanged(parameterState());
         const ImageHandle radiance = builder.readImage(input, ResourceUse::SampledRead);
         const BufferHandle exposure = builder.readBuffer(applied, ResourceUse::StorageRead);
         const ImageHandle display =

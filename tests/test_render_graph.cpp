@@ -1,6 +1,6 @@
 // Render graph: results through barriers (RAW, WAR, WAW, layout changes) under
 // synchronization validation, a removed barrier that validation must catch, aliasing,
-// culling, ordering and the declaration errors.
+// culling, ordering, cached passes and the declaration errors.
 #include <cmath>
 #include <random>
 #include <type_traits>
@@ -283,6 +283,58 @@ TEST_F(GraphTest, AChangeEveryFrameWithThreeFramesInFlightIsSafe) {
     loop.renderFrame(*graph);
     EXPECT_EQ(graph->retiredCount(), 0u);
     loop.finish();
+}
+
+// Caching: fills whose state did not change are not recorded, and what they made is read
+// again from persistent memory (read after write across frames, under synchronization
+// validation, with three frames in flight): the fills' parameters change behind their
+// backs, so a fill that ran would show. A changed state runs the fill and what reads it.
+TEST_F(GraphTest, CachedPassesKeepTheirOutputsUntilTheirStateOrInputsChange) {
+    Fill liveA = fillA, liveB = fillB;
+    uint64_t stateA = 1, stateB = 1;
+    const auto addCachedFill = [&](const std::string& pass, const std::string& target, const Fill& fill, const uint64_t& state) {
+        graph->addPass(pass, PassQueue::Compute, [&](PassBuilder& b) {
+            b.cacheWhileUnchanged([&state] { return state; });
+            const ImageHandle image = b.createImage(target, {ImageSize::relative(1.0f), kFormat}, ResourceUse::StorageWrite);
+            return [this, image, &fill](PassContext& ctx) {
+                fillPipeline.dispatch(ctx.cmd(), ctx.descriptors(), {ctx.storageImage("target", image)}, fill,
+                                      ctx.outputExtent().width, ctx.outputExtent().height);
+            };
+        });
+    };
+    addCachedFill("fillA", "a", liveA, stateA);
+    addCachedFill("fillB", "b", liveB, stateB);
+    addCombine("combine", "a", "b", "ab", scale, /*sampledSecond=*/true);  // not cacheable: runs every frame
+    addFill("scratch", "s", fillB);                                        // a transient that could alias a or b
+    addCombine("final", "s", "ab", "result", 0.0f);
+    graph->markOutput("result");
+    graph->compile();
+    EXPECT_FALSE(graph->sharesMemory("a", "s"));
+    EXPECT_FALSE(graph->sharesMemory("b", "s"));
+    FrameLoop loop(context(), 3);
+    const auto expectResult = [&](const Fill& a, const Fill& b) {
+        loop.finish();
+        expectImage("result", [&](int x, int y, int c) { return a.at(x, y, c) * scale + b.at(x, y, c); });
+    };
+    loop.renderFrame(*graph);
+    EXPECT_TRUE(graph->skippedPasses().empty());
+    expectResult(fillA, fillB);
+    liveA = {1, 2, 3, 4};
+    liveB = {-1, 0.5f, 2, 1};
+    for (int frame = 0; frame < 4; ++frame) loop.renderFrame(*graph);
+    EXPECT_EQ(graph->skippedPasses(), (std::vector<std::string>{"fillA", "fillB"}));
+    expectResult(fillA, fillB);  // the old fills, kept
+    stateB = 2;
+    loop.renderFrame(*graph);
+    EXPECT_EQ(graph->skippedPasses(), std::vector<std::string>{"fillA"});
+    expectResult(fillA, liveB);
+    for (int frame = 0; frame < 3; ++frame) loop.renderFrame(*graph);
+    expectResult(fillA, liveB);
+    // Without caching every pass runs, and nothing else changes.
+    graph->setCaching(false);
+    loop.renderFrame(*graph);
+    EXPECT_TRUE(graph->skippedPasses().empty());
+    expectResult(liveA, liveB);
 }
 
 TEST_F(GraphTest, RecordingAGraphWhoseDeclarationsChangedIsAnError) {

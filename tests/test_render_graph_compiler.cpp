@@ -770,3 +770,172 @@ TEST(RenderGraphCompiler, DeclarationErrorsNameThePassAndTheResource) {
 
 }  // namespace
 }  // namespace lw
+
+// --- caching: which passes a frame records ------------------------------------------------------
+
+namespace lw {
+namespace {
+
+// The random graph made to cache, with about 60% of its passes cacheable.
+GraphDeclaration randomCachingGraph(uint32_t seed) {
+    GraphDeclaration declaration = RandomGraph(seed).make();
+    declaration.caching = true;
+    std::mt19937 random(seed ^ 0x5bd1e995u);
+    for (PassDeclaration& pass : declaration.passes) pass.cacheable = std::bernoulli_distribution(0.6)(random);
+    return declaration;
+}
+
+// Written from the declaration alone: the memory a name lives in is the first name of its
+// modify() chain; a pass must run when its inputs changed, when it reads an import, and
+// then, transitively, whatever reads what a running pass writes and every other writer of
+// the same memory. A closure by breadth-first search from the changed passes.
+std::set<uint32_t> expectedRuns(const GraphDeclaration& declaration, const CompiledGraph& plan,
+                                const std::vector<bool>& inputsChanged) {
+    std::map<std::string, std::string> root;  // name -> first name of its memory
+    std::map<std::string, uint32_t> writerOf;
+    for (const ImportDeclaration& import : declaration.imports) root[import.name] = import.name;
+    // Modify outputs may be declared before their inputs' writers: resolve until stable.
+    for (bool grew = true; grew;) {
+        grew = false;
+        for (uint32_t p = 0; p < declaration.passes.size(); ++p)
+            for (const UseDeclaration& use : declaration.passes[p].uses) {
+                if (use.kind == Kind::Create && !root.contains(use.resource)) root[use.resource] = use.resource, grew = true;
+                if (use.kind == Kind::Modify && root.contains(use.resource) && !root.contains(use.modifyOutput))
+                    root[use.modifyOutput] = root[use.resource], grew = true;
+            }
+    }
+    std::set<std::string> imported;
+    for (const ImportDeclaration& import : declaration.imports) imported.insert(import.name);
+    std::vector<bool> live(declaration.passes.size(), false);
+    for (const CompiledPass& pass : plan.passes) live[pass.declared] = true;
+    std::map<std::string, std::set<uint32_t>> memoryWriters;  // root -> passes
+    std::vector<std::set<std::string>> readsOf(declaration.passes.size()), writesOf(declaration.passes.size());
+    for (uint32_t p = 0; p < declaration.passes.size(); ++p) {
+        if (!live[p]) continue;
+        for (const UseDeclaration& use : declaration.passes[p].uses) {
+            const std::string written = use.kind == Kind::Modify ? use.modifyOutput : use.resource;
+            if (use.kind != Kind::Read) {
+                writerOf[written] = p;
+                writesOf[p].insert(written);
+                memoryWriters[root.at(use.resource)].insert(p);
+            }
+            if (use.kind == Kind::Read || use.kind == Kind::Modify) readsOf[p].insert(use.resource);
+        }
+    }
+    std::set<uint32_t> runs;
+    std::vector<uint32_t> queue;
+    const auto mark = [&](uint32_t p) {
+        if (live[p] && runs.insert(p).second) queue.push_back(p);
+    };
+    for (uint32_t p = 0; p < declaration.passes.size(); ++p) {
+        if (!live[p]) continue;
+        const bool readsImport = std::any_of(readsOf[p].begin(), readsOf[p].end(),
+                                             [&](const std::string& name) { return imported.contains(root.at(name)); });
+        if (inputsChanged[p] || readsImport) mark(p);
+    }
+    while (!queue.empty()) {
+        const uint32_t q = queue.back();
+        queue.pop_back();
+        for (uint32_t p = 0; p < declaration.passes.size(); ++p)
+            for (const std::string& name : readsOf[p])
+                if (writerOf.contains(name) && writerOf[name] == q) mark(p);
+        for (const std::string& name : writesOf[q])
+            for (uint32_t p : memoryWriters[root.at(name)]) mark(p);
+    }
+    return runs;
+}
+
+TEST(RenderGraphCaching, RandomGraphsAndChangesRunWhatTheClosureSays) {
+    const uint32_t first = test::testSeed();
+    std::mt19937 random(first);
+    size_t skipped = 0, live = 0;
+    for (uint32_t seed = first; seed < first + 2000 && !HasFailure(); ++seed) {
+        SCOPED_TRACE("caching graph seed " + std::to_string(seed));
+        const GraphDeclaration declaration = randomCachingGraph(seed);
+        const CompiledGraph plan = compileGraph(declaration, fakeDevice());
+        for (int change = 0; change < 4; ++change) {
+            // From nothing changed to everything changed; non-cacheable passes always change.
+            const double share = change / 3.0;
+            std::vector<bool> inputsChanged(declaration.passes.size());
+            for (uint32_t p = 0; p < declaration.passes.size(); ++p)
+                inputsChanged[p] = !declaration.passes[p].cacheable || std::bernoulli_distribution(share)(random);
+            const std::vector<bool> runs = passesToRun(declaration, plan, inputsChanged);
+            const std::set<uint32_t> expected = expectedRuns(declaration, plan, inputsChanged);
+            for (const CompiledPass& pass : plan.passes) {
+                EXPECT_EQ(runs[pass.declared], expected.contains(pass.declared)) << pass.name << ", change " << change;
+                skipped += !runs[pass.declared];
+                ++live;
+            }
+            for (uint32_t p : plan.culled) EXPECT_FALSE(runs[p]);
+        }
+    }
+    // The closure above must be able to tell: a good share of the passes is skipped.
+    EXPECT_GT(skipped, live / 20);
+    std::printf("%zu of %zu live passes skipped\n", skipped, live);
+}
+
+// Without caching every live pass runs, whatever changed, and nothing is persistent.
+TEST(RenderGraphCaching, AGraphThatDoesNotCacheRunsEveryPass) {
+    const uint32_t first = test::testSeed();
+    for (uint32_t seed = first; seed < first + 300; ++seed) {
+        GraphDeclaration declaration = randomCachingGraph(seed);
+        declaration.caching = false;
+        const CompiledGraph plan = compileGraph(declaration, fakeDevice());
+        const std::vector<bool> runs = passesToRun(declaration, plan, std::vector<bool>(declaration.passes.size(), false));
+        for (const CompiledPass& pass : plan.passes) EXPECT_TRUE(runs[pass.declared]) << pass.name << ", seed " << seed;
+        for (const PhysicalResource& physical : plan.physical) EXPECT_FALSE(physical.persistent) << physical.name;
+    }
+}
+
+// What a cacheable pass writes for another pass or for the application keeps its content:
+// persistent exactly then, never in a block with anything else, and every frame ends in the
+// layout the next one starts in (the prologue's, which the first barrier of the frame
+// expects).
+TEST(RenderGraphCaching, PersistentResourcesAreWhatCachedPassesLeaveAndKeepTheirState) {
+    const uint32_t first = test::testSeed();
+    size_t persistent = 0;
+    for (uint32_t seed = first; seed < first + 2000 && !HasFailure(); ++seed) {
+        SCOPED_TRACE("caching graph seed " + std::to_string(seed));
+        const GraphDeclaration declaration = randomCachingGraph(seed);
+        const CompiledGraph plan = compileGraph(declaration, fakeDevice());
+        for (uint32_t i = 0; i < plan.physical.size(); ++i) {
+            const PhysicalResource& physical = plan.physical[i];
+            if (!physical.transient() || physical.first < 0) continue;
+            bool cacheableWriter = false, otherReader = false;
+            std::set<uint32_t> writers;
+            for (const CompiledPass& pass : plan.passes)
+                for (size_t u = 0; u < plan.uses[pass.declared].size(); ++u)
+                    if (plan.resources[plan.uses[pass.declared][u].resource].physical == i &&
+                        declaration.passes[pass.declared].uses[u].kind != Kind::Read) {
+                        writers.insert(pass.declared);
+                        cacheableWriter = cacheableWriter || declaration.passes[pass.declared].cacheable;
+                    }
+            for (const CompiledPass& pass : plan.passes)
+                for (size_t u = 0; u < plan.uses[pass.declared].size(); ++u)
+                    if (plan.resources[plan.uses[pass.declared][u].resource].physical == i &&
+                        declaration.passes[pass.declared].uses[u].kind == Kind::Read && !writers.contains(pass.declared))
+                        otherReader = true;
+            EXPECT_EQ(physical.persistent, cacheableWriter && (otherReader || physical.output)) << physical.name;
+            if (!physical.persistent) continue;
+            ++persistent;
+            EXPECT_EQ(plan.blocks[physical.block].occupants.size(), 1u) << physical.name << " shares its memory";
+            if (!physical.isImage) continue;
+            const auto prologue = std::find_if(plan.persistentPrologue.begin(), plan.persistentPrologue.end(),
+                                               [&](const PlannedBarrier& b) { return b.physical == i; });
+            ASSERT_NE(prologue, plan.persistentPrologue.end()) << physical.name;
+            EXPECT_EQ(prologue->oldLayout, VK_IMAGE_LAYOUT_UNDEFINED);
+            EXPECT_EQ(physical.layoutAfterFrame, prologue->newLayout) << physical.name;
+            for (const CompiledPass& pass : plan.passes) {
+                const auto barrier = std::find_if(pass.barriersBefore.begin(), pass.barriersBefore.end(),
+                                                  [&](const PlannedBarrier& b) { return b.physical == i; });
+                if (barrier == pass.barriersBefore.end()) continue;
+                EXPECT_EQ(barrier->oldLayout, prologue->newLayout) << physical.name << " before " << pass.name;
+                break;
+            }
+        }
+    }
+    EXPECT_GT(persistent, 100u);
+}
+
+}  // namespace
+}  // namespace lw

@@ -9,14 +9,10 @@
 #include "lightwarp/context.hpp"
 #include "lightwarp/error.hpp"
 #include "lightwarp/pipeline.hpp"
+#include "lightwarp/state_hash.hpp"
 
 namespace lw {
 namespace {
-
-uint64_t nextId() {
-    static std::atomic<uint64_t> counter{0};
-    return ++counter;
-}
 
 constexpr float kLargestHalf = 65504.0f;
 constexpr VkImageUsageFlags kUsage =
@@ -83,7 +79,7 @@ std::unique_ptr<EnvironmentMap> EnvironmentMap::proceduralSky(const Context& con
 }
 
 EnvironmentMap::EnvironmentMap(const Context& context, ShaderCompiler& compiler, ImageRGBA32F pixels, std::string name)
-    : id_(nextId()),
+    : id_(uniqueObjectId()),
       pixels_(checkedLatLong(std::move(pixels), name)),
       name_(std::move(name)),
       image_(context,

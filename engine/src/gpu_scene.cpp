@@ -6,6 +6,7 @@
 
 #include "lightwarp/context.hpp"
 #include "lightwarp/error.hpp"
+#include "lightwarp/state_hash.hpp"
 
 namespace lw {
 
@@ -42,7 +43,7 @@ VkSamplerAddressMode addressMode(TextureWrap wrap) {
 
 }  // namespace
 
-GpuScene::GpuScene(const Context& context, const Scene& scene) : bounds_(scene.bounds) {
+GpuScene::GpuScene(const Context& context, const Scene& scene) : id_(uniqueObjectId()), bounds_(scene.bounds) {
     std::vector<Vertex> vertices;
     std::vector<uint32_t> indices;
     for (size_t m = 0; m < scene.meshes.size(); ++m) {

@@ -166,6 +166,7 @@ bool Node::setParam(const std::string& name, const nlohmann::json& value) {
         apply(info);
         throw;
     }
+    ++paramsVersion_;
     return graphChangeBefore || changesGraph(info);
 }
 

@@ -106,7 +106,15 @@ BufferHandle PassBuilder::modifyBuffer(const std::string& input, const std::stri
 
 void PassBuilder::keepAlive() { graph_.declaration_.passes[pass_].keepAlive = true; }
 
+void PassBuilder::cacheWhileUnchanged(std::function<uint64_t()> state) {
+    if (!state) throw Error("pass '" + graph_.declaration_.passes[pass_].name + "': cacheWhileUnchanged without a state");
+    graph_.declaration_.passes[pass_].cacheable = true;
+    graph_.cacheStates_[pass_] = std::move(state);
+    graph_.declarationChanged();
+}
+
 RenderGraph::RenderGraph(const Context& context) : context_(context), generation_(nextGeneration()) {
+    declaration_.caching = true;
     VkSemaphoreTypeCreateInfo type{VK_STRUCTURE_TYPE_SEMAPHORE_TYPE_CREATE_INFO};
     type.semaphoreType = VK_SEMAPHORE_TYPE_TIMELINE;
     VkSemaphoreCreateInfo info{VK_STRUCTURE_TYPE_SEMAPHORE_CREATE_INFO};
@@ -143,8 +151,11 @@ void RenderGraph::clear() {
     const Extent extent = declaration_.outputExtent;
     previousDeclaration_ = std::move(declaration_);
     previousGeneration_ = generation_;
+    const bool caching = declaration_.caching;
     declaration_ = {};
     declaration_.outputExtent = extent;
+    declaration_.caching = caching;
+    cacheStates_.clear();
     generation_ = nextGeneration();  // the handles of the old declaration are stale
     imported_.clear();
     declarationChanged();
@@ -157,12 +168,19 @@ void RenderGraph::setOutputExtent(Extent extent) {
     declarationChanged();  // relative sizes change
 }
 
+void RenderGraph::setCaching(bool on) {
+    if (on == declaration_.caching) return;
+    declaration_.caching = on;
+    declarationChanged();  // persistence and aliasing change
+}
+
 void RenderGraph::addPass(const std::string& name, PassQueue queue, const PassSetup& setup) {
     for (const PassDeclaration& pass : declaration_.passes)
         if (pass.name == name) throw Error("render graph: two passes named '" + name + "'");
     const auto pass = static_cast<uint32_t>(declaration_.passes.size());
-    declaration_.passes.push_back({name, queue, {}, false});
+    declaration_.passes.push_back({name, queue, {}, false, false});
     executes_.emplace_back();
+    cacheStates_.emplace_back();
     declarationChanged();
     PassBuilder builder(*this, pass);
     executes_[pass] = setup(builder);
@@ -228,6 +246,10 @@ void RenderGraph::compile() {
     compiled_ = std::move(plan);
     allocation_ = std::move(allocation);
     changed_ = false;
+    // New memory: every pass runs in the next frame, after the persistent images' prologue.
+    lastStates_.assign(declaration_.passes.size(), std::nullopt);
+    lastRuns_.assign(declaration_.passes.size(), true);
+    prologueRecorded_ = false;
     statistics_ = compiled_->statistics;
     statistics_.compileCount = ++compileCount_;
     statistics_.compileCpuMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
@@ -332,8 +354,26 @@ FrameSignal RenderGraph::record(VkCommandBuffer cmd, DescriptorArena& arena, Gpu
         for (const PlannedBarrier& barrier : barriers)
             batch.add(barrier, allocation_->image[barrier.physical], allocation_->buffer[barrier.physical]);
     };
+    if (!prologueRecorded_) {
+        addBarriers(plan.persistentPrologue);
+        prologueRecorded_ = true;
+    }
+    // A pass's state is read once per frame; a pass that does not run keeps the state its
+    // outputs were made with.
+    std::vector<bool> inputsChanged(declaration_.passes.size(), true);
+    std::vector<std::optional<uint64_t>> states(declaration_.passes.size());
+    for (const CompiledPass& pass : plan.passes) {
+        if (!cacheStates_[pass.declared]) continue;
+        states[pass.declared] = cacheStates_[pass.declared]();
+        inputsChanged[pass.declared] = states[pass.declared] != lastStates_[pass.declared];
+    }
+    lastRuns_ = passesToRun(declaration_, plan, inputsChanged);
+    for (const CompiledPass& pass : plan.passes)
+        if (lastRuns_[pass.declared]) lastStates_[pass.declared] = states[pass.declared];
     for (uint32_t position = 0; position < plan.passes.size(); ++position) {
         const CompiledPass& pass = plan.passes[position];
+        // A pass that does not run still gets its barriers: later passes' barriers were
+        // planned after them (layouts, visibility), and persistent memory keeps its content.
         addBarriers(pass.barriersBefore);
         // A pass's time spans its barriers: their waits and layout changes exist for it. On
         // lavapipe a timestamp right after the barriers (with a raster pass earlier in the
@@ -343,7 +383,7 @@ FrameSignal RenderGraph::record(VkCommandBuffer cmd, DescriptorArena& arena, Gpu
         context_.beginLabel(cmd, pass.name);
         PassContext passContext(*this, pass.declared, cmd, context_, arena, declaration_.outputExtent, frame);
         try {
-            if (executes_[pass.declared]) executes_[pass.declared](passContext);
+            if (executes_[pass.declared] && lastRuns_[pass.declared]) executes_[pass.declared](passContext);
         } catch (const Error& error) {
             throw Error("pass '" + pass.name + "': " + error.what());  // what was recording when a call failed
         }
@@ -376,6 +416,13 @@ void RenderGraph::executeAndWait(GpuProfiler* profiler) {
 std::vector<std::string> RenderGraph::culledPasses() const {
     std::vector<std::string> names;
     for (uint32_t p : plan().culled) names.push_back(declaration_.passes[p].name);
+    return names;
+}
+
+std::vector<std::string> RenderGraph::skippedPasses() const {
+    std::vector<std::string> names;
+    for (const CompiledPass& pass : plan().passes)
+        if (pass.declared < lastRuns_.size() && !lastRuns_[pass.declared]) names.push_back(pass.name);
     return names;
 }
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <map>
 #include <optional>
 #include <queue>
 #include <set>
@@ -146,6 +147,7 @@ public:
         orderPasses();
         cullPasses();
         computeLifetimes();
+        markPersistent();
         planMemory();
         planBarriers();
         graph_.statistics.declaredPasses = static_cast<uint32_t>(decl_.passes.size());
@@ -510,6 +512,48 @@ private:
         }
     }
 
+    // 5b. With caching, what a cacheable pass writes and another pass or the application
+    // reads outlives the frame: it is never aliased, and each frame ends in the state the
+    // first use of the next one expects (an output's: readable by transfers).
+    void markPersistent() {
+        if (!decl_.caching) return;
+        struct Involvement {
+            bool cacheableWriter = false, readByOther = false;
+            std::set<uint32_t> writers;
+            int firstUse = -1;  // position in order_
+            ResolvedUse first;
+        };
+        std::vector<Involvement> involved(graph_.physical.size());
+        for (size_t position = 0; position < order_.size(); ++position) {
+            const uint32_t p = order_[position];
+            for (size_t u = 0; u < pass(p).uses.size(); ++u) {
+                const ResolvedUse& use = graph_.uses[p][u];
+                Involvement& physical = involved[graph_.resources[use.resource].physical];
+                if (physical.firstUse < 0) physical.firstUse = static_cast<int>(position), physical.first = use;
+                if (pass(p).uses[u].kind == Kind::Read) continue;
+                physical.writers.insert(p);
+                physical.cacheableWriter = physical.cacheableWriter || pass(p).cacheable;
+            }
+        }
+        for (uint32_t p : order_)
+            for (size_t u = 0; u < pass(p).uses.size(); ++u) {
+                const uint32_t physical = graph_.resources[graph_.uses[p][u].resource].physical;
+                if (pass(p).uses[u].kind == Kind::Read && !involved[physical].writers.contains(p))
+                    involved[physical].readByOther = true;
+            }
+        for (uint32_t i = 0; i < graph_.physical.size(); ++i) {
+            PhysicalResource& physical = graph_.physical[i];
+            const Involvement& use = involved[i];
+            if (!physical.transient() || use.firstUse < 0 || !use.cacheableWriter) continue;
+            if (!physical.output && !use.readByOther) continue;
+            physical.persistent = true;
+            frameStart_[i] = physical.output ? ExternalState{defaultStages(kOutputFinalUse, PassQueue::Transfer),
+                                                             accessOf(kOutputFinalUse), layoutOf(kOutputFinalUse)}
+                                             : ExternalState{use.first.stages, accessOf(use.first.use), layoutOf(use.first.use)};
+            if (!physical.isImage) frameStart_[i].layout = VK_IMAGE_LAYOUT_UNDEFINED;
+        }
+    }
+
     // 6. Transients, largest first, each into the first block whose occupants all live at
     // other times. Outputs are read after the frame, maybe while the next one runs: never shared.
     void planMemory() {
@@ -527,10 +571,11 @@ private:
             PhysicalResource& physical = graph_.physical[i];
             graph_.statistics.transientBytes += physical.requirements.size;
             auto fits = [&](const MemoryBlockPlan& block) {
-                if (physical.output || (block.memoryTypeBits & physical.requirements.memoryTypeBits) == 0) return false;
+                const bool keptPastFrame = physical.output || physical.persistent;
+                if (keptPastFrame || (block.memoryTypeBits & physical.requirements.memoryTypeBits) == 0) return false;
                 return std::all_of(block.occupants.begin(), block.occupants.end(), [&](uint32_t o) {
                     const PhysicalResource& other = graph_.physical[o];
-                    return !other.output && (other.last < physical.first || physical.last < other.first);
+                    return !other.output && !other.persistent && (other.last < physical.first || physical.last < other.first);
                 });
             };
             auto block = std::find_if(graph_.blocks.begin(), graph_.blocks.end(), fits);
@@ -573,6 +618,13 @@ private:
             } else {
                 state.readStages = import.initial.stage;
             }
+            return state;
+        }
+        if (physical.persistent) {  // the state the previous frame ended in (markPersistent)
+            const uint32_t p = static_cast<uint32_t>(&physical - graph_.physical.data());
+            state.layout = frameStart_.at(p).layout;
+            state.writeStages = physical.allStages;
+            state.writeAccess = physical.allAccesses & kWriteAccesses;
             return state;
         }
         // The previous frame may have written in any stage a use of this memory has; the
@@ -655,6 +707,9 @@ private:
                 target = decl_.imports[physical.import].final;
                 if (target.layout == VK_IMAGE_LAYOUT_UNDEFINED && target.stage == VK_PIPELINE_STAGE_2_NONE) continue;
                 if (target.layout == VK_IMAGE_LAYOUT_UNDEFINED) target.layout = states[p].layout;
+            } else if (physical.persistent) {
+                if (!physical.isImage) continue;  // the next frame's first use waits for every stage anyway
+                target = frameStart_.at(p);
             } else if (physical.output) {
                 target = {defaultStages(kOutputFinalUse, PassQueue::Transfer), accessOf(kOutputFinalUse),
                           layoutOf(kOutputFinalUse)};
@@ -667,13 +722,20 @@ private:
         for (uint32_t p = 0; p < graph_.physical.size(); ++p)
             if (states[p].touched && graph_.physical[p].isImage) graph_.physical[p].layoutAfterFrame = states[p].layout;
         graph_.statistics.barriers += static_cast<uint32_t>(graph_.finalBarriers.size());
+        for (const auto& [p, start] : frameStart_) {
+            const PhysicalResource& physical = graph_.physical[p];
+            if (physical.isImage)
+                graph_.persistentPrologue.push_back({physical.name, p, VK_PIPELINE_STAGE_2_NONE, physical.allStages, 0,
+                                                     physical.allAccesses, VK_IMAGE_LAYOUT_UNDEFINED, start.layout});
+        }
     }
 
     const GraphDeclaration& decl_;
     const DeviceSupport& device_;
     CompiledGraph graph_;
     std::vector<std::set<uint32_t>> dataDeps_, orderDeps_;
-    std::vector<uint32_t> order_;  // declared indices, execution order (live only after cullPasses)
+    std::vector<uint32_t> order_;                   // declared indices, execution order (live only after cullPasses)
+    std::map<uint32_t, ExternalState> frameStart_;  // per persistent physical resource
 };
 
 }  // namespace
@@ -686,6 +748,36 @@ uint32_t CompiledGraph::resource(const std::string& name) const {
 
 CompiledGraph compileGraph(const GraphDeclaration& declaration, const DeviceSupport& device) {
     return Compiler(declaration, device).run();
+}
+
+std::vector<bool> passesToRun(const GraphDeclaration& declaration, const CompiledGraph& plan,
+                              const std::vector<bool>& inputsChanged) {
+    std::vector<bool> runs(declaration.passes.size(), false);
+    for (const CompiledPass& pass : plan.passes) runs[pass.declared] = !declaration.caching || inputsChanged.at(pass.declared);
+    if (!declaration.caching) return runs;
+    std::vector<std::vector<uint32_t>> writers(plan.physical.size());
+    for (const CompiledPass& pass : plan.passes)
+        for (size_t u = 0; u < plan.uses[pass.declared].size(); ++u)
+            if (declaration.passes[pass.declared].uses[u].kind != UseDeclaration::Kind::Read)
+                writers[plan.resources[plan.uses[pass.declared][u].resource].physical].push_back(pass.declared);
+    // Until nothing changes: a chain's first writer may be told to run by a later one.
+    for (bool grew = true; grew;) {
+        grew = false;
+        for (const CompiledPass& pass : plan.passes) {
+            const uint32_t p = pass.declared;
+            for (size_t u = 0; u < plan.uses[p].size() && !runs[p]; ++u) {
+                const CompiledResource& resource = plan.resources[plan.uses[p][u].resource];
+                const bool reads = declaration.passes[p].uses[u].kind == UseDeclaration::Kind::Read ||
+                                   declaration.passes[p].uses[u].kind == UseDeclaration::Kind::Modify;
+                const bool changedInput =
+                    reads && (!plan.physical[resource.physical].transient() || (resource.writer >= 0 && runs[resource.writer]));
+                const auto& others = writers[resource.physical];
+                const bool chainRuns = std::any_of(others.begin(), others.end(), [&](uint32_t w) { return runs[w]; });
+                if (changedInput || chainRuns) runs[p] = grew = true;
+            }
+        }
+    }
+    return runs;
 }
 
 }  // namespace lw

@@ -155,6 +155,7 @@ public:
         configured.clearOutputs();
         configured.addOutput(output);
         RenderGraph graph(*setup_.context);
+        graph.setCaching(false);  // every pass of every frame is timed
         graph.setOutputExtent({setup_.width, setup_.height});
         configured.build(graph, *setup_.context, *setup_.compiler, setup_.inputs);
         return run(graph);

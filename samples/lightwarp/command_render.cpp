@@ -23,7 +23,7 @@ namespace fs = std::filesystem;
 
 constexpr const char* kHelp =
     "usage: lightwarp render [options] [--out FILE] [--report FILE.json] [--frames N]\n"
-    "                        [--aov NAME=FILE.exr]... [--compare] [--validation]\n"
+    "                        [--aov NAME=FILE.exr]... [--compare] [--no-cache] [--validation]\n"
     "  --out FILE        final image; .png/.jpg get the tone-mapped 8-bit output, .exr the linear\n"
     "                    HDR color (default out/render.png)\n"
     "  --aov NAME=FILE   intermediate image as float EXR; NAME is normal, depth, albedo, color\n"
@@ -34,6 +34,8 @@ constexpr const char* kHelp =
     "  --report FILE     profiler JSON (per-pass GPU times) for the frames rendered\n"
     "  --frames N        frames to render (default 5); timings are over all of them. SIGINT/SIGTERM\n"
     "                    stops at the next frame: the report of the frames done, no image (exit 128+signal)\n"
+    "  --no-cache        run every pass every frame (by default a pass whose inputs did not change\n"
+    "                    keeps its outputs: with a still camera the G-buffer and analysis run once)\n"
     "  --validation      run under the Khronos validation layer; any message fails the run\n";
 
 std::string aovSlot(const std::string& name) {
@@ -85,7 +87,7 @@ std::string summaryLine(const ProfileCapture& capture, const RenderSetup& setup)
 int runRender(const Arguments& args) {
     std::set<std::string> valueOptions = sceneValueOptions();
     valueOptions.insert({"--out", "--report", "--frames", "--aov"});
-    OptionReader options("render", args, valueOptions, {"--help", "--compare", "--validation"});
+    OptionReader options("render", args, valueOptions, {"--help", "--compare", "--validation", "--no-cache"});
     if (options.flag("--help")) {
         std::printf("%s%s", kHelp, sceneOptionsHelp);
         return 0;
@@ -110,6 +112,7 @@ int runRender(const Arguments& args) {
     if (report) requireWritableFile("--report", *report);
 
     RenderSetup setup = RenderSetup::fromOptions(options, validation);
+    setup.passCache = !options.flag("--no-cache");
     // The final image: the graph's first output, or for .exr its linear input color.
     const std::string finalSlot = setup.nodes.outputs().front().text();
     const bool hdrOut = lowerExtension(out) == ".exr" && finalSlot == DefaultSlots::finalColor;

@@ -125,6 +125,7 @@ void RenderSetup::setModel(Scene model, std::string name) {
 
 void RenderSetup::build(RenderGraph& graph) const {
     graph.setOutputExtent({width, height});
+    graph.setCaching(passCache);
     nodes.build(graph, *context, *compiler, inputs);
 }
 

@@ -49,6 +49,10 @@ struct RenderSetup {
     // False for a graph of the user's.
     bool unwarpedFollows = false;
     std::set<std::string> pinnedUnwarpedParams;
+    // The graph records only the passes whose inputs changed (RenderGraph::setCaching): with a
+    // still camera the G-buffer and the analysis run once. Off (`--no-cache`), every pass runs
+    // every frame and their memory may alias.
+    bool passCache = true;
 
     // Builds everything from the options; bad input throws lw::Error naming the option.
     // `base` carries what the caller adds to the context (the viewer's window surface);

@@ -53,6 +53,8 @@ public:
     // Sorted by base-color texture and sampler, so a pass rebinds them only when they change.
     const std::vector<GpuDraw>& draws() const { return draws_; }
     const Bounds& bounds() const { return bounds_; }
+    // Unique among the scenes of this process, never reused: what a cached pass compares.
+    uint64_t id() const { return id_; }
     uint32_t materialCount() const { return uint32_t(textureOfMaterial_.size()); }
 
     // Base-color texture of a material in SHADER_READ_ONLY_OPTIMAL: its own, or a 1x1
@@ -62,6 +64,7 @@ public:
     VkSampler sampler(uint32_t material) const { return samplers_[samplerOfMaterial_.at(material)].handle(); }
 
 private:
+    uint64_t id_;
     Buffer vertices_, indices_, materials_;
     std::vector<GpuDraw> draws_;
     Bounds bounds_;

@@ -145,6 +145,13 @@ public:
     // Index of an Enum parameter's value among its choices, resolved when it was set. Throws
     // lw::Error naming the node and the parameter for an undeclared or non-Enum one.
     uint32_t enumIndex(const std::string& name) const;
+    // Counts the parameter changes since creation: what a cached pass's state includes.
+    uint64_t paramsVersion() const { return paramsVersion_; }
+    // The state (PassBuilder::cacheWhileUnchanged) of a pass whose execute callback reads
+    // nothing from outside the graph but this node's parameters.
+    std::function<uint64_t()> parameterState() const {
+        return [this] { return paramsVersion_; };
+    }
 
 protected:
     // Called once a parameter has a new value (and for every default at creation, once every
@@ -166,6 +173,7 @@ private:
     std::string name_;
     const NodeTypeInfo* info_ = nullptr;
     nlohmann::json params_ = nlohmann::json::object();
+    uint64_t paramsVersion_ = 0;
 };
 
 class NodeRegistry {

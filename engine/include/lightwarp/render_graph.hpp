@@ -75,6 +75,12 @@ public:
                               ResourceUse use = ResourceUse::StorageReadWrite, VkPipelineStageFlags2 stages = 0);
     // A pass with side effects outside the graph (a readback, a present) is never culled.
     void keepAlive();
+    // The pass's outputs depend only on what it reads from the graph and on `state` (a hash of
+    // its parameters, the camera, the scene, ...: whatever its execute callback reads from
+    // outside the graph). While state() returns what it returned last frame and nothing it
+    // reads changed, a caching graph keeps its outputs and does not record it
+    // (RenderGraph::setCaching).
+    void cacheWhileUnchanged(std::function<uint64_t()> state);
 
 private:
     friend class RenderGraph;
@@ -153,6 +159,11 @@ public:
     void clear();
     void setOutputExtent(Extent extent);
     Extent outputExtent() const { return declaration_.outputExtent; }
+    // On (the default), a frame records only the passes whose inputs changed
+    // (passesToRun): what cacheable passes write for others becomes persistent, which costs
+    // memory that aliasing would otherwise share. Off, every pass runs every frame.
+    void setCaching(bool on);
+    bool caching() const { return declaration_.caching; }
 
     // `setup` declares the pass's resources now and returns the callback that records it
     // every frame (nullptr: nothing to record).
@@ -182,6 +193,8 @@ public:
     // --- inspection --------------------------------------------------------------------
     const std::vector<CompiledPass>& orderedPasses() const { return plan().passes; }
     std::vector<std::string> culledPasses() const;
+    // Live passes the last record() kept from the frame before instead of recording them.
+    std::vector<std::string> skippedPasses() const;
     const GraphStatistics& statistics() const { return statistics_; }
     // By name, for the application (readback after a frame); passes bind through handles.
     const Image& image(const std::string& name) const;
@@ -230,6 +243,12 @@ private:
     GraphDeclaration previousDeclaration_;
     uint32_t previousGeneration_ = 0;
     std::vector<PassExecute> executes_;  // per declared pass
+    // Per declared pass: cacheWhileUnchanged's state (empty: not cacheable), and what it
+    // returned when the pass last ran under the current plan (empty: not run yet).
+    std::vector<std::function<uint64_t()>> cacheStates_;
+    std::vector<std::optional<uint64_t>> lastStates_;
+    std::vector<bool> lastRuns_;     // per declared pass, of the last record()
+    bool prologueRecorded_ = false;  // persistentPrologue, once per allocation
     struct Imported {
         const Image* image = nullptr;
         const Buffer* buffer = nullptr;

@@ -6,7 +6,9 @@
 //
 // Stages of compileGraph(), in order (each a function in render_graph_compiler.cpp):
 //   resolveResources (importResources, createResources, aliasModifyOutputs, resolveUses, resolveSizes, markOutputs)
-//   -> buildDependencies -> orderPasses -> cullPasses -> computeLifetimes -> planMemory -> planBarriers
+//   -> buildDependencies -> orderPasses -> cullPasses -> computeLifetimes -> markPersistent -> planMemory
+//   -> planBarriers
+// passesToRun() then says, frame by frame, which live passes a cached graph records.
 //
 // Resources are single-assignment: one pass writes a name. A pass that updates a resource
 // in place declares `modify(input, output)`: the output is a new name for the same memory,
@@ -102,6 +104,9 @@ struct PassDeclaration {
     PassQueue queue = PassQueue::Compute;
     std::vector<UseDeclaration> uses;
     bool keepAlive = false;  // side effects outside the graph: never culled
+    // Its outputs may be kept from the last frame while its own inputs are unchanged
+    // (PassBuilder::cacheWhileUnchanged): they become persistent when the graph caches.
+    bool cacheable = false;
 };
 
 struct ImportDeclaration {
@@ -114,6 +119,9 @@ struct ImportDeclaration {
 
 struct GraphDeclaration {
     Extent outputExtent{1, 1};
+    // Passes whose inputs did not change keep their outputs instead of running
+    // (RenderGraph::setCaching); off, every pass runs every frame and nothing is persistent.
+    bool caching = false;
     std::vector<PassDeclaration> passes;
     std::vector<ImportDeclaration> imports;
     std::vector<std::string> outputs;
@@ -168,6 +176,9 @@ struct PhysicalResource {
     bool isImage = true;
     int import = -1;  // index into GraphDeclaration::imports, -1 for a transient
     bool output = false;
+    // A cacheable pass writes it and another pass or the application reads it: its content
+    // is kept across frames (never aliased), and every frame ends in the state it starts in.
+    bool persistent = false;
     ImageDesc image;            // images: resolved extent, format, every usage any live pass needs
     BufferDesc buffer;          // buffers
     int first = -1, last = -1;  // positions in the execution order (-1: unused; outputs: last = passes.size())
@@ -206,8 +217,12 @@ struct CompiledGraph {
     std::unordered_map<std::string, uint32_t> resourceByName;
     std::vector<PhysicalResource> physical;
     std::vector<MemoryBlockPlan> blocks;
-    // After the last pass: outputs left readable by transfers, imports in their final state.
+    // After the last pass: outputs left readable by transfers, imports in their final state,
+    // persistent resources back in the state the next frame starts in.
     std::vector<PlannedBarrier> finalBarriers;
+    // Before the first frame of a new allocation: persistent images from UNDEFINED to the
+    // layout every frame starts in.
+    std::vector<PlannedBarrier> persistentPrologue;
     GraphStatistics statistics;
 
     // Throws lw::Error for an unknown name.
@@ -217,5 +232,14 @@ struct CompiledGraph {
 
 // Validates and plans; throws lw::Error naming the pass and the resource.
 CompiledGraph compileGraph(const GraphDeclaration& declaration, const DeviceSupport& device);
+
+// Which passes a frame records, per declared pass (culled ones: false). `inputsChanged`, per
+// declared pass, says that the pass's own inputs changed (its state, or it is not
+// cacheable, or the graph does not cache). A live pass runs when its inputs changed, when it
+// reads an import (whose content the graph cannot see) or a resource that a running pass
+// writes, or when another writer of the same physical resource runs (a modify() chain
+// rewrites its memory from the first writer on). Every pass runs when the graph does not cache.
+std::vector<bool> passesToRun(const GraphDeclaration& declaration, const CompiledGraph& plan,
+                              const std::vector<bool>& inputsChanged);
 
 }  // namespace lw

@@ -13,6 +13,8 @@
 #include <chrono>
 #include <cstdio>
 #include <fstream>
+#include <iterator>
+#include <map>
 #include <optional>
 #include <regex>
 #include <set>
@@ -144,6 +146,46 @@ TEST(Cli, WritesAovsAndAReport) {
     EXPECT_EQ(report["resolution"], nlohmann::json::array({96, 64}));
     EXPECT_EQ(report["frame_count"], 2);
     EXPECT_TRUE(report["passes"].contains("gbuffer"));
+}
+
+// Caching is the only difference between these two renders of the default graph: the images
+// (the tone-mapped PNG, the linear color and the curvature) are bit-identical; with caching
+// the report names the passes the last frame kept (the G-buffer and the analysis, not the
+// lighting), and their kept outputs cost memory that aliasing shared without it.
+TEST(Cli, CachingChangesNothingButWhatRunsAndTheMemory) {
+    const fs::path dir = test::makeTempDir("lightwarp-cache");
+    std::map<std::string, nlohmann::json> reports;
+    for (const std::string mode : {"cached", "uncached"}) {
+        const fs::path out = dir / mode;
+        fs::create_directories(out);
+        const RunResult result =
+            runLightwarp("render --validation --frames 4 --width 80 --height 60 --model bumpy" +
+                         std::string(mode == "uncached" ? " --no-cache" : "") + " --out " + (out / "final.png").string() +
+                         " --aov color=" + (out / "color.exr").string() + " --aov curvature=" + (out / "curvature.exr").string() +
+                         " --report " + (out / "report.json").string());
+        ASSERT_EQ(result.exitCode, 0) << result.output;
+        std::ifstream reportFile(out / "report.json");
+        reports[mode] = nlohmann::json::parse(reportFile);
+    }
+    for (const char* file : {"final.png", "color.exr", "curvature.exr"}) {
+        if (std::string(file) == "final.png") {
+            const auto bytes = [](const fs::path& path) {
+                std::ifstream in(path, std::ios::binary);
+                return std::string(std::istreambuf_iterator<char>(in), {});
+            };
+            EXPECT_EQ(bytes(dir / "cached" / file), bytes(dir / "uncached" / file)) << file;
+            continue;
+        }
+        const ImageRGBA32F cached = loadImageRGBA32F(dir / "cached" / file), uncached = loadImageRGBA32F(dir / "uncached" / file);
+        EXPECT_EQ(cached.texels, uncached.texels) << file;
+    }
+    const auto cachedPasses = reports["cached"]["cached_passes"].get<std::vector<std::string>>();
+    EXPECT_NE(std::find(cachedPasses.begin(), cachedPasses.end(), "gbuffer"), cachedPasses.end());
+    EXPECT_NE(std::find(cachedPasses.begin(), cachedPasses.end(), "shape/blend"), cachedPasses.end());
+    EXPECT_EQ(std::find(cachedPasses.begin(), cachedPasses.end(), "lighting"), cachedPasses.end());
+    EXPECT_TRUE(reports["uncached"]["cached_passes"].empty());
+    EXPECT_GT(reports["cached"]["graph_memory"]["allocated_bytes"].get<uint64_t>(),
+              reports["uncached"]["graph_memory"]["allocated_bytes"].get<uint64_t>());
 }
 
 TEST(Cli, ProfileSweepWritesAConsistentReport) {

@@ -199,6 +199,10 @@ lw::ProfileCapture randomCapture(std::mt19937_64& rng) {
         capture.frames.push_back(frame);
         frameStart += passStart + 10.0 * gap(rng) + 5.0;
     }
+    capture.graphTransientBytes = rng() % (uint64_t(1) << 34);
+    capture.graphAllocatedBytes = capture.graphTransientBytes / (1 + rng() % 4);
+    for (const std::string& name : names)
+        if (rng() % 2) capture.cachedPasses.push_back(name);
     return capture;
 }
 
@@ -229,9 +233,9 @@ TEST(ProfileJson, HasTheDocumentedFieldsInOrder) {
         // Through text and back, as a reader of the file sees it.
         const auto json = nlohmann::ordered_json::parse(lw::toJson(capture).dump());
 
-        EXPECT_EQ(keysOf(json),
-                  (std::vector<std::string>{"schema_version", "device", "resolution", "frame_count", "passes", "frame", "cpu"}));
-        EXPECT_EQ(json["schema_version"], "1.0");
+        EXPECT_EQ(keysOf(json), (std::vector<std::string>{"schema_version", "device", "resolution", "frame_count", "passes",
+                                                          "frame", "cpu", "graph_memory", "cached_passes"}));
+        EXPECT_EQ(json["schema_version"], "1.1");
         EXPECT_EQ(keysOf(json["device"]), (std::vector<std::string>{"name", "driver", "api_version", "timestamp_period_ns"}));
         EXPECT_EQ(json["device"]["name"], capture.device.name);
         EXPECT_EQ(json["device"]["driver"], capture.device.driver);
@@ -253,6 +257,13 @@ TEST(ProfileJson, HasTheDocumentedFieldsInOrder) {
         EXPECT_EQ(keysOf(json["cpu"]), (std::vector<std::string>{"compile_ms", "record_median_ms"}));
         EXPECT_DOUBLE_EQ(json["cpu"]["compile_ms"].get<double>(), capture.cpuCompileMs);
         EXPECT_DOUBLE_EQ(json["cpu"]["record_median_ms"].get<double>(), referenceStats(recordMs).median);
+        EXPECT_EQ(keysOf(json["graph_memory"]),
+                  (std::vector<std::string>{"allocated_bytes", "transient_bytes", "bytes_per_pixel"}));
+        EXPECT_EQ(json["graph_memory"]["allocated_bytes"].get<uint64_t>(), capture.graphAllocatedBytes);
+        EXPECT_EQ(json["graph_memory"]["transient_bytes"].get<uint64_t>(), capture.graphTransientBytes);
+        EXPECT_DOUBLE_EQ(json["graph_memory"]["bytes_per_pixel"].get<double>(),
+                         double(capture.graphAllocatedBytes) / (double(capture.width) * double(capture.height)));
+        EXPECT_EQ(json["cached_passes"].get<std::vector<std::string>>(), capture.cachedPasses);
     }
 }
 

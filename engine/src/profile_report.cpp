@@ -94,7 +94,12 @@ nlohmann::ordered_json toJson(const ProfileCapture& capture) {
             {"frame_count", capture.frames.size()},
             {"passes", passes},
             {"frame", statsJson(frame)},
-            {"cpu", {{"compile_ms", capture.cpuCompileMs}, {"record_median_ms", record.median}}}};
+            {"cpu", {{"compile_ms", capture.cpuCompileMs}, {"record_median_ms", record.median}}},
+            {"graph_memory",
+             {{"allocated_bytes", capture.graphAllocatedBytes},
+              {"transient_bytes", capture.graphTransientBytes},
+              {"bytes_per_pixel", double(capture.graphAllocatedBytes) / (double(capture.width) * capture.height)}}},
+            {"cached_passes", capture.cachedPasses}};
 }
 
 std::string toCsv(const ProfileCapture& capture) {

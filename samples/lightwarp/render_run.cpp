@@ -53,6 +53,9 @@ RenderResult renderAndRead(RenderSetup& setup, uint32_t frames, const std::vecto
     result.capture.width = setup.width;
     result.capture.height = setup.height;
     result.capture.cpuCompileMs = graph.statistics().compileCpuMs;
+    result.capture.graphAllocatedBytes = graph.statistics().allocatedBytes;
+    result.capture.graphTransientBytes = graph.statistics().transientBytes;
+    result.capture.cachedPasses = graph.skippedPasses();
     return result;
 }
 

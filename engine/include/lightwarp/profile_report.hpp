@@ -32,6 +32,11 @@ struct ProfileCapture {
     std::vector<std::string> passNames;  // unique, in execution order
     std::vector<FrameTiming> frames;
     double cpuCompileMs;  // shader and pipeline compilation
+    // The render graph's own device memory (GraphStatistics): what its blocks take, and what
+    // its transients would take unaliased.
+    uint64_t graphAllocatedBytes = 0, graphTransientBytes = 0;
+    // Passes the last frame kept from the frame before (RenderGraph::skippedPasses).
+    std::vector<std::string> cachedPasses;
 };
 
 // The writers throw lw::Error when the capture has no frames, repeats a pass name, or
@@ -39,7 +44,7 @@ struct ProfileCapture {
 
 // Version of the JSON summary, "MAJOR.MINOR" (docs/reports.md): a minor version only adds
 // fields; a new major changes or removes one.
-inline constexpr const char* kRenderReportSchemaVersion = "1.0";
+inline constexpr const char* kRenderReportSchemaVersion = "1.1";
 
 // Summary statistics; ordered so the passes keep their execution order.
 nlohmann::ordered_json toJson(const ProfileCapture& capture);

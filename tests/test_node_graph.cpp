@@ -5,6 +5,7 @@
 #include <fstream>
 #include <functional>
 #include <random>
+#include <set>
 
 #include "gpu_test.hpp"
 #include "lightwarp/camera.hpp"
@@ -367,8 +368,9 @@ TEST_F(NodeGraphGpu, BuildsCullsAndAppliesParametersWithoutRecompiling) {
 // not, or a scene swap, with three frames in flight: validation (synchronization included)
 // reports any object destroyed while a frame uses it, and the last frame equals a fresh
 // graph's render of the same settings.
-TEST_F(NodeGraphGpu, ThePipelineSurvivesAChangeEveryFrameWithThreeFramesInFlight) {
-    const nlohmann::json graphJson = nlohmann::json::parse(R"({
+// G-buffer -> shape analysis -> warped lighting -> tone map.
+nlohmann::json pipelineGraph() {
+    return nlohmann::json::parse(R"({
       "nodes": [{"name": "gbuffer", "type": "GBuffer"},
                 {"name": "shape", "type": "ShapeAnalysis"},
                 {"name": "lighting", "type": "WarpedLighting", "params": {"accumulate": false, "env_samples": 4}},
@@ -378,6 +380,44 @@ TEST_F(NodeGraphGpu, ThePipelineSurvivesAChangeEveryFrameWithThreeFramesInFlight
                       "gbuffer.albedo -> lighting.albedo", "shape.curvature -> lighting.curvature",
                       "lighting.color -> tonemap.color"],
       "outputs": ["tonemap.color"]})");
+}
+
+// Caching in the pipeline (docs/render_graph.md, "Caching"): with a still camera only the
+// lighting and what follows run; a camera move runs every pass; an analysis parameter runs
+// the analysis and what follows, not the G-buffer; a lighting one keeps both.
+TEST_F(NodeGraphGpu, AStillCameraRunsTheLightingAndAMovedOneEveryPass) {
+    const Scene scene = loadModel("torus");
+    const GpuScene gpu(context(), scene);
+    NodeGraph nodes = NodeGraph::fromJson(pipelineGraph(), "pipeline graph");
+    FrameInputs inputs;
+    inputs.scene = &gpu;
+    inputs.camera = frameBounds(scene.bounds, Camera::Projection::Perspective, 1.0f);
+    RenderGraph graph(context());
+    graph.setOutputExtent({32, 24});
+    nodes.build(graph, context(), compiler(), inputs);
+    FrameLoop loop(context(), 2);
+    const auto frame = [&] {
+        ++inputs.frameNumber;
+        loop.renderFrame(graph);
+        std::set<std::string> nodesSkipped;
+        for (const std::string& pass : graph.skippedPasses()) nodesSkipped.insert(pass.substr(0, pass.find('/')));
+        return nodesSkipped;
+    };
+    EXPECT_EQ(frame(), std::set<std::string>{}) << "the first frame runs everything";
+    EXPECT_EQ(frame(), (std::set<std::string>{"gbuffer", "shape"}));
+    EXPECT_EQ(graph.skippedPasses().size(), graph.orderedPasses().size() - 4) << "every pass but lighting and tone map's three";
+    inputs.camera.eye += glm::vec3(0.1f, 0.0f, 0.0f);
+    EXPECT_EQ(frame(), std::set<std::string>{}) << "a camera move runs every pass";
+    EXPECT_EQ(frame(), (std::set<std::string>{"gbuffer", "shape"}));
+    EXPECT_FALSE(nodes.setParam("shape.scale=3", ""));
+    EXPECT_EQ(frame(), std::set<std::string>{"gbuffer"});
+    EXPECT_FALSE(nodes.setParam("lighting.strength=0.5", ""));
+    EXPECT_EQ(frame(), (std::set<std::string>{"gbuffer", "shape"}));
+    loop.finish();
+}
+
+TEST_F(NodeGraphGpu, ThePipelineSurvivesAChangeEveryFrameWithThreeFramesInFlight) {
+    const nlohmann::json graphJson = pipelineGraph();
     const std::vector<std::string> models = proceduralModelNames();
     ASSERT_GE(models.size(), 2u);
     const Scene sceneA = loadModel(models[0]), sceneB = loadModel(models[1]);

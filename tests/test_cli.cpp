@@ -27,6 +27,7 @@
 #include "gpu_test.hpp"
 #include "lightwarp/image_io.hpp"
 #include "lightwarp/image_metrics.hpp"
+#include "lightwarp/scene.hpp"
 
 namespace lw {
 namespace {
@@ -186,6 +187,36 @@ TEST(Cli, CachingChangesNothingButWhatRunsAndTheMemory) {
     EXPECT_TRUE(reports["uncached"]["cached_passes"].empty());
     EXPECT_GT(reports["cached"]["graph_memory"]["allocated_bytes"].get<uint64_t>(),
               reports["uncached"]["graph_memory"]["allocated_bytes"].get<uint64_t>());
+}
+
+// The triangle sweep renders the bumpy model at each size: its points are the meshes' actual
+// triangle counts, the series are per pass group, and the G-buffer's line is a target.
+TEST(Cli, ProfileSweepOverTrianglesMeasuresTheGBufferPerMillionTriangles) {
+    const fs::path dir = test::makeTempDir("lightwarp-profile-triangles");
+    const RunResult result = runLightwarp(
+        "profile --validation --sweep triangles --range 0.01:0.04:x2 --frames 2 --warmup 1 "
+        "--width 64 --height 48 --out " +
+        dir.string());
+    ASSERT_EQ(result.exitCode, 0) << result.output;
+    std::ifstream file(dir / "report.json");
+    const nlohmann::json report = nlohmann::json::parse(file);
+    EXPECT_EQ(report["sweep"], "triangles");
+    std::vector<double> expected;
+    for (const double millions : {0.01, 0.02, 0.04}) {
+        size_t count = 0;
+        for (const Mesh& mesh : makeBumpyModel(uint64_t(millions * 1e6)).meshes) count += mesh.indices.size() / 3;
+        expected.push_back(double(count) / 1e6);
+    }
+    bool sawGBuffer = false;
+    for (const auto& series : report["series"]) {
+        std::vector<double> values;
+        for (const auto& point : series["points"]) values.push_back(point["value"].get<double>());
+        EXPECT_EQ(values, expected) << series["name"];
+        sawGBuffer = sawGBuffer || series["name"] == "gbuffer";
+    }
+    EXPECT_TRUE(sawGBuffer);
+    EXPECT_NE(result.output.find("pass 'gbuffer' linear in triangle count"), std::string::npos) << result.output;
+    EXPECT_NE(result.output.find("ms per million triangles"), std::string::npos) << result.output;
 }
 
 TEST(Cli, ProfileSweepWritesAConsistentReport) {

@@ -203,6 +203,12 @@ std::vector<std::string> proceduralModelNames() {
     return names;
 }
 
+Scene makeBumpyModel(uint64_t triangles) {
+    // 2 u v triangles on a u = 2 v grid (less the poles' collapsed ones).
+    const auto v = static_cast<uint32_t>(std::clamp(std::sqrt(double(triangles) / 4.0), 2.0, 46340.0));
+    return sceneOf({bumpyMesh(2 * v, v)}, {Material{}});
+}
+
 Scene makeProceduralModel(std::string_view name) {
     for (const ProceduralModel& model : proceduralModels) {
         if (model.name == name) return model.make();

@@ -23,9 +23,10 @@ namespace {
 namespace fs = std::filesystem;
 
 constexpr const char* kHelp =
-    "usage: lightwarp profile --sweep passes|scale|lights|env_samples|resolution --out DIR\n"
+    "usage: lightwarp profile --sweep passes|scale|lights|env_samples|resolution|triangles --out DIR\n"
     "                         [--range FROM:TO:STEP] [--frames N] [--warmup N] [--max-diffusion-passes K]\n"
-    "  STEP may be xK for geometric steps (1:32:x2 is 1, 2, 4, ..., 32); resolution values are megapixels.\n"
+    "  STEP may be xK for geometric steps (1:32:x2 is 1, 2, 4, ..., 32); resolution values are megapixels,\n"
+    "  triangles values millions of triangles (the built-in bumpy model tessellated to that many).\n"
     "  DIR receives report.json, report.csv, trace.json, cost.svg, fps_loss.svg and index.html.\n"
     "  SIGINT/SIGTERM stops at the next frame: report.json and report.csv of the points measured so far\n"
     "  (\"interrupted\": true), exit 128+signal. --validation: under the Khronos validation layer.\n";
@@ -136,7 +137,8 @@ SweepPlan planFor(const std::string& sweep, uint32_t maxDiffusionPasses) {
                 {{"warped", warped, [=](NodeGraph& g, double v) { set(g, "lighting.env_samples", int(v)); }},
                  {"unwarped", unwarped, [=](NodeGraph& g, double v) { set(g, "unwarped.env_samples", int(v)); }}}};
     if (sweep == "resolution") return {"megapixels", "", "0.25:8:x2", {{"default", warped, noChange}}};
-    throw Error("--sweep must be passes, scale, lights, env_samples or resolution, got '" + sweep + "'");
+    if (sweep == "triangles") return {"million triangles", "", "0.25:4:x2", {{"default", warped, noChange}}};
+    throw Error("--sweep must be passes, scale, lights, env_samples, resolution or triangles, got '" + sweep + "'");
 }
 
 struct Measurement {
@@ -302,7 +304,8 @@ void addTargets(SweepReport& report) {
                                       format("worst %.2fx", worst), worst <= 1.5});
         }
     }
-    if (report.sweep == "resolution" && !report.series.empty()) {
+    if ((report.sweep == "resolution" || report.sweep == "triangles") && !report.series.empty()) {
+        const bool triangles = report.sweep == "triangles";
         std::map<std::string, std::pair<std::vector<double>, std::vector<double>>> groups;
         for (const SweepPoint& p : report.series.front().points)
             for (const PassTiming& pass : p.passes) {
@@ -320,10 +323,14 @@ void addTargets(SweepReport& report) {
                 point.frame = {xy.second[i], xy.second[i], xy.second[i], xy.second[i], 1};
                 s.points.push_back(point);
             }
-            if (auto fit = s.fit())
+            // Over triangles only the G-buffer draws them: the other passes are per pixel.
+            if (auto fit = s.fit(); fit && (!triangles || group == "gbuffer"))
                 report.targets.push_back(
-                    {"pass '" + group + "' linear in pixel count (r2 >= 0.99)",
-                     format("%.3f ms + %.3f ms per megapixel, r2 = %.4f", fit->intercept, fit->slope, fit->r2), fit->r2 >= 0.99});
+                    {"pass '" + group + "' linear in " + (triangles ? "triangle" : "pixel") + " count (r2 >= 0.99)",
+                     format(triangles ? "%.3f ms + %.3f ms per million triangles, r2 = %.4f"
+                                      : "%.3f ms + %.3f ms per megapixel, r2 = %.4f",
+                            fit->intercept, fit->slope, fit->r2),
+                     fit->r2 >= 0.99});
             perGroup.push_back(std::move(s));
         }
         report.series = std::move(perGroup);
@@ -344,7 +351,7 @@ int runProfile(const Arguments& args) {
     }
     const auto sweep = options.value("--sweep");
     const auto outDir = options.value("--out");
-    if (!sweep) throw Error("--sweep is required (passes, scale, lights, env_samples, resolution)");
+    if (!sweep) throw Error("--sweep is required (passes, scale, lights, env_samples, resolution, triangles)");
     if (!outDir) throw Error("--out DIR is required");
     const SweepPlan plan = planFor(*sweep, options.positiveInt("--max-diffusion-passes", 64));
     const std::vector<double> values = parseRange(options.value("--range", plan.defaultRange));
@@ -401,6 +408,14 @@ int runProfile(const Arguments& args) {
         }
 
         for (double value : values) {
+            if (*sweep == "triangles") {
+                // The bumpy model at `value` million triangles, framed as --model would be.
+                const Scene model = makeBumpyModel(uint64_t(value * 1e6));
+                size_t count = 0;
+                for (const Mesh& mesh : model.meshes) count += mesh.indices.size() / 3;
+                setup.setModel(model, "bumpy");
+                value = double(count) / 1e6;
+            }
             if (*sweep == "resolution") {
                 // value megapixels at the chosen aspect ratio
                 const double aspect = double(baseWidth) / baseHeight;

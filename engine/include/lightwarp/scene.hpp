@@ -114,6 +114,9 @@ Scene loadMeshFromMemory(std::span<const unsigned char> bytes, MeshFormat format
 Scene makeProceduralModel(std::string_view name);
 bool isProceduralModel(std::string_view name);
 std::vector<std::string> proceduralModelNames();
+// The `bumpy` model tessellated into about `triangles` triangles (at least 8): meshes of any
+// size for sweeps over triangle count (`lightwarp profile --sweep triangles`).
+Scene makeBumpyModel(uint64_t triangles);
 
 // A procedural model name, or a path to a .gltf, .glb, .ply, .obj or .stl file.
 Scene loadModel(const std::string& nameOrPath, const LogCallback& log = {}, const ModelOptions& options = {});

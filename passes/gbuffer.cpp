@@ -87,7 +87,7 @@ const NodeTypeInfo& GBufferNode::typeInfo() {
         {},
         {{"normal", SlotKind::Image, "rgba16f: unit view-space normal facing the eye; w = coverage (0 on background)"},
          {"depth", SlotKind::Image, "r32f: linear view depth (distance along -Z), 0 on background"},
-         {"albedo", SlotKind::Image, "rgba16f: linear base color (factor x texture); a = roughness"}},
+         {"albedo", SlotKind::Image, "rgba16f: linear base color (factor x texture x vertex colour); a = roughness"}},
         {{"cull",
           ParamType::Enum,
           "material",
@@ -109,7 +109,8 @@ void GBufferNode::setup(NodeSetup& setup) {
         desc.vertexBindings = {{0, sizeof(Vertex), VK_VERTEX_INPUT_RATE_VERTEX}};
         desc.vertexAttributes = {{0, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(Vertex, position)},
                                  {1, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(Vertex, normal)},
-                                 {2, 0, VK_FORMAT_R32G32_SFLOAT, offsetof(Vertex, uv)}};
+                                 {2, 0, VK_FORMAT_R32G32_SFLOAT, offsetof(Vertex, uv)},
+                                 {3, 0, VK_FORMAT_R8G8B8A8_UNORM, offsetof(Vertex, color)}};
         desc.colorFormats = {colorFormats.begin(), colorFormats.end()};
         desc.depthFormat = kZBufferFormat;
         desc.dynamicCullMode = true;  // per draw, and `cull` changes without a rebuild

@@ -19,6 +19,7 @@ layout(location = 0) in vec3 viewPosition;
 layout(location = 1) in vec3 viewNormal;
 layout(location = 2) in vec2 texCoord;
 layout(location = 3) flat in uint material;
+layout(location = 4) in vec3 colorComplement;  // 1 - linear vertex colour (gbuffer.vert)
 
 layout(location = 0) out vec4 outNormal;  // xyz unit view-space normal toward the eye, w coverage
 layout(location = 1) out float outDepth;  // linear view depth -z
@@ -38,5 +39,6 @@ void main() {
     outNormal = vec4(n, 1.0);
     outDepth = -viewPosition.z;
     const GpuMaterial m = materials[material];
-    outAlbedo = vec4(m.baseColorFactor.rgb * texture(baseColorTexture, texCoord).rgb, m.roughness);
+    const vec3 vertexColor = 1.0 - colorComplement;
+    outAlbedo = vec4(m.baseColorFactor.rgb * texture(baseColorTexture, texCoord).rgb * vertexColor, m.roughness);
 }

@@ -33,6 +33,7 @@ struct Hit {
     glm::dvec3 position{0.0};  // view space
     glm::dvec3 normal{0.0};    // unit, facing the eye
     glm::dvec2 uv{0.0};
+    glm::dvec3 color{1.0};  // the linear vertex colour
     uint32_t material = 0;
     uint32_t triangle = 0;
     // Largest change per pixel step over the hit triangle's plane: where a facet is seen at
@@ -76,7 +77,7 @@ glm::dvec3 sampleBilinear(const TextureRGBA8& texture, glm::dvec2 uv, TextureWra
 
 glm::dvec3 expectedAlbedo(const Scene& scene, const Hit& hit) {
     const Material& material = scene.materials[hit.material];
-    glm::dvec3 color = glm::dvec3(material.baseColorFactor);
+    glm::dvec3 color = glm::dvec3(material.baseColorFactor) * hit.color;
     if (material.baseColorTexture >= 0)
         color *= sampleBilinear(scene.textures[size_t(material.baseColorTexture)], hit.uv, material.wrapU, material.wrapV);
     return color;
@@ -104,6 +105,7 @@ public:
                     t.p[k] = glm::dvec3(view * glm::dvec4(glm::dvec3(v.position), 1.0));
                     t.n[k] = glm::dmat3(view) * glm::dvec3(v.normal);
                     t.uv[k] = glm::dvec2(v.uv);
+                    t.color[k] = {srgbToLinear(v.color.r), srgbToLinear(v.color.g), srgbToLinear(v.color.b)};
                     const glm::dvec4 clip = projection * glm::dvec4(t.p[k], 1.0);
                     t.screen[k] = (glm::dvec2(clip) / clip.w * 0.5 + 0.5) * glm::dvec2(width, height);
                 }
@@ -172,6 +174,7 @@ private:
     struct Triangle {
         glm::dvec3 p[3], n[3];
         glm::dvec2 uv[3];
+        glm::dvec3 color[3];
         glm::dvec2 screen[3];  // pixel units, (0, 0) the top-left corner of the image
         uint32_t material;
     };
@@ -238,6 +241,7 @@ private:
         const bool frontFacing = glm::dot(glm::cross(t.p[1] - t.p[0], t.p[2] - t.p[0]), eye) > 0.0;
         if (facing < 0.0) hit.normal = frontFacing ? glm::normalize(hit.normal - 2.0 * facing * eye) : -hit.normal;
         hit.uv = b0 * t.uv[0] + plane->b1 * t.uv[1] + plane->b2 * t.uv[2];
+        hit.color = b0 * t.color[0] + plane->b1 * t.color[1] + plane->b2 * t.color[2];
         hit.material = t.material;
         hit.triangle = uint32_t(&t - triangles_.data());
         return hit;
@@ -487,18 +491,26 @@ TEST_F(GBufferTest, MaterialsTexturesAndDepthOrderOfSeveralMeshes) {
     // A unit sphere and a smaller one in front of it, each its own material with random
     // factors and random wrap modes (two different pairs, so two samplers) over one texture,
     // texture coordinates in [-1, 2] so that the wraps show: albedo = factor x bilinear
-    // sRGB-decoded texture. A third, untextured sphere reads the white fallback.
+    // sRGB-decoded texture. A third, untextured sphere reads the white fallback. The small
+    // and the untextured one have vertex colours, by normal with a random tint (smooth: a
+    // colour that jumps from vertex to vertex would measure the rasterizer's sample snapping),
+    // decoded from sRGB and interpolated: albedo x vertex colour.
     Scene model;
     Mesh big = makeProceduralModel("sphere").meshes[0], small = big, plain = big;
     for (Vertex& vertex : big.vertices) vertex.uv = vertex.uv * 3.0f - 1.0f;
     for (Vertex& vertex : small.vertices) vertex.uv = vertex.uv * 3.0f - 1.0f;
+    std::uniform_real_distribution<float> unit(0.05f, 1.0f);
+    for (Mesh* colored : {&small, &plain}) {
+        const glm::vec3 tint(unit(random), unit(random), unit(random));
+        for (Vertex& vertex : colored->vertices)
+            vertex.color = glm::u8vec4(glm::round(255.0f * tint * (0.5f + 0.5f * vertex.normal)), 255);
+    }
     big.material = 0;
     transformMesh(small, glm::scale(glm::translate(glm::mat4(1.0f), glm::vec3(0.5f, 0.3f, 0.9f)), glm::vec3(0.45f)));
     small.material = 1;
     transformMesh(plain, glm::scale(glm::translate(glm::mat4(1.0f), glm::vec3(-0.5f, -0.4f, 0.9f)), glm::vec3(0.3f)));
     plain.material = 2;
     model.meshes = {big, small, plain};
-    std::uniform_real_distribution<float> unit(0.05f, 1.0f);
     for (int m = 0; m < 3; ++m)
         model.materials.push_back({{unit(random), unit(random), unit(random), 1.0f}, m < 2 ? 0 : -1, 0.0f, unit(random)});
     const auto randomWrap = [&] { return TextureWrap(std::uniform_int_distribution<int>(0, 2)(random)); };

@@ -199,48 +199,42 @@ TEST(SceneFormats, PlyRoundTripsInEveryEncoding) {
     }
 }
 
-// The texel a corner's uv lands on, at its centre: the colour there is the corner's.
-glm::u8vec3 texelAt(const Scene& scene, const Vertex& vertex) {
-    const TextureRGBA8& texture = scene.textures.at(0);
-    const uint32_t x = uint32_t(vertex.uv.x * float(texture.width)), y = uint32_t(vertex.uv.y * float(texture.height));
-    const uint8_t* texel = &texture.texels[(size_t(y) * texture.width + x) * 4];
-    return {texel[0], texel[1], texel[2]};
-}
-
-TEST(SceneFormats, PlyColoursBecomeTheBaseColorUnlessTurnedOff) {
+TEST(SceneFormats, PlyColoursGoIntoTheSharedVerticesUnlessTurnedOff) {
     const fs::path dir = test::makeTempDir("lightwarp-formats");
     const WrittenMesh written = octahedron();
+    const auto colorOf = [&](uint32_t v) { return glm::u8vec4(written.colors[v], 255); };
     for (const PlyEncoding encoding : {PlyEncoding::Ascii, PlyEncoding::BigEndian}) {
         const fs::path file = dir / ("colored-" + std::to_string(int(encoding)) + ".ply");
         writePly(file, written, encoding);
         const Scene scene = load(file);
         const Mesh& mesh = scene.meshes.at(0);
-        ASSERT_EQ(scene.textures.size(), 1u);
+        EXPECT_TRUE(scene.textures.empty());
         const Material& material = scene.materials.at(mesh.material);
-        EXPECT_EQ(material.baseColorTexture, 0);
-        EXPECT_EQ(material.baseColorFactor, glm::vec4(1.0f));
-        ASSERT_EQ(mesh.indices.size(), written.indices.size());
-        for (size_t c = 0; c < mesh.indices.size(); ++c) {
-            const Vertex& vertex = mesh.vertices.at(mesh.indices[c]);
-            EXPECT_EQ(vertex.position, written.positions[written.indices[c]]) << c;
-            EXPECT_LT(glm::length(vertex.normal - written.normals[written.indices[c]]), 1e-7f) << c;
-            EXPECT_EQ(texelAt(scene, vertex), written.colors[written.indices[c]]) << c;
+        EXPECT_EQ(material.baseColorTexture, -1);
+        EXPECT_EQ(material.baseColorFactor, glm::vec4(1.0f)) << "the colours alone are the albedo";
+        // Indexed as the file is: no vertex unshared.
+        EXPECT_EQ(mesh.indices, written.indices);
+        ASSERT_EQ(mesh.vertices.size(), written.positions.size());
+        for (uint32_t v = 0; v < mesh.vertices.size(); ++v) {
+            EXPECT_EQ(mesh.vertices[v].position, written.positions[v]) << v;
+            EXPECT_EQ(mesh.vertices[v].color, colorOf(v)) << v;
         }
-        // Without normals: computed (and split) before the colours unshare the vertices.
+        // Without normals: a vertex split at a crease keeps its colour.
         WrittenMesh bare = written;
         bare.normals.clear();
         writePly(dir / "bare.ply", bare, encoding);
         const Scene bareScene = load(dir / "bare.ply");
         const Mesh& bareMesh = bareScene.meshes.at(0);
+        EXPECT_GT(bareMesh.vertices.size(), written.positions.size()) << "the octahedron's vertices are split";
         ASSERT_EQ(bareMesh.indices.size(), written.indices.size());
         for (size_t c = 0; c < bareMesh.indices.size(); ++c) {
             const Vertex& vertex = bareMesh.vertices.at(bareMesh.indices[c]);
             EXPECT_EQ(vertex.position, written.positions[written.indices[c]]) << c;
-            EXPECT_EQ(texelAt(bareScene, vertex), written.colors[written.indices[c]]) << c;
+            EXPECT_EQ(vertex.color, colorOf(written.indices[c])) << c;
         }
         const Scene plain = load(file, ModelOptions{.vertexColors = false});
-        EXPECT_TRUE(plain.textures.empty());
-        EXPECT_EQ(plain.meshes.at(0).indices, written.indices);
+        EXPECT_EQ(plain.materials.at(0).baseColorFactor, Material{}.baseColorFactor);
+        for (const Vertex& vertex : plain.meshes.at(0).vertices) EXPECT_EQ(vertex.color, glm::u8vec4(255));
     }
 }
 

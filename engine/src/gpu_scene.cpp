@@ -10,7 +10,7 @@
 
 namespace lw {
 
-static_assert(sizeof(Vertex) == 32, "the vertex buffer holds lw::Vertex records as they are");
+static_assert(sizeof(Vertex) == 36, "the vertex buffer holds lw::Vertex records as they are");
 
 namespace {
 

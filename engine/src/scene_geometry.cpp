@@ -70,7 +70,7 @@ void computeSmoothNormals(Mesh& mesh) {
     }
 }
 
-std::vector<uint32_t> computeCreaseNormals(Mesh& mesh, float creaseAngleDegrees) {
+void computeCreaseNormals(Mesh& mesh, float creaseAngleDegrees) {
     const PositionGroups groups = groupByPosition(mesh);
     const size_t cornerCount = mesh.indices.size() - mesh.indices.size() % 3;
     // Unit face normals, and each corner's angle as its weight (zero for degenerate triangles).
@@ -107,8 +107,6 @@ std::vector<uint32_t> computeCreaseNormals(Mesh& mesh, float creaseAngleDegrees)
     // Split vertices are appended in place; a vertex's own slot only changes its normal.
     std::vector<Vertex>& vertices = mesh.vertices;
     const size_t originalVertices = vertices.size();
-    std::vector<uint32_t> source(originalVertices);
-    std::iota(source.begin(), source.end(), 0u);
     std::vector<uint8_t> clusterOfVertex(originalVertices, UINT8_MAX);  // the one a vertex kept
     struct SplitCorner {
         uint32_t vertex;
@@ -165,7 +163,6 @@ std::vector<uint32_t> computeCreaseNormals(Mesh& mesh, float creaseAngleDegrees)
                     current = uint32_t(vertices.size());
                     const Vertex copy = vertices[vertex];
                     vertices.push_back(copy);
-                    source.push_back(vertex);
                 }
                 vertices[current].normal = clusterNormal(cluster);
             }
@@ -174,7 +171,6 @@ std::vector<uint32_t> computeCreaseNormals(Mesh& mesh, float creaseAngleDegrees)
     }
     for (size_t v = 0; v < originalVertices; ++v)
         if (clusterOfVertex[v] == UINT8_MAX) vertices[v].normal = glm::vec3(0, 0, 1);
-    return source;
 }
 
 void transformMesh(Mesh& mesh, const glm::mat4& transform) {

@@ -45,8 +45,8 @@ struct MeshData {
 };
 
 // scene_mesh_build.cpp: the Scene of a mesh file: finite positions, normals (computed when
-// absent or unusable), vertex colours as a base-color texture (ModelOptions::vertexColors),
-// the default material, bounds.
+// absent or unusable), vertex colours (ModelOptions::vertexColors), the default material,
+// bounds.
 Scene buildMeshScene(MeshData mesh, const Context& context);
 
 // scene_ply.cpp, scene_obj.cpp, scene_stl.cpp.

@@ -44,7 +44,7 @@ public:
     // texture index.
     GpuScene(const Context& context, const Scene& scene);
 
-    // lw::Vertex records, tightly packed (position, normal, uv).
+    // lw::Vertex records, tightly packed (position, normal, uv, color).
     const Buffer& vertexBuffer() const { return vertices_; }
     // uint32 indices relative to each draw's vertexOffset.
     const Buffer& indexBuffer() const { return indices_; }

@@ -19,6 +19,9 @@ struct Vertex {
     glm::vec3 position;
     glm::vec3 normal;  // unit length
     glm::vec2 uv;      // glTF convention: (0,0) is the top-left texel
+    // sRGB-encoded RGBA8, as scanners write it; multiplies the material's base color. Alpha
+    // is carried but unused. White leaves the material as it is.
+    glm::u8vec4 color{255};
 };
 
 // Triangle list in world space; triangles wind counter-clockwise seen from the side
@@ -94,8 +97,8 @@ enum class MeshFormat { Ply, Obj, Stl };
 
 // Choices about what a mesh file offers.
 struct ModelOptions {
-    // PLY and OBJ per-vertex colours become the albedo (baked into a base-color texture);
-    // false keeps the neutral default material.
+    // PLY and OBJ per-vertex colours become the albedo (Vertex::color, with base color
+    // factor 1); false leaves them white, with the neutral default material.
     bool vertexColors = true;
 };
 
@@ -131,10 +134,9 @@ void computeSmoothNormals(Mesh& mesh);
 // clustered by normal, a triangle joining the first cluster whose first triangle lies within
 // creaseAngleDegrees of it, and a vertex in several clusters is split, one copy per further
 // cluster (appended), so that both sides of a crease keep their normals. Vertices of no
-// triangle get +Z. Returns, for every vertex, the vertex it was copied from (its own index
-// for those that were there).
+// triangle get +Z. A copy keeps the other attributes of its vertex (uv, colour).
 inline constexpr float kDefaultCreaseAngleDegrees = 60.0f;
-std::vector<uint32_t> computeCreaseNormals(Mesh& mesh, float creaseAngleDegrees = kDefaultCreaseAngleDegrees);
+void computeCreaseNormals(Mesh& mesh, float creaseAngleDegrees = kDefaultCreaseAngleDegrees);
 
 // Applies an affine transform: normals by the inverse transpose, renormalized; the
 // winding is flipped when the transform mirrors.

@@ -98,12 +98,21 @@ void writePly(const fs::path& file, const WrittenMesh& mesh, PlyEncoding encodin
     }
 }
 
-// Faces as v//vn when there are normals, with negative (relative) indices on odd faces.
+// Colours as `v x y z r g b`, faces as v//vn when there are normals, with negative (relative)
+// indices on odd faces.
 void writeObj(const fs::path& file, const WrittenMesh& mesh) {
     std::ofstream out(file);
     out.precision(9);
     out << "# written by test_scene_formats\nmtllib ../outside.mtl\no mesh\ng part\ns 1\nusemtl none\n";
-    for (const glm::vec3& p : mesh.positions) out << "v " << p.x << ' ' << p.y << ' ' << p.z << '\n';
+    for (size_t v = 0; v < mesh.positions.size(); ++v) {
+        const glm::vec3 p = mesh.positions[v];
+        out << "v " << p.x << ' ' << p.y << ' ' << p.z;
+        if (!mesh.colors.empty()) {
+            const glm::vec3 color = glm::vec3(mesh.colors[v]) / 255.0f;
+            out << ' ' << color.r << ' ' << color.g << ' ' << color.b;
+        }
+        out << '\n';
+    }
     for (const glm::vec3& n : mesh.normals) out << "vn " << n.x << ' ' << n.y << ' ' << n.z << '\n';
     const int64_t count = int64_t(mesh.positions.size());
     for (size_t t = 0; t < mesh.indices.size(); t += 3) {
@@ -250,6 +259,7 @@ TEST(SceneFormats, ObjRoundTripsWithAndWithoutNormals) {
     for (size_t v = 0; v < written.positions.size(); ++v) {
         EXPECT_EQ(mesh.vertices[v].position, written.positions[v]) << v;
         EXPECT_LT(glm::length(mesh.vertices[v].normal - written.normals[v]), 1e-7f) << v;
+        EXPECT_EQ(mesh.vertices[v].color, glm::u8vec4(written.colors[v], 255)) << v;
     }
     ASSERT_EQ(notes.size(), 1u);
     EXPECT_NE(notes[0].text.find("mtllib is never read"), std::string::npos) << notes[0].text;

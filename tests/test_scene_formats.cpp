@@ -278,6 +278,19 @@ TEST(SceneFormats, ObjRoundTripsWithAndWithoutNormals) {
         EXPECT_EQ(computed.vertices[v].normal, expected.vertices[v].normal) << v;
 }
 
+// '#' starts a comment anywhere on a line, as exporters write them after data.
+TEST(SceneFormats, ObjCommentsRunToTheEndOfTheirLine) {
+    const std::string text =
+        "# a comment line\nv 0 0 0 # origin\nv 1 0 0#x\nv 0 1 0\t# y\nvn 0 0 1 # up\nf 1//1 2//1 3//1 # the face\n";
+    const Scene scene = loadMeshFromMemory(std::span(reinterpret_cast<const unsigned char*>(text.data()), text.size()),
+                                           MeshFormat::Obj, "comments.obj");
+    const Mesh& mesh = scene.meshes.at(0);
+    ASSERT_EQ(mesh.vertices.size(), 3u);
+    EXPECT_EQ(mesh.vertices[1].position, glm::vec3(1, 0, 0));
+    EXPECT_EQ(mesh.vertices[2].normal, glm::vec3(0, 0, 1));
+    EXPECT_EQ(mesh.indices, (std::vector<uint32_t>{0, 1, 2}));
+}
+
 TEST(SceneFormats, StlWeldsFacetsByPositionInBothEncodings) {
     const fs::path dir = test::makeTempDir("lightwarp-formats");
     const WrittenMesh written = octahedron();

@@ -57,14 +57,18 @@ MeshData readStl(std::span<const unsigned char> bytes, const Context& context);
 // Whitespace-separated tokens of a text format, with the line they are on (1-based).
 class TextScanner {
 public:
-    explicit TextScanner(std::span<const unsigned char> bytes)
-        : text_(reinterpret_cast<const char*>(bytes.data()), bytes.size()) {}
+    // `comment`, when not 0, starts a comment that runs to the end of its line (OBJ's '#').
+    explicit TextScanner(std::span<const unsigned char> bytes, char comment = '\0')
+        : text_(reinterpret_cast<const char*>(bytes.data()), bytes.size()), comment_(comment) {}
 
-    // The next token on the current line; empty at the end of the line.
+    // The next token on the current line; empty at the end of the line or at a comment.
     std::string_view tokenOnLine() {
         while (at_ < text_.size() && isBlank(text_[at_])) ++at_;
+        if (comment_ != '\0' && at_ < text_.size() && text_[at_] == comment_)
+            while (at_ < text_.size() && text_[at_] != '\n') ++at_;
         const size_t start = at_;
-        while (at_ < text_.size() && !isBlank(text_[at_]) && text_[at_] != '\n') ++at_;
+        while (at_ < text_.size() && !isBlank(text_[at_]) && text_[at_] != '\n' && (comment_ == '\0' || text_[at_] != comment_))
+            ++at_;
         return text_.substr(start, at_ - start);
     }
     // The next token, on this line or a later one; empty at the end of the text.
@@ -93,6 +97,7 @@ private:
     static bool isBlank(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f'; }
 
     std::string_view text_;
+    char comment_;
     size_t at_ = 0;
     size_t line_ = 1;
 };

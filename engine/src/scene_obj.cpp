@@ -28,7 +28,7 @@ struct CornerHash {
 
 class ObjReader {
 public:
-    ObjReader(std::span<const unsigned char> bytes, const Context& context) : scanner_(bytes), context_(context) {}
+    ObjReader(std::span<const unsigned char> bytes, const Context& context) : scanner_(bytes, '#'), context_(context) {}
 
     MeshData read() {
         do {
@@ -41,7 +41,7 @@ public:
                 push(normals_, readVector<3>(3));
             } else if (keyword == "f") {
                 readFace();
-            } else if (!keyword.empty() && keyword.front() != '#') {
+            } else if (!keyword.empty()) {
                 // Counted by kind for one note; a few kinds are named, the rest only counted.
                 const std::string kind = quoted(keyword);
                 if (ignored_.size() < kNamedKinds || ignored_.count(kind))

@@ -257,6 +257,9 @@ public:
         for (const Element& element : header_.elements)
             if (element.name == "vertex") vertexElement = &element;
         if (!vertexElement) throw context_.fail("no vertex element");
+        // Before anything is read: a vertex element without x, y and z (or without any
+        // property, which the loop below would skip) has nothing for the faces to index.
+        const VertexLayout layout = vertexLayout(*vertexElement, context_);
         vertexCount_ = vertexElement->count;
         context_.checkVertices(vertexCount_);
         for (const Element& element : header_.elements) {
@@ -265,7 +268,7 @@ public:
                 throw context_.fail("element '" + element.name + "' claims " + std::to_string(element.count) +
                                     " entries, more than the file holds");
             if (&element == vertexElement)
-                readVertices(element);
+                readVertices(element, layout);
             else if (element.name == "face")
                 readFaces(element);
             else
@@ -276,8 +279,7 @@ public:
     }
 
 private:
-    void readVertices(const Element& element) {
-        const VertexLayout layout = vertexLayout(element, context_);
+    void readVertices(const Element& element, const VertexLayout& layout) {
         const bool withColors = layout.color[0].has_value();
         mesh_.positions.resize(element.count);
         if (layout.normal[0]) mesh_.normals.resize(element.count);

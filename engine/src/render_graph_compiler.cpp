@@ -488,8 +488,12 @@ private:
     // 5. First and last position of each physical resource, and everything its uses need.
     void computeLifetimes() {
         for (size_t position = 0; position < order_.size(); ++position) {
-            for (const ResolvedUse& use : graph_.uses[order_[position]]) {
+            const uint32_t p = order_[position];
+            for (size_t u = 0; u < graph_.uses[p].size(); ++u) {
+                const ResolvedUse& use = graph_.uses[p][u];
                 PhysicalResource& physical = graph_.physical[graph_.resources[use.resource].physical];
+                if (pass(p).uses[u].kind != Kind::Read && (physical.writers.empty() || physical.writers.back() != p))
+                    physical.writers.push_back(p);
                 if (physical.first < 0) physical.first = static_cast<int>(position);
                 physical.last = static_cast<int>(position);
                 physical.allStages |= use.stages;
@@ -517,39 +521,29 @@ private:
     // first use of the next one expects (an output's: readable by transfers).
     void markPersistent() {
         if (!decl_.caching) return;
-        struct Involvement {
-            bool cacheableWriter = false, readByOther = false;
-            std::set<uint32_t> writers;
-            int firstUse = -1;  // position in order_
-            ResolvedUse first;
-        };
-        std::vector<Involvement> involved(graph_.physical.size());
-        for (size_t position = 0; position < order_.size(); ++position) {
-            const uint32_t p = order_[position];
-            for (size_t u = 0; u < pass(p).uses.size(); ++u) {
-                const ResolvedUse& use = graph_.uses[p][u];
-                Involvement& physical = involved[graph_.resources[use.resource].physical];
-                if (physical.firstUse < 0) physical.firstUse = static_cast<int>(position), physical.first = use;
-                if (pass(p).uses[u].kind == Kind::Read) continue;
-                physical.writers.insert(p);
-                physical.cacheableWriter = physical.cacheableWriter || pass(p).cacheable;
-            }
-        }
+        // Per physical resource: its first use in the frame, and whether a pass other than
+        // its writers reads it.
+        std::vector<std::optional<ResolvedUse>> firstUse(graph_.physical.size());
+        std::vector<bool> readByOther(graph_.physical.size(), false);
         for (uint32_t p : order_)
             for (size_t u = 0; u < pass(p).uses.size(); ++u) {
-                const uint32_t physical = graph_.resources[graph_.uses[p][u].resource].physical;
-                if (pass(p).uses[u].kind == Kind::Read && !involved[physical].writers.contains(p))
-                    involved[physical].readByOther = true;
+                const ResolvedUse& use = graph_.uses[p][u];
+                const uint32_t i = graph_.resources[use.resource].physical;
+                if (!firstUse[i]) firstUse[i] = use;
+                const std::vector<uint32_t>& writers = graph_.physical[i].writers;
+                if (pass(p).uses[u].kind == Kind::Read && std::find(writers.begin(), writers.end(), p) == writers.end())
+                    readByOther[i] = true;
             }
         for (uint32_t i = 0; i < graph_.physical.size(); ++i) {
             PhysicalResource& physical = graph_.physical[i];
-            const Involvement& use = involved[i];
-            if (!physical.transient() || use.firstUse < 0 || !use.cacheableWriter) continue;
-            if (!physical.output && !use.readByOther) continue;
+            const bool cacheableWriter =
+                std::any_of(physical.writers.begin(), physical.writers.end(), [&](uint32_t p) { return pass(p).cacheable; });
+            if (!physical.transient() || !firstUse[i] || !cacheableWriter || !(physical.output || readByOther[i])) continue;
             physical.persistent = true;
+            const ResolvedUse& first = *firstUse[i];
             frameStart_[i] = physical.output ? ExternalState{defaultStages(kOutputFinalUse, PassQueue::Transfer),
                                                              accessOf(kOutputFinalUse), layoutOf(kOutputFinalUse)}
-                                             : ExternalState{use.first.stages, accessOf(use.first.use), layoutOf(use.first.use)};
+                                             : ExternalState{first.stages, accessOf(first.use), layoutOf(first.use)};
             if (!physical.isImage) frameStart_[i].layout = VK_IMAGE_LAYOUT_UNDEFINED;
         }
     }
@@ -755,11 +749,6 @@ std::vector<bool> passesToRun(const GraphDeclaration& declaration, const Compile
     std::vector<bool> runs(declaration.passes.size(), false);
     for (const CompiledPass& pass : plan.passes) runs[pass.declared] = !declaration.caching || inputsChanged.at(pass.declared);
     if (!declaration.caching) return runs;
-    std::vector<std::vector<uint32_t>> writers(plan.physical.size());
-    for (const CompiledPass& pass : plan.passes)
-        for (size_t u = 0; u < plan.uses[pass.declared].size(); ++u)
-            if (declaration.passes[pass.declared].uses[u].kind != UseDeclaration::Kind::Read)
-                writers[plan.resources[plan.uses[pass.declared][u].resource].physical].push_back(pass.declared);
     // Until nothing changes: a chain's first writer may be told to run by a later one.
     for (bool grew = true; grew;) {
         grew = false;
@@ -771,7 +760,7 @@ std::vector<bool> passesToRun(const GraphDeclaration& declaration, const Compile
                                    declaration.passes[p].uses[u].kind == UseDeclaration::Kind::Modify;
                 const bool changedInput =
                     reads && (!plan.physical[resource.physical].transient() || (resource.writer >= 0 && runs[resource.writer]));
-                const auto& others = writers[resource.physical];
+                const std::vector<uint32_t>& others = plan.physical[resource.physical].writers;
                 const bool chainRuns = std::any_of(others.begin(), others.end(), [&](uint32_t w) { return runs[w]; });
                 if (changedInput || chainRuns) runs[p] = grew = true;
             }

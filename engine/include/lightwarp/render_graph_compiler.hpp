@@ -182,7 +182,9 @@ struct PhysicalResource {
     ImageDesc image;            // images: resolved extent, format, every usage any live pass needs
     BufferDesc buffer;          // buffers
     int first = -1, last = -1;  // positions in the execution order (-1: unused; outputs: last = passes.size())
-    int block = -1;             // transients: index into CompiledGraph::blocks
+    // Live passes that create, write or modify it (declared indices, execution order).
+    std::vector<uint32_t> writers;
+    int block = -1;  // transients: index into CompiledGraph::blocks
     VkMemoryRequirements requirements{};
     VkImageLayout layoutAfterFrame = VK_IMAGE_LAYOUT_UNDEFINED;  // images a live pass uses
     // Every stage and access any use involves (the first use's source scope).

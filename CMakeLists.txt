@@ -20,6 +20,7 @@ option(BUILD_SHARED_LIBS "Build lightwarp's libraries shared (default: static)" 
 include(cmake/Dependencies.cmake)
 include(cmake/Warnings.cmake)
 include(cmake/Sanitizers.cmake)
+include(cmake/Python.cmake)
 
 add_subdirectory(engine)
 add_subdirectory(passes)

@@ -14,15 +14,17 @@ constexpr VkDeviceSize kLightsOffset = sizeof(LightingFrameHeader);
 
 // What a lighting frame depends on besides the frame number and the graph (whose rebuild
 // resets the accumulation anyway): the camera as the pass sees it, the node's parameters
-// (LightingNodeSettings::parametersText) and the identities of the scene and the environment.
+// (LightingNodeSettings::parametersText), the identities of the scene and the environment,
+// and the host's accumulation epoch.
 std::string accumulationKey(const ViewUniforms& view, const glm::mat4& worldToView, const std::string& params,
                             const FrameInputs& inputs, uint64_t environmentId) {
-    std::string key(sizeof view + sizeof worldToView + sizeof(uint64_t) + sizeof inputs.scene, '\0');
+    std::string key(sizeof view + sizeof worldToView + sizeof(uint64_t) + sizeof inputs.scene + sizeof(uint64_t), '\0');
     char* out = key.data();
     std::memcpy(out, &view, sizeof view);
     std::memcpy(out += sizeof view, &worldToView, sizeof worldToView);
     std::memcpy(out += sizeof worldToView, &environmentId, sizeof environmentId);
-    std::memcpy(out + sizeof environmentId, &inputs.scene, sizeof inputs.scene);
+    std::memcpy(out += sizeof environmentId, &inputs.scene, sizeof inputs.scene);
+    std::memcpy(out + sizeof inputs.scene, &inputs.accumulationEpoch, sizeof inputs.accumulationEpoch);
     return key + params;
 }
 

@@ -11,11 +11,22 @@ add_library(lightwarp_imgui_backends STATIC
 target_link_libraries(lightwarp_imgui_backends PUBLIC PkgConfig::imgui glfw Vulkan::Vulkan)
 target_include_directories(lightwarp_imgui_backends PUBLIC ${IMGUI_INCLUDE_DIR} ${IMGUI_INCLUDE_DIR}/backends)
 
-# The `lightwarp` program: its commands, and the viewer's sources for `lightwarp view`.
+# The `lightwarp` program: its commands, and the viewer's sources for `lightwarp view`. What
+# the commands share with the Python module (options, scene and graph set-up, the render run,
+# comparisons) is a library of its own: everything in lightwarp/ but main.cpp and command_*.cpp.
 file(GLOB LIGHTWARP_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lightwarp/*.cpp)
+set(LIGHTWARP_COMMAND_SOURCES ${LIGHTWARP_CLI_SOURCES})
+list(FILTER LIGHTWARP_COMMAND_SOURCES INCLUDE REGEX "/(main|command_[a-z_]+)\\.cpp$")
+list(FILTER LIGHTWARP_CLI_SOURCES EXCLUDE REGEX "/(main|command_[a-z_]+)\\.cpp$")
+add_library(lightwarp_cli_core STATIC ${LIGHTWARP_CLI_SOURCES})
+target_include_directories(lightwarp_cli_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/lightwarp)
+target_link_libraries(lightwarp_cli_core PUBLIC lightwarp::passes PRIVATE lightwarp_warnings)
 file(GLOB LIGHTWARP_VIEW_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/view/*.cpp)
-add_executable(lightwarp ${LIGHTWARP_CLI_SOURCES} ${LIGHTWARP_VIEW_SOURCES})
-target_include_directories(lightwarp PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/lightwarp ${CMAKE_CURRENT_SOURCE_DIR}/view)
-target_link_libraries(lightwarp PRIVATE lightwarp::passes lightwarp_custom_node_example lightwarp_imgui_backends
+add_executable(lightwarp ${LIGHTWARP_COMMAND_SOURCES} ${LIGHTWARP_VIEW_SOURCES})
+target_include_directories(lightwarp PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/view)
+target_link_libraries(lightwarp PRIVATE lightwarp_cli_core lightwarp_custom_node_example lightwarp_imgui_backends
                                         lightwarp_warnings)
+if(LIGHTWARP_PYTHON_MODULE)
+  add_subdirectory(python)
+endif()
 add_subdirectory(embedding)

@@ -42,5 +42,12 @@ if(LIGHTWARP_BUILD_BENCHMARKS)
     target_compile_definitions(${benchmark_name} PRIVATE LIGHTWARP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   endforeach()
 endif()
+# The Python module's tests (tests/python, Debian's pytest) against Debian's interpreter and
+# the CLI of this build; PYTHONPATH finds the module in the build tree.
+if(LIGHTWARP_PYTHON_MODULE)
+  add_test(NAME python COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(python PROPERTIES TIMEOUT 900 ENVIRONMENT
+    "PYTHONPATH=${PROJECT_BINARY_DIR}/python;PYTHONDONTWRITEBYTECODE=1;LIGHTWARP_CLI=$<TARGET_FILE:lightwarp>;LIGHTWARP_BINARY_DIR=${PROJECT_BINARY_DIR};LIGHTWARP_CMAKE=${CMAKE_COMMAND}")
+endif()
 # Replays the fuzz targets' committed inputs through their harness (fuzz/).
 target_link_libraries(test_fuzz_inputs PRIVATE lightwarp_fuzz_harness)

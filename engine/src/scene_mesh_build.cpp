@@ -33,6 +33,8 @@ Scene buildMeshScene(MeshData data, const Context& context) {
         if (!isFinite(data.positions[i])) throw context.fail("vertex " + std::to_string(i) + " has a non-finite position");
     for (size_t i = 0; i < data.normals.size(); ++i)
         if (!isFinite(data.normals[i])) throw context.fail("vertex " + std::to_string(i) + " has a non-finite normal");
+    for (size_t i = 0; i < data.colors.size(); ++i)
+        if (!isFinite(data.colors[i])) throw context.fail("vertex " + std::to_string(i) + " has a non-finite colour");
     const bool normalsUsable = !data.normals.empty() && std::all_of(data.normals.begin(), data.normals.end(),
                                                                     [](const glm::vec3& n) { return glm::dot(n, n) > 1e-20f; });
     const bool hadNormals = !data.normals.empty();
@@ -70,3 +72,28 @@ Scene buildMeshScene(MeshData data, const Context& context) {
 }
 
 }  // namespace lw::meshfile
+
+namespace lw {
+
+Scene sceneFromMeshArrays(MeshArrays mesh, const std::string& label, const SceneLimits& limits, const LogCallback& log,
+                          const ModelOptions& options) {
+    const meshfile::Context context{label, limits, log, options};
+    context.checkVertices(mesh.positions.size());
+    if (mesh.indices.size() % 3 != 0) throw context.fail(std::to_string(mesh.indices.size()) + " indices, not 3 per triangle");
+    context.checkTriangles(mesh.indices.size() / 3);
+    const auto checkCount = [&](size_t count, const char* what) {
+        if (count != 0 && count != mesh.positions.size())
+            throw context.fail(std::to_string(count) + " " + what + " for " + std::to_string(mesh.positions.size()) +
+                               " positions");
+    };
+    checkCount(mesh.normals.size(), "normals");
+    checkCount(mesh.colors.size(), "colors");
+    checkCount(mesh.uvs.size(), "uvs");
+    for (size_t i = 0; i < mesh.indices.size(); ++i)
+        if (mesh.indices[i] >= mesh.positions.size())
+            throw context.fail("index " + std::to_string(i) + " is " + std::to_string(mesh.indices[i]) + ", not below " +
+                               std::to_string(mesh.positions.size()) + " positions");
+    return meshfile::buildMeshScene(std::move(mesh), context);
+}
+
+}  // namespace lw

@@ -35,14 +35,8 @@ struct Context {
     void checkTriangles(uint64_t count) const;
 };
 
-// One indexed triangle mesh as read. normals, colors and uvs are empty or one per position.
-struct MeshData {
-    std::vector<glm::vec3> positions;
-    std::vector<glm::vec3> normals;
-    std::vector<glm::vec3> colors;  // sRGB-encoded, in [0, 1]
-    std::vector<glm::vec2> uvs;
-    std::vector<uint32_t> indices;  // 3 per triangle, each below positions.size()
-};
+// One indexed triangle mesh as read (lw::MeshArrays).
+using MeshData = MeshArrays;
 
 // scene_mesh_build.cpp: the Scene of a mesh file: finite positions, normals (computed when
 // absent or unusable), vertex colours (ModelOptions::vertexColors), the default material,

@@ -38,15 +38,6 @@ constexpr const char* kHelp =
     "                    keeps its outputs: with a still camera the G-buffer and analysis run once)\n"
     "  --validation      run under the Khronos validation layer; any message fails the run\n";
 
-std::string aovSlot(const std::string& name) {
-    static const std::map<std::string, std::string> named = {
-        {"normal", DefaultSlots::normal}, {"depth", DefaultSlots::depth},         {"albedo", DefaultSlots::albedo},
-        {"color", DefaultSlots::color},   {"curvature", DefaultSlots::curvature},
-    };
-    auto it = named.find(name);
-    return it != named.end() ? it->second : name;
-}
-
 std::string lowerExtension(const fs::path& path) {
     std::string extension = path.extension().string();
     for (char& c : extension) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));

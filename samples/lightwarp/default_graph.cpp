@@ -1,5 +1,7 @@
 #include "default_graph.hpp"
 
+#include <map>
+
 namespace lw::cli {
 
 NodeGraph defaultGraph() {
@@ -27,6 +29,15 @@ NodeGraph defaultGraph() {
     graph.connect("curvature_view.color", "curvature_tonemap.color");
     graph.addOutput(DefaultSlots::finalColor);
     return graph;
+}
+
+std::string aovSlot(const std::string& name) {
+    static const std::map<std::string, std::string> named = {
+        {"normal", DefaultSlots::normal}, {"depth", DefaultSlots::depth},         {"albedo", DefaultSlots::albedo},
+        {"color", DefaultSlots::color},   {"curvature", DefaultSlots::curvature},
+    };
+    auto it = named.find(name);
+    return it != named.end() ? it->second : name;
 }
 
 }  // namespace lw::cli

@@ -24,4 +24,8 @@ struct DefaultSlots {
     static constexpr const char* finalExposureInput = "tonemap.exposure";
 };
 
+// The slot an `--aov` name reads: normal, depth, albedo, color (linear HDR before tone
+// mapping) and curvature name the slots above; anything else is a node.slot of the graph.
+std::string aovSlot(const std::string& name);
+
 }  // namespace lw::cli

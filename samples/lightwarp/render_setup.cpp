@@ -10,15 +10,8 @@
 namespace lw::cli {
 namespace {
 
-// The parameters of `node` that `--set node.<param>=` assignments name.
-std::set<std::string> assignedParams(const std::string& node, const std::vector<std::string>& assignments) {
-    std::set<std::string> params;
-    const std::string prefix = node + ".";
-    for (const std::string& assignment : assignments)
-        if (assignment.rfind(prefix, 0) == 0)
-            params.insert(assignment.substr(prefix.size(), assignment.find('=') - prefix.size()));
-    return params;
-}
+// "node.param" of an assignment "node.param=value" (the whole text when it has no '=').
+std::string assignedName(const std::string& assignment) { return assignment.substr(0, assignment.find('=')); }
 
 }  // namespace
 
@@ -41,17 +34,17 @@ std::set<std::string> sceneValueOptions() {
             "--fov",   "--ortho-height", "--graph", "--set",    "--device", "--up"};
 }
 
-void followAnalysisScale(NodeGraph& nodes, const std::vector<std::string>& assignments) {
+bool followAnalysisScale(NodeGraph& nodes, const std::set<std::string>& explicitParams) {
+    bool rebuild = false;
     for (const Connection& connection : nodes.connections()) {
         if (connection.to.slot != "curvature") continue;
         Node& lighting = nodes.node(connection.to.node);
         const Node& analysis = nodes.node(connection.from.node);
         if (lighting.typeInfo().type != "WarpedLighting" || analysis.typeInfo().type != "ShapeAnalysis") continue;
-        const std::string own = lighting.name() + ".scale=";
-        const bool setExplicitly =
-            std::any_of(assignments.begin(), assignments.end(), [&](const std::string& a) { return a.rfind(own, 0) == 0; });
-        if (!setExplicitly) lighting.setParam("scale", analysis.params().at("scale"));
+        if (!explicitParams.contains(lighting.name() + ".scale"))
+            rebuild = lighting.setParam("scale", analysis.params().at("scale")) || rebuild;
     }
+    return rebuild;
 }
 
 bool parseZUp(const std::string& axis, const std::string& option) {
@@ -59,7 +52,7 @@ bool parseZUp(const std::string& axis, const std::string& option) {
     return axis == "z";
 }
 
-RenderSetup RenderSetup::fromOptions(const OptionReader& options, bool validation, const ContextOptions& base) {
+RenderSetup RenderSetup::fromOptions(const OptionReader& options, bool validation, HostInputs host) {
     RenderSetup setup;
     setup.width = options.positiveInt("--width", 800);
     setup.height = options.positiveInt("--height", 600);
@@ -71,30 +64,49 @@ RenderSetup RenderSetup::fromOptions(const OptionReader& options, bool validatio
     setup.zUp = parseZUp(options.value("--up", "y"), "--up");
 
     // Parse every file and option before touching the GPU: bad input fails fast.
-    setup.nodes = options.value("--graph") ? NodeGraph::load(*options.value("--graph")) : defaultGraph();
-    for (const std::string& assignment : options.values("--set")) setup.nodes.setParam(assignment, "");
-    followAnalysisScale(setup.nodes, options.values("--set"));
-    if (!options.value("--graph")) {
+    const bool ownGraph = options.value("--graph") || host.graph;
+    setup.nodes = host.graph                 ? std::move(*host.graph)
+                  : options.value("--graph") ? NodeGraph::load(*options.value("--graph"))
+                                             : defaultGraph();
+    for (const std::string& assignment : options.values("--set")) {
+        setup.nodes.setParam(assignment, "");
+        setup.explicitParams.insert(assignedName(assignment));
+    }
+    for (const auto& [name, value] : host.params) {
+        const SlotRef ref = SlotRef::parse(name, "parameter");
+        Node& node = setup.nodes.node(ref.node);
+        if (value.is_string())
+            node.setParamFromText(ref.slot, value.get<std::string>());  // as --set reads it
+        else
+            node.setParam(ref.slot, value);
+        setup.explicitParams.insert(name);
+    }
+    followAnalysisScale(setup.nodes, setup.explicitParams);
+    if (!ownGraph) {
         setup.unwarpedFollows = true;
-        setup.pinnedUnwarpedParams = assignedParams("unwarped", options.values("--set"));
+        for (const std::string& name : setup.explicitParams)
+            if (name.rfind("unwarped.", 0) == 0) setup.pinnedUnwarpedParams.insert(name.substr(9));
         for (const ParamInfo& param : setup.nodes.node("unwarped").typeInfo().params)
             setup.followLighting("lighting", param.name);
     }
-    const std::string modelName = options.value("--model", "default");
+    const std::string modelName = host.model ? host.modelName : options.value("--model", "default");
     setup.modelOptions.vertexColors = !options.flag("--no-vertex-colors");
-    Scene scene = loadModel(modelName, printDiagnostic, setup.modelOptions);
+    Scene scene = host.model ? std::move(*host.model) : loadModel(modelName, printDiagnostic, setup.modelOptions);
 
     ContextOptions contextOptions = gatedContextOptions(options.value("--device", ""), validation);
-    contextOptions.instanceExtensions = base.instanceExtensions;
-    contextOptions.createSurface = base.createSurface;
+    contextOptions.instanceExtensions = host.context.instanceExtensions;
+    contextOptions.createSurface = host.context.createSurface;
     setup.context = std::make_unique<Context>(contextOptions);
     const uint32_t largestSide = setup.context->properties().limits.maxImageDimension2D;
     if (setup.width > largestSide || setup.height > largestSide)
         throw Error("--width/--height " + std::to_string(setup.width) + "x" + std::to_string(setup.height) +
                     ": over the device's largest image side, " + std::to_string(largestSide) + " (maxImageDimension2D of " +
                     setup.context->properties().deviceName + ")");
-    setup.compiler = std::make_unique<ShaderCompiler>(ShaderCompiler::fromEnvironment());
-    if (const auto env = options.value("--env"))
+    setup.compiler = std::make_unique<ShaderCompiler>(ShaderCompiler::fromEnvironment(host.shaderPaths));
+    if (host.environment)
+        setup.environment =
+            std::make_unique<EnvironmentMap>(*setup.context, *setup.compiler, std::move(*host.environment), host.environmentName);
+    else if (const auto env = options.value("--env"))
         setup.environment = EnvironmentMap::load(*setup.context, *setup.compiler, *env);
     else
         setup.environment = EnvironmentMap::proceduralSky(*setup.context, *setup.compiler);
@@ -136,12 +148,20 @@ void RenderSetup::build(RenderGraph& graph) const {
 
 bool RenderSetup::setParam(const std::string& node, const std::string& param, const nlohmann::json& value) {
     const bool rebuild = nodes.node(node).setParam(param, value);
-    return followLighting(node, param) || rebuild;
+    return afterParamSet(node, param) || rebuild;
 }
 
 bool RenderSetup::setParamFromText(const std::string& node, const std::string& param, const std::string& text) {
     const bool rebuild = nodes.node(node).setParamFromText(param, text);
-    return followLighting(node, param) || rebuild;
+    return afterParamSet(node, param) || rebuild;
+}
+
+bool RenderSetup::afterParamSet(const std::string& node, const std::string& param) {
+    explicitParams.insert(node + "." + param);
+    bool rebuild = followLighting(node, param);
+    if (param == "scale" && nodes.node(node).typeInfo().type == "ShapeAnalysis")
+        rebuild = followAnalysisScale(nodes, explicitParams) || rebuild;
+    return rebuild;
 }
 
 bool RenderSetup::followLighting(const std::string& node, const std::string& param) {

@@ -1,9 +1,12 @@
 #pragma once
 // What `render`, `profile`, `gallery` and `view` share: the scene, environment, camera and graph
 // built from the common command-line options.
+#include <filesystem>
 #include <memory>
+#include <optional>
 #include <set>
 #include <string>
+#include <vector>
 
 #include "lightwarp/camera.hpp"
 #include "lightwarp/context.hpp"
@@ -24,11 +27,28 @@ std::set<std::string> sceneFlags();
 extern const char* const sceneOptionsHelp;
 
 // The warp normalizes curvature by the analysis scale: a WarpedLighting node fed by a
-// ShapeAnalysis node takes that node's scale unless `--set <lighting>.scale=` says otherwise.
-void followAnalysisScale(NodeGraph& nodes, const std::vector<std::string>& assignments);
+// ShapeAnalysis node takes that node's scale unless `<lighting>.scale` is in `explicitParams`
+// (the "node.param" names the user set: `--set`, RenderSetup::setParam). True when the graph
+// must be rebuilt.
+bool followAnalysisScale(NodeGraph& nodes, const std::set<std::string>& explicitParams);
 // A model's up axis, "y" (false) or "z" (true: RenderSetup::zUp); throws lw::Error naming
 // `option` (for example "--up" or "--up bust.glb=x") otherwise.
 bool parseZUp(const std::string& axis, const std::string& option);
+
+// What a host program gives besides the options: the viewer's window surface, the Python
+// module's arrays, graph and parameter values (docs/python.md), its installed shaders.
+struct HostInputs {
+    ContextOptions context;      // instance extensions and surface; device and validation come from the options
+    std::optional<Scene> model;  // instead of --model; modelName labels it
+    std::string modelName = "mesh";
+    std::optional<ImageRGBA32F> environment;  // a lat-long map instead of --env
+    std::string environmentName = "array";
+    std::optional<NodeGraph> graph;  // instead of --graph
+    // "node.param" = value, applied after the options' --set, as --set assignments are: a
+    // string as its text, anything else as JSON.
+    std::vector<std::pair<std::string, nlohmann::json>> params;
+    std::vector<std::filesystem::path> shaderPaths = packageShaderPaths();
+};
 
 struct RenderSetup {
     std::unique_ptr<Context> context;
@@ -52,15 +72,16 @@ struct RenderSetup {
     // False for a graph of the user's.
     bool unwarpedFollows = false;
     std::set<std::string> pinnedUnwarpedParams;
+    // The "node.param" names set explicitly (--set, setParam): followAnalysisScale spares them.
+    std::set<std::string> explicitParams;
     // The graph records only the passes whose inputs changed (RenderGraph::setCaching): with a
     // still camera the G-buffer and the analysis run once. Off (`--no-cache`), every pass runs
     // every frame and their memory may alias.
     bool passCache = true;
 
-    // Builds everything from the options; bad input throws lw::Error naming the option.
-    // `base` carries what the caller adds to the context (the viewer's window surface);
-    // its device and validation settings come from the options.
-    static RenderSetup fromOptions(const OptionReader& options, bool validation, const ContextOptions& base = {});
+    // Builds everything from the options and what the host gives; bad input throws lw::Error
+    // naming the option.
+    static RenderSetup fromOptions(const OptionReader& options, bool validation, HostInputs host = {});
     // Replaces the model (turned to +Y up when zUp) and frames the camera on it (with the
     // options' overrides). No frame that draws the previous model may still be in flight.
     void setModel(Scene model, std::string name);
@@ -68,12 +89,15 @@ struct RenderSetup {
     void build(RenderGraph& graph) const;
     // Node::setParam / setParamFromText of `node`, and while unwarpedFollows the same value on
     // "unwarped" when `node` is "lighting" (an unwarped parameter set here is pinned from then
-    // on). True when the graph must be rebuilt.
+    // on); a WarpedLighting node follows its analysis' scale (followAnalysisScale). True when
+    // the graph must be rebuilt.
     bool setParam(const std::string& node, const std::string& param, const nlohmann::json& value);
     bool setParamFromText(const std::string& node, const std::string& param, const std::string& text);
 
 private:
-    // After `node`.`param` changed: the unwarped rule above. True when the graph must be rebuilt.
+    // After `node`.`param` was set: the rules above. True when the graph must be rebuilt.
+    bool afterParamSet(const std::string& node, const std::string& param);
+    // The unwarped rule alone. True when the graph must be rebuilt.
     bool followLighting(const std::string& node, const std::string& param);
 };
 

@@ -98,7 +98,8 @@ int runView(const Arguments& args) {
 
     GlfwSession glfw;
     Window window(options.positiveInt("--width", 800), options.positiveInt("--height", 600));
-    ContextOptions presentation;
+    HostInputs host;
+    ContextOptions& presentation = host.context;
     uint32_t extensionCount = 0;
     const char** extensions = glfwGetRequiredInstanceExtensions(&extensionCount);
     if (!extensions) throw Error("GLFW reports no Vulkan surface extensions for this display: " + glfwLastError);
@@ -110,7 +111,7 @@ int runView(const Arguments& args) {
     };
     std::string summary;
     {
-        RenderSetup setup = RenderSetup::fromOptions(options, validation, presentation);
+        RenderSetup setup = RenderSetup::fromOptions(options, validation, std::move(host));
         view::Viewer viewer(setup, window.handle, std::move(viewerOptions));
         viewer.run();
         summary = viewer.summary();

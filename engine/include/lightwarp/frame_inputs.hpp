@@ -38,6 +38,9 @@ struct FrameInputs {
     const EnvironmentMap* environment = nullptr;  // null: nodes use their fallback sky
     Camera camera;
     uint64_t frameNumber = 0;
+    // Progressive accumulation starts over when this changes, as it does when the camera, a
+    // parameter or the scene changes: a host's "render afresh" without a rebuild.
+    uint64_t accumulationEpoch = 0;
 };
 
 }  // namespace lw

@@ -113,6 +113,23 @@ Scene loadMeshFile(const std::filesystem::path& file, const SceneLimits& limits 
 Scene loadMeshFromMemory(std::span<const unsigned char> bytes, MeshFormat format, const std::string& label,
                          const SceneLimits& limits = {}, const LogCallback& log = {}, const ModelOptions& options = {});
 
+// One indexed triangle mesh as arrays: what the mesh file readers produce, and what a host
+// gives (the Python module's lightwarp.Mesh). normals, colors and uvs are empty or one per
+// position; colours are sRGB-encoded, in [0, 1].
+struct MeshArrays {
+    std::vector<glm::vec3> positions;
+    std::vector<glm::vec3> normals;
+    std::vector<glm::vec3> colors;
+    std::vector<glm::vec2> uvs;
+    std::vector<uint32_t> indices;  // 3 per triangle
+};
+// The Scene of a host's arrays, made as a mesh file's is (loadMeshFile: the default material,
+// normals computed when absent or zero, the colours as the albedo per `options`). Throws
+// lw::Error("<label>: <what>") for sizes that do not match, indices out of range, non-finite
+// values, no triangles or counts over the limits.
+Scene sceneFromMeshArrays(MeshArrays mesh, const std::string& label, const SceneLimits& limits = {}, const LogCallback& log = {},
+                          const ModelOptions& options = {});
+
 // Built-in models that need no files: see proceduralModelNames() and docs/scene.md.
 Scene makeProceduralModel(std::string_view name);
 bool isProceduralModel(std::string_view name);

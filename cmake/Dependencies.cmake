@@ -7,6 +7,7 @@ find_package(TinyGLTF REQUIRED CONFIG)
 find_package(nlohmann_json REQUIRED CONFIG)
 find_package(OpenImageIO REQUIRED CONFIG)
 find_package(Threads REQUIRED)
+find_package(meshoptimizer CONFIG REQUIRED)
 # Dear ImGui (libimgui-dev): the library through pkg-config; its backends are sources.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(imgui REQUIRED IMPORTED_TARGET imgui)

@@ -30,7 +30,7 @@ if(BUILD_SHARED_LIBS)
 else()
   set(LIGHTWARP_PC_LIBS "-Wl,--whole-archive -llightwarp_passes -Wl,--no-whole-archive -llightwarp_engine")
   # glslang's archives in the order its CMake targets link them (what lightwarp uses of them).
-  set(LIGHTWARP_PC_PRIVATE "-lSPIRV -lSPIRV-Tools-opt -lSPIRV-Tools -lSPIRV-Tools-link -lglslang-default-resource-limits -lglslang -lMachineIndependent -lOSDependent -lGenericCodeGen -lOGLCompiler -lpthread")
+  set(LIGHTWARP_PC_PRIVATE "-lSPIRV -lSPIRV-Tools-opt -lSPIRV-Tools -lSPIRV-Tools-link -lglslang-default-resource-limits -lglslang -lMachineIndependent -lOSDependent -lGenericCodeGen -lOGLCompiler -lmeshoptimizer -lpthread")
 endif()
 # Relocatable like the CMake package: the prefix is found from the .pc file's own folder.
 file(RELATIVE_PATH LIGHTWARP_PC_PREFIX_FROM_PCFILEDIR ${CMAKE_INSTALL_FULL_LIBDIR}/pkgconfig ${CMAKE_INSTALL_PREFIX})

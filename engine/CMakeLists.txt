@@ -9,6 +9,7 @@ target_include_directories(lightwarp_engine PUBLIC $<BUILD_INTERFACE:${CMAKE_CUR
 target_link_libraries(lightwarp_engine
   PUBLIC Vulkan::Vulkan glm::glm nlohmann_json::nlohmann_json
   PRIVATE $<BUILD_INTERFACE:lightwarp_warnings> glslang::glslang glslang::SPIRV glslang::glslang-default-resource-limits
+          meshoptimizer::meshoptimizer
           TinyGLTF::TinyGLTF OpenImageIO::OpenImageIO Threads::Threads)
 target_compile_definitions(lightwarp_engine PUBLIC GLM_FORCE_DEPTH_ZERO_TO_ONE GLM_FORCE_RADIANS)
 # Where programs find the nodes' GLSL (lw::packageShaderPaths(), inline in shader.hpp): the

@@ -7,7 +7,7 @@ cd "$(dirname "$0")/.."
 packages=(
   cmake ninja-build g++ pkg-config
   libvulkan-dev mesa-vulkan-drivers vulkan-validationlayers
-  glslang-dev glslang-tools libglm-dev libglfw3-dev libimgui-dev libopenimageio-dev openimageio-tools libtinygltf-dev nlohmann-json3-dev libstb-dev
+  glslang-dev glslang-tools libglm-dev libglfw3-dev libimgui-dev libopenimageio-dev openimageio-tools libtinygltf-dev nlohmann-json3-dev libstb-dev libmeshoptimizer-dev
   libgtest-dev libbenchmark-dev
   clang libclang-rt-14-dev  # the sanitizer and fuzzing build (scripts/sanitize.sh)
   xvfb xauth  # lightwarp view's tests (xvfb-run)

@@ -617,5 +617,86 @@ TEST(GpuSceneTest, RejectsMeshesWithUnknownMaterialsAndEmptyScenes) {
     EXPECT_THROW(GpuScene(test::gpuContext(), scene), Error);
 }
 
+// Misses of a FIFO post-transform cache of `size` vertices per triangle (ACMR), simulated here
+// apart from meshoptimizer's own analysis.
+double fifoMissesPerTriangle(const std::vector<uint32_t>& indices, size_t size) {
+    std::vector<uint32_t> cache;
+    size_t misses = 0;
+    for (uint32_t index : indices) {
+        if (std::find(cache.begin(), cache.end(), index) != cache.end()) continue;
+        ++misses;
+        cache.push_back(index);
+        if (cache.size() > size) cache.erase(cache.begin());
+    }
+    return double(misses) / double(indices.size() / 3);
+}
+
+TEST_F(GBufferTest, UploadOrdersAShuffledMeshForTheVertexCacheAndKeepsItsTriangles) {
+    // A 60 x 60 quad grid with its vertices and triangles shuffled and each triangle's
+    // indices rotated (winding kept), as an unordered scan may come.
+    constexpr uint32_t n = 60;
+    Mesh mesh;
+    for (uint32_t y = 0; y <= n; ++y)
+        for (uint32_t x = 0; x <= n; ++x)
+            mesh.vertices.push_back({{float(x), float(y), 0.1f * float((x * 7 + y * 3) % 5)}, {0, 0, 1}, {0, 0}});
+    std::vector<std::array<uint32_t, 3>> triangles;
+    for (uint32_t y = 0; y < n; ++y)
+        for (uint32_t x = 0; x < n; ++x) {
+            const uint32_t a = y * (n + 1) + x, b = a + 1, c = a + n + 1, d = c + 1;
+            triangles.push_back({a, b, d});
+            triangles.push_back({a, d, c});
+        }
+    std::vector<uint32_t> permutation(mesh.vertices.size());
+    for (uint32_t i = 0; i < permutation.size(); ++i) permutation[i] = i;
+    std::shuffle(permutation.begin(), permutation.end(), random);
+    std::vector<Vertex> shuffled(mesh.vertices.size());
+    for (uint32_t i = 0; i < permutation.size(); ++i) shuffled[permutation[i]] = mesh.vertices[i];
+    mesh.vertices = shuffled;
+    std::shuffle(triangles.begin(), triangles.end(), random);
+    for (auto& t : triangles) {
+        std::rotate(t.begin(), t.begin() + std::uniform_int_distribution<int>(0, 2)(random), t.end());
+        for (uint32_t i : t) mesh.indices.push_back(permutation[i]);
+    }
+    Scene model;
+    model.meshes.push_back(mesh);
+    model.materials.emplace_back();
+    model.bounds = computeBounds(model.meshes);
+
+    const GpuScene uploaded(context(), model);
+    const auto vertices = fromBytes<Vertex>(readBuffer(context(), uploaded.vertexBuffer()));
+    const auto indices = fromBytes<uint32_t>(readBuffer(context(), uploaded.indexBuffer()));
+    // The same triangles: as position triples rotated to start at their smallest, sorted.
+    const auto canonical = [](const std::vector<Vertex>& v, const std::vector<uint32_t>& index) {
+        std::vector<std::array<float, 9>> out;
+        for (size_t t = 0; t < index.size(); t += 3) {
+            std::array<glm::vec3, 3> p{v[index[t]].position, v[index[t + 1]].position, v[index[t + 2]].position};
+            const auto less = [](const glm::vec3& a, const glm::vec3& b) {
+                return std::tie(a.x, a.y, a.z) < std::tie(b.x, b.y, b.z);
+            };
+            std::rotate(p.begin(), std::min_element(p.begin(), p.end(), less), p.end());
+            out.push_back({p[0].x, p[0].y, p[0].z, p[1].x, p[1].y, p[1].z, p[2].x, p[2].y, p[2].z});
+        }
+        std::sort(out.begin(), out.end());
+        return out;
+    };
+    ASSERT_EQ(indices.size(), mesh.indices.size());
+    ASSERT_EQ(vertices.size(), mesh.vertices.size());
+    EXPECT_EQ(canonical(vertices, indices), canonical(mesh.vertices, mesh.indices));
+    // Cache order: a shuffled grid misses about 3 vertices per triangle in a 16-entry FIFO; a
+    // cache-ordered grid under 1 (the bound is 0.5 for a large regular grid).
+    const double before = fifoMissesPerTriangle(mesh.indices, 16), after = fifoMissesPerTriangle(indices, 16);
+    EXPECT_GT(before, 2.5);
+    EXPECT_LT(after, 0.9) << "before " << before;
+    // Fetch order: the vertices are stored in the order the triangles first use them.
+    uint32_t nextNew = 0;
+    std::vector<bool> seen(vertices.size(), false);
+    for (uint32_t index : indices)
+        if (!seen[index]) {
+            ASSERT_EQ(index, nextNew) << "vertex stored out of first-use order";
+            seen[index] = true;
+            ++nextNew;
+        }
+}
+
 }  // namespace
 }  // namespace lw

@@ -4,6 +4,8 @@
 #include <string>
 #include <utility>
 
+#include <meshoptimizer.h>
+
 #include "lightwarp/context.hpp"
 #include "lightwarp/error.hpp"
 #include "lightwarp/state_hash.hpp"
@@ -15,7 +17,11 @@ static_assert(sizeof(Vertex) == 36, "the vertex buffer holds lw::Vertex records 
 namespace {
 
 Buffer deviceBuffer(const Context& context, std::span<const std::byte> bytes, VkBufferUsageFlags usage, const std::string& name) {
-    Buffer buffer(context, {bytes.size(), usage | VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryLocation::Device}, name);
+    // Readable back (readBuffer) for tools and tests that check what was uploaded.
+    Buffer buffer(
+        context,
+        {bytes.size(), usage | VK_BUFFER_USAGE_TRANSFER_DST_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT, MemoryLocation::Device},
+        name);
     uploadBuffer(context, buffer, bytes);
     return buffer;
 }
@@ -41,6 +47,21 @@ VkSamplerAddressMode addressMode(TextureWrap wrap) {
     return VK_SAMPLER_ADDRESS_MODE_REPEAT;
 }
 
+// Appends `mesh` with its triangles in vertex-cache order and its vertices in the order the
+// triangles first use them (meshoptimizer): the rasterizer then reuses transformed vertices
+// and fetches them in sequence, whatever order the file had (docs/scene.md, "Upload"). The
+// triangles, their winding and the vertices they use are those of the mesh.
+void appendOptimized(const Mesh& mesh, std::vector<Vertex>& vertices, std::vector<uint32_t>& indices) {
+    const size_t firstIndex = indices.size(), firstVertex = vertices.size();
+    indices.resize(firstIndex + mesh.indices.size());
+    uint32_t* ordered = indices.data() + firstIndex;
+    meshopt_optimizeVertexCache(ordered, mesh.indices.data(), mesh.indices.size(), mesh.vertices.size());
+    vertices.resize(firstVertex + mesh.vertices.size());
+    const size_t used = meshopt_optimizeVertexFetch(vertices.data() + firstVertex, ordered, mesh.indices.size(),
+                                                    mesh.vertices.data(), mesh.vertices.size(), sizeof(Vertex));
+    vertices.resize(firstVertex + used);  // vertices no triangle uses are dropped
+}
+
 }  // namespace
 
 GpuScene::GpuScene(const Context& context, const Scene& scene) : id_(uniqueObjectId()), bounds_(scene.bounds) {
@@ -54,8 +75,7 @@ GpuScene::GpuScene(const Context& context, const Scene& scene) : id_(uniqueObjec
         if (mesh.indices.empty()) continue;
         draws_.push_back({uint32_t(indices.size()), uint32_t(mesh.indices.size()), int32_t(vertices.size()), mesh.material,
                           scene.materials[mesh.material].doubleSided});
-        vertices.insert(vertices.end(), mesh.vertices.begin(), mesh.vertices.end());
-        indices.insert(indices.end(), mesh.indices.begin(), mesh.indices.end());
+        appendOptimized(mesh, vertices, indices);
     }
     if (draws_.empty()) throw Error("scene: no triangles to upload");
     vertices_ = deviceBuffer(context, asBytes(vertices), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT, "scene vertices");

@@ -32,6 +32,15 @@ def main():
     except ValueError:
         sys.exit(f"parameter_sweep: --values: numbers separated by commas, got '{args.values}'")
 
+    try:
+        rows = sweep(args, values)
+    except lightwarp.Error as error:
+        sys.exit(f"parameter_sweep: {error}")
+    write_outputs(args, values, rows)
+
+
+def sweep(args, values):
+    """(value, contrast r2, contrast r5, luminance) per value, from one Session."""
     rows = []
     with lightwarp.Session(args.model, env=args.env, width=args.width, height=args.height, compare=True) as session:
         for value in values:
@@ -41,6 +50,10 @@ def main():
             rows.append((value, contrast[2], contrast[5], compare["mean_luminance"]["ratio"]))
             print(f"{args.param} = {value:g}: contrast r2 x{contrast[2]:.3f}, r5 x{contrast[5]:.3f}, "
                   f"luminance x{rows[-1][3]:.3f}")
+    return rows
+
+
+def write_outputs(args, values, rows):
     args.out.parent.mkdir(parents=True, exist_ok=True)
     csv = args.out.with_suffix(".csv")
     csv.write_text(f"{args.param},contrast_r2,contrast_r5,luminance\n" + "".join(",".join(f"{x:.6g}" for x in row) + "\n"
@@ -68,7 +81,4 @@ def main():
 
 
 if __name__ == "__main__":
-    try:
-        main()
-    except lightwarp.Error as error:
-        sys.exit(f"parameter_sweep: {error}")
+    main()

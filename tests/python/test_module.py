@@ -364,3 +364,26 @@ def test_the_installed_module_imports_and_uses_the_installed_shaders(tmp_path):
     assert pathlib.Path(module_file).resolve() == modules[0].resolve()
     assert pathlib.Path(shaders).resolve() == (prefix / "share" / "lightwarp" / "shaders").resolve()
     assert shape == "(24, 32, 4)"
+
+
+def test_a_session_used_by_two_threads_at_once_refuses_the_second():
+    refusals, errors = [], []
+    with lightwarp.Session("sphere", **SIZE) as session:
+        def long_render():
+            try:
+                session.render(frames=300)
+            except lightwarp.Error as error:
+                refusals.append(str(error))
+        worker = threading.Thread(target=long_render)
+        worker.start()
+        while worker.is_alive():
+            try:
+                session.render()
+            except lightwarp.Error as error:
+                refusals.append(str(error))
+            except Exception as error:  # anything else is a bug
+                errors.append(error)
+        worker.join()
+        assert session.render().image.shape == (SIZE["height"], SIZE["width"], 4)
+    assert not errors
+    assert refusals and all("in use by another thread" in text for text in refusals)

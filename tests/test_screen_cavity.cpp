@@ -1,0 +1,368 @@
+// ScreenCavity (Blender Workbench's screen-space cavity, docs/techniques.md): the GPU node
+// against a double-precision evaluation of Blender's published formula on random G-buffers,
+// the sign on a rendered sphere (ridge) and bowl (valley), no value across a depth edge, and
+// the C++ twin (lightwarp/cavity.hpp) against the same independent formula.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <optional>
+#include <vector>
+
+#include <glm/gtc/packing.hpp>
+
+#include "curvature_scenes.hpp"
+#include "gpu_test.hpp"
+#include "lightwarp/cavity.hpp"
+#include "lightwarp/frame_inputs.hpp"
+#include "lightwarp/gpu_scene.hpp"
+#include "lightwarp/node.hpp"
+#include "lightwarp/node_graph.hpp"
+#include "lightwarp/readback.hpp"
+#include "lightwarp/render_graph.hpp"
+#include "lightwarp/scene.hpp"
+
+namespace lw {
+namespace {
+
+using reference::GBufferView;
+using test::Seeded;
+
+// Blender's formula (METHOD.md section 5; workbench_curvature_lib.glsl) written out again in
+// double, apart from lightwarp/cavity.hpp, so that the twin is tested and not its copy.
+struct Formula {
+    double ridge = 1.0, valley = 1.0;
+
+    static double soft(double x, double k) { return x < 0.5 / k ? x * (1.0 - x * k) : 0.25 / k; }
+    double ridgeK() const { return 0.5 / std::max(ridge * ridge, 1e-4); }
+    double valleyK() const { return 0.7 / std::max(valley * valley, 1e-4); }
+    double curvature(double d) const { return d >= 0.0 ? 2.0 * soft(d, ridgeK()) : -2.0 * soft(-d, valleyK()); }
+    static double factor(double curvature) { return std::clamp(1.0 + curvature, 0.0, 4.0); }
+};
+
+struct CavityParams {
+    Formula formula;
+    int offset = 1;
+    double depthEdge = 0.05;
+    // As the node declares them; the shader sees them as floats.
+    nlohmann::json json() const {
+        return {{"ridge", formula.ridge}, {"valley", formula.valley}, {"offset", offset}, {"depth_edge", depthEdge}};
+    }
+};
+
+// The reference divergence at (i, j): none over the background, nor unless the neighbours
+// `offset` away up (the row above), down, right and left are all inside the image, covered
+// and within the relative depth edge of the pixel.
+std::optional<double> referenceDivergence(const GBufferView& g, const CavityParams& params, int i, int j) {
+    const auto at = [&](int x, int y) { return size_t(y) * g.width + size_t(x); };
+    const auto covered = [&](int x, int y) {
+        return x >= 0 && y >= 0 && x < int(g.width) && y < int(g.height) && g.normalCoverage[at(x, y)].w > 0.5f &&
+               g.depth[at(x, y)] > 0.0f;
+    };
+    if (!covered(i, j)) return std::nullopt;
+    const double centre = g.depth[at(i, j)];
+    const int o = params.offset;
+    const int neighbours[4][2] = {{i, j - o}, {i, j + o}, {i + o, j}, {i - o, j}};
+    for (const auto& [x, y] : neighbours) {
+        if (!covered(x, y)) return std::nullopt;
+        const double depth = g.depth[at(x, y)];
+        if (std::abs(depth - centre) >= double(float(params.depthEdge)) * std::min(depth, centre)) return std::nullopt;
+    }
+    return (double(g.normalCoverage[at(i, j - o)].y) - g.normalCoverage[at(i, j + o)].y) +
+           (double(g.normalCoverage[at(i + o, j)].x) - g.normalCoverage[at(i - o, j)].x);
+}
+
+// The normals as the GPU reads them (RGBA16F).
+GBufferView halfNormals(GBufferView g) { return test::halfPrecisionNormals(std::move(g)); }
+
+// One ScreenCavity node on uploaded normal (RGBA16F), depth (R32F) and colour (RGBA32F)
+// images; the output read back as RGBA32F.
+class CavityRun {
+public:
+    CavityRun(Context& context, ShaderCompiler& compiler, const GBufferView& g, const std::vector<glm::vec4>& color)
+        : context_(context),
+          graph_(context),
+          normal_(context, imageInfo(g, VK_FORMAT_R16G16B16A16_SFLOAT), "gbuffer.normal"),
+          depth_(context, imageInfo(g, VK_FORMAT_R32_SFLOAT), "gbuffer.depth"),
+          color_(context, imageInfo(g, VK_FORMAT_R32G32B32A32_SFLOAT), "lit.color"),
+          node_(NodeRegistry::instance().create("ScreenCavity", "cavity")) {
+        std::vector<uint64_t> packed;
+        for (const glm::vec4& n : g.normalCoverage) packed.push_back(glm::packHalf4x16(n));
+        uploadImage(context, normal_, asBytes(packed), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
+        uploadImage(context, depth_, asBytes(g.depth), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
+        uploadImage(context, color_, asBytes(color), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
+        const ExternalState sampled{VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, VK_ACCESS_2_SHADER_SAMPLED_READ_BIT,
+                                    VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+        graph_.setOutputExtent({g.width, g.height});
+        graph_.importImage("gbuffer.normal", normal_, sampled, sampled);
+        graph_.importImage("gbuffer.depth", depth_, sampled, sampled);
+        graph_.importImage("lit.color", color_, sampled, sampled);
+        NodeSetup setup(graph_, context, compiler, inputs_, node_->name(),
+                        [](const std::string& slot) { return slot == "color" ? std::string("lit.color") : "gbuffer." + slot; });
+        node_->setup(setup);
+        graph_.markOutput("cavity.color");
+        graph_.compile();
+    }
+
+    // Parameters are push constants: a change applies on the next frame without recompiling.
+    std::vector<glm::vec4> run(const CavityParams& params) {
+        const nlohmann::json values = params.json();
+        for (const auto& [name, value] : values.items()) node_->setParam(name, value);
+        graph_.executeAndWait();
+        const ImageRGBA32F image = readImageRGBA32F(context_, graph_.image("cavity.color"), graph_.finalLayout("cavity.color"));
+        std::vector<glm::vec4> texels;
+        for (size_t t = 0; t < image.texels.size(); t += 4)
+            texels.emplace_back(image.texels[t], image.texels[t + 1], image.texels[t + 2], image.texels[t + 3]);
+        return texels;
+    }
+
+private:
+    static ImageDesc imageInfo(const GBufferView& g, VkFormat format) {
+        return {g.width, g.height, format, VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT};
+    }
+    Context& context_;
+    RenderGraph graph_;
+    Image normal_, depth_, color_;
+    FrameInputs inputs_;
+    std::unique_ptr<Node> node_;
+};
+
+// Blocks of random size, each background or one of three depth layers a factor 2 apart
+// (always an edge), with a depth jitter of at most 1 % (never one) and normals tilted by a
+// block's random amount, so that divergences fall on both sides of the soft clamp's knee;
+// isolated background pixels inside.
+GBufferView randomGBuffer(Seeded& random, uint32_t width, uint32_t height) {
+    GBufferView g{width, height, std::vector<glm::vec4>(size_t(width) * height, glm::vec4(0.0f)),
+                  std::vector<float>(size_t(width) * height, 0.0f)};
+    for (uint32_t y0 = 0; y0 < height;) {
+        const uint32_t rows = uint32_t(random.uniform(4, 16));
+        for (uint32_t x0 = 0; x0 < width;) {
+            const uint32_t columns = uint32_t(random.uniform(4, 24));
+            const int layer = int(random.uniform(0, 4));  // 3: background
+            const double tilt = random.uniform(0.02, 3.0);
+            for (uint32_t y = y0; y < std::min(height, y0 + rows); ++y)
+                for (uint32_t x = x0; x < std::min(width, x0 + columns); ++x) {
+                    if (layer == 3 || random.uniform(0, 1) < 0.01) continue;
+                    const size_t p = size_t(y) * width + x;
+                    const glm::dvec3 n =
+                        glm::normalize(glm::dvec3(tilt * random.uniform(-1, 1), tilt * random.uniform(-1, 1), 1.0));
+                    g.normalCoverage[p] = glm::vec4(glm::vec3(n), 1.0f);
+                    g.depth[p] = float(100.0 * std::exp2(layer) * (1.0 + random.uniform(-0.005, 0.005)));
+                }
+            x0 += columns;
+        }
+        y0 += rows;
+    }
+    return halfNormals(std::move(g));
+}
+
+std::vector<glm::vec4> randomColors(Seeded& random, size_t count) {
+    std::vector<glm::vec4> colors;
+    for (size_t p = 0; p < count; ++p)
+        colors.emplace_back(random.uniform(0, 4), random.uniform(0, 4), random.uniform(0, 4), random.uniform(0, 1));
+    return colors;
+}
+
+using ScreenCavityTest = test::GpuTest;
+
+// Per pixel within 1e-5 x max(1, |expected|): the GPU reads exactly the values the reference
+// reads (half normals, float depths), so only float arithmetic on values up to 16 differs, a
+// few ulps; a wrong sign, constant, neighbour or edge changes a value by far more.
+TEST_F(ScreenCavityTest, MatchesBlendersFormulaOnRandomBuffers) {
+    Seeded random;
+    const uint32_t width = uint32_t(random.uniform(40, 90)), height = uint32_t(random.uniform(30, 70));
+    const GBufferView g = randomGBuffer(random, width, height);
+    const std::vector<glm::vec4> colors = randomColors(random, g.depth.size());
+    CavityRun run(context(), compiler(), g, colors);
+    for (int round = 0; round < 4; ++round) {
+        // The defaults, the largest factors (whose colour factor clamps at 0 and 4), random ones.
+        CavityParams params;
+        if (round == 1) params.formula = {2.0, 2.0};
+        if (round > 1)
+            params = {{random.uniform(0.1, 1.5), random.uniform(0.1, 1.5)}, int(random.uniform(1, 4)), random.uniform(0.02, 0.5)};
+        SCOPED_TRACE(params.json().dump());
+        const std::vector<glm::vec4> gpu = run.run(params);
+        // The shader sees the factors as floats.
+        const Formula formula{double(float(params.formula.ridge)), double(float(params.formula.valley))};
+        size_t ridges = 0, valleys = 0, saturated = 0, clamped = 0, zero = 0;
+        double worst = 0.0;
+        for (uint32_t j = 0; j < height; ++j)
+            for (uint32_t i = 0; i < width; ++i) {
+                const size_t p = size_t(j) * width + i;
+                const std::optional<double> d = referenceDivergence(g, params, int(i), int(j));
+                const double curvature = d ? formula.curvature(*d) : 0.0;
+                const double factor = Formula::factor(curvature);
+                ++(curvature > 0 ? ridges : curvature < 0 ? valleys : zero);
+                if (d && (*d >= 0.5 / formula.ridgeK() || -*d >= 0.5 / formula.valleyK())) ++saturated;
+                if (factor == 0.0 || factor == 4.0) ++clamped;
+                for (int c = 0; c < 3; ++c) {
+                    const double want = double(colors[p][c]) * factor;
+                    const double error = std::abs(gpu[p][c] - want) / std::max(1.0, std::abs(want));
+                    worst = std::max(worst, error);
+                    ASSERT_LT(error, 1e-5) << "pixel " << i << "," << j << " channel " << c << ": gpu " << gpu[p][c]
+                                           << ", formula " << want << " (curvature " << curvature << ")";
+                }
+                ASSERT_EQ(gpu[p].a, colors[p].a) << "alpha at " << i << "," << j;
+            }
+        EXPECT_GT(ridges, 50u);
+        EXPECT_GT(valleys, 50u);
+        if (round == 1) {
+            EXPECT_GT(clamped, 10u) << "the colour factor at 0 or 4";
+        } else {
+            EXPECT_GT(saturated, 10u) << "past the soft clamp's knee";
+        }
+        EXPECT_GT(zero, 50u) << "edges and background";
+        std::printf("%s: %zu ridge, %zu valley (%zu past the knee, %zu clamped), %zu zero pixels, worst relative error %.1e\n",
+                    params.json().dump().c_str(), ridges, valleys, saturated, clamped, zero, worst);
+    }
+}
+
+// Two flat surfaces side by side at depths 100 (left) and 150, their normals leaning apart
+// (x = -0.6 and 0.6): only the pixels within `offset` of the contour see both, and none gets
+// a value at the default edge (a 50 % jump); each gets the saturated ridge once `depth_edge`
+// joins the surfaces.
+TEST_F(ScreenCavityTest, NoValueAcrossADepthEdge) {
+    const uint32_t width = 48, height = 40;
+    const GBufferView g = halfNormals(test::makeGBuffer(width, height, [](double x, double) {
+        return std::optional<test::SurfacePoint>({{x < 0 ? -0.6 : 0.6, 0.0, 0.8}, x < 0 ? 100.0 : 150.0});
+    }));
+    const std::vector<glm::vec4> ones(g.depth.size(), glm::vec4(1.0f));
+    CavityRun run(context(), compiler(), g, ones);
+    for (const int offset : {1, 3}) {
+        SCOPED_TRACE(offset);
+        CavityParams params;
+        params.offset = offset;
+        const std::vector<glm::vec4> cut = run.run(params);
+        params.depthEdge = 0.6;
+        const std::vector<glm::vec4> joined = run.run(params);
+        const int contour = int(width / 2);  // the first column of the right surface
+        for (int j = offset; j + offset < int(height); ++j)
+            for (int i = offset; i + offset < int(width); ++i) {
+                const size_t p = size_t(j) * width + size_t(i);
+                const bool seesBoth = i < contour ? i + offset >= contour : i - offset < contour;
+                EXPECT_EQ(cut[p], glm::vec4(1.0f)) << i << "," << j;
+                // d = 1.2, past the default ridge's knee: curvature 1.
+                EXPECT_EQ(joined[p], seesBoth ? glm::vec4(2.0f, 2.0f, 2.0f, 1.0f) : glm::vec4(1.0f)) << i << "," << j;
+            }
+    }
+}
+
+// The G-buffer of a built-in model through GBuffer -> ScreenCavity, the albedo as the colour,
+// so that the output over the albedo is the cavity factor. Pixels whose 7 x 7 neighbourhood is
+// covered (away from the silhouette, where Blender's rule would cut too).
+struct RenderedFactors {
+    std::vector<double> factor;  // per pixel, NaN where not counted
+    uint32_t width, height;
+};
+
+RenderedFactors renderedFactors(Context& context, ShaderCompiler& compiler, const char* model) {
+    const NodeGraph nodes = NodeGraph::fromJson(nlohmann::json::parse(R"({
+      "nodes": [{"name": "gbuffer", "type": "GBuffer"}, {"name": "cavity", "type": "ScreenCavity"}],
+      "connections": ["gbuffer.normal -> cavity.normal", "gbuffer.depth -> cavity.depth", "gbuffer.albedo -> cavity.color"],
+      "outputs": ["cavity.color", "gbuffer.albedo"]})"),
+                                                "cavity graph");
+    const uint32_t width = 160, height = 120;
+    const Scene scene = makeProceduralModel(model);
+    GpuScene gpuScene(context, scene);
+    FrameInputs inputs;
+    inputs.scene = &gpuScene;
+    inputs.camera = frameBounds(scene.bounds, Camera::Projection::Perspective, float(width) / height);
+    RenderGraph graph(context);
+    graph.setOutputExtent({width, height});
+    nodes.build(graph, context, compiler, inputs);
+    graph.compile();
+    graph.executeAndWait();
+    const auto read = [&](const char* slot) { return readImageRGBA32F(context, graph.image(slot), graph.finalLayout(slot)); };
+    const ImageRGBA32F shaded = read("cavity.color"), albedo = read("gbuffer.albedo");
+    RenderedFactors result{std::vector<double>(size_t(width) * height, std::nan("")), width, height};
+    const int band = 3;
+    for (int y = band; y < int(height) - band; ++y)
+        for (int x = band; x < int(width) - band; ++x) {
+            bool inside = true;
+            for (int dy = -band; dy <= band && inside; ++dy)
+                for (int dx = -band; dx <= band && inside; ++dx)
+                    inside = albedo.texels[(size_t(y + dy) * width + size_t(x + dx)) * 4] > 0.0f;
+            const size_t p = size_t(y) * width + size_t(x);
+            if (inside) result.factor[p] = shaded.texels[p * 4] / albedo.texels[p * 4];
+        }
+    return result;
+}
+
+TEST_F(ScreenCavityTest, ASphereIsARidgeAndABowlAValley) {
+    const RenderedFactors sphere = renderedFactors(context(), compiler(), "sphere");
+    size_t counted = 0;
+    double lowest = 4.0;
+    for (const double f : sphere.factor)
+        if (!std::isnan(f)) {
+            ++counted;
+            lowest = std::min(lowest, f);
+        }
+    EXPECT_GT(counted, 1000u);
+    EXPECT_GT(lowest, 1.0) << "the sphere is convex everywhere";
+    std::printf("sphere: %zu pixels, lowest factor %.4f\n", counted, lowest);
+
+    // The bowl's rim shows its outside (convex): count the inside only, within half the
+    // bowl's image radius of its centre.
+    const RenderedFactors bowl = renderedFactors(context(), compiler(), "bowl");
+    size_t covered = 0;
+    double cx = 0, cy = 0;
+    for (uint32_t p = 0; p < bowl.factor.size(); ++p)
+        if (!std::isnan(bowl.factor[p])) {
+            ++covered;
+            cx += p % bowl.width;
+            cy += p / bowl.width;
+        }
+    ASSERT_GT(covered, 1000u);
+    cx /= double(covered);
+    cy /= double(covered);
+    const double radius = 0.5 * std::sqrt(double(covered) / std::numbers::pi);
+    counted = 0;
+    double highest = 0.0;
+    for (uint32_t p = 0; p < bowl.factor.size(); ++p)
+        if (!std::isnan(bowl.factor[p]) && std::hypot(p % bowl.width - cx, p / bowl.width - cy) < radius) {
+            ++counted;
+            highest = std::max(highest, bowl.factor[p]);
+        }
+    EXPECT_GT(counted, 200u);
+    EXPECT_LT(highest, 1.0) << "the inside of the bowl is concave everywhere";
+    std::printf("bowl: %zu pixels, highest factor %.4f\n", counted, highest);
+}
+
+// The twin against the formula written out above, in double and float, over the linear part,
+// the knee and the saturated part; the soft clamp is continuous and flat at its knee, and the
+// curvature saturates at ridge^2 and -valley^2 / 1.4.
+TEST(CavityMath, TwinMatchesBlendersFormula) {
+    Seeded random;
+    for (int n = 0; n < 2000; ++n) {
+        const Formula formula{random.uniform(0.0, 2.0), random.uniform(0.0, 2.0)};
+        const double d = random.uniform(-3.0, 3.0);
+        const double kr = cavityRidgeControl(formula.ridge), kv = cavityValleyControl(formula.valley);
+        ASSERT_DOUBLE_EQ(kr, formula.ridgeK());
+        ASSERT_DOUBLE_EQ(kv, formula.valleyK());
+        const double want = formula.curvature(d);
+        ASSERT_DOUBLE_EQ(cavityCurvature(d, kr, kv), want) << "d " << d;
+        ASSERT_NEAR(cavityCurvature(float(d), float(kr), float(kv)), want, 1e-6 * std::max(1.0, std::abs(want)));
+        ASSERT_DOUBLE_EQ(cavityShading(want), Formula::factor(want));
+    }
+    for (const double k : {0.25, 0.5, 0.7, 12.5, 5000.0}) {
+        const double knee = 0.5 / k, eps = 1e-7 * knee;
+        EXPECT_NEAR(cavitySoftClamp(knee - eps, k), 0.25 / k, 1e-12 / k) << "continuous at the knee, k " << k;
+        EXPECT_EQ(cavitySoftClamp(knee, k), 0.25 / k);
+        EXPECT_NEAR((cavitySoftClamp(knee, k) - cavitySoftClamp(knee - eps, k)) / eps, 0.0, 1e-6) << "flat at the knee";
+        EXPECT_EQ(cavitySoftClamp(10 * knee, k), 0.25 / k);
+        EXPECT_NEAR((cavitySoftClamp(1e-9 * knee, k)) / (1e-9 * knee), 1.0, 1e-8) << "slope 1 at 0";
+    }
+    for (const double factor : {0.3, 1.0, 1.7}) {
+        EXPECT_DOUBLE_EQ(cavityCurvature(100.0, cavityRidgeControl(factor), 1.0), factor * factor);
+        EXPECT_DOUBLE_EQ(cavityCurvature(-100.0, 1.0, cavityValleyControl(factor)), -factor * factor / 1.4);
+    }
+    EXPECT_EQ(cavityCurvature(0.0, 1.0, 1.0), 0.0);
+    EXPECT_EQ(cavityShading(-1.5), 0.0);
+    EXPECT_EQ(cavityShading(3.5), 4.0);
+    EXPECT_EQ(cavityShading(0.25), 1.25);
+    EXPECT_EQ(cavityRidgeControl(0.0), 5000.0) << "a zero factor stays finite";
+    EXPECT_EQ(cavityDivergence(0.5, -0.25, 0.125, -0.5), 1.375);
+}
+
+}  // namespace
+}  // namespace lw

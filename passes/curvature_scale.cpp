@@ -35,4 +35,14 @@ LevelBlend levelBlend(double sigma, int topLevel) {
     return {lower, lower + 1, (sigma * sigma - lowerVariance) / (upperVariance - lowerVariance)};
 }
 
+int diffusionReach(int passes) { return 1 + passes; }
+
+int pyramidReach(int level) {
+    // A level-l cell averages children reaching 2^(l-1) past its own pixels, so through the
+    // chain it reaches 2^l - 1 tensors (2^l G-buffer pixels) past them; the blend's bilinear
+    // taps at a pixel are cells within 1.5 * 2^l of it.
+    if (level <= 0) return 1;
+    return 5 * (1 << (level - 1)) + 1;
+}
+
 }  // namespace lw

@@ -43,13 +43,16 @@ VkRenderingAttachmentInfo clearedAttachment(VkImageView view, VkImageLayout layo
 enum class CullRule { Material, None, Back };
 
 void drawScene(VkCommandBuffer cmd, DescriptorArena& arena, const GraphicsPipeline& pipeline, const GpuScene& scene,
-               const Camera& camera, Extent extent, CullRule rule) {
+               const Camera& camera, const ImageWindow& window, Extent extent, CullRule rule) {
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline.handle());
-    const VkViewport viewport{0, 0, float(extent.width), float(extent.height), 0, 1};
+    // A tile of a larger image sees the image's projection through a viewport shifted by whole
+    // pixels: the rasterizer samples the same pixel centres as for the whole image.
+    const glm::uvec2 image = window.image({extent.width, extent.height});
+    const VkViewport viewport{-float(window.origin.x), -float(window.origin.y), float(image.x), float(image.y), 0, 1};
     const VkRect2D scissor{{0, 0}, {extent.width, extent.height}};
     vkCmdSetViewport(cmd, 0, 1, &viewport);
     vkCmdSetScissor(cmd, 0, 1, &scissor);
-    const CameraConstants constants{camera.view(), camera.projectionMatrix(float(extent.width) / float(extent.height))};
+    const CameraConstants constants{camera.view(), camera.projectionMatrix(float(image.x) / float(image.y))};
     pipeline.layout().pushConstants(cmd, &constants, sizeof constants);
     const VkBuffer vertexBuffer = scene.vertexBuffer().handle();
     const VkDeviceSize offset = 0;
@@ -125,7 +128,12 @@ void GBufferNode::setup(NodeSetup& setup) {
     setup.graph().addPass(setup.scoped(), PassQueue::Graphics, [&](PassBuilder& b) {
         // What drawScene reads besides the node's `cull`.
         b.cacheWhileUnchanged([this, &inputs] {
-            return StateHash().add(paramsVersion()).add(inputs.camera).add(inputs.scene ? inputs.scene->id() : 0u).value();
+            return StateHash()
+                .add(paramsVersion())
+                .add(inputs.camera)
+                .add(inputs.window)
+                .add(inputs.scene ? inputs.scene->id() : 0u)
+                .value();
         });
         std::array<ImageHandle, 3> colorImages;
         for (size_t i = 0; i < colors.size(); ++i)
@@ -152,11 +160,15 @@ void GBufferNode::setup(NodeSetup& setup) {
             // Without a scene every pixel stays background, and the outputs still exist
             // for the passes that read them.
             if (inputs.scene)
-                drawScene(ctx.cmd(), ctx.descriptors(), *pipeline_, *inputs.scene, inputs.camera, extent,
+                drawScene(ctx.cmd(), ctx.descriptors(), *pipeline_, *inputs.scene, inputs.camera, inputs.window, extent,
                           static_cast<CullRule>(enumIndex("cull")));
             vkCmdEndRendering(ctx.cmd());
         };
     });
+}
+
+std::optional<TileFootprint> GBufferNode::tileFootprint(uint32_t, uint32_t) const {
+    return TileFootprint{};  // every pixel rasterized on its own, through ImageWindow
 }
 
 LW_REGISTER_NODE(GBufferNode)

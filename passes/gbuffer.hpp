@@ -19,6 +19,7 @@ public:
 
     static const NodeTypeInfo& typeInfo();
     void setup(NodeSetup& setup) override;
+    std::optional<TileFootprint> tileFootprint(uint32_t width, uint32_t height) const override;
 
 private:
     std::unique_ptr<GraphicsPipeline> pipeline_;  // made once, like every node's pipelines

@@ -44,12 +44,16 @@ struct LightingFrameHeader {
     // lights[environmentLightBegin .. lightCount - 1] are the environment's, their children
     // (EnvironmentLights::children) after them: child j of light i at lightCount + k (i - begin) + j.
     int32_t environmentLightBegin = 0;
+    // The output's first pixel in the image (ImageWindow::origin; 0 but in a tile of a still):
+    // the view and the sampling pattern follow the image's pixel.
+    glm::ivec2 pixelOrigin{0};
+    glm::ivec2 padding{0};
 };
 // The FrameData block: the header, then the lights from sizeof(LightingFrameHeader) on.
 inline const HostLayout& frameDataLayout() {
-    static const HostLayout layout =
-        LW_HOST_LAYOUT(LightingFrameHeader, viewToWorld, controlExponent, warpWeight, accumulationIndex, environmentLightBegin)
-            .runtimeArray("lights", sizeof(LightingFrameHeader), gpuLightLayout());
+    static const HostLayout layout = LW_HOST_LAYOUT(LightingFrameHeader, viewToWorld, controlExponent, warpWeight,
+                                                    accumulationIndex, environmentLightBegin, pixelOrigin, padding)
+                                         .runtimeArray("lights", sizeof(LightingFrameHeader), gpuLightLayout());
     return layout;
 }
 

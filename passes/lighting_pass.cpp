@@ -17,12 +17,13 @@ constexpr VkDeviceSize kLightsOffset = sizeof(LightingFrameHeader);
 // (LightingNodeSettings::parametersText) and the identities of the scene and the environment.
 std::string accumulationKey(const ViewUniforms& view, const glm::mat4& worldToView, const std::string& params,
                             const FrameInputs& inputs, uint64_t environmentId) {
-    std::string key(sizeof view + sizeof worldToView + sizeof(uint64_t) + sizeof inputs.scene, '\0');
+    std::string key(sizeof view + sizeof worldToView + sizeof(uint64_t) + sizeof inputs.scene + sizeof inputs.window, '\0');
     char* out = key.data();
     std::memcpy(out, &view, sizeof view);
     std::memcpy(out += sizeof view, &worldToView, sizeof worldToView);
     std::memcpy(out += sizeof worldToView, &environmentId, sizeof environmentId);
-    std::memcpy(out + sizeof environmentId, &inputs.scene, sizeof inputs.scene);
+    std::memcpy(out += sizeof environmentId, &inputs.scene, sizeof inputs.scene);
+    std::memcpy(out + sizeof inputs.scene, &inputs.window, sizeof inputs.window);
     return key + params;
 }
 
@@ -116,7 +117,9 @@ void LightingPass::record(PassContext& ctx, const Build& build) {
     if (settings.warp) header.warpWeight = static_cast<int32_t>(settings.warp->weight);
     header.controlExponent = static_cast<float>(bound.controlExponent);
     LightingConstants constants;
-    constants.view = ViewUniforms::from(inputs.camera, extent.width, extent.height);
+    const glm::uvec2 image = inputs.window.image({extent.width, extent.height});
+    constants.view = ViewUniforms::from(inputs.camera, image.x, image.y);
+    header.pixelOrigin = inputs.window.origin;
     // A resize without a rebuild leaves the history at its old size: no accumulation then.
     const bool accumulate = settings.accumulate && extent == build.historyExtent;
     const ProgressiveAccumulation::Frame frame = resources_.accumulation().next(

@@ -70,6 +70,19 @@ bool ShapeAnalysis::changesGraph(const ParamInfo& info) const {
     return info.changesGraph;
 }
 
+std::optional<TileFootprint> ShapeAnalysis::tileFootprint(uint32_t width, uint32_t height) const {
+    if (param<std::string>("method") == "diffusion") {
+        const int requested = param<int>("passes");
+        return TileFootprint{
+            uint32_t(diffusionReach(requested > 0 ? requested : diffusionPassesForSigma(param<double>("scale"))))};
+    }
+    // The same blend in a tile needs its top level at least `upper`: a side of 2^(upper + 1).
+    // Where the image's blend is clamped to its top level, that is the image's top level too.
+    const LevelBlend blend = levelBlend(param<double>("scale"), topPyramidLevel(width, height));
+    const uint32_t cell = 1u << blend.upper;
+    return TileFootprint{uint32_t(pyramidReach(blend.upper)), cell, 2 * cell};
+}
+
 float ShapeAnalysis::depthThreshold() const { return float(param<double>("depth_threshold")); }
 
 void ShapeAnalysis::checkInputs(const PassContext& ctx, ImageHandle normal, ImageHandle depth) const {

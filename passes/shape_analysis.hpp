@@ -16,6 +16,7 @@
 // constant.
 #include <array>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "lightwarp/node.hpp"
@@ -33,6 +34,9 @@ public:
     void setup(NodeSetup& setup) override;
     // `scale` recompiles only for diffusion with passes = 0 (it sets the pass count).
     bool changesGraph(const ParamInfo& param) const override;
+    // The reach of the scale's passes; the pyramid's tiles are aligned to the coarsest level
+    // the blend reads and hold it (docs/tiling.md).
+    std::optional<TileFootprint> tileFootprint(uint32_t width, uint32_t height) const override;
 
 private:
     void createPipelines(NodeSetup& setup);

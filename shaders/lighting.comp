@@ -32,7 +32,9 @@ layout(set = 0, binding = 6, std430) readonly buffer FrameData {
     int warpWeight;         // LW_WARP_WEIGHT_*
     int accumulationIndex;  // frames accumulated in `history` before this one; -1: accumulation off
     int environmentLightBegin;  // lights[begin .. lightCount - 1] are the environment's, their children after them
-    LwLight lights[];       // at byte 80
+    ivec2 pixelOrigin;      // the output's first pixel in the image (a tile of a still; else 0)
+    ivec2 padding;
+    LwLight lights[];       // at byte 96
 } frameData;
 
 // The importance-sampling tables of the environment's level 0 (lw::EnvironmentDistribution,
@@ -265,17 +267,19 @@ void lw_store(ivec2 pixel, vec4 value) {
 
 void main() {
     const ivec2 pixel = ivec2(gl_GlobalInvocationID.xy);
-    if (any(greaterThanEqual(pixel, ivec2(params.view.extent)))) return;
+    if (any(greaterThanEqual(pixel, imageSize(color)))) return;
+    // params.view is the whole image's: a tile of it sees and samples as the image does.
+    const ivec2 imagePixel = pixel + frameData.pixelOrigin;
     const mat3 viewToWorld = mat3(frameData.viewToWorld);
     const float depth = texelFetch(depths, pixel, 0).r;
     if (!(depth > 0.0)) {
-        const vec3 ray = -lw_toEye(params.view, pixel, 1.0);
+        const vec3 ray = -lw_toEye(params.view, imagePixel, 1.0);
         lw_store(pixel, vec4(params.environmentIntensity * lw_environment(environment, viewToWorld, ray, 0.0), 0.0));
         return;
     }
     const bool warpOn = params.warp != 0;
     const vec4 curvatureTexel = warpOn ? texelFetch(curvature, pixel, 0) : vec4(0.0);
-    const LwSurface s = lw_makeSurface(params.view, pixel, depth, texelFetch(normals, pixel, 0).xyz,
+    const LwSurface s = lw_makeSurface(params.view, imagePixel, depth, texelFetch(normals, pixel, 0).xyz,
                                        texelFetch(albedos, pixel, 0).rgb, warpOn, curvatureTexel, params.sigma,
                                        params.alpha, params.c0, params.profile, frameData.warpWeight);
     const LwMaterial m = LwMaterial(LW_MATERIAL, params.exponent, params.bands);
@@ -283,7 +287,7 @@ void main() {
     vec3 radiance = vec3(0.0);
     [[dont_unroll]] for (int i = 0; i < params.lightCount; ++i) radiance += lw_light(s, m, i);
     if (params.environmentSamples > 0) {
-        const uvec2 scramble = lw_pixelScramble(uvec2(pixel), params.seed);
+        const uvec2 scramble = lw_pixelScramble(uvec2(imagePixel), params.seed);
         const uint block = uint(max(frameData.accumulationIndex, 0));
         const int count = params.environmentSamples;
         vec3 environmentTerm;

@@ -80,6 +80,14 @@ FileFormat formatOf(const std::filesystem::path& path) {
     throwWriteError(path, "unknown image format \"" + path.extension().string() + "\" (use .exr, .png, .jpg or .jpeg)");
 }
 
+// A display value in [0, 1] rounded to the sample type's full range.
+template <class T>
+T quantize(float value) {
+    // std::clamp lets NaN through; written as 0.
+    const float display = std::isnan(value) ? 0.0f : std::clamp(value, 0.0f, 1.0f);
+    return static_cast<T>(std::lround(display * float(std::numeric_limits<T>::max())));
+}
+
 void checkImageSize(const std::filesystem::path& path, uint32_t width, uint32_t height, uint32_t channels, size_t valueCount) {
     if (width == 0 || height == 0) throwWriteError(path, "empty image");
     if (channels < 1 || channels > 4) throwWriteError(path, std::to_string(channels) + " channels (1 to 4 are supported)");
@@ -92,8 +100,8 @@ void checkImageSize(const std::filesystem::path& path, uint32_t width, uint32_t 
 
 // data holds width * height pixels of `channels` samples of dataType; a JPEG, which
 // has no alpha, stores only the colour channels of each pixel.
-void writeWithOiio(const std::filesystem::path& path, uint32_t width, uint32_t height, uint32_t channels, OIIO::TypeDesc dataType,
-                   const void* data, OIIO::TypeDesc fileType) {
+OIIO::ImageSpec imageSpec(const std::filesystem::path& path, uint32_t width, uint32_t height, uint32_t channels,
+                          OIIO::TypeDesc fileType) {
     const bool hasAlpha = channels == 2 || channels == 4;
     const uint32_t storedChannels = formatOf(path) == FileFormat::Jpeg && hasAlpha ? channels - 1 : channels;
     OIIO::ImageSpec spec(static_cast<int>(width), static_cast<int>(height), static_cast<int>(storedChannels), fileType);
@@ -102,6 +110,12 @@ void writeWithOiio(const std::filesystem::path& path, uint32_t width, uint32_t h
     spec.alpha_channel = storedChannels == 2 || storedChannels == 4 ? static_cast<int>(storedChannels) - 1 : -1;
     // Store the samples as given; OpenImageIO would otherwise divide PNG colour by alpha.
     spec.attribute("oiio:UnassociatedAlpha", 1);
+    return spec;
+}
+
+void writeWithOiio(const std::filesystem::path& path, uint32_t width, uint32_t height, uint32_t channels, OIIO::TypeDesc dataType,
+                   const void* data, OIIO::TypeDesc fileType) {
+    const OIIO::ImageSpec spec = imageSpec(path, width, height, channels, fileType);
     const OIIO::stride_t pixelStride = static_cast<OIIO::stride_t>(channels * dataType.size());
 
     writeFileAtomically(path, [&](const std::filesystem::path& temporaryPath) {
@@ -215,11 +229,7 @@ void writeImage(const std::filesystem::path& path, uint32_t width, uint32_t heig
         return;
     }
     std::vector<uint8_t> quantized(values.size());
-    std::transform(values.begin(), values.end(), quantized.begin(), [](float value) {
-        // std::clamp lets NaN through; written as 0.
-        const float display = std::isnan(value) ? 0.0f : std::clamp(value, 0.0f, 1.0f);
-        return static_cast<uint8_t>(std::lround(display * 255.0f));
-    });
+    std::transform(values.begin(), values.end(), quantized.begin(), quantize<uint8_t>);
     writeWithOiio(path, width, height, channels, OIIO::TypeDesc::UINT8, quantized.data(), OIIO::TypeDesc::UINT8);
 }
 
@@ -227,6 +237,46 @@ void writeImage(const std::filesystem::path& path, uint32_t width, uint32_t heig
     checkImageSize(path, width, height, 4, rgba8.size());
     if (formatOf(path) == FileFormat::Exr) throwWriteError(path, "8-bit data cannot be written as OpenEXR");
     writeWithOiio(path, width, height, 4, OIIO::TypeDesc::UINT8, rgba8.data(), OIIO::TypeDesc::UINT8);
+}
+
+void writeImageInBands(const std::filesystem::path& path, uint32_t width, uint32_t height, uint32_t pngBits, uint32_t bandRows,
+                       const std::function<void(uint32_t firstRow, uint32_t rows, std::span<float> values)>& fill) {
+    checkImageSize(path, width, height, 4, size_t{width} * height * 4);
+    const FileFormat format = formatOf(path);
+    if (pngBits != 8 && pngBits != 16) throwWriteError(path, std::to_string(pngBits) + "-bit samples (8 or 16)");
+    if (pngBits == 16 && format != FileFormat::Png) throwWriteError(path, "16-bit samples need a .png");
+    const OIIO::TypeDesc fileType = format == FileFormat::Exr ? OIIO::TypeDesc::FLOAT
+                                    : pngBits == 16           ? OIIO::TypeDesc::UINT16
+                                                              : OIIO::TypeDesc::UINT8;
+    const OIIO::ImageSpec spec = imageSpec(path, width, height, 4, fileType);
+    bandRows = std::clamp(bandRows, 1u, height);
+    std::vector<float> band(size_t{width} * bandRows * 4);
+    std::vector<uint16_t> quantized(fileType == OIIO::TypeDesc::FLOAT ? 0 : band.size());
+    writeFileAtomically(path, [&](const std::filesystem::path& temporaryPath) {
+        std::unique_ptr<OIIO::ImageOutput> output = OIIO::ImageOutput::create(temporaryPath.string());
+        if (!output) throwWriteError(path, oneLine(OIIO::geterror()));
+        if (!output->open(temporaryPath.string(), spec)) throwWriteError(path, oneLine(output->geterror()));
+        for (uint32_t first = 0; first < height; first += bandRows) {
+            const uint32_t rows = std::min(bandRows, height - first);
+            const std::span<float> values(band.data(), size_t{width} * rows * 4);
+            fill(first, rows, values);
+            const void* samples = values.data();
+            if (fileType == OIIO::TypeDesc::UINT16) {
+                std::transform(values.begin(), values.end(), quantized.begin(), quantize<uint16_t>);
+                samples = quantized.data();
+            } else if (fileType == OIIO::TypeDesc::UINT8) {
+                // The band's bytes in the first half of its uint16 storage.
+                auto* bytes = reinterpret_cast<uint8_t*>(quantized.data());
+                std::transform(values.begin(), values.end(), bytes, quantize<uint8_t>);
+                samples = bytes;
+            }
+            // Four samples a pixel in memory also where a JPEG stores three.
+            const bool written =
+                output->write_scanlines(int(first), int(first + rows), 0, fileType, samples, OIIO::stride_t(4 * fileType.size()));
+            if (!written) throwWriteError(path, oneLine(output->geterror()));
+        }
+        if (!output->close()) throwWriteError(path, oneLine(output->geterror()));
+    });
 }
 
 ImageRGBA32F makeProceduralSky(uint32_t width, uint32_t height) {

@@ -15,6 +15,7 @@
 #include "output_paths.hpp"
 #include "render_run.hpp"
 #include "render_setup.hpp"
+#include "tiled_still.hpp"
 
 namespace lw::cli {
 namespace {
@@ -24,8 +25,14 @@ namespace fs = std::filesystem;
 constexpr const char* kHelp =
     "usage: lightwarp render [options] [--out FILE] [--report FILE.json] [--frames N]\n"
     "                        [--aov NAME=FILE.exr]... [--compare] [--no-cache] [--validation]\n"
+    "                        [--bit-depth 8|16] [--tile N [--tile-apron N]]\n"
     "  --out FILE        final image; .png/.jpg get the tone-mapped 8-bit output, .exr the linear\n"
     "                    HDR color (default out/render.png)\n"
+    "  --bit-depth 16    a 16-bit .png (for prints): tone mapped on the host, as a still in tiles\n"
+    "  --tile N          render in tiles of N x N pixels (16 to 16384) plus an apron each, exposure\n"
+    "                    metered over the whole image; a still larger than the device is tiled\n"
+    "                    without it (docs/tiling.md). No --compare, --aov or --report then\n"
+    "  --tile-apron N    the apron instead of the graph's footprint (for tests: a small one shows seams)\n"
     "  --aov NAME=FILE   intermediate image as float EXR; NAME is normal, depth, albedo, color\n"
     "                    (linear HDR before tone mapping), curvature, or any node.slot of the graph\n"
     "  --compare         write unwarped | warped | curvature side by side, labelled, into --out, and\n"
@@ -86,7 +93,7 @@ std::string summaryLine(const ProfileCapture& capture, const RenderSetup& setup)
 
 int runRender(const Arguments& args) {
     std::set<std::string> valueOptions = sceneValueOptions();
-    valueOptions.insert({"--out", "--report", "--frames", "--aov"});
+    valueOptions.insert({"--out", "--report", "--frames", "--aov", "--bit-depth", "--tile", "--tile-apron"});
     std::set<std::string> flags = sceneFlags();
     flags.insert({"--help", "--compare", "--validation", "--no-cache"});
     OptionReader options("render", args, valueOptions, flags);
@@ -109,12 +116,44 @@ int runRender(const Arguments& args) {
     const bool compare = options.flag("--compare");
     const bool validation = options.flag("--validation");
     const std::optional<std::string> report = options.value("--report");
+    StillRequest still{out, lowerExtension(out) == ".exr", options.positiveInt("--bit-depth", 8), frames};
+    if (still.pngBits != 8 && still.pngBits != 16)
+        throw Error("--bit-depth must be 8 or 16, got " + std::to_string(still.pngBits));
+    if (still.pngBits == 16 && lowerExtension(out) != ".png")
+        throw Error("--bit-depth 16 needs a .png --out, got " + out.string());
+    if (options.value("--tile")) {
+        still.tileCore = options.positiveInt("--tile", 0);
+        if (*still.tileCore < 16 || *still.tileCore > 16384)
+            throw Error("--tile must be 16 to 16384 pixels, got " + std::to_string(*still.tileCore));
+    }
+    if (const auto apron = options.value("--tile-apron")) {
+        if (!still.tileCore) throw Error("--tile-apron needs --tile");
+        still.apron = *apron == "0" ? 0 : options.positiveInt("--tile-apron", 0);
+    }
     requireWritableFile("--out", out);
     for (const auto& [slot, file] : aovs) requireWritableFile("--aov", file);
     if (report) requireWritableFile("--report", *report);
 
     RenderSetup setup = RenderSetup::fromOptions(options, validation);
     setup.passCache = !options.flag("--no-cache");
+    if (still.tileCore || still.pngBits == 16 || needsTiles(setup)) {
+        const std::string why = still.tileCore        ? "--tile"
+                                : still.pngBits == 16 ? "--bit-depth 16"
+                                                      : std::to_string(setup.width) + "x" + std::to_string(setup.height) +
+                                                            " does not fit the device untiled";
+        if (compare || !aovs.empty() || report)
+            throw Error(std::string(compare  ? "--compare"
+                                    : report ? "--report"
+                                             : "--aov") +
+                        " is not rendered in tiles, and this still is (" + why + ")");
+        stopOnInterrupt();
+        if (!renderStill(setup, still)) {
+            std::fprintf(stderr, "lightwarp render: interrupted by %s: no image\n", interruptSignalName().c_str());
+            return interruptExitCode();
+        }
+        std::printf("wrote %s\n", out.string().c_str());
+        return 0;
+    }
     // The final image: the graph's first output, or for .exr its linear input color.
     const std::string finalSlot = setup.nodes.outputs().front().text();
     const bool hdrOut = lowerExtension(out) == ".exr" && finalSlot == DefaultSlots::finalColor;

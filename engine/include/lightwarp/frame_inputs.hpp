@@ -33,11 +33,23 @@ inline const HostLayout& viewUniformsLayout() {
     return layout;
 }
 
+// The part of the image a frame renders. A still larger than the device renders in tiles
+// (docs/tiling.md): each frame renders the output extent's pixels of the image from `origin`
+// on, through the camera of the whole image, so that a tile's pixels are the image's.
+struct ImageWindow {
+    glm::ivec2 origin{0};
+    glm::uvec2 imageExtent{0};  // 0: the output extent is the whole image
+
+    // The whole image's extent, for a frame rendered at `outputExtent`.
+    glm::uvec2 image(glm::uvec2 outputExtent) const { return imageExtent.x > 0 ? imageExtent : outputExtent; }
+};
+
 struct FrameInputs {
     const GpuScene* scene = nullptr;
     const EnvironmentMap* environment = nullptr;  // null: nodes use their fallback sky
     Camera camera;
     uint64_t frameNumber = 0;
+    ImageWindow window;
 };
 
 }  // namespace lw

@@ -4,6 +4,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <span>
 #include <vector>
 
@@ -49,6 +50,14 @@ void writeImage(const std::filesystem::path& path, uint32_t width, uint32_t heig
 
 // 8-bit RGBA (as read back from an R8G8B8A8 image) to a .png, .jpg or .jpeg.
 void writeImage(const std::filesystem::path& path, uint32_t width, uint32_t height, std::span<const uint8_t> rgba8);
+
+// A 4-channel image written a band of rows at a time, so that a still larger than memory is
+// never held whole: `fill` gets the bands of up to `bandRows` rows top to bottom (firstRow,
+// rows, and room for rows * width * 4 samples to fill). .exr stores the samples as float
+// (linear radiance); .png and .jpg take display values as writeImage does, rounded to
+// `pngBits` bits: 8, or 16 for a .png only. Written atomically; throws lw::Error naming path.
+void writeImageInBands(const std::filesystem::path& path, uint32_t width, uint32_t height, uint32_t pngBits, uint32_t bandRows,
+                       const std::function<void(uint32_t firstRow, uint32_t rows, std::span<float> values)>& fill);
 
 // An analytic lat-long sky for runs without an environment map, smooth everywhere so it
 // needs no filtering: a blue gradient from a pale horizon to the zenith, a darker ground

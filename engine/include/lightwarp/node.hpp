@@ -10,6 +10,7 @@
 //       void setup(lw::NodeSetup& setup) override;   // declare passes in the render graph
 //   };
 //   LW_REGISTER_NODE(MyNode)                          // in the .cpp; no engine change
+#include <cstdint>
 #include <functional>
 #include <memory>
 #include <optional>
@@ -109,6 +110,16 @@ private:
     std::function<std::string(const std::string&)> inputResource_;
 };
 
+// How the tiles of a still rendered in tiles (docs/tiling.md) must be cut so that a node's
+// outputs in a tile's core equal the whole image's: its reach, in output pixels, from where a
+// tile is cut (an output pixel depends on inputs and on the image border that far), the cell
+// that tile origins are multiples of, and a tile's smallest side.
+struct TileFootprint {
+    uint32_t radius = 0;
+    uint32_t alignment = 1;
+    uint32_t minimumSide = 1;
+};
+
 class Node {
 public:
     virtual ~Node() = default;
@@ -116,6 +127,12 @@ public:
     // Whether a change of this parameter, given the current values, changes the passes
     // or resources (the default is ParamInfo::changesGraph).
     virtual bool changesGraph(const ParamInfo& param) const { return param.changesGraph; }
+    // This node's TileFootprint for an image of width x height pixels; none (the default):
+    // not known, so a graph with this node is not rendered in tiles.
+    virtual std::optional<TileFootprint> tileFootprint(uint32_t width, uint32_t height) const {
+        (void)width, (void)height;
+        return std::nullopt;
+    }
 
     const std::string& name() const { return name_; }
     // "node 'NAME' (TYPE)": how errors name this node.

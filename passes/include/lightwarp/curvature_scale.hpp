@@ -28,4 +28,10 @@ double levelSigma(int level);
 // variance is sigma^2); clamped to level topLevel above its scale.
 LevelBlend levelBlend(double sigma, int topLevel);
 
+// How far, in full-resolution pixels, the curvature at a pixel depends on the G-buffer and on
+// the image border (derivation in docs/tiling.md): the tensor's 4-neighbours (1), and per
+// diffusion pass one more; for the blend of pyramid levels up to `level`, 5 * 2^(level - 1) + 1.
+int diffusionReach(int passes);
+int pyramidReach(int level);
+
 }  // namespace lw

@@ -28,6 +28,7 @@
 #include "lightwarp/image_io.hpp"
 #include "lightwarp/image_metrics.hpp"
 #include "lightwarp/scene.hpp"
+#include "lightwarp/tone_map_math.hpp"
 
 namespace lw {
 namespace {
@@ -954,6 +955,128 @@ TEST(Cli, ShortSoakKeepsMemoryFlatAndTheImageIdentical) {
     EXPECT_GT(report.at("host_heap").at("at_check_bytes").get<uint64_t>(), 0u);
     EXPECT_LT(report.at("host_heap").at("growth_percent").get<double>(), 1.0);
     EXPECT_LT(report.at("engine_device_memory").at("growth_percent").get<double>(), 1.0);
+}
+
+// --- stills in tiles (docs/tiling.md) ------------------------------------------------------
+
+// Renders `arguments` (resolution, model, frames) to `out`, untiled or in tiles of `tile`.
+ImageRGBA32F renderStill(const std::string& arguments, const fs::path& out, const std::string& tiling = "") {
+    const RunResult result = runLightwarp("render --validation " + arguments + " " + tiling + " --out " + out.string());
+    EXPECT_EQ(result.exitCode, 0) << result.output;
+    return loadImageRGBA32F(out);
+}
+
+struct ImageDifference {
+    double largest = 0;  // over every channel of every pixel
+    size_t pixels = 0;   // differing in any channel by more than `tolerance`
+};
+
+// 8-bit images compared as the sRGB codes they store (the loader returns them linear) (codes),
+// else as |a - b| / max(1, |a|) of the linear values as they are.
+ImageDifference compare(const ImageRGBA32F& a, const ImageRGBA32F& b, bool codes, double tolerance) {
+    ImageDifference difference;
+    EXPECT_EQ(a.width, b.width);
+    EXPECT_EQ(a.height, b.height);
+    if (a.texels.size() != b.texels.size()) return {1e30, a.texels.size()};
+    for (size_t pixel = 0; pixel < a.texels.size() / 4; ++pixel) {
+        double largest = 0;
+        for (size_t c = pixel * 4; c < pixel * 4 + 4; ++c) {
+            const double x = a.texels[c], y = b.texels[c];
+            largest = std::max(
+                largest, codes ? std::abs(srgbEncode(x) - srgbEncode(y)) * 255.0 : std::abs(x - y) / std::max(1.0, std::abs(x)));
+        }
+        difference.largest = std::max(difference.largest, largest);
+        difference.pixels += largest > tolerance ? 1 : 0;
+    }
+    return difference;
+}
+
+// Tiles forced small at a size where the whole image fits, in automatic exposure, accumulating
+// frames: the 8-bit output within 1 LSB, the linear colour within what the G-buffer's rounding
+// makes of it (docs/tiling.md, "Measured"), perspective and orthographic.
+TEST(Cli, AStillInTilesEqualsTheUntiledOne) {
+    const fs::path dir = test::makeTempDir("lightwarp-tiles");
+    for (const char* camera : {"perspective", "ortho"}) {
+        SCOPED_TRACE(camera);
+        const std::string scene = std::string("--width 200 --height 136 --frames 2 --camera ") + camera;
+        for (const char* extension : {".png", ".exr"}) {
+            SCOPED_TRACE(extension);
+            const bool codes = std::string(extension) == ".png";
+            const ImageRGBA32F whole = renderStill(scene, dir / (std::string("whole") + extension));
+            const ImageRGBA32F tiled = renderStill(scene, dir / (std::string("tiled") + extension), "--tile 48");
+            const ImageDifference difference = compare(whole, tiled, codes, codes ? 0.5 : 1e-6);
+            std::printf("[ tiles    ] %s %s: largest difference %.3g (%s), %zu pixels of %u differ\n", camera, extension,
+                        difference.largest, codes ? "8-bit codes" : "relative", difference.pixels, whole.width * whole.height);
+            EXPECT_LE(difference.largest, codes ? 1.0 + 1e-3 : 5e-3);
+            EXPECT_LT(difference.pixels, size_t(whole.width) * whole.height / (codes ? 500 : 10));
+        }
+    }
+}
+
+// Without the apron the tiles' borders show: the test above can fail.
+TEST(Cli, AStillInTilesNeedsItsApron) {
+    const fs::path dir = test::makeTempDir("lightwarp-apron");
+    const std::string scene = "--width 200 --height 136 --frames 1";
+    const ImageRGBA32F whole = renderStill(scene, dir / "whole.png");
+    const ImageRGBA32F seams = renderStill(scene, dir / "seams.png", "--tile 48 --tile-apron 0");
+    const ImageDifference difference = compare(whole, seams, true, 1.5);
+    EXPECT_GT(difference.largest, 4.0);
+    EXPECT_GT(difference.pixels, 100u);
+}
+
+// Bits per sample of a PNG: IHDR's bit depth, byte 24 of the file.
+int pngBitDepth(const fs::path& file) {
+    std::ifstream stream(file, std::ios::binary);
+    std::array<char, 25> head{};
+    stream.read(head.data(), head.size());
+    return static_cast<unsigned char>(head[24]);
+}
+
+TEST(Cli, SixteenBitPngsHoldTheEightBitImageAtFinerSteps) {
+    const fs::path dir = test::makeTempDir("lightwarp-16-bit");
+    const std::string scene = "--width 96 --height 64 --frames 1";
+    const ImageRGBA32F eight = renderStill(scene, dir / "eight.png");
+    const ImageRGBA32F sixteen = renderStill(scene, dir / "sixteen.png", "--bit-depth 16");
+    EXPECT_EQ(pngBitDepth(dir / "eight.png"), 8);
+    EXPECT_EQ(pngBitDepth(dir / "sixteen.png"), 16);
+    // Within 1 LSB of 8 bits (the GPU's rounding) plus the 8-bit file's own half step.
+    EXPECT_LE(compare(eight, sixteen, true, 1.5).largest, 1.5 + 1e-3);
+    size_t offGrid = 0;
+    for (float value : sixteen.texels) {
+        const double code = srgbEncode(double(value)) * 255.0;
+        offGrid += std::abs(code - std::round(code)) > 0.05 ? 1 : 0;
+    }
+    EXPECT_GT(offGrid, sixteen.texels.size() / 10) << "16-bit samples between the 8-bit codes";
+}
+
+TEST(Cli, BadTilingOptionsAreOneLineAndLeaveNoOutput) {
+    const fs::path dir = test::makeTempDir("lightwarp-bad-tiles");
+    const fs::path out = dir / "never.png";
+    const std::string render = "render --validation --width 64 --height 48 --frames 1 --out " + out.string() + " ";
+    expectOneLineError(runLightwarp(render + "--tile 0"), "--tile");
+    expectOneLineError(runLightwarp(render + "--tile 8"), "--tile must be 16 to 16384");
+    expectOneLineError(runLightwarp(render + "--tile 20000"), "--tile must be 16 to 16384");
+    expectOneLineError(runLightwarp(render + "--tile big"), "--tile");
+    expectOneLineError(runLightwarp(render + "--tile-apron 4"), "--tile-apron needs --tile");
+    expectOneLineError(runLightwarp(render + "--tile 32 --tile-apron -1"), "--tile-apron");
+    expectOneLineError(runLightwarp(render + "--bit-depth 12"), "--bit-depth must be 8 or 16");
+    expectOneLineError(runLightwarp(render + "--bit-depth 16 --out " + (dir / "x.jpg").string()), "needs a .png");
+    expectOneLineError(runLightwarp(render + "--tile 32 --compare"), "--compare is not rendered in tiles");
+    expectOneLineError(runLightwarp(render + "--tile 32 --aov depth=" + (dir / "d.exr").string()), "--aov");
+    EXPECT_TRUE(filesIn(dir).empty());
+}
+
+TEST(Cli, AStillInTilesStopsOnASignalWithNoImage) {
+    const fs::path dir = test::makeTempDir("lightwarp-interrupt-tiles");
+    const Interruption run = interrupt({"render", "--validation", "--frames", "1000000", "--width", "64", "--height", "48",
+                                        "--model", "sphere", "--tile", "32", "--out", (dir / "image.png").string()},
+                                       "lightwarp: rendered", {SIGTERM}, dir / "log.txt");
+    ASSERT_TRUE(run.status) << run.output;
+    ASSERT_TRUE(WIFEXITED(*run.status)) << run.output;
+    EXPECT_EQ(WEXITSTATUS(*run.status), 128 + SIGTERM) << run.output;
+    expectPromptStop(run.seconds, run.output);
+    EXPECT_NE(run.output.find("interrupted by SIGTERM: no image"), std::string::npos) << run.output;
+    EXPECT_TRUE(namesIn(dir).empty()) << "no image, no temporary";
 }
 
 }  // namespace

@@ -902,19 +902,27 @@ TEST(Cli, AResolutionOverTheDeviceLimitsNamesTheLimit) {
     const RunResult side = runLightwarp("render --validation --width 100000 --height 32 --model sphere --out " + out);
     expectOneLineError(side, "100000x32");
     EXPECT_NE(side.output.find("maxImageDimension2D"), std::string::npos) << side.output;
-    // Within the largest side, but over lavapipe's largest image and largest allocation: refused
-    // before anything that size is allocated (another device has other limits).
+    // Within the largest side, but over lavapipe's largest image and largest allocation: `render`
+    // renders such a still in tiles (docs/tiling.md), `gallery` is refused before anything that
+    // size is allocated (another device has other limits).
     if (runLightwarp("info").output.find("chosen: llvmpipe") == std::string::npos)
         GTEST_SKIP() << "the memory cases assume lavapipe's limits (maxResourceSize 4 GiB, maxMemoryAllocationSize 2 GiB)";
-    const RunResult resource = runLightwarp("render --validation --width 16384 --height 16384 --model sphere --out " + out);
+    const std::string gallery = "gallery --validation --models sphere --frames 1 --out " + (dir / "gallery").string();
+    const RunResult resource = runLightwarp(gallery + " --width 16384 --height 16384");
     expectOneLineError(resource, "16384x16384");
     EXPECT_NE(resource.output.find("maxResourceSize"), std::string::npos) << resource.output;
-    const RunResult memory = runLightwarp("render --validation --width 16384 --height 12000 --model sphere --out " + out);
+    const RunResult memory = runLightwarp(gallery + " --width 16384 --height 12000");
     expectOneLineError(memory, "16384x12000");
     EXPECT_NE(memory.output.find("MiB of device memory in one allocation, over the device's maxMemoryAllocationSize"),
               std::string::npos)
         << memory.output;
+    // What render cannot tile is refused before rendering, naming why it would be tiled.
+    const RunResult report = runLightwarp("render --validation --width 16384 --height 12000 --model sphere --report " +
+                                          (dir / "report.json").string() + " --out " + out);
+    expectOneLineError(report, "16384x12000 does not fit the device untiled");
     EXPECT_FALSE(fs::exists(out));
+    EXPECT_FALSE(fs::exists(dir / "report.json"));
+    EXPECT_TRUE(!fs::exists(dir / "gallery") || fs::is_empty(dir / "gallery"));
 }
 
 // The engine's VkResult check reports an injected result once (LIGHTWARP_INJECT_VK_RESULT);

@@ -156,13 +156,20 @@ struct ExposureMeter {
     }
 };
 
-// setup's extent and window for one tile, the whole image's again afterwards.
+// setup's extent and window for one tile, and `linear` as the graph's only output (the GPU's
+// tone map of a tile is not needed); the whole image's and the outputs again afterwards.
 class TileScope {
 public:
-    explicit TileScope(RenderSetup& setup) : setup_(setup), width_(setup.width), height_(setup.height) {}
+    TileScope(RenderSetup& setup, const std::string& linear)
+        : setup_(setup), width_(setup.width), height_(setup.height), outputs_(setup.nodes.outputs()) {
+        setup.nodes.clearOutputs();
+        setup.nodes.addOutput(linear);
+    }
     ~TileScope() {
         setup_.width = width_, setup_.height = height_;
         setup_.inputs.window = {};
+        setup_.nodes.clearOutputs();
+        for (const SlotRef& output : outputs_) setup_.nodes.addOutput(output.text());
     }
     TileScope(const TileScope&) = delete;
     TileScope& operator=(const TileScope&) = delete;
@@ -174,6 +181,7 @@ public:
 private:
     RenderSetup& setup_;
     uint32_t width_, height_;
+    std::vector<SlotRef> outputs_;
 };
 
 }  // namespace
@@ -222,7 +230,7 @@ bool needsTiles(RenderSetup& setup) {
 
 bool renderStill(RenderSetup& setup, const StillRequest& request) {
     const uint32_t width = setup.width, height = setup.height;
-    const SlotRef output = setup.nodes.outputs().front();
+    const SlotRef output = setup.nodes.outputs().front();  // a copy: TileScope replaces the outputs
     const Node& toneMapNode = setup.nodes.node(output.node);
     if (toneMapNode.typeInfo().type != "ToneMap" || output.slot != "color")
         throw Error("a still in tiles needs the graph's output to be a ToneMap's color, not " + output.text());
@@ -243,7 +251,7 @@ bool renderStill(RenderSetup& setup, const StillRequest& request) {
     SpillFile spill(width, height);
     ExposureMeter meter;
     {
-        TileScope scope(setup);
+        TileScope scope(setup, linear);
         auto nextProgress = std::chrono::steady_clock::now() + std::chrono::seconds(1);
         for (size_t t = 0; t < tiles.size(); ++t) {
             const Tile& tile = tiles[t];

@@ -225,7 +225,13 @@ std::vector<Tile> cutIntoTiles(uint32_t width, uint32_t height, uint32_t core, u
 }
 
 bool needsTiles(RenderSetup& setup) {
-    return !fitsDevice(graphBytesPerPixel(setup), double(setup.width) * setup.height, deviceMemoryLeft(*setup.context));
+    double bytesPerPixel;
+    try {
+        bytesPerPixel = graphBytesPerPixel(setup);
+    } catch (const Error&) {
+        return false;  // the untiled render names what is wrong with the graph, at its own size
+    }
+    return !fitsDevice(bytesPerPixel, double(setup.width) * setup.height, deviceMemoryLeft(*setup.context));
 }
 
 bool renderStill(RenderSetup& setup, const StillRequest& request) {

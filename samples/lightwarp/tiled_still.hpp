@@ -47,7 +47,8 @@ struct StillRequest {
 };
 
 // Whether setup's graph at its full extent needs more device memory than the device has left,
-// judged from the graph compiled at a small extent (its bytes per pixel).
+// judged from the graph compiled at a small extent (its bytes per pixel). False when it does
+// not compile there: the untiled render reports why.
 bool needsTiles(RenderSetup& setup);
 
 // Renders setup.nodes' first output (a ToneMap's color, or request.linear its linear input) in

@@ -20,9 +20,11 @@ using namespace lw::reference;
 using namespace lw::test;
 // The analysis scale is the runtime's (ShapeAnalysis builds its passes from it).
 using lw::diffusionPassesForSigma;
+using lw::diffusionReach;
 using lw::LevelBlend;
 using lw::levelBlend;
 using lw::levelSigma;
+using lw::pyramidReach;
 using lw::topPyramidLevel;
 constexpr double kThreshold = 0.03;
 
@@ -483,6 +485,76 @@ TEST(CurvatureReference, RotatingTheImageRotatesTheTensor) {
                 ASSERT_NEAR(r.xy, -h.xy, 1e-9) << i << "," << j;
                 ASSERT_NEAR(r.yy, h.xx, 1e-9) << i << "," << j;
             }
+    }
+}
+
+// The G-buffer's pixels [x0, x0 + width) x [y0, y0 + height): what a tile of a still renders.
+GBufferView crop(const GBufferView& g, uint32_t x0, uint32_t y0, uint32_t width, uint32_t height) {
+    GBufferView tile{width, height, {}, {}};
+    for (uint32_t j = y0; j < y0 + height; ++j)
+        for (uint32_t i = x0; i < x0 + width; ++i) {
+            tile.normalCoverage.push_back(g.normalCoverage[size_t(j) * g.width + i]);
+            tile.depth.push_back(g.depth[size_t(j) * g.width + i]);
+        }
+    return tile;
+}
+
+// Tiles of a still (docs/tiling.md): a tile holding its core and the analysis's reach around it,
+// its origin a multiple of the coarsest level the pyramid's blend reads, has the whole image's
+// curvature on its core, exactly; with half the reach it does not.
+TEST(CurvatureReference, ATileWithTheAnalysisReachHasTheWholeImagesCurvatureOnItsCore) {
+    Seeded random;
+    SCOPED_TRACE("seed " + std::to_string(random.seed));
+    const uint32_t width = 240, height = 200, core = 40;
+    // Bumps with a sphere in front: contours, one-sided supports, flagged pixels.
+    GBufferView whole = randomTwoScaleField(random).render(width, height);
+    const double radius = random.uniform(40, 60), cx = random.uniform(-20, 20), cy = random.uniform(-20, 20);
+    const GBufferView sphere =
+        makeGBuffer(width, height, [&](double x, double y) { return spherePoint(x, y, radius, cx, cy, 1.0); });
+    for (size_t p = 0; p < whole.depth.size(); ++p)
+        if (sphere.depth[p] > 0) whole.normalCoverage[p] = sphere.normalCoverage[p], whole.depth[p] = sphere.depth[p];
+    struct Case {
+        std::string name;
+        std::function<std::vector<CurvatureSample>(const GBufferView&)> run;
+        int reach;
+        uint32_t alignment;
+    };
+    std::vector<Case> cases;
+    for (int passes : {1, 8}) {
+        cases.push_back({"diffusion " + std::to_string(passes),
+                         [=](const GBufferView& g) { return curvatureDiffusion(g, passes, kThreshold); }, diffusionReach(passes),
+                         1});
+    }
+    for (double sigma : {1.0, 2.0, 6.0, 20.0}) {
+        const LevelBlend blend = levelBlend(sigma, topPyramidLevel(width, height));
+        cases.push_back({"pyramid " + std::to_string(sigma),
+                         [=](const GBufferView& g) { return curvaturePyramid(g, sigma, kThreshold); }, pyramidReach(blend.upper),
+                         1u << blend.upper});
+    }
+    for (const Case& c : cases) {
+        SCOPED_TRACE(c.name);
+        const std::vector<CurvatureSample> reference = c.run(whole);
+        const auto differing = [&](int reach, uint32_t x, uint32_t y) {
+            const uint32_t x0 = std::max(int(x) - reach, 0) / c.alignment * c.alignment;
+            const uint32_t y0 = std::max(int(y) - reach, 0) / c.alignment * c.alignment;
+            const uint32_t x1 = std::min(x + core + reach, width), y1 = std::min(y + core + reach, height);
+            const std::vector<CurvatureSample> tile = c.run(crop(whole, x0, y0, x1 - x0, y1 - y0));
+            size_t count = 0;
+            for (uint32_t j = y; j < y + core; ++j)
+                for (uint32_t i = x; i < x + core; ++i) {
+                    const CurvatureSample& a = reference[size_t(j) * width + i];
+                    const CurvatureSample& b = tile[size_t(j - y0) * (x1 - x0) + (i - x0)];
+                    count += a.kappaU != b.kappaU || a.kappaV != b.kappaV || a.ux != b.ux || a.uy != b.uy ? 1 : 0;
+                }
+            return count;
+        };
+        size_t withHalf = 0;
+        for (uint32_t y = 0; y < height; y += core)
+            for (uint32_t x = 0; x < width; x += core) {
+                EXPECT_EQ(differing(c.reach, x, y), 0u) << "core at " << x << ", " << y;
+                withHalf += differing(c.reach / 2, x, y);
+            }
+        EXPECT_GT(withHalf, 0u) << "half the reach is not enough";
     }
 }
 

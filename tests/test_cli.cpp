@@ -1021,6 +1021,27 @@ TEST(Cli, AStillInTilesEqualsTheUntiledOne) {
     }
 }
 
+// AOVs of a still in tiles are assembled from the same tiles: the G-buffer's within its rounding
+// (one fp16 step of a normal, one fp32 step of a depth), the albedo exactly.
+TEST(Cli, TheAovsOfAStillInTilesAreTheUntiledOnes) {
+    const fs::path dir = test::makeTempDir("lightwarp-tiled-aovs");
+    const std::string scene = "--width 200 --height 136 --frames 1";
+    const auto aovs = [&](const std::string& prefix) {
+        std::string arguments;
+        for (const char* name : {"normal", "depth", "albedo"})
+            arguments += std::string(" --aov ") + name + "=" + (dir / (prefix + name + ".exr")).string();
+        return arguments;
+    };
+    renderStill(scene + aovs("whole_"), dir / "whole.png");
+    renderStill(scene + aovs("tiled_"), dir / "tiled.png", "--tile 48");
+    for (const char* name : {"normal", "depth", "albedo"}) {
+        SCOPED_TRACE(name);
+        const ImageDifference difference = compare(loadImageRGBA32F(dir / (std::string("whole_") + name + ".exr")),
+                                                   loadImageRGBA32F(dir / (std::string("tiled_") + name + ".exr")), false, 0.0);
+        EXPECT_LE(difference.largest, std::string(name) == "albedo" ? 0.0 : 1e-3);
+    }
+}
+
 // Without the apron the tiles' borders show: the test above can fail.
 TEST(Cli, AStillInTilesNeedsItsApron) {
     const fs::path dir = test::makeTempDir("lightwarp-apron");
@@ -1070,7 +1091,9 @@ TEST(Cli, BadTilingOptionsAreOneLineAndLeaveNoOutput) {
     expectOneLineError(runLightwarp(render + "--bit-depth 12"), "--bit-depth must be 8 or 16");
     expectOneLineError(runLightwarp(render + "--bit-depth 16 --out " + (dir / "x.jpg").string()), "needs a .png");
     expectOneLineError(runLightwarp(render + "--tile 32 --compare"), "--compare is not rendered in tiles");
-    expectOneLineError(runLightwarp(render + "--tile 32 --aov depth=" + (dir / "d.exr").string()), "--aov");
+    // A tile's own exposure is not the image's: an AOV of a ToneMap is not tiled.
+    expectOneLineError(runLightwarp(render + "--tile 32 --aov unwarped_tonemap.color=" + (dir / "t.exr").string()),
+                       "node 'unwarped_tonemap' (ToneMap) does not say how far its pixels reach");
     EXPECT_TRUE(filesIn(dir).empty());
 }
 

@@ -31,7 +31,7 @@ constexpr const char* kHelp =
     "  --bit-depth 16    a 16-bit .png (for prints): tone mapped on the host, as a still in tiles\n"
     "  --tile N          render in tiles of N x N pixels (16 to 16384) plus an apron each, exposure\n"
     "                    metered over the whole image; a still larger than the device is tiled\n"
-    "                    without it (docs/tiling.md). No --compare, --aov or --report then\n"
+    "                    without it (docs/tiling.md); --aov too, but not --compare or --report\n"
     "  --tile-apron N    the apron instead of the graph's footprint (for tests: a small one shows seams)\n"
     "  --aov NAME=FILE   intermediate image as float EXR; NAME is normal, depth, albedo, color\n"
     "                    (linear HDR before tone mapping), curvature, or any node.slot of the graph\n"
@@ -141,11 +141,10 @@ int runRender(const Arguments& args) {
                                 : still.pngBits == 16 ? "--bit-depth 16"
                                                       : std::to_string(setup.width) + "x" + std::to_string(setup.height) +
                                                             " does not fit the device untiled";
-        if (compare || !aovs.empty() || report)
-            throw Error(std::string(compare  ? "--compare"
-                                    : report ? "--report"
-                                             : "--aov") +
-                        " is not rendered in tiles, and this still is (" + why + ")");
+        if (compare || report)
+            throw Error(std::string(compare ? "--compare" : "--report") + " is not rendered in tiles, and this still is (" + why +
+                        ")");
+        still.aovs = aovs;
         stopOnInterrupt();
         if (!renderStill(setup, still)) {
             std::fprintf(stderr, "lightwarp render: interrupted by %s: no image\n", interruptSignalName().c_str());

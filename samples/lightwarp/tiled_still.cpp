@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <memory>
 #include <set>
 #include <span>
 
@@ -156,14 +157,14 @@ struct ExposureMeter {
     }
 };
 
-// setup's extent and window for one tile, and `linear` as the graph's only output (the GPU's
-// tone map of a tile is not needed); the whole image's and the outputs again afterwards.
+// setup's extent and window for one tile, and the slots read back as the graph's only outputs
+// (the GPU's tone map of a tile is not needed); the whole image's and the outputs again afterwards.
 class TileScope {
 public:
-    TileScope(RenderSetup& setup, const std::string& linear)
+    TileScope(RenderSetup& setup, const std::vector<std::string>& slots)
         : setup_(setup), width_(setup.width), height_(setup.height), outputs_(setup.nodes.outputs()) {
         setup.nodes.clearOutputs();
-        setup.nodes.addOutput(linear);
+        for (const std::string& slot : slots) setup.nodes.addOutput(slot);
     }
     ~TileScope() {
         setup_.width = width_, setup_.height = height_;
@@ -186,10 +187,11 @@ private:
 
 }  // namespace
 
-TileFootprint graphFootprint(const NodeGraph& nodes, const std::string& slot, uint32_t width, uint32_t height) {
+TileFootprint graphFootprint(const NodeGraph& nodes, const std::vector<std::string>& slots, uint32_t width, uint32_t height) {
     TileFootprint total;
     std::set<std::string> seen;
-    std::vector<std::string> pending{SlotRef::parse(slot, "tiling").node};
+    std::vector<std::string> pending;
+    for (const std::string& slot : slots) pending.push_back(SlotRef::parse(slot, "tiling").node);
     while (!pending.empty()) {
         const std::string name = pending.back();
         pending.pop_back();
@@ -250,27 +252,33 @@ bool renderStill(RenderSetup& setup, const StillRequest& request) {
                     ": over the device's largest viewport, " + std::to_string(viewport.width) + "x" +
                     std::to_string(viewport.height) + " (every tile sees the whole image's)");
 
-    const TileFootprint footprint = graphFootprint(setup.nodes, linear, width, height);
+    // The linear colour first, then the AOVs, each spilled to its own file.
+    std::vector<std::string> slots{linear};
+    for (const auto& [slot, file] : request.aovs) slots.push_back(slot);
+    const TileFootprint footprint = graphFootprint(setup.nodes, slots, width, height);
     const uint32_t apron = request.apron.value_or(footprint.radius);
     const uint32_t core = request.tileCore ? *request.tileCore : chooseCore(setup, apron, footprint);
     const std::vector<Tile> tiles = cutIntoTiles(width, height, core, apron, footprint);
-    SpillFile spill(width, height);
+    std::vector<std::unique_ptr<SpillFile>> spills;
+    for (size_t i = 0; i < slots.size(); ++i) spills.push_back(std::make_unique<SpillFile>(width, height));
     ExposureMeter meter;
     {
-        TileScope scope(setup, linear);
+        TileScope scope(setup, slots);
         auto nextProgress = std::chrono::steady_clock::now() + std::chrono::seconds(1);
         for (size_t t = 0; t < tiles.size(); ++t) {
             const Tile& tile = tiles[t];
             scope.select(tile);
-            const RenderResult result = renderAndRead(setup, request.frames, {linear});
+            const RenderResult result = renderAndRead(setup, request.frames, slots);
             if (result.interrupted || interruptRequested()) return false;
-            const ImageRGBA32F& image = result.images.at(linear);
             const glm::uvec2 inRegion = glm::uvec2(tile.coreOrigin - tile.origin);
-            for (uint32_t row = 0; row < tile.coreExtent.y; ++row) {
-                const size_t first = (size_t{inRegion.y + row} * image.width + inRegion.x) * 4;
-                const std::span<const float> texels(image.texels.data() + first, size_t{tile.coreExtent.x} * 4);
-                meter.add(texels);
-                spill.write(uint32_t(tile.coreOrigin.y) + row, uint32_t(tile.coreOrigin.x), texels);
+            for (size_t i = 0; i < slots.size(); ++i) {
+                const ImageRGBA32F& image = result.images.at(slots[i]);
+                for (uint32_t row = 0; row < tile.coreExtent.y; ++row) {
+                    const size_t first = (size_t{inRegion.y + row} * image.width + inRegion.x) * 4;
+                    const std::span<const float> texels(image.texels.data() + first, size_t{tile.coreExtent.x} * 4);
+                    if (i == 0) meter.add(texels);
+                    spills[i]->write(uint32_t(tile.coreOrigin.y) + row, uint32_t(tile.coreOrigin.x), texels);
+                }
             }
             if (std::chrono::steady_clock::now() >= nextProgress) {
                 std::fprintf(stderr, "lightwarp: rendered %zu of %zu tiles\n", t + 1, tiles.size());
@@ -285,7 +293,7 @@ bool renderStill(RenderSetup& setup, const StillRequest& request) {
     const bool opaque = toneMapNode.param<std::string>("background") == "opaque";
     writeImageInBands(
         request.out, width, height, request.pngBits, kBandRows, [&](uint32_t firstRow, uint32_t, std::span<float> values) {
-            spill.read(firstRow, values);
+            spills[0]->read(firstRow, values);
             if (request.linear) return;
             // shaders/tone_map.comp on the CPU, in float as there.
             for (size_t i = 0; i < values.size(); i += 4) {
@@ -294,6 +302,9 @@ bool renderStill(RenderSetup& setup, const StillRequest& request) {
                 values[i + 3] = opaque ? 1.0f : std::clamp(values[i + 3], 0.0f, 1.0f);
             }
         });
+    for (size_t i = 1; i < slots.size(); ++i)
+        writeImageInBands(request.aovs[i - 1].second, width, height, 8, kBandRows,
+                          [&](uint32_t firstRow, uint32_t, std::span<float> values) { spills[i]->read(firstRow, values); });
     std::printf("%ux%u in %zu tiles (core %u px, apron %u px), %u frames each, EV %.3f\n", width, height, tiles.size(), core,
                 apron, request.frames, double(ev));
     return true;

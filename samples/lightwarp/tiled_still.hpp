@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <glm/glm.hpp>
@@ -18,11 +19,11 @@
 
 namespace lw::cli {
 
-// The footprint of everything `slot` depends on in `nodes`, for an image of width x height:
+// The footprint of everything `slots` depend on in `nodes`, for an image of width x height:
 // the radii add up along the graph (a sum over the nodes upstream, an upper bound), the
 // alignment and smallest side are the largest. Throws lw::Error naming a node upstream whose
 // footprint is not known.
-TileFootprint graphFootprint(const NodeGraph& nodes, const std::string& slot, uint32_t width, uint32_t height);
+TileFootprint graphFootprint(const NodeGraph& nodes, const std::vector<std::string>& slots, uint32_t width, uint32_t height);
 
 struct Tile {
     glm::ivec2 origin{0};  // rendered region, in image pixels: the core and its apron, inside the image
@@ -42,8 +43,9 @@ struct StillRequest {
     bool linear = false;        // the ToneMap's linear input rather than its display values (.exr)
     uint32_t pngBits = 8;
     uint32_t frames = 1;
-    std::optional<uint32_t> tileCore;  // none: chosen from the device's memory
-    std::optional<uint32_t> apron;     // none: the graph's footprint radius (smaller: for tests)
+    std::optional<uint32_t> tileCore;                                 // none: chosen from the device's memory
+    std::optional<uint32_t> apron;                                    // none: the graph's footprint radius (smaller: for tests)
+    std::vector<std::pair<std::string, std::filesystem::path>> aovs;  // graph slot, float .exr
 };
 
 // Whether setup's graph at its full extent needs more device memory than the device has left,
@@ -52,7 +54,7 @@ struct StillRequest {
 bool needsTiles(RenderSetup& setup);
 
 // Renders setup.nodes' first output (a ToneMap's color, or request.linear its linear input) in
-// tiles and writes request.out. False when SIGINT/SIGTERM stopped it (nothing written).
+// tiles and writes request.out, and the AOVs assembled from the same tiles. False when SIGINT/SIGTERM stopped it (nothing written).
 // Throws lw::Error for a graph that cannot be tiled, naming why.
 bool renderStill(RenderSetup& setup, const StillRequest& request);
 

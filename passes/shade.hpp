@@ -13,7 +13,7 @@ public:
 private:
     void parameterSet(const ParamInfo&) override { pass_.parameterSet(*this); }
     bool changesGraph(const ParamInfo& param) const override { return pass_.changesGraph(param); }
-    // Per pixel: the curvature and G-buffer at its own pixel, the view through ImageWindow.
+    // Per pixel: the G-buffer at its own pixel, the view through ImageWindow.
     std::optional<TileFootprint> tileFootprint(uint32_t, uint32_t) const override { return TileFootprint{}; }
     LightingPass pass_{/*warping=*/false};
 };

@@ -71,16 +71,17 @@ bool ShapeAnalysis::changesGraph(const ParamInfo& info) const {
 }
 
 std::optional<TileFootprint> ShapeAnalysis::tileFootprint(uint32_t width, uint32_t height) const {
-    if (param<std::string>("method") == "diffusion") {
-        const int requested = param<int>("passes");
-        return TileFootprint{
-            uint32_t(diffusionReach(requested > 0 ? requested : diffusionPassesForSigma(param<double>("scale"))))};
-    }
+    if (param<std::string>("method") == "diffusion") return TileFootprint{uint32_t(diffusionReach(diffusionPasses()))};
     // The same blend in a tile needs its top level at least `upper`: a side of 2^(upper + 1).
     // Where the image's blend is clamped to its top level, that is the image's top level too.
     const LevelBlend blend = levelBlend(param<double>("scale"), topPyramidLevel(width, height));
     const uint32_t cell = 1u << blend.upper;
     return TileFootprint{uint32_t(pyramidReach(blend.upper)), cell, 2 * cell};
+}
+
+int ShapeAnalysis::diffusionPasses() const {
+    const int requested = param<int>("passes");
+    return requested > 0 ? requested : diffusionPassesForSigma(param<double>("scale"));
 }
 
 float ShapeAnalysis::depthThreshold() const { return float(param<double>("depth_threshold")); }
@@ -132,8 +133,7 @@ std::string ShapeAnalysis::addTensorPass(NodeSetup& setup, const std::string& re
 }
 
 void ShapeAnalysis::setupDiffusion(NodeSetup& setup) {
-    const int requested = param<int>("passes");
-    const int passes = requested > 0 ? requested : diffusionPassesForSigma(param<double>("scale"));
+    const int passes = diffusionPasses();
     const std::string curvature = setup.output("curvature");
     // The tensor once, then k passes on it; the last one writes the curvature.
     std::string tensor = addTensorPass(setup, passes == 0 ? curvature : setup.scoped("tensor"), passes == 0);

@@ -45,6 +45,8 @@ private:
     // "<node>/tensor": the G-buffer's tensor into `result` (or its curvature);
     // returns result.
     std::string addTensorPass(NodeSetup& setup, const std::string& result, bool outputCurvature);
+    // `passes`, or round(2 scale^2) when it is 0.
+    int diffusionPasses() const;
     float depthThreshold() const;
     // The G-buffer inputs must have the graph's output extent.
     void checkInputs(const PassContext& ctx, ImageHandle normal, ImageHandle depth) const;

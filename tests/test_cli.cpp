@@ -967,7 +967,7 @@ TEST(Cli, ShortSoakKeepsMemoryFlatAndTheImageIdentical) {
 
 // --- stills in tiles (docs/tiling.md) ------------------------------------------------------
 
-// Renders `arguments` (resolution, model, frames) to `out`, untiled or in tiles of `tile`.
+// Renders `arguments` (resolution, model, frames, AOVs) to `out`, with the `tiling` options.
 ImageRGBA32F renderStill(const std::string& arguments, const fs::path& out, const std::string& tiling = "") {
     const RunResult result = runLightwarp("render --validation " + arguments + " " + tiling + " --out " + out.string());
     EXPECT_EQ(result.exitCode, 0) << result.output;
@@ -979,8 +979,8 @@ struct ImageDifference {
     size_t pixels = 0;   // differing in any channel by more than `tolerance`
 };
 
-// 8-bit images compared as the sRGB codes they store (the loader returns them linear) (codes),
-// else as |a - b| / max(1, |a|) of the linear values as they are.
+// With `codes`, 8-bit images compared as the sRGB codes they store (the loader returns them
+// linear); else |a - b| / max(1, |a|) of the values as they are.
 ImageDifference compare(const ImageRGBA32F& a, const ImageRGBA32F& b, bool codes, double tolerance) {
     ImageDifference difference;
     EXPECT_EQ(a.width, b.width);
@@ -1042,7 +1042,7 @@ TEST(Cli, TheAovsOfAStillInTilesAreTheUntiledOnes) {
     }
 }
 
-// Without the apron the tiles' borders show: the test above can fail.
+// Without the apron the tiles' borders show: the equality tests above can fail.
 TEST(Cli, AStillInTilesNeedsItsApron) {
     const fs::path dir = test::makeTempDir("lightwarp-apron");
     const std::string scene = "--width 200 --height 136 --frames 1";

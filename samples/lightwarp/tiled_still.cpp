@@ -21,6 +21,9 @@ namespace {
 constexpr uint32_t kProbeSide = 256;
 // Room left for what the estimate misses (the readback's staging buffer, block rounding).
 constexpr double kMemoryMargin = 1.5;
+// More than any graph of the built-in nodes allocates per pixel (the default: under 80 bytes;
+// docs/tiling.md); a custom graph above it at a size this small is left to the untiled render.
+constexpr double kSurelyEnoughBytesPerPixel = 1024;
 // Tile cores tried from the largest down: fewer tiles repeat fewer aprons.
 constexpr uint32_t kLargestCore = 4096, kSmallestCore = 256;
 constexpr uint32_t kBandRows = 64;
@@ -227,13 +230,16 @@ std::vector<Tile> cutIntoTiles(uint32_t width, uint32_t height, uint32_t core, u
 }
 
 bool needsTiles(RenderSetup& setup) {
+    // Far below the device's memory no graph needs tiles: no probe for the everyday render.
+    const double pixels = double(setup.width) * setup.height, left = deviceMemoryLeft(*setup.context);
+    if (fitsDevice(kSurelyEnoughBytesPerPixel, pixels, left)) return false;
     double bytesPerPixel;
     try {
         bytesPerPixel = graphBytesPerPixel(setup);
     } catch (const Error&) {
         return false;  // the untiled render names what is wrong with the graph, at its own size
     }
-    return !fitsDevice(bytesPerPixel, double(setup.width) * setup.height, deviceMemoryLeft(*setup.context));
+    return !fitsDevice(bytesPerPixel, pixels, left);
 }
 
 bool renderStill(RenderSetup& setup, const StillRequest& request) {

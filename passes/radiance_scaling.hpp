@@ -1,0 +1,28 @@
+#pragma once
+// RadianceScaling node: radiance scaling (Vergne et al., I3D 2010) as MeshLab's filter computes
+// it at the finest scale (docs/techniques.md, lightwarp/radiance_scaling.hpp). From the
+// G-buffer's `normal`, `depth` and `albedo`, and with `curvature_source` = analysis the mean
+// curvature of a ShapeAnalysis `curvature`, output `color` (RGBA32F linear, alpha coverage):
+// Lambert shading of one directional light scaled by sigma(s, c), or the coloured or grey
+// curvature descriptor. Background pixels are 0.
+#include <array>
+#include <memory>
+
+#include "lightwarp/node.hpp"
+#include "lightwarp/pipeline.hpp"
+#include "lightwarp/resources.hpp"
+
+namespace lw {
+
+class RadianceScaling : public Node {
+public:
+    static const NodeTypeInfo& typeInfo();
+    void setup(NodeSetup& setup) override;
+
+private:
+    // One per curvature source (gradient, analysis), made on first use.
+    std::array<std::unique_ptr<ComputePipeline>, 2> pipelines_;
+    Sampler nearest_;
+};
+
+}  // namespace lw

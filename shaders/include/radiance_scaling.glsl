@@ -1,0 +1,52 @@
+// Radiance scaling as MeshLab's filter computes it, GLSL twin of
+// passes/include/lightwarp/radiance_scaling.hpp (docs/techniques.md).
+#ifndef LW_RADIANCE_SCALING_GLSL
+#define LW_RADIANCE_SCALING_GLSL
+
+// MeshLab's gradient buffer: -(n.x, n.y) (1 / max(n.z, 0.01))^0.4.
+vec2 lw_radianceGradient(vec3 normal) {
+    return -normal.xy * pow(1.0 / max(normal.z, 0.01), 0.4);
+}
+
+// c0 = -(hxx + hyy) / 2: up is the row above.
+float lw_radianceCurvatureFromGradient(float rightX, float leftX, float upY, float downY) {
+    return -((rightX - leftX) + (upY - downY)) / 2.0;
+}
+
+float lw_radianceCurvature(float c0, float enhancement) {
+    return clamp(tanh(c0 * 15.0 * enhancement / 3.11622), -1.0, 1.0);
+}
+
+float lw_radianceSilhouetteTerm(float normalizedDepthDifference) {
+    return smoothstep(0.96, 0.97, max(1.0 - abs(normalizedDepthDifference), 0.9));
+}
+
+float lw_radianceNormalizedDepthDifference(float neighbourDepth, float depth) {
+    return (neighbourDepth - depth) / depth;
+}
+
+float lw_radianceWeightedCurvature(float c, float silhouetteWeight) {
+    return c * max(silhouetteWeight - 0.5, 0.0);
+}
+
+float lw_radianceCurvatureFromAnalysis(float kappaU, float kappaV, float analysisScale) {
+    return (kappaU + kappaV) * max(analysisScale, 1.0);
+}
+
+float lw_radianceScalingFunction(float s, float beta) {
+    const float alpha = 0.1;
+    const float decay = exp(-beta);
+    return (alpha * decay + s * (1.0 - alpha - alpha * decay)) / (alpha + s * (decay - alpha - alpha * decay));
+}
+
+float lw_radianceGreyDescriptor(float c, float silhouetteWeight) {
+    return clamp(c / 2.0 + 0.5 - (1.0 - silhouetteWeight), 0.0, 1.0);
+}
+
+vec3 lw_radianceColorDescriptor(float c) {
+    const vec3 nearFlat = vec3(1.0, 0.95, 0.6), convex = vec3(0.1, 0.25, 1.0), concave = vec3(1.0, 0.15, 0.1);
+    if (abs(c) < 0.02) return nearFlat;
+    const float amount = min(2.0 * abs(c), 1.0);
+    return nearFlat + ((c > 0.0 ? convex : concave) - nearFlat) * amount;
+}
+#endif

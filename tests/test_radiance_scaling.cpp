@@ -1,0 +1,547 @@
+// RadianceScaling (radiance scaling as MeshLab's filter computes it, docs/techniques.md): the
+// GPU node against a double-precision evaluation of MeshLab's published formula on random
+// G-buffers, for every display and invert; the scaling function's identities; the sign of
+// the curvature on a rendered sphere (convex) and bowl (concave) and its value on analytic
+// spheres and cylinders; the `analysis` source against its curvature input.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <glm/geometric.hpp>
+#include <glm/gtc/packing.hpp>
+
+#include "curvature_scenes.hpp"
+#include "gpu_test.hpp"
+#include "lightwarp/error.hpp"
+#include "lightwarp/frame_inputs.hpp"
+#include "lightwarp/gpu_scene.hpp"
+#include "lightwarp/node.hpp"
+#include "lightwarp/node_graph.hpp"
+#include "lightwarp/radiance_scaling.hpp"
+#include "lightwarp/readback.hpp"
+#include "lightwarp/render_graph.hpp"
+#include "lightwarp/scene.hpp"
+
+namespace lw {
+namespace {
+
+using reference::GBufferView;
+using test::Seeded;
+
+// MeshLab's formula (METHOD.md section 5) written out again in double, apart from
+// lightwarp/radiance_scaling.hpp, so that the twin is tested and not its copy.
+namespace meshlab {
+
+double smoothstep(double e0, double e1, double x) {
+    const double t = std::clamp((x - e0) / (e1 - e0), 0.0, 1.0);
+    return t * t * (3.0 - 2.0 * t);
+}
+glm::dvec2 gradient(const glm::dvec3& n) { return -glm::dvec2(n.x, n.y) * std::pow(1.0 / std::max(n.z, 0.01), 0.4); }
+double curvature(double c0, double enhancement) { return std::clamp(std::tanh(c0 * 15.0 * enhancement / 3.11622), -1.0, 1.0); }
+double scaling(double s, double beta) {
+    const double a = 0.1, eb = std::exp(-beta);
+    return (a * eb + s * (1.0 - a - a * eb)) / (a + s * (eb - a - a * eb));
+}
+// lightwarp's colours for MeshLab's three classes (docs/techniques.md).
+glm::dvec3 colorDescriptor(double c) {
+    const glm::dvec3 paleYellow(1.0, 0.95, 0.6), blue(0.1, 0.25, 1.0), red(1.0, 0.15, 0.1);
+    if (std::abs(c) < 0.02) return paleYellow;
+    return glm::mix(paleYellow, c > 0.0 ? blue : red, std::min(2.0 * std::abs(c), 1.0));
+}
+
+}  // namespace meshlab
+
+struct Settings {
+    double enhancement = 0.5;
+    bool invert = false;
+    std::string display = "lambert";
+    bool doubleSided = false;
+    glm::dvec3 light{-0.3, 0.3, 1.0};
+    double lightIntensity = 1.0;
+    double analysisScale = 2.0;
+    nlohmann::json json() const {
+        return {{"enhancement", enhancement},
+                {"invert", invert},
+                {"display", display},
+                {"double_sided", doubleSided},
+                {"light", {light.x, light.y, light.z}},
+                {"light_intensity", lightIntensity},
+                {"analysis_scale", analysisScale}};
+    }
+};
+
+// Whether a neighbour's normalized depth difference falls in the silhouette weight's
+// transition (3-4 %), where w takes values strictly between its steps.
+bool inTransition(const GBufferView& g, int i, int j) {
+    for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+            const int x = i + dx, y = j + dy;
+            if (x < 0 || y < 0 || x >= int(g.width) || y >= int(g.height)) continue;
+            const double difference = std::abs(g.depth[size_t(y) * g.width + x] / g.depth[size_t(j) * g.width + i] - 1.0);
+            if (difference > 0.0301 && difference < 0.0399) return true;
+        }
+    return false;
+}
+
+// The reference at (i, j) of a G-buffer, from the formula: nothing over the background; the
+// colour and the curvature c otherwise. Neighbours outside the image clamp to its edge; the
+// normalized depth of a neighbour is its linear depth over the pixel's. With `curvature`
+// (kappa_u, kappa_v per pixel) c comes from the analysis instead of the gradient buffer.
+struct ReferencePixel {
+    glm::dvec3 color;
+    double c;
+};
+std::optional<ReferencePixel> reference(const GBufferView& g, const std::vector<glm::vec4>& albedo, const Settings& settings,
+                                        int i, int j, const std::vector<glm::vec4>* curvature = nullptr) {
+    const auto at = [&](int x, int y) {
+        return size_t(std::clamp(y, 0, int(g.height) - 1)) * g.width + size_t(std::clamp(x, 0, int(g.width) - 1));
+    };
+    const glm::dvec3 n(g.normalCoverage[at(i, j)]);
+    const double depth = g.depth[at(i, j)];
+    if (!(g.normalCoverage[at(i, j)].w > 0.5f && depth > 0.0)) return std::nullopt;
+    double w = 0.0;
+    for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx)
+            if (dx != 0 || dy != 0) {
+                const double normalized = g.depth[at(i + dx, j + dy)] / depth;  // the pixel's depth is 1
+                w += meshlab::smoothstep(0.96, 0.97, std::max(1.0 - std::abs(normalized - 1.0), 0.9)) / 8.0;
+            }
+    const float e = float(settings.enhancement);
+    double c;
+    if (curvature) {
+        const glm::vec4 kappa = (*curvature)[at(i, j)];
+        const double c0 = (double(kappa.x) + kappa.y) * std::max(double(float(settings.analysisScale)), 1.0);
+        c = meshlab::curvature(c0, e) * 0.5;
+    } else {
+        const auto gradientAt = [&](int x, int y) { return meshlab::gradient(glm::dvec3(g.normalCoverage[at(x, y)])); };
+        // Rows count from the top: y + 1 (up) is row j - 1.
+        const double hxx = gradientAt(i + 1, j).x - gradientAt(i - 1, j).x;
+        const double hyy = gradientAt(i, j - 1).y - gradientAt(i, j + 1).y;
+        c = meshlab::curvature(-(hxx + hyy) / 2.0, e) * std::max(w - 0.5, 0.0);
+    }
+    if (settings.invert) c = -c;
+    if (settings.display == "descriptor_color") return ReferencePixel{meshlab::colorDescriptor(c), c};
+    if (settings.display == "descriptor_grey") return ReferencePixel{glm::dvec3(std::clamp(c / 2 + 0.5 - (1 - w), 0.0, 1.0)), c};
+    const glm::dvec3 l = glm::normalize(glm::dvec3(glm::vec3(settings.light)));
+    const double cosine = glm::dot(n, l);
+    const double s = settings.doubleSided ? std::abs(cosine) : std::max(cosine, 0.0);
+    return ReferencePixel{glm::dvec3(albedo[at(i, j)]) * double(float(settings.lightIntensity)) * s * meshlab::scaling(s, c), c};
+}
+
+ImageDesc imageInfo(const GBufferView& g, VkFormat format) {
+    return {g.width, g.height, format, VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT};
+}
+
+// One RadianceScaling node on uploaded normal (RGBA16F), depth (R32F), albedo (RGBA32F) and,
+// when given, curvature (RGBA32F, curvature_source = analysis); the output read back.
+class RadianceRun {
+public:
+    RadianceRun(Context& context, ShaderCompiler& compiler, const GBufferView& g, const std::vector<glm::vec4>& albedo,
+                const std::vector<glm::vec4>* curvature = nullptr)
+        : context_(context),
+          graph_(context),
+          normal_(context, imageInfo(g, VK_FORMAT_R16G16B16A16_SFLOAT), "gbuffer.normal"),
+          depth_(context, imageInfo(g, VK_FORMAT_R32_SFLOAT), "gbuffer.depth"),
+          albedo_(context, imageInfo(g, VK_FORMAT_R32G32B32A32_SFLOAT), "gbuffer.albedo"),
+          curvature_(context, imageInfo(g, VK_FORMAT_R32G32B32A32_SFLOAT), "shape.curvature"),
+          node_(NodeRegistry::instance().create("RadianceScaling", "scaling")) {
+        std::vector<uint64_t> packed;
+        for (const glm::vec4& n : g.normalCoverage) packed.push_back(glm::packHalf4x16(n));
+        const std::vector<glm::vec4> none(g.depth.size(), glm::vec4(0.0f));
+        uploadImage(context, normal_, asBytes(packed), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
+        uploadImage(context, depth_, asBytes(g.depth), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
+        uploadImage(context, albedo_, asBytes(albedo), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
+        uploadImage(context, curvature_, asBytes(curvature ? *curvature : none), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
+        const ExternalState sampled{VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, VK_ACCESS_2_SHADER_SAMPLED_READ_BIT,
+                                    VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+        graph_.setOutputExtent({g.width, g.height});
+        graph_.importImage("gbuffer.normal", normal_, sampled, sampled);
+        graph_.importImage("gbuffer.depth", depth_, sampled, sampled);
+        graph_.importImage("gbuffer.albedo", albedo_, sampled, sampled);
+        graph_.importImage("shape.curvature", curvature_, sampled, sampled);
+        if (curvature) node_->setParam("curvature_source", "analysis");
+        NodeSetup setup(graph_, context, compiler, inputs_, node_->name(), [curvature](const std::string& slot) {
+            if (slot == "curvature") return curvature ? std::string("shape.curvature") : std::string();
+            return "gbuffer." + slot;
+        });
+        node_->setup(setup);
+        graph_.markOutput("scaling.color");
+        graph_.compile();
+    }
+
+    // Every parameter but the source is a push constant: no recompile between runs.
+    std::vector<glm::vec4> run(const Settings& settings) {
+        const nlohmann::json values = settings.json();
+        for (const auto& [name, value] : values.items()) node_->setParam(name, value);
+        graph_.executeAndWait();
+        const ImageRGBA32F image = readImageRGBA32F(context_, graph_.image("scaling.color"), graph_.finalLayout("scaling.color"));
+        std::vector<glm::vec4> texels;
+        for (size_t t = 0; t < image.texels.size(); t += 4)
+            texels.emplace_back(image.texels[t], image.texels[t + 1], image.texels[t + 2], image.texels[t + 3]);
+        return texels;
+    }
+
+private:
+    Context& context_;
+    RenderGraph graph_;
+    Image normal_, depth_, albedo_, curvature_;
+    FrameInputs inputs_;
+    std::unique_ptr<Node> node_;
+};
+
+// Blocks of random size, each background or one of four depth layers 3.5 % apart (so that
+// neighbouring layers fall in the silhouette weight's 3-4 % transition, the others beyond
+// it), with a depth jitter of at most 0.5 % and normals tilted by a block's random amount,
+// some nearly edge-on (n.z under the gradient buffer's 0.01 floor); isolated background
+// pixels inside.
+GBufferView randomGBuffer(Seeded& random, uint32_t width, uint32_t height) {
+    GBufferView g{width, height, std::vector<glm::vec4>(size_t(width) * height, glm::vec4(0.0f)),
+                  std::vector<float>(size_t(width) * height, 0.0f)};
+    for (uint32_t y0 = 0; y0 < height;) {
+        const uint32_t rows = uint32_t(random.uniform(4, 16));
+        for (uint32_t x0 = 0; x0 < width;) {
+            const uint32_t columns = uint32_t(random.uniform(4, 24));
+            const int layer = int(random.uniform(0, 5));  // 4: background
+            const double tilt = random.uniform(0, 1) < 0.15 ? 500.0 : random.uniform(0.02, 1.5);
+            for (uint32_t y = y0; y < std::min(height, y0 + rows); ++y)
+                for (uint32_t x = x0; x < std::min(width, x0 + columns); ++x) {
+                    if (layer == 4 || random.uniform(0, 1) < 0.01) continue;
+                    const size_t p = size_t(y) * width + x;
+                    const glm::dvec3 n =
+                        glm::normalize(glm::dvec3(tilt * random.uniform(-1, 1), tilt * random.uniform(-1, 1), 1.0));
+                    g.normalCoverage[p] = glm::vec4(glm::vec3(n), 1.0f);
+                    g.depth[p] = float(100.0 * std::pow(1.035, layer) * (1.0 + random.uniform(-0.005, 0.005)));
+                }
+            x0 += columns;
+        }
+        y0 += rows;
+    }
+    return test::halfPrecisionNormals(std::move(g));
+}
+
+std::vector<glm::vec4> randomAlbedo(Seeded& random, size_t count) {
+    std::vector<glm::vec4> albedo;
+    for (size_t p = 0; p < count; ++p)
+        albedo.emplace_back(random.uniform(0, 1), random.uniform(0, 1), random.uniform(0, 1), random.uniform(0, 1));
+    return albedo;
+}
+
+using RadianceScalingTest = test::GpuTest;
+
+// Per channel within 2e-5 x max(1, |expected|). The GPU reads exactly the values the
+// reference reads (half normals, float depths and albedo), so only float arithmetic differs:
+// a few ulps in pow, tanh and exp, which the silhouette weight's smoothstep (slope 150 over
+// its 0.01 band) and the 15 e / 3.11622 gain (up to 4.8) amplify to ~1e-5 at worst. Near-flat
+// pixels within 1e-4 of the coloured descriptor's 0.02 threshold are not compared (float
+// rounding may put them on either side). A wrong sign, constant, neighbour or weight moves
+// values by far more.
+TEST_F(RadianceScalingTest, MatchesMeshLabsFormulaOnRandomBuffers) {
+    Seeded random;
+    const uint32_t width = uint32_t(random.uniform(40, 90)), height = uint32_t(random.uniform(30, 70));
+    const GBufferView g = randomGBuffer(random, width, height);
+    const std::vector<glm::vec4> albedo = randomAlbedo(random, g.depth.size());
+    RadianceRun run(context(), compiler(), g, albedo);
+    for (const char* display : {"lambert", "descriptor_color", "descriptor_grey"})
+        for (const bool invert : {false, true})
+            for (int round = 0; round < 2; ++round) {
+                Settings settings;
+                settings.display = display;
+                settings.invert = invert;
+                if (round == 1) {
+                    settings.enhancement = random.uniform(0.05, 1.0);
+                    settings.doubleSided = true;
+                    settings.light = {random.uniform(-1, 1), random.uniform(-1, 1), random.uniform(-1, 1)};
+                    settings.lightIntensity = random.uniform(0.5, 4.0);
+                }
+                SCOPED_TRACE(settings.json().dump());
+                const std::vector<glm::vec4> gpu = run.run(settings);
+                size_t convex = 0, concave = 0, flat = 0, background = 0, skipped = 0, partial = 0, transition = 0;
+                double worst = 0.0;
+                for (uint32_t j = 0; j < height; ++j)
+                    for (uint32_t i = 0; i < width; ++i) {
+                        const size_t p = size_t(j) * width + i;
+                        const std::optional<ReferencePixel> want = reference(g, albedo, settings, int(i), int(j));
+                        if (!want) {
+                            ++background;
+                            ASSERT_EQ(gpu[p], glm::vec4(0.0f)) << "background at " << i << "," << j;
+                            continue;
+                        }
+                        ++(want->c > 0.02 ? convex : want->c < -0.02 ? concave : flat);
+                        if (std::abs(want->c) > 0.001 && std::abs(want->c) < 0.45) ++partial;
+                        if (inTransition(g, int(i), int(j))) ++transition;
+                        if (settings.display == "descriptor_color" && std::abs(std::abs(want->c) - 0.02) < 1e-4) {
+                            ++skipped;
+                            continue;
+                        }
+                        for (int k = 0; k < 3; ++k) {
+                            const double error = std::abs(gpu[p][k] - want->color[k]) / std::max(1.0, std::abs(want->color[k]));
+                            worst = std::max(worst, error);
+                            ASSERT_LT(error, 2e-5) << "pixel " << i << "," << j << " channel " << k << ": gpu " << gpu[p][k]
+                                                   << ", formula " << want->color[k] << " (c " << want->c << ")";
+                        }
+                        ASSERT_EQ(gpu[p].a, 1.0f) << "coverage at " << i << "," << j;
+                    }
+                EXPECT_GT(convex, 50u);
+                EXPECT_GT(concave, 50u);
+                EXPECT_GT(flat, 50u) << "edges and near-flat blocks";
+                EXPECT_GT(background, 50u);
+                EXPECT_GT(partial, 50u) << "curvatures short of saturation";
+                EXPECT_GT(transition, 20u) << "neighbours in the silhouette weight's transition";
+                EXPECT_LT(skipped, 5u);
+                std::printf(
+                    "%s: %zu convex, %zu concave, %zu flat, %zu background, %zu in the weight's transition; worst relative "
+                    "error %.1e\n",
+                    settings.json().dump().c_str(), convex, concave, flat, background, transition, worst);
+            }
+}
+
+// The scaling function's identities (METHOD.md section 5) on the twin, in double and float:
+// flat regions unchanged, e^beta at s = 1 and e^-beta at s = 0, monotone in s (rising for a
+// convex beta > 0, falling for a concave one).
+TEST(RadianceScalingMath, ScalingFunctionIdentities) {
+    Seeded random;
+    for (int n = 0; n < 500; ++n) {
+        const double beta = random.uniform(-1.0, 1.0), s = random.uniform(0.0, 1.0);
+        ASSERT_NEAR(radianceScalingFunction(s, 0.0), 1.0, 1e-15) << "s " << s;
+        ASSERT_NEAR(radianceScalingFunction(1.0, beta), std::exp(beta), 1e-15 * std::exp(beta)) << "beta " << beta;
+        ASSERT_NEAR(radianceScalingFunction(0.0, beta), std::exp(-beta), 1e-15 * std::exp(-beta)) << "beta " << beta;
+        ASSERT_NEAR(radianceScalingFunction(float(s), float(beta)), meshlab::scaling(double(float(s)), double(float(beta))),
+                    1e-6);
+        ASSERT_DOUBLE_EQ(radianceScalingFunction(s, beta), meshlab::scaling(s, beta));
+        double previous = radianceScalingFunction(0.0, beta);
+        for (int k = 1; k <= 64; ++k) {
+            const double next = radianceScalingFunction(k / 64.0, beta);
+            if (beta > 0) {
+                ASSERT_GT(next, previous) << "rising, beta " << beta << " s " << k / 64.0;
+            } else if (beta < 0) {
+                ASSERT_LT(next, previous) << "falling, beta " << beta << " s " << k / 64.0;
+            }
+            previous = next;
+        }
+    }
+    // The other pieces against the formula written out above.
+    for (int n = 0; n < 500; ++n) {
+        const double c0 = random.uniform(-2.0, 2.0), e = random.uniform(0.0, 1.0), nz = random.uniform(-0.1, 1.0);
+        ASSERT_DOUBLE_EQ(radianceCurvature(c0, e), meshlab::curvature(c0, e));
+        ASSERT_DOUBLE_EQ(radianceGradientScale(nz), -meshlab::gradient({1.0, 0.0, nz}).x);
+        const double difference = random.uniform(-0.1, 0.1);
+        ASSERT_DOUBLE_EQ(radianceSilhouetteTerm(difference),
+                         meshlab::smoothstep(0.96, 0.97, std::max(1.0 - std::abs(difference), 0.9)));
+    }
+    EXPECT_EQ(radianceSilhouetteTerm(0.029), 1.0);
+    EXPECT_EQ(radianceSilhouetteTerm(-0.041), 0.0);
+    EXPECT_EQ(radianceNormalizedDepthDifference(0.0, 50.0), -1.0) << "a background neighbour";
+    EXPECT_EQ(radianceWeightedCurvature(0.8, 1.0), 0.4);
+    EXPECT_EQ(radianceWeightedCurvature(0.8, 0.4), 0.0);
+    EXPECT_EQ(radianceCurvatureFromGradient(-0.5, 0.5, -0.25, 0.25), 0.75) << "convex: g points inwards";
+}
+
+// The curvature c (descriptor_grey = c / 2 + 1/2 where w = 1) of a built-in model through
+// GBuffer -> RadianceScaling, at pixels whose 7 x 7 neighbourhood is covered; NaN elsewhere.
+struct RenderedCurvature {
+    std::vector<double> c;
+    uint32_t width, height;
+};
+
+RenderedCurvature renderedCurvature(Context& context, ShaderCompiler& compiler, const char* model) {
+    const NodeGraph nodes = NodeGraph::fromJson(nlohmann::json::parse(R"({
+      "nodes": [{"name": "gbuffer", "type": "GBuffer"},
+                {"name": "scaling", "type": "RadianceScaling", "params": {"display": "descriptor_grey"}}],
+      "connections": ["gbuffer.normal -> scaling.normal", "gbuffer.depth -> scaling.depth", "gbuffer.albedo -> scaling.albedo"],
+      "outputs": ["scaling.color", "gbuffer.normal"]})"),
+                                                "radiance scaling graph");
+    const uint32_t width = 160, height = 120;
+    const Scene scene = makeProceduralModel(model);
+    GpuScene gpuScene(context, scene);
+    FrameInputs inputs;
+    inputs.scene = &gpuScene;
+    inputs.camera = frameBounds(scene.bounds, Camera::Projection::Perspective, float(width) / height);
+    RenderGraph graph(context);
+    graph.setOutputExtent({width, height});
+    nodes.build(graph, context, compiler, inputs);
+    graph.compile();
+    graph.executeAndWait();
+    const auto read = [&](const char* slot) { return readImageRGBA32F(context, graph.image(slot), graph.finalLayout(slot)); };
+    const ImageRGBA32F grey = read("scaling.color"), normal = read("gbuffer.normal");
+    RenderedCurvature result{std::vector<double>(size_t(width) * height, std::nan("")), width, height};
+    const int band = 3;
+    for (int y = band; y < int(height) - band; ++y)
+        for (int x = band; x < int(width) - band; ++x) {
+            bool inside = true;
+            for (int dy = -band; dy <= band && inside; ++dy)
+                for (int dx = -band; dx <= band && inside; ++dx)
+                    inside = normal.texels[(size_t(y + dy) * width + size_t(x + dx)) * 4 + 3] > 0.5f;
+            const size_t p = size_t(y) * width + size_t(x);
+            if (inside) result.c[p] = 2.0 * grey.texels[p * 4] - 1.0;
+        }
+    return result;
+}
+
+TEST_F(RadianceScalingTest, ASphereIsConvexAndABowlConcave) {
+    const RenderedCurvature sphere = renderedCurvature(context(), compiler(), "sphere");
+    size_t counted = 0;
+    double lowest = 1.0;
+    for (const double c : sphere.c)
+        if (!std::isnan(c)) {
+            ++counted;
+            lowest = std::min(lowest, c);
+        }
+    EXPECT_GT(counted, 1000u);
+    EXPECT_GT(lowest, 0.0) << "the sphere is convex everywhere";
+    std::printf("sphere: %zu pixels, lowest c %.4f\n", counted, lowest);
+
+    // The bowl's rim shows its outside (convex): count the inside only, within half the
+    // bowl's image radius of its centre.
+    const RenderedCurvature bowl = renderedCurvature(context(), compiler(), "bowl");
+    size_t covered = 0;
+    double cx = 0, cy = 0;
+    for (uint32_t p = 0; p < bowl.c.size(); ++p)
+        if (!std::isnan(bowl.c[p])) {
+            ++covered;
+            cx += p % bowl.width;
+            cy += p / bowl.width;
+        }
+    ASSERT_GT(covered, 1000u);
+    cx /= double(covered);
+    cy /= double(covered);
+    const double radius = 0.5 * std::sqrt(double(covered) / std::numbers::pi);
+    counted = 0;
+    double highest = -1.0;
+    for (uint32_t p = 0; p < bowl.c.size(); ++p)
+        if (!std::isnan(bowl.c[p]) && std::hypot(p % bowl.width - cx, p / bowl.width - cy) < radius) {
+            ++counted;
+            highest = std::max(highest, bowl.c[p]);
+        }
+    EXPECT_GT(counted, 200u);
+    EXPECT_LT(highest, 0.0) << "the inside of the bowl is concave everywhere";
+    std::printf("bowl: %zu pixels, highest c %.4f\n", counted, highest);
+}
+
+// Orthographic sphere and cylinder (axis along image y) of the same radius R pixels. With
+// rho = r / R (the distance to the centre or to the axis) and A = (1 - rho^2)^-0.2 the
+// gradient buffer's foreshortening, g = -s A, and its divergence gives
+//     c0_sphere = (2 A + B) / R,   c0_cylinder = (A + B) / R,   B = 0.4 rho^2 (1 - rho^2)^-1.2
+// (B, the derivative of the foreshortening, is the same for both): the cylinder's c0 is half
+// the sphere's at the centre only, and the sphere's exceeds it by A / R everywhere. The test
+// reads c0 back through the tanh (descriptor_grey, w = 1 inside) at rho < 0.8, where the
+// central difference's error (~(1 / R)^2 relative) and the half normals' (~5e-4 / (R c0))
+// stay within 2 %.
+TEST_F(RadianceScalingTest, CylinderAgainstSphereOnAnalyticScenes) {
+    const uint32_t width = 120, height = 100;
+    const double radius = 40.0, e = 0.5;
+    const GBufferView sphere = test::halfPrecisionNormals(test::makeGBuffer(
+        width, height, [&](double x, double y) { return test::spherePoint(x, y, radius, 0.0, 0.0, 4.0 * radius); }));
+    const GBufferView cylinder = test::halfPrecisionNormals(
+        test::makeGBuffer(width, height, [&](double x, double) { return test::cylinderPoint(x, radius, 0.0, 4.0 * radius); }));
+    Settings settings;
+    settings.display = "descriptor_grey";
+    settings.enhancement = e;
+    const std::vector<glm::vec4> white(sphere.depth.size(), glm::vec4(1.0f));
+    const std::vector<glm::vec4> sphereGrey = RadianceRun(context(), compiler(), sphere, white).run(settings);
+    const std::vector<glm::vec4> cylinderGrey = RadianceRun(context(), compiler(), cylinder, white).run(settings);
+    const auto c0Of = [&](float grey) { return std::atanh(2.0 * (2.0 * grey - 1.0)) * 3.11622 / (15.0 * e); };
+    double worst = 0.0, centreRatio = 0.0;
+    size_t counted = 0, centre = 0;
+    for (uint32_t j = 0; j < height; ++j)
+        for (uint32_t i = 0; i < width; ++i) {
+            const double x = i + 0.5 - width * 0.5, y = height * 0.5 - (j + 0.5);
+            const size_t p = size_t(j) * width + i;
+            const double rhoSphere = std::hypot(x, y) / radius, rhoCylinder = std::abs(x) / radius;
+            const auto derived = [&](double rho, double axes) {
+                const double a = std::pow(1.0 - rho * rho, -0.2), b = 0.4 * rho * rho * std::pow(1.0 - rho * rho, -1.2);
+                return (axes * a + b) / radius;
+            };
+            if (rhoSphere < 0.8) {
+                const double error = std::abs(c0Of(sphereGrey[p].r) / derived(rhoSphere, 2.0) - 1.0);
+                worst = std::max(worst, error);
+                ASSERT_LT(error, 0.02) << "sphere at " << i << "," << j;
+                ++counted;
+            }
+            if (rhoCylinder < 0.8) {
+                const double error = std::abs(c0Of(cylinderGrey[p].r) / derived(rhoCylinder, 1.0) - 1.0);
+                worst = std::max(worst, error);
+                ASSERT_LT(error, 0.02) << "cylinder at " << i << "," << j;
+            }
+            if (rhoSphere < 0.1) {
+                centreRatio += c0Of(cylinderGrey[p].r) / c0Of(sphereGrey[p].r);
+                ++centre;
+            }
+        }
+    ASSERT_GT(counted, 1000u);
+    ASSERT_GT(centre, 10u);
+    centreRatio /= double(centre);
+    EXPECT_NEAR(centreRatio, 0.5, 0.01) << "the cylinder's c0 is half the sphere's at the centre";
+    std::printf("worst relative error of c0 %.2e, cylinder / sphere at the centre %.4f\n", worst, centreRatio);
+}
+
+// The `analysis` source on a flat, facing G-buffer (w = 1 everywhere) and a random curvature
+// input: c = 0.5 tanh((kappa_u + kappa_v) max(sigma, 1) 15 e / 3.11622), so its sign is the
+// mean curvature's and it is exactly 0 (grey 1/2) where the input is flat.
+TEST_F(RadianceScalingTest, AnalysisSourceFollowsTheCurvatureInput) {
+    Seeded random;
+    const uint32_t width = 48, height = 40;
+    const GBufferView g = test::makeGBuffer(width, height, [](double, double) {
+        return std::optional<test::SurfacePoint>({{0.0, 0.0, 1.0}, 100.0});
+    });
+    std::vector<glm::vec4> curvature;
+    for (size_t p = 0; p < g.depth.size(); ++p) {
+        if (random.uniform(0, 1) < 0.2) {
+            curvature.emplace_back(0.0f);  // flat (or flagged)
+            continue;
+        }
+        const double kappaU = random.uniform(-0.3, 0.3);
+        curvature.emplace_back(float(kappaU), float(kappaU * random.uniform(-1, 1)), 1.0f, 0.0f);
+    }
+    const std::vector<glm::vec4> white(g.depth.size(), glm::vec4(1.0f));
+    RadianceRun run(context(), compiler(), g, white, &curvature);
+    for (const double scale : {0.0, 4.0})
+        for (const bool invert : {false, true}) {
+            Settings settings;
+            settings.display = "descriptor_grey";
+            settings.analysisScale = scale;
+            settings.invert = invert;
+            SCOPED_TRACE(settings.json().dump());
+            const std::vector<glm::vec4> gpu = run.run(settings);
+            size_t flat = 0, convex = 0, concave = 0;
+            for (uint32_t j = 0; j < height; ++j)
+                for (uint32_t i = 0; i < width; ++i) {
+                    const size_t p = size_t(j) * width + i;
+                    const ReferencePixel want = *reference(g, white, settings, int(i), int(j), &curvature);
+                    ASSERT_NEAR(gpu[p].r, want.color.r, 2e-6) << i << "," << j;
+                    const double mean = (double(curvature[p].x) + curvature[p].y) * (invert ? -1.0 : 1.0);
+                    if (mean == 0.0) {
+                        ++flat;
+                        ASSERT_EQ(gpu[p].r, 0.5f) << "flat at " << i << "," << j;
+                    } else {
+                        ++(mean > 0 ? convex : concave);
+                        ASSERT_EQ(gpu[p].r > 0.5f, mean > 0.0) << "the mean curvature's sign at " << i << "," << j;
+                    }
+                }
+            EXPECT_GT(flat, 100u);
+            EXPECT_GT(convex, 300u);
+            EXPECT_GT(concave, 300u);
+        }
+}
+
+TEST_F(RadianceScalingTest, AnalysisWithoutCurvatureInputNamesTheNode) {
+    RenderGraph graph(context());
+    FrameInputs inputs;
+    std::unique_ptr<Node> node = NodeRegistry::instance().create("RadianceScaling", "scaling");
+    node->setParam("curvature_source", "analysis");
+    NodeSetup setup(graph, context(), compiler(), inputs, node->name(),
+                    [](const std::string& slot) { return slot == "curvature" ? std::string() : "gbuffer." + slot; });
+    try {
+        node->setup(setup);
+        FAIL() << "no error";
+    } catch (const Error& error) {
+        EXPECT_NE(std::string(error.what()).find("node 'scaling' (RadianceScaling)"), std::string::npos) << error.what();
+        EXPECT_NE(std::string(error.what()).find("curvature"), std::string::npos) << error.what();
+    }
+}
+
+}  // namespace
+}  // namespace lw

@@ -50,7 +50,7 @@ double scaling(double s, double beta) {
 glm::dvec3 colorDescriptor(double c) {
     const glm::dvec3 paleYellow(1.0, 0.95, 0.6), blue(0.1, 0.25, 1.0), red(1.0, 0.15, 0.1);
     if (std::abs(c) < 0.02) return paleYellow;
-    return glm::mix(paleYellow, c > 0.0 ? blue : red, std::min(2.0 * std::abs(c), 1.0));
+    return glm::mix(paleYellow, c > 0.0 ? blue : red, std::min(4.0 * std::abs(c), 1.0));
 }
 
 }  // namespace meshlab
@@ -331,6 +331,9 @@ TEST(RadianceScalingMath, ScalingFunctionIdentities) {
         const double difference = random.uniform(-0.1, 0.1);
         ASSERT_DOUBLE_EQ(radianceSilhouetteTerm(difference),
                          meshlab::smoothstep(0.96, 0.97, std::max(1.0 - std::abs(difference), 0.9)));
+        const double c = random.uniform(-0.5, 0.5);
+        const glm::dvec3 color = radianceColorDescriptor(c), want = meshlab::colorDescriptor(c);
+        for (int k = 0; k < 3; ++k) ASSERT_NEAR(color[k], want[k], 1e-15) << "c " << c;
     }
     EXPECT_EQ(radianceSilhouetteTerm(0.029), 1.0);
     EXPECT_EQ(radianceSilhouetteTerm(-0.041), 0.0);

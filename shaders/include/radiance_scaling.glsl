@@ -46,7 +46,7 @@ float lw_radianceGreyDescriptor(float c, float silhouetteWeight) {
 vec3 lw_radianceColorDescriptor(float c) {
     const vec3 nearFlat = vec3(1.0, 0.95, 0.6), convex = vec3(0.1, 0.25, 1.0), concave = vec3(1.0, 0.15, 0.1);
     if (abs(c) < 0.02) return nearFlat;
-    const float amount = min(2.0 * abs(c), 1.0);
+    const float amount = min(4.0 * abs(c), 1.0);
     return nearFlat + ((c > 0.0 ? convex : concave) - nearFlat) * amount;
 }
 #endif

@@ -90,12 +90,13 @@ T radianceGreyDescriptor(T c, T silhouetteWeight) {
 }
 
 // The coloured descriptor: pale yellow where |c| < 0.02 (near-flat), else from pale yellow
-// towards blue (convex) or red (concave) by 2 |c|, which spans the weighted range |c| <= 0.5.
+// towards blue (convex) or red (concave) by 4 |c|: fully coloured at half the weighted range
+// |c| <= 0.5, since most curvatures at the finest scale are far below it.
 template <std::floating_point T>
 glm::vec<3, T> radianceColorDescriptor(T c) {
     const glm::vec<3, T> nearFlat(1.0, 0.95, 0.6), convex(0.1, 0.25, 1.0), concave(1.0, 0.15, 0.1);
     if (std::abs(c) < T(0.02)) return nearFlat;
-    const T amount = std::min(T(2) * std::abs(c), T(1));
+    const T amount = std::min(T(4) * std::abs(c), T(1));
     return nearFlat + ((c > T(0) ? convex : concave) - nearFlat) * amount;
 }
 

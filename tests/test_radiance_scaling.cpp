@@ -350,13 +350,17 @@ struct RenderedCurvature {
     uint32_t width, height;
 };
 
-RenderedCurvature renderedCurvature(Context& context, ShaderCompiler& compiler, const char* model) {
-    const NodeGraph nodes = NodeGraph::fromJson(nlohmann::json::parse(R"({
-      "nodes": [{"name": "gbuffer", "type": "GBuffer"},
-                {"name": "scaling", "type": "RadianceScaling", "params": {"display": "descriptor_grey"}}],
-      "connections": ["gbuffer.normal -> scaling.normal", "gbuffer.depth -> scaling.depth", "gbuffer.albedo -> scaling.albedo"],
-      "outputs": ["scaling.color", "gbuffer.normal"]})"),
-                                                "radiance scaling graph");
+RenderedCurvature renderedCurvature(Context& context, ShaderCompiler& compiler, const char* model, const std::string& source) {
+    nlohmann::json description = nlohmann::json::parse(R"({
+      "nodes": [{"name": "gbuffer", "type": "GBuffer"}, {"name": "shape", "type": "ShapeAnalysis"}],
+      "connections": ["gbuffer.normal -> scaling.normal", "gbuffer.depth -> scaling.depth", "gbuffer.albedo -> scaling.albedo",
+                      "gbuffer.normal -> shape.normal", "gbuffer.depth -> shape.depth"],
+      "outputs": ["scaling.color", "gbuffer.normal"]})");
+    description["nodes"].push_back({{"name", "scaling"},
+                                    {"type", "RadianceScaling"},
+                                    {"params", {{"display", "descriptor_grey"}, {"curvature_source", source}}}});
+    if (source == "analysis") description["connections"].push_back("shape.curvature -> scaling.curvature");
+    const NodeGraph nodes = NodeGraph::fromJson(description, "radiance scaling graph");
     const uint32_t width = 160, height = 120;
     const Scene scene = makeProceduralModel(model);
     GpuScene gpuScene(context, scene);
@@ -384,8 +388,12 @@ RenderedCurvature renderedCurvature(Context& context, ShaderCompiler& compiler, 
     return result;
 }
 
-TEST_F(RadianceScalingTest, ASphereIsConvexAndABowlConcave) {
-    const RenderedCurvature sphere = renderedCurvature(context(), compiler(), "sphere");
+// Both sources: MeshLab's gradient buffer and the ShapeAnalysis curvature at its default scale.
+class RadianceScalingSourceTest : public test::GpuTest, public ::testing::WithParamInterface<std::string> {};
+
+TEST_P(RadianceScalingSourceTest, ASphereIsConvexAndABowlConcave) {
+    const std::string source = GetParam();
+    const RenderedCurvature sphere = renderedCurvature(context(), compiler(), "sphere", source);
     size_t counted = 0;
     double lowest = 1.0;
     for (const double c : sphere.c)
@@ -395,11 +403,11 @@ TEST_F(RadianceScalingTest, ASphereIsConvexAndABowlConcave) {
         }
     EXPECT_GT(counted, 1000u);
     EXPECT_GT(lowest, 0.0) << "the sphere is convex everywhere";
-    std::printf("sphere: %zu pixels, lowest c %.4f\n", counted, lowest);
+    std::printf("%s: sphere: %zu pixels, lowest c %.4f\n", source.c_str(), counted, lowest);
 
     // The bowl's rim shows its outside (convex): count the inside only, within half the
     // bowl's image radius of its centre.
-    const RenderedCurvature bowl = renderedCurvature(context(), compiler(), "bowl");
+    const RenderedCurvature bowl = renderedCurvature(context(), compiler(), "bowl", source);
     size_t covered = 0;
     double cx = 0, cy = 0;
     for (uint32_t p = 0; p < bowl.c.size(); ++p)
@@ -421,8 +429,9 @@ TEST_F(RadianceScalingTest, ASphereIsConvexAndABowlConcave) {
         }
     EXPECT_GT(counted, 200u);
     EXPECT_LT(highest, 0.0) << "the inside of the bowl is concave everywhere";
-    std::printf("bowl: %zu pixels, highest c %.4f\n", counted, highest);
+    std::printf("%s: bowl: %zu pixels, highest c %.4f\n", source.c_str(), counted, highest);
 }
+INSTANTIATE_TEST_SUITE_P(Sources, RadianceScalingSourceTest, ::testing::Values("gradient", "analysis"));
 
 // Orthographic sphere and cylinder (axis along image y) of the same radius R pixels. With
 // rho = r / R (the distance to the centre or to the axis) and A = (1 - rho^2)^-0.2 the
@@ -543,6 +552,22 @@ TEST_F(RadianceScalingTest, AnalysisWithoutCurvatureInputNamesTheNode) {
     } catch (const Error& error) {
         EXPECT_NE(std::string(error.what()).find("node 'scaling' (RadianceScaling)"), std::string::npos) << error.what();
         EXPECT_NE(std::string(error.what()).find("curvature"), std::string::npos) << error.what();
+    }
+}
+
+TEST_F(RadianceScalingTest, AZeroLightNamesTheNode) {
+    const GBufferView g = test::makeGBuffer(8, 8, [](double, double) {
+        return std::optional<test::SurfacePoint>({{0.0, 0.0, 1.0}, 100.0});
+    });
+    RadianceRun run(context(), compiler(), g, std::vector<glm::vec4>(g.depth.size(), glm::vec4(1.0f)));
+    Settings settings;
+    settings.light = glm::dvec3(0.0);
+    try {
+        run.run(settings);
+        FAIL() << "no error";
+    } catch (const Error& error) {
+        EXPECT_NE(std::string(error.what()).find("node 'scaling' (RadianceScaling)"), std::string::npos) << error.what();
+        EXPECT_NE(std::string(error.what()).find("light"), std::string::npos) << error.what();
     }
 }
 

@@ -1,7 +1,6 @@
 #include "radiance_scaling.hpp"
 
 #include <array>
-#include <cmath>
 #include <string>
 
 #include <glm/geometric.hpp>

@@ -3,8 +3,8 @@
 // Radiance scaling (passes/radiance_scaling.hpp, docs/techniques.md): MeshLab's finest-scale
 // curvature from the gradient buffer of the normals (or, with LW_ANALYSIS_CURVATURE, the mean
 // curvature of a ShapeAnalysis output), cut at silhouettes, shown as scaled Lambert shading or
-// as one of the two descriptors. Neighbours outside the image clamp to its edge, as MeshLab's
-// texture reads do.
+// as one of the two descriptors. Neighbours outside the image clamp to its edge, as a
+// clamp-to-edge texture read does.
 #include "include/radiance_scaling.glsl"
 
 #ifndef LW_ANALYSIS_CURVATURE

@@ -490,6 +490,47 @@ TEST_F(RadianceScalingTest, CylinderAgainstSphereOnAnalyticScenes) {
     std::printf("worst relative error of c0 %.2e, cylinder / sphere at the centre %.4f\n", worst, centreRatio);
 }
 
+// An orthographic saddle, the height field z = (x^2 - y^2) / (2 R) towards the viewer: n =
+// (-x / R, y / R, 1) / L with L = sqrt(1 + (x^2 + y^2) / R^2), so 1 / n.z = L and g = (x, -y)
+// L^-0.6 / R, whose divergence gives
+//     c0 = 0.6 (x^2 - y^2) / (R^3 L^2.6)
+// 0 at the centre and on the diagonals, but not elsewhere: the normal's projection
+// compresses its variation along the tilted axis, and the exponent 0.4 undoes only part of
+// it (an exponent of 1 would make g the height field's gradient, whose divergence is 0 on
+// this saddle). Compared within 1e-3 absolute (the half normals' rounding, ~2.4e-4 per
+// component, differenced), where the values reach 0.018.
+TEST_F(RadianceScalingTest, SaddleOnAnAnalyticScene) {
+    const uint32_t size = 64;
+    const double radius = 16.0, e = 0.5;
+    const GBufferView saddle = test::halfPrecisionNormals(test::makeGBuffer(size, size, [&](double x, double y) {
+        const glm::dvec3 n = glm::normalize(glm::dvec3(-x / radius, y / radius, 1.0));
+        return std::optional<test::SurfacePoint>({n, 1000.0 - (x * x - y * y) / (2.0 * radius)});
+    }));
+    Settings settings;
+    settings.display = "descriptor_grey";
+    settings.enhancement = e;
+    const std::vector<glm::vec4> grey =
+        RadianceRun(context(), compiler(), saddle, std::vector<glm::vec4>(saddle.depth.size(), glm::vec4(1.0f))).run(settings);
+    double worst = 0.0;
+    size_t positive = 0, negative = 0;
+    for (uint32_t j = 0; j < size; ++j)
+        for (uint32_t i = 0; i < size; ++i) {
+            const double x = i + 0.5 - size * 0.5, y = size * 0.5 - (j + 0.5);
+            if (std::abs(x) > 1.5 * radius || std::abs(y) > 1.5 * radius) continue;
+            const double c = 2.0 * grey[size_t(j) * size + i].r - 1.0;
+            const double c0 = std::atanh(2.0 * c) * 3.11622 / (15.0 * e);
+            const double l2 = 1.0 + (x * x + y * y) / (radius * radius);
+            const double derived = 0.6 * (x * x - y * y) / (std::pow(radius, 3) * std::pow(l2, 1.3));
+            worst = std::max(worst, std::abs(c0 - derived));
+            ASSERT_NEAR(c0, derived, 1e-3) << "at " << x << "," << y;
+            if (derived > 5e-3) ++positive;
+            if (derived < -5e-3) ++negative;
+        }
+    EXPECT_GT(positive, 100u);
+    EXPECT_GT(negative, 100u);
+    std::printf("saddle: worst error of c0 %.2e\n", worst);
+}
+
 // The `analysis` source on a flat, facing G-buffer (w = 1 everywhere) and a random curvature
 // input: c = 0.5 tanh((kappa_u + kappa_v) max(sigma, 1) 15 e / 3.11622), so its sign is the
 // mean curvature's and it is exactly 0 (grey 1/2) where the input is flat.

@@ -1,8 +1,9 @@
 // RadianceScaling (radiance scaling as MeshLab's filter computes it, docs/techniques.md): the
 // GPU node against a double-precision evaluation of MeshLab's published formula on random
 // G-buffers, for every display and invert; the scaling function's identities; the sign of
-// the curvature on a rendered sphere (convex) and bowl (concave) and its value on analytic
-// spheres and cylinders; the `analysis` source against its curvature input.
+// the curvature on a rendered sphere (convex) and bowl (concave), for both sources, and its
+// value on analytic spheres, cylinders and a saddle; the `analysis` source against its
+// curvature input; the errors of a missing curvature input and of a zero light.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>

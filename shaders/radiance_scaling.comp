@@ -21,8 +21,7 @@ layout(set = 0, binding = 3) uniform sampler2D curvature;  // kappa_u, kappa_v, 
 #endif
 layout(set = 0, binding = 4, rgba32f) uniform writeonly image2D result;
 
-// lw::RadianceDisplay.
-const int kDisplayLambert = 0;
+// lw::RadianceDisplay (0 is lambert).
 const int kDisplayColorDescriptor = 1;
 const int kDisplayGreyDescriptor = 2;
 

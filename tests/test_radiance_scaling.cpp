@@ -13,7 +13,6 @@
 #include <vector>
 
 #include <glm/geometric.hpp>
-#include <glm/gtc/packing.hpp>
 
 #include "curvature_scenes.hpp"
 #include "gpu_test.hpp"
@@ -26,6 +25,8 @@
 #include "lightwarp/readback.hpp"
 #include "lightwarp/render_graph.hpp"
 #include "lightwarp/scene.hpp"
+#include "random_gbuffer.hpp"
+#include "screen_node_run.hpp"
 
 namespace lw {
 namespace {
@@ -133,66 +134,18 @@ std::optional<ReferencePixel> reference(const GBufferView& g, const std::vector<
     return ReferencePixel{glm::dvec3(albedo[at(i, j)]) * double(float(settings.lightIntensity)) * s * meshlab::scaling(s, c), c};
 }
 
-ImageDesc imageInfo(const GBufferView& g, VkFormat format) {
-    return {g.width, g.height, format, VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT};
+// One RadianceScaling node on the G-buffer, an albedo image and, when given, a curvature
+// image (curvature_source = analysis).
+test::ScreenNodeRun radianceRun(Context& context, ShaderCompiler& compiler, const GBufferView& g,
+                                const std::vector<glm::vec4>& albedo, const std::vector<glm::vec4>* curvature = nullptr) {
+    std::vector<test::ScreenImage> images{{"albedo", "gbuffer.albedo", albedo}};
+    nlohmann::json setupParams = nlohmann::json::object();
+    if (curvature) {
+        images.push_back({"curvature", "shape.curvature", *curvature});
+        setupParams["curvature_source"] = "analysis";
+    }
+    return test::ScreenNodeRun(context, compiler, "RadianceScaling", "scaling", g, images, setupParams);
 }
-
-// One RadianceScaling node on uploaded normal (RGBA16F), depth (R32F), albedo (RGBA32F) and,
-// when given, curvature (RGBA32F, curvature_source = analysis); the output read back.
-class RadianceRun {
-public:
-    RadianceRun(Context& context, ShaderCompiler& compiler, const GBufferView& g, const std::vector<glm::vec4>& albedo,
-                const std::vector<glm::vec4>* curvature = nullptr)
-        : context_(context),
-          graph_(context),
-          normal_(context, imageInfo(g, VK_FORMAT_R16G16B16A16_SFLOAT), "gbuffer.normal"),
-          depth_(context, imageInfo(g, VK_FORMAT_R32_SFLOAT), "gbuffer.depth"),
-          albedo_(context, imageInfo(g, VK_FORMAT_R32G32B32A32_SFLOAT), "gbuffer.albedo"),
-          curvature_(context, imageInfo(g, VK_FORMAT_R32G32B32A32_SFLOAT), "shape.curvature"),
-          node_(NodeRegistry::instance().create("RadianceScaling", "scaling")) {
-        std::vector<uint64_t> packed;
-        for (const glm::vec4& n : g.normalCoverage) packed.push_back(glm::packHalf4x16(n));
-        const std::vector<glm::vec4> none(g.depth.size(), glm::vec4(0.0f));
-        uploadImage(context, normal_, asBytes(packed), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
-        uploadImage(context, depth_, asBytes(g.depth), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
-        uploadImage(context, albedo_, asBytes(albedo), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
-        uploadImage(context, curvature_, asBytes(curvature ? *curvature : none), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
-        const ExternalState sampled{VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, VK_ACCESS_2_SHADER_SAMPLED_READ_BIT,
-                                    VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
-        graph_.setOutputExtent({g.width, g.height});
-        graph_.importImage("gbuffer.normal", normal_, sampled, sampled);
-        graph_.importImage("gbuffer.depth", depth_, sampled, sampled);
-        graph_.importImage("gbuffer.albedo", albedo_, sampled, sampled);
-        graph_.importImage("shape.curvature", curvature_, sampled, sampled);
-        if (curvature) node_->setParam("curvature_source", "analysis");
-        NodeSetup setup(graph_, context, compiler, inputs_, node_->name(), [curvature](const std::string& slot) {
-            if (slot == "curvature") return curvature ? std::string("shape.curvature") : std::string();
-            return "gbuffer." + slot;
-        });
-        node_->setup(setup);
-        graph_.markOutput("scaling.color");
-        graph_.compile();
-    }
-
-    // Every parameter but the source is a push constant: no recompile between runs.
-    std::vector<glm::vec4> run(const Settings& settings) {
-        const nlohmann::json values = settings.json();
-        for (const auto& [name, value] : values.items()) node_->setParam(name, value);
-        graph_.executeAndWait();
-        const ImageRGBA32F image = readImageRGBA32F(context_, graph_.image("scaling.color"), graph_.finalLayout("scaling.color"));
-        std::vector<glm::vec4> texels;
-        for (size_t t = 0; t < image.texels.size(); t += 4)
-            texels.emplace_back(image.texels[t], image.texels[t + 1], image.texels[t + 2], image.texels[t + 3]);
-        return texels;
-    }
-
-private:
-    Context& context_;
-    RenderGraph graph_;
-    Image normal_, depth_, albedo_, curvature_;
-    FrameInputs inputs_;
-    std::unique_ptr<Node> node_;
-};
 
 // Blocks of random size, each background or one of four depth layers 3.5 % apart (so that
 // neighbouring layers fall in the silhouette weight's 3-4 % transition, the others beyond
@@ -200,35 +153,10 @@ private:
 // some nearly edge-on (n.z under the gradient buffer's 0.01 floor); isolated background
 // pixels inside.
 GBufferView randomGBuffer(Seeded& random, uint32_t width, uint32_t height) {
-    GBufferView g{width, height, std::vector<glm::vec4>(size_t(width) * height, glm::vec4(0.0f)),
-                  std::vector<float>(size_t(width) * height, 0.0f)};
-    for (uint32_t y0 = 0; y0 < height;) {
-        const uint32_t rows = uint32_t(random.uniform(4, 16));
-        for (uint32_t x0 = 0; x0 < width;) {
-            const uint32_t columns = uint32_t(random.uniform(4, 24));
-            const int layer = int(random.uniform(0, 5));  // 4: background
-            const double tilt = random.uniform(0, 1) < 0.15 ? 500.0 : random.uniform(0.02, 1.5);
-            for (uint32_t y = y0; y < std::min(height, y0 + rows); ++y)
-                for (uint32_t x = x0; x < std::min(width, x0 + columns); ++x) {
-                    if (layer == 4 || random.uniform(0, 1) < 0.01) continue;
-                    const size_t p = size_t(y) * width + x;
-                    const glm::dvec3 n =
-                        glm::normalize(glm::dvec3(tilt * random.uniform(-1, 1), tilt * random.uniform(-1, 1), 1.0));
-                    g.normalCoverage[p] = glm::vec4(glm::vec3(n), 1.0f);
-                    g.depth[p] = float(100.0 * std::pow(1.035, layer) * (1.0 + random.uniform(-0.005, 0.005)));
-                }
-            x0 += columns;
-        }
-        y0 += rows;
-    }
-    return test::halfPrecisionNormals(std::move(g));
-}
-
-std::vector<glm::vec4> randomAlbedo(Seeded& random, size_t count) {
-    std::vector<glm::vec4> albedo;
-    for (size_t p = 0; p < count; ++p)
-        albedo.emplace_back(random.uniform(0, 1), random.uniform(0, 1), random.uniform(0, 1), random.uniform(0, 1));
-    return albedo;
+    return test::randomBlockGBuffer(
+        random, width, height,
+        {4, [](int layer) { return 100.0 * std::pow(1.035, layer); },
+         [](Seeded& seeded) { return seeded.uniform(0, 1) < 0.15 ? 500.0 : seeded.uniform(0.02, 1.5); }});
 }
 
 using RadianceScalingTest = test::GpuTest;
@@ -244,8 +172,8 @@ TEST_F(RadianceScalingTest, MatchesMeshLabsFormulaOnRandomBuffers) {
     Seeded random;
     const uint32_t width = uint32_t(random.uniform(40, 90)), height = uint32_t(random.uniform(30, 70));
     const GBufferView g = randomGBuffer(random, width, height);
-    const std::vector<glm::vec4> albedo = randomAlbedo(random, g.depth.size());
-    RadianceRun run(context(), compiler(), g, albedo);
+    const std::vector<glm::vec4> albedo = test::randomVec4s(random, g.depth.size(), 1.0);
+    test::ScreenNodeRun run = radianceRun(context(), compiler(), g, albedo);
     for (const char* display : {"lambert", "descriptor_color", "descriptor_grey"})
         for (const bool invert : {false, true})
             for (int round = 0; round < 2; ++round) {
@@ -259,7 +187,7 @@ TEST_F(RadianceScalingTest, MatchesMeshLabsFormulaOnRandomBuffers) {
                     settings.lightIntensity = random.uniform(0.5, 4.0);
                 }
                 SCOPED_TRACE(settings.json().dump());
-                const std::vector<glm::vec4> gpu = run.run(settings);
+                const std::vector<glm::vec4> gpu = run.run(settings.json());
                 size_t convex = 0, concave = 0, flat = 0, background = 0, skipped = 0, partial = 0, transition = 0;
                 double worst = 0.0;
                 for (uint32_t j = 0; j < height; ++j)
@@ -454,8 +382,8 @@ TEST_F(RadianceScalingTest, CylinderAgainstSphereOnAnalyticScenes) {
     settings.display = "descriptor_grey";
     settings.enhancement = e;
     const std::vector<glm::vec4> white(sphere.depth.size(), glm::vec4(1.0f));
-    const std::vector<glm::vec4> sphereGrey = RadianceRun(context(), compiler(), sphere, white).run(settings);
-    const std::vector<glm::vec4> cylinderGrey = RadianceRun(context(), compiler(), cylinder, white).run(settings);
+    const std::vector<glm::vec4> sphereGrey = radianceRun(context(), compiler(), sphere, white).run(settings.json());
+    const std::vector<glm::vec4> cylinderGrey = radianceRun(context(), compiler(), cylinder, white).run(settings.json());
     const auto c0Of = [&](float grey) { return std::atanh(2.0 * (2.0 * grey - 1.0)) * 3.11622 / (15.0 * e); };
     double worst = 0.0, centreRatio = 0.0;
     size_t counted = 0, centre = 0;
@@ -511,7 +439,8 @@ TEST_F(RadianceScalingTest, SaddleOnAnAnalyticScene) {
     settings.display = "descriptor_grey";
     settings.enhancement = e;
     const std::vector<glm::vec4> grey =
-        RadianceRun(context(), compiler(), saddle, std::vector<glm::vec4>(saddle.depth.size(), glm::vec4(1.0f))).run(settings);
+        radianceRun(context(), compiler(), saddle, std::vector<glm::vec4>(saddle.depth.size(), glm::vec4(1.0f)))
+            .run(settings.json());
     double worst = 0.0;
     size_t positive = 0, negative = 0;
     for (uint32_t j = 0; j < size; ++j)
@@ -551,7 +480,7 @@ TEST_F(RadianceScalingTest, AnalysisSourceFollowsTheCurvatureInput) {
         curvature.emplace_back(float(kappaU), float(kappaU * random.uniform(-1, 1)), 1.0f, 0.0f);
     }
     const std::vector<glm::vec4> white(g.depth.size(), glm::vec4(1.0f));
-    RadianceRun run(context(), compiler(), g, white, &curvature);
+    test::ScreenNodeRun run = radianceRun(context(), compiler(), g, white, &curvature);
     for (const double scale : {0.0, 4.0})
         for (const bool invert : {false, true}) {
             Settings settings;
@@ -559,7 +488,7 @@ TEST_F(RadianceScalingTest, AnalysisSourceFollowsTheCurvatureInput) {
             settings.analysisScale = scale;
             settings.invert = invert;
             SCOPED_TRACE(settings.json().dump());
-            const std::vector<glm::vec4> gpu = run.run(settings);
+            const std::vector<glm::vec4> gpu = run.run(settings.json());
             size_t flat = 0, convex = 0, concave = 0;
             for (uint32_t j = 0; j < height; ++j)
                 for (uint32_t i = 0; i < width; ++i) {
@@ -601,11 +530,11 @@ TEST_F(RadianceScalingTest, AZeroLightNamesTheNode) {
     const GBufferView g = test::makeGBuffer(8, 8, [](double, double) {
         return std::optional<test::SurfacePoint>({{0.0, 0.0, 1.0}, 100.0});
     });
-    RadianceRun run(context(), compiler(), g, std::vector<glm::vec4>(g.depth.size(), glm::vec4(1.0f)));
+    test::ScreenNodeRun run = radianceRun(context(), compiler(), g, std::vector<glm::vec4>(g.depth.size(), glm::vec4(1.0f)));
     Settings settings;
     settings.light = glm::dvec3(0.0);
     try {
-        run.run(settings);
+        run.run(settings.json());
         FAIL() << "no error";
     } catch (const Error& error) {
         EXPECT_NE(std::string(error.what()).find("node 'scaling' (RadianceScaling)"), std::string::npos) << error.what();

@@ -9,18 +9,17 @@
 #include <optional>
 #include <vector>
 
-#include <glm/gtc/packing.hpp>
-
 #include "curvature_scenes.hpp"
 #include "gpu_test.hpp"
 #include "lightwarp/cavity.hpp"
 #include "lightwarp/frame_inputs.hpp"
 #include "lightwarp/gpu_scene.hpp"
-#include "lightwarp/node.hpp"
 #include "lightwarp/node_graph.hpp"
 #include "lightwarp/readback.hpp"
 #include "lightwarp/render_graph.hpp"
 #include "lightwarp/scene.hpp"
+#include "random_gbuffer.hpp"
+#include "screen_node_run.hpp"
 
 namespace lw {
 namespace {
@@ -75,92 +74,20 @@ std::optional<double> referenceDivergence(const GBufferView& g, const CavityPara
 // The normals as the GPU reads them (RGBA16F).
 GBufferView halfNormals(GBufferView g) { return test::halfPrecisionNormals(std::move(g)); }
 
-// One ScreenCavity node on uploaded normal (RGBA16F), depth (R32F) and colour (RGBA32F)
-// images; the output read back as RGBA32F.
-class CavityRun {
-public:
-    CavityRun(Context& context, ShaderCompiler& compiler, const GBufferView& g, const std::vector<glm::vec4>& color)
-        : context_(context),
-          graph_(context),
-          normal_(context, imageInfo(g, VK_FORMAT_R16G16B16A16_SFLOAT), "gbuffer.normal"),
-          depth_(context, imageInfo(g, VK_FORMAT_R32_SFLOAT), "gbuffer.depth"),
-          color_(context, imageInfo(g, VK_FORMAT_R32G32B32A32_SFLOAT), "lit.color"),
-          node_(NodeRegistry::instance().create("ScreenCavity", "cavity")) {
-        std::vector<uint64_t> packed;
-        for (const glm::vec4& n : g.normalCoverage) packed.push_back(glm::packHalf4x16(n));
-        uploadImage(context, normal_, asBytes(packed), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
-        uploadImage(context, depth_, asBytes(g.depth), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
-        uploadImage(context, color_, asBytes(color), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
-        const ExternalState sampled{VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, VK_ACCESS_2_SHADER_SAMPLED_READ_BIT,
-                                    VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
-        graph_.setOutputExtent({g.width, g.height});
-        graph_.importImage("gbuffer.normal", normal_, sampled, sampled);
-        graph_.importImage("gbuffer.depth", depth_, sampled, sampled);
-        graph_.importImage("lit.color", color_, sampled, sampled);
-        NodeSetup setup(graph_, context, compiler, inputs_, node_->name(),
-                        [](const std::string& slot) { return slot == "color" ? std::string("lit.color") : "gbuffer." + slot; });
-        node_->setup(setup);
-        graph_.markOutput("cavity.color");
-        graph_.compile();
-    }
-
-    // Parameters are push constants: a change applies on the next frame without recompiling.
-    std::vector<glm::vec4> run(const CavityParams& params) {
-        const nlohmann::json values = params.json();
-        for (const auto& [name, value] : values.items()) node_->setParam(name, value);
-        graph_.executeAndWait();
-        const ImageRGBA32F image = readImageRGBA32F(context_, graph_.image("cavity.color"), graph_.finalLayout("cavity.color"));
-        std::vector<glm::vec4> texels;
-        for (size_t t = 0; t < image.texels.size(); t += 4)
-            texels.emplace_back(image.texels[t], image.texels[t + 1], image.texels[t + 2], image.texels[t + 3]);
-        return texels;
-    }
-
-private:
-    static ImageDesc imageInfo(const GBufferView& g, VkFormat format) {
-        return {g.width, g.height, format, VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT};
-    }
-    Context& context_;
-    RenderGraph graph_;
-    Image normal_, depth_, color_;
-    FrameInputs inputs_;
-    std::unique_ptr<Node> node_;
-};
+// One ScreenCavity node on the G-buffer and a colour image.
+test::ScreenNodeRun cavityRun(Context& context, ShaderCompiler& compiler, const GBufferView& g,
+                              const std::vector<glm::vec4>& color) {
+    return test::ScreenNodeRun(context, compiler, "ScreenCavity", "cavity", g, {{"color", "lit.color", color}});
+}
 
 // Blocks of random size, each background or one of three depth layers a factor 2 apart
 // (always an edge), with a depth jitter of at most 1 % (never one) and normals tilted by a
 // block's random amount, so that divergences fall on both sides of the soft clamp's knee;
 // isolated background pixels inside.
 GBufferView randomGBuffer(Seeded& random, uint32_t width, uint32_t height) {
-    GBufferView g{width, height, std::vector<glm::vec4>(size_t(width) * height, glm::vec4(0.0f)),
-                  std::vector<float>(size_t(width) * height, 0.0f)};
-    for (uint32_t y0 = 0; y0 < height;) {
-        const uint32_t rows = uint32_t(random.uniform(4, 16));
-        for (uint32_t x0 = 0; x0 < width;) {
-            const uint32_t columns = uint32_t(random.uniform(4, 24));
-            const int layer = int(random.uniform(0, 4));  // 3: background
-            const double tilt = random.uniform(0.02, 3.0);
-            for (uint32_t y = y0; y < std::min(height, y0 + rows); ++y)
-                for (uint32_t x = x0; x < std::min(width, x0 + columns); ++x) {
-                    if (layer == 3 || random.uniform(0, 1) < 0.01) continue;
-                    const size_t p = size_t(y) * width + x;
-                    const glm::dvec3 n =
-                        glm::normalize(glm::dvec3(tilt * random.uniform(-1, 1), tilt * random.uniform(-1, 1), 1.0));
-                    g.normalCoverage[p] = glm::vec4(glm::vec3(n), 1.0f);
-                    g.depth[p] = float(100.0 * std::exp2(layer) * (1.0 + random.uniform(-0.005, 0.005)));
-                }
-            x0 += columns;
-        }
-        y0 += rows;
-    }
-    return halfNormals(std::move(g));
-}
-
-std::vector<glm::vec4> randomColors(Seeded& random, size_t count) {
-    std::vector<glm::vec4> colors;
-    for (size_t p = 0; p < count; ++p)
-        colors.emplace_back(random.uniform(0, 4), random.uniform(0, 4), random.uniform(0, 4), random.uniform(0, 1));
-    return colors;
+    return test::randomBlockGBuffer(
+        random, width, height,
+        {3, [](int layer) { return 100.0 * std::exp2(layer); }, [](Seeded& seeded) { return seeded.uniform(0.02, 3.0); }});
 }
 
 using ScreenCavityTest = test::GpuTest;
@@ -172,8 +99,8 @@ TEST_F(ScreenCavityTest, MatchesBlendersFormulaOnRandomBuffers) {
     Seeded random;
     const uint32_t width = uint32_t(random.uniform(40, 90)), height = uint32_t(random.uniform(30, 70));
     const GBufferView g = randomGBuffer(random, width, height);
-    const std::vector<glm::vec4> colors = randomColors(random, g.depth.size());
-    CavityRun run(context(), compiler(), g, colors);
+    const std::vector<glm::vec4> colors = test::randomVec4s(random, g.depth.size(), 4.0);
+    test::ScreenNodeRun run = cavityRun(context(), compiler(), g, colors);
     for (int round = 0; round < 4; ++round) {
         // The defaults, the largest factors (whose colour factor clamps at 0 and 4), random ones.
         CavityParams params;
@@ -181,7 +108,7 @@ TEST_F(ScreenCavityTest, MatchesBlendersFormulaOnRandomBuffers) {
         if (round > 1)
             params = {{random.uniform(0.1, 1.5), random.uniform(0.1, 1.5)}, int(random.uniform(1, 4)), random.uniform(0.02, 0.5)};
         SCOPED_TRACE(params.json().dump());
-        const std::vector<glm::vec4> gpu = run.run(params);
+        const std::vector<glm::vec4> gpu = run.run(params.json());
         // The shader sees the factors as floats.
         const Formula formula{double(float(params.formula.ridge)), double(float(params.formula.valley))};
         size_t ridges = 0, valleys = 0, saturated = 0, clamped = 0, zero = 0;
@@ -227,14 +154,14 @@ TEST_F(ScreenCavityTest, NoValueAcrossADepthEdge) {
         return std::optional<test::SurfacePoint>({{x < 0 ? -0.6 : 0.6, 0.0, 0.8}, x < 0 ? 100.0 : 150.0});
     }));
     const std::vector<glm::vec4> ones(g.depth.size(), glm::vec4(1.0f));
-    CavityRun run(context(), compiler(), g, ones);
+    test::ScreenNodeRun run = cavityRun(context(), compiler(), g, ones);
     for (const int offset : {1, 3}) {
         SCOPED_TRACE(offset);
         CavityParams params;
         params.offset = offset;
-        const std::vector<glm::vec4> cut = run.run(params);
+        const std::vector<glm::vec4> cut = run.run(params.json());
         params.depthEdge = 0.6;
-        const std::vector<glm::vec4> joined = run.run(params);
+        const std::vector<glm::vec4> joined = run.run(params.json());
         const int contour = int(width / 2);  // the first column of the right surface
         for (int j = offset; j + offset < int(height); ++j)
             for (int i = offset; i + offset < int(width); ++i) {

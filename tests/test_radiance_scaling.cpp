@@ -26,6 +26,7 @@
 #include "lightwarp/render_graph.hpp"
 #include "lightwarp/scene.hpp"
 #include "random_gbuffer.hpp"
+#include "rendered_model.hpp"
 #include "screen_node_run.hpp"
 
 namespace lw {
@@ -274,12 +275,7 @@ TEST(RadianceScalingMath, ScalingFunctionIdentities) {
 
 // The curvature c (descriptor_grey = c / 2 + 1/2 where w = 1) of a built-in model through
 // GBuffer -> RadianceScaling, at pixels whose 7 x 7 neighbourhood is covered; NaN elsewhere.
-struct RenderedCurvature {
-    std::vector<double> c;
-    uint32_t width, height;
-};
-
-RenderedCurvature renderedCurvature(Context& context, ShaderCompiler& compiler, const char* model, const std::string& source) {
+test::RenderedValues renderedCurvature(Context& context, ShaderCompiler& compiler, const char* model, const std::string& source) {
     nlohmann::json description = nlohmann::json::parse(R"({
       "nodes": [{"name": "gbuffer", "type": "GBuffer"}, {"name": "shape", "type": "ShapeAnalysis"}],
       "connections": ["gbuffer.normal -> scaling.normal", "gbuffer.depth -> scaling.depth", "gbuffer.albedo -> scaling.albedo",
@@ -290,31 +286,10 @@ RenderedCurvature renderedCurvature(Context& context, ShaderCompiler& compiler, 
                                     {"params", {{"display", "descriptor_grey"}, {"curvature_source", source}}}});
     if (source == "analysis") description["connections"].push_back("shape.curvature -> scaling.curvature");
     const NodeGraph nodes = NodeGraph::fromJson(description, "radiance scaling graph");
-    const uint32_t width = 160, height = 120;
-    const Scene scene = makeProceduralModel(model);
-    GpuScene gpuScene(context, scene);
-    FrameInputs inputs;
-    inputs.scene = &gpuScene;
-    inputs.camera = frameBounds(scene.bounds, Camera::Projection::Perspective, float(width) / height);
-    RenderGraph graph(context);
-    graph.setOutputExtent({width, height});
-    nodes.build(graph, context, compiler, inputs);
-    graph.compile();
-    graph.executeAndWait();
-    const auto read = [&](const char* slot) { return readImageRGBA32F(context, graph.image(slot), graph.finalLayout(slot)); };
-    const ImageRGBA32F grey = read("scaling.color"), normal = read("gbuffer.normal");
-    RenderedCurvature result{std::vector<double>(size_t(width) * height, std::nan("")), width, height};
-    const int band = 3;
-    for (int y = band; y < int(height) - band; ++y)
-        for (int x = band; x < int(width) - band; ++x) {
-            bool inside = true;
-            for (int dy = -band; dy <= band && inside; ++dy)
-                for (int dx = -band; dx <= band && inside; ++dx)
-                    inside = normal.texels[(size_t(y + dy) * width + size_t(x + dx)) * 4 + 3] > 0.5f;
-            const size_t p = size_t(y) * width + size_t(x);
-            if (inside) result.c[p] = 2.0 * grey.texels[p * 4] - 1.0;
-        }
-    return result;
+    return test::renderModel(
+        context, compiler, nodes, model, "scaling.color", "gbuffer.normal",
+        [](const glm::vec4& normal) { return normal.a > 0.5f; },
+        [](const glm::vec4& grey, const glm::vec4&) { return 2.0 * grey.r - 1.0; });
 }
 
 // Both sources: MeshLab's gradient buffer and the ShapeAnalysis curvature at its default scale.
@@ -322,43 +297,8 @@ class RadianceScalingSourceTest : public test::GpuTest, public ::testing::WithPa
 
 TEST_P(RadianceScalingSourceTest, ASphereIsConvexAndABowlConcave) {
     const std::string source = GetParam();
-    const RenderedCurvature sphere = renderedCurvature(context(), compiler(), "sphere", source);
-    size_t counted = 0;
-    double lowest = 1.0;
-    for (const double c : sphere.c)
-        if (!std::isnan(c)) {
-            ++counted;
-            lowest = std::min(lowest, c);
-        }
-    EXPECT_GT(counted, 1000u);
-    EXPECT_GT(lowest, 0.0) << "the sphere is convex everywhere";
-    std::printf("%s: sphere: %zu pixels, lowest c %.4f\n", source.c_str(), counted, lowest);
-
-    // The bowl's rim shows its outside (convex): count the inside only, within half the
-    // bowl's image radius of its centre.
-    const RenderedCurvature bowl = renderedCurvature(context(), compiler(), "bowl", source);
-    size_t covered = 0;
-    double cx = 0, cy = 0;
-    for (uint32_t p = 0; p < bowl.c.size(); ++p)
-        if (!std::isnan(bowl.c[p])) {
-            ++covered;
-            cx += p % bowl.width;
-            cy += p / bowl.width;
-        }
-    ASSERT_GT(covered, 1000u);
-    cx /= double(covered);
-    cy /= double(covered);
-    const double radius = 0.5 * std::sqrt(double(covered) / std::numbers::pi);
-    counted = 0;
-    double highest = -1.0;
-    for (uint32_t p = 0; p < bowl.c.size(); ++p)
-        if (!std::isnan(bowl.c[p]) && std::hypot(p % bowl.width - cx, p / bowl.width - cy) < radius) {
-            ++counted;
-            highest = std::max(highest, bowl.c[p]);
-        }
-    EXPECT_GT(counted, 200u);
-    EXPECT_LT(highest, 0.0) << "the inside of the bowl is concave everywhere";
-    std::printf("%s: bowl: %zu pixels, highest c %.4f\n", source.c_str(), counted, highest);
+    test::expectConvexSphereAndConcaveBowl(renderedCurvature(context(), compiler(), "sphere", source),
+                                           renderedCurvature(context(), compiler(), "bowl", source), 0.0, source + ": ", "c");
 }
 INSTANTIATE_TEST_SUITE_P(Sources, RadianceScalingSourceTest, ::testing::Values("gradient", "analysis"));
 

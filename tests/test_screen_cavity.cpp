@@ -19,6 +19,7 @@
 #include "lightwarp/render_graph.hpp"
 #include "lightwarp/scene.hpp"
 #include "random_gbuffer.hpp"
+#include "rendered_model.hpp"
 #include "screen_node_run.hpp"
 
 namespace lw {
@@ -177,82 +178,22 @@ TEST_F(ScreenCavityTest, NoValueAcrossADepthEdge) {
 // The G-buffer of a built-in model through GBuffer -> ScreenCavity, the albedo as the colour,
 // so that the output over the albedo is the cavity factor. Pixels whose 7 x 7 neighbourhood is
 // covered (away from the silhouette, where Blender's rule would cut too).
-struct RenderedFactors {
-    std::vector<double> factor;  // per pixel, NaN where not counted
-    uint32_t width, height;
-};
-
-RenderedFactors renderedFactors(Context& context, ShaderCompiler& compiler, const char* model) {
+test::RenderedValues renderedFactors(Context& context, ShaderCompiler& compiler, const char* model) {
     const NodeGraph nodes = NodeGraph::fromJson(nlohmann::json::parse(R"({
       "nodes": [{"name": "gbuffer", "type": "GBuffer"}, {"name": "cavity", "type": "ScreenCavity"}],
       "connections": ["gbuffer.normal -> cavity.normal", "gbuffer.depth -> cavity.depth", "gbuffer.albedo -> cavity.color"],
       "outputs": ["cavity.color", "gbuffer.albedo"]})"),
                                                 "cavity graph");
-    const uint32_t width = 160, height = 120;
-    const Scene scene = makeProceduralModel(model);
-    GpuScene gpuScene(context, scene);
-    FrameInputs inputs;
-    inputs.scene = &gpuScene;
-    inputs.camera = frameBounds(scene.bounds, Camera::Projection::Perspective, float(width) / height);
-    RenderGraph graph(context);
-    graph.setOutputExtent({width, height});
-    nodes.build(graph, context, compiler, inputs);
-    graph.compile();
-    graph.executeAndWait();
-    const auto read = [&](const char* slot) { return readImageRGBA32F(context, graph.image(slot), graph.finalLayout(slot)); };
-    const ImageRGBA32F shaded = read("cavity.color"), albedo = read("gbuffer.albedo");
-    RenderedFactors result{std::vector<double>(size_t(width) * height, std::nan("")), width, height};
-    const int band = 3;
-    for (int y = band; y < int(height) - band; ++y)
-        for (int x = band; x < int(width) - band; ++x) {
-            bool inside = true;
-            for (int dy = -band; dy <= band && inside; ++dy)
-                for (int dx = -band; dx <= band && inside; ++dx)
-                    inside = albedo.texels[(size_t(y + dy) * width + size_t(x + dx)) * 4] > 0.0f;
-            const size_t p = size_t(y) * width + size_t(x);
-            if (inside) result.factor[p] = shaded.texels[p * 4] / albedo.texels[p * 4];
-        }
-    return result;
+    return test::renderModel(
+        context, compiler, nodes, model, "cavity.color", "gbuffer.albedo",
+        [](const glm::vec4& albedo) { return albedo.r > 0.0f; },
+        [](const glm::vec4& shaded, const glm::vec4& albedo) { return double(shaded.r / albedo.r); });
 }
 
+// A factor above 1 brightens (a ridge), below 1 darkens (a valley).
 TEST_F(ScreenCavityTest, ASphereIsARidgeAndABowlAValley) {
-    const RenderedFactors sphere = renderedFactors(context(), compiler(), "sphere");
-    size_t counted = 0;
-    double lowest = 4.0;
-    for (const double f : sphere.factor)
-        if (!std::isnan(f)) {
-            ++counted;
-            lowest = std::min(lowest, f);
-        }
-    EXPECT_GT(counted, 1000u);
-    EXPECT_GT(lowest, 1.0) << "the sphere is convex everywhere";
-    std::printf("sphere: %zu pixels, lowest factor %.4f\n", counted, lowest);
-
-    // The bowl's rim shows its outside (convex): count the inside only, within half the
-    // bowl's image radius of its centre.
-    const RenderedFactors bowl = renderedFactors(context(), compiler(), "bowl");
-    size_t covered = 0;
-    double cx = 0, cy = 0;
-    for (uint32_t p = 0; p < bowl.factor.size(); ++p)
-        if (!std::isnan(bowl.factor[p])) {
-            ++covered;
-            cx += p % bowl.width;
-            cy += p / bowl.width;
-        }
-    ASSERT_GT(covered, 1000u);
-    cx /= double(covered);
-    cy /= double(covered);
-    const double radius = 0.5 * std::sqrt(double(covered) / std::numbers::pi);
-    counted = 0;
-    double highest = 0.0;
-    for (uint32_t p = 0; p < bowl.factor.size(); ++p)
-        if (!std::isnan(bowl.factor[p]) && std::hypot(p % bowl.width - cx, p / bowl.width - cy) < radius) {
-            ++counted;
-            highest = std::max(highest, bowl.factor[p]);
-        }
-    EXPECT_GT(counted, 200u);
-    EXPECT_LT(highest, 1.0) << "the inside of the bowl is concave everywhere";
-    std::printf("bowl: %zu pixels, highest factor %.4f\n", counted, highest);
+    test::expectConvexSphereAndConcaveBowl(renderedFactors(context(), compiler(), "sphere"),
+                                           renderedFactors(context(), compiler(), "bowl"), 1.0, "", "factor");
 }
 
 // The twin against the formula written out above, in double and float, over the linear part,

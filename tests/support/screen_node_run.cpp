@@ -15,6 +15,14 @@ ImageDesc imageInfo(const ScreenGBuffer& g, VkFormat format) {
 
 }  // namespace
 
+std::vector<glm::vec4> readTexels(const Context& context, const RenderGraph& graph, const std::string& resource) {
+    const ImageRGBA32F image = readImageRGBA32F(context, graph.image(resource), graph.finalLayout(resource));
+    std::vector<glm::vec4> texels;
+    for (size_t t = 0; t < image.texels.size(); t += 4)
+        texels.emplace_back(image.texels[t], image.texels[t + 1], image.texels[t + 2], image.texels[t + 3]);
+    return texels;
+}
+
 ScreenNodeRun::ScreenNodeRun(Context& context, ShaderCompiler& compiler, const std::string& type, const std::string& name,
                              const ScreenGBuffer& gbuffer, const std::vector<ScreenImage>& images,
                              const nlohmann::json& setupParams)
@@ -54,11 +62,7 @@ ScreenNodeRun::ScreenNodeRun(Context& context, ShaderCompiler& compiler, const s
 std::vector<glm::vec4> ScreenNodeRun::run(const nlohmann::json& params) {
     for (const auto& [name, value] : params.items()) node_->setParam(name, value);
     graph_.executeAndWait();
-    const ImageRGBA32F image = readImageRGBA32F(context_, graph_.image(output_), graph_.finalLayout(output_));
-    std::vector<glm::vec4> texels;
-    for (size_t t = 0; t < image.texels.size(); t += 4)
-        texels.emplace_back(image.texels[t], image.texels[t + 1], image.texels[t + 2], image.texels[t + 3]);
-    return texels;
+    return readTexels(context_, graph_, output_);
 }
 
 }  // namespace lw::test

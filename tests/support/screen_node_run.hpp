@@ -20,6 +20,9 @@
 
 namespace lw::test {
 
+// The RGBA32F image `resource` of a graph that has run, a texel a pixel.
+std::vector<glm::vec4> readTexels(const Context& context, const RenderGraph& graph, const std::string& resource);
+
 // The G-buffer a screen-space node samples, row 0 at the top: normal.xyz and coverage (.w),
 // uploaded as RGBA16F, and the linear depth, as R32F. Converts from a reference::GBufferView;
 // a template because this library does not see the reference's headers.

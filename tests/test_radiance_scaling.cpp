@@ -7,7 +7,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <numbers>
 #include <optional>
 #include <string>
 #include <vector>
@@ -18,13 +17,10 @@
 #include "gpu_test.hpp"
 #include "lightwarp/error.hpp"
 #include "lightwarp/frame_inputs.hpp"
-#include "lightwarp/gpu_scene.hpp"
 #include "lightwarp/node.hpp"
 #include "lightwarp/node_graph.hpp"
 #include "lightwarp/radiance_scaling.hpp"
-#include "lightwarp/readback.hpp"
 #include "lightwarp/render_graph.hpp"
-#include "lightwarp/scene.hpp"
 #include "random_gbuffer.hpp"
 #include "rendered_model.hpp"
 #include "screen_node_run.hpp"
@@ -148,19 +144,16 @@ test::ScreenNodeRun radianceRun(Context& context, ShaderCompiler& compiler, cons
     return test::ScreenNodeRun(context, compiler, "RadianceScaling", "scaling", g, images, setupParams);
 }
 
+using RadianceScalingTest = test::GpuTest;
+
 // Blocks of random size, each background or one of four depth layers 3.5 % apart (so that
 // neighbouring layers fall in the silhouette weight's 3-4 % transition, the others beyond
 // it), with a depth jitter of at most 0.5 % and normals tilted by a block's random amount,
 // some nearly edge-on (n.z under the gradient buffer's 0.01 floor); isolated background
 // pixels inside.
-GBufferView randomGBuffer(Seeded& random, uint32_t width, uint32_t height) {
-    return test::randomBlockGBuffer(
-        random, width, height,
-        {4, [](int layer) { return 100.0 * std::pow(1.035, layer); },
-         [](Seeded& seeded) { return seeded.uniform(0, 1) < 0.15 ? 500.0 : seeded.uniform(0.02, 1.5); }});
-}
-
-using RadianceScalingTest = test::GpuTest;
+const test::BlockRule scalingBlocks{
+    4, [](int layer) { return 100.0 * std::pow(1.035, layer); },
+    [](Seeded& random) { return random.uniform(0, 1) < 0.15 ? 500.0 : random.uniform(0.02, 1.5); }};
 
 // Per channel within 2e-5 x max(1, |expected|). The GPU reads exactly the values the
 // reference reads (half normals, float depths and albedo), so only float arithmetic differs:
@@ -171,9 +164,8 @@ using RadianceScalingTest = test::GpuTest;
 // values by far more.
 TEST_F(RadianceScalingTest, MatchesMeshLabsFormulaOnRandomBuffers) {
     Seeded random;
-    const uint32_t width = uint32_t(random.uniform(40, 90)), height = uint32_t(random.uniform(30, 70));
-    const GBufferView g = randomGBuffer(random, width, height);
-    const std::vector<glm::vec4> albedo = test::randomVec4s(random, g.depth.size(), 1.0);
+    const auto [g, albedo] = test::randomScreenInputs(random, scalingBlocks, 1.0);
+    const uint32_t width = g.width, height = g.height;
     test::ScreenNodeRun run = radianceRun(context(), compiler(), g, albedo);
     for (const char* display : {"lambert", "descriptor_color", "descriptor_grey"})
         for (const bool invert : {false, true})

@@ -5,19 +5,13 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <numbers>
 #include <optional>
 #include <vector>
 
 #include "curvature_scenes.hpp"
 #include "gpu_test.hpp"
 #include "lightwarp/cavity.hpp"
-#include "lightwarp/frame_inputs.hpp"
-#include "lightwarp/gpu_scene.hpp"
 #include "lightwarp/node_graph.hpp"
-#include "lightwarp/readback.hpp"
-#include "lightwarp/render_graph.hpp"
-#include "lightwarp/scene.hpp"
 #include "random_gbuffer.hpp"
 #include "rendered_model.hpp"
 #include "screen_node_run.hpp"
@@ -81,26 +75,22 @@ test::ScreenNodeRun cavityRun(Context& context, ShaderCompiler& compiler, const 
     return test::ScreenNodeRun(context, compiler, "ScreenCavity", "cavity", g, {{"color", "lit.color", color}});
 }
 
+using ScreenCavityTest = test::GpuTest;
+
 // Blocks of random size, each background or one of three depth layers a factor 2 apart
 // (always an edge), with a depth jitter of at most 1 % (never one) and normals tilted by a
 // block's random amount, so that divergences fall on both sides of the soft clamp's knee;
 // isolated background pixels inside.
-GBufferView randomGBuffer(Seeded& random, uint32_t width, uint32_t height) {
-    return test::randomBlockGBuffer(
-        random, width, height,
-        {3, [](int layer) { return 100.0 * std::exp2(layer); }, [](Seeded& seeded) { return seeded.uniform(0.02, 3.0); }});
-}
-
-using ScreenCavityTest = test::GpuTest;
+const test::BlockRule cavityBlocks{3, [](int layer) { return 100.0 * std::exp2(layer); },
+                                   [](Seeded& random) { return random.uniform(0.02, 3.0); }};
 
 // Per pixel within 1e-5 x max(1, |expected|): the GPU reads exactly the values the reference
 // reads (half normals, float depths), so only float arithmetic on values up to 16 differs, a
 // few ulps; a wrong sign, constant, neighbour or edge changes a value by far more.
 TEST_F(ScreenCavityTest, MatchesBlendersFormulaOnRandomBuffers) {
     Seeded random;
-    const uint32_t width = uint32_t(random.uniform(40, 90)), height = uint32_t(random.uniform(30, 70));
-    const GBufferView g = randomGBuffer(random, width, height);
-    const std::vector<glm::vec4> colors = test::randomVec4s(random, g.depth.size(), 4.0);
+    const auto [g, colors] = test::randomScreenInputs(random, cavityBlocks, 4.0);
+    const uint32_t width = g.width, height = g.height;
     test::ScreenNodeRun run = cavityRun(context(), compiler(), g, colors);
     for (int round = 0; round < 4; ++round) {
         // The defaults, the largest factors (whose colour factor clamps at 0 and 4), random ones.

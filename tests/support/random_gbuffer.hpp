@@ -61,4 +61,18 @@ inline std::vector<glm::vec4> randomVec4s(Seeded& random, size_t count, double m
     return texels;
 }
 
+// The inputs of a formula comparison: a random size, 40-89 x 30-69 pixels, a G-buffer of
+// that size by `rule` and a colour per pixel by randomVec4s, drawn in that order.
+struct RandomScreenInputs {
+    reference::GBufferView gbuffer;
+    std::vector<glm::vec4> colors;
+};
+
+inline RandomScreenInputs randomScreenInputs(Seeded& random, const BlockRule& rule, double maxRgb) {
+    const uint32_t width = uint32_t(random.uniform(40, 90)), height = uint32_t(random.uniform(30, 70));
+    reference::GBufferView g = randomBlockGBuffer(random, width, height, rule);
+    std::vector<glm::vec4> colors = randomVec4s(random, g.depth.size(), maxRgb);
+    return {std::move(g), std::move(colors)};
+}
+
 }  // namespace lw::test

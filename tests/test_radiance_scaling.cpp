@@ -7,25 +7,23 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <numbers>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include <glm/geometric.hpp>
-#include <glm/gtc/packing.hpp>
 
 #include "curvature_scenes.hpp"
 #include "gpu_test.hpp"
 #include "lightwarp/error.hpp"
 #include "lightwarp/frame_inputs.hpp"
-#include "lightwarp/gpu_scene.hpp"
 #include "lightwarp/node.hpp"
 #include "lightwarp/node_graph.hpp"
 #include "lightwarp/radiance_scaling.hpp"
-#include "lightwarp/readback.hpp"
 #include "lightwarp/render_graph.hpp"
-#include "lightwarp/scene.hpp"
+#include "random_gbuffer.hpp"
+#include "rendered_model.hpp"
+#include "screen_node_run.hpp"
 
 namespace lw {
 namespace {
@@ -133,105 +131,29 @@ std::optional<ReferencePixel> reference(const GBufferView& g, const std::vector<
     return ReferencePixel{glm::dvec3(albedo[at(i, j)]) * double(float(settings.lightIntensity)) * s * meshlab::scaling(s, c), c};
 }
 
-ImageDesc imageInfo(const GBufferView& g, VkFormat format) {
-    return {g.width, g.height, format, VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT};
+// One RadianceScaling node on the G-buffer, an albedo image and, when given, a curvature
+// image (curvature_source = analysis).
+test::ScreenNodeRun radianceRun(Context& context, ShaderCompiler& compiler, const GBufferView& g,
+                                const std::vector<glm::vec4>& albedo, const std::vector<glm::vec4>* curvature = nullptr) {
+    std::vector<test::ScreenImage> images{{"albedo", "gbuffer.albedo", albedo}};
+    nlohmann::json setupParams = nlohmann::json::object();
+    if (curvature) {
+        images.push_back({"curvature", "shape.curvature", *curvature});
+        setupParams["curvature_source"] = "analysis";
+    }
+    return test::ScreenNodeRun(context, compiler, "RadianceScaling", "scaling", g, images, setupParams);
 }
 
-// One RadianceScaling node on uploaded normal (RGBA16F), depth (R32F), albedo (RGBA32F) and,
-// when given, curvature (RGBA32F, curvature_source = analysis); the output read back.
-class RadianceRun {
-public:
-    RadianceRun(Context& context, ShaderCompiler& compiler, const GBufferView& g, const std::vector<glm::vec4>& albedo,
-                const std::vector<glm::vec4>* curvature = nullptr)
-        : context_(context),
-          graph_(context),
-          normal_(context, imageInfo(g, VK_FORMAT_R16G16B16A16_SFLOAT), "gbuffer.normal"),
-          depth_(context, imageInfo(g, VK_FORMAT_R32_SFLOAT), "gbuffer.depth"),
-          albedo_(context, imageInfo(g, VK_FORMAT_R32G32B32A32_SFLOAT), "gbuffer.albedo"),
-          curvature_(context, imageInfo(g, VK_FORMAT_R32G32B32A32_SFLOAT), "shape.curvature"),
-          node_(NodeRegistry::instance().create("RadianceScaling", "scaling")) {
-        std::vector<uint64_t> packed;
-        for (const glm::vec4& n : g.normalCoverage) packed.push_back(glm::packHalf4x16(n));
-        const std::vector<glm::vec4> none(g.depth.size(), glm::vec4(0.0f));
-        uploadImage(context, normal_, asBytes(packed), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
-        uploadImage(context, depth_, asBytes(g.depth), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
-        uploadImage(context, albedo_, asBytes(albedo), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
-        uploadImage(context, curvature_, asBytes(curvature ? *curvature : none), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
-        const ExternalState sampled{VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, VK_ACCESS_2_SHADER_SAMPLED_READ_BIT,
-                                    VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
-        graph_.setOutputExtent({g.width, g.height});
-        graph_.importImage("gbuffer.normal", normal_, sampled, sampled);
-        graph_.importImage("gbuffer.depth", depth_, sampled, sampled);
-        graph_.importImage("gbuffer.albedo", albedo_, sampled, sampled);
-        graph_.importImage("shape.curvature", curvature_, sampled, sampled);
-        if (curvature) node_->setParam("curvature_source", "analysis");
-        NodeSetup setup(graph_, context, compiler, inputs_, node_->name(), [curvature](const std::string& slot) {
-            if (slot == "curvature") return curvature ? std::string("shape.curvature") : std::string();
-            return "gbuffer." + slot;
-        });
-        node_->setup(setup);
-        graph_.markOutput("scaling.color");
-        graph_.compile();
-    }
-
-    // Every parameter but the source is a push constant: no recompile between runs.
-    std::vector<glm::vec4> run(const Settings& settings) {
-        const nlohmann::json values = settings.json();
-        for (const auto& [name, value] : values.items()) node_->setParam(name, value);
-        graph_.executeAndWait();
-        const ImageRGBA32F image = readImageRGBA32F(context_, graph_.image("scaling.color"), graph_.finalLayout("scaling.color"));
-        std::vector<glm::vec4> texels;
-        for (size_t t = 0; t < image.texels.size(); t += 4)
-            texels.emplace_back(image.texels[t], image.texels[t + 1], image.texels[t + 2], image.texels[t + 3]);
-        return texels;
-    }
-
-private:
-    Context& context_;
-    RenderGraph graph_;
-    Image normal_, depth_, albedo_, curvature_;
-    FrameInputs inputs_;
-    std::unique_ptr<Node> node_;
-};
+using RadianceScalingTest = test::GpuTest;
 
 // Blocks of random size, each background or one of four depth layers 3.5 % apart (so that
 // neighbouring layers fall in the silhouette weight's 3-4 % transition, the others beyond
 // it), with a depth jitter of at most 0.5 % and normals tilted by a block's random amount,
 // some nearly edge-on (n.z under the gradient buffer's 0.01 floor); isolated background
 // pixels inside.
-GBufferView randomGBuffer(Seeded& random, uint32_t width, uint32_t height) {
-    GBufferView g{width, height, std::vector<glm::vec4>(size_t(width) * height, glm::vec4(0.0f)),
-                  std::vector<float>(size_t(width) * height, 0.0f)};
-    for (uint32_t y0 = 0; y0 < height;) {
-        const uint32_t rows = uint32_t(random.uniform(4, 16));
-        for (uint32_t x0 = 0; x0 < width;) {
-            const uint32_t columns = uint32_t(random.uniform(4, 24));
-            const int layer = int(random.uniform(0, 5));  // 4: background
-            const double tilt = random.uniform(0, 1) < 0.15 ? 500.0 : random.uniform(0.02, 1.5);
-            for (uint32_t y = y0; y < std::min(height, y0 + rows); ++y)
-                for (uint32_t x = x0; x < std::min(width, x0 + columns); ++x) {
-                    if (layer == 4 || random.uniform(0, 1) < 0.01) continue;
-                    const size_t p = size_t(y) * width + x;
-                    const glm::dvec3 n =
-                        glm::normalize(glm::dvec3(tilt * random.uniform(-1, 1), tilt * random.uniform(-1, 1), 1.0));
-                    g.normalCoverage[p] = glm::vec4(glm::vec3(n), 1.0f);
-                    g.depth[p] = float(100.0 * std::pow(1.035, layer) * (1.0 + random.uniform(-0.005, 0.005)));
-                }
-            x0 += columns;
-        }
-        y0 += rows;
-    }
-    return test::halfPrecisionNormals(std::move(g));
-}
-
-std::vector<glm::vec4> randomAlbedo(Seeded& random, size_t count) {
-    std::vector<glm::vec4> albedo;
-    for (size_t p = 0; p < count; ++p)
-        albedo.emplace_back(random.uniform(0, 1), random.uniform(0, 1), random.uniform(0, 1), random.uniform(0, 1));
-    return albedo;
-}
-
-using RadianceScalingTest = test::GpuTest;
+const test::BlockRule scalingBlocks{
+    4, [](int layer) { return 100.0 * std::pow(1.035, layer); },
+    [](Seeded& random) { return random.uniform(0, 1) < 0.15 ? 500.0 : random.uniform(0.02, 1.5); }};
 
 // Per channel within 2e-5 x max(1, |expected|). The GPU reads exactly the values the
 // reference reads (half normals, float depths and albedo), so only float arithmetic differs:
@@ -242,10 +164,9 @@ using RadianceScalingTest = test::GpuTest;
 // values by far more.
 TEST_F(RadianceScalingTest, MatchesMeshLabsFormulaOnRandomBuffers) {
     Seeded random;
-    const uint32_t width = uint32_t(random.uniform(40, 90)), height = uint32_t(random.uniform(30, 70));
-    const GBufferView g = randomGBuffer(random, width, height);
-    const std::vector<glm::vec4> albedo = randomAlbedo(random, g.depth.size());
-    RadianceRun run(context(), compiler(), g, albedo);
+    const auto [g, albedo] = test::randomScreenInputs(random, scalingBlocks, 1.0);
+    const uint32_t width = g.width, height = g.height;
+    test::ScreenNodeRun run = radianceRun(context(), compiler(), g, albedo);
     for (const char* display : {"lambert", "descriptor_color", "descriptor_grey"})
         for (const bool invert : {false, true})
             for (int round = 0; round < 2; ++round) {
@@ -259,7 +180,7 @@ TEST_F(RadianceScalingTest, MatchesMeshLabsFormulaOnRandomBuffers) {
                     settings.lightIntensity = random.uniform(0.5, 4.0);
                 }
                 SCOPED_TRACE(settings.json().dump());
-                const std::vector<glm::vec4> gpu = run.run(settings);
+                const std::vector<glm::vec4> gpu = run.run(settings.json());
                 size_t convex = 0, concave = 0, flat = 0, background = 0, skipped = 0, partial = 0, transition = 0;
                 double worst = 0.0;
                 for (uint32_t j = 0; j < height; ++j)
@@ -346,12 +267,7 @@ TEST(RadianceScalingMath, ScalingFunctionIdentities) {
 
 // The curvature c (descriptor_grey = c / 2 + 1/2 where w = 1) of a built-in model through
 // GBuffer -> RadianceScaling, at pixels whose 7 x 7 neighbourhood is covered; NaN elsewhere.
-struct RenderedCurvature {
-    std::vector<double> c;
-    uint32_t width, height;
-};
-
-RenderedCurvature renderedCurvature(Context& context, ShaderCompiler& compiler, const char* model, const std::string& source) {
+test::RenderedValues renderedCurvature(Context& context, ShaderCompiler& compiler, const char* model, const std::string& source) {
     nlohmann::json description = nlohmann::json::parse(R"({
       "nodes": [{"name": "gbuffer", "type": "GBuffer"}, {"name": "shape", "type": "ShapeAnalysis"}],
       "connections": ["gbuffer.normal -> scaling.normal", "gbuffer.depth -> scaling.depth", "gbuffer.albedo -> scaling.albedo",
@@ -362,31 +278,10 @@ RenderedCurvature renderedCurvature(Context& context, ShaderCompiler& compiler, 
                                     {"params", {{"display", "descriptor_grey"}, {"curvature_source", source}}}});
     if (source == "analysis") description["connections"].push_back("shape.curvature -> scaling.curvature");
     const NodeGraph nodes = NodeGraph::fromJson(description, "radiance scaling graph");
-    const uint32_t width = 160, height = 120;
-    const Scene scene = makeProceduralModel(model);
-    GpuScene gpuScene(context, scene);
-    FrameInputs inputs;
-    inputs.scene = &gpuScene;
-    inputs.camera = frameBounds(scene.bounds, Camera::Projection::Perspective, float(width) / height);
-    RenderGraph graph(context);
-    graph.setOutputExtent({width, height});
-    nodes.build(graph, context, compiler, inputs);
-    graph.compile();
-    graph.executeAndWait();
-    const auto read = [&](const char* slot) { return readImageRGBA32F(context, graph.image(slot), graph.finalLayout(slot)); };
-    const ImageRGBA32F grey = read("scaling.color"), normal = read("gbuffer.normal");
-    RenderedCurvature result{std::vector<double>(size_t(width) * height, std::nan("")), width, height};
-    const int band = 3;
-    for (int y = band; y < int(height) - band; ++y)
-        for (int x = band; x < int(width) - band; ++x) {
-            bool inside = true;
-            for (int dy = -band; dy <= band && inside; ++dy)
-                for (int dx = -band; dx <= band && inside; ++dx)
-                    inside = normal.texels[(size_t(y + dy) * width + size_t(x + dx)) * 4 + 3] > 0.5f;
-            const size_t p = size_t(y) * width + size_t(x);
-            if (inside) result.c[p] = 2.0 * grey.texels[p * 4] - 1.0;
-        }
-    return result;
+    return test::renderModel(
+        context, compiler, nodes, model, "scaling.color", "gbuffer.normal",
+        [](const glm::vec4& normal) { return normal.a > 0.5f; },
+        [](const glm::vec4& grey, const glm::vec4&) { return 2.0 * grey.r - 1.0; });
 }
 
 // Both sources: MeshLab's gradient buffer and the ShapeAnalysis curvature at its default scale.
@@ -394,43 +289,8 @@ class RadianceScalingSourceTest : public test::GpuTest, public ::testing::WithPa
 
 TEST_P(RadianceScalingSourceTest, ASphereIsConvexAndABowlConcave) {
     const std::string source = GetParam();
-    const RenderedCurvature sphere = renderedCurvature(context(), compiler(), "sphere", source);
-    size_t counted = 0;
-    double lowest = 1.0;
-    for (const double c : sphere.c)
-        if (!std::isnan(c)) {
-            ++counted;
-            lowest = std::min(lowest, c);
-        }
-    EXPECT_GT(counted, 1000u);
-    EXPECT_GT(lowest, 0.0) << "the sphere is convex everywhere";
-    std::printf("%s: sphere: %zu pixels, lowest c %.4f\n", source.c_str(), counted, lowest);
-
-    // The bowl's rim shows its outside (convex): count the inside only, within half the
-    // bowl's image radius of its centre.
-    const RenderedCurvature bowl = renderedCurvature(context(), compiler(), "bowl", source);
-    size_t covered = 0;
-    double cx = 0, cy = 0;
-    for (uint32_t p = 0; p < bowl.c.size(); ++p)
-        if (!std::isnan(bowl.c[p])) {
-            ++covered;
-            cx += p % bowl.width;
-            cy += p / bowl.width;
-        }
-    ASSERT_GT(covered, 1000u);
-    cx /= double(covered);
-    cy /= double(covered);
-    const double radius = 0.5 * std::sqrt(double(covered) / std::numbers::pi);
-    counted = 0;
-    double highest = -1.0;
-    for (uint32_t p = 0; p < bowl.c.size(); ++p)
-        if (!std::isnan(bowl.c[p]) && std::hypot(p % bowl.width - cx, p / bowl.width - cy) < radius) {
-            ++counted;
-            highest = std::max(highest, bowl.c[p]);
-        }
-    EXPECT_GT(counted, 200u);
-    EXPECT_LT(highest, 0.0) << "the inside of the bowl is concave everywhere";
-    std::printf("%s: bowl: %zu pixels, highest c %.4f\n", source.c_str(), counted, highest);
+    test::expectConvexSphereAndConcaveBowl(renderedCurvature(context(), compiler(), "sphere", source),
+                                           renderedCurvature(context(), compiler(), "bowl", source), 0.0, source + ": ", "c");
 }
 INSTANTIATE_TEST_SUITE_P(Sources, RadianceScalingSourceTest, ::testing::Values("gradient", "analysis"));
 
@@ -454,8 +314,8 @@ TEST_F(RadianceScalingTest, CylinderAgainstSphereOnAnalyticScenes) {
     settings.display = "descriptor_grey";
     settings.enhancement = e;
     const std::vector<glm::vec4> white(sphere.depth.size(), glm::vec4(1.0f));
-    const std::vector<glm::vec4> sphereGrey = RadianceRun(context(), compiler(), sphere, white).run(settings);
-    const std::vector<glm::vec4> cylinderGrey = RadianceRun(context(), compiler(), cylinder, white).run(settings);
+    const std::vector<glm::vec4> sphereGrey = radianceRun(context(), compiler(), sphere, white).run(settings.json());
+    const std::vector<glm::vec4> cylinderGrey = radianceRun(context(), compiler(), cylinder, white).run(settings.json());
     const auto c0Of = [&](float grey) { return std::atanh(2.0 * (2.0 * grey - 1.0)) * 3.11622 / (15.0 * e); };
     double worst = 0.0, centreRatio = 0.0;
     size_t counted = 0, centre = 0;
@@ -511,7 +371,8 @@ TEST_F(RadianceScalingTest, SaddleOnAnAnalyticScene) {
     settings.display = "descriptor_grey";
     settings.enhancement = e;
     const std::vector<glm::vec4> grey =
-        RadianceRun(context(), compiler(), saddle, std::vector<glm::vec4>(saddle.depth.size(), glm::vec4(1.0f))).run(settings);
+        radianceRun(context(), compiler(), saddle, std::vector<glm::vec4>(saddle.depth.size(), glm::vec4(1.0f)))
+            .run(settings.json());
     double worst = 0.0;
     size_t positive = 0, negative = 0;
     for (uint32_t j = 0; j < size; ++j)
@@ -551,7 +412,7 @@ TEST_F(RadianceScalingTest, AnalysisSourceFollowsTheCurvatureInput) {
         curvature.emplace_back(float(kappaU), float(kappaU * random.uniform(-1, 1)), 1.0f, 0.0f);
     }
     const std::vector<glm::vec4> white(g.depth.size(), glm::vec4(1.0f));
-    RadianceRun run(context(), compiler(), g, white, &curvature);
+    test::ScreenNodeRun run = radianceRun(context(), compiler(), g, white, &curvature);
     for (const double scale : {0.0, 4.0})
         for (const bool invert : {false, true}) {
             Settings settings;
@@ -559,7 +420,7 @@ TEST_F(RadianceScalingTest, AnalysisSourceFollowsTheCurvatureInput) {
             settings.analysisScale = scale;
             settings.invert = invert;
             SCOPED_TRACE(settings.json().dump());
-            const std::vector<glm::vec4> gpu = run.run(settings);
+            const std::vector<glm::vec4> gpu = run.run(settings.json());
             size_t flat = 0, convex = 0, concave = 0;
             for (uint32_t j = 0; j < height; ++j)
                 for (uint32_t i = 0; i < width; ++i) {
@@ -601,11 +462,11 @@ TEST_F(RadianceScalingTest, AZeroLightNamesTheNode) {
     const GBufferView g = test::makeGBuffer(8, 8, [](double, double) {
         return std::optional<test::SurfacePoint>({{0.0, 0.0, 1.0}, 100.0});
     });
-    RadianceRun run(context(), compiler(), g, std::vector<glm::vec4>(g.depth.size(), glm::vec4(1.0f)));
+    test::ScreenNodeRun run = radianceRun(context(), compiler(), g, std::vector<glm::vec4>(g.depth.size(), glm::vec4(1.0f)));
     Settings settings;
     settings.light = glm::dvec3(0.0);
     try {
-        run.run(settings);
+        run.run(settings.json());
         FAIL() << "no error";
     } catch (const Error& error) {
         EXPECT_NE(std::string(error.what()).find("node 'scaling' (RadianceScaling)"), std::string::npos) << error.what();

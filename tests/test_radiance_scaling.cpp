@@ -46,11 +46,13 @@ double scaling(double s, double beta) {
     return (a * eb + s * (1.0 - a - a * eb)) / (a + s * (eb - a - a * eb));
 }
 // lightwarp's colours for MeshLab's three classes (docs/techniques.md).
-glm::dvec3 colorDescriptor(double c) {
-    const glm::dvec3 paleYellow(1.0, 0.95, 0.6), blue(0.1, 0.25, 1.0), red(1.0, 0.15, 0.1);
-    if (std::abs(c) < 0.02) return paleYellow;
-    return glm::mix(paleYellow, c > 0.0 ? blue : red, std::min(4.0 * std::abs(c), 1.0));
+const glm::dvec3 kPaleYellow(1.0, 0.95, 0.6);
+// The coloured descriptor past its near-flat threshold: pale yellow towards blue (convex) or red.
+glm::dvec3 tintedDescriptor(double c) {
+    const glm::dvec3 blue(0.1, 0.25, 1.0), red(1.0, 0.15, 0.1);
+    return glm::mix(kPaleYellow, c > 0.0 ? blue : red, std::min(4.0 * std::abs(c), 1.0));
 }
+glm::dvec3 colorDescriptor(double c) { return std::abs(c) < 0.02 ? kPaleYellow : tintedDescriptor(c); }
 
 }  // namespace meshlab
 
@@ -159,13 +161,22 @@ const test::BlockRule scalingBlocks{
 // reference reads (half normals, float depths and albedo), so only float arithmetic differs:
 // a few ulps in pow, tanh and exp, which the silhouette weight's smoothstep (slope 150 over
 // its 0.01 band) and the 15 e / 3.11622 gain (up to 4.8) amplify to ~1e-5 at worst. Near-flat
-// pixels within 1e-4 of the coloured descriptor's 0.02 threshold are not compared (float
-// rounding may put them on either side). A wrong sign, constant, neighbour or weight moves
-// values by far more.
+// pixels within 1e-4 of the coloured descriptor's 0.02 threshold may match either side's colour
+// (float rounding may put them on either side). A wrong sign, constant, neighbour or weight
+// moves values by far more. Each class must be present in every draw (the counts' bounds are
+// below what 500 fresh seeds drew).
 TEST_F(RadianceScalingTest, MatchesMeshLabsFormulaOnRandomBuffers) {
     Seeded random;
-    const auto [g, albedo] = test::randomScreenInputs(random, scalingBlocks, 1.0);
+    auto [g, albedo] = test::randomScreenInputs(random, scalingBlocks, 1.0);
     const uint32_t width = g.width, height = g.height;
+    // Some draws put no two neighbouring blocks on adjacent layers: the top-left 8 x 4 pixels
+    // always hold layers 0 and 1 side by side, in the silhouette weight's transition.
+    for (uint32_t j = 0; j < 4; ++j)
+        for (uint32_t i = 0; i < 8; ++i) {
+            const size_t p = size_t(j) * width + i;
+            if (g.normalCoverage[p].w == 0.0f) g.normalCoverage[p] = glm::vec4(0.0f, 0.0f, 1.0f, 1.0f);
+            g.depth[p] = float(scalingBlocks.depth(i < 4 ? 0 : 1));
+        }
     test::ScreenNodeRun run = radianceRun(context(), compiler(), g, albedo);
     for (const char* display : {"lambert", "descriptor_color", "descriptor_grey"})
         for (const bool invert : {false, true})
@@ -181,7 +192,7 @@ TEST_F(RadianceScalingTest, MatchesMeshLabsFormulaOnRandomBuffers) {
                 }
                 SCOPED_TRACE(settings.json().dump());
                 const std::vector<glm::vec4> gpu = run.run(settings.json());
-                size_t convex = 0, concave = 0, flat = 0, background = 0, skipped = 0, partial = 0, transition = 0;
+                size_t convex = 0, concave = 0, flat = 0, background = 0, nearThreshold = 0, partial = 0, transition = 0;
                 double worst = 0.0;
                 for (uint32_t j = 0; j < height; ++j)
                     for (uint32_t i = 0; i < width; ++i) {
@@ -195,29 +206,36 @@ TEST_F(RadianceScalingTest, MatchesMeshLabsFormulaOnRandomBuffers) {
                         ++(want->c > 0.02 ? convex : want->c < -0.02 ? concave : flat);
                         if (std::abs(want->c) > 0.001 && std::abs(want->c) < 0.45) ++partial;
                         if (inTransition(g, int(i), int(j))) ++transition;
+                        // Within 1e-4 of the coloured descriptor's 0.02 threshold, float rounding may put the
+                        // GPU's c on the other side: that side's colour is right too.
+                        glm::dvec3 expected = want->color;
                         if (settings.display == "descriptor_color" && std::abs(std::abs(want->c) - 0.02) < 1e-4) {
-                            ++skipped;
-                            continue;
+                            ++nearThreshold;
+                            const glm::dvec3 other =
+                                std::abs(want->c) < 0.02 ? meshlab::tintedDescriptor(want->c) : meshlab::kPaleYellow;
+                            const auto distance = [&](const glm::dvec3& c) {
+                                return std::max({std::abs(gpu[p].r - c.r), std::abs(gpu[p].g - c.g), std::abs(gpu[p].b - c.b)});
+                            };
+                            if (distance(other) < distance(expected)) expected = other;
                         }
                         for (int k = 0; k < 3; ++k) {
-                            const double error = std::abs(gpu[p][k] - want->color[k]) / std::max(1.0, std::abs(want->color[k]));
+                            const double error = std::abs(gpu[p][k] - expected[k]) / std::max(1.0, std::abs(expected[k]));
                             worst = std::max(worst, error);
                             ASSERT_LT(error, 2e-5) << "pixel " << i << "," << j << " channel " << k << ": gpu " << gpu[p][k]
-                                                   << ", formula " << want->color[k] << " (c " << want->c << ")";
+                                                   << ", formula " << expected[k] << " (c " << want->c << ")";
                         }
                         ASSERT_EQ(gpu[p].a, 1.0f) << "coverage at " << i << "," << j;
                     }
                 EXPECT_GT(convex, 50u);
                 EXPECT_GT(concave, 50u);
-                EXPECT_GT(flat, 50u) << "edges and near-flat blocks";
-                EXPECT_GT(background, 50u);
+                EXPECT_GT(flat, 10u) << "edges and near-flat blocks";
+                EXPECT_GT(background, 10u);
                 EXPECT_GT(partial, 50u) << "curvatures short of saturation";
-                EXPECT_GT(transition, 20u) << "neighbours in the silhouette weight's transition";
-                EXPECT_LT(skipped, 5u);
+                EXPECT_GT(transition, 5u) << "neighbours in the silhouette weight's transition";
                 std::printf(
-                    "%s: %zu convex, %zu concave, %zu flat, %zu background, %zu in the weight's transition; worst relative "
-                    "error %.1e\n",
-                    settings.json().dump().c_str(), convex, concave, flat, background, transition, worst);
+                    "%s: %zu convex, %zu concave, %zu flat (%zu at the descriptor's threshold), %zu background, %zu in "
+                    "the weight's transition; worst relative error %.1e\n",
+                    settings.json().dump().c_str(), convex, concave, flat, nearThreshold, background, transition, worst);
             }
 }
 
@@ -431,7 +449,7 @@ TEST_F(RadianceScalingTest, AnalysisSourceFollowsTheCurvatureInput) {
                     if (mean == 0.0) {
                         ++flat;
                         ASSERT_EQ(gpu[p].r, 0.5f) << "flat at " << i << "," << j;
-                    } else {
+                    } else if (std::abs(want.c) > 1e-6) {  // below, c / 2 + 1/2 may round to 1/2 in float
                         ++(mean > 0 ? convex : concave);
                         ASSERT_EQ(gpu[p].r > 0.5f, mean > 0.0) << "the mean curvature's sign at " << i << "," << j;
                     }

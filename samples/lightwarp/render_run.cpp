@@ -45,7 +45,7 @@ RenderResult GraphRunner::render(uint32_t frames, const std::vector<std::string>
     for (uint32_t frame = 0; frame < frames && !stopRequested(); ++frame) {
         setup_.inputs.frameNumber = firstFrame + frame;
         loop.renderFrame(graph);
-        if (progressLines_ && std::chrono::steady_clock::now() >= nextProgress) {
+        if (std::chrono::steady_clock::now() >= nextProgress) {
             std::fprintf(stderr, "lightwarp: rendered %u of %u frames\n", frame + 1, frames);
             nextProgress = std::chrono::steady_clock::now() + std::chrono::seconds(1);
         }
@@ -70,9 +70,8 @@ RenderResult GraphRunner::render(uint32_t frames, const std::vector<std::string>
     return result;
 }
 
-RenderResult renderAndRead(RenderSetup& setup, uint32_t frames, const std::vector<std::string>& slots, bool progressLines) {
+RenderResult renderAndRead(RenderSetup& setup, uint32_t frames, const std::vector<std::string>& slots) {
     GraphRunner runner(setup);
-    runner.setProgressLines(progressLines);
     runner.prepare(slots);
     stopAtFrameBoundaries();  // a signal before this ends the process at once: nothing to keep yet
     return runner.render(frames, slots, interruptRequested);

@@ -43,8 +43,6 @@ public:
     // (then invalidate()).
     RenderResult render(uint32_t frames, const std::vector<std::string>& slots, const std::function<bool()>& stopRequested,
                         uint64_t firstFrame = 0);
-    // Long renders print "rendered N of M frames" on stderr once a second; off, they print nothing.
-    void setProgressLines(bool on) { progressLines_ = on; }
     // How often the graph was built and compiled.
     uint32_t graphBuilds() const { return graphBuilds_; }
 
@@ -52,12 +50,10 @@ private:
     RenderSetup& setup_;
     std::unique_ptr<RenderGraph> graph_;
     uint32_t graphBuilds_ = 0;
-    bool progressLines_ = true;
 };
 
 // One render of a fresh graph: GraphRunner::render that stops at the next frame boundary
-// after SIGINT/SIGTERM (interrupt.hpp). `progressLines` as GraphRunner::setProgressLines (off
-// for a tile of a still, whose lines count tiles).
-RenderResult renderAndRead(RenderSetup& setup, uint32_t frames, const std::vector<std::string>& slots, bool progressLines = true);
+// after SIGINT/SIGTERM (interrupt.hpp).
+RenderResult renderAndRead(RenderSetup& setup, uint32_t frames, const std::vector<std::string>& slots);
 
 }  // namespace lw::cli

@@ -274,7 +274,7 @@ bool renderStill(RenderSetup& setup, const StillRequest& request) {
         for (size_t t = 0; t < tiles.size(); ++t) {
             const Tile& tile = tiles[t];
             scope.select(tile);
-            const RenderResult result = renderAndRead(setup, request.frames, slots, /*progressLines=*/false);
+            const RenderResult result = renderAndRead(setup, request.frames, slots);
             if (result.interrupted || interruptRequested()) return false;
             const glm::uvec2 inRegion = glm::uvec2(tile.coreOrigin - tile.origin);
             for (size_t i = 0; i < slots.size(); ++i) {

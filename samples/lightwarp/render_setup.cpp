@@ -52,6 +52,25 @@ bool parseZUp(const std::string& axis, const std::string& option) {
     return axis == "z";
 }
 
+CameraOverrides parseCameraOverrides(const OptionReader& options) {
+    CameraOverrides overrides;
+    if (const auto eye = options.value("--eye")) overrides.eye = parseVec3(*eye, "--eye");
+    if (const auto target = options.value("--target")) overrides.target = parseVec3(*target, "--target");
+    auto positiveFloat = [&](const char* name) -> std::optional<float> {
+        const auto text = options.value(name);
+        if (!text) return std::nullopt;
+        char* end = nullptr;
+        const float value = std::strtof(text->c_str(), &end);
+        if (text->empty() || *end != '\0' || !(value > 0.0f) || !std::isfinite(value))
+            throw Error(std::string(name) + " needs a positive number, got '" + *text + "'");
+        return value;
+    };
+    overrides.fovYDegrees = positiveFloat("--fov");
+    overrides.orthoHeight = positiveFloat("--ortho-height");
+    if (overrides.fovYDegrees && *overrides.fovYDegrees >= 180.0f) throw Error("--fov must be below 180 degrees");
+    return overrides;
+}
+
 RenderSetup RenderSetup::fromOptions(const OptionReader& options, bool validation, HostInputs host) {
     RenderSetup setup;
     setup.width = options.positiveInt("--width", 800);
@@ -111,21 +130,7 @@ RenderSetup RenderSetup::fromOptions(const OptionReader& options, bool validatio
     else
         setup.environment = EnvironmentMap::proceduralSky(*setup.context, *setup.compiler);
 
-    CameraOverrides& overrides = setup.cameraOverrides;
-    if (const auto eye = options.value("--eye")) overrides.eye = parseVec3(*eye, "--eye");
-    if (const auto target = options.value("--target")) overrides.target = parseVec3(*target, "--target");
-    auto positiveFloat = [&](const char* name) -> std::optional<float> {
-        const auto text = options.value(name);
-        if (!text) return std::nullopt;
-        char* end = nullptr;
-        const float value = std::strtof(text->c_str(), &end);
-        if (text->empty() || *end != '\0' || !(value > 0.0f) || !std::isfinite(value))
-            throw Error(std::string(name) + " needs a positive number, got '" + *text + "'");
-        return value;
-    };
-    overrides.fovYDegrees = positiveFloat("--fov");
-    overrides.orthoHeight = positiveFloat("--ortho-height");
-    if (overrides.fovYDegrees && *overrides.fovYDegrees >= 180.0f) throw Error("--fov must be below 180 degrees");
+    setup.cameraOverrides = parseCameraOverrides(options);
     setup.inputs.environment = setup.environment.get();
     setup.setModel(std::move(scene), modelName);
     return setup;

@@ -31,6 +31,8 @@ extern const char* const sceneOptionsHelp;
 // (the "node.param" names the user set: `--set`, RenderSetup::setParam). True when the graph
 // must be rebuilt.
 bool followAnalysisScale(NodeGraph& nodes, const std::set<std::string>& explicitParams);
+// --eye, --target, --fov and --ortho-height; throws lw::Error naming the option.
+CameraOverrides parseCameraOverrides(const OptionReader& options);
 // A model's up axis, "y" (false) or "z" (true: RenderSetup::zUp); throws lw::Error naming
 // `option` (for example "--up" or "--up bust.glb=x") otherwise.
 bool parseZUp(const std::string& axis, const std::string& option);

@@ -14,6 +14,7 @@
 
 #include "lightwarp/error.hpp"
 #include "lightwarp/node.hpp"
+#include "options.hpp"
 #include "session.hpp"
 #include "validation_gate.hpp"
 
@@ -174,6 +175,19 @@ std::string vec3Text(const py::handle& value, const char* argument) {
     return number(v[0]) + "," + number(v[1]) + "," + number(v[2]);
 }
 
+// eye, target, fov and ortho_height as the --eye, --target, --fov and --ortho-height options.
+void addCameraArguments(std::vector<std::string>& args, const py::object& eye, const py::object& target, const py::object& fov,
+                        const py::object& orthoHeight) {
+    const auto add = [&](const char* option, const std::string& value) {
+        args.push_back(option);
+        args.push_back(value);
+    };
+    if (!eye.is_none()) add("--eye", vec3Text(eye, "eye"));
+    if (!target.is_none()) add("--target", vec3Text(target, "target"));
+    if (!fov.is_none()) add("--fov", number(fov.cast<double>()));
+    if (!orthoHeight.is_none()) add("--ortho-height", number(orthoHeight.cast<double>()));
+}
+
 // What the Python arguments of render() and Session() say, as `lightwarp render` options.
 SessionOptions sessionOptions(const py::object& model, const py::object& env, uint32_t width, uint32_t height,
                               const py::object& camera, const py::object& eye, const py::object& target, const py::object& fov,
@@ -204,10 +218,7 @@ SessionOptions sessionOptions(const py::object& model, const py::object& env, ui
     add("--width", std::to_string(width));
     add("--height", std::to_string(height));
     if (!camera.is_none()) add("--camera", text(camera));
-    if (!eye.is_none()) add("--eye", vec3Text(eye, "eye"));
-    if (!target.is_none()) add("--target", vec3Text(target, "target"));
-    if (!fov.is_none()) add("--fov", number(fov.cast<double>()));
-    if (!orthoHeight.is_none()) add("--ortho-height", number(orthoHeight.cast<double>()));
+    addCameraArguments(args, eye, target, fov, orthoHeight);
     if (!up.is_none()) add("--up", text(up));
     if (!device.is_none()) add("--device", text(device));
     if (!vertexColors) args.push_back("--no-vertex-colors");
@@ -401,18 +412,11 @@ PYBIND11_MODULE(lightwarp, m) {
             "camera",
             [](Session& session, const py::object& eye, const py::object& target, const py::object& fov,
                const py::object& orthoHeight) {
-                lw::CameraOverrides overrides;
-                if (!eye.is_none()) overrides.eye = lw::parseVec3(vec3Text(eye, "eye"), "eye");
-                if (!target.is_none()) overrides.target = lw::parseVec3(vec3Text(target, "target"), "target");
-                const auto positive = [](const py::object& value, const char* name) -> std::optional<float> {
-                    if (value.is_none()) return std::nullopt;
-                    const double x = value.cast<double>();
-                    if (!(x > 0.0) || !std::isfinite(x)) throw lw::Error(std::string(name) + " needs a positive number");
-                    return float(x);
-                };
-                overrides.fovYDegrees = positive(fov, "fov");
-                overrides.orthoHeight = positive(orthoHeight, "ortho_height");
-                if (overrides.fovYDegrees && *overrides.fovYDegrees >= 180.0f) throw lw::Error("fov must be below 180 degrees");
+                // The checks and messages of render()'s camera options.
+                std::vector<std::string> args;
+                addCameraArguments(args, eye, target, fov, orthoHeight);
+                const lw::CameraOverrides overrides = lw::cli::parseCameraOverrides(
+                    lw::cli::OptionReader("camera", args, lw::cli::sceneValueOptions(), lw::cli::sceneFlags()));
                 lw::applyOverrides(session.camera(), overrides);
                 return cameraDict(session.camera());
             },

@@ -327,7 +327,9 @@ TEST(Cli, CompareReportMatchesTheImagesWritten) {
             " --aov unwarped.color=" + (dir / "unwarped.exr").string(),
         dir / "log.txt");
     ASSERT_EQ(result.exitCode, 0) << result.output;
-    const nlohmann::json compare = nlohmann::json::parse(readText(dir / "report.json")).at("compare");
+    const nlohmann::json techniques = nlohmann::json::parse(readText(dir / "report.json")).at("compare");
+    ASSERT_EQ(techniques.size(), 1u) << "the default panels measure warped only: " << techniques;
+    const nlohmann::json& compare = techniques.at("warped");
     const ImageRGBA32F warped = loadImageRGBA32F(dir / "warped.exr"), unwarped = loadImageRGBA32F(dir / "unwarped.exr");
     ASSERT_EQ(warped.width, width);
 
@@ -366,12 +368,12 @@ TEST(Cli, CompareReportMatchesTheImagesWritten) {
     const nlohmann::json& r2 = compare.at("local_contrast").at(0);
     EXPECT_EQ(r2.at("radius"), 2);
     EXPECT_EQ(r2.at("windows"), windows);
-    EXPECT_NEAR(r2.at("warped").get<double>(), warpedContrast, 1e-9);
+    EXPECT_NEAR(r2.at("technique").get<double>(), warpedContrast, 1e-9);
     EXPECT_NEAR(r2.at("ratio").get<double>(), warpedContrast / unwarpedContrast, 1e-9);
     EXPECT_EQ(compare.at("local_contrast").at(1).at("radius"), 5);
 
     char ratios[160];
-    std::snprintf(ratios, sizeof ratios, "contrast r2 x%.3f, r5 x%.3f, luminance x%.3f", r2.at("ratio").get<double>(),
+    std::snprintf(ratios, sizeof ratios, "warped/unwarped contrast r2 x%.3f, r5 x%.3f, luminance x%.3f", r2.at("ratio").get<double>(),
                   compare.at("local_contrast").at(1).at("ratio").get<double>(),
                   compare.at("mean_luminance").at("ratio").get<double>());
     EXPECT_NE(result.output.find(ratios), std::string::npos) << ratios << " in " << result.output;

@@ -215,17 +215,18 @@ int runGallery(const Arguments& args) {
     requireWritableFolder("--out", dir);
 
     // The scene options of render, at the gallery's default panel size.
-    Arguments sceneArgs{"--width", std::to_string(options.positiveInt("--width", 400)), "--height",
-                        std::to_string(options.positiveInt("--height", 300))};
+    Arguments sceneArgs{"--width",      std::to_string(options.positiveInt("--width", 400)),
+                        "--height",     std::to_string(options.positiveInt("--height", 300)),
+                        "--techniques", kDefaultTechniques};
     for (const char* name : {"--env", "--device"})
         if (const auto value = options.value(name)) sceneArgs.insert(sceneArgs.end(), {name, *value});
     if (options.flag("--no-vertex-colors")) sceneArgs.push_back("--no-vertex-colors");
-    RenderSetup setup = RenderSetup::fromOptions(OptionReader("gallery", sceneArgs, sceneValueOptions(), sceneFlags()),
-                                                 options.flag("--validation"));
-    // Every panel at one exposure, the unwarped image's (docs/tone_map.md), as in render --compare.
-    setup.nodes.connect(DefaultSlots::unwarpedExposure, DefaultSlots::finalExposureInput);
+    std::set<std::string> sceneOptions = sceneValueOptions();
+    sceneOptions.insert("--techniques");
+    RenderSetup setup =
+        RenderSetup::fromOptions(OptionReader("gallery", sceneArgs, sceneOptions, sceneFlags()), options.flag("--validation"));
     const nlohmann::json environmentSamples = setup.nodes.node("lighting").params().at("env_samples");
-    const std::vector<std::string> slots = compareSlots();
+    const std::vector<std::string> slots = compareSlots(setup.techniques);
 
     stopOnInterrupt();
     const auto start = std::chrono::steady_clock::now();
@@ -253,11 +254,12 @@ int runGallery(const Arguments& args) {
             }
             const RenderResult result = renderAndRead(setup, frames, slots);
             if ((interrupted = result.interrupted)) break;
-            Comparison comparison = makeComparison(result.images);
+            Comparison comparison = makeComparison(result.images, setup.techniques);
             const std::string image = pictureOf.at(model) + "_" + look.name + ".png";
             writeImage(dir / image, comparison.picture.width, comparison.picture.height, 4, comparison.picture.texels);
-            line += std::string(" ") + look.name + " (" + ratiosText(comparison.measures) + ")";
-            row.cells.push_back({image, std::move(comparison.measures)});
+            const ImageComparison& warped = comparison.measures.front().measures;
+            line += std::string(" ") + look.name + " (" + ratiosText(warped) + ")";
+            row.cells.push_back({image, warped});
         }
         if (interrupted) break;
         std::printf("%s\n", line.c_str());

@@ -24,8 +24,8 @@ namespace fs = std::filesystem;
 
 constexpr const char* kHelp =
     "usage: lightwarp render [options] [--out FILE] [--report FILE.json] [--frames N]\n"
-    "                        [--aov NAME=FILE.exr]... [--compare] [--no-cache] [--validation]\n"
-    "                        [--bit-depth 8|16] [--tile N [--tile-apron N]]\n"
+    "                        [--aov NAME=FILE.exr]... [--compare] [--techniques LIST] [--no-cache]\n"
+    "                        [--validation] [--bit-depth 8|16] [--tile N [--tile-apron N]]\n"
     "  --out FILE        final image; .png/.jpg get the tone-mapped 8-bit output, .exr the linear\n"
     "                    HDR color (default out/render.png)\n"
     "  --bit-depth 16    a 16-bit .png (for prints): tone mapped on the host, as a still in tiles\n"
@@ -35,9 +35,12 @@ constexpr const char* kHelp =
     "  --tile-apron N    the apron instead of the graph's footprint (for tests: a small one shows seams)\n"
     "  --aov NAME=FILE   intermediate image as float EXR; NAME is normal, depth, albedo, color\n"
     "                    (linear HDR before tone mapping), curvature, or any node.slot of the graph\n"
-    "  --compare         write unwarped | warped | curvature side by side, labelled, into --out, and\n"
-    "                    measure warped against unwarped (local contrast, mean luminance; in the\n"
-    "                    summary line and the report's \"compare\" section, docs/reports.md)\n"
+    "  --compare         write the techniques' panels side by side, labelled, into --out, and\n"
+    "                    measure each against unwarped (local contrast, mean luminance; in the summary\n"
+    "                    line and the report's \"compare\" section, keyed by technique, docs/reports.md)\n"
+    "  --techniques LIST the panels, comma-separated, in order (default unwarped,warped,curvature;\n"
+    "                    implies --compare), all at the unwarped image's exposure (docs/techniques.md):\n";
+constexpr const char* kHelpAfterTechniques =
     "  --report FILE     profiler JSON (per-pass GPU times) for the frames rendered\n"
     "  --frames N        frames to render (default 5); timings are over all of them. SIGINT/SIGTERM\n"
     "                    stops at the next frame: the report of the frames done, no image (exit 128+signal)\n"
@@ -84,12 +87,12 @@ std::string summaryLine(const ProfileCapture& capture, const RenderSetup& setup)
 
 int runRender(const Arguments& args) {
     std::set<std::string> valueOptions = sceneValueOptions();
-    valueOptions.insert({"--out", "--report", "--frames", "--aov", "--bit-depth", "--tile", "--tile-apron"});
+    valueOptions.insert({"--out", "--report", "--frames", "--aov", "--bit-depth", "--tile", "--tile-apron", "--techniques"});
     std::set<std::string> flags = sceneFlags();
     flags.insert({"--help", "--compare", "--validation", "--no-cache"});
     OptionReader options("render", args, valueOptions, flags);
     if (options.flag("--help")) {
-        std::printf("%s%s", kHelp, sceneOptionsHelp);
+        std::printf("%s%s%s%s", kHelp, techniquesHelp(20).c_str(), kHelpAfterTechniques, sceneOptionsHelp);
         return 0;
     }
     const fs::path out = options.value("--out", "out/render.png");
@@ -104,7 +107,7 @@ int runRender(const Arguments& args) {
         requireExtension(file, {".exr"}, "--aov");
         aovs.emplace_back(aovSlot(request.substr(0, equals)), file);
     }
-    const bool compare = options.flag("--compare");
+    const bool compare = options.flag("--compare") || options.value("--techniques");
     const bool validation = options.flag("--validation");
     const std::optional<std::string> report = options.value("--report");
     StillRequest still{out, lowerExtension(out) == ".exr", options.positiveInt("--bit-depth", 8), frames};
@@ -149,13 +152,7 @@ int runRender(const Arguments& args) {
     const bool hdrOut = lowerExtension(out) == ".exr" && finalSlot == DefaultSlots::finalColor;
     std::vector<std::string> slots{hdrOut ? DefaultSlots::color : finalSlot};
     for (const auto& [slot, file] : aovs) slots.push_back(slot);
-    if (compare) {
-        if (options.value("--graph"))
-            throw Error("--compare needs the built-in graph (it shows its unwarped and curvature nodes)");
-        for (const std::string& slot : compareSlots()) slots.push_back(slot);
-        // Unwarped and warped panels at one exposure, the unwarped image's (docs/tone_map.md).
-        setup.nodes.connect(DefaultSlots::unwarpedExposure, DefaultSlots::finalExposureInput);
-    }
+    for (const std::string& slot : compareSlots(setup.techniques)) slots.push_back(slot);
 
     stopOnInterrupt();
     const RenderResult result = renderAndRead(setup, frames, slots);
@@ -173,7 +170,7 @@ int runRender(const Arguments& args) {
         return interruptExitCode();
     }
     std::optional<Comparison> comparison;
-    if (compare) comparison = makeComparison(result.images);
+    if (compare) comparison = makeComparison(result.images, setup.techniques);
     const ImageRGBA32F& image = comparison ? comparison->picture : result.images.at(slots.front());
     if (hdrOut)
         writeFloatImage(out, image);
@@ -188,7 +185,7 @@ int runRender(const Arguments& args) {
     }
     if (!result.capture.frames.empty())
         std::printf("%s%s\n", summaryLine(result.capture, setup).c_str(),
-                    comparison ? (" | warped/unwarped " + ratiosText(comparison->measures)).c_str() : "");
+                    comparison && !comparison->measures.empty() ? (" | " + ratiosText(comparison->measures)).c_str() : "");
     std::printf("wrote %s\n", out.string().c_str());
     return 0;
 }

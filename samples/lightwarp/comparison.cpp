@@ -9,8 +9,7 @@
 namespace lw::cli {
 namespace {
 
-// The unwarped baseline's linear radiance (the Shade node of the built-in
-// graph).
+// The unwarped baseline's linear radiance, what every technique is measured against.
 constexpr const char* kUnwarpedLinear = "unwarped.color";
 
 // Equally sized RGBA images next to each other, each with its label at the top
@@ -35,32 +34,55 @@ ImageRGBA32F labelledSideBySide(const std::vector<std::pair<const ImageRGBA32F*,
 
 }  // namespace
 
-std::vector<std::string> compareSlots() {
-    return {DefaultSlots::color, kUnwarpedLinear, DefaultSlots::finalColor, DefaultSlots::unwarpedColor,
-            DefaultSlots::curvaturePicture};
+std::vector<std::string> compareSlots(std::span<const Technique* const> techniques) {
+    std::vector<std::string> slots{kUnwarpedLinear};
+    for (const Technique* technique : techniques) {
+        slots.push_back(technique->display);
+        if (technique->linear) slots.push_back(technique->linear);
+    }
+    std::sort(slots.begin(), slots.end());
+    slots.erase(std::unique(slots.begin(), slots.end()), slots.end());
+    return slots;
 }
 
-Comparison makeComparison(const std::map<std::string, ImageRGBA32F>& images) {
+Comparison makeComparison(const std::map<std::string, ImageRGBA32F>& images, std::span<const Technique* const> techniques) {
     Comparison comparison;
-    comparison.picture = labelledSideBySide({{&images.at(DefaultSlots::unwarpedColor), "unwarped"},
-                                             {&images.at(DefaultSlots::finalColor), "warped"},
-                                             {&images.at(DefaultSlots::curvaturePicture), "curvature"}});
-    comparison.measures = compareImages(images.at(DefaultSlots::color), images.at(kUnwarpedLinear), kContrastRadii);
+    std::vector<std::pair<const ImageRGBA32F*, const char*>> panels;
+    for (const Technique* technique : techniques) {
+        panels.emplace_back(&images.at(technique->display), technique->name);
+        if (technique->linear && technique->linear != std::string(kUnwarpedLinear))
+            comparison.measures.push_back(
+                {technique->name, compareImages(images.at(technique->linear), images.at(kUnwarpedLinear), kContrastRadii)});
+    }
+    comparison.picture = labelledSideBySide(panels);
     return comparison;
 }
 
-nlohmann::ordered_json toJson(const ImageComparison& measures) {
+namespace {
+
+nlohmann::ordered_json measuresJson(const ImageComparison& measures) {
     nlohmann::ordered_json contrast = nlohmann::ordered_json::array();
     for (const ContrastComparison& c : measures.contrast)
-        contrast.push_back(
-            {{"radius", c.radius}, {"windows", c.windows}, {"warped", c.warped}, {"unwarped", c.unwarped}, {"ratio", c.ratio}});
+        contrast.push_back({{"radius", c.radius},
+                            {"windows", c.windows},
+                            {"technique", c.warped},
+                            {"unwarped", c.unwarped},
+                            {"ratio", c.ratio}});
     return {{"surface_pixels", measures.surfacePixels},
             {"luminance_floor", measures.luminanceFloor},
             {"mean_luminance",
-             {{"warped", measures.meanLuminanceWarped},
+             {{"technique", measures.meanLuminanceWarped},
               {"unwarped", measures.meanLuminanceUnwarped},
               {"ratio", measures.luminanceRatio}}},
             {"local_contrast", contrast}};
+}
+
+}  // namespace
+
+nlohmann::ordered_json toJson(std::span<const TechniqueMeasures> measures) {
+    nlohmann::ordered_json json = nlohmann::ordered_json::object();
+    for (const TechniqueMeasures& m : measures) json[m.technique] = measuresJson(m.measures);
+    return json;
 }
 
 std::string ratiosText(const ImageComparison& measures) {
@@ -73,6 +95,13 @@ std::string ratiosText(const ImageComparison& measures) {
     }
     std::snprintf(buffer, sizeof buffer, ", luminance x%.3f", measures.luminanceRatio);
     return text + buffer;
+}
+
+std::string ratiosText(std::span<const TechniqueMeasures> measures) {
+    std::string text;
+    for (const TechniqueMeasures& m : measures)
+        text += (text.empty() ? "" : " | ") + m.technique + "/unwarped " + ratiosText(m.measures);
+    return text;
 }
 
 }  // namespace lw::cli

@@ -3,6 +3,7 @@
 #include "default_graph.hpp"
 #include "lightwarp/error.hpp"
 #include "lightwarp/scene.hpp"
+#include "techniques.hpp"
 #include "validation_gate.hpp"
 
 #include <algorithm>
@@ -38,11 +39,14 @@ bool followAnalysisScale(NodeGraph& nodes, const std::set<std::string>& explicit
     bool rebuild = false;
     for (const Connection& connection : nodes.connections()) {
         if (connection.to.slot != "curvature") continue;
-        Node& lighting = nodes.node(connection.to.node);
+        Node& reader = nodes.node(connection.to.node);
         const Node& analysis = nodes.node(connection.from.node);
-        if (lighting.typeInfo().type != "WarpedLighting" || analysis.typeInfo().type != "ShapeAnalysis") continue;
-        if (!explicitParams.contains(lighting.name() + ".scale"))
-            rebuild = lighting.setParam("scale", analysis.params().at("scale")) || rebuild;
+        if (analysis.typeInfo().type != "ShapeAnalysis") continue;
+        const char* param = reader.typeInfo().type == "WarpedLighting"    ? "scale"
+                            : reader.typeInfo().type == "RadianceScaling" ? "analysis_scale"
+                                                                          : nullptr;
+        if (param && !explicitParams.contains(reader.name() + "." + param))
+            rebuild = reader.setParam(param, analysis.params().at("scale")) || rebuild;
     }
     return rebuild;
 }
@@ -87,6 +91,15 @@ RenderSetup RenderSetup::fromOptions(const OptionReader& options, bool validatio
     setup.nodes = host.graph                 ? std::move(*host.graph)
                   : options.value("--graph") ? NodeGraph::load(*options.value("--graph"))
                                              : defaultGraph();
+    // The techniques' nodes come first, so that --set reaches them too.
+    const auto techniqueList = options.value("--techniques");
+    if (techniqueList || options.flag("--compare")) {
+        if (ownGraph)
+            throw Error(std::string(techniqueList ? "--techniques" : "--compare") +
+                        " needs the built-in graph (it adds its technique nodes to it)");
+        setup.techniques = parseTechniques(techniqueList.value_or(kDefaultTechniques), "--techniques");
+        addTechniques(setup.nodes, setup.techniques);
+    }
     for (const std::string& assignment : options.values("--set")) {
         setup.nodes.setParam(assignment, "");
         setup.explicitParams.insert(assignedName(assignment));

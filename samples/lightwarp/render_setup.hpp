@@ -21,13 +21,16 @@
 
 namespace lw::cli {
 
+struct Technique;
+
 // Options every rendering command takes (see sceneOptionsHelp): with values, and flags.
 std::set<std::string> sceneValueOptions();
 std::set<std::string> sceneFlags();
 extern const char* const sceneOptionsHelp;
 
 // The warp normalizes curvature by the analysis scale: a WarpedLighting node fed by a
-// ShapeAnalysis node takes that node's scale unless `<lighting>.scale` is in `explicitParams`
+// ShapeAnalysis node takes that node's scale unless `<lighting>.scale` is in `explicitParams`,
+// and a RadianceScaling node its `analysis_scale` likewise
 // (the "node.param" names the user set: `--set`, RenderSetup::setParam). True when the graph
 // must be rebuilt.
 bool followAnalysisScale(NodeGraph& nodes, const std::set<std::string>& explicitParams);
@@ -74,6 +77,9 @@ struct RenderSetup {
     // False for a graph of the user's.
     bool unwarpedFollows = false;
     std::set<std::string> pinnedUnwarpedParams;
+    // The techniques compared side by side (`--techniques`, `--compare`: techniques.hpp), in
+    // panel order; empty when nothing is compared.
+    std::vector<const Technique*> techniques;
     // The "node.param" names set explicitly (--set, setParam): followAnalysisScale spares them.
     std::set<std::string> explicitParams;
     // The graph records only the passes whose inputs changed (RenderGraph::setCaching): with a

@@ -87,9 +87,9 @@ def main():
         except lightwarp.Error as error:
             print(f"contact_sheet: skipped {error}", file=sys.stderr)
             continue
-        cells.append((model.name, result.image, measures_text(result.compare)))
+        cells.append((model.name, result.image, measures_text(result.compare["warped"])))
         table[model.name] = result.compare
-        print(f"{model.name}: {measures_text(result.compare)}")
+        print(f"{model.name}: {measures_text(result.compare["warped"])}")
     if not cells:
         sys.exit("contact_sheet: no model rendered")
     write_sheet(args.out, cells, args.columns)

@@ -28,7 +28,7 @@ class Result:
     image: npt.NDArray[np.float32]            # (H, W, 4) in [0, 1], tone mapped
     aovs: dict[str, npt.NDArray[np.float32]]  # (H, W, 4) linear, by the names asked for
     report: dict[str, Any]                    # the `render --report` JSON
-    compare: Optional[dict[str, Any]]         # its compare section, with compare=True
+    compare: Optional[dict[str, Any]]         # its compare section, keyed by technique, when comparing
 
 class Session:
     """A device, a scene and a graph kept between renders."""
@@ -36,7 +36,7 @@ class Session:
                  width: int = 800, height: int = 600, *, camera: Optional[str] = None, eye: Optional[Vec3] = None,
                  target: Optional[Vec3] = None, fov: Optional[float] = None, ortho_height: Optional[float] = None,
                  up: Optional[str] = None, params: Optional[dict[str, Any]] = None,
-                 graph: Union[None, PathLike, dict[str, Any]] = None, vertex_colors: bool = True, compare: bool = False,
+                 graph: Union[None, PathLike, dict[str, Any]] = None, vertex_colors: bool = True, compare: Union[bool, Sequence[str]] = False,
                  validation: bool = False, device: Optional[str] = None) -> None: ...
     def render(self, frames: int = 1, aovs: Iterable[str] = (), accumulate: bool = False) -> Result: ...
     def set(self, name: str, value: Any) -> None: ...
@@ -55,7 +55,7 @@ def render(model: Union[PathLike, Mesh] = "default", env: Union[None, PathLike, 
            height: int = 600, frames: int = 1, *, camera: Optional[str] = None, eye: Optional[Vec3] = None,
            target: Optional[Vec3] = None, fov: Optional[float] = None, ortho_height: Optional[float] = None,
            up: Optional[str] = None, params: Optional[dict[str, Any]] = None,
-           graph: Union[None, PathLike, dict[str, Any]] = None, aovs: Iterable[str] = (), compare: bool = False,
+           graph: Union[None, PathLike, dict[str, Any]] = None, aovs: Iterable[str] = (), compare: Union[bool, Sequence[str]] = False,
            vertex_colors: bool = True, validation: bool = False, device: Optional[str] = None) -> Result: ...
 
 def nodes() -> list[dict[str, Any]]: ...

@@ -192,11 +192,10 @@ void addCameraArguments(std::vector<std::string>& args, const py::object& eye, c
 SessionOptions sessionOptions(const py::object& model, const py::object& env, uint32_t width, uint32_t height,
                               const py::object& camera, const py::object& eye, const py::object& target, const py::object& fov,
                               const py::object& orthoHeight, const py::object& up, const py::object& params,
-                              const py::object& graph, bool vertexColors, bool compare, bool validation,
+                              const py::object& graph, bool vertexColors, const py::object& compare, bool validation,
                               const py::object& device) {
     SessionOptions options;
     options.validation = validation;
-    options.compare = compare;
     options.host.shaderPaths = moduleShaderPaths;
     std::vector<std::string>& args = options.arguments;
     const auto add = [&](const char* option, const std::string& value) {
@@ -227,6 +226,14 @@ SessionOptions sessionOptions(const py::object& model, const py::object& env, ui
             options.host.graph = NodeGraph::fromJson(toJson(graph), "graph");
         else
             add("--graph", pathText(graph, "graph"));
+    }
+    // compare: True for --compare's default panels, or the technique names as --techniques.
+    if (py::isinstance<py::bool_>(compare)) {
+        if (compare.cast<bool>()) args.push_back("--compare");
+    } else {
+        std::string list;
+        for (const py::handle name : compare) list += (list.empty() ? "" : ",") + text(name);
+        add("--techniques", list);
     }
     if (!params.is_none())
         for (const auto& [name, value] : params.cast<py::dict>())
@@ -323,8 +330,9 @@ camera  "perspective" or "ortho"; eye, target: (x, y, z); fov: degrees;
 params  {"node.param": value} as --set: a str as its text, anything else as JSON
 graph   a graph file path or a dict in the graph-file format
 aovs    names as --aov takes them: normal, depth, albedo, color, curvature or node.slot
-compare unwarped | warped | curvature side by side in Result.image, measured in
-        Result.compare
+compare True: unwarped | warped | curvature side by side in Result.image, each
+        measured against unwarped in Result.compare; or a list of technique names
+        (--techniques: unwarped, warped, radiance_scaling, cavity, curvature)
 validation  run under the Khronos validation layer; any message raises lightwarp.Error
 
 Raises lightwarp.Error with the line the CLI prints; KeyboardInterrupt stops at the next frame.)";
@@ -380,7 +388,7 @@ PYBIND11_MODULE(lightwarp, m) {
         .def(py::init([](const py::object& model, const py::object& env, uint32_t width, uint32_t height,
                          const py::object& camera, const py::object& eye, const py::object& target, const py::object& fov,
                          const py::object& orthoHeight, const py::object& up, const py::object& params, const py::object& graph,
-                         bool vertexColors, bool compare, bool validation, const py::object& device) {
+                         bool vertexColors, const py::object& compare, bool validation, const py::object& device) {
                  return openSession(sessionOptions(model, env, width, height, camera, eye, target, fov, orthoHeight, up, params,
                                                    graph, vertexColors, compare, validation, device));
              }),
@@ -441,7 +449,8 @@ PYBIND11_MODULE(lightwarp, m) {
         [](const py::object& model, const py::object& env, uint32_t width, uint32_t height, uint32_t frames,
            const py::object& camera, const py::object& eye, const py::object& target, const py::object& fov,
            const py::object& orthoHeight, const py::object& up, const py::object& params, const py::object& graph,
-           const std::vector<std::string>& aovs, bool compare, bool vertexColors, bool validation, const py::object& device) {
+           const std::vector<std::string>& aovs, const py::object& compare, bool vertexColors, bool validation,
+           const py::object& device) {
             std::unique_ptr<Session> session =
                 openSession(sessionOptions(model, env, width, height, camera, eye, target, fov, orthoHeight, up, params, graph,
                                            vertexColors, compare, validation, device));

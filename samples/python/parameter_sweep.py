@@ -45,7 +45,7 @@ def sweep(args, values):
     with lightwarp.Session(args.model, env=args.env, width=args.width, height=args.height, compare=True) as session:
         for value in values:
             session.set(args.param, value)
-            compare = session.render(frames=args.frames).compare
+            compare = session.render(frames=args.frames).compare["warped"]
             contrast = {entry["radius"]: entry["ratio"] for entry in compare["local_contrast"]}
             rows.append((value, contrast[2], contrast[5], compare["mean_luminance"]["ratio"]))
             print(f"{args.param} = {value:g}: contrast r2 x{contrast[2]:.3f}, r5 x{contrast[5]:.3f}, "

@@ -21,14 +21,14 @@ SlotRef parameterName(const std::string& name) {
 
 }  // namespace
 
-Session::Session(SessionOptions options) : validation_(options.validation), compare_(options.compare) {
-    const cli::OptionReader reader(kRenderCommand, options.arguments, cli::sceneValueOptions(), cli::sceneFlags());
-    const bool ownGraph = reader.value("--graph") || options.host.graph;
-    if (compare_ && ownGraph) throw Error("compare needs the built-in graph (it shows its unwarped and curvature nodes)");
+Session::Session(SessionOptions options) : validation_(options.validation) {
+    std::set<std::string> valueOptions = cli::sceneValueOptions(), flags = cli::sceneFlags();
+    valueOptions.insert("--techniques");
+    flags.insert("--compare");
+    const cli::OptionReader reader(kRenderCommand, options.arguments, valueOptions, flags);
     validationMessagesBefore_ = cli::validationMessagesSeen();
     setup_ = std::make_unique<RenderSetup>(RenderSetup::fromOptions(reader, validation_, std::move(options.host)));
-    // Unwarped and warped panels at one exposure, the unwarped image's (docs/tone_map.md).
-    if (compare_) setup_->nodes.connect(cli::DefaultSlots::unwarpedExposure, cli::DefaultSlots::finalExposureInput);
+    compare_ = !setup_->techniques.empty();
     runner_ = std::make_unique<GraphRunner>(*setup_);
 }
 
@@ -54,7 +54,7 @@ std::optional<RenderOutput> Session::render(uint32_t frames, const std::vector<s
     std::vector<std::string> slots{finalSlot};
     for (const std::string& name : aovs) slots.push_back(cli::aovSlot(name));
     if (compare_)
-        for (const std::string& slot : cli::compareSlots()) slots.push_back(slot);
+        for (const std::string& slot : cli::compareSlots(current.techniques)) slots.push_back(slot);
     if (!accumulate) {
         ++current.inputs.accumulationEpoch;
         nextFrame_ = 0;
@@ -67,7 +67,7 @@ std::optional<RenderOutput> Session::render(uint32_t frames, const std::vector<s
     RenderOutput output;
     nlohmann::ordered_json report = toJson(result.capture);
     if (compare_) {
-        cli::Comparison comparison = cli::makeComparison(result.images);
+        cli::Comparison comparison = cli::makeComparison(result.images, current.techniques);
         output.image = std::move(comparison.picture);
         report["compare"] = cli::toJson(comparison.measures);
         output.compareJson = report["compare"].dump();

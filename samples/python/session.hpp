@@ -25,8 +25,6 @@ struct SessionOptions {
     std::vector<std::string> arguments;  // `lightwarp render` scene options: --model, --width, --set...
     HostInputs host;                     // arrays, a graph document, parameter values
     bool validation = false;
-    // unwarped | warped | curvature side by side at the unwarped image's exposure, measured (--compare).
-    bool compare = false;
 };
 
 struct RenderOutput {

@@ -123,6 +123,23 @@ def test_compare_equals_the_cli_compare(cli, tmp_path):
     assert np.array_equal(as_png_bytes(result.image), png)
 
 
+def test_a_list_of_techniques_equals_the_cli_techniques(cli, tmp_path):
+    techniques = ["cavity", "unwarped", "radiance_scaling"]
+    result = lightwarp.render("bumpy", compare=techniques, validation=True, **SIZE)
+    done = run_cli(cli, "--model", "bumpy", "--width", str(SIZE["width"]), "--height", str(SIZE["height"]), "--frames", "1",
+                   "--techniques", ",".join(techniques), "--out", str(tmp_path / "t.png"), "--report",
+                   str(tmp_path / "report.json"), "--validation")
+    assert done.returncode == 0, done.stderr
+    import json
+    report = json.loads((tmp_path / "report.json").read_text())
+    assert list(result.compare) == ["cavity", "radiance_scaling"], "measured, in panel order, unwarped not against itself"
+    assert result.compare == report["compare"]
+    assert result.image.shape[1] == 3 * SIZE["width"]
+    assert np.array_equal(as_png_bytes(result.image), read_image(tmp_path / "t.png", "uint8"))
+    with pytest.raises(lightwarp.Error, match="unknown technique 'lit'"):
+        lightwarp.render("bumpy", compare=["lit"], **SIZE)
+
+
 def test_camera_options_and_graph_dict_equal_the_cli(cli, tmp_path):
     graph = subprocess.run([cli, "graph", "--json"], capture_output=True, text=True, check=True).stdout
     import json

@@ -1,0 +1,91 @@
+#include "techniques.hpp"
+
+#include <algorithm>
+#include <set>
+
+#include "default_graph.hpp"
+#include "lightwarp/error.hpp"
+
+namespace lw::cli {
+namespace {
+
+constexpr Technique kTechniques[] = {
+    {"unwarped", "the same lights without the warp (Shade)", DefaultSlots::unwarpedColor, "unwarped.color"},
+    {"warped", "light warping (WarpedLighting)", DefaultSlots::finalColor, DefaultSlots::color},
+    {"radiance_scaling", "radiance scaling, I3D 2010, on the shape analysis (RadianceScaling)", "radiance_scaling_tonemap.color",
+     "radiance_scaling.color"},
+    {"cavity", "Blender Workbench's screen-space cavity on the unwarped image (ScreenCavity)", "cavity_tonemap.color",
+     "cavity.color"},
+    {"curvature", "the analysis' curvature in false colour (CurvatureView), not measured", DefaultSlots::curvaturePicture,
+     nullptr},
+};
+
+// The ToneMap that makes a technique's panel, and the unwarped image's exposure it takes.
+void addPanelToneMap(NodeGraph& graph, const std::string& technique) {
+    graph.addNode("ToneMap", technique + "_tonemap");
+    graph.connect(technique + ".color", technique + "_tonemap.color");
+    graph.connect(DefaultSlots::unwarpedExposure, technique + "_tonemap.exposure");
+}
+
+}  // namespace
+
+std::span<const Technique> techniques() { return kTechniques; }
+
+std::string techniquesHelp(size_t indent) {
+    std::string text;
+    for (const Technique& technique : kTechniques) {
+        std::string name = technique.name;
+        name.resize(std::max<size_t>(name.size() + 2, 18), ' ');
+        text += std::string(indent, ' ') + name + technique.summary + "\n";
+    }
+    return text;
+}
+
+std::vector<const Technique*> parseTechniques(const std::string& list, const std::string& option) {
+    std::vector<const Technique*> chosen;
+    size_t start = 0;
+    while (true) {
+        const size_t comma = list.find(',', start);
+        const std::string name = list.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+        const auto known =
+            std::find_if(std::begin(kTechniques), std::end(kTechniques), [&](const Technique& t) { return name == t.name; });
+        if (known == std::end(kTechniques)) {
+            std::string names;
+            for (const Technique& t : kTechniques) names += std::string(names.empty() ? "" : ", ") + t.name;
+            throw Error(option + ": unknown technique '" + name + "' in '" + list + "' (known: " + names + ")");
+        }
+        if (std::find(chosen.begin(), chosen.end(), &*known) != chosen.end())
+            throw Error(option + ": technique '" + name + "' given twice in '" + list + "'");
+        chosen.push_back(&*known);
+        if (comma == std::string::npos) break;
+        start = comma + 1;
+    }
+    return chosen;
+}
+
+void addTechniques(NodeGraph& graph, std::span<const Technique* const> chosen) {
+    const auto wanted = [&](const char* name) {
+        return std::any_of(chosen.begin(), chosen.end(), [&](const Technique* t) { return std::string(t->name) == name; });
+    };
+    // The warped panel at the unwarped exposure (docs/tone_map.md).
+    graph.connect(DefaultSlots::unwarpedExposure, DefaultSlots::finalExposureInput);
+    if (wanted("radiance_scaling")) {
+        // Lightwarp's form of radiance scaling: the curvature of the same analysis as the warp, at
+        // its scale (followAnalysisScale keeps it so).
+        Node& scaling = graph.addNode("RadianceScaling", "radiance_scaling");
+        scaling.setParam("curvature_source", "analysis");
+        scaling.setParam("analysis_scale", graph.node("shape").params().at("scale"));
+        for (const char* slot : {"normal", "depth", "albedo"})
+            graph.connect(std::string("gbuffer.") + slot, std::string("radiance_scaling.") + slot);
+        graph.connect(DefaultSlots::curvature, "radiance_scaling.curvature");
+        addPanelToneMap(graph, "radiance_scaling");
+    }
+    if (wanted("cavity")) {
+        graph.addNode("ScreenCavity", "cavity");
+        for (const char* slot : {"normal", "depth"}) graph.connect(std::string("gbuffer.") + slot, std::string("cavity.") + slot);
+        graph.connect("unwarped.color", "cavity.color");
+        addPanelToneMap(graph, "cavity");
+    }
+}
+
+}  // namespace lw::cli

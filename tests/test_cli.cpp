@@ -288,6 +288,43 @@ std::pair<int, int> labelPixels(const ImageRGBA32F& picture, uint32_t panelX) {
     return {white, dark};
 }
 
+// Local contrast by its definition (docs/reports.md), brute force: the mean over the windows of
+// radius r wholly on the surface (alpha of `coverage`) of the standard deviation of log
+// luminance, floored at `floor`; and how many windows.
+std::pair<double, int> localContrast(const ImageRGBA32F& image, const ImageRGBA32F& coverage, int r, double floor) {
+    const int width = int(image.width), height = int(image.height), n = (2 * r + 1) * (2 * r + 1);
+    double total = 0;
+    int windows = 0;
+    for (int y = r; y + r < height; ++y)
+        for (int x = r; x + r < width; ++x) {
+            std::vector<double> logs;
+            for (int dy = -r; dy <= r; ++dy)
+                for (int dx = -r; dx <= r; ++dx) {
+                    const size_t i = size_t(y + dy) * width + (x + dx);
+                    if (coverage.texels[i * 4 + 3] > 0.5f) logs.push_back(std::log(std::max(luminance(image, i), floor)));
+                }
+            if (int(logs.size()) < n) continue;
+            double mean = 0, variance = 0;
+            for (double v : logs) mean += v / n;
+            for (double v : logs) variance += (v - mean) * (v - mean) / n;
+            total += std::sqrt(variance), ++windows;
+        }
+    return {total / windows, windows};
+}
+
+// The ratios of `technique` to `unwarped` by the definitions: local contrast at r = 5 and mean
+// luminance over the surface, the floor 1e-3 of the unwarped mean.
+std::pair<double, double> contrastAndLuminanceRatios(const ImageRGBA32F& technique, const ImageRGBA32F& unwarped) {
+    double techniqueSum = 0, unwarpedSum = 0;
+    size_t surface = 0;
+    for (size_t i = 0; i < size_t(unwarped.width) * unwarped.height; ++i)
+        if (unwarped.texels[i * 4 + 3] > 0.5f)
+            techniqueSum += luminance(technique, i), unwarpedSum += luminance(unwarped, i), ++surface;
+    const double floor = 1e-3 * unwarpedSum / surface;
+    return {localContrast(technique, unwarped, 5, floor).first / localContrast(unwarped, unwarped, 5, floor).first,
+            techniqueSum / unwarpedSum};
+}
+
 // The report's compare section measures the linear images the graph made: the
 // mean luminance ratio recomputed from the same slots written as AOVs, the
 // contrast ratio by the definition (brute force), the summary line prints the
@@ -343,28 +380,8 @@ TEST(Cli, CompareReportMatchesTheImagesWritten) {
     const double floor = 1e-3 * unwarpedSum / surface;
     EXPECT_NEAR(compare.at("luminance_floor").get<double>(), floor, 1e-9 * floor);
 
-    // Local contrast at r = 2 by its definition.
-    auto contrast = [&](const ImageRGBA32F& image) {
-        double total = 0;
-        int windows = 0;
-        for (int y = 2; y + 2 < int(height); ++y)
-            for (int x = 2; x + 2 < int(width); ++x) {
-                std::vector<double> logs;
-                for (int dy = -2; dy <= 2; ++dy)
-                    for (int dx = -2; dx <= 2; ++dx) {
-                        const size_t i = size_t(y + dy) * width + (x + dx);
-                        if (warped.texels[i * 4 + 3] > 0.5f) logs.push_back(std::log(std::max(luminance(image, i), floor)));
-                    }
-                if (logs.size() < 25) continue;
-                double mean = 0, variance = 0;
-                for (double v : logs) mean += v / 25;
-                for (double v : logs) variance += (v - mean) * (v - mean) / 25;
-                total += std::sqrt(variance), ++windows;
-            }
-        return std::pair{total / windows, windows};
-    };
-    const auto [warpedContrast, windows] = contrast(warped);
-    const double unwarpedContrast = contrast(unwarped).first;
+    const auto [warpedContrast, windows] = localContrast(warped, warped, 2, floor);
+    const double unwarpedContrast = localContrast(unwarped, warped, 2, floor).first;
     const nlohmann::json& r2 = compare.at("local_contrast").at(0);
     EXPECT_EQ(r2.at("radius"), 2);
     EXPECT_EQ(r2.at("windows"), windows);
@@ -373,8 +390,8 @@ TEST(Cli, CompareReportMatchesTheImagesWritten) {
     EXPECT_EQ(compare.at("local_contrast").at(1).at("radius"), 5);
 
     char ratios[160];
-    std::snprintf(ratios, sizeof ratios, "warped/unwarped contrast r2 x%.3f, r5 x%.3f, luminance x%.3f", r2.at("ratio").get<double>(),
-                  compare.at("local_contrast").at(1).at("ratio").get<double>(),
+    std::snprintf(ratios, sizeof ratios, "warped/unwarped contrast r2 x%.3f, r5 x%.3f, luminance x%.3f",
+                  r2.at("ratio").get<double>(), compare.at("local_contrast").at(1).at("ratio").get<double>(),
                   compare.at("mean_luminance").at("ratio").get<double>());
     EXPECT_NE(result.output.find(ratios), std::string::npos) << ratios << " in " << result.output;
 
@@ -386,6 +403,65 @@ TEST(Cli, CompareReportMatchesTheImagesWritten) {
         EXPECT_GT(white, 30) << "label text in panel " << panel;
         EXPECT_GT(dark, 100) << "dark strip behind the label in panel " << panel;
     }
+}
+
+// An auto strength reaches the target gain, measured here by the definition on the linear images
+// written, and is the strength the frames used: the same render at the reported strength is the
+// same image. The cavity brightens more than it darkens, so at its strength for the target the
+// mean luminance rises past 5 %: it stops at the strongest setting within 5 %, and says so.
+TEST(Cli, AutoStrengthReachesTheTargetContrastWithinTheLuminanceBound) {
+    const fs::path dir = test::makeTempDir("lightwarp-matched");
+    // At 200x150 the bumps span enough pixels for the warp's gain to rise with its strength (at
+    // 96x72 it falls: the bumps are finer than the analysis scale).
+    const std::string common =
+        "render --validation --frames 2 --width 200 --height 150 --model bumpy --techniques unwarped,warped,cavity" +
+        std::string(" --out ") + (dir / "c.png").string() + " --aov unwarped.color=" + (dir / "unwarped.exr").string() +
+        " --aov color=" + (dir / "warped.exr").string() + " --aov cavity.color=" + (dir / "cavity.exr").string();
+    const double target = 1.3;
+    RunResult result = runLightwarpToFile(common + " --matched --target-contrast 1.3 --report " + (dir / "report.json").string(),
+                                          dir / "log.txt");
+    ASSERT_EQ(result.exitCode, 0) << result.output;
+    const nlohmann::json matched = nlohmann::json::parse(readText(dir / "report.json")).at("matched");
+    EXPECT_EQ(matched.at("target_contrast").get<double>(), target);
+    const ImageRGBA32F unwarped = loadImageRGBA32F(dir / "unwarped.exr");
+    const auto [warpedGain, warpedLuminance] = contrastAndLuminanceRatios(loadImageRGBA32F(dir / "warped.exr"), unwarped);
+    const nlohmann::json& warped = matched.at("techniques").at("warped");
+    EXPECT_TRUE(warped.at("reached").get<bool>()) << matched;
+    EXPECT_NEAR(warpedGain, target, 0.005 * target) << matched;
+    EXPECT_NEAR(warped.at("contrast_ratio").get<double>(), warpedGain, 1e-6);
+    EXPECT_LE(std::abs(warpedLuminance - 1), 0.05);
+    EXPECT_GT(warped.at("strength").get<double>(), 0.0);
+
+    const nlohmann::json& cavity = matched.at("techniques").at("cavity");
+    const auto [cavityGain, cavityLuminance] = contrastAndLuminanceRatios(loadImageRGBA32F(dir / "cavity.exr"), unwarped);
+    EXPECT_FALSE(cavity.at("reached").get<bool>()) << matched;
+    EXPECT_LT(cavityGain, target);
+    EXPECT_GT(cavityGain, 1.0);
+    EXPECT_LE(cavityLuminance, 1.05);
+    EXPECT_GT(cavityLuminance, 1.05 - 0.005) << "the strongest cavity within 5 %, to the search's 0.005";
+    EXPECT_NEAR(cavity.at("luminance_ratio").get<double>(), cavityLuminance, 1e-6);
+    EXPECT_NE(result.output.find("target not reached"), std::string::npos) << result.output;
+
+    // The frames used the strength reported.
+    const ImageRGBA32F chosen = loadImageRGBA32F(dir / "warped.exr");
+    char strength[64];
+    std::snprintf(strength, sizeof strength, "%.17g", warped.at("strength").get<double>());
+    result = runLightwarpToFile(common + " --set lighting.strength=" + strength, dir / "log.txt");
+    ASSERT_EQ(result.exitCode, 0) << result.output;
+    EXPECT_EQ(loadImageRGBA32F(dir / "warped.exr").texels, chosen.texels);
+}
+
+TEST(Cli, AutoStrengthOptionsRejectBadInput) {
+    const fs::path dir = test::makeTempDir("lightwarp-matched-errors");
+    const std::string render = "render --frames 1 --width 32 --height 24 --out " + (dir / "x.png").string() + " ";
+    expectOneLineError(runLightwarp(render + "--compare --matched --target-contrast 0.9"), "--target-contrast");
+    expectOneLineError(runLightwarp(render + "--compare --matched --target-contrast x"), "--target-contrast");
+    expectOneLineError(runLightwarp(render + "--matched"), "--matched needs --compare or --techniques");
+    expectOneLineError(runLightwarp(render + "--set cavity.ridge=auto"), "no node named 'cavity'");
+    expectOneLineError(runLightwarp(render + "--set lighting.exponent=auto"), "exponent");
+    expectOneLineError(runLightwarp(render + "--techniques warped,lit"), "unknown technique 'lit'");
+    expectOneLineError(runLightwarp(render + "--techniques warped,warped"), "given twice");
+    EXPECT_FALSE(fs::exists(dir / "x.png"));
 }
 
 // A two-model folder: a tiny glTF (an octahedron with an external buffer) and a

@@ -12,6 +12,7 @@
 #include "lightwarp/image_io.hpp"
 #include "lightwarp/profile_report.hpp"
 #include "lightwarp/timing_stats.hpp"
+#include "matched_strength.hpp"
 #include "output_paths.hpp"
 #include "render_run.hpp"
 #include "render_setup.hpp"
@@ -40,6 +41,11 @@ constexpr const char* kHelp =
     "                    line and the report's \"compare\" section, keyed by technique, docs/reports.md)\n"
     "  --techniques LIST the panels, comma-separated, in order (default unwarped,warped,curvature;\n"
     "                    implies --compare), all at the unwarped image's exposure (docs/techniques.md):\n";
+constexpr const char* kHelpMatched =
+    "  --matched         every compared technique at the same enhancement: their strengths auto\n"
+    "  --target-contrast G   what an auto strength reaches (--set lighting.strength=auto, --matched): the\n"
+    "                    local contrast gain against unwarped at r = 5 (default 1.2), mean luminance kept\n"
+    "                    within 5 %; chosen once for the view, reported (\"matched\" section, summary line)\n";
 constexpr const char* kHelpAfterTechniques =
     "  --report FILE     profiler JSON (per-pass GPU times) for the frames rendered\n"
     "  --frames N        frames to render (default 5); timings are over all of them. SIGINT/SIGTERM\n"
@@ -87,12 +93,13 @@ std::string summaryLine(const ProfileCapture& capture, const RenderSetup& setup)
 
 int runRender(const Arguments& args) {
     std::set<std::string> valueOptions = sceneValueOptions();
-    valueOptions.insert({"--out", "--report", "--frames", "--aov", "--bit-depth", "--tile", "--tile-apron", "--techniques"});
+    valueOptions.insert(
+        {"--out", "--report", "--frames", "--aov", "--bit-depth", "--tile", "--tile-apron", "--techniques", "--target-contrast"});
     std::set<std::string> flags = sceneFlags();
-    flags.insert({"--help", "--compare", "--validation", "--no-cache"});
+    flags.insert({"--help", "--compare", "--matched", "--validation", "--no-cache"});
     OptionReader options("render", args, valueOptions, flags);
     if (options.flag("--help")) {
-        std::printf("%s%s%s%s", kHelp, techniquesHelp(20).c_str(), kHelpAfterTechniques, sceneOptionsHelp);
+        std::printf("%s%s%s%s%s", kHelp, techniquesHelp(20).c_str(), kHelpMatched, kHelpAfterTechniques, sceneOptionsHelp);
         return 0;
     }
     const fs::path out = options.value("--out", "out/render.png");
@@ -135,9 +142,11 @@ int runRender(const Arguments& args) {
                                 : still.pngBits == 16 ? "--bit-depth 16"
                                                       : std::to_string(setup.width) + "x" + std::to_string(setup.height) +
                                                             " does not fit the device untiled";
-        if (compare || report)
-            throw Error(std::string(compare ? "--compare" : "--report") + " is not rendered in tiles, and this still is (" + why +
-                        ")");
+        if (compare || report || !setup.autoStrengths.empty())
+            throw Error(std::string(compare  ? "--compare"
+                                    : report ? "--report"
+                                             : "an auto strength") +
+                        " is not rendered in tiles, and this still is (" + why + ")");
         still.aovs = aovs;
         stopOnInterrupt();
         if (!renderStill(setup, still)) {
@@ -155,7 +164,19 @@ int runRender(const Arguments& args) {
     for (const std::string& slot : compareSlots(setup.techniques)) slots.push_back(slot);
 
     stopOnInterrupt();
-    const RenderResult result = renderAndRead(setup, frames, slots);
+    GraphRunner runner(setup);
+    runner.prepare(slots);
+    stopAtFrameBoundaries();  // a signal before this ends the process at once: nothing to keep yet
+    std::optional<std::vector<StrengthChoice>> choices;
+    if (!setup.autoStrengths.empty()) {
+        choices = chooseStrengths(runner, setup, frames, interruptRequested);
+        if (!choices) {
+            std::fprintf(stderr, "lightwarp render: interrupted by %s while choosing the auto strengths: no image\n",
+                         interruptSignalName().c_str());
+            return interruptExitCode();
+        }
+    }
+    const RenderResult result = runner.render(frames, slots, interruptRequested);
     if (result.interrupted) {
         // What was measured is kept; the image is not what was asked for, so none is written.
         std::string kept = "no image";
@@ -181,11 +202,13 @@ int runRender(const Arguments& args) {
     if (report) {
         nlohmann::ordered_json json = toJson(result.capture);
         if (comparison) json["compare"] = toJson(comparison->measures);
+        if (choices) json["matched"] = toJson(*choices, setup.targetContrast);
         writeJsonAtomically(*report, json);
     }
     if (!result.capture.frames.empty())
-        std::printf("%s%s\n", summaryLine(result.capture, setup).c_str(),
-                    comparison && !comparison->measures.empty() ? (" | " + ratiosText(comparison->measures)).c_str() : "");
+        std::printf("%s%s%s\n", summaryLine(result.capture, setup).c_str(),
+                    comparison && !comparison->measures.empty() ? (" | " + ratiosText(comparison->measures)).c_str() : "",
+                    choices ? (" | " + choicesText(*choices)).c_str() : "");
     std::printf("wrote %s\n", out.string().c_str());
     return 0;
 }

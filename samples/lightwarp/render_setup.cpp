@@ -3,6 +3,7 @@
 #include "default_graph.hpp"
 #include "lightwarp/error.hpp"
 #include "lightwarp/scene.hpp"
+#include "matched_strength.hpp"
 #include "techniques.hpp"
 #include "validation_gate.hpp"
 
@@ -100,11 +101,24 @@ RenderSetup RenderSetup::fromOptions(const OptionReader& options, bool validatio
         setup.techniques = parseTechniques(techniqueList.value_or(kDefaultTechniques), "--techniques");
         addTechniques(setup.nodes, setup.techniques);
     }
+    // A strength set to `auto` is chosen before rendering (matched_strength.hpp).
+    const auto takeAutoStrength = [&](const std::string& assignment) { return setup.setAutoStrength(assignment); };
+    if (options.flag("--matched")) {
+        if (setup.techniques.empty()) throw Error("--matched needs --compare or --techniques");
+        for (const Technique* technique : setup.techniques)
+            if (technique->strengthNode)
+                takeAutoStrength(std::string(technique->strengthNode) + "." + technique->strengthParams[0] + "=auto");
+    }
+    if (const auto target = options.value("--target-contrast")) setup.targetContrast = parseTargetContrast(*target);
     for (const std::string& assignment : options.values("--set")) {
-        setup.nodes.setParam(assignment, "");
+        if (!takeAutoStrength(assignment)) setup.nodes.setParam(assignment, "");
         setup.explicitParams.insert(assignedName(assignment));
     }
     for (const auto& [name, value] : host.params) {
+        if (value.is_string() && takeAutoStrength(name + "=" + value.get<std::string>())) {
+            setup.explicitParams.insert(name);
+            continue;
+        }
         const SlotRef ref = SlotRef::parse(name, "parameter");
         Node& node = setup.nodes.node(ref.node);
         if (value.is_string())
@@ -162,6 +176,15 @@ void RenderSetup::build(RenderGraph& graph) const {
     graph.setOutputExtent({width, height});
     graph.setCaching(passCache);
     nodes.build(graph, *context, *compiler, inputs);
+}
+
+bool RenderSetup::setAutoStrength(const std::string& assignment) {
+    const Technique* technique = autoStrengthTechnique(assignment);
+    if (technique && std::find(autoStrengths.begin(), autoStrengths.end(), technique) == autoStrengths.end()) {
+        nodes.node(technique->strengthNode);  // a technique not compared has no node: the error names it
+        autoStrengths.push_back(technique);
+    }
+    return technique != nullptr;
 }
 
 bool RenderSetup::setParam(const std::string& node, const std::string& param, const nlohmann::json& value) {

@@ -17,11 +17,10 @@
 #include "lightwarp/render_graph.hpp"
 #include "lightwarp/scene.hpp"
 #include "lightwarp/shader.hpp"
+#include "matched_strength.hpp"
 #include "options.hpp"
 
 namespace lw::cli {
-
-struct Technique;
 
 // Options every rendering command takes (see sceneOptionsHelp): with values, and flags.
 std::set<std::string> sceneValueOptions();
@@ -80,6 +79,10 @@ struct RenderSetup {
     // The techniques compared side by side (`--techniques`, `--compare`: techniques.hpp), in
     // panel order; empty when nothing is compared.
     std::vector<const Technique*> techniques;
+    // The techniques whose strength is `auto` (`--set lighting.strength=auto`, `--matched`),
+    // chosen for the view to reach targetContrast before rendering (matched_strength.hpp).
+    std::vector<const Technique*> autoStrengths;
+    double targetContrast = kDefaultTargetContrast;
     // The "node.param" names set explicitly (--set, setParam): followAnalysisScale spares them.
     std::set<std::string> explicitParams;
     // The graph records only the passes whose inputs changed (RenderGraph::setCaching): with a
@@ -100,6 +103,9 @@ struct RenderSetup {
     // on); a WarpedLighting node follows its analysis' scale (followAnalysisScale). True when
     // the graph must be rebuilt.
     bool setParam(const std::string& node, const std::string& param, const nlohmann::json& value);
+    // "node.param=auto" for a technique's strength: adds it to autoStrengths and returns true;
+    // false for any other assignment.
+    bool setAutoStrength(const std::string& assignment);
     bool setParamFromText(const std::string& node, const std::string& param, const std::string& text);
 
 private:

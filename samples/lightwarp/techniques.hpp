@@ -3,6 +3,7 @@
 // built-in graph side by side, on one G-buffer, one shape analysis and one light. Every panel
 // but the false-colour `curvature` is tone mapped at the unwarped image's exposure, and every
 // shaded technique's linear image is measured against the unwarped one.
+#include <array>
 #include <span>
 #include <string>
 #include <vector>
@@ -16,6 +17,10 @@ struct Technique {
     const char* summary;  // one line for --help
     const char* display;  // the tone-mapped slot: the panel
     const char* linear;   // the linear radiance measured against `unwarped`; nullptr: not measured
+    // Its strength: parameters of one node, set together to one value (0: no enhancement),
+    // which `auto` chooses (matched_strength.hpp); no node for a technique without one.
+    const char* strengthNode = nullptr;
+    std::array<const char*, 2> strengthParams{};
 };
 
 // Every technique, in the order --help lists them.

@@ -4,6 +4,7 @@
 #include "default_graph.hpp"
 #include "lightwarp/error.hpp"
 #include "lightwarp/gpu_scene.hpp"
+#include "matched_strength.hpp"
 #include "options.hpp"
 #include "validation_gate.hpp"
 
@@ -23,8 +24,8 @@ SlotRef parameterName(const std::string& name) {
 
 Session::Session(SessionOptions options) : validation_(options.validation) {
     std::set<std::string> valueOptions = cli::sceneValueOptions(), flags = cli::sceneFlags();
-    valueOptions.insert("--techniques");
-    flags.insert("--compare");
+    valueOptions.insert({"--techniques", "--target-contrast"});
+    flags.insert({"--compare", "--matched"});
     const cli::OptionReader reader(kRenderCommand, options.arguments, valueOptions, flags);
     validationMessagesBefore_ = cli::validationMessagesSeen();
     setup_ = std::make_unique<RenderSetup>(RenderSetup::fromOptions(reader, validation_, std::move(options.host)));
@@ -55,9 +56,15 @@ std::optional<RenderOutput> Session::render(uint32_t frames, const std::vector<s
     for (const std::string& name : aovs) slots.push_back(cli::aovSlot(name));
     if (compare_)
         for (const std::string& slot : cli::compareSlots(current.techniques)) slots.push_back(slot);
+    std::optional<std::vector<cli::StrengthChoice>> choices;
     if (!accumulate) {
         ++current.inputs.accumulationEpoch;
         nextFrame_ = 0;
+        // Auto strengths are chosen afresh for the view; accumulate=True keeps them.
+        if (!current.autoStrengths.empty()) {
+            choices = cli::chooseStrengths(*runner_, current, frames, stopRequested);
+            if (!choices) return std::nullopt;
+        }
     }
     cli::RenderResult result = runner_->render(frames, slots, stopRequested, nextFrame_);
     nextFrame_ += result.capture.frames.size();
@@ -75,6 +82,7 @@ std::optional<RenderOutput> Session::render(uint32_t frames, const std::vector<s
         output.image = result.images.at(finalSlot);
     }
     for (const std::string& name : aovs) output.aovs.emplace(name, result.images.at(cli::aovSlot(name)));
+    if (choices) report["matched"] = cli::toJson(*choices, current.targetContrast);
     output.reportJson = report.dump();
     return output;
 }
@@ -82,6 +90,13 @@ std::optional<RenderOutput> Session::render(uint32_t frames, const std::vector<s
 void Session::set(const std::string& name, const nlohmann::json& value) {
     const SlotRef ref = parameterName(name);
     RenderSetup& current = setup();
+    if (value.is_string() && current.setAutoStrength(name + "=" + value.get<std::string>())) return;
+    // A value for an auto strength ends its auto.
+    std::erase_if(current.autoStrengths, [&](const cli::Technique* technique) {
+        return technique->strengthNode == ref.node &&
+               std::any_of(technique->strengthParams.begin(), technique->strengthParams.end(),
+                           [&](const char* param) { return param && ref.slot == param; });
+    });
     const bool rebuild = value.is_string() ? current.setParamFromText(ref.node, ref.slot, value.get<std::string>())
                                            : current.setParam(ref.node, ref.slot, value);
     if (rebuild) runner_->invalidate();

@@ -140,6 +140,24 @@ def test_a_list_of_techniques_equals_the_cli_techniques(cli, tmp_path):
         lightwarp.render("bumpy", compare=["lit"], **SIZE)
 
 
+def test_an_auto_strength_is_chosen_per_render_and_kept_while_accumulating():
+    size = dict(width=200, height=150)
+    with lightwarp.Session("bumpy", params={"lighting.strength": "auto"}, target_contrast=1.2, compare=True,
+                           validation=True, **size) as session:
+        first = session.render(frames=2)
+        matched = first.report["matched"]
+        assert matched["target_contrast"] == 1.2
+        chosen = matched["techniques"]["warped"]
+        assert chosen["reached"], matched
+        assert session.get("lighting.strength") == chosen["strength"]
+        assert abs(first.compare["warped"]["local_contrast"][1]["ratio"] / 1.2 - 1) < 0.005
+        more = session.render(frames=1, accumulate=True)
+        assert "matched" not in more.report, "accumulating keeps the strength"
+        assert session.get("lighting.strength") == chosen["strength"]
+        session.set("lighting.strength", 0.5)
+        assert "matched" not in session.render(frames=1).report, "a value ends the auto"
+
+
 def test_camera_options_and_graph_dict_equal_the_cli(cli, tmp_path):
     graph = subprocess.run([cli, "graph", "--json"], capture_output=True, text=True, check=True).stdout
     import json

@@ -11,6 +11,7 @@ packages=(
   libgtest-dev libbenchmark-dev
   clang libclang-rt-14-dev  # the sanitizer and fuzzing build (scripts/sanitize.sh)
   xvfb xauth  # lightwarp view's tests (xvfb-run)
+  chromium  # the gallery page's test (headless: tests/test_gallery_page.cpp)
   # The Python module (docs/python.md) against Debian's python3, its tests and examples.
   python3 python3-dev pybind11-dev python3-numpy python3-pytest python3-openimageio python3-matplotlib
 )

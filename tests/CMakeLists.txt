@@ -32,6 +32,8 @@ target_compile_definitions(test_embedding PRIVATE LIGHTWARP_CLI="$<TARGET_FILE:l
 add_dependencies(test_embedding lightwarp lightwarp_passes_library)
 target_compile_definitions(test_view PRIVATE LIGHTWARP_CLI="$<TARGET_FILE:lightwarp>")
 add_dependencies(test_view lightwarp)
+target_compile_definitions(test_gallery_page PRIVATE LIGHTWARP_CLI="$<TARGET_FILE:lightwarp>")
+add_dependencies(test_gallery_page lightwarp)
 
 if(LIGHTWARP_BUILD_BENCHMARKS)
   file(GLOB BENCHMARK_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/benchmarks/bench_*.cpp)

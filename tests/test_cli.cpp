@@ -436,11 +436,14 @@ TEST(Cli, GalleryWritesPicturesAndAnIndex) {
         EXPECT_EQ(image.height, 48u);
     }
     const std::string html = readText(out / "index.html");
-    const std::regex reference(R"re(src="([^"]+)")re");
-    int images = 0;
-    for (auto it = std::sregex_iterator(html.begin(), html.end(), reference); it != std::sregex_iterator(); ++it, ++images)
-        EXPECT_TRUE(fs::exists(out / (*it)[1].str())) << (*it)[1].str();
-    EXPECT_EQ(images, 4) << "one picture per look of the model that loaded";
+    const std::regex reference(R"re((?:src|href)="([^"]+)")re");
+    std::set<std::string> named;
+    for (auto it = std::sregex_iterator(html.begin(), html.end(), reference); it != std::sregex_iterator(); ++it)
+        named.insert((*it)[1].str());
+    for (const std::string& file : named) EXPECT_TRUE(fs::exists(out / file)) << file;
+    EXPECT_EQ(named.size(), 4u * 4) << "per look of the model that loaded: the default 3 techniques' pictures, the side by side";
+    for (const char* technique : {"unwarped", "warped", "curvature"})
+        EXPECT_EQ(loadImageRGBA32F(out / (std::string("tiny_glossy_") + technique + ".png")).width, 64u) << technique;
     const std::regex measures(R"(contrast r2 &times;[0-9.]+ r5 &times;[0-9.]+, luminance &times;[0-9.]+)");
     EXPECT_EQ(std::distance(std::sregex_iterator(html.begin(), html.end(), measures), std::sregex_iterator()), 4);
     EXPECT_NE(html.find("failed: "), std::string::npos);
@@ -463,6 +466,8 @@ TEST(Cli, GalleryRejectsAnUnwritableFolderAndAFolderWithoutModels) {
     oneLine("gallery --models sphere", "--out");
     oneLine("gallery --models torus --up sphere=z --out " + (dir / "site").string(), "--up sphere=z");
     oneLine("gallery --models torus --up torus=x --out " + (dir / "site").string(), "--up torus=x");
+    oneLine("gallery --models torus --techniques warped,shiny --out " + (dir / "site").string(), "'shiny'");
+    oneLine("gallery --models torus --techniques unwarped --out " + (dir / "site").string(), "--techniques unwarped");
     EXPECT_FALSE(fs::exists(dir / "site"));
 }
 
@@ -794,15 +799,18 @@ TEST(Cli, GalleryStopsOnASignalWithAnIndexOfThePicturesWritten) {
     EXPECT_NE(html.find("</html>"), std::string::npos) << "a complete page";
     // Every picture on disk is complete and on the page, and every picture on the page exists.
     std::set<std::string> listed;
-    const std::regex reference(R"re(src="([^"]+)")re");
+    const std::regex reference(R"re((?:src|href)="([^"]+)")re");
     for (auto it = std::sregex_iterator(html.begin(), html.end(), reference); it != std::sregex_iterator(); ++it)
         listed.insert((*it)[1].str());
-    EXPECT_GE(listed.size(), 4u) << "the first model's four looks were done before the signal";
+    EXPECT_GE(listed.size(), 4u * 4)
+        << "the first model's four looks (3 techniques, the side by side) were done before the signal";
     std::set<std::string> written;
     for (const std::string& name : namesIn(out))
         if (name != "index.html") written.insert(name);
     EXPECT_EQ(written, listed) << "no picture the page does not show, no temporary";
-    for (const std::string& name : written) EXPECT_EQ(loadImageRGBA32F(out / name).width, 3u * 32) << name;
+    // <model>_<look>.png is the side by side of the 3 techniques, <model>_<look>_<technique>.png one.
+    for (const std::string& name : written)
+        EXPECT_EQ(loadImageRGBA32F(out / name).width, std::count(name.begin(), name.end(), '_') == 2 ? 32u : 3u * 32) << name;
 }
 
 // Before the frame loop (here: building the graph, whose first shader takes seconds to compile)

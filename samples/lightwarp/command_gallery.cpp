@@ -1,5 +1,5 @@
-// `lightwarp gallery`: every model of a folder under a few looks, as labelled compare
-// pictures with their measures, on one HTML page.
+// `lightwarp gallery`: every model of a folder under a few looks, a picture per technique and
+// the techniques side by side, with their measures, on one HTML page (gallery_page.hpp).
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -7,20 +7,19 @@
 #include <iterator>
 #include <map>
 #include <optional>
-#include <sstream>
 
 #include "commands.hpp"
 #include "comparison.hpp"
 #include "default_graph.hpp"
+#include "gallery_page.hpp"
 #include "interrupt.hpp"
-#include "lightwarp/atomic_file.hpp"
 #include "lightwarp/error.hpp"
 #include "lightwarp/image_io.hpp"
 #include "lightwarp/scene.hpp"
 #include "output_paths.hpp"
 #include "render_run.hpp"
 #include "render_setup.hpp"
-#include "sweep_report.hpp"
+#include "techniques.hpp"
 #include "validation_gate.hpp"
 
 namespace lw::cli {
@@ -29,17 +28,22 @@ namespace {
 namespace fs = std::filesystem;
 
 constexpr const char* kHelp =
-    "usage: lightwarp gallery --out DIR [--models DIR|FILE|NAME]... [--env FILE] [--up [MODEL=]y|z]...\n"
+    "usage: lightwarp gallery --out DIR [--models DIR|FILE|NAME]... [--techniques LIST] [--env FILE] [--up [MODEL=]y|z]...\n"
     "                         [--width W --height H] [--frames N] [--device NAME] [--no-vertex-colors] [--validation]\n"
     "  Renders every .gltf/.glb/.ply/.obj/.stl of the --models folders (and the files or built-in models\n"
-    "  named) under four looks, writing DIR/<model>_<look>.png (unwarped | warped | curvature, labelled)\n"
-    "  and DIR/index.html, a table of the pictures with their compare measures (docs/reports.md).\n"
+    "  named) under four looks (lambert, glossy, mirror, toon), writing for each model and look\n"
+    "  DIR/<model>_<look>_<technique>.png (each technique's picture, full size) and DIR/<model>_<look>.png\n"
+    "  (the techniques side by side, labelled), and DIR/index.html: a column per technique with its\n"
+    "  measures against unwarped (sortable), a 1:1 slider between unwarped and a technique (docs/reports.md).\n"
     "  --models   default: shared/assets/models in the nearest folder above the executable or the\n"
     "             current directory that has one (../shared/assets/models of a source checkout)\n"
+    "  --techniques LIST  the columns, comma-separated, in order (default unwarped,warped,curvature;\n"
+    "             unwarped, the one every technique is compared with, is added first when not named):\n";
+constexpr const char* kHelpAfterTechniques =
     "  --env      lat-long environment map (default: the procedural sky)\n"
     "  --up       the models' up axis (default y, as glTF says; z: turned to +Y up, as for render),\n"
     "             or one model's, named by its file or built-in name: --up nefertiti.glb=z\n"
-    "  --width W --height H   panel size (default 400x300); --frames N (default 1)\n"
+    "  --width W --height H   picture size (default 400x300); --frames N (default 1)\n"
     "  --no-vertex-colors     ignore PLY/OBJ vertex colours (default: they are the albedo)\n"
     "  SIGINT/SIGTERM stops at the next frame: index.html lists the pictures written so far (exit 128+signal)\n";
 
@@ -56,17 +60,6 @@ constexpr Look kLooks[] = {
     {"glossy", "glossy, environment", "glossy", true},
     {"mirror", "mirror, environment", "mirror", true},
     {"toon", "toon, delta lights", "toon", false},
-};
-
-struct Cell {
-    std::string image;  // file name in the output folder
-    ImageComparison measures;
-};
-
-struct Row {
-    std::string model;
-    std::string error;  // why the model did not load; empty when it did
-    std::vector<Cell> cells;
 };
 
 std::optional<fs::path> defaultModelsFolder() {
@@ -149,58 +142,31 @@ struct UpAxes {
     }
 };
 
-std::string times(double ratio) {
-    char buffer[32];
-    std::snprintf(buffer, sizeof buffer, "&times;%.3f", ratio);
-    return buffer;
-}
-
-void writeIndex(const fs::path& dir, const std::vector<Row>& rows, const RenderSetup& setup, const std::string& environment,
-                uint32_t frames, double seconds, bool interrupted) {
-    std::ostringstream html;
-    html << "<!doctype html>\n<html><head><meta charset=\"utf-8\"><title>lightwarp gallery</title>\n"
-            "<style>body{font-family:Helvetica,Arial,sans-serif;margin:2em}table{border-collapse:collapse}"
-            "td,th{border:1px solid #ccc;padding:4px;vertical-align:top}th{background:#f0f0f0}"
-            "img{display:block;max-width:100%}.error{color:#b00}</style></head><body>\n<h1>lightwarp gallery</h1>\n<p>"
-         << setup.width << "x" << setup.height << " panels, " << frames << " frame(s), environment " << escapeXml(environment)
-         << ", " << escapeXml(setup.context->properties().deviceName) << ", rendered in ";
-    html.precision(3);
-    html << seconds
-         << " s. Each picture: unwarped | warped | curvature. Measures, warped / unwarped on the linear images before "
-            "tone mapping (docs/reports.md): local contrast (standard deviation of log luminance in 5x5 and 11x11 "
-            "windows) and mean luminance.</p>\n"
-         << (interrupted ? "<p class=\"error\">Interrupted: the models and looks rendered until then.</p>\n" : "")
-         << "<table>\n<tr><th>model</th>";
-    for (const Look& look : kLooks) html << "<th>" << look.title << "</th>";
-    html << "</tr>\n";
-    for (const Row& row : rows) {
-        html << "<tr><th>" << escapeXml(fs::path(row.model).filename().string()) << "</th>";
-        if (!row.error.empty())
-            html << "<td class=\"error\" colspan=\"" << std::size(kLooks) << "\">failed: " << escapeXml(row.error) << "</td>";
-        for (const Cell& cell : row.cells) {
-            const std::string image = escapeXml(cell.image);
-            html << "<td><a href=\"" << image << "\"><img src=\"" << image << "\" alt=\"" << image << "\"></a>contrast";
-            for (const ContrastComparison& c : cell.measures.contrast) html << " r" << c.radius << " " << times(c.ratio);
-            html << ", luminance " << times(cell.measures.luminanceRatio) << "</td>";
-        }
-        html << "</tr>\n";
-    }
-    html << "</table>\n</body></html>\n";
-    writeFileAtomically(dir / "index.html", html.str());
+// The --techniques list as the gallery renders it: `unwarped`, the picture every technique is
+// compared with, first when not named, and at least one technique besides it.
+std::string galleryTechniques(const std::string& list) {
+    const std::vector<const Technique*> chosen = parseTechniques(list, "--techniques");
+    const bool unwarped =
+        std::any_of(chosen.begin(), chosen.end(), [](const Technique* t) { return t->name == std::string("unwarped"); });
+    if (unwarped && chosen.size() == 1)
+        throw Error("--techniques " + list + ": nothing to compare with unwarped; name another technique");
+    return unwarped ? list : "unwarped," + list;
 }
 
 }  // namespace
 
 int runGallery(const Arguments& args) {
-    OptionReader options("gallery", args, {"--out", "--models", "--env", "--width", "--height", "--frames", "--device", "--up"},
+    OptionReader options("gallery", args,
+                         {"--out", "--models", "--techniques", "--env", "--width", "--height", "--frames", "--device", "--up"},
                          {"--help", "--validation", "--no-vertex-colors"});
     if (options.flag("--help")) {
-        std::fputs(kHelp, stdout);
+        std::printf("%s%s%s", kHelp, techniquesHelp(13).c_str(), kHelpAfterTechniques);
         return 0;
     }
     const auto out = options.value("--out");
     if (!out) throw Error("--out DIR is required (try `lightwarp gallery --help`)");
     const uint32_t frames = options.positiveInt("--frames", 1);
+    const std::string techniqueList = galleryTechniques(options.value("--techniques", kDefaultTechniques));
     std::vector<std::string> requests = options.values("--models");
     if (requests.empty()) {
         const auto folder = defaultModelsFolder();
@@ -214,10 +180,10 @@ int runGallery(const Arguments& args) {
     const fs::path dir = *out;
     requireWritableFolder("--out", dir);
 
-    // The scene options of render, at the gallery's default panel size.
+    // The scene options of render, at the gallery's default picture size.
     Arguments sceneArgs{"--width",      std::to_string(options.positiveInt("--width", 400)),
                         "--height",     std::to_string(options.positiveInt("--height", 300)),
-                        "--techniques", kDefaultTechniques};
+                        "--techniques", techniqueList};
     for (const char* name : {"--env", "--device"})
         if (const auto value = options.value(name)) sceneArgs.insert(sceneArgs.end(), {name, *value});
     if (options.flag("--no-vertex-colors")) sceneArgs.push_back("--no-vertex-colors");
@@ -228,14 +194,20 @@ int runGallery(const Arguments& args) {
     const nlohmann::json environmentSamples = setup.nodes.node("lighting").params().at("env_samples");
     const std::vector<std::string> slots = compareSlots(setup.techniques);
 
+    GalleryPage page;
+    page.width = setup.width;
+    page.height = setup.height;
+    page.frames = frames;
+    page.environment = options.value("--env", "procedural sky");
+    page.device = setup.context->properties().deviceName;
+    for (const Technique* technique : setup.techniques) page.techniques.push_back(technique->name);
+
     stopOnInterrupt();
     const auto start = std::chrono::steady_clock::now();
-    std::vector<Row> rows;
     size_t failed = 0;
-    bool interrupted = false;
     for (const std::string& model : models) {
-        if ((interrupted = interruptRequested())) break;
-        Row& row = rows.emplace_back(Row{model, {}, {}});
+        if ((page.interrupted = interruptRequested())) break;
+        GalleryModel& row = page.models.emplace_back(GalleryModel{fs::path(model).filename().string(), {}, {}});
         try {
             setup.zUp = upAxes.zUpFor(model);
             setup.setModel(loadModel(model, printDiagnostic, setup.modelOptions), model);
@@ -245,35 +217,45 @@ int runGallery(const Arguments& args) {
             ++failed;
             continue;
         }
-        std::string line = fs::path(model).filename().string() + ":";
+        std::string line = row.name + ":";
         for (const Look& look : kLooks) {
-            if ((interrupted = interruptRequested())) break;
+            if ((page.interrupted = interruptRequested())) break;
             for (const char* node : {"lighting", "unwarped"}) {
                 setup.nodes.node(node).setParam("material", look.material);
                 setup.nodes.node(node).setParam("env_samples", look.environment ? environmentSamples : nlohmann::json(0));
             }
             const RenderResult result = renderAndRead(setup, frames, slots);
-            if ((interrupted = result.interrupted)) break;
-            Comparison comparison = makeComparison(result.images, setup.techniques);
-            const std::string image = pictureOf.at(model) + "_" + look.name + ".png";
-            writeImage(dir / image, comparison.picture.width, comparison.picture.height, 4, comparison.picture.texels);
-            const ImageComparison& warped = comparison.measures.front().measures;
-            line += std::string(" ") + look.name + " (" + ratiosText(warped) + ")";
-            row.cells.push_back({image, warped});
+            if ((page.interrupted = result.interrupted)) break;
+            const Comparison comparison = makeComparison(result.images, setup.techniques);
+            const std::string stem = pictureOf.at(model) + "_" + look.name;
+            GalleryLook& cell = row.looks.emplace_back(GalleryLook{look.title, stem + ".png", {}});
+            for (const Technique* technique : setup.techniques) {
+                GalleryPicture& picture =
+                    cell.pictures.emplace_back(GalleryPicture{technique->name, stem + "_" + technique->name + ".png", {}});
+                const ImageRGBA32F& panel = result.images.at(technique->display);
+                writeImage(dir / picture.file, panel.width, panel.height, 4, panel.texels);
+                for (const TechniqueMeasures& measured : comparison.measures)
+                    if (measured.technique == technique->name) picture.measures = measured.measures;
+            }
+            writeImage(dir / cell.comparePicture, comparison.picture.width, comparison.picture.height, 4,
+                       comparison.picture.texels);
+            line += std::string(" ") + look.name;
+            if (!comparison.measures.empty()) line += " (" + ratiosText(comparison.measures) + ")";
         }
-        if (interrupted) break;
+        if (page.interrupted) break;
         std::printf("%s\n", line.c_str());
     }
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    writeIndex(dir, rows, setup, options.value("--env", "procedural sky"), frames, seconds, interrupted);
-    if (interrupted) {
+    page.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    writeGalleryPage(dir / "index.html", page);
+    if (page.interrupted) {
         std::fprintf(stderr, "lightwarp gallery: interrupted by %s: %s lists the pictures written so far\n",
                      interruptSignalName().c_str(), (dir / "index.html").string().c_str());
         return interruptExitCode();
     }
     if (failed == models.size()) throw Error("no model could be loaded (" + (dir / "index.html").string() + " lists why)");
-    std::printf("wrote %s: %zu models x %zu looks in %.1f s%s\n", (dir / "index.html").string().c_str(), models.size() - failed,
-                std::size(kLooks), seconds, failed ? (", " + std::to_string(failed) + " failed to load").c_str() : "");
+    std::printf("wrote %s: %zu models x %zu looks x %zu techniques in %.1f s%s\n", (dir / "index.html").string().c_str(),
+                models.size() - failed, std::size(kLooks), page.techniques.size(), page.seconds,
+                failed ? (", " + std::to_string(failed) + " failed to load").c_str() : "");
     return 0;
 }
 

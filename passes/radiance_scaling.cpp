@@ -22,15 +22,30 @@ struct RadianceConstants {
     int32_t display;
     uint32_t invert;
     uint32_t doubleSided;
+    float transition;
+    uint32_t sphereCount;
 };
 HostBlockLayouts radianceLayouts() {
-    return {LW_HOST_LAYOUT(RadianceConstants, light, enhancement, analysisScale, display, invert, doubleSided), {}};
+    return {LW_HOST_LAYOUT(RadianceConstants, light, enhancement, analysisScale, display, invert, doubleSided, transition,
+                           sphereCount),
+            {}};
 }
+
+// lw::ExposureRecord (passes/tone_map.hpp, which another pass may not include): the shader
+// reads its first member, the EV.
+constexpr VkDeviceSize kExposureRecordBytes = 16;
 
 RadianceDisplay displayNamed(const std::string& name) {
     if (name == "descriptor_color") return RadianceDisplay::ColorDescriptor;
     if (name == "descriptor_grey") return RadianceDisplay::GreyDescriptor;
+    if (name == "radiance") return RadianceDisplay::Radiance;
+    if (name == "lit_sphere") return RadianceDisplay::LitSphere;
     return RadianceDisplay::Lambert;
+}
+
+// The shader variant's index in RadianceScaling::pipelines_.
+size_t variantIndex(bool analysis, bool colorInput, bool exposureInput) {
+    return (analysis ? 1 : 0) + (colorInput ? 2 : 0) + (exposureInput ? 4 : 0);
 }
 
 }  // namespace
@@ -38,11 +53,17 @@ RadianceDisplay displayNamed(const std::string& name) {
 const NodeTypeInfo& RadianceScaling::typeInfo() {
     static const NodeTypeInfo info{
         "RadianceScaling",
-        "Radiance scaling as MeshLab computes it: Lambert shading scaled by a function of curvature and the shading value",
+        "Radiance scaling as MeshLab computes it: Lambert shading, a lit image or lit spheres scaled by a function of "
+        "curvature and the shading value",
         {{"normal", SlotKind::Image, "G-buffer normal (view space, w coverage)"},
          {"depth", SlotKind::Image, "G-buffer linear depth"},
          {"albedo", SlotKind::Image, "G-buffer linear base colour (rgb)"},
          {"curvature", SlotKind::Image, "ShapeAnalysis output (kappa_u, kappa_v, u.x, u.y), for curvature_source = analysis",
+          /*optional=*/true},
+         {"color", SlotKind::Image, "linear radiance (a Shade node's `color`, alpha coverage), for display = radiance",
+          /*optional=*/true},
+         {"exposure", SlotKind::Buffer,
+          "a ToneMap's `exposure` output: display = radiance takes s at its exposure (2^EV x luminance)",
           /*optional=*/true}},
         {{"color", SlotKind::Image, "RGBA32F linear colour, alpha coverage"}},
         {{"enhancement", ParamType::Float, 0.5, 0.0, 1.0, {}, "strength e: c = tanh(c0 * 15 e / 3.11622)", false},
@@ -52,8 +73,9 @@ const NodeTypeInfo& RadianceScaling::typeInfo() {
           "lambert",
           {},
           {},
-          {"lambert", "descriptor_color", "descriptor_grey"},
-          "scaled Lambert shading, or the curvature as colours (convex blue, concave red) or grey",
+          {"lambert", "descriptor_color", "descriptor_grey", "radiance", "lit_sphere"},
+          "scaled Lambert shading, the curvature as colours (convex blue, concave red) or grey, the scaled `color` "
+          "input, or the procedural lit spheres scaled",
           false},
          {"double_sided", ParamType::Bool, false, {}, {}, {}, "shade with |n.l| instead of max(n.l, 0)", false},
          // Slightly above-left of the eye: s then spans 0..1 over a shape, so that the scaling
@@ -75,6 +97,22 @@ const NodeTypeInfo& RadianceScaling::typeInfo() {
           64.0,
           {},
           "the curvature input's analysis scale (ShapeAnalysis `scale`, pixels)",
+          false},
+         {"transition",
+          ParamType::Float,
+          0.5,
+          0.0,
+          1.0,
+          {},
+          "lit-sphere pair: the strength e of the curvature that mixes the concave sphere into the convex one",
+          false},
+         {"lit_spheres",
+          ParamType::Enum,
+          "pair",
+          {},
+          {},
+          {"pair", "convex"},
+          "lit_sphere display: the convex and concave spheres mixed by curvature, or the convex sphere alone",
           false}},
     };
     return info;
@@ -85,12 +123,17 @@ void RadianceScaling::setup(NodeSetup& setup) {
     const std::string curvature = setup.input("curvature");
     if (analysis && curvature.empty())
         throw Error(label() + ": curvature_source = analysis needs its `curvature` input connected (a ShapeAnalysis output)");
+    const std::string color = setup.input("color");
+    const std::string exposure = setup.input("exposure");
+    const bool colorInput = !color.empty(), exposureInput = !exposure.empty();
     if (!nearest_.handle()) nearest_ = Sampler(setup.context(), false, false, name() + "/nearest");
-    std::unique_ptr<ComputePipeline>& pipeline = pipelines_[analysis ? 1 : 0];
+    std::unique_ptr<ComputePipeline>& pipeline = pipelines_[variantIndex(analysis, colorInput, exposureInput)];
     if (!pipeline)
-        pipeline =
-            std::make_unique<ComputePipeline>(setup.context(), setup.compiler(), "radiance_scaling.comp",
-                                              ShaderDefines{{"LW_ANALYSIS_CURVATURE", analysis ? "1" : "0"}}, radianceLayouts());
+        pipeline = std::make_unique<ComputePipeline>(setup.context(), setup.compiler(), "radiance_scaling.comp",
+                                                     ShaderDefines{{"LW_ANALYSIS_CURVATURE", analysis ? "1" : "0"},
+                                                                   {"LW_COLOR_INPUT", colorInput ? "1" : "0"},
+                                                                   {"LW_EXPOSURE_INPUT", exposureInput ? "1" : "0"}},
+                                                     radianceLayouts());
     const std::string normal = setup.input("normal");
     const std::string depth = setup.input("depth");
     const std::string albedo = setup.input("albedo");
@@ -101,12 +144,24 @@ void RadianceScaling::setup(NodeSetup& setup) {
         const ImageHandle depthImage = b.readImage(depth, ResourceUse::SampledRead);
         const ImageHandle albedoImage = b.readImage(albedo, ResourceUse::SampledRead);
         const ImageHandle curvatureImage = analysis ? b.readImage(curvature, ResourceUse::SampledRead) : ImageHandle{};
+        const ImageHandle colorImage = colorInput ? b.readImage(color, ResourceUse::SampledRead) : ImageHandle{};
+        const BufferHandle exposureBuffer = exposureInput ? b.readBuffer(exposure, ResourceUse::StorageRead) : BufferHandle{};
         const ImageHandle resultImage =
             b.createImage(result, {ImageSize::relative(1.0f), VK_FORMAT_R32G32B32A32_SFLOAT}, ResourceUse::StorageWrite);
-        return [this, analysis, normalImage, depthImage, albedoImage, curvatureImage, resultImage, program = pipeline.get(),
-                nodeLabel = label()](PassContext& ctx) {
+        return [this, analysis, colorInput, exposureInput, normalImage, depthImage, albedoImage, curvatureImage, colorImage,
+                exposureBuffer, resultImage, exposure, program = pipeline.get(), nodeLabel = label()](PassContext& ctx) {
             for (const ImageHandle input : {normalImage, depthImage, albedoImage}) ctx.requireOutputExtent(input, nodeLabel);
             if (analysis) ctx.requireOutputExtent(curvatureImage, nodeLabel);
+            if (colorInput) ctx.requireOutputExtent(colorImage, nodeLabel);
+            if (exposureInput && ctx.buffer(exposureBuffer).size() < kExposureRecordBytes)
+                throw Error(nodeLabel + ": exposure input '" + exposure + "' holds " +
+                            std::to_string(ctx.buffer(exposureBuffer).size()) + " bytes, not an exposure record (" +
+                            std::to_string(kExposureRecordBytes) + ")");
+            const RadianceDisplay display = displayNamed(param<std::string>("display"));
+            if (display == RadianceDisplay::Radiance && !colorInput)
+                throw Error(nodeLabel +
+                            ": display = radiance needs its `color` input connected (linear radiance, e.g. a "
+                            "Shade node's `color`)");
             const auto light = param<std::array<double, 3>>("light");
             const glm::vec3 direction{float(light[0]), float(light[1]), float(light[2])};
             if (!(glm::length(direction) > 0.0f)) throw Error(nodeLabel + ": parameter light must not be the zero vector");
@@ -115,13 +170,16 @@ void RadianceScaling::setup(NodeSetup& setup) {
                 ctx.sampledImage("normal", normalImage, sampler), ctx.sampledImage("depth", depthImage, sampler),
                 ctx.sampledImage("albedo", albedoImage, sampler), ctx.storageImage("result", resultImage)};
             if (analysis) resources.push_back(ctx.sampledImage("curvature", curvatureImage, sampler));
+            if (colorInput) resources.push_back(ctx.sampledImage("color", colorImage, sampler));
+            if (exposureInput) resources.push_back(ctx.storageBuffer("exposure", exposureBuffer));
             const Image& target = ctx.image(resultImage);
-            program->dispatch(ctx.cmd(), ctx.descriptors(), resources,
-                              RadianceConstants{glm::vec4(glm::normalize(direction), float(param<double>("light_intensity"))),
-                                                float(param<double>("enhancement")), float(param<double>("analysis_scale")),
-                                                int32_t(displayNamed(param<std::string>("display"))),
-                                                uint32_t(param<bool>("invert")), uint32_t(param<bool>("double_sided"))},
-                              target.width(), target.height());
+            program->dispatch(
+                ctx.cmd(), ctx.descriptors(), resources,
+                RadianceConstants{glm::vec4(glm::normalize(direction), float(param<double>("light_intensity"))),
+                                  float(param<double>("enhancement")), float(param<double>("analysis_scale")), int32_t(display),
+                                  uint32_t(param<bool>("invert")), uint32_t(param<bool>("double_sided")),
+                                  float(param<double>("transition")), param<std::string>("lit_spheres") == "pair" ? 2u : 1u},
+                target.width(), target.height());
         };
     });
 }

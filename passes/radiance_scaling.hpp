@@ -3,8 +3,10 @@
 // it at the finest scale (docs/techniques.md, lightwarp/radiance_scaling.hpp). From the
 // G-buffer's `normal`, `depth` and `albedo`, and with `curvature_source` = analysis the mean
 // curvature of a ShapeAnalysis `curvature`, output `color` (RGBA32F linear, alpha coverage):
-// Lambert shading of one directional light scaled by sigma(s, c), or the coloured or grey
-// curvature descriptor. Background pixels are 0.
+// Lambert shading of one directional light scaled by sigma(s, c), the `color` input's
+// radiance scaled by sigma at its exposed luminance (display = radiance, the `exposure`
+// input optional), the procedural lit spheres scaled, or the coloured or grey curvature
+// descriptor. Background pixels are 0, or the `color` input's with display = radiance.
 #include <array>
 #include <memory>
 
@@ -20,8 +22,8 @@ public:
     void setup(NodeSetup& setup) override;
 
 private:
-    // One per curvature source (gradient, analysis), made on first use.
-    std::array<std::unique_ptr<ComputePipeline>, 2> pipelines_;
+    // One per shader variant (curvature source, colour input, exposure input), made on first use.
+    std::array<std::unique_ptr<ComputePipeline>, 8> pipelines_;
     Sampler nearest_;
 };
 

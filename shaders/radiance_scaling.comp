@@ -2,13 +2,21 @@
 #extension GL_GOOGLE_include_directive : require
 // Radiance scaling (passes/radiance_scaling.hpp, docs/techniques.md): MeshLab's finest-scale
 // curvature from the gradient buffer of the normals (or, with LW_ANALYSIS_CURVATURE, the mean
-// curvature of a ShapeAnalysis output), cut at silhouettes, shown as scaled Lambert shading or
-// as one of the two descriptors. Neighbours outside the image clamp to its edge, as a
-// clamp-to-edge texture read does.
+// curvature of a ShapeAnalysis output), cut at silhouettes, shown as scaled Lambert shading,
+// as the scaled input radiance (LW_COLOR_INPUT; its exposure with LW_EXPOSURE_INPUT), through
+// the procedural lit spheres or as one of the two descriptors. Neighbours outside the image
+// clamp to its edge, as a clamp-to-edge texture read does.
 #include "include/radiance_scaling.glsl"
+#include "include/tone_map.glsl"
 
 #ifndef LW_ANALYSIS_CURVATURE
 #define LW_ANALYSIS_CURVATURE 0
+#endif
+#ifndef LW_COLOR_INPUT
+#define LW_COLOR_INPUT 0
+#endif
+#ifndef LW_EXPOSURE_INPUT
+#define LW_EXPOSURE_INPUT 0
 #endif
 
 layout(local_size_x = 8, local_size_y = 8) in;
@@ -20,10 +28,20 @@ layout(set = 0, binding = 2) uniform sampler2D albedo;
 layout(set = 0, binding = 3) uniform sampler2D curvature;  // kappa_u, kappa_v, u.x, u.y
 #endif
 layout(set = 0, binding = 4, rgba32f) uniform writeonly image2D result;
+#if LW_COLOR_INPUT
+layout(set = 0, binding = 5) uniform sampler2D color;  // linear radiance, alpha coverage
+#endif
+#if LW_EXPOSURE_INPUT
+layout(set = 0, binding = 6, std430) readonly buffer Exposure {
+    LwExposureRecord record;
+} exposure;
+#endif
 
 // lw::RadianceDisplay (0 is lambert).
 const int kDisplayColorDescriptor = 1;
 const int kDisplayGreyDescriptor = 2;
+const int kDisplayRadiance = 3;
+const int kDisplayLitSphere = 4;
 
 layout(push_constant) uniform Params {
     vec4 light;  // xyz: unit direction to the light (view space), w: intensity
@@ -32,6 +50,8 @@ layout(push_constant) uniform Params {
     int display;
     uint invert;
     uint doubleSided;
+    float transition;  // the lit-sphere pair's strength in place of the enhancement
+    uint sphereCount;  // 1: the convex sphere alone; 2: the pair
 } params;
 
 ivec2 clampedNeighbour(ivec2 p, ivec2 offset) {
@@ -54,19 +74,27 @@ vec2 gradientAt(ivec2 p, ivec2 offset) {
     return lw_radianceGradient(texelFetch(normal, clampedNeighbour(p, offset), 0).xyz);
 }
 
-float scalingCurvature(ivec2 p, float weight) {
+// c0, before the tanh.
+float unscaledCurvature(ivec2 p) {
+#if LW_ANALYSIS_CURVATURE
+    const vec4 kappa = texelFetch(curvature, p, 0);
+    return lw_radianceCurvatureFromAnalysis(kappa.x, kappa.y, params.analysisScale);
+#else
+    // Rows count from the top, so "up" on the screen is -j.
+    return lw_radianceCurvatureFromGradient(gradientAt(p, ivec2(1, 0)).x, gradientAt(p, ivec2(-1, 0)).x,
+                                            gradientAt(p, ivec2(0, -1)).y, gradientAt(p, ivec2(0, 1)).y);
+#endif
+}
+
+// The weighted, possibly inverted curvature at strength e (the enhancement or the transition).
+float scalingCurvature(float c0, float strength, float weight) {
 #if LW_ANALYSIS_CURVATURE
     // Contour-renormalized already: the interior weight (w = 1) only, so that both sources
     // share one range.
-    const vec4 kappa = texelFetch(curvature, p, 0);
-    const float c0 = lw_radianceCurvatureFromAnalysis(kappa.x, kappa.y, params.analysisScale);
-    return lw_radianceWeightedCurvature(lw_radianceCurvature(c0, params.enhancement), 1.0);
-#else
-    // Rows count from the top, so "up" on the screen is -j.
-    const float c0 = lw_radianceCurvatureFromGradient(gradientAt(p, ivec2(1, 0)).x, gradientAt(p, ivec2(-1, 0)).x,
-                                                      gradientAt(p, ivec2(0, -1)).y, gradientAt(p, ivec2(0, 1)).y);
-    return lw_radianceWeightedCurvature(lw_radianceCurvature(c0, params.enhancement), weight);
+    weight = 1.0;
 #endif
+    const float c = lw_radianceWeightedCurvature(lw_radianceCurvature(c0, strength), weight);
+    return params.invert != 0u ? -c : c;
 }
 
 void main() {
@@ -75,22 +103,49 @@ void main() {
     if (p.x >= size.x || p.y >= size.y) return;
     const vec4 n = texelFetch(normal, p, 0);
     const float d = texelFetch(depth, p, 0).r;
+#if LW_COLOR_INPUT
+    const vec4 radiance = texelFetch(color, p, 0);
+#endif
     if (!(n.w > 0.5 && d > 0.0)) {
+#if LW_COLOR_INPUT
+        // The sky stays visible behind the scaled radiance.
+        if (params.display == kDisplayRadiance) {
+            imageStore(result, p, radiance);
+            return;
+        }
+#endif
         imageStore(result, p, vec4(0.0));
         return;
     }
     const float weight = silhouetteWeight(p, d);
-    float c = scalingCurvature(p, weight);
-    if (params.invert != 0u) c = -c;
-    vec3 color;
+    const float c0 = unscaledCurvature(p);
+    const float c = scalingCurvature(c0, params.enhancement, weight);
+    vec4 shaded = vec4(0.0, 0.0, 0.0, 1.0);
     if (params.display == kDisplayColorDescriptor) {
-        color = lw_radianceColorDescriptor(c);
+        shaded.rgb = lw_radianceColorDescriptor(c);
     } else if (params.display == kDisplayGreyDescriptor) {
-        color = vec3(lw_radianceGreyDescriptor(c, weight));
+        shaded.rgb = vec3(lw_radianceGreyDescriptor(c, weight));
+#if LW_COLOR_INPUT
+    } else if (params.display == kDisplayRadiance) {
+#if LW_EXPOSURE_INPUT
+        const float exposureScale = exp2(exposure.record.ev);  // as the ToneMap applies it
+#else
+        const float exposureScale = 1.0;
+#endif
+        const float s = lw_radianceExposedShading(lw_luminance(radiance.rgb), exposureScale);
+        shaded = vec4(radiance.rgb * lw_radianceScalingFunction(s, c), radiance.a);
+#endif
+    } else if (params.display == kDisplayLitSphere) {
+        const vec2 uv = n.xy * 0.5 + 0.5;
+        vec3 sphere = lw_radianceConvexSphere(uv);
+        if (params.sphereCount == 2u)
+            sphere = mix(lw_radianceConcaveSphere(uv), sphere,
+                         lw_radianceSphereTransition(scalingCurvature(c0, params.transition, weight)));
+        shaded.rgb = sphere * lw_radianceScalingFunction(length(sphere), c);
     } else {
         const float cosine = dot(n.xyz, params.light.xyz);
         const float s = params.doubleSided != 0u ? abs(cosine) : max(cosine, 0.0);
-        color = texelFetch(albedo, p, 0).rgb * (params.light.w * s * lw_radianceScalingFunction(s, c));
+        shaded.rgb = texelFetch(albedo, p, 0).rgb * (params.light.w * s * lw_radianceScalingFunction(s, c));
     }
-    imageStore(result, p, vec4(color, 1.0));
+    imageStore(result, p, shaded);
 }

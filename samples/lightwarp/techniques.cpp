@@ -71,13 +71,18 @@ void addTechniques(NodeGraph& graph, std::span<const Technique* const> chosen) {
     graph.connect(DefaultSlots::unwarpedExposure, DefaultSlots::finalExposureInput);
     if (wanted("radiance_scaling")) {
         // Lightwarp's form of radiance scaling: the curvature of the same analysis as the warp, at
-        // its scale (followAnalysisScale keeps it so).
+        // its scale (followAnalysisScale keeps it so), scaling the unwarped image's radiance (its
+        // lights and environment, sky included) at that image's exposure, so that the panel and
+        // its measures differ from the unwarped one by the scaling alone.
         Node& scaling = graph.addNode("RadianceScaling", "radiance_scaling");
         scaling.setParam("curvature_source", "analysis");
         scaling.setParam("analysis_scale", graph.node("shape").params().at("scale"));
+        scaling.setParam("display", "radiance");
         for (const char* slot : {"normal", "depth", "albedo"})
             graph.connect(std::string("gbuffer.") + slot, std::string("radiance_scaling.") + slot);
         graph.connect(DefaultSlots::curvature, "radiance_scaling.curvature");
+        graph.connect("unwarped.color", "radiance_scaling.color");
+        graph.connect(DefaultSlots::unwarpedExposure, "radiance_scaling.exposure");
         addPanelToneMap(graph, "radiance_scaling");
     }
     if (wanted("cavity")) {

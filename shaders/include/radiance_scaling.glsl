@@ -1,5 +1,5 @@
 // Radiance scaling as MeshLab's filter computes it, GLSL twin of
-// passes/include/lightwarp/radiance_scaling.hpp (docs/techniques.md).
+// passes/include/lightwarp/radiance_scaling.hpp (docs/techniques.md), which comments each.
 #ifndef LW_RADIANCE_SCALING_GLSL
 #define LW_RADIANCE_SCALING_GLSL
 
@@ -33,10 +33,38 @@ float lw_radianceCurvatureFromAnalysis(float kappaU, float kappaV, float analysi
     return (kappaU + kappaV) * max(analysisScale, 1.0);
 }
 
+// 1 + (1 - e^-beta) (s - alpha) / (the denominator): exactly 1 at beta = 0.
 float lw_radianceScalingFunction(float s, float beta) {
     const float alpha = 0.1;
     const float decay = exp(-beta);
-    return (alpha * decay + s * (1.0 - alpha - alpha * decay)) / (alpha + s * (decay - alpha - alpha * decay));
+    return 1.0 + (1.0 - decay) * (s - alpha) / (alpha + s * (decay - alpha - alpha * decay));
+}
+
+float lw_radianceExposedShading(float luminance, float exposureScale) {
+    return clamp(exposureScale * luminance, 0.0, 1.0);
+}
+
+vec3 lw_radianceClaySphere(vec2 uv, vec3 base, float highlight) {
+    vec2 xy = 2.0 * uv - 1.0;
+    const float radius2 = dot(xy, xy);
+    if (radius2 > 1.0) xy /= sqrt(radius2);
+    const vec3 m = vec3(xy, sqrt(max(1.0 - dot(xy, xy), 0.0)));
+    const vec3 light = vec3(-0.48, 0.6, 0.64);
+    const vec3 halfVector = normalize(light + vec3(0.0, 0.0, 1.0));
+    const float diffuse = max(dot(m, light), 0.0);
+    return base * (0.25 + 0.75 * diffuse) + vec3(highlight * pow(max(dot(m, halfVector), 0.0), 24.0));
+}
+
+vec3 lw_radianceConvexSphere(vec2 uv) {
+    return lw_radianceClaySphere(uv, vec3(0.82, 0.56, 0.4), 0.3);
+}
+
+vec3 lw_radianceConcaveSphere(vec2 uv) {
+    return lw_radianceClaySphere(uv, vec3(0.36, 0.46, 0.62), 0.1);
+}
+
+float lw_radianceSphereTransition(float transitionCurvature) {
+    return smoothstep(0.3, 0.7, transitionCurvature / 2.0 + 0.5);
 }
 
 float lw_radianceGreyDescriptor(float c, float silhouetteWeight) {

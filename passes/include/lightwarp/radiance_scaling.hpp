@@ -9,12 +9,14 @@
 #include <cmath>
 #include <concepts>
 
+#include <glm/geometric.hpp>
+#include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 
 namespace lw {
 
 // The node's `display`, as shaders/radiance_scaling.comp numbers it.
-enum class RadianceDisplay { Lambert, ColorDescriptor, GreyDescriptor };
+enum class RadianceDisplay { Lambert, ColorDescriptor, GreyDescriptor, Radiance, LitSphere };
 
 // The factor MeshLab's gradient buffer multiplies -(n.x, n.y) by: (1 / max(n.z, 0.01))^0.4, a
 // fixed foreshortening that strengthens the curvature towards silhouettes.
@@ -76,11 +78,58 @@ T radianceCurvatureFromAnalysis(T kappaU, T kappaV, T analysisScale) {
 
 // sigma(s, beta) = (alpha e^-beta + s (1 - alpha - alpha e^-beta)) / (alpha + s (e^-beta -
 // alpha - alpha e^-beta)), alpha = 0.1: 1 for beta = 0, e^beta at s = 1, e^-beta at s = 0.
+// Evaluated as 1 + (1 - e^-beta) (s - alpha) / (the denominator), the same function (the
+// numerator minus the denominator is (1 - e^-beta) (s - alpha)), so that beta = 0 gives exactly
+// 1 whatever the precision of the division: flat pixels keep their colour bit for bit.
 template <std::floating_point T>
 T radianceScalingFunction(T s, T beta) {
     const T alpha = T(0.1);
     const T decay = std::exp(-beta);
-    return (alpha * decay + s * (T(1) - alpha - alpha * decay)) / (alpha + s * (decay - alpha - alpha * decay));
+    return T(1) + (T(1) - decay) * (s - alpha) / (alpha + s * (decay - alpha - alpha * decay));
+}
+
+// The `radiance` display's shading value: the luminance of the input radiance at the
+// ToneMap's linear exposure factor 2^EV, clamped to sigma's domain [0, 1].
+template <std::floating_point T>
+T radianceExposedShading(T luminance, T exposureScale) {
+    return std::clamp(exposureScale * luminance, T(0), T(1));
+}
+
+// The procedural lit spheres, at the texture coordinate uv = n.xy / 2 + 1/2 (uv.y up): a clay
+// sphere of base colour `base`, its normal m = (2 uv - 1, sqrt(1 - |2 uv - 1|^2)) (the rim
+// beyond the unit disc), lit by a key light from the upper left-front l = (-0.48, 0.6, 0.64):
+// base (1/4 + 3/4 max(m.l, 0)) + highlight max(m.h, 0)^24, h the half vector of l and the view
+// (0, 0, 1).
+template <std::floating_point T>
+glm::vec<3, T> radianceClaySphere(const glm::vec<2, T>& uv, const glm::vec<3, T>& base, T highlight) {
+    glm::vec<2, T> xy = T(2) * uv - T(1);
+    const T radius2 = glm::dot(xy, xy);
+    if (radius2 > T(1)) xy /= std::sqrt(radius2);
+    const glm::vec<3, T> m(xy, std::sqrt(std::max(T(1) - glm::dot(xy, xy), T(0))));
+    const glm::vec<3, T> light(-0.48, 0.6, 0.64);
+    const glm::vec<3, T> half = glm::normalize(light + glm::vec<3, T>(0, 0, 1));
+    const T diffuse = std::max(glm::dot(m, light), T(0));
+    return base * (T(0.25) + T(0.75) * diffuse) + glm::vec<3, T>(highlight * std::pow(std::max(glm::dot(m, half), T(0)), T(24)));
+}
+
+// The default convex sphere: warm terracotta clay with a bright highlight.
+template <std::floating_point T>
+glm::vec<3, T> radianceConvexSphere(const glm::vec<2, T>& uv) {
+    return radianceClaySphere(uv, glm::vec<3, T>(0.82, 0.56, 0.4), T(0.3));
+}
+
+// The default concave sphere: cooler, darker blue-grey clay with a dim highlight, so that
+// hollows read as recessed.
+template <std::floating_point T>
+glm::vec<3, T> radianceConcaveSphere(const glm::vec<2, T>& uv) {
+    return radianceClaySphere(uv, glm::vec<3, T>(0.36, 0.46, 0.62), T(0.1));
+}
+
+// The convex sphere's share of the pair: smoothstep(0.3, 0.7, c_t / 2 + 1/2), c_t the curvature
+// computed with the transition in place of the enhancement.
+template <std::floating_point T>
+T radianceSphereTransition(T transitionCurvature) {
+    return radianceSmoothstep(T(0.3), T(0.7), transitionCurvature / T(2) + T(0.5));
 }
 
 // The grey descriptor: c / 2 + 1/2 - (1 - w), clamped to [0, 1] as a display clamps it.

@@ -1,6 +1,7 @@
 // RadianceScaling (radiance scaling as MeshLab's filter computes it, docs/techniques.md): the
 // GPU node against a double-precision evaluation of MeshLab's published formula on random
-// G-buffers, for every display and invert; the scaling function's identities; the sign of
+// G-buffers, for every display and invert, the radiance display with and without an exposure
+// input and the lit spheres among them; the scaling function's identities; the sign of
 // the curvature on a rendered sphere (convex) and bowl (concave), for both sources, and its
 // value on analytic spheres, cylinders and a saddle; the `analysis` source against its
 // curvature input; the errors of a missing curvature input and of a zero light.
@@ -24,6 +25,7 @@
 #include "random_gbuffer.hpp"
 #include "rendered_model.hpp"
 #include "screen_node_run.hpp"
+#include "tone_map.hpp"
 
 namespace lw {
 namespace {
@@ -56,6 +58,28 @@ glm::dvec3 colorDescriptor(double c) { return std::abs(c) < 0.02 ? kPaleYellow :
 
 }  // namespace meshlab
 
+// lightwarp's procedural lit spheres (docs/techniques.md) written out again in double, from the
+// normal n itself: at uv = n.xy / 2 + 1/2 the sphere's normal is n.xy with the z that makes it
+// a unit vector, pulled onto the rim where |n.xy| > 1.
+namespace spheres {
+
+glm::dvec3 clay(const glm::dvec3& n, const glm::dvec3& base, double highlight) {
+    glm::dvec2 xy(n.x, n.y);
+    if (glm::length(xy) > 1.0) xy = glm::normalize(xy);
+    const glm::dvec3 m(xy, std::sqrt(std::max(0.0, 1.0 - xy.x * xy.x - xy.y * xy.y)));
+    const glm::dvec3 l(-0.48, 0.6, 0.64), h = glm::normalize(l + glm::dvec3(0.0, 0.0, 1.0));
+    return base * (0.25 + 0.75 * std::max(glm::dot(m, l), 0.0)) + highlight * std::pow(std::max(glm::dot(m, h), 0.0), 24.0);
+}
+glm::dvec3 convex(const glm::dvec3& n) { return clay(n, {0.82, 0.56, 0.4}, 0.3); }
+glm::dvec3 concave(const glm::dvec3& n) { return clay(n, {0.36, 0.46, 0.62}, 0.1); }
+// The convex sphere's share from the transition curvature c_t.
+double convexShare(double ct) { return meshlab::smoothstep(0.3, 0.7, ct / 2.0 + 0.5); }
+
+}  // namespace spheres
+
+// Rec. 709 luminance, the ToneMap's meter's (docs/tone_map.md).
+double luminance(const glm::dvec3& rgb) { return 0.2126 * rgb.r + 0.7152 * rgb.g + 0.0722 * rgb.b; }
+
 struct Settings {
     double enhancement = 0.5;
     bool invert = false;
@@ -64,6 +88,8 @@ struct Settings {
     glm::dvec3 light{-0.3, 0.3, 1.0};
     double lightIntensity = 1.0;
     double analysisScale = 2.0;
+    double transition = 0.5;
+    std::string litSpheres = "pair";
     nlohmann::json json() const {
         return {{"enhancement", enhancement},
                 {"invert", invert},
@@ -71,7 +97,9 @@ struct Settings {
                 {"double_sided", doubleSided},
                 {"light", {light.x, light.y, light.z}},
                 {"light_intensity", lightIntensity},
-                {"analysis_scale", analysisScale}};
+                {"analysis_scale", analysisScale},
+                {"transition", transition},
+                {"lit_spheres", litSpheres}};
     }
 };
 
@@ -144,6 +172,38 @@ test::ScreenNodeRun radianceRun(Context& context, ShaderCompiler& compiler, cons
         setupParams["curvature_source"] = "analysis";
     }
     return test::ScreenNodeRun(context, compiler, "RadianceScaling", "scaling", g, images, setupParams);
+}
+
+// One RadianceScaling node with the `color` input `color` and, given an EV, the `exposure`
+// input: a ToneMap's record of that EV.
+test::ScreenNodeRun colorInputRun(Context& context, ShaderCompiler& compiler, const GBufferView& g,
+                                  const std::vector<glm::vec4>& albedo, const std::vector<glm::vec4>& color,
+                                  std::optional<double> ev) {
+    const ExposureRecord record{float(ev.value_or(0.0)), 0.5f, 100u, uint32_t(ExposureSource::CoveredPixels)};
+    std::vector<test::ScreenBuffer> buffers;
+    if (ev) buffers.push_back({"exposure", "unwarped_tonemap.exposure", std::as_bytes(std::span(&record, 1))});
+    return test::ScreenNodeRun(context, compiler, "RadianceScaling", "scaling", g,
+                               {{"albedo", "gbuffer.albedo", albedo}, {"color", "unwarped.color", color}},
+                               nlohmann::json::object(), buffers);
+}
+
+// Random linear radiance over six stops, as a lit image spans them: a random colour in [0, 1)
+// per channel times 2^u, u uniform in [-3, 3], so that at any EV in [-2, 2] some pixels' s
+// clamps at 1 and others' stays inside (0, 1); alpha in [0, 1).
+std::vector<glm::vec4> randomRadiance(Seeded& random, size_t count) {
+    std::vector<glm::vec4> texels = test::randomVec4s(random, count, 1.0);
+    for (glm::vec4& texel : texels) {
+        const float scale = float(std::exp2(random.uniform(-3.0, 3.0)));
+        texel = glm::vec4(glm::vec3(texel) * scale, texel.a);
+    }
+    return texels;
+}
+
+// The radiance display at a covered pixel of curvature c: the input colour times sigma(s, c),
+// s its luminance times the exposure factor clamped to [0, 1]; the input's alpha.
+glm::dvec4 radianceDisplayed(const glm::vec4& color, double exposureScale, double c) {
+    const double s = std::clamp(exposureScale * luminance(glm::dvec3(color)), 0.0, 1.0);
+    return {glm::dvec3(color) * meshlab::scaling(s, c), color.a};
 }
 
 using RadianceScalingTest = test::GpuTest;
@@ -239,6 +299,152 @@ TEST_F(RadianceScalingTest, MatchesMeshLabsFormulaOnRandomBuffers) {
             }
 }
 
+// The radiance display (`color` input: randomRadiance)
+// on the random G-buffers, without and with an `exposure` input of a random EV, each with and
+// without invert at a random enhancement: per covered pixel the input times sigma(s, c), s =
+// clamp(2^EV luminance, 0, 1), within the Lambert display's 2e-5 x max(1, |value|) (sigma's
+// inputs are those of that display, plus exp2 and a dot product in float); the alpha and every
+// background pixel exactly the input's. Pixels with s clamped at 1 (> 10: about 3 % of the
+// smallest image at EV -2), with s inside (0, 1), and
+// with either sign of c must all be present.
+TEST_F(RadianceScalingTest, RadianceDisplayMatchesTheFormulaOnRandomBuffers) {
+    Seeded random;
+    const auto [g, albedo] = test::randomScreenInputs(random, scalingBlocks, 1.0);
+    const std::vector<glm::vec4> color = randomRadiance(random, g.depth.size());
+    const double ev = random.uniform(-2.0, 2.0);
+    for (const bool exposed : {false, true}) {
+        test::ScreenNodeRun run =
+            colorInputRun(context(), compiler(), g, albedo, color, exposed ? std::optional(ev) : std::nullopt);
+        const double exposureScale = exposed ? std::exp2(double(float(ev))) : 1.0;
+        for (const bool invert : {false, true}) {
+            Settings settings;
+            settings.display = "radiance";
+            settings.invert = invert;
+            settings.enhancement = random.uniform(0.05, 1.0);
+            SCOPED_TRACE(settings.json().dump() + (exposed ? ", EV " + std::to_string(ev) : ", no exposure input"));
+            const std::vector<glm::vec4> gpu = run.run(settings.json());
+            size_t background = 0, saturated = 0, partial = 0, convex = 0, concave = 0;
+            double worst = 0.0;
+            for (uint32_t j = 0; j < g.height; ++j)
+                for (uint32_t i = 0; i < g.width; ++i) {
+                    const size_t p = size_t(j) * g.width + i;
+                    const std::optional<ReferencePixel> want = reference(g, albedo, settings, int(i), int(j));  // its c
+                    if (!want) {
+                        ++background;
+                        ASSERT_EQ(gpu[p], color[p]) << "background passes through at " << i << "," << j;
+                        continue;
+                    }
+                    const double exposedLuminance = exposureScale * luminance(glm::dvec3(color[p]));
+                    ++(exposedLuminance > 1.0 ? saturated : partial);
+                    if (want->c > 0.02) ++convex;
+                    if (want->c < -0.02) ++concave;
+                    const glm::dvec4 expected = radianceDisplayed(color[p], exposureScale, want->c);
+                    for (int k = 0; k < 3; ++k) {
+                        const double error = std::abs(gpu[p][k] - expected[k]) / std::max(1.0, std::abs(expected[k]));
+                        worst = std::max(worst, error);
+                        ASSERT_LT(error, 2e-5) << "pixel " << i << "," << j << " channel " << k << ": gpu " << gpu[p][k]
+                                               << ", formula " << expected[k] << " (c " << want->c << ")";
+                    }
+                    ASSERT_EQ(gpu[p].a, color[p].a) << "alpha at " << i << "," << j;
+                }
+            EXPECT_GT(background, 10u);
+            EXPECT_GT(saturated, 10u) << "s clamped at 1";
+            EXPECT_GT(partial, 50u) << "s inside (0, 1)";
+            EXPECT_GT(convex, 50u);
+            EXPECT_GT(concave, 50u);
+            std::printf(
+                "%s, %s: %zu background, %zu saturated, %zu partial, %zu convex, %zu concave; worst relative "
+                "error %.1e\n",
+                settings.json().dump().c_str(), exposed ? ("EV " + std::to_string(ev)).c_str() : "no exposure input", background,
+                saturated, partial, convex, concave, worst);
+        }
+    }
+}
+
+// At enhancement 0, c = 0 and sigma = 1 exactly (its form 1 + (1 - e^-beta) (...)), so the
+// radiance display returns its input bit for bit, covered or not, with and without exposure.
+TEST_F(RadianceScalingTest, RadianceDisplayAtEnhancementZeroReturnsItsInput) {
+    Seeded random;
+    const auto [g, albedo] = test::randomScreenInputs(random, scalingBlocks, 1.0);
+    const std::vector<glm::vec4> color = randomRadiance(random, g.depth.size());
+    for (const std::optional<double> ev : {std::optional<double>(), std::optional(random.uniform(-2.0, 2.0))}) {
+        test::ScreenNodeRun run = colorInputRun(context(), compiler(), g, albedo, color, ev);
+        for (const bool invert : {false, true}) {
+            Settings settings;
+            settings.display = "radiance";
+            settings.invert = invert;
+            settings.enhancement = 0.0;
+            SCOPED_TRACE(settings.json().dump() + (ev ? ", EV " + std::to_string(*ev) : ", no exposure input"));
+            const std::vector<glm::vec4> gpu = run.run(settings.json());
+            for (size_t p = 0; p < gpu.size(); ++p) ASSERT_EQ(gpu[p], color[p]) << "pixel " << p % g.width << "," << p / g.width;
+        }
+    }
+}
+
+// The lit-sphere display on the random G-buffers, the pair and the convex sphere alone, with
+// and without invert, at a random enhancement and transition: per covered pixel the spheres
+// evaluated above from the normal, mixed by the convex share of c_t (the reference's c at the
+// transition in place of the enhancement), times sigma(|colour|, c); background 0. Within
+// 2e-5 + 1e-6 / max(m.z, 5e-4): the shader reads the sphere at uv = n.xy / 2 + 1/2 and
+// recovers m.z = sqrt(1 - |2 uv - 1|^2) from it, whose float rounding (~1e-7 in |xy|^2) grows
+// as 1 / m.z towards the rim (nearly edge-on normals). The pair must show pixels of the convex
+// sphere alone, the concave sphere alone and mixes.
+TEST_F(RadianceScalingTest, LitSphereDisplayMatchesTheProceduralSpheres) {
+    Seeded random;
+    const auto [g, albedo] = test::randomScreenInputs(random, scalingBlocks, 1.0);
+    test::ScreenNodeRun run = radianceRun(context(), compiler(), g, albedo);
+    for (const char* litSpheres : {"pair", "convex"})
+        for (const bool invert : {false, true}) {
+            Settings settings;
+            settings.display = "lit_sphere";
+            settings.litSpheres = litSpheres;
+            settings.invert = invert;
+            settings.enhancement = random.uniform(0.05, 1.0);
+            // From 0.4 on, |c_t| > 0.4 (one sphere alone) at dozens of pixels in every draw.
+            settings.transition = random.uniform(0.4, 1.0);
+            Settings atTransition = settings;
+            atTransition.enhancement = settings.transition;
+            SCOPED_TRACE(settings.json().dump());
+            const bool pair = settings.litSpheres == "pair";
+            const std::vector<glm::vec4> gpu = run.run(settings.json());
+            size_t convexOnly = 0, concaveOnly = 0, mixed = 0;
+            double worst = 0.0;
+            for (uint32_t j = 0; j < g.height; ++j)
+                for (uint32_t i = 0; i < g.width; ++i) {
+                    const size_t p = size_t(j) * g.width + i;
+                    const std::optional<ReferencePixel> want = reference(g, albedo, settings, int(i), int(j));  // its c
+                    if (!want) {
+                        ASSERT_EQ(gpu[p], glm::vec4(0.0f)) << "background at " << i << "," << j;
+                        continue;
+                    }
+                    const glm::dvec3 n(g.normalCoverage[p]);
+                    const double share = pair ? spheres::convexShare(reference(g, albedo, atTransition, int(i), int(j))->c) : 1.0;
+                    ++(share == 1.0 ? convexOnly : share == 0.0 ? concaveOnly : mixed);
+                    const glm::dvec3 sphere = glm::mix(spheres::concave(n), spheres::convex(n), share);
+                    const glm::dvec3 expected = sphere * meshlab::scaling(glm::length(sphere), want->c);
+                    const double mz = std::sqrt(std::max(0.0, 1.0 - n.x * n.x - n.y * n.y));
+                    const double tolerance = 2e-5 + 1e-6 / std::max(mz, 5e-4);
+                    for (int k = 0; k < 3; ++k) {
+                        const double error = std::abs(gpu[p][k] - expected[k]);
+                        worst = std::max(worst, error / tolerance);
+                        ASSERT_LT(error, tolerance)
+                            << "pixel " << i << "," << j << " channel " << k << ": gpu " << gpu[p][k] << ", formula "
+                            << expected[k] << " (c " << want->c << ", share " << share << ", m.z " << mz << ")";
+                    }
+                    ASSERT_EQ(gpu[p].a, 1.0f) << "coverage at " << i << "," << j;
+                }
+            if (pair) {
+                EXPECT_GT(convexOnly, 10u) << "fewest in 284 earlier draws: 39";
+                EXPECT_GT(concaveOnly, 10u) << "fewest in 284 earlier draws: 48";
+                EXPECT_GT(mixed, 100u) << "fewest in 284 earlier draws: 495";
+            } else {
+                EXPECT_EQ(concaveOnly + mixed, 0u);
+            }
+            std::printf("%s: %zu convex sphere only, %zu concave only, %zu mixed; worst error %.2f of its tolerance\n",
+                        settings.json().dump().c_str(), convexOnly, concaveOnly, mixed, worst);
+        }
+}
+
 // The scaling function's identities (METHOD.md section 5) on the twin, in double and float:
 // flat regions unchanged, e^beta at s = 1 and e^-beta at s = 0, monotone in s (rising for a
 // convex beta > 0, falling for a concave one).
@@ -246,12 +452,13 @@ TEST(RadianceScalingMath, ScalingFunctionIdentities) {
     Seeded random;
     for (int n = 0; n < 500; ++n) {
         const double beta = random.uniform(-1.0, 1.0), s = random.uniform(0.0, 1.0);
-        ASSERT_NEAR(radianceScalingFunction(s, 0.0), 1.0, 1e-15) << "s " << s;
+        ASSERT_EQ(radianceScalingFunction(s, 0.0), 1.0) << "exactly, s " << s;
+        ASSERT_EQ(radianceScalingFunction(float(s), 0.0f), 1.0f) << "exactly, s " << s;
         ASSERT_NEAR(radianceScalingFunction(1.0, beta), std::exp(beta), 1e-15 * std::exp(beta)) << "beta " << beta;
         ASSERT_NEAR(radianceScalingFunction(0.0, beta), std::exp(-beta), 1e-15 * std::exp(-beta)) << "beta " << beta;
         ASSERT_NEAR(radianceScalingFunction(float(s), float(beta)), meshlab::scaling(double(float(s)), double(float(beta))),
                     1e-6);
-        ASSERT_DOUBLE_EQ(radianceScalingFunction(s, beta), meshlab::scaling(s, beta));
+        ASSERT_NEAR(radianceScalingFunction(s, beta), meshlab::scaling(s, beta), 1e-15 * meshlab::scaling(s, beta));
         double previous = radianceScalingFunction(0.0, beta);
         for (int k = 1; k <= 64; ++k) {
             const double next = radianceScalingFunction(k / 64.0, beta);
@@ -274,6 +481,17 @@ TEST(RadianceScalingMath, ScalingFunctionIdentities) {
         const double c = random.uniform(-0.5, 0.5);
         const glm::dvec3 color = radianceColorDescriptor(c), want = meshlab::colorDescriptor(c);
         for (int k = 0; k < 3; ++k) ASSERT_NEAR(color[k], want[k], 1e-15) << "c " << c;
+        const glm::dvec3 normal =
+            glm::normalize(glm::dvec3(random.uniform(-1, 1), random.uniform(-1, 1), random.uniform(0.05, 1)));
+        const glm::dvec2 uv = glm::dvec2(normal.x, normal.y) / 2.0 + 0.5;
+        const glm::dvec3 convex = radianceConvexSphere(uv), concave = radianceConcaveSphere(uv);
+        for (int k = 0; k < 3; ++k) {
+            ASSERT_NEAR(convex[k], spheres::convex(normal)[k], 1e-12) << "n.z " << normal.z;
+            ASSERT_NEAR(concave[k], spheres::concave(normal)[k], 1e-12) << "n.z " << normal.z;
+        }
+        ASSERT_DOUBLE_EQ(radianceSphereTransition(c), spheres::convexShare(c));
+        const double radiance = random.uniform(0.0, 3.0), scale = random.uniform(0.0, 4.0);
+        ASSERT_EQ(radianceExposedShading(radiance, scale), std::min(radiance * scale, 1.0));
     }
     EXPECT_EQ(radianceSilhouetteTerm(0.029), 1.0);
     EXPECT_EQ(radianceSilhouetteTerm(-0.041), 0.0);
@@ -473,6 +691,22 @@ TEST_F(RadianceScalingTest, AnalysisWithoutCurvatureInputNamesTheNode) {
     } catch (const Error& error) {
         EXPECT_NE(std::string(error.what()).find("node 'scaling' (RadianceScaling)"), std::string::npos) << error.what();
         EXPECT_NE(std::string(error.what()).find("curvature"), std::string::npos) << error.what();
+    }
+}
+
+TEST_F(RadianceScalingTest, RadianceDisplayWithoutColorInputNamesTheNode) {
+    const GBufferView g = test::makeGBuffer(8, 8, [](double, double) {
+        return std::optional<test::SurfacePoint>({{0.0, 0.0, 1.0}, 100.0});
+    });
+    test::ScreenNodeRun run = radianceRun(context(), compiler(), g, std::vector<glm::vec4>(g.depth.size(), glm::vec4(1.0f)));
+    Settings settings;
+    settings.display = "radiance";
+    try {
+        run.run(settings.json());
+        FAIL() << "no error";
+    } catch (const Error& error) {
+        EXPECT_NE(std::string(error.what()).find("node 'scaling' (RadianceScaling)"), std::string::npos) << error.what();
+        EXPECT_NE(std::string(error.what()).find("`color` input"), std::string::npos) << error.what();
     }
 }
 

@@ -25,7 +25,7 @@ std::vector<glm::vec4> readTexels(const Context& context, const RenderGraph& gra
 
 ScreenNodeRun::ScreenNodeRun(Context& context, ShaderCompiler& compiler, const std::string& type, const std::string& name,
                              const ScreenGBuffer& gbuffer, const std::vector<ScreenImage>& images,
-                             const nlohmann::json& setupParams)
+                             const nlohmann::json& setupParams, const std::vector<ScreenBuffer>& buffers)
     : context_(context),
       graph_(context),
       normal_(context, imageInfo(gbuffer, VK_FORMAT_R16G16B16A16_SFLOAT), "gbuffer.normal"),
@@ -46,6 +46,17 @@ ScreenNodeRun::ScreenNodeRun(Context& context, ShaderCompiler& compiler, const s
         const Image& image = images_.emplace_back(context, imageInfo(gbuffer, VK_FORMAT_R32G32B32A32_SFLOAT), input.resource);
         uploadImage(context, image, std::as_bytes(input.texels), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
         graph_.importImage(input.resource, image, sampled, sampled);
+        resources[input.slot] = input.resource;
+    }
+    buffers_.reserve(buffers.size());
+    for (const ScreenBuffer& input : buffers) {
+        const Buffer& buffer = buffers_.emplace_back(
+            context, BufferDesc{input.bytes.size(), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT},
+            input.resource);
+        uploadBuffer(context, buffer, input.bytes);
+        const ExternalState read{VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, VK_ACCESS_2_SHADER_STORAGE_READ_BIT,
+                                 VK_IMAGE_LAYOUT_UNDEFINED};
+        graph_.importBuffer(input.resource, buffer, read, read);
         resources[input.slot] = input.resource;
     }
     for (const auto& [param, value] : setupParams.items()) node_->setParam(param, value);

@@ -40,14 +40,21 @@ struct ScreenImage {
     std::span<const glm::vec4> texels;
 };
 
+// A buffer input of the node (a ToneMap's exposure record, say), uploaded as a storage buffer
+// under `resource` and connected to `slot`.
+struct ScreenBuffer {
+    std::string slot, resource;
+    std::span<const std::byte> bytes;
+};
+
 // The node `type` named `name`, its `normal` and `depth` slots connected to gbuffer.normal and
-// gbuffer.depth, each of `images` to its resource, any other slot left unconnected; `setupParams`
-// are set before its setup (those that change its passes).
+// gbuffer.depth, each of `images` and `buffers` to its resource, any other slot left
+// unconnected; `setupParams` are set before its setup (those that change its passes).
 class ScreenNodeRun {
 public:
     ScreenNodeRun(Context& context, ShaderCompiler& compiler, const std::string& type, const std::string& name,
                   const ScreenGBuffer& gbuffer, const std::vector<ScreenImage>& images,
-                  const nlohmann::json& setupParams = nlohmann::json::object());
+                  const nlohmann::json& setupParams = nlohmann::json::object(), const std::vector<ScreenBuffer>& buffers = {});
 
     // Sets `params` and runs a frame: parameters that are push constants apply without a
     // recompile, so one graph serves every set.
@@ -58,6 +65,7 @@ private:
     RenderGraph graph_;
     Image normal_, depth_;
     std::vector<Image> images_;
+    std::vector<Buffer> buffers_;
     FrameInputs inputs_;
     std::unique_ptr<Node> node_;
     std::string output_;  // the node's `color`

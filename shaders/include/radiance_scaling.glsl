@@ -1,5 +1,5 @@
 // Radiance scaling as MeshLab's filter computes it, GLSL twin of
-// passes/include/lightwarp/radiance_scaling.hpp (docs/techniques.md), which comments each.
+// passes/include/lightwarp/radiance_scaling.hpp (docs/techniques.md).
 #ifndef LW_RADIANCE_SCALING_GLSL
 #define LW_RADIANCE_SCALING_GLSL
 

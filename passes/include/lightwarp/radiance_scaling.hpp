@@ -96,8 +96,9 @@ T radianceExposedShading(T luminance, T exposureScale) {
 }
 
 // The procedural lit spheres, at the texture coordinate uv = n.xy / 2 + 1/2 (uv.y up): a clay
-// sphere of base colour `base`, its normal m = (2 uv - 1, sqrt(1 - |2 uv - 1|^2)) (the rim
-// beyond the unit disc), lit by a key light from the upper left-front l = (-0.48, 0.6, 0.64):
+// sphere of base colour `base`, its normal m = (2 uv - 1, sqrt(1 - |2 uv - 1|^2)) (uv beyond
+// the unit disc pulled onto its rim), lit by a key light from the upper left-front l = (-0.48,
+// 0.6, 0.64), a unit vector:
 // base (1/4 + 3/4 max(m.l, 0)) + highlight max(m.h, 0)^24, h the half vector of l and the view
 // (0, 0, 1).
 template <std::floating_point T>

@@ -13,7 +13,7 @@ constexpr Technique kTechniques[] = {
     {"unwarped", "the same lights without the warp (Shade)", DefaultSlots::unwarpedColor, "unwarped.color"},
     {"warped", "light warping (WarpedLighting)", DefaultSlots::finalColor, DefaultSlots::color, "lighting", {"strength"}},
     {"radiance_scaling",
-     "radiance scaling, I3D 2010, on the shape analysis (RadianceScaling)",
+     "radiance scaling, I3D 2010, of the unwarped image by the analysis' curvature (RadianceScaling)",
      "radiance_scaling_tonemap.color",
      "radiance_scaling.color",
      "radiance_scaling",
@@ -79,13 +79,18 @@ void addTechniques(NodeGraph& graph, std::span<const Technique* const> chosen) {
     graph.connect(DefaultSlots::unwarpedExposure, DefaultSlots::finalExposureInput);
     if (wanted("radiance_scaling")) {
         // Lightwarp's form of radiance scaling: the curvature of the same analysis as the warp, at
-        // its scale (followAnalysisScale keeps it so).
+        // its scale (followAnalysisScale keeps it so), scaling the unwarped image's radiance (its
+        // lights and environment, sky included) at that image's exposure, so that the panel and
+        // its measures differ from the unwarped one by the scaling alone.
         Node& scaling = graph.addNode("RadianceScaling", "radiance_scaling");
         scaling.setParam("curvature_source", "analysis");
         scaling.setParam("analysis_scale", graph.node("shape").params().at("scale"));
+        scaling.setParam("display", "radiance");
         for (const char* slot : {"normal", "depth", "albedo"})
             graph.connect(std::string("gbuffer.") + slot, std::string("radiance_scaling.") + slot);
         graph.connect(DefaultSlots::curvature, "radiance_scaling.curvature");
+        graph.connect("unwarped.color", "radiance_scaling.color");
+        graph.connect(DefaultSlots::unwarpedExposure, "radiance_scaling.exposure");
         addPanelToneMap(graph, "radiance_scaling");
     }
     if (wanted("cavity")) {

@@ -16,6 +16,7 @@
 #include "lightwarp/error.hpp"
 #include "lightwarp/image_io.hpp"
 #include "lightwarp/scene.hpp"
+#include "matched_strength.hpp"
 #include "output_paths.hpp"
 #include "render_run.hpp"
 #include "render_setup.hpp"
@@ -28,8 +29,9 @@ namespace {
 namespace fs = std::filesystem;
 
 constexpr const char* kHelp =
-    "usage: lightwarp gallery --out DIR [--models DIR|FILE|NAME]... [--techniques LIST] [--env FILE] [--up [MODEL=]y|z]...\n"
-    "                         [--width W --height H] [--frames N] [--device NAME] [--no-vertex-colors] [--validation]\n"
+    "usage: lightwarp gallery --out DIR [--models DIR|FILE|NAME]... [--techniques LIST] [--matched [--target-contrast G]]\n"
+    "                         [--env FILE] [--up [MODEL=]y|z]... [--width W --height H] [--frames N] [--device NAME]\n"
+    "                         [--no-vertex-colors] [--validation]\n"
     "  Renders every .gltf/.glb/.ply/.obj/.stl of the --models folders (and the files or built-in models\n"
     "  named) under four looks (lambert, glossy, mirror, toon), writing for each model and look\n"
     "  DIR/<model>_<look>_<technique>.png (each technique's picture, full size) and DIR/<model>_<look>.png\n"
@@ -40,6 +42,8 @@ constexpr const char* kHelp =
     "  --techniques LIST  the columns, comma-separated, in order (default unwarped,warped,curvature;\n"
     "             unwarped, the one every technique is compared with, is added first when not named):\n";
 constexpr const char* kHelpAfterTechniques =
+    "  --matched  every technique's strength auto for each model and look: the same local contrast gain\n"
+    "             against unwarped (--target-contrast, default 1.2; as render's, docs/techniques.md)\n"
     "  --env      lat-long environment map (default: the procedural sky)\n"
     "  --up       the models' up axis (default y, as glTF says; z: turned to +Y up, as for render),\n"
     "             or one model's, named by its file or built-in name: --up nefertiti.glb=z\n"
@@ -157,8 +161,9 @@ std::string galleryTechniques(const std::string& list) {
 
 int runGallery(const Arguments& args) {
     OptionReader options("gallery", args,
-                         {"--out", "--models", "--techniques", "--env", "--width", "--height", "--frames", "--device", "--up"},
-                         {"--help", "--validation", "--no-vertex-colors"});
+                         {"--out", "--models", "--techniques", "--target-contrast", "--env", "--width", "--height", "--frames",
+                          "--device", "--up"},
+                         {"--help", "--validation", "--no-vertex-colors", "--matched"});
     if (options.flag("--help")) {
         std::printf("%s%s%s", kHelp, techniquesHelp(13).c_str(), kHelpAfterTechniques);
         return 0;
@@ -184,13 +189,15 @@ int runGallery(const Arguments& args) {
     Arguments sceneArgs{"--width",      std::to_string(options.positiveInt("--width", 400)),
                         "--height",     std::to_string(options.positiveInt("--height", 300)),
                         "--techniques", techniqueList};
-    for (const char* name : {"--env", "--device"})
+    for (const char* name : {"--env", "--device", "--target-contrast"})
         if (const auto value = options.value(name)) sceneArgs.insert(sceneArgs.end(), {name, *value});
-    if (options.flag("--no-vertex-colors")) sceneArgs.push_back("--no-vertex-colors");
-    std::set<std::string> sceneOptions = sceneValueOptions();
-    sceneOptions.insert("--techniques");
+    for (const char* name : {"--no-vertex-colors", "--matched"})
+        if (options.flag(name)) sceneArgs.push_back(name);
+    std::set<std::string> sceneOptions = sceneValueOptions(), flags = sceneFlags();
+    sceneOptions.insert({"--techniques", "--target-contrast"});
+    flags.insert("--matched");
     RenderSetup setup =
-        RenderSetup::fromOptions(OptionReader("gallery", sceneArgs, sceneOptions, sceneFlags()), options.flag("--validation"));
+        RenderSetup::fromOptions(OptionReader("gallery", sceneArgs, sceneOptions, flags), options.flag("--validation"));
     const nlohmann::json environmentSamples = setup.nodes.node("lighting").params().at("env_samples");
     const std::vector<std::string> slots = compareSlots(setup.techniques);
 
@@ -224,7 +231,8 @@ int runGallery(const Arguments& args) {
                 setup.nodes.node(node).setParam("material", look.material);
                 setup.nodes.node(node).setParam("env_samples", look.environment ? environmentSamples : nlohmann::json(0));
             }
-            const RenderResult result = renderAndRead(setup, frames, slots);
+            const MatchedRender render = renderMatched(setup, frames, slots);
+            const RenderResult& result = render.result;
             if ((page.interrupted = result.interrupted)) break;
             const Comparison comparison = makeComparison(result.images, setup.techniques);
             const std::string stem = pictureOf.at(model) + "_" + look.name;
@@ -236,11 +244,14 @@ int runGallery(const Arguments& args) {
                 writeImage(dir / picture.file, panel.width, panel.height, 4, panel.texels);
                 for (const TechniqueMeasures& measured : comparison.measures)
                     if (measured.technique == technique->name) picture.measures = measured.measures;
+                for (const StrengthChoice& choice : render.choices.value_or(std::vector<StrengthChoice>{}))
+                    if (choice.technique == technique) picture.strength = strengthText(choice);
             }
             writeImage(dir / cell.comparePicture, comparison.picture.width, comparison.picture.height, 4,
                        comparison.picture.texels);
             line += std::string(" ") + look.name;
             if (!comparison.measures.empty()) line += " (" + ratiosText(comparison.measures) + ")";
+            if (render.choices) line += " (" + choicesText(*render.choices) + ")";
         }
         if (page.interrupted) break;
         std::printf("%s\n", line.c_str());

@@ -164,19 +164,9 @@ int runRender(const Arguments& args) {
     for (const std::string& slot : compareSlots(setup.techniques)) slots.push_back(slot);
 
     stopOnInterrupt();
-    GraphRunner runner(setup);
-    runner.prepare(slots);
-    stopAtFrameBoundaries();  // a signal before this ends the process at once: nothing to keep yet
-    std::optional<std::vector<StrengthChoice>> choices;
-    if (!setup.autoStrengths.empty()) {
-        choices = chooseStrengths(runner, setup, frames, interruptRequested);
-        if (!choices) {
-            std::fprintf(stderr, "lightwarp render: interrupted by %s while choosing the auto strengths: no image\n",
-                         interruptSignalName().c_str());
-            return interruptExitCode();
-        }
-    }
-    const RenderResult result = runner.render(frames, slots, interruptRequested);
+    MatchedRender render = renderMatched(setup, frames, slots);
+    const RenderResult& result = render.result;
+    const std::optional<std::vector<StrengthChoice>>& choices = render.choices;
     if (result.interrupted) {
         // What was measured is kept; the image is not what was asked for, so none is written.
         std::string kept = "no image";

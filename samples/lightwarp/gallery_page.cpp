@@ -243,7 +243,9 @@ std::string galleryPageHtml(const GalleryPage& page) {
                     html << "<div class=\"measures\">contrast";
                     for (const ContrastComparison& c : picture.measures->contrast)
                         html << " r" << c.radius << " " << times(c.ratio);
-                    html << ", luminance " << times(picture.measures->luminanceRatio) << "</div>";
+                    html << ", luminance " << times(picture.measures->luminanceRatio);
+                    if (!picture.strength.empty()) html << ", auto strength " << escapeXml(picture.strength);
+                    html << "</div>";
                 }
                 html << "</td>\n";
             }

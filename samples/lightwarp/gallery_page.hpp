@@ -16,6 +16,7 @@ struct GalleryPicture {
     std::string technique;
     std::string file;                         // in the page's folder
     std::optional<ImageComparison> measures;  // against unwarped; none for unwarped and curvature
+    std::string strength;                     // the auto strength chosen (strengthText); empty without
 };
 
 // One model under one look.

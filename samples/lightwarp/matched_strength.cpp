@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "interrupt.hpp"
 #include "lightwarp/error.hpp"
 #include "render_run.hpp"
 #include "render_setup.hpp"
@@ -154,6 +155,22 @@ std::optional<std::vector<StrengthChoice>> chooseStrengths(GraphRunner& runner, 
     return choices;
 }
 
+MatchedRender renderMatched(RenderSetup& setup, uint32_t frames, const std::vector<std::string>& slots) {
+    GraphRunner runner(setup);
+    runner.prepare(slots);
+    stopAtFrameBoundaries();  // a signal before this ends the process at once: nothing to keep yet
+    MatchedRender render;
+    if (!setup.autoStrengths.empty()) {
+        render.choices = chooseStrengths(runner, setup, frames, interruptRequested);
+        if (!render.choices) {
+            render.result.interrupted = true;
+            return render;
+        }
+    }
+    render.result = runner.render(frames, slots, interruptRequested);
+    return render;
+}
+
 nlohmann::ordered_json toJson(std::span<const StrengthChoice> choices, double targetContrast) {
     nlohmann::ordered_json techniquesJson = nlohmann::ordered_json::object();
     for (const StrengthChoice& choice : choices) {
@@ -168,6 +185,12 @@ nlohmann::ordered_json toJson(std::span<const StrengthChoice> choices, double ta
                                                   {"trial_renders", choice.renders}};
     }
     return {{"target_contrast", targetContrast}, {"radius", kContrastRadius}, {"techniques", techniquesJson}};
+}
+
+std::string strengthText(const StrengthChoice& choice) {
+    char buffer[64];
+    std::snprintf(buffer, sizeof buffer, "%.3f%s", choice.strength, choice.reached ? "" : " (target not reached)");
+    return buffer;
 }
 
 std::string choicesText(std::span<const StrengthChoice> choices) {

@@ -15,15 +15,11 @@
 #include <nlohmann/json.hpp>
 
 #include "lightwarp/image_metrics.hpp"
+#include "render_run.hpp"
 #include "techniques.hpp"
 
 namespace lw::cli {
 
-class GraphRunner;
-struct RenderSetup;
-
-// Twice the contrast discrimination threshold (docs/techniques.md): a local contrast gain of x1.2.
-inline constexpr double kDefaultTargetContrast = 1.2;
 // The largest change of mean luminance an auto strength may make.
 inline constexpr double kLuminanceTolerance = 0.05;
 
@@ -48,8 +44,18 @@ struct StrengthChoice {
 std::optional<std::vector<StrengthChoice>> chooseStrengths(GraphRunner& runner, RenderSetup& setup, uint32_t frames,
                                                            const std::function<bool()>& stopRequested);
 
+// renderAndRead (render_run.hpp) with the auto strengths of setup.autoStrengths chosen first,
+// in the same graph; `choices` is empty when there is none, and when interrupted.
+struct MatchedRender {
+    RenderResult result;
+    std::optional<std::vector<StrengthChoice>> choices;
+};
+MatchedRender renderMatched(RenderSetup& setup, uint32_t frames, const std::vector<std::string>& slots);
+
 // The report's "matched" section (docs/reports.md) and the summary line's part.
 nlohmann::ordered_json toJson(std::span<const StrengthChoice> choices, double targetContrast);
 std::string choicesText(std::span<const StrengthChoice> choices);
+// "0.779", or "0.350 (target not reached)".
+std::string strengthText(const StrengthChoice& choice);
 
 }  // namespace lw::cli

@@ -17,8 +17,8 @@
 #include "lightwarp/render_graph.hpp"
 #include "lightwarp/scene.hpp"
 #include "lightwarp/shader.hpp"
-#include "matched_strength.hpp"
 #include "options.hpp"
+#include "techniques.hpp"
 
 namespace lw::cli {
 

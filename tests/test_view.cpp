@@ -1,6 +1,7 @@
 // `lightwarp view` under Xvfb on lavapipe with validation: scripted input (orbit drag,
-// parameter change, split view, resize, UI toggle), shader hot reload, and the no-display
-// error. Screenshots are the presented swapchain images, read back by the viewer.
+// parameter change, split view between two techniques, resize, the docked panel), shader hot
+// reload, and the no-display error. Screenshots are the presented swapchain images, read back
+// by the viewer; headless `lightwarp render` runs give what the image area must hold.
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -80,19 +81,31 @@ double stddevLuminance(const ImageRGBA32F& image) {
     return std::sqrt(sum / (double(r.x1 - r.x0) * (r.y1 - r.y0)));
 }
 
-// Mean absolute RGB difference over a region of two images of one size.
-double meanDifference(const ImageRGBA32F& a, const ImageRGBA32F& b, Region r) {
-    EXPECT_EQ(a.width, b.width);
-    EXPECT_EQ(a.height, b.height);
-    if (a.width != b.width || a.height != b.height) return 0;
+// Mean absolute RGB difference between region `r` of `a` and the region of its size at
+// (bx, by) in `b`.
+double meanDifferenceAt(const ImageRGBA32F& a, Region r, const ImageRGBA32F& b, uint32_t bx, uint32_t by) {
+    EXPECT_LE(r.x1, a.width);
+    EXPECT_LE(r.y1, a.height);
+    EXPECT_LE(bx + (r.x1 - r.x0), b.width);
+    EXPECT_LE(by + (r.y1 - r.y0), b.height);
+    if (r.x1 > a.width || r.y1 > a.height || bx + (r.x1 - r.x0) > b.width || by + (r.y1 - r.y0) > b.height) return 0;
     double sum = 0;
     for (uint32_t y = r.y0; y < r.y1; ++y)
         for (uint32_t x = r.x0; x < r.x1; ++x)
             for (int c = 0; c < 3; ++c) {
                 const size_t i = (size_t(y) * a.width + x) * 4 + c;
-                sum += std::abs(a.texels[i] - b.texels[i]);
+                const size_t j = (size_t(by + y - r.y0) * b.width + bx + x - r.x0) * 4 + c;
+                sum += std::abs(a.texels[i] - b.texels[j]);
             }
     return sum / (3.0 * (r.x1 - r.x0) * (r.y1 - r.y0));
+}
+
+// Mean absolute RGB difference over a region of two images of one size.
+double meanDifference(const ImageRGBA32F& a, const ImageRGBA32F& b, Region r) {
+    EXPECT_EQ(a.width, b.width);
+    EXPECT_EQ(a.height, b.height);
+    if (a.width != b.width || a.height != b.height) return 0;
+    return meanDifferenceAt(a, r, b, r.x0, r.y0);
 }
 
 double toDisplay(float linear) {
@@ -116,11 +129,23 @@ void expectCleanExit(const RunResult& result) {
     EXPECT_EQ(result.output.find("validation"), std::string::npos) << result.output;
 }
 
+// `lightwarp render --validation ARGUMENTS --out OUT`, headless: what the viewer's image area
+// must show of the same view.
+ImageRGBA32F renderHeadless(const std::string& arguments, const fs::path& out) {
+    const fs::path log = out.string() + ".log";
+    const std::string command = std::string(LIGHTWARP_CLI) + " render --validation " + arguments + " --out " + out.string() +
+                                " > " + log.string() + " 2>&1";
+    const int status = std::system(command.c_str());
+    EXPECT_EQ(WIFEXITED(status) ? WEXITSTATUS(status) : -1, 0) << readText(log);
+    return loadImageRGBA32F(out);
+}
+
 // One line and exit 1, before any window: no display, a bad script, a bad option.
 TEST(View, NoDisplayAndBadInputAreOneLineErrors) {
     const fs::path dir = test::makeTempDir("view_errors");
     std::ofstream(dir / "bad_script.txt") << "at 1 screenshot a.png\nat 2 frobnicate\n";
     std::ofstream(dir / "backwards.txt") << "at 5 quit\nat 2 quit\n";
+    std::ofstream(dir / "one_side.txt") << "at 1 split cavity\n";
     struct Case {
         std::string environment, arguments, mentions;
     };
@@ -128,6 +153,8 @@ TEST(View, NoDisplayAndBadInputAreOneLineErrors) {
         {"env -u DISPLAY -u WAYLAND_DISPLAY", "view", "no display"},
         {"", "view --script " + (dir / "bad_script.txt").string(), "bad_script.txt:2: unknown command 'frobnicate'"},
         {"", "view --script " + (dir / "backwards.txt").string(), "backwards.txt:2: frames must not decrease"},
+        {"", "view --script " + (dir / "one_side.txt").string(), "one_side.txt:1: 'split' takes 0 or 2 arguments"},
+        {"", "view --techniques cavity", "unknown option '--techniques'"},
         {"", "view --screenshot a.png", "--screenshot needs --frames"},
         {"", "view --frames 2 --screenshot a.exr", "a.exr: unsupported extension"},
         {"", "view --frames 0", "--frames needs a positive integer"},
@@ -151,7 +178,7 @@ TEST(View, ScriptedOrbitParameterSplitResizeAndUi) {
                                       << "at 3 screenshot " << at("still.png") << "\n"
                                       << "at 4 drag left 160 120 230 100   # orbit\n"
                                       << "at 6 screenshot " << at("orbit.png") << "\n"
-                                      << "at 7 set tonemap.exposure=2\n"
+                                      << "at 7 set unwarped_tonemap.exposure=2   # every panel's exposure\n"
                                       << "at 9 screenshot " << at("brighter.png") << "\n"
                                       << "at 10 key S                      # split view\n"
                                       << "at 12 screenshot " << at("split.png") << "\n"
@@ -181,25 +208,28 @@ TEST(View, ScriptedOrbitParameterSplitResizeAndUi) {
     EXPECT_LT(stillChange, 0.01);
     EXPECT_GT(orbitChange, 0.03);
     EXPECT_GT(orbitChange, 5 * stillChange);
-    // +2 EV of exposure compensation brightens the final image.
+    // +2 EV of exposure compensation on the unwarped image's ToneMap, whose EV every panel
+    // takes, the final image's included, brightens the final image.
     EXPECT_GT(meanLuminance(brighter, whole(a)), meanLuminance(orbit, whole(a)) + 0.05);
-    // Split: warped (the final image) right of the divider, unwarped (its own exposure) left.
+    // Split: warped (the final image) right of the divider, unwarped (at the same EV) left.
     // The divider line and labels are left out.
     const Region left{0, 0, 150, 190}, right{170, 0, 320, 190};
     const double rightChange = meanDifference(split, brighter, right);
     const double leftChange = meanDifference(split, brighter, left);
     std::printf("mean differences: still %.4f, orbit %.4f, split right %.4f, split left %.4f\n", stillChange, orbitChange,
                 rightChange, leftChange);
+    // At one exposure the warp changes the picture little on average (0.005 here, sky
+    // included), yet far more than the frames of a still camera differ.
     EXPECT_LT(rightChange, 0.01);
-    EXPECT_GT(leftChange, 0.03);
+    EXPECT_GT(leftChange, 0.002);
     EXPECT_GT(leftChange, 5 * rightChange);
     // The swapchain and the graph follow the window.
     EXPECT_EQ(resized.width, 400u);
     EXPECT_EQ(resized.height, 300u);
     EXPECT_GT(stddevLuminance(resized), 0.03);
-    // The panel draws over the top left corner, and only there.
+    // The panel shows in the window's left strip (ThePanelIsDockedBesideTheImage: where the
+    // image goes then).
     EXPECT_GT(meanDifference(ui, resized, {10, 10, 150, 100}), 0.05);
-    EXPECT_LT(meanDifference(ui, resized, {260, 100, 400, 250}), 0.01);
 }
 
 // In the default graph the split's unwarped side takes the warped node's shading parameters as
@@ -230,7 +260,119 @@ TEST(View, TheUnwarpedSideFollowsLiveShadingChangesButNotItsOwn) {
     EXPECT_GT(followed, 0.03) << "the unwarped side kept its material";
     EXPECT_LT(back, 0.01);
     EXPECT_LT(kept, 0.01) << "a parameter set on the unwarped node was overwritten";
-    EXPECT_GT(warpedMoved, 0.03);
+    // The warped side at the pinned unwarped image's exposure: toon moves it less than its
+    // own metering did (0.02 here), but well above a still camera's noise.
+    EXPECT_GT(warpedMoved, 0.01);
+}
+
+// The split between two techniques of the registry: each side is that technique's panel of
+// `render --techniques` at the same camera and size (both at the unwarped image's exposure),
+// not the default pair's.
+TEST(View, SplitBetweenTwoTechniquesShowsTheirRenderedPanels) {
+    REQUIRE_XVFB();
+    const fs::path dir = test::makeTempDir("view_split_techniques");
+    auto at = [&](const char* name) { return (dir / name).string(); };
+    std::ofstream(dir / "script.txt") << "at 1 split cavity radiance_scaling\n"
+                                      << "at 6 screenshot " << at("split.png") << "\n"
+                                      << "at 7 quit\n";
+    FILE* viewer = startViewer("", "--validation --no-ui --width 320 --height 240 --script " + at("script.txt"), dir / "log.txt");
+    ASSERT_NE(viewer, nullptr);
+    expectCleanExit(finish(viewer, dir / "log.txt"));
+    const ImageRGBA32F split = loadImageRGBA32F(at("split.png"));
+    const ImageRGBA32F panels = renderHeadless(
+        "--techniques cavity,radiance_scaling,unwarped,warped --width 320 --height 240 --frames 6", dir / "panels.png");
+    ASSERT_EQ(split.width, 320u);
+    ASSERT_EQ(panels.width, 4 * 320u);
+    // Either side of the divider (at 160), less the line, render's labels at the top and the
+    // viewer's at the bottom.
+    const Region left{0, 20, 150, 190}, right{170, 20, 320, 190};
+    const auto panel = [&](uint32_t index, Region side) {
+        return meanDifferenceAt(split, side, panels, index * 320 + side.x0, side.y0);
+    };
+    const double cavity = panel(0, left), unwarped = panel(2, left), leftToScaling = panel(1, left);
+    const double scaling = panel(1, right), warped = panel(3, right), rightToCavity = panel(0, right);
+    std::printf(
+        "left to cavity %.4f (unwarped %.4f, radiance_scaling %.4f), right to radiance_scaling %.4f (warped %.4f, "
+        "cavity %.4f)\n",
+        cavity, unwarped, leftToScaling, scaling, warped, rightToCavity);
+    // Cavity changes the unwarped image only at creases and ridges: 0.01 on average here.
+    EXPECT_LT(cavity, 0.002);
+    EXPECT_LT(scaling, 0.002);
+    EXPECT_GT(unwarped, std::max(0.005, 3 * cavity)) << "the left side shows the unwarped image";
+    EXPECT_GT(warped, std::max(0.05, 3 * scaling)) << "the right side shows the warped image";
+    EXPECT_GT(leftToScaling, 0.05) << "the sides are swapped";
+    EXPECT_GT(rightToCavity, 0.05) << "the sides are swapped";
+}
+
+// Techniques the split cannot show: an unknown name ends the script with the registry's
+// names; a graph of the user's keeps unwarped | final and says it cannot pick techniques.
+TEST(View, SplitTechniqueErrorsNameTheProblem) {
+    REQUIRE_XVFB();
+    const fs::path dir = test::makeTempDir("view_split_errors");
+    auto at = [&](const char* name) { return (dir / name).string(); };
+    ASSERT_EQ(std::system((std::string(LIGHTWARP_CLI) + " graph --save " + at("graph.json")).c_str()), 0);
+    std::ofstream(dir / "unknown.txt") << "at 1 split cavity toon\n";
+    std::ofstream(dir / "own_graph.txt") << "at 1 split\n"
+                                         << "at 3 split cavity warped\n";
+    struct Case {
+        std::string arguments, mentions;
+    };
+    const std::vector<Case> cases = {
+        {"--script " + at("unknown.txt"),
+         "script line 1: split: unknown technique 'toon' in 'cavity,toon' (known: unwarped, warped, radiance_scaling"},
+        {"--graph " + at("graph.json") + " --script " + at("own_graph.txt"),
+         "script line 2: split cavity warped: picking the split's techniques needs the built-in graph"},
+    };
+    for (const auto& [arguments, mentions] : cases) {
+        FILE* viewer = startViewer("", "--validation --no-ui --width 160 --height 120 " + arguments, dir / "log.txt");
+        ASSERT_NE(viewer, nullptr);
+        const RunResult result = finish(viewer, dir / "log.txt");
+        EXPECT_EQ(result.exitCode, 1) << result.output;
+        EXPECT_NE(result.output.find(mentions), std::string::npos) << result.output;
+    }
+}
+
+// The panel is docked in the window's left strip and the image takes the rest, rendered at
+// that area's size: the area holds exactly the headless render of that size (the model framed
+// for it), a drag in the panel's strip does not orbit, and hiding the panel gives the whole
+// window back to the image.
+TEST(View, ThePanelIsDockedBesideTheImage) {
+    REQUIRE_XVFB();
+    const fs::path dir = test::makeTempDir("view_docked");
+    auto at = [&](const char* name) { return (dir / name).string(); };
+    std::ofstream(dir / "script.txt") << "at 3 screenshot " << at("docked.png") << "\n"
+                                      << "at 4 drag left 100 150 180 130   # in the panel's strip\n"
+                                      << "at 6 screenshot " << at("dragged.png") << "\n"
+                                      << "at 7 key U\n"
+                                      << "at 10 screenshot " << at("hidden.png") << "\n"
+                                      << "at 11 quit\n";
+    FILE* viewer = startViewer("", "--validation --width 480 --height 300 --script " + at("script.txt"), dir / "log.txt");
+    ASSERT_NE(viewer, nullptr);
+    expectCleanExit(finish(viewer, dir / "log.txt"));
+    const ImageRGBA32F docked = loadImageRGBA32F(at("docked.png")), dragged = loadImageRGBA32F(at("dragged.png"));
+    const ImageRGBA32F hidden = loadImageRGBA32F(at("hidden.png"));
+    // The panel takes 45 % of a 480-pixel window: 216 pixels. The final image is the warped
+    // panel of `render --techniques` (at the unwarped image's exposure).
+    constexpr uint32_t kPanel = 216;
+    const ImageRGBA32F beside = renderHeadless(
+        "--techniques warped --width " + std::to_string(480 - kPanel) + " --height 300 --frames 4", dir / "beside.png");
+    const ImageRGBA32F whole = renderHeadless("--techniques warped --width 480 --height 300 --frames 4", dir / "whole.png");
+    ASSERT_EQ(docked.width, 480u);
+    ASSERT_EQ(beside.width, 480 - kPanel);
+    // Less render's label at the top and the status line at the bottom.
+    const Region area{kPanel, 24, 480, 250}, window{0, 24, 480, 250};
+    const double areaToBeside = meanDifferenceAt(docked, area, beside, 0, area.y0);
+    const double panelDrag = meanDifferenceAt(docked, area, dragged, area.x0, area.y0);
+    const double hiddenToWhole = meanDifference(hidden, whole, window);
+    const double hiddenToDocked = meanDifference(hidden, docked, window);
+    std::printf(
+        "image area to the %u-wide render %.4f; after a drag in the panel %.4f; hidden to the 480-wide render %.4f "
+        "(to the docked window %.4f)\n",
+        480 - kPanel, areaToBeside, panelDrag, hiddenToWhole, hiddenToDocked);
+    EXPECT_LT(areaToBeside, 0.01) << "the image area does not hold the image rendered at its size";
+    EXPECT_LT(panelDrag, 0.01) << "a drag in the panel's strip moved the camera";
+    EXPECT_LT(hiddenToWhole, 0.01) << "with the panel hidden the image does not fill the window";
+    EXPECT_GT(hiddenToDocked, 0.05);
 }
 
 // The keys that write files, and a bad file dropped onto the window.

@@ -11,6 +11,7 @@
 #include "commands.hpp"
 #include "lightwarp/error.hpp"
 #include "render_setup.hpp"
+#include "techniques.hpp"
 #include "view_script.hpp"
 #include "viewer.hpp"
 
@@ -21,7 +22,8 @@ constexpr const char* kHelp =
     "usage: lightwarp view [options] [--validation] [--no-ui] [--frames N] [--screenshot FILE.png]\n"
     "                      [--script FILE] [--report FILE.json] [--report-frames N] [--save-graph FILE.json]\n"
     "  a window presenting the graph's image at the window's resolution (--width/--height: its\n"
-    "  initial size), with a parameter panel, views and GPU timings; H or F1 lists the shortcuts\n"
+    "  initial size; the image takes what the panel leaves), with a parameter panel, views (a split\n"
+    "  between any two techniques of `render --techniques`) and GPU timings; H or F1 lists the shortcuts\n"
     "  --frames N        quit after N presented frames (default: when the window closes)\n"
     "  --screenshot FILE the last frame as presented (UI included) to a PNG; needs --frames\n"
     "  --script FILE     replay input events at given frames (docs/viewer.md)\n"
@@ -59,6 +61,20 @@ struct Window {
     Window(const Window&) = delete;
     Window& operator=(const Window&) = delete;
 };
+
+// The built-in graph with every technique's nodes, as `--techniques ALL` adds them (before
+// --set, so `--set cavity.ridge=2` reaches them), so the split can show any two; the graph
+// culls those not shown. A graph of the user's (--graph) is left as it is.
+OptionReader withEveryTechnique(const OptionReader& options, const Arguments& args, std::set<std::string> valueOptions,
+                                const std::set<std::string>& flags) {
+    if (options.value("--graph")) return options;
+    std::string names;
+    for (const Technique& technique : techniques()) names += std::string(names.empty() ? "" : ",") + technique.name;
+    Arguments extended = args;
+    extended.insert(extended.end(), {"--techniques", names});
+    valueOptions.insert("--techniques");
+    return OptionReader("view", extended, std::move(valueOptions), flags);
+}
 
 bool hasDisplay() {
     for (const char* name : {"DISPLAY", "WAYLAND_DISPLAY"})
@@ -111,7 +127,8 @@ int runView(const Arguments& args) {
     };
     std::string summary;
     {
-        RenderSetup setup = RenderSetup::fromOptions(options, validation, std::move(host));
+        RenderSetup setup =
+            RenderSetup::fromOptions(withEveryTechnique(options, args, valueOptions, flags), validation, std::move(host));
         view::Viewer viewer(setup, window.handle, std::move(viewerOptions));
         viewer.run();
         summary = viewer.summary();

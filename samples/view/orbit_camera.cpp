@@ -8,17 +8,22 @@
 namespace lw::view {
 
 void OrbitCamera::drag(int button, float dx, float dy) {
+    framed_ = false;
     if (button == GLFW_MOUSE_BUTTON_LEFT)
         orbit(dx, dy);
     else
         pan(dx, dy);
 }
 
-void OrbitCamera::scroll(double dy) { zoom(std::pow(0.9f, float(dy))); }
+void OrbitCamera::scroll(double dy) {
+    framed_ = false;
+    zoom(std::pow(0.9f, float(dy)));
+}
 
 void OrbitCamera::reset() {
     setup_.inputs.camera = frameBounds(setup_.scene->bounds(), setup_.projection, float(setup_.width) / float(setup_.height));
     applyOverrides(setup_.inputs.camera, setup_.cameraOverrides);
+    framed_ = true;
 }
 
 void OrbitCamera::orbit(float dx, float dy) {

@@ -14,8 +14,12 @@ public:
     void drag(int button, float dx, float dy);
     // The mouse wheel: dy notches.
     void scroll(double dy);
-    // The framing of the scene's bounds, with the options' --eye/--target overrides.
+    // The framing of the scene's bounds at the setup's aspect, with the options' --eye/--target
+    // overrides.
     void reset();
+    // No drag or wheel since the last reset (or since the setup framed the model): the viewer
+    // frames again when the image's aspect changes, so the model stays in view.
+    bool framed() const { return framed_; }
 
 private:
     void orbit(float dx, float dy);
@@ -23,6 +27,7 @@ private:
     void zoom(float factor);
 
     cli::RenderSetup& setup_;
+    bool framed_ = true;
 };
 
 }  // namespace lw::view

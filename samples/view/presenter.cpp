@@ -51,7 +51,7 @@ std::optional<Presenter::Target> Presenter::acquire() {
     return Target{slot, *image};
 }
 
-void Presenter::present(RenderGraph& graph, Target target, std::span<const PresentedSlot> slots,
+void Presenter::present(RenderGraph& graph, Target target, std::span<const PresentedSlot> slots, VkRect2D imageArea,
                         const std::function<void(VkCommandBuffer)>& recordUi,
                         const std::optional<std::filesystem::path>& screenshot) {
     std::optional<Buffer> capture;
@@ -64,7 +64,7 @@ void Presenter::present(RenderGraph& graph, Target target, std::span<const Prese
     }
     FramePresentation presentation;
     presentation.recordAfterGraph = [&](VkCommandBuffer cmd) {
-        record(cmd, graph, target.image, slots, recordUi, capture ? &*capture : nullptr);
+        record(cmd, graph, target.image, slots, imageArea, recordUi, capture ? &*capture : nullptr);
     };
     presentation.wait = swapchain_.acquired(target.slot);
     presentation.waitStages = VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT;
@@ -79,7 +79,7 @@ void Presenter::present(RenderGraph& graph, Target target, std::span<const Prese
 }
 
 void Presenter::record(VkCommandBuffer cmd, const RenderGraph& graph, uint32_t imageIndex, std::span<const PresentedSlot> slots,
-                       const std::function<void(VkCommandBuffer)>& recordUi, const Buffer* capture) const {
+                       VkRect2D imageArea, const std::function<void(VkCommandBuffer)>& recordUi, const Buffer* capture) const {
     const VkImage target = swapchain_.image(imageIndex);
     const VkExtent2D extent = swapchain_.extent();
 
@@ -99,16 +99,16 @@ void Presenter::record(VkCommandBuffer cmd, const RenderGraph& graph, uint32_t i
         const Image& image = graph.image(source.slot);
         const int32_t srcFrom = int32_t(std::lround(source.from * image.width()));
         const int32_t srcTo = int32_t(std::lround(source.to * image.width()));
-        const int32_t dstFrom = int32_t(std::lround(source.from * extent.width));
-        const int32_t dstTo = int32_t(std::lround(source.to * extent.width));
+        const int32_t dstFrom = imageArea.offset.x + int32_t(std::lround(source.from * imageArea.extent.width));
+        const int32_t dstTo = imageArea.offset.x + int32_t(std::lround(source.to * imageArea.extent.width));
         if (srcTo <= srcFrom || dstTo <= dstFrom) continue;
         VkImageBlit blit{};
         blit.srcSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
         blit.srcOffsets[0] = {srcFrom, 0, 0};
         blit.srcOffsets[1] = {srcTo, int32_t(image.height()), 1};
         blit.dstSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
-        blit.dstOffsets[0] = {dstFrom, 0, 0};
-        blit.dstOffsets[1] = {dstTo, int32_t(extent.height), 1};
+        blit.dstOffsets[0] = {dstFrom, imageArea.offset.y, 0};
+        blit.dstOffsets[1] = {dstTo, imageArea.offset.y + int32_t(imageArea.extent.height), 1};
         vkCmdBlitImage(cmd, image.handle(), graph.finalLayout(source.slot), target, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1,
                        &blit, VK_FILTER_NEAREST);
     }
@@ -131,6 +131,14 @@ void Presenter::record(VkCommandBuffer cmd, const RenderGraph& graph, uint32_t i
     pass.framebuffer = swapchain_.framebuffer(imageIndex);
     pass.renderArea.extent = extent;
     vkCmdBeginRenderPass(cmd, &pass, VK_SUBPASS_CONTENTS_INLINE);
+    // The docked panel's strip holds no blit: without a clear it would show whatever the
+    // swapchain image last held through the panel's translucent background.
+    if (imageArea.offset.x > 0) {
+        VkClearAttachment clear{VK_IMAGE_ASPECT_COLOR_BIT, 0, {}};
+        clear.clearValue.color = {{0.06f, 0.06f, 0.06f, 1.0f}};
+        const VkClearRect strip{{{0, 0}, {uint32_t(imageArea.offset.x), extent.height}}, 0, 1};
+        vkCmdClearAttachments(cmd, 1, &clear, 1, &strip);
+    }
     recordUi(cmd);
     vkCmdEndRenderPass(cmd);
 

@@ -1,7 +1,7 @@
 #pragma once
-// The window's side of a frame: the graph's images blitted into the next swapchain image
-// (side by side for the split view), the UI recorded over them in the swapchain's render
-// pass, the image presented; and for a screenshot the presented image read back in the
+// The window's side of a frame: the graph's images blitted into the image area of the next
+// swapchain image (side by side for the split view), the rest (the docked panel's strip)
+// cleared, the UI recorded over them in the swapchain's render pass, the image presented; and for a screenshot the presented image read back in the
 // same frame.
 #include <cstdint>
 #include <filesystem>
@@ -20,10 +20,10 @@ class RenderGraph;
 
 namespace lw::view {
 
-// An image slot of the graph shown across part of the window's width.
+// An image slot of the graph shown across part of the image area's width.
 struct PresentedSlot {
     std::string slot;
-    float from, to;  // fractions of the width
+    float from, to;  // fractions of the image area's width
 };
 
 class Presenter {
@@ -47,15 +47,16 @@ public:
     // Waits for the next frame slot and acquires its image; nullopt when the swapchain is out
     // of date (the next fitFramebuffer recreates it).
     std::optional<Target> acquire();
-    // Renders a frame of `graph` with `slots` blitted into the target and `recordUi` recorded
+    // Renders a frame of `graph` with `slots` blitted into `imageArea` of the target (the
+    // graph's images are its size; the columns left of it are cleared) and `recordUi` recorded
     // in the UI render pass over them, and presents it. With `screenshot`, waits for the frame
     // and writes the presented image to that file.
-    void present(RenderGraph& graph, Target target, std::span<const PresentedSlot> slots,
+    void present(RenderGraph& graph, Target target, std::span<const PresentedSlot> slots, VkRect2D imageArea,
                  const std::function<void(VkCommandBuffer)>& recordUi, const std::optional<std::filesystem::path>& screenshot);
 
 private:
     void record(VkCommandBuffer cmd, const RenderGraph& graph, uint32_t imageIndex, std::span<const PresentedSlot> slots,
-                const std::function<void(VkCommandBuffer)>& recordUi, const Buffer* capture) const;
+                VkRect2D imageArea, const std::function<void(VkCommandBuffer)>& recordUi, const Buffer* capture) const;
     void writeScreenshot(const Buffer& capture, const std::filesystem::path& file) const;
 
     const Context& context_;

@@ -1,5 +1,6 @@
 #include "view_script.hpp"
 
+#include <algorithm>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -9,10 +10,10 @@
 namespace lw::view {
 
 std::vector<ScriptEvent> loadScript(const std::filesystem::path& file) {
-    // Argument counts of each command.
-    static const std::map<std::string, size_t> kArity = {
-        {"drag", 5},    {"scroll", 1},     {"key", 1},  {"set", 1},          {"resize", 2}, {"view", 1},
-        {"divider", 1}, {"screenshot", 1}, {"quit", 0}, {"await-reload", 0}, {"drop", 1},
+    // The argument counts each command takes.
+    static const std::map<std::string, std::vector<size_t>> kArity = {
+        {"drag", {5}},    {"scroll", {1}},     {"key", {1}},  {"set", {1}},          {"resize", {2}}, {"view", {1}},
+        {"divider", {1}}, {"screenshot", {1}}, {"quit", {0}}, {"await-reload", {0}}, {"drop", {1}},   {"split", {0, 2}},
     };
     std::ifstream in(file);
     if (!in) throw Error("cannot read script " + file.string());
@@ -36,8 +37,12 @@ std::vector<ScriptEvent> loadScript(const std::filesystem::path& file) {
         const auto arity = kArity.find(event.command);
         if (arity == kArity.end()) throw Error(where + "unknown command '" + event.command + "'");
         for (std::string word; words >> word;) event.arguments.push_back(word);
-        if (event.arguments.size() != arity->second)
-            throw Error(where + "'" + event.command + "' takes " + std::to_string(arity->second) + " arguments");
+        const std::vector<size_t>& counts = arity->second;
+        if (std::find(counts.begin(), counts.end(), event.arguments.size()) == counts.end()) {
+            std::string takes;
+            for (size_t count : counts) takes += (takes.empty() ? "" : " or ") + std::to_string(count);
+            throw Error(where + "'" + event.command + "' takes " + takes + " arguments");
+        }
         if (!events.empty() && event.frame < events.back().frame) throw Error(where + "frames must not decrease");
         events.push_back(std::move(event));
     }

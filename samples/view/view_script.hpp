@@ -7,6 +7,8 @@
 //   at FRAME set NODE.PARAM=VALUE                 what the parameter panel does on an edit
 //   at FRAME resize W H                           resizes the window (the framebuffer follows)
 //   at FRAME view final|split|curvature|NODE.SLOT
+//   at FRAME split [LEFT RIGHT]                   the split view; with two technique names
+//                                                 (samples/lightwarp/techniques.hpp) those sides
 //   at FRAME divider FRACTION                     split view divider, 0..1 of the width
 //   at FRAME screenshot FILE.png                  the presented image, UI included
 //   at FRAME drop FILE                            as if FILE were dropped onto the window

@@ -13,6 +13,7 @@
 #include "lightwarp/profile_report.hpp"
 #include "lightwarp/readback.hpp"
 #include "lightwarp/timing_stats.hpp"
+#include "techniques.hpp"
 
 namespace lw::view {
 namespace {
@@ -52,6 +53,11 @@ int keyFromName(const std::string& name, int& mods) {
     throw Error("unknown key '" + name + "' (a letter, a digit, F1..F12, ESCAPE, ctrl+LETTER)");
 }
 
+// The registry's technique of that name; throws lw::Error naming `what` for an unknown one.
+const cli::Technique& techniqueNamed(const std::string& name, const std::string& what) {
+    return *cli::parseTechniques(name, what).front();
+}
+
 float parseFloat(const std::string& text, const std::string& what) {
     char* end = nullptr;
     const float value = std::strtof(text.c_str(), &end);
@@ -78,7 +84,9 @@ Viewer::~Viewer() { loop_.finish(); }
 // --- the loop ---------------------------------------------------------------------------
 
 void Viewer::run() {
-    rebuild();
+    // The first build at the image area's size, with the camera framed for it.
+    resizeIfNeeded();
+    if (!graph_) rebuild();
     while (!quit_ && !glfwWindowShouldClose(window_)) {
         glfwPollEvents();
         replayScript();
@@ -169,6 +177,11 @@ void Viewer::applyScriptEvent(const ScriptEvent& event) {
             setView(ViewMode::Curvature);
         else
             setView(ViewMode::Slot, a[0]);
+    } else if (event.command == "split") {
+        if (a.empty())
+            setView(ViewMode::Split);
+        else
+            setSplit(a[0], a[1]);
     } else if (event.command == "divider") {
         divider_ = std::clamp(parseFloat(a[0], "divider"), 0.0f, 1.0f);
     } else if (event.command == "screenshot") {
@@ -183,25 +196,49 @@ void Viewer::applyScriptEvent(const ScriptEvent& event) {
 void Viewer::resizeIfNeeded() {
     int width = 0, height = 0;
     glfwGetFramebufferSize(window_, &width, &height);
-    if (!presenter_.fitFramebuffer(width, height)) return;
-    // The graph renders at the window's resolution: a new size recompiles it (transient
-    // memory is re-planned for the new extent).
-    const VkExtent2D extent = presenter_.extent();
+    presenter_.fitFramebuffer(width, height);
+    if (!presenter_.usable()) return;
+    // The graph renders at the image area's resolution (the window's, less the panel's strip,
+    // so a resize or the U key changes it): a new size recompiles it (transient memory is
+    // re-planned for the new extent).
+    const VkExtent2D extent = imageArea().extent;
     if (extent.width != setup_.width || extent.height != setup_.height) {
         setup_.width = extent.width;
         setup_.height = extent.height;
+        // A camera the user has not moved is framed again for the new aspect: the model stays
+        // whole beside the panel.
+        if (camera_.framed()) camera_.reset();
         rebuild();
     }
+}
+
+VkRect2D Viewer::imageArea() const {
+    const VkExtent2D extent = presenter_.extent();
+    int windowWidth = 0, windowHeight = 0;
+    glfwGetWindowSize(window_, &windowWidth, &windowHeight);
+    // Window coordinates to framebuffer pixels: they differ on high-DPI screens.
+    const uint32_t left = std::min(extent.width, uint32_t(std::lround(imageLeft() * extent.width / std::max(1, windowWidth))));
+    return {{int32_t(left), 0}, {extent.width - left, extent.height}};
+}
+
+double Viewer::imageLeft() const {
+    int width = 0, height = 0;
+    glfwGetWindowSize(window_, &width, &height);
+    return ui_.panelWidth(float(width));
 }
 
 bool Viewer::drawFrame() {
     resizeIfNeeded();
     if (!presenter_.usable()) return false;
 
+    static const std::string kUnwarpedLabel = "unwarped", kFinalLabel = "final";
     ui_.draw({.setup = setup_,
               .mode = mode_,
               .slot = slot_,
               .dividerX = float(dividerX()),
+              .splitLeft = splitChoosable() ? splitLeft_ : kUnwarpedLabel,
+              .splitRight = splitChoosable() ? splitRight_ : kFinalLabel,
+              .splitChoosable = splitChoosable(),
               .frameMs = frameMs_,
               .timings = loop_.profiler().capture(),
               .graphFile = options_.graphFile,
@@ -210,7 +247,7 @@ bool Viewer::drawFrame() {
     if (!target) return false;
     setup_.inputs.frameNumber = loop_.framesSubmitted();
     presenter_.present(
-        *graph_, *target, presentedSlots(), [&](VkCommandBuffer cmd) { ui_.record(cmd); }, pendingScreenshot_);
+        *graph_, *target, presentedSlots(), imageArea(), [&](VkCommandBuffer cmd) { ui_.record(cmd); }, pendingScreenshot_);
     if (pendingScreenshot_) {
         report("wrote " + pendingScreenshot_->string(), false);
         pendingScreenshot_.reset();
@@ -226,14 +263,9 @@ bool Viewer::drawFrame() {
 }
 
 std::vector<PresentedSlot> Viewer::presentedSlots() const {
-    std::vector<PresentedSlot> slots;
-    switch (mode_) {
-        case ViewMode::Final: slots = {{finalSlot_, 0.0f, 1.0f}}; break;
-        case ViewMode::Split: slots = {{DefaultSlots::unwarpedColor, 0.0f, divider_}, {finalSlot_, divider_, 1.0f}}; break;
-        case ViewMode::Curvature: slots = {{DefaultSlots::curvaturePicture, 0.0f, 1.0f}}; break;
-        case ViewMode::Slot: slots = {{slot_, 0.0f, 1.0f}}; break;
-    }
-    return slots;
+    const std::vector<std::string> shown = shownSlots();
+    if (mode_ == ViewMode::Split) return {{shown[0], 0.0f, divider_}, {shown[1], divider_, 1.0f}};
+    return {{shown[0], 0.0f, 1.0f}};
 }
 
 // The wall time since the last present, for the panel's graph and the summary.
@@ -265,16 +297,33 @@ std::string Viewer::linearSlot() const {
     return {};
 }
 
-std::vector<std::string> Viewer::viewSlots() const {
-    std::vector<std::string> slots;
+std::vector<std::string> Viewer::shownSlots() const {
     switch (mode_) {
-        case ViewMode::Final: break;
-        case ViewMode::Split: slots.push_back(DefaultSlots::unwarpedColor); break;
-        case ViewMode::Curvature: slots.push_back(DefaultSlots::curvaturePicture); break;
-        case ViewMode::Slot: slots.push_back(slot_); break;
+        case ViewMode::Final: return {finalSlot_};
+        case ViewMode::Split:
+            if (!splitChoosable()) return {DefaultSlots::unwarpedColor, finalSlot_};
+            return {techniqueNamed(splitLeft_, "split").display, techniqueNamed(splitRight_, "split").display};
+        case ViewMode::Curvature: return {DefaultSlots::curvaturePicture};
+        case ViewMode::Slot: return {slot_};
     }
+    return {};
+}
+
+std::vector<std::string> Viewer::viewSlots() const {
+    std::vector<std::string> slots = shownSlots();
     if (const std::string linear = linearSlot(); !linear.empty()) slots.push_back(linear);
     return slots;
+}
+
+// The view's slots as graph outputs after the graph's own: neither culled nor aliased (the
+// graph culls the nodes of the techniques not shown).
+void Viewer::addViewOutputs() {
+    NodeGraph& nodes = setup_.nodes;
+    for (const std::string& slot : viewSlots()) {
+        const auto& outputs = nodes.outputs();
+        if (std::none_of(outputs.begin(), outputs.end(), [&](const SlotRef& output) { return output.text() == slot; }))
+            nodes.addOutput(slot);
+    }
 }
 
 void Viewer::rebuild() {
@@ -283,8 +332,7 @@ void Viewer::rebuild() {
     NodeGraph& nodes = setup_.nodes;
     nodes.clearOutputs();
     for (const std::string& slot : baseOutputs_) nodes.addOutput(slot);
-    for (const std::string& slot : viewSlots())
-        if (std::find(baseOutputs_.begin(), baseOutputs_.end(), slot) == baseOutputs_.end()) nodes.addOutput(slot);
+    addViewOutputs();
     const auto start = std::chrono::steady_clock::now();
     auto next = std::make_unique<RenderGraph>(*setup_.context);
     setup_.build(*next);
@@ -329,6 +377,7 @@ void Viewer::loadGraph(const fs::path& file) {
         throw;
     }
     setup_.unwarpedFollows = false;  // a graph of the user's: its nodes are its own
+    setup_.techniques.clear();       // and it may lack the techniques' nodes
     report("loaded " + file.string(), false);
 }
 
@@ -338,8 +387,7 @@ void Viewer::saveGraph(const fs::path& file) {
     nodes.clearOutputs();
     for (const std::string& slot : baseOutputs_) nodes.addOutput(slot);
     nodes.save(file);
-    for (const std::string& slot : viewSlots())
-        if (std::find(baseOutputs_.begin(), baseOutputs_.end(), slot) == baseOutputs_.end()) nodes.addOutput(slot);
+    addViewOutputs();
     report("wrote " + file.string(), false);
 }
 
@@ -351,26 +399,47 @@ void Viewer::applyParameter(const std::string& node, const std::string& param, c
     }
 }
 
-void Viewer::setView(ViewMode mode, const std::string& slot) {
-    const std::string wanted = mode == ViewMode::Split       ? DefaultSlots::unwarpedColor
-                               : mode == ViewMode::Curvature ? DefaultSlots::curvaturePicture
-                               : mode == ViewMode::Slot      ? slot
-                                                             : finalSlot_;
-    const SlotRef ref = SlotRef::parse(wanted, "view");
-    const Node* node = setup_.nodes.findNode(ref.node);
-    if (!node || !node->typeInfo().output(ref.slot) || node->typeInfo().output(ref.slot)->kind != SlotKind::Image)
-        throw Error("this view needs the image slot " + wanted + ", which the graph does not have");
+void Viewer::setView(ViewMode mode, const std::string& slot) { showView(mode, slot, splitLeft_, splitRight_); }
+
+void Viewer::setSplit(const std::string& left, const std::string& right) {
+    if (!splitChoosable())
+        throw Error("split " + left + " " + right +
+                    ": picking the split's techniques needs the built-in graph (with a graph of your own the split "
+                    "shows unwarped_tonemap.color | its final image)");
+    // Two different names of the registry, or the error names them.
+    const std::vector<const cli::Technique*> sides = cli::parseTechniques(left + "," + right, "split");
+    showView(ViewMode::Split, {}, sides[0]->name, sides[1]->name);
+}
+
+void Viewer::showView(ViewMode mode, const std::string& slot, const std::string& left, const std::string& right) {
     const ViewMode previousMode = mode_;
-    const std::string previousSlot = slot_;
-    mode_ = mode;
-    slot_ = slot;
-    try {
-        rebuild();
-        if (!presenter_.canShow(graph_->image(wanted).format()))
-            throw Error(wanted + " is " + formatName(graph_->image(wanted).format()) + ", which the window cannot show");
-    } catch (...) {
+    const std::string previousSlot = slot_, previousLeft = splitLeft_, previousRight = splitRight_;
+    const auto restore = [&] {
         mode_ = previousMode;
         slot_ = previousSlot;
+        splitLeft_ = previousLeft;
+        splitRight_ = previousRight;
+    };
+    mode_ = mode;
+    slot_ = slot;
+    splitLeft_ = left;
+    splitRight_ = right;
+    const std::vector<std::string> wanted = shownSlots();
+    for (const std::string& shown : wanted) {
+        const SlotRef ref = SlotRef::parse(shown, "view");
+        const Node* node = setup_.nodes.findNode(ref.node);
+        if (!node || !node->typeInfo().output(ref.slot) || node->typeInfo().output(ref.slot)->kind != SlotKind::Image) {
+            restore();
+            throw Error("this view needs the image slot " + shown + ", which the graph does not have");
+        }
+    }
+    try {
+        rebuild();
+        for (const std::string& shown : wanted)
+            if (!presenter_.canShow(graph_->image(shown).format()))
+                throw Error(shown + " is " + formatName(graph_->image(shown).format()) + ", which the window cannot show");
+    } catch (...) {
+        restore();
         rebuild();
         throw;
     }
@@ -414,7 +483,8 @@ void Viewer::report(const std::string& line, bool error) {
 double Viewer::dividerX() const {
     int width = 0, height = 0;
     glfwGetWindowSize(window_, &width, &height);
-    return divider_ * width;
+    const double left = imageLeft();
+    return left + divider_ * (width - left);
 }
 
 void Viewer::onMouseButton(int button, bool pressed, double x, double y) {
@@ -425,6 +495,8 @@ void Viewer::onMouseButton(int button, bool pressed, double x, double y) {
         draggingDivider_ = false;
         return;
     }
+    // Presses count in the image area only; the panel's strip is the panel's.
+    if (x < imageLeft()) return;
     dragButton_ = button;
     draggingDivider_ = mode_ == ViewMode::Split && button == GLFW_MOUSE_BUTTON_LEFT && std::abs(x - dividerX()) < 6.0;
 }
@@ -437,7 +509,8 @@ void Viewer::onCursor(double x, double y) {
     if (draggingDivider_) {
         int width = 0, height = 0;
         glfwGetWindowSize(window_, &width, &height);
-        divider_ = std::clamp(float(x / std::max(1, width)), 0.0f, 1.0f);
+        const double left = imageLeft();
+        divider_ = std::clamp(float((x - left) / std::max(1.0, width - left)), 0.0f, 1.0f);
     } else {
         camera_.drag(dragButton_, dx, dy);
     }
@@ -487,6 +560,7 @@ void Viewer::onDrop(const fs::path& path) {
                 path.string(), [&](const LogMessage& note) { report(note.text, false); }, setup_.modelOptions);
             loop_.finish();
             setup_.setModel(std::move(model), path.filename().string());
+            camera_.reset();  // setModel framed it; this marks the camera as framed
             rebuild();
         } else if (extension == ".json") {
             loadGraph(path);

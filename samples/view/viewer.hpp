@@ -60,6 +60,10 @@ private:
     bool drawFrame();
     void resizeIfNeeded();
     std::vector<PresentedSlot> presentedSlots() const;
+    // The image area: the framebuffer right of the docked panel, where the graph's images go.
+    VkRect2D imageArea() const;
+    // Its left edge in window coordinates: the panel's width.
+    double imageLeft() const;
     void recordFrameTime();
     void writeLinearImage(const std::filesystem::path& file);
 
@@ -68,13 +72,23 @@ private:
     void reloadNodes();
     void applyParameter(const std::string& node, const std::string& param, const nlohmann::json& value) override;
     void setView(ViewMode mode, const std::string& slot = {}) override;
+    void setSplit(const std::string& left, const std::string& right) override;
+    // setView and setSplit: the view and the split's sides change together or not at all.
+    void showView(ViewMode mode, const std::string& slot, const std::string& left, const std::string& right);
     void loadGraph(const std::filesystem::path& file) override;
     void saveGraph(const std::filesystem::path& file) override;
     void writeReport() override;
     bool shadersChanged();
     void report(const std::string& line, bool error) override;
 
+    // The image slots the view shows, in presenting order; and those it needs as graph outputs
+    // (what it shows and the linear image the P key writes).
+    std::vector<std::string> shownSlots() const;
     std::vector<std::string> viewSlots() const;
+    void addViewOutputs();
+    // The split shows any two techniques in the built-in graph (the viewer adds every
+    // technique's nodes to it); a graph of the user's has unwarped_tonemap | its final image.
+    bool splitChoosable() const { return !setup_.techniques.empty(); }
     std::string linearSlot() const;
     double dividerX() const;
 
@@ -89,7 +103,8 @@ private:
     std::vector<std::string> baseOutputs_;
     std::string finalSlot_;
     ViewMode mode_ = ViewMode::Final;
-    std::string slot_;  // ViewMode::Slot
+    std::string slot_;                                            // ViewMode::Slot
+    std::string splitLeft_ = "unwarped", splitRight_ = "warped";  // technique names
     float divider_ = 0.5f;
 
     bool quit_ = false;

@@ -1,6 +1,7 @@
 #include "viewer_ui.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 #define GLFW_INCLUDE_VULKAN
 #include <GLFW/glfw3.h>
@@ -11,20 +12,25 @@
 
 #include "lightwarp/error.hpp"
 #include "parameter_panel.hpp"
+#include "techniques.hpp"
 
 namespace lw::view {
 namespace {
 
 constexpr const char* kHelpText =
     "mouse   left drag: orbit    right or middle drag: pan    wheel: zoom\n"
-    "        split view: drag the divider\n"
+    "        split view: drag the divider; the panel picks its two techniques\n"
     "F       reset the camera framing        H, F1   this help\n"
-    "V       final image    S  unwarped | warped split    C  curvature\n"
-    "U       show or hide the panels         P       screenshot (PNG + EXR of the linear image)\n"
+    "V       final image    S  split (unwarped | warped unless picked)    C  curvature\n"
+    "U       show or hide the panel          P       screenshot (PNG + EXR of the linear image)\n"
     "R       reload the shaders              Ctrl+S  save the graph JSON\n"
     "T       write the profile report of the last frames\n"
     "drop    a .gltf/.glb/.ply/.obj/.stl (model), .json (graph) or image (environment map) onto the window\n"
     "Esc     quit";
+
+// The docked panel's width, at most this share of the window's: the image keeps the rest.
+constexpr float kPanelWidth = 340.0f;
+constexpr float kPanelShareOfWindow = 0.45f;
 
 void checkImgui(VkResult result) { check(result, "Dear ImGui Vulkan backend"); }
 
@@ -112,6 +118,10 @@ void ViewerUi::stop() {
     glfwSetDropCallback(window_, nullptr);
 }
 
+float ViewerUi::panelWidth(float windowWidth) const {
+    return showPanels_ ? std::floor(std::min(kPanelWidth, windowWidth * kPanelShareOfWindow)) : 0.0f;
+}
+
 void ViewerUi::showStatus(const std::string& line, bool error) {
     status_ = line;
     statusIsError_ = error;
@@ -132,15 +142,17 @@ void ViewerUi::record(VkCommandBuffer cmd) const { ImGui_ImplVulkan_RenderDrawDa
 void ViewerUi::drawOverlay(const ViewerState& state) {
     ImDrawList* overlay = ImGui::GetForegroundDrawList();
     const ImVec2 display = ImGui::GetIO().DisplaySize;
+    const float imageLeft = panelWidth(display.x);
     if (state.mode == ViewMode::Split) {
         const float x = state.dividerX;
         overlay->AddLine(ImVec2(x, 0), ImVec2(x, display.y), IM_COL32(255, 255, 255, 200), 2.0f);
-        overlay->AddText(ImVec2(x - 80, display.y - 24), IM_COL32_WHITE, "unwarped");
-        overlay->AddText(ImVec2(x + 10, display.y - 24), IM_COL32_WHITE, "warped");
+        const float leftWidth = ImGui::CalcTextSize(state.splitLeft.c_str()).x;
+        overlay->AddText(ImVec2(x - 10 - leftWidth, display.y - 24), IM_COL32_WHITE, state.splitLeft.c_str());
+        overlay->AddText(ImVec2(x + 10, display.y - 24), IM_COL32_WHITE, state.splitRight.c_str());
     }
     if (!status_.empty())
-        overlay->AddText(ImVec2(10, display.y - 44), statusIsError_ ? IM_COL32(255, 90, 90, 255) : IM_COL32(200, 255, 200, 255),
-                         status_.c_str());
+        overlay->AddText(ImVec2(imageLeft + 10, display.y - 44),
+                         statusIsError_ ? IM_COL32(255, 90, 90, 255) : IM_COL32(200, 255, 200, 255), status_.c_str());
     if (showHelp_) {
         ImGui::SetNextWindowPos(ImVec2(display.x * 0.5f, display.y * 0.5f), ImGuiCond_Always, ImVec2(0.5f, 0.5f));
         ImGui::Begin("Help (H or F1)", &showHelp_, ImGuiWindowFlags_AlwaysAutoResize | ImGuiWindowFlags_NoCollapse);
@@ -152,10 +164,10 @@ void ViewerUi::drawOverlay(const ViewerState& state) {
 void ViewerUi::drawPanel(const ViewerState& state) {
     const cli::RenderSetup& setup = state.setup;
     const ImVec2 display = ImGui::GetIO().DisplaySize;
-    ImGui::SetNextWindowPos(ImVec2(8, 8), ImGuiCond_FirstUseEver);
-    ImGui::SetNextWindowSize(ImVec2(std::min(380.0f, display.x * 0.6f), std::min(display.y - 60, 560.0f)),
-                             ImGuiCond_FirstUseEver);
-    ImGui::Begin("lightwarp");
+    // Docked: the whole height of the window's left strip, which the image leaves free.
+    ImGui::SetNextWindowPos(ImVec2(0, 0), ImGuiCond_Always);
+    ImGui::SetNextWindowSize(ImVec2(panelWidth(display.x), display.y), ImGuiCond_Always);
+    ImGui::Begin("lightwarp", nullptr, ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse);
     ImGui::Text("%s, %ux%u  (H: help)", std::filesystem::path(setup.modelName).filename().string().c_str(), setup.width,
                 setup.height);
     const float lastMs = state.frameMs.empty() ? 0.0f : state.frameMs.back();
@@ -186,6 +198,7 @@ void ViewerUi::drawPanel(const ViewerState& state) {
     } catch (const Error& error) {
         controls_.report(error.what(), true);
     }
+    if (state.mode == ViewMode::Split) drawSplitChoice(state);
 
     // The buttons do what their keys do.
     if (ImGui::Button("reset camera")) controls_.onKey(GLFW_KEY_F, 0);
@@ -208,6 +221,37 @@ void ViewerUi::drawPanel(const ViewerState& state) {
 
     if (ImGui::CollapsingHeader("GPU timings", ImGuiTreeNodeFlags_DefaultOpen)) drawTimings(state);
     ImGui::End();
+}
+
+// The split's two techniques, one combo box a side; picking the other side's technique swaps
+// the sides.
+void ViewerUi::drawSplitChoice(const ViewerState& state) {
+    if (!state.splitChoosable) {
+        ImGui::TextWrapped("split: unwarped | final image (picking techniques needs the built-in graph)");
+        return;
+    }
+    std::string left = state.splitLeft, right = state.splitRight;
+    const auto choose = [](const char* label, std::string& side, std::string& other) {
+        bool changed = false;
+        if (!ImGui::BeginCombo(label, side.c_str())) return false;
+        for (const cli::Technique& technique : cli::techniques()) {
+            if (ImGui::Selectable(technique.name, side == technique.name) && side != technique.name) {
+                if (other == technique.name) other = side;
+                side = technique.name;
+                changed = true;
+            }
+            if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", technique.summary);
+        }
+        ImGui::EndCombo();
+        return changed;
+    };
+    bool changed = choose("left", left, right);
+    changed |= choose("right", right, left);
+    try {
+        if (changed) controls_.setSplit(left, right);
+    } catch (const Error& error) {
+        controls_.report(error.what(), true);
+    }
 }
 
 void ViewerUi::drawTimings(const ViewerState& state) {

@@ -1,7 +1,8 @@
 #pragma once
 // The viewer's Dear ImGui layer: the GLFW and Vulkan backends, the window's input handed to
 // the viewer unless a panel takes it, and what each frame draws: the split view's divider,
-// the status line, the help and the panel (views, graph file, parameters, GPU timings).
+// the status line, the help and the panel (views, graph file, parameters, GPU timings),
+// docked at the window's left edge, beside the image.
 #include <cstdint>
 #include <filesystem>
 #include <span>
@@ -17,8 +18,8 @@ struct GLFWwindow;
 
 namespace lw::view {
 
-// What the window shows: the graph's final image, unwarped | warped around a divider, the
-// curvature picture, or any image slot of the graph.
+// What the window shows: the graph's final image, two techniques around a divider (unwarped |
+// warped by default), the curvature picture, or any image slot of the graph.
 enum class ViewMode { Final, Split, Curvature, Slot };
 
 // The viewer's handlers of the window's input and of the panel's widgets. The UI calls them
@@ -33,9 +34,11 @@ public:
     virtual void onKey(int key, int mods) = 0;
     virtual void onDrop(const std::filesystem::path& path) = 0;
 
-    // The panel's actions; it reports the lw::Error of those that throw (setView, saveGraph,
-    // loadGraph, writeReport).
+    // The panel's actions; it reports the lw::Error of those that throw (setView, setSplit,
+    // saveGraph, loadGraph, writeReport).
     virtual void setView(ViewMode mode, const std::string& slot = {}) = 0;
+    // The split view with techniques `left` | `right` (names of cli::techniques()).
+    virtual void setSplit(const std::string& left, const std::string& right) = 0;
     virtual void saveGraph(const std::filesystem::path& file) = 0;
     virtual void loadGraph(const std::filesystem::path& file) = 0;
     virtual void applyParameter(const std::string& node, const std::string& param, const nlohmann::json& value) = 0;
@@ -53,6 +56,11 @@ struct ViewerState {
     ViewMode mode;
     const std::string& slot;  // ViewMode::Slot
     float dividerX;           // window coordinates
+    // The split's sides: technique names, chosen in the panel while splitChoosable (the
+    // built-in graph has every technique's nodes; a graph of the user's does not).
+    const std::string& splitLeft;
+    const std::string& splitRight;
+    bool splitChoosable;
     std::span<const float> frameMs;
     const ProfileCapture& timings;
     const std::filesystem::path& graphFile;  // the graph file field, whenever emptied
@@ -75,6 +83,10 @@ public:
     // Records the draw data of the last draw(), inside the UI render pass.
     void record(VkCommandBuffer cmd) const;
 
+    // The docked panel's width in a window `windowWidth` wide (window coordinates): the image
+    // takes the rest; 0 while the panels are hidden.
+    float panelWidth(float windowWidth) const;
+
     void showStatus(const std::string& line, bool error);
     void toggleHelp() { showHelp_ = !showHelp_; }
     void togglePanels() { showPanels_ = !showPanels_; }
@@ -85,6 +97,7 @@ private:
     void stop();
     void drawOverlay(const ViewerState& state);
     void drawPanel(const ViewerState& state);
+    void drawSplitChoice(const ViewerState& state);
     void drawTimings(const ViewerState& state);
 
     const Context& context_;

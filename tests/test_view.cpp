@@ -311,9 +311,11 @@ TEST(View, SplitTechniqueErrorsNameTheProblem) {
     const fs::path dir = test::makeTempDir("view_split_errors");
     auto at = [&](const char* name) { return (dir / name).string(); };
     ASSERT_EQ(std::system((std::string(LIGHTWARP_CLI) + " graph --save " + at("graph.json")).c_str()), 0);
-    std::ofstream(dir / "unknown.txt") << "at 1 split cavity toon\n";
+    // Each ends with a quit: a split that wrongly succeeds ends the run with exit 0.
+    std::ofstream(dir / "unknown.txt") << "at 1 split cavity toon\nat 2 quit\n";
     std::ofstream(dir / "own_graph.txt") << "at 1 split\n"
-                                         << "at 3 split cavity warped\n";
+                                         << "at 3 split cavity warped\n"
+                                         << "at 4 quit\n";
     struct Case {
         std::string arguments, mentions;
     };
@@ -359,9 +361,9 @@ TEST(View, ThePanelIsDockedBesideTheImage) {
     const ImageRGBA32F whole = renderHeadless("--techniques warped --width 480 --height 300 --frames 4", dir / "whole.png");
     ASSERT_EQ(docked.width, 480u);
     ASSERT_EQ(beside.width, 480 - kPanel);
-    // Less render's label at the top and the status line at the bottom.
-    const Region area{kPanel, 24, 480, 250}, window{0, 24, 480, 250};
-    const double areaToBeside = meanDifferenceAt(docked, area, beside, 0, area.y0);
+    // Less render's label at the top, the status line at the bottom and the panel's border.
+    const Region area{kPanel + 2, 24, 480, 250}, window{0, 24, 480, 250};
+    const double areaToBeside = meanDifferenceAt(docked, area, beside, 2, area.y0);
     const double panelDrag = meanDifferenceAt(docked, area, dragged, area.x0, area.y0);
     const double hiddenToWhole = meanDifference(hidden, whole, window);
     const double hiddenToDocked = meanDifference(hidden, docked, window);
@@ -369,7 +371,7 @@ TEST(View, ThePanelIsDockedBesideTheImage) {
         "image area to the %u-wide render %.4f; after a drag in the panel %.4f; hidden to the 480-wide render %.4f "
         "(to the docked window %.4f)\n",
         480 - kPanel, areaToBeside, panelDrag, hiddenToWhole, hiddenToDocked);
-    EXPECT_LT(areaToBeside, 0.01) << "the image area does not hold the image rendered at its size";
+    EXPECT_LT(areaToBeside, 0.005) << "the image area does not hold the image rendered at its size";
     EXPECT_LT(panelDrag, 0.01) << "a drag in the panel's strip moved the camera";
     EXPECT_LT(hiddenToWhole, 0.01) << "with the panel hidden the image does not fill the window";
     EXPECT_GT(hiddenToDocked, 0.05);

@@ -53,6 +53,9 @@ int keyFromName(const std::string& name, int& mods) {
     throw Error("unknown key '" + name + "' (a letter, a digit, F1..F12, ESCAPE, ctrl+LETTER)");
 }
 
+// The split's labels with a graph of the user's (its sides are no techniques).
+const std::string kUnwarpedLabel = "unwarped", kFinalLabel = "final";
+
 // The registry's technique of that name; throws lw::Error naming `what` for an unknown one.
 const cli::Technique& techniqueNamed(const std::string& name, const std::string& what) {
     return *cli::parseTechniques(name, what).front();
@@ -231,7 +234,6 @@ bool Viewer::drawFrame() {
     resizeIfNeeded();
     if (!presenter_.usable()) return false;
 
-    static const std::string kUnwarpedLabel = "unwarped", kFinalLabel = "final";
     ui_.draw({.setup = setup_,
               .mode = mode_,
               .slot = slot_,

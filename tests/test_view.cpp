@@ -178,7 +178,8 @@ TEST(View, ScriptedOrbitParameterSplitResizeAndUi) {
                                       << "at 3 screenshot " << at("still.png") << "\n"
                                       << "at 4 drag left 160 120 230 100   # orbit\n"
                                       << "at 6 screenshot " << at("orbit.png") << "\n"
-                                      << "at 7 set unwarped_tonemap.exposure=2   # every panel's exposure\n"
+                                      << "at 7 set tonemap.exposure=2   # the final image's exposure\n"
+                                      << "at 8 set unwarped_tonemap.exposure=2   # every panel's\n"
                                       << "at 9 screenshot " << at("brighter.png") << "\n"
                                       << "at 10 key S                      # split view\n"
                                       << "at 12 screenshot " << at("split.png") << "\n"
@@ -208,8 +209,8 @@ TEST(View, ScriptedOrbitParameterSplitResizeAndUi) {
     EXPECT_LT(stillChange, 0.01);
     EXPECT_GT(orbitChange, 0.03);
     EXPECT_GT(orbitChange, 5 * stillChange);
-    // +2 EV of exposure compensation on the unwarped image's ToneMap, whose EV every panel
-    // takes, the final image's included, brightens the final image.
+    // +2 EV of exposure compensation on the final ToneMap brightens the final image (and on the
+    // unwarped image's, whose EV every panel of the split takes).
     EXPECT_GT(meanLuminance(brighter, whole(a)), meanLuminance(orbit, whole(a)) + 0.05);
     // Split: warped (the final image) right of the divider, unwarped (at the same EV) left.
     // The divider line and labels are left out.
@@ -218,11 +219,12 @@ TEST(View, ScriptedOrbitParameterSplitResizeAndUi) {
     const double leftChange = meanDifference(split, brighter, left);
     std::printf("mean differences: still %.4f, orbit %.4f, split right %.4f, split left %.4f\n", stillChange, orbitChange,
                 rightChange, leftChange);
-    // At one exposure the warp changes the picture little on average (0.005 here, sky
-    // included), yet far more than the frames of a still camera differ.
+    // The split's sides take the unwarped image's exposure, the final image its own (metered
+    // on the warped image), so the right side differs from the final image by that metering
+    // (0.006 here) and the left side by it and by the warp (0.011); the split's sides against
+    // `render --techniques` panels, exactly: SplitBetweenTwoTechniquesShowsTheirRenderedPanels.
     EXPECT_LT(rightChange, 0.01);
-    EXPECT_GT(leftChange, 0.002);
-    EXPECT_GT(leftChange, 5 * rightChange);
+    EXPECT_GT(leftChange, 1.3 * rightChange);
     // The swapchain and the graph follow the window.
     EXPECT_EQ(resized.width, 400u);
     EXPECT_EQ(resized.height, 300u);
@@ -299,9 +301,11 @@ TEST(View, SplitBetweenTwoTechniquesShowsTheirRenderedPanels) {
     EXPECT_LT(cavity, 0.002);
     EXPECT_LT(scaling, 0.002);
     EXPECT_GT(unwarped, std::max(0.005, 3 * cavity)) << "the left side shows the unwarped image";
-    EXPECT_GT(warped, std::max(0.05, 3 * scaling)) << "the right side shows the warped image";
-    EXPECT_GT(leftToScaling, 0.05) << "the sides are swapped";
-    EXPECT_GT(rightToCavity, 0.05) << "the sides are swapped";
+    // Radiance scaling, like the cavity, changes the unwarped image a little (0.005-0.01 here):
+    // each side is its own technique's panel to 0.0000, at least 0.002 from every other.
+    EXPECT_GT(warped, std::max(0.002, 3 * scaling)) << "the right side shows the warped image";
+    EXPECT_GT(leftToScaling, std::max(0.002, 3 * cavity)) << "the sides are swapped";
+    EXPECT_GT(rightToCavity, std::max(0.002, 3 * scaling)) << "the sides are swapped";
 }
 
 // Techniques the split cannot show: an unknown name ends the script with the registry's
@@ -356,15 +360,14 @@ TEST(View, ThePanelIsDockedBesideTheImage) {
     expectCleanExit(finish(viewer, dir / "log.txt"));
     const ImageRGBA32F docked = loadImageRGBA32F(at("docked.png")), dragged = loadImageRGBA32F(at("dragged.png"));
     const ImageRGBA32F hidden = loadImageRGBA32F(at("hidden.png"));
-    // The panel takes 45 % of a 480-pixel window: 216 pixels. The final image is the warped
-    // panel of `render --techniques` (at the unwarped image's exposure).
+    // The panel takes 45 % of a 480-pixel window: 216 pixels. The final image is `render`'s.
     constexpr uint32_t kPanel = 216;
-    const ImageRGBA32F beside = renderHeadless(
-        "--techniques warped --width " + std::to_string(480 - kPanel) + " --height 300 --frames 4", dir / "beside.png");
-    const ImageRGBA32F whole = renderHeadless("--techniques warped --width 480 --height 300 --frames 4", dir / "whole.png");
+    const ImageRGBA32F beside =
+        renderHeadless("--width " + std::to_string(480 - kPanel) + " --height 300 --frames 4", dir / "beside.png");
+    const ImageRGBA32F whole = renderHeadless("--width 480 --height 300 --frames 4", dir / "whole.png");
     ASSERT_EQ(docked.width, 480u);
     ASSERT_EQ(beside.width, 480 - kPanel);
-    // Less render's label at the top, the status line at the bottom and the panel's border.
+    // Less the top rows, the status line at the bottom and the panel's border.
     const Region area{kPanel + 2, 24, 480, 250}, window{0, 24, 480, 250};
     const double areaToBeside = meanDifferenceAt(docked, area, beside, 2, area.y0);
     const double panelDrag = meanDifferenceAt(docked, area, dragged, area.x0, area.y0);

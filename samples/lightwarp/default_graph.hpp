@@ -18,10 +18,9 @@ struct DefaultSlots {
     static constexpr const char* curvature = "shape.curvature";
     static constexpr const char* unwarpedColor = "unwarped_tonemap.color";
     static constexpr const char* curvaturePicture = "curvature_tonemap.color";
-    // --compare connects the unwarped ToneMap's exposure output into the final ToneMap's
-    // exposure input: both panels at one exposure, the unwarped image's (docs/tone_map.md).
+    // Every technique's panel takes the unwarped ToneMap's exposure (techniques.hpp): one
+    // exposure for all panels (docs/tone_map.md).
     static constexpr const char* unwarpedExposure = "unwarped_tonemap.exposure";
-    static constexpr const char* finalExposureInput = "tonemap.exposure";
 };
 
 // The slot an `--aov` name reads: normal, depth, albedo, color (linear HDR before tone

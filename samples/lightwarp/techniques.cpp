@@ -11,7 +11,7 @@ namespace {
 
 constexpr Technique kTechniques[] = {
     {"unwarped", "the same lights without the warp (Shade)", DefaultSlots::unwarpedColor, "unwarped.color"},
-    {"warped", "light warping (WarpedLighting)", DefaultSlots::finalColor, DefaultSlots::color, "lighting", {"strength"}},
+    {"warped", "light warping (WarpedLighting)", "warped_tonemap.color", DefaultSlots::color, "lighting", {"strength"}},
     {"radiance_scaling",
      "radiance scaling, I3D 2010, of the unwarped image by the analysis' curvature (RadianceScaling)",
      "radiance_scaling_tonemap.color",
@@ -28,10 +28,11 @@ constexpr Technique kTechniques[] = {
      nullptr},
 };
 
-// The ToneMap that makes a technique's panel, and the unwarped image's exposure it takes.
-void addPanelToneMap(NodeGraph& graph, const std::string& technique) {
+// The ToneMap that makes a technique's panel from its linear `color`, and the unwarped image's
+// exposure it takes.
+void addPanelToneMap(NodeGraph& graph, const std::string& technique, const std::string& color) {
     graph.addNode("ToneMap", technique + "_tonemap");
-    graph.connect(technique + ".color", technique + "_tonemap.color");
+    graph.connect(color, technique + "_tonemap.color");
     graph.connect(DefaultSlots::unwarpedExposure, technique + "_tonemap.exposure");
 }
 
@@ -75,8 +76,9 @@ void addTechniques(NodeGraph& graph, std::span<const Technique* const> chosen) {
     const auto wanted = [&](const char* name) {
         return std::any_of(chosen.begin(), chosen.end(), [&](const Technique* t) { return std::string(t->name) == name; });
     };
-    // The warped panel at the unwarped exposure (docs/tone_map.md).
-    graph.connect(DefaultSlots::unwarpedExposure, DefaultSlots::finalExposureInput);
+    // The warped panel: the final image's linear input at the unwarped exposure, beside the
+    // final `tonemap`, which keeps its own metering.
+    if (wanted("warped")) addPanelToneMap(graph, "warped", DefaultSlots::color);
     if (wanted("radiance_scaling")) {
         // Lightwarp's form of radiance scaling: the curvature of the same analysis as the warp, at
         // its scale (followAnalysisScale keeps it so), scaling the unwarped image's radiance (its
@@ -91,13 +93,13 @@ void addTechniques(NodeGraph& graph, std::span<const Technique* const> chosen) {
         graph.connect(DefaultSlots::curvature, "radiance_scaling.curvature");
         graph.connect("unwarped.color", "radiance_scaling.color");
         graph.connect(DefaultSlots::unwarpedExposure, "radiance_scaling.exposure");
-        addPanelToneMap(graph, "radiance_scaling");
+        addPanelToneMap(graph, "radiance_scaling", "radiance_scaling.color");
     }
     if (wanted("cavity")) {
         graph.addNode("ScreenCavity", "cavity");
         for (const char* slot : {"normal", "depth"}) graph.connect(std::string("gbuffer.") + slot, std::string("cavity.") + slot);
         graph.connect("unwarped.color", "cavity.color");
-        addPanelToneMap(graph, "cavity");
+        addPanelToneMap(graph, "cavity", "cavity.color");
     }
 }
 

@@ -461,6 +461,8 @@ TEST(Cli, AutoStrengthOptionsRejectBadInput) {
     expectOneLineError(runLightwarp(render + "--set lighting.exponent=auto"), "exponent");
     expectOneLineError(runLightwarp(render + "--techniques warped,lit"), "unknown technique 'lit'");
     expectOneLineError(runLightwarp(render + "--techniques warped,warped"), "given twice");
+    expectOneLineError(runLightwarp("profile --sweep passes --out " + (dir / "p").string() + " --set lighting.strength=auto"),
+                       "does not choose auto strengths");
     EXPECT_FALSE(fs::exists(dir / "x.png"));
 }
 

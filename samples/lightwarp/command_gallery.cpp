@@ -196,8 +196,8 @@ int runGallery(const Arguments& args) {
     std::set<std::string> sceneOptions = sceneValueOptions(), flags = sceneFlags();
     sceneOptions.insert({"--techniques", "--target-contrast"});
     flags.insert("--matched");
-    RenderSetup setup =
-        RenderSetup::fromOptions(OptionReader("gallery", sceneArgs, sceneOptions, flags), options.flag("--validation"));
+    RenderSetup setup = RenderSetup::fromOptions(OptionReader("gallery", sceneArgs, sceneOptions, flags),
+                                                 options.flag("--validation"), HostInputs{.choosesAutoStrengths = true});
     const nlohmann::json environmentSamples = setup.nodes.node("lighting").params().at("env_samples");
     const std::vector<std::string> slots = compareSlots(setup.techniques);
 

@@ -135,7 +135,7 @@ int runRender(const Arguments& args) {
     for (const auto& [slot, file] : aovs) requireWritableFile("--aov", file);
     if (report) requireWritableFile("--report", *report);
 
-    RenderSetup setup = RenderSetup::fromOptions(options, validation);
+    RenderSetup setup = RenderSetup::fromOptions(options, validation, HostInputs{.choosesAutoStrengths = true});
     setup.passCache = !options.flag("--no-cache");
     if (still.tileCore || still.pngBits == 16 || needsTiles(setup)) {
         const std::string why = still.tileCore        ? "--tile"

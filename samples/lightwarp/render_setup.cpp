@@ -102,7 +102,12 @@ RenderSetup RenderSetup::fromOptions(const OptionReader& options, bool validatio
         addTechniques(setup.nodes, setup.techniques);
     }
     // A strength set to `auto` is chosen before rendering (matched_strength.hpp).
-    const auto takeAutoStrength = [&](const std::string& assignment) { return setup.setAutoStrength(assignment); };
+    const auto takeAutoStrength = [&](const std::string& assignment) {
+        if (!autoStrengthTechnique(assignment)) return false;
+        if (!host.choosesAutoStrengths)
+            throw Error(assignment + ": this command does not choose auto strengths (render, gallery and the Python module do)");
+        return setup.setAutoStrength(assignment);
+    };
     if (options.flag("--matched")) {
         if (setup.techniques.empty()) throw Error("--matched needs --compare or --techniques");
         for (const Technique* technique : setup.techniques)

@@ -52,6 +52,9 @@ struct HostInputs {
     // string as its text, anything else as JSON.
     std::vector<std::pair<std::string, nlohmann::json>> params;
     std::vector<std::filesystem::path> shaderPaths = packageShaderPaths();
+    // The host chooses `auto` strengths before rendering (chooseStrengths: render, gallery, the
+    // Python module); elsewhere a strength set to `auto` is an error naming it.
+    bool choosesAutoStrengths = false;
 };
 
 struct RenderSetup {

@@ -28,6 +28,7 @@ Session::Session(SessionOptions options) : validation_(options.validation) {
     flags.insert({"--compare", "--matched"});
     const cli::OptionReader reader(kRenderCommand, options.arguments, valueOptions, flags);
     validationMessagesBefore_ = cli::validationMessagesSeen();
+    options.host.choosesAutoStrengths = true;
     setup_ = std::make_unique<RenderSetup>(RenderSetup::fromOptions(reader, validation_, std::move(options.host)));
     compare_ = !setup_->techniques.empty();
     runner_ = std::make_unique<GraphRunner>(*setup_);

@@ -122,12 +122,15 @@ TEST_F(ScreenCavityTest, MatchesBlendersFormulaOnRandomBuffers) {
                 }
                 ASSERT_EQ(gpu[p].a, colors[p].a) << "alpha at " << i << "," << j;
             }
-        EXPECT_GT(ridges, 50u);
-        EXPECT_GT(valleys, 50u);
+        // A pixel counts only with its four neighbours `offset` away on its own surface, so the
+        // blocks' usable interiors, and the counts, shrink about as 1 / offset^2.
+        const size_t area = size_t(params.offset) * params.offset;
+        EXPECT_GT(ridges, 50u / area);
+        EXPECT_GT(valleys, 50u / area);
         if (round == 1) {
             EXPECT_GT(clamped, 10u) << "the colour factor at 0 or 4";
         } else {
-            EXPECT_GT(saturated, 10u) << "past the soft clamp's knee";
+            EXPECT_GT(saturated, 10u / area) << "past the soft clamp's knee";
         }
         EXPECT_GT(zero, 50u) << "edges and background";
         std::printf("%s: %zu ridge, %zu valley (%zu past the knee, %zu clamped), %zu zero pixels, worst relative error %.1e\n",

@@ -315,20 +315,21 @@ protected:
     struct ReferencePixel {
         glm::dvec4 value;
         glm::dvec4 magnitude;
-        // How far the GPU's lod snapping can move it: shadePixel's lod sensitivity times half
-        // a step of the device's mipmapPrecisionBits.
-        glm::dvec4 lodError{0.0};
+        // How far the GPU's sampling can move it: shadePixel's lod sensitivity times half a step
+        // of the device's mipmapPrecisionBits (lod snapping), plus its toon edge error (a toon
+        // sample at a band edge, on the other side in float).
+        glm::dvec4 samplingError{0.0};
     };
     using PixelReference = std::function<ReferencePixel(size_t pixel, uint32_t trial)>;
     // shadePixel with its magnitudes; alpha is exact.
     static ReferencePixel referencePixel(const LightingSettings& settings, const MipChain& chain, glm::ivec2 pixel, float depth,
                                          glm::vec3 normal, glm::vec3 albedo, glm::vec4 curvature) {
-        glm::dvec3 magnitude, lodSensitivity;
+        glm::dvec3 magnitude, lodSensitivity, toonEdgeError;
         const glm::dvec4 value =
-            shadePixel(settings, chain, pixel, depth, normal, albedo, curvature, &magnitude, &lodSensitivity);
+            shadePixel(settings, chain, pixel, depth, normal, albedo, curvature, &magnitude, &lodSensitivity, &toonEdgeError);
         // Rounded to 2^-bits, a lod is off by up to half of that.
         const double halfStep = std::ldexp(0.5, -int(test::gpuContext().properties().limits.mipmapPrecisionBits));
-        return {value, glm::dvec4(magnitude, std::abs(value.w)), glm::dvec4(lodSensitivity * halfStep, 0.0)};
+        return {value, glm::dvec4(magnitude, std::abs(value.w)), glm::dvec4(lodSensitivity * halfStep + toonEdgeError, 0.0)};
     }
 
     // `normal` moved by ~1e-5 in a direction fixed by `trial` (unchanged for trial 0): about how
@@ -356,7 +357,8 @@ protected:
     // the warp compresses (J << 1 makes h / J large: mis glossy, J = 0.004, a term of -29 in a sum
     // of -21, seed 4106520074). The absolute floor is 1e-4 of the image's mean magnitude per
     // channel (at least 1e-6). The (F) form's filtered lookups add what the sampler's lod snapping
-    // may move them by (ReferencePixel::lodError; seed 3545203083: a sample at lod 3.4 between
+    // may move them by, and a toon sample at a band edge its band step (ReferencePixel::samplingError;
+    // seed 3024594702: forward toon, a hemisphere sample at an edge; seed 3545203083: a sample at lod 3.4 between
     // levels that differ 2x, the GPU 0.2% above).
     // Up to kIllConditioned pixels per image may instead lie within the envelope of references
     // whose normal is nudged by float-sized steps (trials 1 .. kNudges), widened by its own width
@@ -376,7 +378,7 @@ protected:
         int illConditioned = 0;
         for (size_t i = 0; i < gpu.size(); ++i) {
             const auto tolerance = [&](const ReferencePixel& cpu, int c) {
-                return 1e-3 * cpu.magnitude[c] + cpu.lodError[c] + floor[c];
+                return 1e-3 * cpu.magnitude[c] + cpu.samplingError[c] + floor[c];
             };
             const ReferencePixel cpu = reference(i, 0);
             const auto matches = [&](const ReferencePixel& cpu) {
@@ -601,7 +603,7 @@ TEST_F(LightingTest, AccumulatedFramesAreTheMeanOfTheFrameEstimatesAndRestartOnC
                                nudged(glm::vec3(f.normal[i]), trial), glm::vec3(f.albedo[i]), nudged(f.curvature[i], trial));
             mean.value += estimate.value / double(blocks.size());
             mean.magnitude += estimate.magnitude / double(blocks.size());
-            mean.lodError += estimate.lodError / double(blocks.size());
+            mean.samplingError += estimate.samplingError / double(blocks.size());
         }
         return mean;
     };

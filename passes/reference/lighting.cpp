@@ -161,8 +161,9 @@ glm::dvec3 deltaLighting(const Surface& s, const MaterialParams& m, const std::v
 
 glm::dvec3 forwardEnvironment(const Surface& s, const MaterialParams& m, const MipChain& environment,
                               const glm::dmat3& viewToWorld, int count, glm::uvec2 scramble, bool filtered,
-                              uint32_t accumulationIndex, glm::dvec3* lodSensitivity) {
+                              uint32_t accumulationIndex, glm::dvec3* lodSensitivity, glm::dvec3* toonEdgeError) {
     if (lodSensitivity) *lodSensitivity = glm::dvec3(0.0);
+    if (toonEdgeError) *toonEdgeError = glm::dvec3(0.0);
     double jacobian;
     if (m.kind == ShadingModel::Mirror) {
         return s.albedo * environment.sampleLod(latLongUv(viewToWorld * warpDirection(s, s.r, jacobian)), 0.0);
@@ -181,6 +182,14 @@ glm::dvec3 forwardEnvironment(const Surface& s, const MaterialParams& m, const M
             filtered ? environmentLod(top.width, top.height, filterCount, sample.pdf, jacobian, environment.levels()) : 0.0;
         const glm::dvec2 uv = latLongUv(viewToWorld * lookup);
         sum += weight * environment.sampleLod(uv, lod);
+        if (toonEdgeError && m.kind == ShadingModel::Toon) {
+            const double band = double(m.bands) * glm::dot(s.n, sample.direction);
+            if (band > -double(m.bands) * kToonEdgeWidth && std::abs(band - std::round(band)) < double(m.bands) * kToonEdgeWidth)
+                *toonEdgeError +=
+                    glm::abs(lambertBrdf(s.albedo) / double(m.bands) * forwardWeight(s, sample.direction, lookup, jacobian) /
+                             sample.pdf * environment.sampleLod(uv, lod)) /
+                    double(count);
+        }
         // Between two levels the lookup is linear in the lod: the slope is their difference.
         if (lodSensitivity && lod > 0.0 && lod < double(environment.levels() - 1)) {
             const double lower = std::floor(lod);
@@ -321,9 +330,10 @@ glm::dvec3 misEnvironment(const Surface& s, const MaterialParams& m, const MipCh
 }
 
 glm::dvec4 shadePixel(const LightingSettings& settings, const MipChain& environment, glm::ivec2 pixel, float depth,
-                      glm::vec3 normal, glm::vec3 albedo, glm::vec4 curvature, glm::dvec3* magnitude,
-                      glm::dvec3* lodSensitivity) {
+                      glm::vec3 normal, glm::vec3 albedo, glm::vec4 curvature, glm::dvec3* magnitude, glm::dvec3* lodSensitivity,
+                      glm::dvec3* toonEdgeError) {
     if (lodSensitivity) *lodSensitivity = glm::dvec3(0.0);
+    if (toonEdgeError) *toonEdgeError = glm::dvec3(0.0);
     if (!(depth > 0.0f)) {
         const glm::dvec3 ray = -glm::dvec3(settings.view.toEye(pixel, 1.0f));
         const glm::dvec3 background =
@@ -357,8 +367,9 @@ glm::dvec4 shadePixel(const LightingSettings& settings, const MipChain& environm
                                              settings.viewToWorld, count, scramble, poolScramble, block, &misTerms);
         } else {
             environmentTerm = forwardEnvironment(s, settings.material, integrated, settings.viewToWorld, count, scramble, true,
-                                                 block, lodSensitivity);
+                                                 block, lodSensitivity, toonEdgeError);
             if (lodSensitivity) *lodSensitivity *= settings.environmentIntensity;
+            if (toonEdgeError) *toonEdgeError *= settings.environmentIntensity;
         }
         radiance += settings.environmentIntensity * environmentTerm;
         terms += settings.environmentIntensity * (cancels ? misTerms : environmentTerm);

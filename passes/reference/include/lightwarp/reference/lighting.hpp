@@ -102,10 +102,18 @@ glm::dvec3 deltaLighting(const Surface& s, const MaterialParams& m, const std::v
 // at lod 0 (the unfiltered map, the function the (J) cross-check integrates). `lodSensitivity`,
 // when given, receives sum_i |weight_i dL/dlod| / count over the filtered samples whose lod is
 // not clamped: how far the estimate moves per unit of every lod, which a sampler that snaps
-// the lod to mipmapPrecisionBits moves (lavapipe advertises 4 bits).
+// the lod to mipmapPrecisionBits moves (lavapipe advertises 4 bits). `toonEdgeError`, when
+// given, receives sum_i |weight_i L_i| / (bands count) over the toon samples whose response
+// lies within kToonEdgeWidth of a band edge: what float arithmetic may move the estimate by
+// where a sample's n.l falls on the other side of the edge (ceil is discontinuous there, and
+// the samples turn with n, so no nudge of the normal moves them across it).
 glm::dvec3 forwardEnvironment(const Surface& s, const MaterialParams& m, const MipChain& environment,
                               const glm::dmat3& viewToWorld, int count, glm::uvec2 scramble, bool filtered = true,
-                              uint32_t accumulationIndex = 0, glm::dvec3* lodSensitivity = nullptr);
+                              uint32_t accumulationIndex = 0, glm::dvec3* lodSensitivity = nullptr,
+                              glm::dvec3* toonEdgeError = nullptr);
+// How close to a band edge (in n.l) a float n.l may land on its other side: 100x the float
+// error of a unit direction's dot product.
+inline constexpr double kToonEdgeWidth = 1e-5;
 
 // The block (entries block n .. block n + n - 1) a pixel of scramble `scramble` (pixelScramble)
 // reads in frame `accumulationIndex`: with h a hash of the scramble (independent of the BRDF
@@ -198,10 +206,10 @@ struct LightingSettings {
 // background (the environment at lod 0 along the view ray). `magnitude`, when given, receives the
 // sum of the magnitudes of its RGB's terms (misEnvironment's; the value itself for the other
 // forms, whose terms are all non-negative); `lodSensitivity` the (F) form's (forwardEnvironment,
-// times the intensity; 0 for the other forms, which look up at lod 0).
+// times the intensity; 0 for the other forms, which look up at lod 0), `toonEdgeError` likewise.
 glm::dvec4 shadePixel(const LightingSettings& settings, const MipChain& environment, glm::ivec2 pixel, float depth,
                       glm::vec3 normal, glm::vec3 albedo, glm::vec4 curvature, glm::dvec3* magnitude = nullptr,
-                      glm::dvec3* lodSensitivity = nullptr);
+                      glm::dvec3* lodSensitivity = nullptr, glm::dvec3* toonEdgeError = nullptr);
 
 }  // namespace reference
 }  // namespace lw

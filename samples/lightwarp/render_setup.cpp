@@ -103,10 +103,12 @@ RenderSetup RenderSetup::fromOptions(const OptionReader& options, bool validatio
     }
     // A strength set to `auto` is chosen before rendering (matched_strength.hpp).
     const auto takeAutoStrength = [&](const std::string& assignment) {
-        if (!autoStrengthTechnique(assignment)) return false;
+        const Technique* technique = autoStrengthTechnique(assignment);
+        if (!technique) return false;
         if (!host.choosesAutoStrengths)
             throw Error(assignment + ": this command does not choose auto strengths (render, gallery and the Python module do)");
-        return setup.setAutoStrength(assignment);
+        setup.addAutoStrength(*technique);
+        return true;
     };
     if (options.flag("--matched")) {
         if (setup.techniques.empty()) throw Error("--matched needs --compare or --techniques");
@@ -183,13 +185,25 @@ void RenderSetup::build(RenderGraph& graph) const {
     nodes.build(graph, *context, *compiler, inputs);
 }
 
-bool RenderSetup::setAutoStrength(const std::string& assignment) {
-    const Technique* technique = autoStrengthTechnique(assignment);
-    if (technique && std::find(autoStrengths.begin(), autoStrengths.end(), technique) == autoStrengths.end()) {
-        nodes.node(technique->strengthNode);  // a technique not compared has no node: the error names it
-        autoStrengths.push_back(technique);
-    }
-    return technique != nullptr;
+void RenderSetup::addAutoStrength(const Technique& technique) {
+    nodes.node(technique.strengthNode);  // a technique not compared has no node: the error names it
+    if (std::find(autoStrengths.begin(), autoStrengths.end(), &technique) == autoStrengths.end())
+        autoStrengths.push_back(&technique);
+}
+
+bool RenderSetup::setParamOrAuto(const std::string& node, const std::string& param, const nlohmann::json& value) {
+    if (value.is_string())
+        if (const Technique* technique = autoStrengthTechnique(node + "." + param + "=" + value.get<std::string>())) {
+            addAutoStrength(*technique);
+            return false;
+        }
+    // A value for an auto strength ends its auto.
+    std::erase_if(autoStrengths, [&](const Technique* technique) {
+        return technique->strengthNode == node &&
+               std::any_of(technique->strengthParams.begin(), technique->strengthParams.end(),
+                           [&](const char* strength) { return strength && param == strength; });
+    });
+    return value.is_string() ? setParamFromText(node, param, value.get<std::string>()) : setParam(node, param, value);
 }
 
 bool RenderSetup::setParam(const std::string& node, const std::string& param, const nlohmann::json& value) {

@@ -106,9 +106,12 @@ struct RenderSetup {
     // on); a WarpedLighting node follows its analysis' scale (followAnalysisScale). True when
     // the graph must be rebuilt.
     bool setParam(const std::string& node, const std::string& param, const nlohmann::json& value);
-    // "node.param=auto" for a technique's strength: adds it to autoStrengths and returns true;
-    // false for any other assignment.
-    bool setAutoStrength(const std::string& assignment);
+    // Adds `technique` to autoStrengths (once); throws lw::Error when the graph lacks its node.
+    void addAutoStrength(const Technique& technique);
+    // A host's parameter change: "auto" for a technique's strength adds it to autoStrengths;
+    // anything else is setParam (a string as setParamFromText's text) and ends that strength's
+    // auto. True when the graph must be rebuilt.
+    bool setParamOrAuto(const std::string& node, const std::string& param, const nlohmann::json& value);
     bool setParamFromText(const std::string& node, const std::string& param, const std::string& text);
 
 private:

@@ -91,16 +91,7 @@ std::optional<RenderOutput> Session::render(uint32_t frames, const std::vector<s
 void Session::set(const std::string& name, const nlohmann::json& value) {
     const SlotRef ref = parameterName(name);
     RenderSetup& current = setup();
-    if (value.is_string() && current.setAutoStrength(name + "=" + value.get<std::string>())) return;
-    // A value for an auto strength ends its auto.
-    std::erase_if(current.autoStrengths, [&](const cli::Technique* technique) {
-        return technique->strengthNode == ref.node &&
-               std::any_of(technique->strengthParams.begin(), technique->strengthParams.end(),
-                           [&](const char* param) { return param && ref.slot == param; });
-    });
-    const bool rebuild = value.is_string() ? current.setParamFromText(ref.node, ref.slot, value.get<std::string>())
-                                           : current.setParam(ref.node, ref.slot, value);
-    if (rebuild) runner_->invalidate();
+    if (current.setParamOrAuto(ref.node, ref.slot, value)) runner_->invalidate();
 }
 
 nlohmann::json Session::get(const std::string& name) const {

@@ -315,21 +315,25 @@ protected:
     struct ReferencePixel {
         glm::dvec4 value;
         glm::dvec4 magnitude;
-        // How far the GPU's sampling can move it: shadePixel's lod sensitivity times half a step
-        // of the device's mipmapPrecisionBits (lod snapping), plus its toon edge error (a toon
-        // sample at a band edge, on the other side in float).
+        // How far the GPU's sampling can move it (SamplingSensitivity): the lod sensitivity times
+        // half a step of the device's mipmapPrecisionBits (lod snapping), the sub-texel one times a
+        // step of its subTexelPrecisionBits (the bilinear weights, rounded or truncated), plus the
+        // toon edge error (a toon sample at a band edge, on the other side in float).
         glm::dvec4 samplingError{0.0};
     };
     using PixelReference = std::function<ReferencePixel(size_t pixel, uint32_t trial)>;
     // shadePixel with its magnitudes; alpha is exact.
     static ReferencePixel referencePixel(const LightingSettings& settings, const MipChain& chain, glm::ivec2 pixel, float depth,
                                          glm::vec3 normal, glm::vec3 albedo, glm::vec4 curvature) {
-        glm::dvec3 magnitude, lodSensitivity, toonEdgeError;
-        const glm::dvec4 value =
-            shadePixel(settings, chain, pixel, depth, normal, albedo, curvature, &magnitude, &lodSensitivity, &toonEdgeError);
+        glm::dvec3 magnitude;
+        SamplingSensitivity sensitivity;
+        const glm::dvec4 value = shadePixel(settings, chain, pixel, depth, normal, albedo, curvature, &magnitude, &sensitivity);
+        const VkPhysicalDeviceLimits& limits = test::gpuContext().properties().limits;
         // Rounded to 2^-bits, a lod is off by up to half of that.
-        const double halfStep = std::ldexp(0.5, -int(test::gpuContext().properties().limits.mipmapPrecisionBits));
-        return {value, glm::dvec4(magnitude, std::abs(value.w)), glm::dvec4(lodSensitivity * halfStep + toonEdgeError, 0.0)};
+        const double lodStep = std::ldexp(0.5, -int(limits.mipmapPrecisionBits));
+        const double subTexelStep = std::ldexp(1.0, -int(limits.subTexelPrecisionBits));
+        const glm::dvec3 error = sensitivity.perLod * lodStep + sensitivity.perSubTexel * subTexelStep + sensitivity.toonEdge;
+        return {value, glm::dvec4(magnitude, std::abs(value.w)), glm::dvec4(error, 0.0)};
     }
 
     // `normal` moved by ~1e-5 in a direction fixed by `trial` (unchanged for trial 0): about how
@@ -357,9 +361,11 @@ protected:
     // the warp compresses (J << 1 makes h / J large: mis glossy, J = 0.004, a term of -29 in a sum
     // of -21, seed 4106520074). The absolute floor is 1e-4 of the image's mean magnitude per
     // channel (at least 1e-6). The (F) form's filtered lookups add what the sampler's lod snapping
-    // may move them by, and a toon sample at a band edge its band step (ReferencePixel::samplingError;
-    // seed 3024594702: forward toon, a hemisphere sample at an edge; seed 3545203083: a sample at lod 3.4 between
-    // levels that differ 2x, the GPU 0.2% above).
+    // may move them by, every sampled lookup what the sampler's fixed-point bilinear weights may, and
+    // a toon sample at a band edge its band step (ReferencePixel::samplingError; seed 3024594702:
+    // forward toon, a hemisphere sample at an edge; seed 3545203083: a sample at lod 3.4 between
+    // levels that differ 2x, the GPU 0.2% above; seed 2041331147: mis glossy 500, a dark pixel whose
+    // BRDF samples fall between texels of very different radiance, the GPU 0.8 % above).
     // Up to kIllConditioned pixels per image may instead lie within the envelope of references
     // whose normal is nudged by float-sized steps (trials 1 .. kNudges), widened by its own width
     // on either side: where the reference moves by more than the tolerance under such a step it

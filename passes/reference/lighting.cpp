@@ -12,6 +12,26 @@
 namespace lw::reference {
 namespace {
 constexpr double kPi = std::numbers::pi;
+
+// The most chain.sampleLod(uv, lod) moves per unit of movement of each texel-grid fraction of
+// its lookups (SamplingSensitivity::perSubTexel).
+glm::dvec3 subTexelSlope(const MipChain& chain, glm::dvec2 uv, double lod) {
+    const auto levelSlope = [&](uint32_t index) {
+        const ImageRGBA32F& image = chain.level(index);
+        const BilinearFootprint f = latLongFootprint(image.width, image.height, uv);
+        const auto texel = [&](uint32_t x, uint32_t y) {
+            const float* t = &image.texels[(size_t(y) * image.width + x) * 4];
+            return glm::dvec3(t[0], t[1], t[2]);
+        };
+        const glm::dvec3 a = texel(f.x0, f.y0), b = texel(f.x1, f.y0), c = texel(f.x0, f.y1), d = texel(f.x1, f.y1);
+        return glm::abs((1.0 - f.fy) * (b - a) + f.fy * (d - c)) + glm::abs((1.0 - f.fx) * (c - a) + f.fx * (d - b)) +
+               glm::abs(a - b - c + d);
+    };
+    const double clamped = std::clamp(lod, 0.0, double(chain.levels() - 1));
+    const auto base = static_cast<uint32_t>(std::floor(clamped));
+    const double fraction = clamped - base;
+    return fraction == 0.0 ? levelSlope(base) : (1.0 - fraction) * levelSlope(base) + fraction * levelSlope(base + 1);
+}
 }  // namespace
 
 MipChain readBackMipChain(const Context& context, const Image& image) {
@@ -161,12 +181,13 @@ glm::dvec3 deltaLighting(const Surface& s, const MaterialParams& m, const std::v
 
 glm::dvec3 forwardEnvironment(const Surface& s, const MaterialParams& m, const MipChain& environment,
                               const glm::dmat3& viewToWorld, int count, glm::uvec2 scramble, bool filtered,
-                              uint32_t accumulationIndex, glm::dvec3* lodSensitivity, glm::dvec3* toonEdgeError) {
-    if (lodSensitivity) *lodSensitivity = glm::dvec3(0.0);
-    if (toonEdgeError) *toonEdgeError = glm::dvec3(0.0);
+                              uint32_t accumulationIndex, SamplingSensitivity* sensitivity) {
+    if (sensitivity) *sensitivity = {};
     double jacobian;
     if (m.kind == ShadingModel::Mirror) {
-        return s.albedo * environment.sampleLod(latLongUv(viewToWorld * warpDirection(s, s.r, jacobian)), 0.0);
+        const glm::dvec2 uv = latLongUv(viewToWorld * warpDirection(s, s.r, jacobian));
+        if (sensitivity) sensitivity->perSubTexel = s.albedo * subTexelSlope(environment, uv, 0.0);
+        return s.albedo * environment.sampleLod(uv, 0.0);
     }
     const ImageRGBA32F& top = environment.level(0);
     const uint32_t first = accumulationIndex * static_cast<uint32_t>(count);
@@ -182,18 +203,20 @@ glm::dvec3 forwardEnvironment(const Surface& s, const MaterialParams& m, const M
             filtered ? environmentLod(top.width, top.height, filterCount, sample.pdf, jacobian, environment.levels()) : 0.0;
         const glm::dvec2 uv = latLongUv(viewToWorld * lookup);
         sum += weight * environment.sampleLod(uv, lod);
-        if (toonEdgeError && m.kind == ShadingModel::Toon) {
+        if (!sensitivity) continue;
+        sensitivity->perSubTexel += glm::abs(weight) * subTexelSlope(environment, uv, lod) / double(count);
+        if (m.kind == ShadingModel::Toon) {
             const double band = double(m.bands) * glm::dot(s.n, sample.direction);
             if (band > -double(m.bands) * kToonEdgeWidth && std::abs(band - std::round(band)) < double(m.bands) * kToonEdgeWidth)
-                *toonEdgeError +=
+                sensitivity->toonEdge +=
                     glm::abs(lambertBrdf(s.albedo) / double(m.bands) * forwardWeight(s, sample.direction, lookup, jacobian) /
                              sample.pdf * environment.sampleLod(uv, lod)) /
                     double(count);
         }
         // Between two levels the lookup is linear in the lod: the slope is their difference.
-        if (lodSensitivity && lod > 0.0 && lod < double(environment.levels() - 1)) {
+        if (lod > 0.0 && lod < double(environment.levels() - 1)) {
             const double lower = std::floor(lod);
-            *lodSensitivity +=
+            sensitivity->perLod +=
                 glm::abs(weight * (environment.sampleLod(uv, lower + 1.0) - environment.sampleLod(uv, lower))) / double(count);
         }
     }
@@ -278,7 +301,8 @@ glm::dvec3 controlIntegral(const ControlVariate& control, const MipChain& filter
 glm::dvec3 misEnvironment(const Surface& s, const MaterialParams& m, const MipChain& environment,
                           const EnvironmentDistribution& distribution, const MipChain* filtered, const glm::dmat3& viewToWorld,
                           int count, glm::uvec2 scramble, glm::uvec2 poolScramble, uint32_t accumulationIndex,
-                          glm::dvec3* magnitude) {
+                          glm::dvec3* magnitude, SamplingSensitivity* sensitivity) {
+    if (sensitivity) *sensitivity = {};
     const MisSampleCounts counts = misSampleCounts(count, m);
     const double brdfCount = counts.brdf, environmentCount = counts.environment;
     // The control variate h: its integral, and its share of each sample (h(l') / J(l')).
@@ -286,7 +310,13 @@ glm::dvec3 misEnvironment(const Surface& s, const MaterialParams& m, const MipCh
     if (controlExponent(m) > 0 && !filtered)
         throw Error("misEnvironment: the control variate needs its map (environmentCosinePower)");
     glm::dvec3 sum = filtered ? controlIntegral(control, *filtered, viewToWorld) : glm::dvec3(0.0);
-    glm::dvec3 terms = glm::abs(sum);  // the magnitudes of what is summed, before the control variate cancels
+    glm::dvec3 terms = glm::abs(sum);
+    if (sensitivity && filtered)
+        for (int j = 0; j < control.tapCount; ++j)
+            sensitivity->perSubTexel +=
+                glm::abs(tapWeight(control, j) * control.weight) *
+                subTexelSlope(*filtered, latLongUv(viewToWorld * control.taps[j]),
+                              0.0);  // the magnitudes of what is summed, before the control variate cancels
     const auto add = [&](const glm::dvec3& weighted, const glm::dvec3& control, const glm::dvec3& radiance, double density) {
         sum += (weighted - control) * radiance / density;
         terms += (glm::abs(weighted) + glm::abs(control)) * radiance / density;
@@ -306,8 +336,10 @@ glm::dvec3 misEnvironment(const Surface& s, const MaterialParams& m, const MipCh
         const glm::dvec3 lookup = warpDirection(s, sample.direction, jacobian);
         const glm::dvec2 uv = latLongUv(viewToWorld * lookup);
         const double density = brdfCount * sample.pdf + environmentCount * distribution.pdf(uv) / jacobian;
-        add(reflectance(s, m, sample.direction) * forwardWeight(s, sample.direction, lookup, jacobian),
-            controlLobe(lookup, jacobian), environment.sampleLod(uv, 0.0), density);
+        const glm::dvec3 weighted = reflectance(s, m, sample.direction) * forwardWeight(s, sample.direction, lookup, jacobian);
+        const glm::dvec3 lobe = controlLobe(lookup, jacobian);
+        add(weighted, lobe, environment.sampleLod(uv, 0.0), density);
+        if (sensitivity) sensitivity->perSubTexel += glm::abs(weighted - lobe) / density * subTexelSlope(environment, uv, 0.0);
     }
     // Environment samples: l' from the pool, l = W^-1(l').
     const glm::dmat3 worldToView = glm::transpose(viewToWorld);
@@ -330,15 +362,15 @@ glm::dvec3 misEnvironment(const Surface& s, const MaterialParams& m, const MipCh
 }
 
 glm::dvec4 shadePixel(const LightingSettings& settings, const MipChain& environment, glm::ivec2 pixel, float depth,
-                      glm::vec3 normal, glm::vec3 albedo, glm::vec4 curvature, glm::dvec3* magnitude, glm::dvec3* lodSensitivity,
-                      glm::dvec3* toonEdgeError) {
-    if (lodSensitivity) *lodSensitivity = glm::dvec3(0.0);
-    if (toonEdgeError) *toonEdgeError = glm::dvec3(0.0);
+                      glm::vec3 normal, glm::vec3 albedo, glm::vec4 curvature, glm::dvec3* magnitude,
+                      SamplingSensitivity* sensitivity) {
+    if (sensitivity) *sensitivity = {};
     if (!(depth > 0.0f)) {
         const glm::dvec3 ray = -glm::dvec3(settings.view.toEye(pixel, 1.0f));
-        const glm::dvec3 background =
-            settings.environmentIntensity * environment.sampleLod(latLongUv(settings.viewToWorld * ray), 0.0);
+        const glm::dvec2 uv = latLongUv(settings.viewToWorld * ray);
+        const glm::dvec3 background = settings.environmentIntensity * environment.sampleLod(uv, 0.0);
         if (magnitude) *magnitude = background;
+        if (sensitivity) sensitivity->perSubTexel = settings.environmentIntensity * subTexelSlope(environment, uv, 0.0);
         return {background, 0.0};
     }
     const Surface s = makeSurface(settings.view, pixel, depth, normal, albedo, settings.warp, curvature);
@@ -358,18 +390,22 @@ glm::dvec4 shadePixel(const LightingSettings& settings, const MipChain& environm
         glm::dvec3 environmentTerm, misTerms(0.0);
         const bool cancels = sampled && settings.form == EnvironmentForm::Mis;
         if (!sampled) {
-            environmentTerm = forwardEnvironment(s, settings.material, environment, settings.viewToWorld, count, scramble);
+            environmentTerm = forwardEnvironment(s, settings.material, environment, settings.viewToWorld, count, scramble, true,
+                                                 0, sensitivity);
         } else if (settings.form == EnvironmentForm::Jacobian) {
             environmentTerm = jacobianEnvironment(s, settings.material, integrated, *settings.distribution, settings.viewToWorld,
                                                   count, scramble, poolScramble, block);
         } else if (settings.form == EnvironmentForm::Mis) {
             environmentTerm = misEnvironment(s, settings.material, integrated, *settings.distribution, settings.filtered,
-                                             settings.viewToWorld, count, scramble, poolScramble, block, &misTerms);
+                                             settings.viewToWorld, count, scramble, poolScramble, block, &misTerms, sensitivity);
         } else {
             environmentTerm = forwardEnvironment(s, settings.material, integrated, settings.viewToWorld, count, scramble, true,
-                                                 block, lodSensitivity, toonEdgeError);
-            if (lodSensitivity) *lodSensitivity *= settings.environmentIntensity;
-            if (toonEdgeError) *toonEdgeError *= settings.environmentIntensity;
+                                                 block, sensitivity);
+        }
+        if (sensitivity) {
+            sensitivity->perLod *= settings.environmentIntensity;
+            sensitivity->perSubTexel *= settings.environmentIntensity;
+            sensitivity->toonEdge *= settings.environmentIntensity;
         }
         radiance += settings.environmentIntensity * environmentTerm;
         terms += settings.environmentIntensity * (cancels ? misTerms : environmentTerm);

@@ -17,24 +17,32 @@
 
 namespace lw {
 
-// Bilinear filtering at uv of a width x height lat-long level as EnvironmentMap's sampler does
-// within a level (u repeats, v clamps to the edge), texel(x, y) giving a texel's RGB.
-template <class Texel>
-glm::dvec3 latLongBilinear(uint32_t width, uint32_t height, glm::dvec2 uv, const Texel& texel) {
+// The four texels that bilinear filtering at uv of a width x height lat-long level reads as
+// EnvironmentMap's sampler does within a level (u repeats, v clamps to the edge), and the
+// fractions between them.
+struct BilinearFootprint {
+    uint32_t x0, x1, y0, y1;
+    double fx, fy;
+};
+inline BilinearFootprint latLongFootprint(uint32_t width, uint32_t height, glm::dvec2 uv) {
     const double x = uv.x * width - 0.5;
     const double y = uv.y * height - 0.5;
     const double x0 = std::floor(x);
     const double y0 = std::floor(y);
-    const double fx = x - x0;
-    const double fy = y - y0;
     const auto wrap = [&](double i) {
         const auto n = static_cast<int64_t>(width);
         return static_cast<uint32_t>(((static_cast<int64_t>(i) % n) + n) % n);
     };
     const auto clampRow = [&](double j) { return static_cast<uint32_t>(std::clamp(j, 0.0, double(height - 1))); };
-    const uint32_t xa = wrap(x0), xb = wrap(x0 + 1.0), ya = clampRow(y0), yb = clampRow(y0 + 1.0);
-    return (1.0 - fx) * (1.0 - fy) * texel(xa, ya) + fx * (1.0 - fy) * texel(xb, ya) + (1.0 - fx) * fy * texel(xa, yb) +
-           fx * fy * texel(xb, yb);
+    return {wrap(x0), wrap(x0 + 1.0), clampRow(y0), clampRow(y0 + 1.0), x - x0, y - y0};
+}
+
+// Bilinear filtering at uv (latLongFootprint), texel(x, y) giving a texel's RGB.
+template <class Texel>
+glm::dvec3 latLongBilinear(uint32_t width, uint32_t height, glm::dvec2 uv, const Texel& texel) {
+    const BilinearFootprint f = latLongFootprint(width, height, uv);
+    return (1.0 - f.fx) * (1.0 - f.fy) * texel(f.x0, f.y0) + f.fx * (1.0 - f.fy) * texel(f.x1, f.y0) +
+           (1.0 - f.fx) * f.fy * texel(f.x0, f.y1) + f.fx * f.fy * texel(f.x1, f.y1);
 }
 
 // A mip chain as the GPU samples it, with EnvironmentMap's sampler emulated: textureLod with

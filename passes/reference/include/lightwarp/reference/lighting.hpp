@@ -96,21 +96,34 @@ glm::dvec3 deltaLighting(const Surface& s, const MaterialParams& m, const std::v
 // frames 0 .. k-1 (docs/lighting.md, "Progressive accumulation"); the environment-table samples
 // come from the frame's pool (below), whose blocks a pixel steps through likewise.
 
+// How far the GPU may move an estimate where its sampler or float arithmetic rounds what the
+// reference computes exactly (the GPU tests add it to their tolerances):
+// - perLod: sum_i |weight_i dL/dlod| over the filtered lookups whose lod is not clamped, how far
+//   the estimate moves per unit of every lod; a sampler snaps the lod to mipmapPrecisionBits
+//   (lavapipe advertises 4 bits);
+// - perSubTexel: sum_i |weight_i| times the most lookup i moves per unit of movement of each of
+//   its texel-grid fractions (|dL/dfx| + |dL/dfy| + |d2L/dfx dfy|, a bound for moves up to 1); a
+//   sampler rounds the fractions to subTexelPrecisionBits (lavapipe 8), so a lookup across a
+//   steep step between texels errs by up to 1/256 of the step (seed 2041331147: a sharp glossy
+//   lobe's MIS samples at a dark pixel, 0.8 % off);
+// - toonEdge: sum_i |weight_i L_i| / bands over the toon samples whose response lies within
+//   kToonEdgeWidth of a band edge: what float arithmetic may move the estimate by where a
+//   sample's n.l falls on the other side of the edge (ceil is discontinuous there, and the
+//   samples turn with n, so no nudge of the normal moves them across it).
+struct SamplingSensitivity {
+    glm::dvec3 perLod{0.0};
+    glm::dvec3 perSubTexel{0.0};
+    glm::dvec3 toonEdge{0.0};
+};
+
 // (F) form with `count` BRDF-lobe samples, point i = samplePoint(first + i, scramble). `filtered`
 // uses the GPU's explicit lod for the (accumulationIndex + 1) count samples the accumulated mean
 // holds after this frame (the filter narrows as frames accumulate); false looks every sample up
-// at lod 0 (the unfiltered map, the function the (J) cross-check integrates). `lodSensitivity`,
-// when given, receives sum_i |weight_i dL/dlod| / count over the filtered samples whose lod is
-// not clamped: how far the estimate moves per unit of every lod, which a sampler that snaps
-// the lod to mipmapPrecisionBits moves (lavapipe advertises 4 bits). `toonEdgeError`, when
-// given, receives sum_i |weight_i L_i| / (bands count) over the toon samples whose response
-// lies within kToonEdgeWidth of a band edge: what float arithmetic may move the estimate by
-// where a sample's n.l falls on the other side of the edge (ceil is discontinuous there, and
-// the samples turn with n, so no nudge of the normal moves them across it).
+// at lod 0 (the unfiltered map, the function the (J) cross-check integrates). `sensitivity`, when
+// given, receives the estimate's (per sample, divided by count like the estimate).
 glm::dvec3 forwardEnvironment(const Surface& s, const MaterialParams& m, const MipChain& environment,
                               const glm::dmat3& viewToWorld, int count, glm::uvec2 scramble, bool filtered = true,
-                              uint32_t accumulationIndex = 0, glm::dvec3* lodSensitivity = nullptr,
-                              glm::dvec3* toonEdgeError = nullptr);
+                              uint32_t accumulationIndex = 0, SamplingSensitivity* sensitivity = nullptr);
 // How close to a band edge (in n.l) a float n.l may land on its other side: 100x the float
 // error of a unit direction's dot product.
 inline constexpr double kToonEdgeWidth = 1e-5;
@@ -162,11 +175,13 @@ glm::dvec3 controlIntegral(const ControlVariate& control, const MipChain& filter
 // samplePoint(accumulationIndex n_brdf + i, scramble), environment sample i = entry i of the
 // pixel's pool block (environmentPoolBlock). `magnitude`, when given, receives the sum of the
 // magnitudes of the terms before they cancel (the control variate's integral, and each sample's
-// two products): float rounding on the GPU is relative to them, not to their sum.
+// two products): float rounding on the GPU is relative to them, not to their sum; `sensitivity`
+// the sampled lookups' (the BRDF samples' and the control integral's; the pool's radiance comes
+// from a buffer).
 glm::dvec3 misEnvironment(const Surface& s, const MaterialParams& m, const MipChain& environment,
                           const EnvironmentDistribution& distribution, const MipChain* filtered, const glm::dmat3& viewToWorld,
                           int count, glm::uvec2 scramble, glm::uvec2 poolScramble, uint32_t accumulationIndex = 0,
-                          glm::dvec3* magnitude = nullptr);
+                          glm::dvec3* magnitude = nullptr, SamplingSensitivity* sensitivity = nullptr);
 
 // Everything lighting.comp reads besides the images: its push constants and frame buffer.
 struct LightingSettings {
@@ -205,11 +220,11 @@ struct LightingSettings {
 // What lighting.comp writes at one pixel: RGB radiance, alpha 1 for a surface, 0 for the
 // background (the environment at lod 0 along the view ray). `magnitude`, when given, receives the
 // sum of the magnitudes of its RGB's terms (misEnvironment's; the value itself for the other
-// forms, whose terms are all non-negative); `lodSensitivity` the (F) form's (forwardEnvironment,
-// times the intensity; 0 for the other forms, which look up at lod 0), `toonEdgeError` likewise.
+// forms, whose terms are all non-negative); `sensitivity` its SamplingSensitivity (times the
+// intensity, like the value).
 glm::dvec4 shadePixel(const LightingSettings& settings, const MipChain& environment, glm::ivec2 pixel, float depth,
                       glm::vec3 normal, glm::vec3 albedo, glm::vec4 curvature, glm::dvec3* magnitude = nullptr,
-                      glm::dvec3* lodSensitivity = nullptr, glm::dvec3* toonEdgeError = nullptr);
+                      SamplingSensitivity* sensitivity = nullptr);
 
 }  // namespace reference
 }  // namespace lw

@@ -1,12 +1,15 @@
 #include "radiance_scaling.hpp"
 
 #include <array>
+#include <cmath>
 #include <string>
 
 #include <glm/geometric.hpp>
+#include <glm/gtc/packing.hpp>
 #include <glm/vec4.hpp>
 
 #include "lightwarp/error.hpp"
+#include "lightwarp/image_io.hpp"
 #include "lightwarp/radiance_scaling.hpp"
 #include "lightwarp/render_graph.hpp"
 
@@ -44,8 +47,33 @@ RadianceDisplay displayNamed(const std::string& name) {
 }
 
 // The shader variant's index in RadianceScaling::pipelines_.
-size_t variantIndex(bool analysis, bool colorInput, bool exposureInput) {
-    return (analysis ? 1 : 0) + (colorInput ? 2 : 0) + (exposureInput ? 4 : 0);
+size_t variantIndex(bool analysis, bool colorInput, bool exposureInput, bool sphereImages) {
+    return (analysis ? 1 : 0) + (colorInput ? 2 : 0) + (exposureInput ? 4 : 0) + (sphereImages ? 8 : 0);
+}
+
+// The procedural spheres as an image where only the other sphere comes from a file.
+constexpr uint32_t kProceduralSphereSize = 256;
+// A lit sphere is a picture of one sphere: beyond 8K a file is more likely a mistake.
+constexpr uint32_t kMaxSphereSize = 8192;
+
+// Linear RGB of a lit sphere, row 0 at the top (uv.y = 1), as RGBA16F texels.
+std::vector<uint16_t> sphereTexels(const ImageRGBA32F& image) {
+    std::vector<uint16_t> halves(image.texels.size());
+    for (size_t i = 0; i < halves.size(); ++i) halves[i] = glm::packHalf1x16(i % 4 == 3 ? 1.0f : image.texels[i]);
+    return halves;
+}
+
+ImageRGBA32F proceduralSphere(bool convex) {
+    ImageRGBA32F image{kProceduralSphereSize, kProceduralSphereSize, {}, 0};
+    image.texels.resize(size_t(kProceduralSphereSize) * kProceduralSphereSize * 4);
+    for (uint32_t y = 0; y < kProceduralSphereSize; ++y)
+        for (uint32_t x = 0; x < kProceduralSphereSize; ++x) {
+            const glm::vec2 uv((x + 0.5f) / kProceduralSphereSize, 1.0f - (y + 0.5f) / kProceduralSphereSize);
+            const glm::vec3 rgb = convex ? radianceConvexSphere(uv) : radianceConcaveSphere(uv);
+            float* texel = &image.texels[(size_t(y) * kProceduralSphereSize + x) * 4];
+            texel[0] = rgb.r, texel[1] = rgb.g, texel[2] = rgb.b, texel[3] = 1.0f;
+        }
+    return image;
 }
 
 }  // namespace
@@ -113,9 +141,57 @@ const NodeTypeInfo& RadianceScaling::typeInfo() {
           {},
           {"pair", "convex"},
           "lit_sphere display: the convex and concave spheres mixed by curvature, or the convex sphere alone",
-          false}},
+          false},
+         {"convex_sphere",
+          ParamType::Path,
+          "",
+          {},
+          {},
+          {},
+          "lit_sphere display: a square image file (PNG, EXR, ...) of the convex sphere, read at n.xy / 2 + 1/2 "
+          "(linear after decoding); empty: the procedural clay sphere",
+          true},
+         {"concave_sphere",
+          ParamType::Path,
+          "",
+          {},
+          {},
+          {},
+          "lit_sphere display: the same for the concave sphere of the pair; empty: the procedural one",
+          true}},
     };
     return info;
+}
+
+const Image& RadianceScaling::sphereImage(const Context& context, const std::string& param, bool convex) {
+    const std::string path = this->param<std::string>(param);
+    const std::string key = path.empty() ? std::string(convex ? "procedural convex" : "procedural concave") : "file " + path;
+    auto found = sphereImages_.find(key);
+    if (found != sphereImages_.end()) return found->second;
+    ImageRGBA32F pixels;
+    if (path.empty()) {
+        pixels = proceduralSphere(convex);
+    } else {
+        const std::string what = label() + ": " + param + " '" + path + "'";
+        try {
+            pixels = loadImageRGBA32F(path,
+                                      ImageLoadLimits{kMaxSphereSize, kMaxSphereSize, uint64_t{kMaxSphereSize} * kMaxSphereSize});
+        } catch (const Error& error) {
+            throw Error(label() + ": " + param + ": " + error.what());
+        }
+        if (pixels.width != pixels.height)
+            throw Error(what + " is " + std::to_string(pixels.width) + "x" + std::to_string(pixels.height) +
+                        ", not square: a lit sphere is a picture of a sphere that fills it");
+        for (size_t i = 0; i < pixels.texels.size(); ++i)
+            if (i % 4 != 3 && !std::isfinite(pixels.texels[i]))
+                throw Error(what + " holds a non-finite value at texel " + std::to_string(i / 4));
+    }
+    Image image(context,
+                ImageDesc{pixels.width, pixels.height, VK_FORMAT_R16G16B16A16_SFLOAT,
+                          VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT, 1},
+                name() + "/" + param);
+    uploadImage(context, image, asBytes(sphereTexels(pixels)), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
+    return sphereImages_.emplace(key, std::move(image)).first->second;
 }
 
 void RadianceScaling::setup(NodeSetup& setup) {
@@ -126,14 +202,28 @@ void RadianceScaling::setup(NodeSetup& setup) {
     const std::string color = setup.input("color");
     const std::string exposure = setup.input("exposure");
     const bool colorInput = !color.empty(), exposureInput = !exposure.empty();
+    const bool sphereImages = !param<std::string>("convex_sphere").empty() || !param<std::string>("concave_sphere").empty();
     if (!nearest_.handle()) nearest_ = Sampler(setup.context(), false, false, name() + "/nearest");
-    std::unique_ptr<ComputePipeline>& pipeline = pipelines_[variantIndex(analysis, colorInput, exposureInput)];
+    std::unique_ptr<ComputePipeline>& pipeline = pipelines_[variantIndex(analysis, colorInput, exposureInput, sphereImages)];
     if (!pipeline)
         pipeline = std::make_unique<ComputePipeline>(setup.context(), setup.compiler(), "radiance_scaling.comp",
                                                      ShaderDefines{{"LW_ANALYSIS_CURVATURE", analysis ? "1" : "0"},
                                                                    {"LW_COLOR_INPUT", colorInput ? "1" : "0"},
-                                                                   {"LW_EXPOSURE_INPUT", exposureInput ? "1" : "0"}},
+                                                                   {"LW_EXPOSURE_INPUT", exposureInput ? "1" : "0"},
+                                                                   {"LW_SPHERE_IMAGES", sphereImages ? "1" : "0"}},
                                                      radianceLayouts());
+    std::string convexSphere, concaveSphere;
+    if (sphereImages) {
+        if (!sphereSampler_.handle())
+            sphereSampler_ = Sampler(setup.context(), true, VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE,
+                                     VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE, name() + "/sphere");
+        const ExternalState sampled{VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, VK_ACCESS_2_SHADER_SAMPLED_READ_BIT,
+                                    VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+        convexSphere = setup.scoped("convex_sphere");
+        concaveSphere = setup.scoped("concave_sphere");
+        setup.graph().importImage(convexSphere, sphereImage(setup.context(), "convex_sphere", true), sampled, sampled);
+        setup.graph().importImage(concaveSphere, sphereImage(setup.context(), "concave_sphere", false), sampled, sampled);
+    }
     const std::string normal = setup.input("normal");
     const std::string depth = setup.input("depth");
     const std::string albedo = setup.input("albedo");
@@ -146,10 +236,13 @@ void RadianceScaling::setup(NodeSetup& setup) {
         const ImageHandle curvatureImage = analysis ? b.readImage(curvature, ResourceUse::SampledRead) : ImageHandle{};
         const ImageHandle colorImage = colorInput ? b.readImage(color, ResourceUse::SampledRead) : ImageHandle{};
         const BufferHandle exposureBuffer = exposureInput ? b.readBuffer(exposure, ResourceUse::StorageRead) : BufferHandle{};
+        const ImageHandle convexImage = sphereImages ? b.readImage(convexSphere, ResourceUse::SampledRead) : ImageHandle{};
+        const ImageHandle concaveImage = sphereImages ? b.readImage(concaveSphere, ResourceUse::SampledRead) : ImageHandle{};
         const ImageHandle resultImage =
             b.createImage(result, {ImageSize::relative(1.0f), VK_FORMAT_R32G32B32A32_SFLOAT}, ResourceUse::StorageWrite);
-        return [this, analysis, colorInput, exposureInput, normalImage, depthImage, albedoImage, curvatureImage, colorImage,
-                exposureBuffer, resultImage, exposure, program = pipeline.get(), nodeLabel = label()](PassContext& ctx) {
+        return [this, analysis, colorInput, exposureInput, sphereImages, normalImage, depthImage, albedoImage, curvatureImage,
+                colorImage, exposureBuffer, convexImage, concaveImage, resultImage, exposure, program = pipeline.get(),
+                nodeLabel = label()](PassContext& ctx) {
             for (const ImageHandle input : {normalImage, depthImage, albedoImage}) ctx.requireOutputExtent(input, nodeLabel);
             if (analysis) ctx.requireOutputExtent(curvatureImage, nodeLabel);
             if (colorInput) ctx.requireOutputExtent(colorImage, nodeLabel);
@@ -172,6 +265,10 @@ void RadianceScaling::setup(NodeSetup& setup) {
             if (analysis) resources.push_back(ctx.sampledImage("curvature", curvatureImage, sampler));
             if (colorInput) resources.push_back(ctx.sampledImage("color", colorImage, sampler));
             if (exposureInput) resources.push_back(ctx.storageBuffer("exposure", exposureBuffer));
+            if (sphereImages) {
+                resources.push_back(ctx.sampledImage("convexSphere", convexImage, sphereSampler_.handle()));
+                resources.push_back(ctx.sampledImage("concaveSphere", concaveImage, sphereSampler_.handle()));
+            }
             const Image& target = ctx.image(resultImage);
             program->dispatch(
                 ctx.cmd(), ctx.descriptors(), resources,

@@ -4,8 +4,9 @@
 // curvature from the gradient buffer of the normals (or, with LW_ANALYSIS_CURVATURE, the mean
 // curvature of a ShapeAnalysis output), cut at silhouettes, shown as scaled Lambert shading,
 // as the scaled input radiance (LW_COLOR_INPUT; its exposure with LW_EXPOSURE_INPUT), through
-// the procedural lit spheres or as one of the two descriptors. Neighbours outside the image
-// clamp to its edge, as a clamp-to-edge texture read does.
+// the lit spheres (procedural, or images with LW_SPHERE_IMAGES) or as one of the two
+// descriptors. Neighbours outside the image clamp to its edge, as a clamp-to-edge texture read
+// does.
 #include "include/radiance_scaling.glsl"
 #include "include/tone_map.glsl"
 
@@ -17,6 +18,9 @@
 #endif
 #ifndef LW_EXPOSURE_INPUT
 #define LW_EXPOSURE_INPUT 0
+#endif
+#ifndef LW_SPHERE_IMAGES
+#define LW_SPHERE_IMAGES 0
 #endif
 
 layout(local_size_x = 8, local_size_y = 8) in;
@@ -35,6 +39,16 @@ layout(set = 0, binding = 5) uniform sampler2D color;  // linear radiance, alpha
 layout(set = 0, binding = 6, std430) readonly buffer Exposure {
     LwExposureRecord record;
 } exposure;
+#endif
+#if LW_SPHERE_IMAGES
+// Lit-sphere images, linear RGB, row 0 at the top (uv.y = 1), clamped at the edges.
+layout(set = 0, binding = 7) uniform sampler2D convexSphere;
+layout(set = 0, binding = 8) uniform sampler2D concaveSphere;
+vec3 convexSphereAt(vec2 uv) { return textureLod(convexSphere, vec2(uv.x, 1.0 - uv.y), 0.0).rgb; }
+vec3 concaveSphereAt(vec2 uv) { return textureLod(concaveSphere, vec2(uv.x, 1.0 - uv.y), 0.0).rgb; }
+#else
+vec3 convexSphereAt(vec2 uv) { return lw_radianceConvexSphere(uv); }
+vec3 concaveSphereAt(vec2 uv) { return lw_radianceConcaveSphere(uv); }
 #endif
 
 // lw::RadianceDisplay (0 is lambert).
@@ -137,9 +151,9 @@ void main() {
 #endif
     } else if (params.display == kDisplayLitSphere) {
         const vec2 uv = n.xy * 0.5 + 0.5;
-        vec3 sphere = lw_radianceConvexSphere(uv);
+        vec3 sphere = convexSphereAt(uv);
         if (params.sphereCount == 2u)
-            sphere = mix(lw_radianceConcaveSphere(uv), sphere,
+            sphere = mix(concaveSphereAt(uv), sphere,
                          lw_radianceSphereTransition(scalingCurvature(c0, params.transition, weight)));
         shaded.rgb = sphere * lw_radianceScalingFunction(length(sphere), c);
     } else {

@@ -405,6 +405,49 @@ TEST(Cli, CompareReportMatchesTheImagesWritten) {
     }
 }
 
+// The lit_sphere technique shows its sphere file as it is: a constant-colour picture at
+// enhancement 0 (sigma = 1) comes out over the model as that colour, sRGB-encoded (EV 0,
+// clamped), and is not measured; an unusable file is one line naming it, before any output.
+TEST(Cli, LitSpherePanelShowsTheSphereFileAsItIs) {
+    const fs::path dir = test::makeTempDir("lightwarp-lit-sphere");
+    const uint32_t width = 96, height = 72;
+    const glm::vec3 colour(0.2f, 0.5f, 0.8f);
+    std::vector<float> sphere;
+    for (int i = 0; i < 8 * 8; ++i) sphere.insert(sphere.end(), {colour.r, colour.g, colour.b, 1.0f});
+    writeImage(dir / "sphere.exr", 8, 8, 4, sphere, ImageEncoding::Float32);
+    const std::string render =
+        "render --validation --frames 1 --width 96 --height 72 --model bumpy --techniques unwarped,lit_sphere "
+        "--set lit_sphere.lit_spheres=convex --set lit_sphere.enhancement=0 ";
+    const RunResult result = runLightwarpToFile(
+        render + "--set lit_sphere.convex_sphere=" + (dir / "sphere.exr").string() + " --out " + (dir / "panels.png").string() +
+            " --report " + (dir / "report.json").string() + " --aov unwarped.color=" + (dir / "unwarped.exr").string(),
+        dir / "log.txt");
+    ASSERT_EQ(result.exitCode, 0) << result.output;
+    EXPECT_FALSE(nlohmann::json::parse(readText(dir / "report.json")).at("compare").contains("lit_sphere"));
+    const ImageRGBA32F unwarped = loadImageRGBA32F(dir / "unwarped.exr");
+    const ImageRGBA32F panels = loadImageRGBA32F(dir / "panels.png");  // decoded to linear
+    ASSERT_EQ(panels.width, 2 * width);
+    const auto srgb8 = [](float linear) {
+        const double encoded = linear <= 0.0031308 ? 12.92 * linear : 1.055 * std::pow(double(linear), 1.0 / 2.4) - 0.055;
+        return std::lround(255.0 * encoded);
+    };
+    size_t checked = 0;
+    for (uint32_t y = 20; y < height; ++y)  // below the label
+        for (uint32_t x = 0; x < width; ++x) {
+            const size_t i = size_t(y) * width + x;
+            if (!(unwarped.texels[i * 4 + 3] > 0.5f)) continue;
+            const float* texel = &panels.texels[(size_t(y) * panels.width + width + x) * 4];
+            for (int c = 0; c < 3; ++c)
+                ASSERT_LE(std::abs(srgb8(texel[c]) - srgb8(colour[c])), 1) << "pixel " << x << "," << y << " channel " << c;
+            ++checked;
+        }
+    EXPECT_GT(checked, 500u);
+    expectOneLineError(runLightwarp(render + "--set lit_sphere.convex_sphere=" + (dir / "missing.png").string() + " --out " +
+                                    (dir / "x.png").string()),
+                       (dir / "missing.png").string());
+    EXPECT_FALSE(fs::exists(dir / "x.png"));
+}
+
 // An auto strength reaches the target gain, measured here by the definition on the linear images
 // written, and is the strength the frames used: the same render at the reported strength is the
 // same image. The cavity brightens more than it darkens, so at its strength for the target the

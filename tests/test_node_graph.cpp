@@ -34,7 +34,8 @@ public:
              {"mode", ParamType::Enum, "ramp", {}, {}, {"ramp", "flat"}, "which function", false},
              {"enabled", ParamType::Bool, true, {}, {}, {}, "unused flag", false},
              {"tint", ParamType::Vec3, nlohmann::json::array({1, 2, 3}), {}, {}, {}, "unused color", false},
-             {"salt", ParamType::Int, 0, {}, {}, {}, "unused integer without a declared range", false}}};
+             {"salt", ParamType::Int, 0, {}, {}, {}, "unused integer without a declared range", false},
+             {"file", ParamType::Path, "", {}, {}, {}, "unused file name", false}}};
         return info;
     }
     void setup(NodeSetup& setup) override {
@@ -250,6 +251,18 @@ TEST(NodeParams, TextValuesAreParsedByType) {
     EXPECT_THROW(graph.setParam("f1.size=1.5", ""), Error);
     EXPECT_THROW(graph.setParam("nobody.gain=1", ""), Error);
     EXPECT_THROW(graph.setParam("f1.tint=1,2", ""), Error);
+    // A path is the text as given, quotes, spaces and '=' included; JSON of another type is refused.
+    graph.setParam("f1.file=scans/a b=1.png", "");
+    EXPECT_EQ(graph.node("f1").param<std::string>("file"), "scans/a b=1.png");
+    graph.setParam("f1.file=\"quoted\"", "");
+    EXPECT_EQ(graph.node("f1").param<std::string>("file"), "\"quoted\"");
+    try {
+        graph.node("f1").setParam("file", 3);
+        ADD_FAILURE() << "a number was taken as a path";
+    } catch (const Error& error) {
+        EXPECT_NE(std::string(error.what()).find("'file'"), std::string::npos) << error.what();
+        EXPECT_NE(std::string(error.what()).find("must be path"), std::string::npos) << error.what();
+    }
 }
 
 // Nodes read ints as 32-bit: without a declared range, an int still has that one.

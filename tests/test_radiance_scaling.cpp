@@ -4,12 +4,15 @@
 // input and the lit spheres among them; the scaling function's identities; the sign of
 // the curvature on a rendered sphere (convex) and bowl (concave), for both sources, and its
 // value on analytic spheres, cylinders and a saddle; the `analysis` source against its
-// curvature input; the errors of a missing curvature input and of a zero light.
+// curvature input; lit-sphere images from files against analytic images; the errors of a
+// missing curvature input, of a zero light and of unusable sphere files.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <optional>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include <glm/geometric.hpp>
@@ -18,6 +21,7 @@
 #include "gpu_test.hpp"
 #include "lightwarp/error.hpp"
 #include "lightwarp/frame_inputs.hpp"
+#include "lightwarp/image_io.hpp"
 #include "lightwarp/node.hpp"
 #include "lightwarp/node_graph.hpp"
 #include "lightwarp/radiance_scaling.hpp"
@@ -443,6 +447,104 @@ TEST_F(RadianceScalingTest, LitSphereDisplayMatchesTheProceduralSpheres) {
             std::printf("%s: %zu convex sphere only, %zu concave only, %zu mixed; worst error %.2f of its tolerance\n",
                         settings.json().dump().c_str(), convexOnly, concaveOnly, mixed, worst);
         }
+}
+
+// Two analytic lit-sphere images, 64 x 64 EXR, linear in uv (uv.y up, row 0 at the top): the
+// convex (u, v, 1/4), the concave (1 - u, 1/2, v). Their texels are multiples of 1/128, exact
+// in the node's half floats, and bilinear filtering reproduces a linear function exactly, so
+// the node must return the function at uv = n.xy / 2 + 1/2, clamped to the outer texel centres.
+constexpr uint32_t kSphereSize = 64;
+glm::dvec3 analyticSphere(glm::dvec2 uv, bool convex) {
+    const double lowest = 0.5 / kSphereSize, highest = 1.0 - lowest;
+    uv = glm::clamp(uv, glm::dvec2(lowest), glm::dvec2(highest));
+    return convex ? glm::dvec3(uv.x, uv.y, 0.25) : glm::dvec3(1.0 - uv.x, 0.5, uv.y);
+}
+std::filesystem::path writeAnalyticSphere(const std::filesystem::path& directory, bool convex) {
+    std::vector<float> texels;
+    for (uint32_t y = 0; y < kSphereSize; ++y)
+        for (uint32_t x = 0; x < kSphereSize; ++x) {
+            const glm::dvec3 rgb = analyticSphere({(x + 0.5) / kSphereSize, 1.0 - (y + 0.5) / kSphereSize}, convex);
+            texels.insert(texels.end(), {float(rgb.r), float(rgb.g), float(rgb.b), 1.0f});
+        }
+    const std::filesystem::path path = directory / (convex ? "convex.exr" : "concave.exr");
+    writeImage(path, kSphereSize, kSphereSize, 4, texels, ImageEncoding::Float32);
+    return path;
+}
+
+// The lit_sphere display with both spheres from files, against the analytic images at the
+// formula's uv, mix and scaling, in double. The sampler's 8-bit sub-texel weights move a lookup
+// by at most 1/256 of a texel's step (1/64 here), float arithmetic far less: 1e-4 x max(1,
+// |expected|) covers both. A flipped uv.y, swapped spheres or a lookup at n instead of
+// n / 2 + 1/2 move values by 0.1 to 1.
+TEST_F(RadianceScalingTest, LitSphereImagesAreReadAtTheNormal) {
+    Seeded random;
+    const auto [g, albedo] = test::randomScreenInputs(random, scalingBlocks, 1.0);
+    const std::filesystem::path directory = test::makeTempDir("lw_lit_sphere");
+    const nlohmann::json files{{"convex_sphere", writeAnalyticSphere(directory, true).string()},
+                               {"concave_sphere", writeAnalyticSphere(directory, false).string()}};
+    test::ScreenNodeRun run(context(), compiler(), "RadianceScaling", "scaling", g, {{"albedo", "gbuffer.albedo", albedo}},
+                            files);
+    for (const char* litSpheres : {"pair", "convex"}) {
+        Settings settings;
+        settings.display = "lit_sphere";
+        settings.litSpheres = litSpheres;
+        settings.enhancement = random.uniform(0.05, 1.0);
+        settings.transition = random.uniform(0.4, 1.0);
+        Settings atTransition = settings;
+        atTransition.enhancement = settings.transition;
+        SCOPED_TRACE(settings.json().dump());
+        const bool pair = settings.litSpheres == "pair";
+        const std::vector<glm::vec4> gpu = run.run(settings.json());
+        size_t covered = 0;
+        for (uint32_t j = 0; j < g.height; ++j)
+            for (uint32_t i = 0; i < g.width; ++i) {
+                const size_t p = size_t(j) * g.width + i;
+                const std::optional<ReferencePixel> want = reference(g, albedo, settings, int(i), int(j));
+                if (!want) continue;
+                ++covered;
+                const glm::dvec3 n(g.normalCoverage[p]);
+                const glm::dvec2 uv = glm::dvec2(n.x, n.y) * 0.5 + 0.5;
+                const double share = pair ? spheres::convexShare(reference(g, albedo, atTransition, int(i), int(j))->c) : 1.0;
+                const glm::dvec3 sphere = glm::mix(analyticSphere(uv, false), analyticSphere(uv, true), share);
+                const glm::dvec3 expected = sphere * meshlab::scaling(glm::length(sphere), want->c);
+                for (int k = 0; k < 3; ++k)
+                    ASSERT_NEAR(gpu[p][k], expected[k], 1e-4 * std::max(1.0, std::abs(expected[k])))
+                        << "pixel " << i << "," << j << " channel " << k << " (uv " << uv.x << "," << uv.y << ", share " << share
+                        << ", c " << want->c << ")";
+            }
+        EXPECT_GT(covered, g.depth.size() / 4);
+    }
+    std::filesystem::remove_all(directory);
+}
+
+// A sphere file that cannot be read, or is not square, is an error naming the node, the
+// parameter and the file.
+TEST_F(RadianceScalingTest, UnusableSphereFilesNameTheNodeTheParameterAndTheFile) {
+    const GBufferView g = test::makeGBuffer(8, 8, [](double, double) {
+        return std::optional<test::SurfacePoint>({{0.0, 0.0, 1.0}, 100.0});
+    });
+    const std::vector<glm::vec4> albedo(g.depth.size(), glm::vec4(1.0f));
+    const std::filesystem::path directory = test::makeTempDir("lw_lit_sphere_errors");
+    const std::filesystem::path wide = directory / "wide.png";
+    writeImage(wide, 4, 2, std::vector<uint8_t>(4 * 2 * 4, 200));
+    const std::filesystem::path missing = directory / "missing.png";
+    for (const auto& [param, path, reason] :
+         {std::tuple{"convex_sphere", missing, "cannot load"}, std::tuple{"concave_sphere", wide, "4x2, not square"}}) {
+        try {
+            test::ScreenNodeRun run(context(), compiler(), "RadianceScaling", "scaling", g,
+                                    {{"albedo", "gbuffer.albedo", albedo}}, {{param, path.string()}});
+            Settings settings;
+            settings.display = "lit_sphere";
+            run.run(settings.json());
+            ADD_FAILURE() << param << ": no error";
+        } catch (const Error& error) {
+            const std::string message = error.what();
+            for (const std::string& part :
+                 {std::string("node 'scaling' (RadianceScaling)"), std::string(param), path.string(), std::string(reason)})
+                EXPECT_NE(message.find(part), std::string::npos) << message << " lacks " << part;
+        }
+    }
+    std::filesystem::remove_all(directory);
 }
 
 // The scaling function's identities (METHOD.md section 5) on the twin, in double and float:

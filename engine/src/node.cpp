@@ -19,6 +19,7 @@ const char* paramTypeName(ParamType type) {
         case ParamType::Enum: return "enum";
         case ParamType::Vec3: return "vec3";
         case ParamType::Json: return "json";
+        case ParamType::Path: return "path";
     }
     return "?";
 }
@@ -110,6 +111,9 @@ nlohmann::json checked(const ParamInfo& info, const nlohmann::json& value, std::
                 return value;
             break;
         case ParamType::Json: return value;
+        case ParamType::Path:
+            if (value.is_string()) return value;
+            break;
     }
     error = "must be " + std::string(info.type == ParamType::Vec3 ? "an array of 3 numbers" : paramTypeName(info.type));
     return {};
@@ -120,7 +124,8 @@ bool readsAs(ParamType type, ParamReadType as) {
         case ParamType::Bool: return as == ParamReadType::Bool;
         case ParamType::Int: return as == ParamReadType::Integer;
         case ParamType::Float: return as == ParamReadType::Floating;
-        case ParamType::Enum: return as == ParamReadType::String;
+        case ParamType::Enum:
+        case ParamType::Path: return as == ParamReadType::String;
         case ParamType::Vec3: return as == ParamReadType::Other;
         case ParamType::Json: return true;
     }
@@ -212,7 +217,8 @@ bool Node::setParamFromText(const std::string& name, const std::string& text) {
     if (!info) return setParam(name, nullptr);  // reports the unknown parameter
     nlohmann::json value;
     switch (info->type) {
-        case ParamType::Enum: value = text; break;
+        case ParamType::Enum:
+        case ParamType::Path: value = text; break;
         case ParamType::Vec3: {
             value = nlohmann::json::array();
             std::stringstream stream(text);

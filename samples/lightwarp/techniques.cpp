@@ -24,6 +24,10 @@ constexpr Technique kTechniques[] = {
      "cavity.color",
      "cavity",
      {"ridge", "valley"}},
+    {"lit_sphere",
+     "MeshLab's lit spheres: a convex/concave pair (procedural, or images from files) mixed and scaled by the analysis' "
+     "curvature (RadianceScaling), not measured",
+     "lit_sphere_tonemap.color", nullptr},
     {"curvature", "the analysis' curvature in false colour (CurvatureView), not measured", DefaultSlots::curvaturePicture,
      nullptr},
 };
@@ -94,6 +98,21 @@ void addTechniques(NodeGraph& graph, std::span<const Technique* const> chosen) {
         graph.connect("unwarped.color", "radiance_scaling.color");
         graph.connect(DefaultSlots::unwarpedExposure, "radiance_scaling.exposure");
         addPanelToneMap(graph, "radiance_scaling", "radiance_scaling.color");
+    }
+    if (wanted("lit_sphere")) {
+        // The spheres are pictures, shown as they are (EV 0, clamped) rather than at the unwarped
+        // exposure; not measured, as they replace the lighting rather than enhance it.
+        Node& spheres = graph.addNode("RadianceScaling", "lit_sphere");
+        spheres.setParam("curvature_source", "analysis");
+        spheres.setParam("analysis_scale", graph.node("shape").params().at("scale"));
+        spheres.setParam("display", "lit_sphere");
+        for (const char* slot : {"normal", "depth", "albedo"})
+            graph.connect(std::string("gbuffer.") + slot, std::string("lit_sphere.") + slot);
+        graph.connect(DefaultSlots::curvature, "lit_sphere.curvature");
+        Node& toneMap = graph.addNode("ToneMap", "lit_sphere_tonemap");
+        toneMap.setParam("exposure_mode", "manual");
+        toneMap.setParam("operator", "clamp");
+        graph.connect("lit_sphere.color", "lit_sphere_tonemap.color");
     }
     if (wanted("cavity")) {
         graph.addNode("ScreenCavity", "cavity");

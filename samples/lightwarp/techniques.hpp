@@ -1,8 +1,9 @@
 #pragma once
 // The depiction techniques that `--techniques` names (docs/techniques.md): pictures of the
 // built-in graph side by side, on one G-buffer, one shape analysis and one light. Every panel
-// but the false-colour `curvature` is tone mapped at the unwarped image's exposure, and every
-// shaded technique's linear image is measured against the unwarped one.
+// but the false-colour `curvature` and the `lit_sphere` pictures is tone mapped at the unwarped
+// image's exposure, and every shaded technique's linear image is measured against the unwarped
+// one.
 #include <array>
 #include <span>
 #include <string>
@@ -39,8 +40,9 @@ inline constexpr double kDefaultTargetContrast = 1.2;
 std::vector<const Technique*> parseTechniques(const std::string& list, const std::string& option);
 
 // Adds to the built-in graph, once, what `chosen` needs beyond its own nodes, and connects every
-// panel's ToneMap but the curvature legend's to the unwarped image's exposure. Nodes added:
-// `radiance_scaling` (RadianceScaling on the analysis, `shape.curvature`, at its scale) and
+// panel's ToneMap but the curvature legend's and the lit spheres' to the unwarped image's
+// exposure. Nodes added: `radiance_scaling` (RadianceScaling on the analysis, `shape.curvature`,
+// at its scale), `lit_sphere` (RadianceScaling's lit_sphere display on the same analysis) and
 // `cavity` (ScreenCavity on `unwarped.color`), each with a `<name>_tonemap`.
 void addTechniques(NodeGraph& graph, std::span<const Technique* const> chosen);
 

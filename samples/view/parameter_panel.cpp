@@ -26,6 +26,28 @@ void tooltip(const ParamInfo& info) {
     ImGui::SetTooltip("%s", text.c_str());
 }
 
+// A text field for `current`, multi-line or not: the text once the field loses focus after an
+// edit (a half-typed value is never applied), nothing before.
+std::optional<std::string> editedText(const ParamInfo& info, const char* label, const std::string& current, bool multiline) {
+    static std::map<ImGuiID, std::string> drafts;
+    const ImGuiID id = ImGui::GetID(label);
+    const auto draft = drafts.find(id);
+    std::string text = draft != drafts.end() ? draft->second : current;
+    if (multiline)
+        ImGui::InputTextMultiline(label, &text, ImVec2(0, ImGui::GetTextLineHeight() * 4));
+    else
+        ImGui::InputText(label, &text);
+    tooltip(info);
+    if (ImGui::IsItemActive()) {
+        drafts[id] = text;
+        return std::nullopt;
+    }
+    if (draft == drafts.end()) return std::nullopt;
+    drafts.erase(draft);
+    if (!ImGui::IsItemDeactivatedAfterEdit()) return std::nullopt;
+    return text;
+}
+
 // A widget for one parameter; the new value when the user changed it.
 std::optional<nlohmann::json> drawParameter(const ParamInfo& info, const nlohmann::json& value) {
     const char* label = info.name.c_str();
@@ -74,23 +96,15 @@ std::optional<nlohmann::json> drawParameter(const ParamInfo& info, const nlohman
                 return nlohmann::json::array({v[0], v[1], v[2]});
             break;
         }
+        case ParamType::Path: {
+            const std::optional<std::string> text = editedText(info, label, value.get<std::string>(), false);
+            return text ? std::optional<nlohmann::json>(*text) : std::nullopt;
+        }
         case ParamType::Json: {
-            // Edited as text and applied when the field loses focus (the node validates it;
-            // text that is not JSON is rejected there with the parameter's name).
-            static std::map<ImGuiID, std::string> drafts;
-            const ImGuiID id = ImGui::GetID(label);
-            const auto draft = drafts.find(id);
-            std::string text = draft != drafts.end() ? draft->second : value.dump();
-            ImGui::InputTextMultiline(label, &text, ImVec2(0, ImGui::GetTextLineHeight() * 4));
-            tooltip(info);
-            if (ImGui::IsItemActive()) {
-                drafts[id] = text;
-                return std::nullopt;
-            }
-            if (draft == drafts.end()) return std::nullopt;
-            drafts.erase(draft);
-            if (!ImGui::IsItemDeactivatedAfterEdit()) return std::nullopt;
-            return nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false);
+            // Not JSON: rejected by the node, with the parameter's name.
+            const std::optional<std::string> text = editedText(info, label, value.dump(), true);
+            if (!text) return std::nullopt;
+            return nlohmann::json::parse(*text, nullptr, /*allow_exceptions=*/false);
         }
     }
     tooltip(info);

@@ -28,11 +28,12 @@ class RenderGraph;
 class ShaderCompiler;
 struct FrameInputs;
 
-enum class ParamType { Bool, Int, Float, Enum, Vec3, Json };
+// Path: a file's name as a string (empty for none); the node that reads the file checks it.
+enum class ParamType { Bool, Int, Float, Enum, Vec3, Json, Path };
 const char* paramTypeName(ParamType type);
 
 // What C++ type Node::param<T> reads a value as: bool for Bool, an integer type for Int, a
-// floating-point type for Float, std::string for Enum, anything else (an array, a JSON value)
+// floating-point type for Float, std::string for Enum and Path, anything else (an array, a JSON value)
 // for Vec3; a Json parameter reads as any type its value converts to.
 enum class ParamReadType { Bool, Integer, Floating, String, Other };
 template <class T>

@@ -385,6 +385,21 @@ TEST_F(RadianceScalingTest, RadianceDisplayAtEnhancementZeroReturnsItsInput) {
     }
 }
 
+// The lit_sphere display's settings at a random enhancement and `transition` in [0.4, 1] (from
+// 0.4 on, |c_t| > 0.4, one sphere alone, at dozens of pixels in every draw), and the same
+// settings with the transition as the enhancement: their reference's c is c_t.
+std::pair<Settings, Settings> drawLitSphereSettings(Seeded& random, const char* litSpheres, bool invert) {
+    Settings settings;
+    settings.display = "lit_sphere";
+    settings.litSpheres = litSpheres;
+    settings.invert = invert;
+    settings.enhancement = random.uniform(0.05, 1.0);
+    settings.transition = random.uniform(0.4, 1.0);
+    Settings atTransition = settings;
+    atTransition.enhancement = settings.transition;
+    return {settings, atTransition};
+}
+
 // The lit-sphere display on the random G-buffers, the pair and the convex sphere alone, with
 // and without invert, at a random enhancement and transition: per covered pixel the spheres
 // evaluated above from the normal, mixed by the convex share of c_t (the reference's c at the
@@ -399,15 +414,7 @@ TEST_F(RadianceScalingTest, LitSphereDisplayMatchesTheProceduralSpheres) {
     test::ScreenNodeRun run = radianceRun(context(), compiler(), g, albedo);
     for (const char* litSpheres : {"pair", "convex"})
         for (const bool invert : {false, true}) {
-            Settings settings;
-            settings.display = "lit_sphere";
-            settings.litSpheres = litSpheres;
-            settings.invert = invert;
-            settings.enhancement = random.uniform(0.05, 1.0);
-            // From 0.4 on, |c_t| > 0.4 (one sphere alone) at dozens of pixels in every draw.
-            settings.transition = random.uniform(0.4, 1.0);
-            Settings atTransition = settings;
-            atTransition.enhancement = settings.transition;
+            const auto [settings, atTransition] = drawLitSphereSettings(random, litSpheres, invert);
             SCOPED_TRACE(settings.json().dump());
             const bool pair = settings.litSpheres == "pair";
             const std::vector<glm::vec4> gpu = run.run(settings.json());
@@ -485,13 +492,7 @@ TEST_F(RadianceScalingTest, LitSphereImagesAreReadAtTheNormal) {
     test::ScreenNodeRun run(context(), compiler(), "RadianceScaling", "scaling", g, {{"albedo", "gbuffer.albedo", albedo}},
                             files);
     for (const char* litSpheres : {"pair", "convex"}) {
-        Settings settings;
-        settings.display = "lit_sphere";
-        settings.litSpheres = litSpheres;
-        settings.enhancement = random.uniform(0.05, 1.0);
-        settings.transition = random.uniform(0.4, 1.0);
-        Settings atTransition = settings;
-        atTransition.enhancement = settings.transition;
+        const auto [settings, atTransition] = drawLitSphereSettings(random, litSpheres, false);
         SCOPED_TRACE(settings.json().dump());
         const bool pair = settings.litSpheres == "pair";
         const std::vector<glm::vec4> gpu = run.run(settings.json());

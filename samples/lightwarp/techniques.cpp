@@ -40,6 +40,18 @@ void addPanelToneMap(NodeGraph& graph, const std::string& technique, const std::
     graph.connect(DefaultSlots::unwarpedExposure, technique + "_tonemap.exposure");
 }
 
+// A RadianceScaling node `name` on the G-buffer and the analysis' curvature, at its scale
+// (followAnalysisScale keeps it so), showing `display`.
+Node& addAnalysisScaling(NodeGraph& graph, const std::string& name, const char* display) {
+    Node& scaling = graph.addNode("RadianceScaling", name);
+    scaling.setParam("curvature_source", "analysis");
+    scaling.setParam("analysis_scale", graph.node("shape").params().at("scale"));
+    scaling.setParam("display", display);
+    for (const char* slot : {"normal", "depth", "albedo"}) graph.connect(std::string("gbuffer.") + slot, name + "." + slot);
+    graph.connect(DefaultSlots::curvature, name + ".curvature");
+    return scaling;
+}
+
 }  // namespace
 
 std::span<const Technique> techniques() { return kTechniques; }
@@ -84,17 +96,11 @@ void addTechniques(NodeGraph& graph, std::span<const Technique* const> chosen) {
     // final `tonemap`, which keeps its own metering.
     if (wanted("warped")) addPanelToneMap(graph, "warped", DefaultSlots::color);
     if (wanted("radiance_scaling")) {
-        // Lightwarp's form of radiance scaling: the curvature of the same analysis as the warp, at
-        // its scale (followAnalysisScale keeps it so), scaling the unwarped image's radiance (its
-        // lights and environment, sky included) at that image's exposure, so that the panel and
-        // its measures differ from the unwarped one by the scaling alone.
-        Node& scaling = graph.addNode("RadianceScaling", "radiance_scaling");
-        scaling.setParam("curvature_source", "analysis");
-        scaling.setParam("analysis_scale", graph.node("shape").params().at("scale"));
-        scaling.setParam("display", "radiance");
-        for (const char* slot : {"normal", "depth", "albedo"})
-            graph.connect(std::string("gbuffer.") + slot, std::string("radiance_scaling.") + slot);
-        graph.connect(DefaultSlots::curvature, "radiance_scaling.curvature");
+        // Lightwarp's form of radiance scaling: the curvature of the same analysis as the warp
+        // scaling the unwarped image's radiance (its lights and environment, sky included) at
+        // that image's exposure, so that the panel and its measures differ from the unwarped one
+        // by the scaling alone.
+        addAnalysisScaling(graph, "radiance_scaling", "radiance");
         graph.connect("unwarped.color", "radiance_scaling.color");
         graph.connect(DefaultSlots::unwarpedExposure, "radiance_scaling.exposure");
         addPanelToneMap(graph, "radiance_scaling", "radiance_scaling.color");
@@ -102,13 +108,7 @@ void addTechniques(NodeGraph& graph, std::span<const Technique* const> chosen) {
     if (wanted("lit_sphere")) {
         // The spheres are pictures, shown as they are (EV 0, clamped) rather than at the unwarped
         // exposure; not measured, as they replace the lighting rather than enhance it.
-        Node& spheres = graph.addNode("RadianceScaling", "lit_sphere");
-        spheres.setParam("curvature_source", "analysis");
-        spheres.setParam("analysis_scale", graph.node("shape").params().at("scale"));
-        spheres.setParam("display", "lit_sphere");
-        for (const char* slot : {"normal", "depth", "albedo"})
-            graph.connect(std::string("gbuffer.") + slot, std::string("lit_sphere.") + slot);
-        graph.connect(DefaultSlots::curvature, "lit_sphere.curvature");
+        addAnalysisScaling(graph, "lit_sphere", "lit_sphere");
         Node& toneMap = graph.addNode("ToneMap", "lit_sphere_tonemap");
         toneMap.setParam("exposure_mode", "manual");
         toneMap.setParam("operator", "clamp");

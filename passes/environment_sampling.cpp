@@ -130,7 +130,7 @@ int controlExponent(const MaterialParams& m) {
 }
 
 int environmentPoolBlockSize(EnvironmentForm form, int count, const MaterialParams& m) {
-    if (m.kind == ShadingModel::Mirror || form == EnvironmentForm::Forward) return 0;
+    if (m.kind == ShadingModel::Mirror || m.kind == ShadingModel::LitSphere || form == EnvironmentForm::Forward) return 0;
     return form == EnvironmentForm::Jacobian ? count : misSampleCounts(count, m).environment;
 }
 

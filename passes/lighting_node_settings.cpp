@@ -11,15 +11,16 @@
 namespace lw {
 namespace {
 
-constexpr std::array<const char*, 4> kMaterialNames{"lambert", "glossy", "mirror", "toon"};  // ShadingModel
-constexpr std::array<const char*, 2> kProfileNames{"compress", "signed"};                    // WarpProfile
-constexpr std::array<const char*, 2> kWarpWeightNames{"brightness", "jacobian"};             // WarpWeight
+constexpr std::array<const char*, 5> kMaterialNames{"lambert", "glossy", "mirror", "toon", "lit_sphere"};  // ShadingModel
+constexpr std::array<const char*, 2> kProfileNames{"compress", "signed"};                                  // WarpProfile
+constexpr std::array<const char*, 2> kWarpWeightNames{"brightness", "jacobian"};                           // WarpWeight
 constexpr std::array<const char*, 4> kFormNames{"forward", "jacobian", "mis", "auto"};  // EnvironmentForm, then kMaterialForm
 // An enum parameter's value is its index among the choices: each name at its enum's value.
 static_assert(std::string_view(kMaterialNames[int(ShadingModel::Lambert)]) == "lambert" &&
               std::string_view(kMaterialNames[int(ShadingModel::Glossy)]) == "glossy" &&
               std::string_view(kMaterialNames[int(ShadingModel::Mirror)]) == "mirror" &&
-              std::string_view(kMaterialNames[int(ShadingModel::Toon)]) == "toon");
+              std::string_view(kMaterialNames[int(ShadingModel::Toon)]) == "toon" &&
+              std::string_view(kMaterialNames[int(ShadingModel::LitSphere)]) == "lit_sphere");
 static_assert(std::string_view(kProfileNames[int(WarpProfile::Compress)]) == "compress" &&
               std::string_view(kProfileNames[int(WarpProfile::Signed)]) == "signed");
 static_assert(std::string_view(kWarpWeightNames[int(WarpWeight::Brightness)]) == "brightness" &&
@@ -122,7 +123,18 @@ std::vector<ParamInfo> shadingParams() {
          std::nullopt,
          {kMaterialNames.begin(), kMaterialNames.end()},
          "BRDF: lambert (albedo / pi), glossy (normalized Phong, colored by albedo), mirror (albedo L_i(r)), toon "
-         "(albedo / pi times the banded cosine); the shader is compiled per material",
+         "(albedo / pi times the banded cosine), lit_sphere (albedo times the `lit_sphere` picture at the normal that "
+         "reflects the eye to the warped mirror direction; lights and environment unused); the shader is compiled per "
+         "material",
+         true},
+        {"lit_sphere",
+         ParamType::Path,
+         "",
+         std::nullopt,
+         std::nullopt,
+         {},
+         "material lit_sphere: a square lit-sphere (MatCap) image file, read at n.xy / 2 + 1/2; empty: the procedural "
+         "clay sphere",
          true},
         {"exponent",
          ParamType::Float,
@@ -216,7 +228,8 @@ int environmentLightCount(int requested, ShadingModel material) {
     if (requested != kMaterialEnvironmentLights) return requested;
     switch (material) {
         case ShadingModel::Lambert: return 32;
-        case ShadingModel::Mirror: return 0;
+        case ShadingModel::Mirror:
+        case ShadingModel::LitSphere: return 0;
         case ShadingModel::Glossy:
         case ShadingModel::Toon: break;
     }
@@ -224,7 +237,8 @@ int environmentLightCount(int requested, ShadingModel material) {
 }
 
 EnvironmentForm LightingNodeSettings::variantForm() const {
-    return material == ShadingModel::Mirror ? EnvironmentForm::Forward : environmentForm(form, material);
+    return material == ShadingModel::Mirror || material == ShadingModel::LitSphere ? EnvironmentForm::Forward
+                                                                                   : environmentForm(form, material);
 }
 
 int LightingNodeSettings::controlExponent() const { return lw::controlExponent({material, exponent, 0}); }
@@ -238,6 +252,7 @@ LightingNodeSettings lightingNodeSettings(const Node& node, bool warping) {
     settings.material = static_cast<ShadingModel>(node.enumIndex("material"));
     settings.exponent = node.param<float>("exponent");
     settings.bands = node.param<int32_t>("bands");
+    settings.litSphere = node.param<std::string>("lit_sphere");
     settings.form = static_cast<int>(node.enumIndex("form"));
     settings.seedOffset = static_cast<uint32_t>(node.param<int32_t>("seed"));
     settings.accumulate = node.param<bool>("accumulate");
@@ -249,6 +264,7 @@ LightingNodeSettings lightingNodeSettings(const Node& node, bool warping) {
                                      static_cast<WarpProfile>(node.enumIndex("profile")),
                                      static_cast<WarpWeight>(node.enumIndex("warp_weight"))};
     settings.parametersText = node.params().dump();
+    settings.nodeLabel = node.label();
     return settings;
 }
 

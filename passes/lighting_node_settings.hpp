@@ -74,15 +74,17 @@ struct LightingNodeSettings {
     ShadingModel material = ShadingModel::Lambert;
     float exponent = 0.0f;
     int32_t bands = 0;
+    std::string litSphere;     // `lit_sphere`: the lit_sphere material's picture (empty: procedural)
     int form = kMaterialForm;  // `form`'s index: an EnvironmentForm or kMaterialForm
     uint32_t seedOffset = 0;   // `seed`
     bool accumulate = false;
     std::optional<WarpSettings> warp;  // WarpedLighting's; none for Shade
     // Every parameter as JSON text: what the accumulation's key holds of them.
     std::string parametersText;
+    std::string nodeLabel;  // "node 'name' (Type)": errors about a parameter's file name it
 
     // The estimator of the shader variant: `form` resolved for the material (environmentForm),
-    // the forward form for the mirror, which ignores it (one variant for all).
+    // the forward form for the mirror and the lit sphere, which ignore it (one variant for all).
     EnvironmentForm variantForm() const;
     // controlExponent of the material and exponent: which cosine-power map the MIS form binds.
     int controlExponent() const;

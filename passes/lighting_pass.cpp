@@ -78,6 +78,7 @@ void LightingPass::setup(NodeSetup& setup, const Node& node) {
     const std::string residualFiltered = import("environment_residual_filtered", *bound.residualFiltered, sampled);
     const std::string historyIn = import("history_in", *bound.history, kept);
     const std::string historyOut = setup.scoped("history");
+    const std::string litSphere = bound.litSphere ? import("lit_sphere", *bound.litSphere, sampled) : std::string();
     const std::string curvature = warping_ ? setup.input("curvature") : import("flat_curvature", *bound.flatCurvature, sampled);
     const std::string normal = setup.input("normal");
     const std::string depth = setup.input("depth");
@@ -93,6 +94,7 @@ void LightingPass::setup(NodeSetup& setup, const Node& node) {
         build.filtered = builder.readImage(filtered, ResourceUse::SampledRead);
         build.residualFiltered = builder.readImage(residualFiltered, ResourceUse::SampledRead);
         build.history = builder.modifyImage(historyIn, historyOut, ResourceUse::StorageReadWrite);
+        if (!litSphere.empty()) build.litSphere = builder.readImage(litSphere, ResourceUse::SampledRead);
         build.output =
             builder.createImage(output, {ImageSize::relative(1.0f), VK_FORMAT_R32G32B32A32_SFLOAT}, ResourceUse::StorageWrite);
         return [this, build](PassContext& ctx) { record(ctx, build); };
@@ -174,17 +176,21 @@ void LightingPass::record(PassContext& ctx, const Build& build) {
     }
     const VkSampler texels = bound.sampler->handle();
     const VkSampler environmentTexels = bound.environment->sampler();
-    bound.pipeline->dispatch(
-        ctx.cmd(), ctx.descriptors(),
-        {ctx.sampledImage("normals", build.normal, texels), ctx.sampledImage("depths", build.depth, texels),
-         ctx.sampledImage("albedos", build.albedo, texels), ctx.sampledImage("curvature", build.curvature, texels),
-         ctx.sampledImage("environment", build.environment, environmentTexels),
-         ctx.sampledImage("residual", split ? build.residual : build.environment, environmentTexels),
-         ctx.sampledImage("filtered", split ? build.residualFiltered : build.filtered, environmentTexels),
-         ctx.storageImage("color", build.output), DescriptorResource::buffer("frameData", buffer.handle()),
-         DescriptorResource::buffer("environmentTables", (split ? bound.residualSampling : bound.sampling)->tables.handle()),
-         DescriptorResource::buffer("environmentSamples", poolBuffer.handle()), ctx.storageImage("history", build.history)},
-        constants, extent.width, extent.height);
+    std::vector<DescriptorResource> resources{
+        ctx.sampledImage("normals", build.normal, texels),
+        ctx.sampledImage("depths", build.depth, texels),
+        ctx.sampledImage("albedos", build.albedo, texels),
+        ctx.sampledImage("curvature", build.curvature, texels),
+        ctx.sampledImage("environment", build.environment, environmentTexels),
+        ctx.sampledImage("residual", split ? build.residual : build.environment, environmentTexels),
+        ctx.sampledImage("filtered", split ? build.residualFiltered : build.filtered, environmentTexels),
+        ctx.storageImage("color", build.output),
+        DescriptorResource::buffer("frameData", buffer.handle()),
+        DescriptorResource::buffer("environmentTables", (split ? bound.residualSampling : bound.sampling)->tables.handle()),
+        DescriptorResource::buffer("environmentSamples", poolBuffer.handle()),
+        ctx.storageImage("history", build.history)};
+    if (bound.litSphere) resources.push_back(ctx.sampledImage("litSphere", build.litSphere, bound.litSphereSampler->handle()));
+    bound.pipeline->dispatch(ctx.cmd(), ctx.descriptors(), resources, constants, extent.width, extent.height);
 }
 
 }  // namespace lw

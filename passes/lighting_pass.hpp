@@ -49,6 +49,7 @@ private:
         ImageHandle normal, depth, albedo, curvature;
         ImageHandle environment, residual, filtered, residualFiltered;
         ImageHandle history, output;
+        ImageHandle litSphere;  // the lit_sphere material's picture; none for the others
         Extent historyExtent;
         const FrameInputs* inputs = nullptr;
         std::string nodeLabel;

@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <map>
 #include <memory>
+#include <string>
 #include <unordered_map>
 #include <utility>
 #include <vector>
@@ -62,6 +63,9 @@ public:
         const Image* residualFiltered = nullptr;
         const Image* history = nullptr;        // the accumulation's, of the graph's output extent
         const Image* flatCurvature = nullptr;  // Shade's stand-in for the curvature; null when warping
+        // The lit_sphere material's picture and its sampler; null for the other materials.
+        const Image* litSphere = nullptr;
+        const Sampler* litSphereSampler = nullptr;
     };
 
     // What a build of `setup`'s graph with `settings` binds, made where missing. A rebuilt graph
@@ -107,6 +111,9 @@ private:
         std::vector<EnvironmentPoolSample> samples;
     };
     const Image& flatCurvature(const Context& context, const std::string& name);
+    // The lit_sphere material's picture of `path` (empty: procedural), loaded once per name:
+    // a rebuilt graph may be declared while frames that read the previous one are in flight.
+    const Image& litSphere(const Context& context, const std::string& path, const std::string& nodeLabel);
 
     std::map<std::pair<ShadingModel, EnvironmentForm>, std::unique_ptr<ComputePipeline>> pipelines_;
     std::unique_ptr<Sampler> sampler_;
@@ -115,8 +122,10 @@ private:
     std::unordered_map<uint64_t, EnvironmentSampling> environmentSampling_;  // by EnvironmentMap::id()
     std::unordered_map<uint64_t, EnvironmentSplit> environmentSplits_;       // by the split map's id()
     std::map<std::pair<uint64_t, int>, Image> filteredMaps_;                 // by EnvironmentMap::id(), exponent
-    std::vector<Buffer> frameBuffers_;                                       // per frame slot
-    std::vector<Buffer> poolBuffers_;                                        // per frame slot
+    std::map<std::string, Image> litSpheres_;                                // by file name ("": procedural)
+    std::unique_ptr<Sampler> litSphereSampler_;
+    std::vector<Buffer> frameBuffers_;  // per frame slot
+    std::vector<Buffer> poolBuffers_;   // per frame slot
     SamplePool pool_;
     ProgressiveAccumulation accumulation_;
 };

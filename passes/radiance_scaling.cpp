@@ -1,15 +1,13 @@
 #include "radiance_scaling.hpp"
 
 #include <array>
-#include <cmath>
 #include <string>
 
 #include <glm/geometric.hpp>
-#include <glm/gtc/packing.hpp>
 #include <glm/vec4.hpp>
 
 #include "lightwarp/error.hpp"
-#include "lightwarp/image_io.hpp"
+#include "lightwarp/lit_sphere.hpp"
 #include "lightwarp/radiance_scaling.hpp"
 #include "lightwarp/render_graph.hpp"
 
@@ -49,31 +47,6 @@ RadianceDisplay displayNamed(const std::string& name) {
 // The shader variant's index in RadianceScaling::pipelines_.
 size_t variantIndex(bool analysis, bool colorInput, bool exposureInput, bool sphereImages) {
     return (analysis ? 1 : 0) + (colorInput ? 2 : 0) + (exposureInput ? 4 : 0) + (sphereImages ? 8 : 0);
-}
-
-// The procedural spheres as an image where only the other sphere comes from a file.
-constexpr uint32_t kProceduralSphereSize = 256;
-// A lit sphere is a picture of one sphere: beyond 8K a file is more likely a mistake.
-constexpr uint32_t kMaxSphereSize = 8192;
-
-// Linear RGB of a lit sphere, row 0 at the top (uv.y = 1), as RGBA16F texels.
-std::vector<uint16_t> sphereTexels(const ImageRGBA32F& image) {
-    std::vector<uint16_t> halves(image.texels.size());
-    for (size_t i = 0; i < halves.size(); ++i) halves[i] = glm::packHalf1x16(i % 4 == 3 ? 1.0f : image.texels[i]);
-    return halves;
-}
-
-ImageRGBA32F proceduralSphere(bool convex) {
-    ImageRGBA32F image{kProceduralSphereSize, kProceduralSphereSize, {}, 0};
-    image.texels.resize(size_t(kProceduralSphereSize) * kProceduralSphereSize * 4);
-    for (uint32_t y = 0; y < kProceduralSphereSize; ++y)
-        for (uint32_t x = 0; x < kProceduralSphereSize; ++x) {
-            const glm::vec2 uv((x + 0.5f) / kProceduralSphereSize, 1.0f - (y + 0.5f) / kProceduralSphereSize);
-            const glm::vec3 rgb = convex ? radianceConvexSphere(uv) : radianceConcaveSphere(uv);
-            float* texel = &image.texels[(size_t(y) * kProceduralSphereSize + x) * 4];
-            texel[0] = rgb.r, texel[1] = rgb.g, texel[2] = rgb.b, texel[3] = 1.0f;
-        }
-    return image;
 }
 
 }  // namespace
@@ -167,31 +140,11 @@ const Image& RadianceScaling::sphereImage(const Context& context, const std::str
     const std::string path = this->param<std::string>(param);
     const std::string key = path.empty() ? std::string(convex ? "procedural convex" : "procedural concave") : "file " + path;
     auto found = sphereImages_.find(key);
-    if (found != sphereImages_.end()) return found->second;
-    ImageRGBA32F pixels;
-    if (path.empty()) {
-        pixels = proceduralSphere(convex);
-    } else {
-        const std::string what = label() + ": " + param + " '" + path + "'";
-        try {
-            pixels = loadImageRGBA32F(path,
-                                      ImageLoadLimits{kMaxSphereSize, kMaxSphereSize, uint64_t{kMaxSphereSize} * kMaxSphereSize});
-        } catch (const Error& error) {
-            throw Error(label() + ": " + param + ": " + error.what());
-        }
-        if (pixels.width != pixels.height)
-            throw Error(what + " is " + std::to_string(pixels.width) + "x" + std::to_string(pixels.height) +
-                        ", not square: a lit sphere is a picture of a sphere that fills it");
-        for (size_t i = 0; i < pixels.texels.size(); ++i)
-            if (i % 4 != 3 && !std::isfinite(pixels.texels[i]))
-                throw Error(what + " holds a non-finite value at texel " + std::to_string(i / 4));
+    if (found == sphereImages_.end()) {
+        const ImageRGBA32F pixels = path.empty() ? proceduralLitSphere(convex) : loadLitSphere(path, label() + ": " + param);
+        found = sphereImages_.emplace(key, uploadLitSphere(context, pixels, name() + "/" + param)).first;
     }
-    Image image(context,
-                ImageDesc{pixels.width, pixels.height, VK_FORMAT_R16G16B16A16_SFLOAT,
-                          VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT, 1},
-                name() + "/" + param);
-    uploadImage(context, image, asBytes(sphereTexels(pixels)), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
-    return sphereImages_.emplace(key, std::move(image)).first->second;
+    return found->second;
 }
 
 void RadianceScaling::setup(NodeSetup& setup) {
@@ -214,9 +167,7 @@ void RadianceScaling::setup(NodeSetup& setup) {
                                                      radianceLayouts());
     std::string convexSphere, concaveSphere;
     if (sphereImages) {
-        if (!sphereSampler_.handle())
-            sphereSampler_ = Sampler(setup.context(), true, VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE,
-                                     VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE, name() + "/sphere");
+        if (!sphereSampler_.handle()) sphereSampler_ = litSphereSampler(setup.context(), name() + "/sphere");
         const ExternalState sampled{VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, VK_ACCESS_2_SHADER_SAMPLED_READ_BIT,
                                     VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
         convexSphere = setup.scoped("convex_sphere");

@@ -76,6 +76,10 @@ layout(set = 0, binding = 9) uniform sampler2D residual;
 // Integral max(d.l, 0)^m L_i(l) dl per direction d, lat-long, m = controlExponent): the integral
 // of the MIS form's control variate.
 layout(set = 0, binding = 10) uniform sampler2D filtered;
+#if LW_MATERIAL == LW_MATERIAL_LIT_SPHERE
+// The lit_sphere material's picture (lw::uploadLitSphere): row 0 at the top, clamped at the edges.
+layout(set = 0, binding = 12) uniform sampler2D litSphere;
+#endif
 
 // lw::LightingConstants (passes/lighting_blocks.hpp), 128 bytes.
 layout(push_constant) uniform Params {
@@ -283,6 +287,12 @@ void main() {
                                        texelFetch(albedos, pixel, 0).rgb, warpOn, curvatureTexel, params.sigma,
                                        params.alpha, params.c0, params.profile, frameData.warpWeight);
     const LwMaterial m = LwMaterial(LW_MATERIAL, params.exponent, params.bands);
+#if LW_MATERIAL == LW_MATERIAL_LIT_SPHERE
+    // A lit sphere is a view-space environment seen in a mirror sphere: the picture at m, the
+    // normal that reflects the eye to the (warped) mirror direction. Unwarped m is n.
+    lw_store(pixel, vec4(s.albedo * lw_litSphere(litSphere, s), 1.0));
+    return;
+#endif
 
     vec3 radiance = vec3(0.0);
     [[dont_unroll]] for (int i = 0; i < params.lightCount; ++i) radiance += lw_light(s, m, i);

@@ -24,6 +24,7 @@
 #include "lightwarp/environment_map.hpp"
 #include "lightwarp/error.hpp"
 #include "lightwarp/frame_inputs.hpp"
+#include "lightwarp/image_io.hpp"
 #include "lightwarp/node.hpp"
 #include "lightwarp/reference/lighting.hpp"
 #include "lightwarp/render_graph.hpp"
@@ -445,10 +446,11 @@ protected:
         settings.seedOffset = uint32_t(params.value("seed", 0));
         settings.seed = frameNumber + settings.seedOffset;
         const std::string material = params.value("material", "lambert");
-        settings.material.kind = material == "glossy"   ? ShadingModel::Glossy
-                                 : material == "mirror" ? ShadingModel::Mirror
-                                 : material == "toon"   ? ShadingModel::Toon
-                                                        : ShadingModel::Lambert;
+        settings.material.kind = material == "glossy"       ? ShadingModel::Glossy
+                                 : material == "mirror"     ? ShadingModel::Mirror
+                                 : material == "toon"       ? ShadingModel::Toon
+                                 : material == "lit_sphere" ? ShadingModel::LitSphere
+                                                            : ShadingModel::Lambert;
         settings.material.exponent = double(float(params.value("exponent", 32.0)));
         settings.material.bands = params.value("bands", 3);
         settings.environmentIntensity = double(float(params.value("env_intensity", 1.0)));
@@ -567,6 +569,59 @@ TEST_F(LightingTest, GpuMatchesTheCppReferenceForEveryMaterial) {
             matchingPixels(gpu, settings, chain, frame, std::string("Shade mis ") + material + " " + std::to_string(exponent));
     }
     EXPECT_EQ(checked, 36u * 24 * 16);
+}
+
+// The lit_sphere material (docs/lighting.md) on a picture linear in uv, (u, v, 1/4) with u, v in
+// multiples of 1/128 (exact in half floats; bilinear filtering reproduces it exactly): unwarped
+// (Shade) it must be albedo times the picture at the normal itself, uv = n.xy / 2 + 1/2,
+// clamped to the outer texel centres; warped it must be shadePixel's, at the warped mirror
+// normal, and the warp must change it. The sampler's 8-bit sub-texel weights move a lookup by
+// at most 1/256 of a texel's step; m = normalize(r + e) loses ~1e-7 / |n.e| in float at grazing
+// pixels. A flipped v, a lookup at n instead of n / 2 + 1/2 or -n behind the eye fail at once.
+TEST_F(LightingTest, LitSphereMaterialReadsThePictureAtTheWarpedMirrorNormal) {
+    const uint32_t seed = test::testSeed();
+    const GpuFrame frame(context(), makeFrame(24, 16, seed, false));
+    const EnvironmentMap environment(context(), compiler(), makeRandomEnvironment(64, seed + 1), "random");
+    const MipChain chain = readBackMipChain(context(), environment.image());
+    constexpr uint32_t kSize = 64;
+    ImageRGBA32F picture{kSize, kSize, {}, 0};
+    for (uint32_t y = 0; y < kSize; ++y)
+        for (uint32_t x = 0; x < kSize; ++x)
+            picture.texels.insert(picture.texels.end(), {(x + 0.5f) / kSize, 1.0f - (y + 0.5f) / kSize, 0.25f, 1.0f});
+    const std::filesystem::path file = test::makeTempDir("lw_lit_sphere_material") / "sphere.exr";
+    writeImage(file, kSize, kSize, 4, picture.texels, ImageEncoding::Float32);
+    const nlohmann::json params = {{"material", "lit_sphere"}, {"lit_sphere", file.string()}, {"lights", testLights()}};
+    nlohmann::json warping = params;
+    warping.update({{"strength", 1.5}, {"sensitivity", 0.3}, {"profile", "signed"}});
+    const std::vector<glm::vec4> shade = run("Shade", params, frame, &environment, seed);
+    const std::vector<glm::vec4> warped = run("WarpedLighting", warping, frame, &environment, seed);
+    const SyntheticFrame& f = frame.frame;
+    const ViewUniforms view = ViewUniforms::from(testCamera(), f.width, f.height);
+    const double lowest = 0.5 / kSize, highest = 1.0 - lowest;
+    size_t covered = 0, changed = 0;
+    for (size_t i = 0; i < shade.size(); ++i) {
+        if (!(f.depth[i] > 0.0f)) continue;
+        ++covered;
+        const glm::ivec2 pixel(int(i % f.width), int(i / f.width));
+        const glm::dvec3 n = glm::normalize(glm::dvec3(glm::vec3(f.normal[i])));
+        const double facing = std::abs(glm::dot(n, glm::dvec3(view.toEye(pixel, f.depth[i]))));
+        const glm::dvec2 uv = glm::clamp(glm::dvec2(n.x, n.y) * 0.5 + 0.5, glm::dvec2(lowest), glm::dvec2(highest));
+        const glm::dvec3 expected = glm::dvec3(glm::vec3(f.albedo[i])) * glm::dvec3(uv, 0.25);
+        for (int c = 0; c < 3; ++c)
+            ASSERT_NEAR(shade[i][c], expected[c], 1e-4 + 1e-6 / std::max(facing, 1e-3))
+                << "pixel (" << pixel.x << ", " << pixel.y << ") channel " << c << ", |n.e| " << facing;
+        ASSERT_EQ(shade[i].a, 1.0f);
+        const glm::vec4 difference = glm::abs(warped[i] - shade[i]);
+        changed += std::max({difference.r, difference.g, difference.b}) > 1e-3f;
+    }
+    EXPECT_GT(covered, shade.size() / 2);
+    EXPECT_GT(changed, covered / 4) << "the warp bends the lookup";
+    LightingSettings settings = settingsFor(warping, seed, f.width, f.height);
+    std::vector<float> halves = picture.texels;  // as the GPU holds them: exact here
+    for (float& value : halves) value = glm::unpackHalf1x16(glm::packHalf1x16(value));
+    ASSERT_EQ(halves, picture.texels);
+    settings.litSphere = &picture;
+    EXPECT_EQ(matchingPixels(warped, settings, chain, frame, "lit_sphere warped"), warped.size());
 }
 
 // The glossy control variate's map is bound when the graph is set up, for controlExponent of the

@@ -43,6 +43,7 @@ std::vector<Expected> cppConstants() {
         enumValue("LW_MATERIAL_GLOSSY", ShadingModel::Glossy),
         enumValue("LW_MATERIAL_MIRROR", ShadingModel::Mirror),
         enumValue("LW_MATERIAL_TOON", ShadingModel::Toon),
+        enumValue("LW_MATERIAL_LIT_SPHERE", ShadingModel::LitSphere),
         enumValue("LW_LIGHT_DIRECTIONAL", LightType::Directional),
         enumValue("LW_LIGHT_POINT", LightType::Point),
         enumValue("LW_FORM_FORWARD", EnvironmentForm::Forward),

@@ -13,19 +13,25 @@ namespace lw::reference {
 namespace {
 constexpr double kPi = std::numbers::pi;
 
-// The most chain.sampleLod(uv, lod) moves per unit of movement of each texel-grid fraction of
-// its lookups (SamplingSensitivity::perSubTexel).
+glm::dvec3 texelOf(const ImageRGBA32F& image, uint32_t x, uint32_t y) {
+    const float* t = &image.texels[(size_t(y) * image.width + x) * 4];
+    return {t[0], t[1], t[2]};
+}
+
+// The most a bilinear lookup of `image` at footprint f moves per unit of movement of each of
+// its fractions (SamplingSensitivity::perSubTexel).
+glm::dvec3 footprintSlope(const ImageRGBA32F& image, const BilinearFootprint& f) {
+    const glm::dvec3 a = texelOf(image, f.x0, f.y0), b = texelOf(image, f.x1, f.y0), c = texelOf(image, f.x0, f.y1),
+                     d = texelOf(image, f.x1, f.y1);
+    return glm::abs((1.0 - f.fy) * (b - a) + f.fy * (d - c)) + glm::abs((1.0 - f.fx) * (c - a) + f.fx * (d - b)) +
+           glm::abs(a - b - c + d);
+}
+
+// The same for chain.sampleLod(uv, lod), over the levels it reads.
 glm::dvec3 subTexelSlope(const MipChain& chain, glm::dvec2 uv, double lod) {
     const auto levelSlope = [&](uint32_t index) {
         const ImageRGBA32F& image = chain.level(index);
-        const BilinearFootprint f = latLongFootprint(image.width, image.height, uv);
-        const auto texel = [&](uint32_t x, uint32_t y) {
-            const float* t = &image.texels[(size_t(y) * image.width + x) * 4];
-            return glm::dvec3(t[0], t[1], t[2]);
-        };
-        const glm::dvec3 a = texel(f.x0, f.y0), b = texel(f.x1, f.y0), c = texel(f.x0, f.y1), d = texel(f.x1, f.y1);
-        return glm::abs((1.0 - f.fy) * (b - a) + f.fy * (d - c)) + glm::abs((1.0 - f.fx) * (c - a) + f.fx * (d - b)) +
-               glm::abs(a - b - c + d);
+        return footprintSlope(image, bilinearFootprint(image.width, image.height, uv, true));
     };
     const double clamped = std::clamp(lod, 0.0, double(chain.levels() - 1));
     const auto base = static_cast<uint32_t>(std::floor(clamped));
@@ -374,6 +380,20 @@ glm::dvec4 shadePixel(const LightingSettings& settings, const MipChain& environm
         return {background, 0.0};
     }
     const Surface s = makeSurface(settings.view, pixel, depth, normal, albedo, settings.warp, curvature);
+    if (settings.material.kind == ShadingModel::LitSphere) {
+        if (!settings.litSphere) throw Error("shadePixel: the lit_sphere material needs its picture");
+        double jacobian;
+        const glm::dvec3 halfway = warpDirection(s, s.r, jacobian) + s.e;
+        const glm::dvec3 m =
+            glm::dot(halfway, halfway) > 1e-12 ? (glm::dot(s.n, s.e) < 0.0 ? -1.0 : 1.0) * glm::normalize(halfway) : s.n;
+        const ImageRGBA32F& picture = *settings.litSphere;
+        const BilinearFootprint f =
+            bilinearFootprint(picture.width, picture.height, {0.5 + 0.5 * m.x, 0.5 - 0.5 * m.y}, /*repeatU=*/false);
+        const glm::dvec3 value = s.albedo * bilinearAt(f, [&](uint32_t x, uint32_t y) { return texelOf(picture, x, y); });
+        if (magnitude) *magnitude = value;
+        if (sensitivity) sensitivity->perSubTexel = glm::abs(s.albedo) * footprintSlope(picture, f);
+        return {value, 1.0};
+    }
     glm::dvec3 radiance =
         deltaLighting(s, settings.material, settings.lights, settings.environmentLightBegin, settings.lightChildren);
     // Every term but the control variate's is non-negative: their magnitudes sum to the value.

@@ -188,6 +188,17 @@ vec3 lw_environment(sampler2D environment, mat3 viewToWorld, vec3 d, float lod) 
     return textureLod(environment, lw_latLongUv(viewToWorld * d), lod).rgb;
 }
 
+// The lit_sphere material's picture (row 0 at the top) at m = +-normalize(W(r) + e), the normal
+// that mirrors e to the warped mirror direction W(r), on n's side of the eye: exactly n when
+// unwarped (r + e = 2 (n.e) n, so the sign is that of n.e), read at uv = m.xy / 2 + 1/2. Where
+// W(r) is -e (n.e = 0 unwarped: no such normal), n.
+vec3 lw_litSphere(sampler2D picture, LwSurface s) {
+    float jacobian;
+    const vec3 halfway = lw_warpDirection(s, s.r, jacobian) + s.e;
+    const vec3 m = dot(halfway, halfway) > 1e-12 ? (dot(s.n, s.e) < 0.0 ? -1.0 : 1.0) * normalize(halfway) : s.n;
+    return textureLod(picture, vec2(0.5 + 0.5 * m.x, 0.5 - 0.5 * m.y), 0.0).rgb;
+}
+
 // The (F) form, L' = Integral rho(e, l) <n.l> L_i(W(l)) dl, estimated with `count` directions
 // from the BRDF lobe (lw_sampleBrdf), point i = lw_samplePoint(block count + i, scramble); the
 // mirror takes its one direction, L_i(W(r)) at lod 0. Frame `block` of an accumulation filters for the (block + 1) count samples

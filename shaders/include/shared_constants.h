@@ -12,6 +12,7 @@
 #define LW_MATERIAL_GLOSSY 1
 #define LW_MATERIAL_MIRROR 2
 #define LW_MATERIAL_TOON 3
+#define LW_MATERIAL_LIT_SPHERE 4
 
 // lw::LightType: LwLight::type.
 #define LW_LIGHT_DIRECTIONAL 0

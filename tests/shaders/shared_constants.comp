@@ -20,6 +20,7 @@ void main() {
     putInt(LW_MATERIAL_GLOSSY);
     putInt(LW_MATERIAL_MIRROR);
     putInt(LW_MATERIAL_TOON);
+    putInt(LW_MATERIAL_LIT_SPHERE);
     putInt(LW_LIGHT_DIRECTIONAL);
     putInt(LW_LIGHT_POINT);
     putInt(LW_FORM_FORWARD);

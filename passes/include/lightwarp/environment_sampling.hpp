@@ -17,32 +17,38 @@
 
 namespace lw {
 
-// The four texels that bilinear filtering at uv of a width x height lat-long level reads as
-// EnvironmentMap's sampler does within a level (u repeats, v clamps to the edge), and the
-// fractions between them.
+// The four texels that bilinear filtering at uv of a width x height image reads, and the
+// fractions between them: v clamps to the edge, u repeats (`repeatU`, EnvironmentMap's sampler
+// within a level) or clamps too (a lit sphere's).
 struct BilinearFootprint {
     uint32_t x0, x1, y0, y1;
     double fx, fy;
 };
-inline BilinearFootprint latLongFootprint(uint32_t width, uint32_t height, glm::dvec2 uv) {
+inline BilinearFootprint bilinearFootprint(uint32_t width, uint32_t height, glm::dvec2 uv, bool repeatU) {
     const double x = uv.x * width - 0.5;
     const double y = uv.y * height - 0.5;
     const double x0 = std::floor(x);
     const double y0 = std::floor(y);
-    const auto wrap = [&](double i) {
+    const auto column = [&](double i) {
         const auto n = static_cast<int64_t>(width);
+        if (!repeatU) return static_cast<uint32_t>(std::clamp(i, 0.0, double(width - 1)));
         return static_cast<uint32_t>(((static_cast<int64_t>(i) % n) + n) % n);
     };
-    const auto clampRow = [&](double j) { return static_cast<uint32_t>(std::clamp(j, 0.0, double(height - 1))); };
-    return {wrap(x0), wrap(x0 + 1.0), clampRow(y0), clampRow(y0 + 1.0), x - x0, y - y0};
+    const auto row = [&](double j) { return static_cast<uint32_t>(std::clamp(j, 0.0, double(height - 1))); };
+    return {column(x0), column(x0 + 1.0), row(y0), row(y0 + 1.0), x - x0, y - y0};
 }
 
-// Bilinear filtering at uv (latLongFootprint), texel(x, y) giving a texel's RGB.
+// Bilinear filtering over footprint f, texel(x, y) giving a texel's RGB.
 template <class Texel>
-glm::dvec3 latLongBilinear(uint32_t width, uint32_t height, glm::dvec2 uv, const Texel& texel) {
-    const BilinearFootprint f = latLongFootprint(width, height, uv);
+glm::dvec3 bilinearAt(const BilinearFootprint& f, const Texel& texel) {
     return (1.0 - f.fx) * (1.0 - f.fy) * texel(f.x0, f.y0) + f.fx * (1.0 - f.fy) * texel(f.x1, f.y0) +
            (1.0 - f.fx) * f.fy * texel(f.x0, f.y1) + f.fx * f.fy * texel(f.x1, f.y1);
+}
+
+// Bilinear filtering at uv of a lat-long level (bilinearFootprint, u repeating).
+template <class Texel>
+glm::dvec3 latLongBilinear(uint32_t width, uint32_t height, glm::dvec2 uv, const Texel& texel) {
+    return bilinearAt(bilinearFootprint(width, height, uv, true), texel);
 }
 
 // A mip chain as the GPU samples it, with EnvironmentMap's sampler emulated: textureLod with

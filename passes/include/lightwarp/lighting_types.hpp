@@ -17,6 +17,7 @@ enum class ShadingModel : int32_t {
     Glossy = LW_MATERIAL_GLOSSY,
     Mirror = LW_MATERIAL_MIRROR,
     Toon = LW_MATERIAL_TOON,
+    LitSphere = LW_MATERIAL_LIT_SPHERE,
 };
 enum class LightType : int32_t { Directional = LW_LIGHT_DIRECTIONAL, Point = LW_LIGHT_POINT };
 

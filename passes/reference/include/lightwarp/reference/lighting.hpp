@@ -215,6 +215,8 @@ struct LightingSettings {
     // Frames accumulated before this one (its sample block, above); the GPU's accumulated
     // image after K frames is the mean of the estimates for indices 0 .. K-1.
     uint32_t accumulationIndex = 0;
+    // The lit_sphere material's picture as the GPU holds it (half floats); required by it.
+    const ImageRGBA32F* litSphere = nullptr;
 };
 
 // What lighting.comp writes at one pixel: RGB radiance, alpha 1 for a surface, 0 for the

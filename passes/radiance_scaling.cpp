@@ -25,10 +25,12 @@ struct RadianceConstants {
     uint32_t doubleSided;
     float transition;
     uint32_t sphereCount;
+    uint32_t anisotropic;
+    glm::vec2 direction;
 };
 HostBlockLayouts radianceLayouts() {
     return {LW_HOST_LAYOUT(RadianceConstants, light, enhancement, analysisScale, display, invert, doubleSided, transition,
-                           sphereCount),
+                           sphereCount, anisotropic, direction),
             {}};
 }
 
@@ -114,6 +116,15 @@ const NodeTypeInfo& RadianceScaling::typeInfo() {
           {},
           {"pair", "convex"},
           "lit_sphere display: the convex and concave spheres mixed by curvature, or the convex sphere alone",
+          false},
+         {"curvature_form",
+          ParamType::Enum,
+          "mean",
+          {},
+          {},
+          {"mean", "anisotropic"},
+          "curvature_source = analysis: the mean curvature, or the curvature along the light's screen direction "
+          "(the principal curvatures; the mean for a light along the view axis)",
           false},
          {"convex_sphere",
           ParamType::Path,
@@ -209,6 +220,14 @@ void RadianceScaling::setup(NodeSetup& setup) {
             const auto light = param<std::array<double, 3>>("light");
             const glm::vec3 direction{float(light[0]), float(light[1]), float(light[2])};
             if (!(glm::length(direction) > 0.0f)) throw Error(nodeLabel + ": parameter light must not be the zero vector");
+            const bool anisotropic = param<std::string>("curvature_form") == "anisotropic";
+            if (anisotropic && !analysis)
+                throw Error(nodeLabel +
+                            ": curvature_form = anisotropic needs curvature_source = analysis (the principal "
+                            "curvatures of a ShapeAnalysis `curvature`)");
+            // A light along the view axis has no screen direction: the mean form then.
+            const glm::vec2 screen(glm::normalize(direction));
+            const bool directional = anisotropic && glm::length(screen) > 1e-6f;
             const VkSampler sampler = nearest_.handle();
             std::vector<DescriptorResource> resources{
                 ctx.sampledImage("normal", normalImage, sampler), ctx.sampledImage("depth", depthImage, sampler),
@@ -226,7 +245,8 @@ void RadianceScaling::setup(NodeSetup& setup) {
                 RadianceConstants{glm::vec4(glm::normalize(direction), float(param<double>("light_intensity"))),
                                   float(param<double>("enhancement")), float(param<double>("analysis_scale")), int32_t(display),
                                   uint32_t(param<bool>("invert")), uint32_t(param<bool>("double_sided")),
-                                  float(param<double>("transition")), param<std::string>("lit_spheres") == "pair" ? 2u : 1u},
+                                  float(param<double>("transition")), param<std::string>("lit_spheres") == "pair" ? 2u : 1u,
+                                  directional ? 1u : 0u, directional ? glm::normalize(screen) : glm::vec2(0.0f)},
                 target.width(), target.height());
         };
     });

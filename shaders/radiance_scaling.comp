@@ -66,6 +66,8 @@ layout(push_constant) uniform Params {
     uint doubleSided;
     float transition;  // the lit-sphere pair's strength in place of the enhancement
     uint sphereCount;  // 1: the convex sphere alone; 2: the pair
+    uint anisotropic;  // the curvature along `direction` instead of the mean (analysis source)
+    vec2 direction;    // unit screen direction of the light (view plane, y up)
 } params;
 
 ivec2 clampedNeighbour(ivec2 p, ivec2 offset) {
@@ -92,6 +94,8 @@ vec2 gradientAt(ivec2 p, ivec2 offset) {
 float unscaledCurvature(ivec2 p) {
 #if LW_ANALYSIS_CURVATURE
     const vec4 kappa = texelFetch(curvature, p, 0);
+    if (params.anisotropic != 0u)
+        return lw_radianceDirectionalCurvatureFromAnalysis(kappa, params.direction, params.analysisScale);
     return lw_radianceCurvatureFromAnalysis(kappa.x, kappa.y, params.analysisScale);
 #else
     // Rows count from the top, so "up" on the screen is -j.

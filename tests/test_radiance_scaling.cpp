@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -94,6 +95,7 @@ struct Settings {
     double analysisScale = 2.0;
     double transition = 0.5;
     std::string litSpheres = "pair";
+    std::string curvatureForm = "mean";
     nlohmann::json json() const {
         return {{"enhancement", enhancement},
                 {"invert", invert},
@@ -103,7 +105,8 @@ struct Settings {
                 {"light_intensity", lightIntensity},
                 {"analysis_scale", analysisScale},
                 {"transition", transition},
-                {"lit_spheres", litSpheres}};
+                {"lit_spheres", litSpheres},
+                {"curvature_form", curvatureForm}};
     }
 };
 
@@ -147,7 +150,16 @@ std::optional<ReferencePixel> reference(const GBufferView& g, const std::vector<
     double c;
     if (curvature) {
         const glm::vec4 kappa = (*curvature)[at(i, j)];
-        const double c0 = (double(kappa.x) + kappa.y) * std::max(double(float(settings.analysisScale)), 1.0);
+        const double scale = std::max(double(float(settings.analysisScale)), 1.0);
+        double c0 = (double(kappa.x) + kappa.y) * scale;
+        const glm::dvec2 screen(glm::dvec3(glm::vec3(settings.light)));
+        if (settings.curvatureForm == "anisotropic" && glm::length(screen) > 1e-6) {
+            // The normal curvature along t = the light's screen direction: t^T K t, K = kappa_u u
+            // u^T + kappa_v v v^T, times 2 (a round point's c0 is the mean form's).
+            const glm::dvec2 t = glm::normalize(screen), u(kappa.z, kappa.w), v(-u.y, u.x);
+            const glm::dmat2 tensor = double(kappa.x) * glm::outerProduct(u, u) + double(kappa.y) * glm::outerProduct(v, v);
+            c0 = 2.0 * glm::dot(t, tensor * t) * scale;
+        }
         c = meshlab::curvature(c0, e) * 0.5;
     } else {
         const auto gradientAt = [&](int x, int y) { return meshlab::gradient(glm::dvec3(g.normalCoverage[at(x, y)])); };
@@ -779,6 +791,84 @@ TEST_F(RadianceScalingTest, AnalysisSourceFollowsTheCurvatureInput) {
             EXPECT_GT(convex, 300u);
             EXPECT_GT(concave, 300u);
         }
+}
+
+// The anisotropic form: c0 is the curvature along the light's screen direction, against t^T K t
+// in double on random tensors and lights (the grey descriptor and Lambert displays, both signs);
+// on a cylinder's tensor (kappa_v = 0) it vanishes for a light along the axis and is twice the
+// mean form's across it; a light along the view axis gives the mean form bit for bit. A swapped
+// u and v, a dropped square or the image's y for the view's fail by far more than 2e-6.
+TEST_F(RadianceScalingTest, AnisotropicFormIsTheCurvatureAlongTheLight) {
+    Seeded random;
+    const uint32_t width = 48, height = 40;
+    const GBufferView g = test::makeGBuffer(width, height, [](double, double) {
+        return std::optional<test::SurfacePoint>({{0.0, 0.0, 1.0}, 100.0});
+    });
+    std::vector<glm::vec4> curvature;
+    for (size_t p = 0; p < g.depth.size(); ++p) {
+        const double kappaU = random.uniform(-0.3, 0.3), angle = random.uniform(-0.5, 0.5) * 3.14159265358979;
+        curvature.emplace_back(float(kappaU), float(kappaU * random.uniform(-1, 1)), float(std::cos(angle)),
+                               float(std::sin(angle)));
+    }
+    const std::vector<glm::vec4> white(g.depth.size(), glm::vec4(1.0f));
+    test::ScreenNodeRun run = radianceRun(context(), compiler(), g, white, &curvature);
+    for (const char* display : {"descriptor_grey", "lambert"})
+        for (const bool invert : {false, true}) {
+            Settings settings;
+            settings.display = display;
+            settings.invert = invert;
+            settings.analysisScale = 3.0;
+            settings.curvatureForm = "anisotropic";
+            const double angle = random.uniform(0.0, 2.0 * 3.14159265358979);
+            settings.light = glm::dvec3(std::cos(angle), std::sin(angle), random.uniform(0.3, 1.0));
+            SCOPED_TRACE(settings.json().dump());
+            const std::vector<glm::vec4> gpu = run.run(settings.json());
+            for (uint32_t j = 0; j < height; ++j)
+                for (uint32_t i = 0; i < width; ++i) {
+                    const size_t p = size_t(j) * width + i;
+                    const ReferencePixel want = *reference(g, white, settings, int(i), int(j), &curvature);
+                    for (int k = 0; k < 3; ++k) ASSERT_NEAR(gpu[p][k], want.color[k], 2e-6) << i << "," << j;
+                }
+        }
+
+    // A cylinder's tensor everywhere: kappa_u = 0.2 across the axis u = (1, 0), 0 along it.
+    const std::vector<glm::vec4> cylinder(g.depth.size(), glm::vec4(0.2f, 0.0f, 1.0f, 0.0f));
+    test::ScreenNodeRun cylinderRun = radianceRun(context(), compiler(), g, white, &cylinder);
+    Settings grey;
+    grey.display = "descriptor_grey";
+    grey.curvatureForm = "anisotropic";
+    grey.light = glm::dvec3(0.0, 1.0, 1.0);  // along the axis
+    EXPECT_EQ(cylinderRun.run(grey.json())[0].r, 0.5f) << "no curvature along the axis";
+    grey.light = glm::dvec3(1.0, 0.0, 1.0);  // across it
+    Settings mean = grey;
+    mean.curvatureForm = "mean";
+    const double across = cylinderRun.run(grey.json())[0].r, meanForm = cylinderRun.run(mean.json())[0].r;
+    const auto c = [](double greyValue) { return 2.0 * greyValue - 1.0; };  // interior: c / 2 + 1/2
+    EXPECT_NEAR(c(across), meshlab::curvature(2.0 * 0.4, 0.5f) * 0.5, 2e-6) << "c0 = 2 kappa_u max(sigma, 1)";
+    EXPECT_NEAR(c(meanForm), meshlab::curvature(0.4, 0.5f) * 0.5, 2e-6) << "c0 = (kappa_u + kappa_v) max(sigma, 1)";
+    grey.light = glm::dvec3(0.0, 0.0, 1.0);
+    mean.light = grey.light;
+    const std::vector<glm::vec4> headOn = run.run(grey.json()), meanOnly = run.run(mean.json());
+    EXPECT_EQ(std::memcmp(headOn.data(), meanOnly.data(), headOn.size() * sizeof(glm::vec4)), 0)
+        << "a light along the view axis has no screen direction: the mean form";
+}
+
+TEST_F(RadianceScalingTest, AnisotropicFormWithoutTheAnalysisNamesTheNode) {
+    const GBufferView g = test::makeGBuffer(8, 8, [](double, double) {
+        return std::optional<test::SurfacePoint>({{0.0, 0.0, 1.0}, 100.0});
+    });
+    test::ScreenNodeRun run = radianceRun(context(), compiler(), g, std::vector<glm::vec4>(g.depth.size(), glm::vec4(1.0f)));
+    Settings settings;
+    settings.curvatureForm = "anisotropic";
+    try {
+        run.run(settings.json());
+        FAIL() << "no error";
+    } catch (const Error& error) {
+        EXPECT_NE(std::string(error.what()).find("node 'scaling' (RadianceScaling)"), std::string::npos) << error.what();
+        EXPECT_NE(std::string(error.what()).find("curvature_form = anisotropic needs curvature_source = analysis"),
+                  std::string::npos)
+            << error.what();
+    }
 }
 
 TEST_F(RadianceScalingTest, AnalysisWithoutCurvatureInputNamesTheNode) {

@@ -33,6 +33,11 @@ float lw_radianceCurvatureFromAnalysis(float kappaU, float kappaV, float analysi
     return (kappaU + kappaV) * max(analysisScale, 1.0);
 }
 
+float lw_radianceDirectionalCurvatureFromAnalysis(vec4 tensor, vec2 t, float analysisScale) {
+    const float along = dot(tensor.zw, t), across = tensor.z * t.y - tensor.w * t.x;
+    return 2.0 * (tensor.x * along * along + tensor.y * across * across) * max(analysisScale, 1.0);
+}
+
 // 1 + (1 - e^-beta) (s - alpha) / (the denominator): exactly 1 at beta = 0.
 float lw_radianceScalingFunction(float s, float beta) {
     const float alpha = 0.1;

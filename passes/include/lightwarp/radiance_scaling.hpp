@@ -76,6 +76,16 @@ T radianceCurvatureFromAnalysis(T kappaU, T kappaV, T analysisScale) {
     return (kappaU + kappaV) * std::max(analysisScale, T(1));
 }
 
+// The anisotropic form's c0: the normal curvature along the unit screen direction t (view
+// plane, x right, y up), kappa_u (u.t)^2 + kappa_v (v.t)^2 with v = (-u.y, u.x), times 2 and
+// max(sigma, 1), so that at a round point (kappa_u = kappa_v) it is the mean form's c0. A
+// flagged pixel (u = 0) gives 0, as the mean form does for its zero curvatures.
+template <std::floating_point T>
+T radianceDirectionalCurvatureFromAnalysis(T kappaU, T kappaV, T ux, T uy, T tx, T ty, T analysisScale) {
+    const T along = ux * tx + uy * ty, across = ux * ty - uy * tx;
+    return T(2) * (kappaU * along * along + kappaV * across * across) * std::max(analysisScale, T(1));
+}
+
 // sigma(s, beta) = (alpha e^-beta + s (1 - alpha - alpha e^-beta)) / (alpha + s (e^-beta -
 // alpha - alpha e^-beta)), alpha = 0.1: 1 for beta = 0, e^beta at s = 1, e^-beta at s = 0.
 // Evaluated as 1 + (1 - e^-beta) (s - alpha) / (the denominator), the same function (the

@@ -222,6 +222,13 @@ glm::dvec4 radianceDisplayed(const glm::vec4& color, double exposureScale, doubl
     return {glm::dvec3(color) * meshlab::scaling(s, c), color.a};
 }
 
+// A G-buffer facing the viewer everywhere at one depth: w = 1, no silhouette.
+GBufferView flatGBuffer(uint32_t width, uint32_t height) {
+    return test::makeGBuffer(width, height, [](double, double) {
+        return std::optional<test::SurfacePoint>({{0.0, 0.0, 1.0}, 100.0});
+    });
+}
+
 using RadianceScalingTest = test::GpuTest;
 
 // Blocks of random size, each background or one of four depth layers 3.5 % apart (so that
@@ -533,9 +540,7 @@ TEST_F(RadianceScalingTest, LitSphereImagesAreReadAtTheNormal) {
 // A sphere file that cannot be read, or is not square, is an error naming the node, the
 // parameter and the file.
 TEST_F(RadianceScalingTest, UnusableSphereFilesNameTheNodeTheParameterAndTheFile) {
-    const GBufferView g = test::makeGBuffer(8, 8, [](double, double) {
-        return std::optional<test::SurfacePoint>({{0.0, 0.0, 1.0}, 100.0});
-    });
+    const GBufferView g = flatGBuffer(8, 8);
     const std::vector<glm::vec4> albedo(g.depth.size(), glm::vec4(1.0f));
     const std::filesystem::path directory = test::makeTempDir("lw_lit_sphere_errors");
     const std::filesystem::path wide = directory / "wide.png";
@@ -750,9 +755,7 @@ TEST_F(RadianceScalingTest, SaddleOnAnAnalyticScene) {
 TEST_F(RadianceScalingTest, AnalysisSourceFollowsTheCurvatureInput) {
     Seeded random;
     const uint32_t width = 48, height = 40;
-    const GBufferView g = test::makeGBuffer(width, height, [](double, double) {
-        return std::optional<test::SurfacePoint>({{0.0, 0.0, 1.0}, 100.0});
-    });
+    const GBufferView g = flatGBuffer(width, height);
     std::vector<glm::vec4> curvature;
     for (size_t p = 0; p < g.depth.size(); ++p) {
         if (random.uniform(0, 1) < 0.2) {
@@ -801,9 +804,7 @@ TEST_F(RadianceScalingTest, AnalysisSourceFollowsTheCurvatureInput) {
 TEST_F(RadianceScalingTest, AnisotropicFormIsTheCurvatureAlongTheLight) {
     Seeded random;
     const uint32_t width = 48, height = 40;
-    const GBufferView g = test::makeGBuffer(width, height, [](double, double) {
-        return std::optional<test::SurfacePoint>({{0.0, 0.0, 1.0}, 100.0});
-    });
+    const GBufferView g = flatGBuffer(width, height);
     std::vector<glm::vec4> curvature;
     for (size_t p = 0; p < g.depth.size(); ++p) {
         const double kappaU = random.uniform(-0.3, 0.3), angle = random.uniform(-0.5, 0.5) * 3.14159265358979;
@@ -853,22 +854,24 @@ TEST_F(RadianceScalingTest, AnisotropicFormIsTheCurvatureAlongTheLight) {
         << "a light along the view axis has no screen direction: the mean form";
 }
 
-TEST_F(RadianceScalingTest, AnisotropicFormWithoutTheAnalysisNamesTheNode) {
-    const GBufferView g = test::makeGBuffer(8, 8, [](double, double) {
-        return std::optional<test::SurfacePoint>({{0.0, 0.0, 1.0}, 100.0});
-    });
-    test::ScreenNodeRun run = radianceRun(context(), compiler(), g, std::vector<glm::vec4>(g.depth.size(), glm::vec4(1.0f)));
-    Settings settings;
-    settings.curvatureForm = "anisotropic";
+// A frame of one RadianceScaling node on a flat 8 x 8 G-buffer with `settings` must throw an
+// lw::Error naming the node and `mentions`.
+void expectErrorNamingTheNode(Context& context, ShaderCompiler& compiler, const Settings& settings, const std::string& mentions) {
+    const GBufferView g = flatGBuffer(8, 8);
+    test::ScreenNodeRun run = radianceRun(context, compiler, g, std::vector<glm::vec4>(g.depth.size(), glm::vec4(1.0f)));
     try {
         run.run(settings.json());
-        FAIL() << "no error";
+        ADD_FAILURE() << "no error for " << settings.json().dump();
     } catch (const Error& error) {
         EXPECT_NE(std::string(error.what()).find("node 'scaling' (RadianceScaling)"), std::string::npos) << error.what();
-        EXPECT_NE(std::string(error.what()).find("curvature_form = anisotropic needs curvature_source = analysis"),
-                  std::string::npos)
-            << error.what();
+        EXPECT_NE(std::string(error.what()).find(mentions), std::string::npos) << error.what();
     }
+}
+
+TEST_F(RadianceScalingTest, AnisotropicFormWithoutTheAnalysisNamesTheNode) {
+    Settings settings;
+    settings.curvatureForm = "anisotropic";
+    expectErrorNamingTheNode(context(), compiler(), settings, "curvature_form = anisotropic needs curvature_source = analysis");
 }
 
 TEST_F(RadianceScalingTest, AnalysisWithoutCurvatureInputNamesTheNode) {
@@ -888,35 +891,15 @@ TEST_F(RadianceScalingTest, AnalysisWithoutCurvatureInputNamesTheNode) {
 }
 
 TEST_F(RadianceScalingTest, RadianceDisplayWithoutColorInputNamesTheNode) {
-    const GBufferView g = test::makeGBuffer(8, 8, [](double, double) {
-        return std::optional<test::SurfacePoint>({{0.0, 0.0, 1.0}, 100.0});
-    });
-    test::ScreenNodeRun run = radianceRun(context(), compiler(), g, std::vector<glm::vec4>(g.depth.size(), glm::vec4(1.0f)));
     Settings settings;
     settings.display = "radiance";
-    try {
-        run.run(settings.json());
-        FAIL() << "no error";
-    } catch (const Error& error) {
-        EXPECT_NE(std::string(error.what()).find("node 'scaling' (RadianceScaling)"), std::string::npos) << error.what();
-        EXPECT_NE(std::string(error.what()).find("`color` input"), std::string::npos) << error.what();
-    }
+    expectErrorNamingTheNode(context(), compiler(), settings, "`color` input");
 }
 
 TEST_F(RadianceScalingTest, AZeroLightNamesTheNode) {
-    const GBufferView g = test::makeGBuffer(8, 8, [](double, double) {
-        return std::optional<test::SurfacePoint>({{0.0, 0.0, 1.0}, 100.0});
-    });
-    test::ScreenNodeRun run = radianceRun(context(), compiler(), g, std::vector<glm::vec4>(g.depth.size(), glm::vec4(1.0f)));
     Settings settings;
     settings.light = glm::dvec3(0.0);
-    try {
-        run.run(settings.json());
-        FAIL() << "no error";
-    } catch (const Error& error) {
-        EXPECT_NE(std::string(error.what()).find("node 'scaling' (RadianceScaling)"), std::string::npos) << error.what();
-        EXPECT_NE(std::string(error.what()).find("light"), std::string::npos) << error.what();
-    }
+    expectErrorNamingTheNode(context(), compiler(), settings, "light");
 }
 
 }  // namespace

@@ -62,11 +62,13 @@ bool validName(std::string_view name) {
 // A folder of this process, emptied for each input.
 // LIGHTWARP_FUZZ_SCRATCH names it for a repeatable run (scripts/fuzz.sh: the paths reach error
 // messages and so the coverage); otherwise a fresh temporary folder.
+// Never destroyed: the exit handler that removes a temporary one runs after the destructors of
+// statics whose initialization it was registered in, so it must not read a destroyed path.
 const fs::path& scratchFolder() {
-    static const fs::path folder = [] {
+    static const fs::path* const folder = [] {
         if (const char* fixed = std::getenv("LIGHTWARP_FUZZ_SCRATCH"); fixed && *fixed) {
             fs::create_directories(fixed);
-            return fs::path(fixed);
+            return new fs::path(fixed);
         }
         std::string pattern = (fs::temp_directory_path() / "lightwarp-fuzz-XXXXXX").string();
         if (!mkdtemp(pattern.data())) throw std::runtime_error("cannot create a scratch folder in " + pattern);
@@ -74,9 +76,9 @@ const fs::path& scratchFolder() {
             std::error_code error;
             fs::remove_all(scratchFolder(), error);
         });
-        return fs::path(pattern);
+        return new fs::path(pattern);
     }();
-    return folder;
+    return *folder;
 }
 
 // Writes the files of the input into the emptied scratch folder; returns the main file.

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <string_view>
 
+#include "lightwarp/enhancement_target.hpp"
 #include "lightwarp/environment_sampling.hpp"
 #include "lightwarp/error.hpp"
 
@@ -216,6 +217,7 @@ std::vector<ParamInfo> warpParams() {
          256.0,
          {},
          "sigma in pixels normalizing the curvature, c = kappa max(sigma, 1): set it to the ShapeAnalysis scale"},
+        targetContrastParam(),
     };
 }
 

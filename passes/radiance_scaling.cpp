@@ -6,6 +6,7 @@
 #include <glm/geometric.hpp>
 #include <glm/vec4.hpp>
 
+#include "lightwarp/enhancement_target.hpp"
 #include "lightwarp/error.hpp"
 #include "lightwarp/lit_sphere.hpp"
 #include "lightwarp/radiance_scaling.hpp"
@@ -142,7 +143,8 @@ const NodeTypeInfo& RadianceScaling::typeInfo() {
           {},
           {},
           "lit_sphere display: the same for the concave sphere of the pair; empty: the procedural one",
-          true}},
+          true},
+         targetContrastParam()},
     };
     return info;
 }

@@ -3,6 +3,7 @@
 #include <string>
 
 #include "lightwarp/cavity.hpp"
+#include "lightwarp/enhancement_target.hpp"
 #include "lightwarp/render_graph.hpp"
 
 namespace lw {
@@ -31,7 +32,8 @@ const NodeTypeInfo& ScreenCavity::typeInfo() {
         {{"ridge", ParamType::Float, 1.0, 0.0, 2.0, {}, "ridge factor: convex curvature saturates at ridge^2", false},
          {"valley", ParamType::Float, 1.0, 0.0, 2.0, {}, "valley factor: concave curvature saturates at valley^2 / 1.4", false},
          {"offset", ParamType::Int, 1, 1.0, 16.0, {}, "pixels to the neighbours (Blender: 1 x the UI scale)", false},
-         {"depth_edge", ParamType::Float, 0.05, 0.001, 1.0, {}, "relative depth jump that separates two surfaces", false}},
+         {"depth_edge", ParamType::Float, 0.05, 0.001, 1.0, {}, "relative depth jump that separates two surfaces", false},
+         targetContrastParam()},
     };
     return info;
 }

@@ -405,6 +405,29 @@ TEST(Cli, CompareReportMatchesTheImagesWritten) {
     }
 }
 
+// Each strength node's target_contrast is its technique's target: --target-contrast sets them
+// all, --set one of them after it.
+TEST(Cli, AutoStrengthTakesEachNodesTargetContrast) {
+    const fs::path dir = test::makeTempDir("lightwarp-matched-targets");
+    const RunResult result = runLightwarpToFile(
+        "render --validation --frames 2 --width 200 --height 150 --model bumpy --techniques unwarped,warped,radiance_scaling "
+        "--matched --target-contrast 1.05 --set lighting.target_contrast=1.15 --out " +
+            (dir / "c.png").string() + " --aov unwarped.color=" + (dir / "unwarped.exr").string() +
+            " --aov color=" + (dir / "warped.exr").string() + " --report " + (dir / "report.json").string(),
+        dir / "log.txt");
+    ASSERT_EQ(result.exitCode, 0) << result.output;
+    const nlohmann::json matched = nlohmann::json::parse(readText(dir / "report.json")).at("matched");
+    EXPECT_EQ(matched.at("target_contrast").get<double>(), 1.05);
+    const nlohmann::json& warped = matched.at("techniques").at("warped");
+    EXPECT_EQ(warped.at("target_contrast").get<double>(), 1.15);
+    EXPECT_EQ(matched.at("techniques").at("radiance_scaling").at("target_contrast").get<double>(), 1.05);
+    ASSERT_TRUE(warped.at("reached").get<bool>()) << matched;
+    const auto [gain, luminance] =
+        contrastAndLuminanceRatios(loadImageRGBA32F(dir / "warped.exr"), loadImageRGBA32F(dir / "unwarped.exr"));
+    EXPECT_NEAR(gain, 1.15, 0.005 * 1.15) << matched;
+    EXPECT_LE(std::abs(luminance - 1), 0.05);
+}
+
 // The lit_sphere technique shows its sphere file as it is: a constant-colour picture at
 // enhancement 0 (sigma = 1) comes out over the model as that colour, sRGB-encoded (EV 0,
 // clamped), and is not measured; an unusable file is one line naming it, before any output.

@@ -235,7 +235,7 @@ TEST(ProfileJson, HasTheDocumentedFieldsInOrder) {
 
         EXPECT_EQ(keysOf(json), (std::vector<std::string>{"schema_version", "device", "resolution", "frame_count", "passes",
                                                           "frame", "cpu", "graph_memory", "cached_passes"}));
-        EXPECT_EQ(json["schema_version"], "2.0");
+        EXPECT_EQ(json["schema_version"], "2.1");
         EXPECT_EQ(keysOf(json["device"]), (std::vector<std::string>{"name", "driver", "api_version", "timestamp_period_ns"}));
         EXPECT_EQ(json["device"]["name"], capture.device.name);
         EXPECT_EQ(json["device"]["driver"], capture.device.driver);

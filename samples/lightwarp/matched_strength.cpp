@@ -27,6 +27,7 @@ double excess(double gain, double luminanceRatio, double target) {
 
 struct Search {
     const Technique* technique;
+    double target;    // its node's target_contrast
     double largest;   // the parameter's largest value
     double strength;  // the next trial's
     // The strongest trial so far with h <= 0 (strength 0 before any), and the weakest with h > 0.
@@ -62,7 +63,7 @@ bool setStrength(RenderSetup& setup, const Technique& technique, double strength
 // tolerances, or at the end the trial of the largest gain with h <= 0 (the target not reached).
 void advance(Search& search, double gain, double luminanceRatio, double target) {
     const double h = excess(gain, luminanceRatio, target);
-    const StrengthChoice trial{search.technique, search.strength, gain, luminanceRatio, false, ++search.trials};
+    const StrengthChoice trial{search.technique, search.target, search.strength, gain, luminanceRatio, false, ++search.trials};
     const bool luminanceWithin = std::abs(luminanceRatio - 1.0) <= kLuminanceTolerance;
     if ((h <= 0 && h > -kGainTolerance) || (h > 0 && h < kGainTolerance && luminanceWithin)) {
         search.chosen = trial;
@@ -119,14 +120,14 @@ std::optional<std::vector<StrengthChoice>> chooseStrengths(GraphRunner& runner, 
                                                            const std::function<bool()>& stopRequested) {
     std::vector<Search> searches;
     std::vector<std::string> slots{"unwarped.color"};
-    const double target = setup.targetContrast;
     for (const Technique* technique : setup.autoStrengths) {
         Search& search = searches.emplace_back();
         search.technique = technique;
+        search.target = setup.nodes.node(technique->strengthNode).param<double>("target_contrast");
         search.largest = paramBound(setup, *technique, true);
         search.strength = std::max(paramBound(setup, *technique, false), 1e-3 * search.largest);
-        search.below = search.best = {technique, 0.0, 1.0, 1.0, false, 0};
-        search.belowExcess = excess(1.0, 1.0, target);
+        search.below = search.best = {technique, search.target, 0.0, 1.0, 1.0, false, 0};
+        search.belowExcess = excess(1.0, 1.0, search.target);
         slots.push_back(technique->linear);
     }
     const auto searching = [](const Search& s) { return !s.chosen; };
@@ -142,7 +143,7 @@ std::optional<std::vector<StrengthChoice>> chooseStrengths(GraphRunner& runner, 
             if (!searching(search)) continue;
             const ImageComparison measures =
                 compareImages(trial.images.at(search.technique->linear), unwarped, std::span(&kContrastRadius, 1));
-            advance(search, measures.contrast.front().ratio, measures.luminanceRatio, target);
+            advance(search, measures.contrast.front().ratio, measures.luminanceRatio, search.target);
         }
     }
     std::vector<StrengthChoice> choices;
@@ -178,6 +179,7 @@ nlohmann::ordered_json toJson(std::span<const StrengthChoice> choices, double ta
         for (const char* param : choice.technique->strengthParams)
             if (param) params.push_back(std::string(choice.technique->strengthNode) + "." + param);
         techniquesJson[choice.technique->name] = {{"params", params},
+                                                  {"target_contrast", choice.target},
                                                   {"strength", choice.strength},
                                                   {"contrast_ratio", choice.gain},
                                                   {"luminance_ratio", choice.luminanceRatio},

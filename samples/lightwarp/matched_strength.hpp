@@ -31,6 +31,7 @@ double parseTargetContrast(const std::string& text);
 
 struct StrengthChoice {
     const Technique* technique;
+    double target;          // the gain sought: its node's target_contrast
     double strength;        // set on its strength parameters
     double gain;            // local contrast ratio at r = 5 against unwarped, at that strength
     double luminanceRatio;  // mean luminance ratio against unwarped

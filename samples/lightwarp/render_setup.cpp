@@ -116,7 +116,13 @@ RenderSetup RenderSetup::fromOptions(const OptionReader& options, bool validatio
             if (technique->strengthNode)
                 takeAutoStrength(std::string(technique->strengthNode) + "." + technique->strengthParams[0] + "=auto");
     }
-    if (const auto target = options.value("--target-contrast")) setup.targetContrast = parseTargetContrast(*target);
+    // --target-contrast is every strength node's target_contrast; --set may then change one.
+    if (const auto target = options.value("--target-contrast")) {
+        setup.targetContrast = parseTargetContrast(*target);
+        for (const Technique& technique : cli::techniques())
+            if (Node* node = technique.strengthNode ? setup.nodes.findNode(technique.strengthNode) : nullptr)
+                node->setParam("target_contrast", setup.targetContrast);
+    }
     for (const std::string& assignment : options.values("--set")) {
         if (!takeAutoStrength(assignment)) setup.nodes.setParam(assignment, "");
         setup.explicitParams.insert(assignedName(assignment));

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "lightwarp/enhancement_target.hpp"
 #include "lightwarp/node_graph.hpp"
 
 namespace lw::cli {
@@ -30,10 +31,6 @@ std::span<const Technique> techniques();
 inline constexpr const char* kDefaultTechniques = "unwarped,warped,curvature";
 // --help's lines, one per technique, indented by `indent` spaces.
 std::string techniquesHelp(size_t indent);
-
-// What an `auto` strength reaches by default (matched_strength.hpp): a local contrast gain of
-// x1.2, twice the contrast discrimination threshold (docs/techniques.md).
-inline constexpr double kDefaultTargetContrast = 1.2;
 
 // A comma-separated list of names, in the order given; throws lw::Error naming `option` for an
 // unknown, repeated or empty name.

@@ -44,7 +44,7 @@ struct ProfileCapture {
 
 // Version of the JSON summary, "MAJOR.MINOR" (docs/reports.md): a minor version only adds
 // fields; a new major changes or removes one.
-inline constexpr const char* kRenderReportSchemaVersion = "2.0";
+inline constexpr const char* kRenderReportSchemaVersion = "2.1";
 
 // Summary statistics; ordered so the passes keep their execution order.
 nlohmann::ordered_json toJson(const ProfileCapture& capture);

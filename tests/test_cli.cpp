@@ -612,7 +612,40 @@ TEST(Cli, GalleryRejectsAnUnwritableFolderAndAFolderWithoutModels) {
     oneLine("gallery --models torus --up torus=x --out " + (dir / "site").string(), "--up torus=x");
     oneLine("gallery --models torus --techniques warped,shiny --out " + (dir / "site").string(), "'shiny'");
     oneLine("gallery --models torus --techniques unwarped --out " + (dir / "site").string(), "--techniques unwarped");
+    oneLine("gallery --models torus --looks lambert,matte --out " + (dir / "site").string(), "unknown look 'matte'");
+    oneLine("gallery --models torus --looks toon,toon --out " + (dir / "site").string(), "look 'toon' given twice");
+    oneLine("gallery --models torus --looks lit_sphere --lit-sphere " + (dir / "none.png").string() + " --out " +
+                (dir / "site").string(),
+            (dir / "none.png").string());
     EXPECT_FALSE(fs::exists(dir / "site"));
+}
+
+// --looks picks the rows' looks, in order; lit_sphere reads --lit-sphere's picture.
+TEST(Cli, GalleryLooksAreTheRowsNamed) {
+    const fs::path dir = test::makeTempDir("lightwarp-gallery-looks");
+    std::vector<float> sphere;
+    for (int i = 0; i < 4 * 4; ++i) sphere.insert(sphere.end(), {0.6f, 0.3f, 0.1f, 1.0f});
+    writeImage(dir / "sphere.exr", 4, 4, 4, sphere, ImageEncoding::Float32);
+    const RunResult result = runLightwarpToFile(
+        "gallery --validation --models torus --width 64 --height 48 --techniques warped --looks lit_sphere,lambert "
+        "--lit-sphere " +
+            (dir / "sphere.exr").string() + " --out " + (dir / "site").string(),
+        dir / "log.txt");
+    ASSERT_EQ(result.exitCode, 0) << result.output;
+    EXPECT_NE(result.output.find("1 models x 2 looks x 2 techniques"), std::string::npos) << result.output;
+    for (const char* file : {"torus_lit_sphere.png", "torus_lit_sphere_warped.png", "torus_lambert_unwarped.png"})
+        EXPECT_TRUE(fs::exists(dir / "site" / file)) << file;
+    EXPECT_FALSE(fs::exists(dir / "site" / "torus_glossy.png"));
+    const std::string page = readText(dir / "site" / "index.html");
+    EXPECT_LT(page.find("lit sphere (MatCap)"), page.find("Lambert, delta lights")) << "the rows in the order given";
+    // A constant sphere gives the unwarped lit sphere its colour times the albedo everywhere on the
+    // model: one colour, so every covered pixel of the unwarped picture has the same hue.
+    const ImageRGBA32F unwarped = loadImageRGBA32F(dir / "site" / "torus_lit_sphere_unwarped.png");
+    size_t warm = 0;
+    for (size_t i = 0; i < size_t(unwarped.width) * unwarped.height; ++i)
+        warm +=
+            unwarped.texels[i * 4] > 1.5f * unwarped.texels[i * 4 + 1] && unwarped.texels[i * 4 + 1] > unwarped.texels[i * 4 + 2];
+    EXPECT_GT(warm, 200u) << "the sphere's orange over the torus";
 }
 
 // --up MODEL=z turns that model only (lw::turnZUpToYUp: the torus, lying in the xy plane, is

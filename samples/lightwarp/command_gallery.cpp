@@ -15,6 +15,7 @@
 #include "interrupt.hpp"
 #include "lightwarp/error.hpp"
 #include "lightwarp/image_io.hpp"
+#include "lightwarp/lit_sphere.hpp"
 #include "lightwarp/scene.hpp"
 #include "matched_strength.hpp"
 #include "output_paths.hpp"
@@ -30,10 +31,10 @@ namespace fs = std::filesystem;
 
 constexpr const char* kHelp =
     "usage: lightwarp gallery --out DIR [--models DIR|FILE|NAME]... [--techniques LIST] [--matched [--target-contrast G]]\n"
-    "                         [--env FILE] [--up [MODEL=]y|z]... [--width W --height H] [--frames N] [--device NAME]\n"
-    "                         [--no-vertex-colors] [--validation]\n"
+    "                         [--looks LIST] [--lit-sphere FILE] [--env FILE] [--up [MODEL=]y|z]... [--width W --height H]\n"
+    "                         [--frames N] [--device NAME] [--no-vertex-colors] [--validation]\n"
     "  Renders every .gltf/.glb/.ply/.obj/.stl of the --models folders (and the files or built-in models\n"
-    "  named) under four looks (lambert, glossy, mirror, toon), writing for each model and look\n"
+    "  named) under the looks (default lambert, glossy, mirror, toon), writing for each model and look\n"
     "  DIR/<model>_<look>_<technique>.png (each technique's picture, full size) and DIR/<model>_<look>.png\n"
     "  (the techniques side by side, labelled), and DIR/index.html: a column per technique with its\n"
     "  measures against unwarped (sortable), a 1:1 slider between unwarped and a technique (docs/reports.md).\n"
@@ -42,6 +43,9 @@ constexpr const char* kHelp =
     "  --techniques LIST  the columns, comma-separated, in order (default unwarped,warped,curvature;\n"
     "             unwarped, the one every technique is compared with, is added first when not named):\n";
 constexpr const char* kHelpAfterTechniques =
+    "  --looks LIST  the rows' looks, comma-separated, in order: lambert (delta lights), glossy, mirror\n"
+    "             (environment), toon (delta lights), lit_sphere (a MatCap, warped as a mirror's environment)\n"
+    "  --lit-sphere FILE  the lit_sphere look's picture, a square MatCap (default: the procedural clay sphere)\n"
     "  --matched  every technique's strength auto for each model and look: the same local contrast gain\n"
     "             against unwarped (--target-contrast, default 1.2; as render's, docs/techniques.md)\n"
     "  --env      lat-long environment map (default: the procedural sky)\n"
@@ -51,8 +55,9 @@ constexpr const char* kHelpAfterTechniques =
     "  --no-vertex-colors     ignore PLY/OBJ vertex colours (default: they are the albedo)\n"
     "  SIGINT/SIGTERM stops at the next frame: index.html lists the pictures written so far (exit 128+signal)\n";
 
-// The looks: the built-in light rig under four BRDFs; the "delta lights" looks switch the
-// environment lighting off (env_samples 0) on both the warped and the unwarped side.
+// The looks: the built-in light rig under the materials; the "delta lights" looks switch the
+// environment lighting off (env_samples 0) on both the warped and the unwarped side, and the
+// lit sphere needs neither.
 struct Look {
     const char* name;
     const char* title;
@@ -60,11 +65,11 @@ struct Look {
     bool environment;
 };
 constexpr Look kLooks[] = {
-    {"lambert", "Lambert, delta lights", "lambert", false},
-    {"glossy", "glossy, environment", "glossy", true},
-    {"mirror", "mirror, environment", "mirror", true},
-    {"toon", "toon, delta lights", "toon", false},
+    {"lambert", "Lambert, delta lights", "lambert", false},     {"glossy", "glossy, environment", "glossy", true},
+    {"mirror", "mirror, environment", "mirror", true},          {"toon", "toon, delta lights", "toon", false},
+    {"lit_sphere", "lit sphere (MatCap)", "lit_sphere", false},
 };
+constexpr const char* kDefaultLooks = "lambert,glossy,mirror,toon";
 
 std::optional<fs::path> defaultModelsFolder() {
     std::vector<fs::path> starts;
@@ -161,8 +166,8 @@ std::string galleryTechniques(const std::string& list) {
 
 int runGallery(const Arguments& args) {
     OptionReader options("gallery", args,
-                         {"--out", "--models", "--techniques", "--target-contrast", "--env", "--width", "--height", "--frames",
-                          "--device", "--up"},
+                         {"--out", "--models", "--techniques", "--target-contrast", "--looks", "--lit-sphere", "--env", "--width",
+                          "--height", "--frames", "--device", "--up"},
                          {"--help", "--validation", "--no-vertex-colors", "--matched"});
     if (options.flag("--help")) {
         std::printf("%s%s%s", kHelp, techniquesHelp(13).c_str(), kHelpAfterTechniques);
@@ -172,6 +177,10 @@ int runGallery(const Arguments& args) {
     if (!out) throw Error("--out DIR is required (try `lightwarp gallery --help`)");
     const uint32_t frames = options.positiveInt("--frames", 1);
     const std::string techniqueList = galleryTechniques(options.value("--techniques", kDefaultTechniques));
+    const std::vector<const Look*> looks =
+        parseNameList(options.value("--looks", kDefaultLooks), "--looks", std::span<const Look>(kLooks), "look");
+    const std::string litSphere = options.value("--lit-sphere", "");
+    if (!litSphere.empty()) loadLitSphere(litSphere, "--lit-sphere");  // checked before any model renders
     std::vector<std::string> requests = options.values("--models");
     if (requests.empty()) {
         const auto folder = defaultModelsFolder();
@@ -225,10 +234,12 @@ int runGallery(const Arguments& args) {
             continue;
         }
         std::string line = row.name + ":";
-        for (const Look& look : kLooks) {
+        for (const Look* lookPointer : looks) {
+            const Look& look = *lookPointer;
             if ((page.interrupted = interruptRequested())) break;
             for (const char* node : {"lighting", "unwarped"}) {
                 setup.nodes.node(node).setParam("material", look.material);
+                setup.nodes.node(node).setParam("lit_sphere", litSphere);
                 setup.nodes.node(node).setParam("env_samples", look.environment ? environmentSamples : nlohmann::json(0));
             }
             const MatchedRender render = renderMatched(setup, frames, slots);
@@ -265,7 +276,7 @@ int runGallery(const Arguments& args) {
     }
     if (failed == models.size()) throw Error("no model could be loaded (" + (dir / "index.html").string() + " lists why)");
     std::printf("wrote %s: %zu models x %zu looks x %zu techniques in %.1f s%s\n", (dir / "index.html").string().c_str(),
-                models.size() - failed, std::size(kLooks), page.techniques.size(), page.seconds,
+                models.size() - failed, looks.size(), page.techniques.size(), page.seconds,
                 failed ? (", " + std::to_string(failed) + " failed to load").c_str() : "");
     return 0;
 }

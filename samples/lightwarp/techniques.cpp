@@ -5,6 +5,7 @@
 
 #include "default_graph.hpp"
 #include "lightwarp/error.hpp"
+#include "options.hpp"
 
 namespace lw::cli {
 namespace {
@@ -67,25 +68,7 @@ std::string techniquesHelp(size_t indent) {
 }
 
 std::vector<const Technique*> parseTechniques(const std::string& list, const std::string& option) {
-    std::vector<const Technique*> chosen;
-    size_t start = 0;
-    while (true) {
-        const size_t comma = list.find(',', start);
-        const std::string name = list.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
-        const auto known =
-            std::find_if(std::begin(kTechniques), std::end(kTechniques), [&](const Technique& t) { return name == t.name; });
-        if (known == std::end(kTechniques)) {
-            std::string names;
-            for (const Technique& t : kTechniques) names += std::string(names.empty() ? "" : ", ") + t.name;
-            throw Error(option + ": unknown technique '" + name + "' in '" + list + "' (known: " + names + ")");
-        }
-        if (std::find(chosen.begin(), chosen.end(), &*known) != chosen.end())
-            throw Error(option + ": technique '" + name + "' given twice in '" + list + "'");
-        chosen.push_back(&*known);
-        if (comma == std::string::npos) break;
-        start = comma + 1;
-    }
-    return chosen;
+    return parseNameList(list, option, std::span<const Technique>(kTechniques), "technique");
 }
 
 void addTechniques(NodeGraph& graph, std::span<const Technique* const> chosen) {

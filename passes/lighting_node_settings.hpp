@@ -81,7 +81,7 @@ struct LightingNodeSettings {
     std::optional<WarpSettings> warp;  // WarpedLighting's; none for Shade
     // Every parameter as JSON text: what the accumulation's key holds of them.
     std::string parametersText;
-    std::string nodeLabel;  // "node 'name' (Type)": errors about a parameter's file name it
+    std::string nodeLabel;  // "node 'name' (Type)", for the errors of a lit_sphere file
 
     // The estimator of the shader variant: `form` resolved for the material (environmentForm),
     // the forward form for the mirror and the lit sphere, which ignore it (one variant for all).

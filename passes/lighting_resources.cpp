@@ -11,7 +11,6 @@
 #include "lighting_node_settings.hpp"
 #include "lightwarp/context.hpp"
 #include "lightwarp/environment_cosine_power.hpp"
-#include "lightwarp/lit_sphere.hpp"
 #include "lightwarp/node.hpp"
 #include "lightwarp/render_graph.hpp"
 
@@ -90,21 +89,10 @@ LightingResources::Bindings LightingResources::bind(const NodeSetup& setup, cons
     bound.history = &accumulation_.history(context, extent.width, extent.height, setup.scoped("history"));
     if (!warping) bound.flatCurvature = &flatCurvature(context, setup.scoped("flat curvature"));
     if (settings.material == ShadingModel::LitSphere) {
-        if (!litSphereSampler_)
-            litSphereSampler_ = std::make_unique<Sampler>(litSphereSampler(context, setup.scoped("lit sphere")));
-        bound.litSphere = &litSphere(context, settings.litSphere, settings.nodeLabel);
-        bound.litSphereSampler = litSphereSampler_.get();
+        bound.litSphere = &litSpheres_.picture(context, settings.litSphere, true, settings.nodeLabel + ": lit_sphere");
+        bound.litSphereSampler = &litSpheres_.sampler(context);
     }
     return bound;
-}
-
-const Image& LightingResources::litSphere(const Context& context, const std::string& path, const std::string& nodeLabel) {
-    auto found = litSpheres_.find(path);
-    if (found == litSpheres_.end()) {
-        const ImageRGBA32F pixels = path.empty() ? proceduralLitSphere(true) : loadLitSphere(path, nodeLabel + ": lit_sphere");
-        found = litSpheres_.emplace(path, uploadLitSphere(context, pixels, "lit sphere " + path)).first;
-    }
-    return found->second;
 }
 
 const ComputePipeline& LightingResources::pipeline(const Context& context, ShaderCompiler& compiler, ShadingModel material,

@@ -21,6 +21,7 @@
 #include "lightwarp/environment_map.hpp"
 #include "lightwarp/environment_sampling.hpp"
 #include "lightwarp/lighting_types.hpp"
+#include "lightwarp/lit_sphere.hpp"
 #include "lightwarp/pipeline.hpp"
 #include "lightwarp/resources.hpp"
 #include "progressive_accumulation.hpp"
@@ -111,9 +112,6 @@ private:
         std::vector<EnvironmentPoolSample> samples;
     };
     const Image& flatCurvature(const Context& context, const std::string& name);
-    // The lit_sphere material's picture of `path` (empty: procedural), loaded once per name:
-    // a rebuilt graph may be declared while frames that read the previous one are in flight.
-    const Image& litSphere(const Context& context, const std::string& path, const std::string& nodeLabel);
 
     std::map<std::pair<ShadingModel, EnvironmentForm>, std::unique_ptr<ComputePipeline>> pipelines_;
     std::unique_ptr<Sampler> sampler_;
@@ -122,10 +120,9 @@ private:
     std::unordered_map<uint64_t, EnvironmentSampling> environmentSampling_;  // by EnvironmentMap::id()
     std::unordered_map<uint64_t, EnvironmentSplit> environmentSplits_;       // by the split map's id()
     std::map<std::pair<uint64_t, int>, Image> filteredMaps_;                 // by EnvironmentMap::id(), exponent
-    std::map<std::string, Image> litSpheres_;                                // by file name ("": procedural)
-    std::unique_ptr<Sampler> litSphereSampler_;
-    std::vector<Buffer> frameBuffers_;  // per frame slot
-    std::vector<Buffer> poolBuffers_;   // per frame slot
+    LitSpheres litSpheres_;                                                  // the lit_sphere material's
+    std::vector<Buffer> frameBuffers_;                                       // per frame slot
+    std::vector<Buffer> poolBuffers_;                                        // per frame slot
     SamplePool pool_;
     ProgressiveAccumulation accumulation_;
 };

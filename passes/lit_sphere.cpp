@@ -12,7 +12,6 @@ namespace {
 constexpr uint32_t kProceduralSize = 256;
 // A lit sphere is a picture of one sphere: beyond 8K a file is more likely a mistake.
 constexpr uint32_t kMaxSize = 8192;
-}  // namespace
 
 ImageRGBA32F proceduralLitSphere(bool convex) {
     ImageRGBA32F image{kProceduralSize, kProceduralSize, {}, 0};
@@ -26,6 +25,19 @@ ImageRGBA32F proceduralLitSphere(bool convex) {
         }
     return image;
 }
+
+Image uploadLitSphere(const Context& context, const ImageRGBA32F& pixels, const std::string& name) {
+    std::vector<uint16_t> halves(pixels.texels.size());
+    for (size_t i = 0; i < halves.size(); ++i) halves[i] = glm::packHalf1x16(i % 4 == 3 ? 1.0f : pixels.texels[i]);
+    Image image(context,
+                ImageDesc{pixels.width, pixels.height, VK_FORMAT_R16G16B16A16_SFLOAT,
+                          VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT, 1},
+                name);
+    uploadImage(context, image, asBytes(halves), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
+    return image;
+}
+
+}  // namespace
 
 ImageRGBA32F loadLitSphere(const std::string& path, const std::string& what) {
     ImageRGBA32F pixels;
@@ -44,19 +56,21 @@ ImageRGBA32F loadLitSphere(const std::string& path, const std::string& what) {
     return pixels;
 }
 
-Image uploadLitSphere(const Context& context, const ImageRGBA32F& pixels, const std::string& name) {
-    std::vector<uint16_t> halves(pixels.texels.size());
-    for (size_t i = 0; i < halves.size(); ++i) halves[i] = glm::packHalf1x16(i % 4 == 3 ? 1.0f : pixels.texels[i]);
-    Image image(context,
-                ImageDesc{pixels.width, pixels.height, VK_FORMAT_R16G16B16A16_SFLOAT,
-                          VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT, 1},
-                name);
-    uploadImage(context, image, asBytes(halves), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
-    return image;
+const Image& LitSpheres::picture(const Context& context, const std::string& path, bool convex, const std::string& what) {
+    const std::string key = path.empty() ? std::string(convex ? "procedural convex" : "procedural concave") : path;
+    auto found = pictures_.find(key);
+    if (found == pictures_.end()) {
+        const ImageRGBA32F pixels = path.empty() ? proceduralLitSphere(convex) : loadLitSphere(path, what);
+        found = pictures_.emplace(key, uploadLitSphere(context, pixels, "lit sphere " + key)).first;
+    }
+    return found->second;
 }
 
-Sampler litSphereSampler(const Context& context, const std::string& name) {
-    return Sampler(context, true, VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE, VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE, name);
+const Sampler& LitSpheres::sampler(const Context& context) {
+    if (!sampler_.handle())
+        sampler_ =
+            Sampler(context, true, VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE, VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE, "lit sphere");
+    return sampler_;
 }
 
 }  // namespace lw

@@ -8,7 +8,6 @@
 
 #include "lightwarp/enhancement_target.hpp"
 #include "lightwarp/error.hpp"
-#include "lightwarp/lit_sphere.hpp"
 #include "lightwarp/radiance_scaling.hpp"
 #include "lightwarp/render_graph.hpp"
 
@@ -149,17 +148,6 @@ const NodeTypeInfo& RadianceScaling::typeInfo() {
     return info;
 }
 
-const Image& RadianceScaling::sphereImage(const Context& context, const std::string& param, bool convex) {
-    const std::string path = this->param<std::string>(param);
-    const std::string key = path.empty() ? std::string(convex ? "procedural convex" : "procedural concave") : "file " + path;
-    auto found = sphereImages_.find(key);
-    if (found == sphereImages_.end()) {
-        const ImageRGBA32F pixels = path.empty() ? proceduralLitSphere(convex) : loadLitSphere(path, label() + ": " + param);
-        found = sphereImages_.emplace(key, uploadLitSphere(context, pixels, name() + "/" + param)).first;
-    }
-    return found->second;
-}
-
 void RadianceScaling::setup(NodeSetup& setup) {
     const bool analysis = param<std::string>("curvature_source") == "analysis";
     const std::string curvature = setup.input("curvature");
@@ -179,14 +167,19 @@ void RadianceScaling::setup(NodeSetup& setup) {
                                                                    {"LW_SPHERE_IMAGES", sphereImages ? "1" : "0"}},
                                                      radianceLayouts());
     std::string convexSphere, concaveSphere;
+    VkSampler sphereSampler = VK_NULL_HANDLE;
     if (sphereImages) {
-        if (!sphereSampler_.handle()) sphereSampler_ = litSphereSampler(setup.context(), name() + "/sphere");
+        sphereSampler = spheres_.sampler(setup.context()).handle();
         const ExternalState sampled{VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, VK_ACCESS_2_SHADER_SAMPLED_READ_BIT,
                                     VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
         convexSphere = setup.scoped("convex_sphere");
         concaveSphere = setup.scoped("concave_sphere");
-        setup.graph().importImage(convexSphere, sphereImage(setup.context(), "convex_sphere", true), sampled, sampled);
-        setup.graph().importImage(concaveSphere, sphereImage(setup.context(), "concave_sphere", false), sampled, sampled);
+        for (const auto& [slot, convex] : {std::pair{convexSphere, true}, std::pair{concaveSphere, false}}) {
+            const std::string param = convex ? "convex_sphere" : "concave_sphere";
+            setup.graph().importImage(
+                slot, spheres_.picture(setup.context(), this->param<std::string>(param), convex, label() + ": " + param), sampled,
+                sampled);
+        }
     }
     const std::string normal = setup.input("normal");
     const std::string depth = setup.input("depth");
@@ -205,8 +198,8 @@ void RadianceScaling::setup(NodeSetup& setup) {
         const ImageHandle resultImage =
             b.createImage(result, {ImageSize::relative(1.0f), VK_FORMAT_R32G32B32A32_SFLOAT}, ResourceUse::StorageWrite);
         return [this, analysis, colorInput, exposureInput, sphereImages, normalImage, depthImage, albedoImage, curvatureImage,
-                colorImage, exposureBuffer, convexImage, concaveImage, resultImage, exposure, program = pipeline.get(),
-                nodeLabel = label()](PassContext& ctx) {
+                colorImage, exposureBuffer, convexImage, concaveImage, sphereSampler, resultImage, exposure,
+                program = pipeline.get(), nodeLabel = label()](PassContext& ctx) {
             for (const ImageHandle input : {normalImage, depthImage, albedoImage}) ctx.requireOutputExtent(input, nodeLabel);
             if (analysis) ctx.requireOutputExtent(curvatureImage, nodeLabel);
             if (colorInput) ctx.requireOutputExtent(colorImage, nodeLabel);
@@ -238,8 +231,8 @@ void RadianceScaling::setup(NodeSetup& setup) {
             if (colorInput) resources.push_back(ctx.sampledImage("color", colorImage, sampler));
             if (exposureInput) resources.push_back(ctx.storageBuffer("exposure", exposureBuffer));
             if (sphereImages) {
-                resources.push_back(ctx.sampledImage("convexSphere", convexImage, sphereSampler_.handle()));
-                resources.push_back(ctx.sampledImage("concaveSphere", concaveImage, sphereSampler_.handle()));
+                resources.push_back(ctx.sampledImage("convexSphere", convexImage, sphereSampler));
+                resources.push_back(ctx.sampledImage("concaveSphere", concaveImage, sphereSampler));
             }
             const Image& target = ctx.image(resultImage);
             program->dispatch(

@@ -129,6 +129,14 @@ void expectCleanExit(const RunResult& result) {
     EXPECT_EQ(result.output.find("validation"), std::string::npos) << result.output;
 }
 
+// `lightwarp view --validation ARGUMENTS --script DIR/script.txt`, its output in DIR/log.txt,
+// to a clean exit (expectCleanExit).
+void runScript(const fs::path& dir, const std::string& arguments) {
+    FILE* viewer = startViewer("", "--validation " + arguments + " --script " + (dir / "script.txt").string(), dir / "log.txt");
+    ASSERT_NE(viewer, nullptr);
+    expectCleanExit(finish(viewer, dir / "log.txt"));
+}
+
 // `lightwarp render --validation ARGUMENTS --out OUT`, headless: what the viewer's image area
 // must show of the same view.
 ImageRGBA32F renderHeadless(const std::string& arguments, const fs::path& out) {
@@ -249,9 +257,7 @@ TEST(View, TheUnwarpedSideFollowsLiveShadingChangesButNotItsOwn) {
                                       << "at 13 set lighting.material=toon\n"
                                       << "at 16 screenshot " << at("toon.png") << "\n"
                                       << "at 17 quit\n";
-    FILE* viewer = startViewer("", "--validation --no-ui --width 320 --height 240 --script " + at("script.txt"), dir / "log.txt");
-    ASSERT_NE(viewer, nullptr);
-    expectCleanExit(finish(viewer, dir / "log.txt"));
+    ASSERT_NO_FATAL_FAILURE(runScript(dir, "--no-ui --width 320 --height 240"));
     const ImageRGBA32F lambert = loadImageRGBA32F(at("lambert.png")), mirror = loadImageRGBA32F(at("mirror.png"));
     const ImageRGBA32F pinned = loadImageRGBA32F(at("pinned.png")), toon = loadImageRGBA32F(at("toon.png"));
     const Region left{0, 0, 150, 190}, right{170, 0, 320, 190};
@@ -277,9 +283,7 @@ TEST(View, SplitBetweenTwoTechniquesShowsTheirRenderedPanels) {
     std::ofstream(dir / "script.txt") << "at 1 split cavity radiance_scaling\n"
                                       << "at 6 screenshot " << at("split.png") << "\n"
                                       << "at 7 quit\n";
-    FILE* viewer = startViewer("", "--validation --no-ui --width 320 --height 240 --script " + at("script.txt"), dir / "log.txt");
-    ASSERT_NE(viewer, nullptr);
-    expectCleanExit(finish(viewer, dir / "log.txt"));
+    ASSERT_NO_FATAL_FAILURE(runScript(dir, "--no-ui --width 320 --height 240"));
     const ImageRGBA32F split = loadImageRGBA32F(at("split.png"));
     const ImageRGBA32F panels = renderHeadless(
         "--techniques cavity,radiance_scaling,unwarped,warped --width 320 --height 240 --frames 6", dir / "panels.png");
@@ -355,9 +359,7 @@ TEST(View, ThePanelIsDockedBesideTheImage) {
                                       << "at 7 key U\n"
                                       << "at 10 screenshot " << at("hidden.png") << "\n"
                                       << "at 11 quit\n";
-    FILE* viewer = startViewer("", "--validation --width 480 --height 300 --script " + at("script.txt"), dir / "log.txt");
-    ASSERT_NE(viewer, nullptr);
-    expectCleanExit(finish(viewer, dir / "log.txt"));
+    ASSERT_NO_FATAL_FAILURE(runScript(dir, "--width 480 --height 300"));
     const ImageRGBA32F docked = loadImageRGBA32F(at("docked.png")), dragged = loadImageRGBA32F(at("dragged.png"));
     const ImageRGBA32F hidden = loadImageRGBA32F(at("hidden.png"));
     // The panel takes 45 % of a 480-pixel window: 216 pixels. The final image is `render`'s.

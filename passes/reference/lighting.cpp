@@ -316,13 +316,11 @@ glm::dvec3 misEnvironment(const Surface& s, const MaterialParams& m, const MipCh
     if (controlExponent(m) > 0 && !filtered)
         throw Error("misEnvironment: the control variate needs its map (environmentCosinePower)");
     glm::dvec3 sum = filtered ? controlIntegral(control, *filtered, viewToWorld) : glm::dvec3(0.0);
-    glm::dvec3 terms = glm::abs(sum);
+    glm::dvec3 terms = glm::abs(sum);  // the magnitudes of what is summed, before the control variate cancels
     if (sensitivity && filtered)
         for (int j = 0; j < control.tapCount; ++j)
-            sensitivity->perSubTexel +=
-                glm::abs(tapWeight(control, j) * control.weight) *
-                subTexelSlope(*filtered, latLongUv(viewToWorld * control.taps[j]),
-                              0.0);  // the magnitudes of what is summed, before the control variate cancels
+            sensitivity->perSubTexel += glm::abs(tapWeight(control, j) * control.weight) *
+                                        subTexelSlope(*filtered, latLongUv(viewToWorld * control.taps[j]), 0.0);
     const auto add = [&](const glm::dvec3& weighted, const glm::dvec3& control, const glm::dvec3& radiance, double density) {
         sum += (weighted - control) * radiance / density;
         terms += (glm::abs(weighted) + glm::abs(control)) * radiance / density;

@@ -65,9 +65,13 @@ struct Look {
     bool environment;
 };
 constexpr Look kLooks[] = {
-    {"lambert", "Lambert, delta lights", "lambert", false},     {"glossy", "glossy, environment", "glossy", true},
-    {"mirror", "mirror, environment", "mirror", true},          {"toon", "toon, delta lights", "toon", false},
+    // clang-format off
+    {"lambert", "Lambert, delta lights", "lambert", false},
+    {"glossy", "glossy, environment", "glossy", true},
+    {"mirror", "mirror, environment", "mirror", true},
+    {"toon", "toon, delta lights", "toon", false},
     {"lit_sphere", "lit sphere (MatCap)", "lit_sphere", false},
+    // clang-format on
 };
 constexpr const char* kDefaultLooks = "lambert,glossy,mirror,toon";
 
@@ -208,6 +212,7 @@ int runGallery(const Arguments& args) {
     RenderSetup setup = RenderSetup::fromOptions(OptionReader("gallery", sceneArgs, sceneOptions, flags),
                                                  options.flag("--validation"), HostInputs{.choosesAutoStrengths = true});
     const nlohmann::json environmentSamples = setup.nodes.node("lighting").params().at("env_samples");
+    for (const char* node : {"lighting", "unwarped"}) setup.nodes.node(node).setParam("lit_sphere", litSphere);
     const std::vector<std::string> slots = compareSlots(setup.techniques);
 
     GalleryPage page;
@@ -239,7 +244,6 @@ int runGallery(const Arguments& args) {
             if ((page.interrupted = interruptRequested())) break;
             for (const char* node : {"lighting", "unwarped"}) {
                 setup.nodes.node(node).setParam("material", look.material);
-                setup.nodes.node(node).setParam("lit_sphere", litSphere);
                 setup.nodes.node(node).setParam("env_samples", look.environment ? environmentSamples : nlohmann::json(0));
             }
             const MatchedRender render = renderMatched(setup, frames, slots);

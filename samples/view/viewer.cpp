@@ -56,11 +56,6 @@ int keyFromName(const std::string& name, int& mods) {
 // The split's labels with a graph of the user's (its sides are no techniques).
 const std::string kUnwarpedLabel = "unwarped", kFinalLabel = "final";
 
-// The registry's technique of that name; throws lw::Error naming `what` for an unknown one.
-const cli::Technique& techniqueNamed(const std::string& name, const std::string& what) {
-    return *cli::parseTechniques(name, what).front();
-}
-
 float parseFloat(const std::string& text, const std::string& what) {
     char* end = nullptr;
     const float value = std::strtof(text.c_str(), &end);
@@ -238,8 +233,8 @@ bool Viewer::drawFrame() {
               .mode = mode_,
               .slot = slot_,
               .dividerX = float(dividerX()),
-              .splitLeft = splitChoosable() ? splitLeft_ : kUnwarpedLabel,
-              .splitRight = splitChoosable() ? splitRight_ : kFinalLabel,
+              .splitLeft = splitChoosable() ? splitLeft_->name : kUnwarpedLabel,
+              .splitRight = splitChoosable() ? splitRight_->name : kFinalLabel,
               .splitChoosable = splitChoosable(),
               .frameMs = frameMs_,
               .timings = loop_.profiler().capture(),
@@ -304,7 +299,7 @@ std::vector<std::string> Viewer::shownSlots() const {
         case ViewMode::Final: return {finalSlot_};
         case ViewMode::Split:
             if (!splitChoosable()) return {DefaultSlots::unwarpedColor, finalSlot_};
-            return {techniqueNamed(splitLeft_, "split").display, techniqueNamed(splitRight_, "split").display};
+            return {splitLeft_->display, splitRight_->display};
         case ViewMode::Curvature: return {DefaultSlots::curvaturePicture};
         case ViewMode::Slot: return {slot_};
     }
@@ -410,12 +405,13 @@ void Viewer::setSplit(const std::string& left, const std::string& right) {
                     "shows unwarped_tonemap.color | its final image)");
     // Two different names of the registry, or the error names them.
     const std::vector<const cli::Technique*> sides = cli::parseTechniques(left + "," + right, "split");
-    showView(ViewMode::Split, {}, sides[0]->name, sides[1]->name);
+    showView(ViewMode::Split, {}, sides[0], sides[1]);
 }
 
-void Viewer::showView(ViewMode mode, const std::string& slot, const std::string& left, const std::string& right) {
+void Viewer::showView(ViewMode mode, const std::string& slot, const cli::Technique* left, const cli::Technique* right) {
     const ViewMode previousMode = mode_;
-    const std::string previousSlot = slot_, previousLeft = splitLeft_, previousRight = splitRight_;
+    const std::string previousSlot = slot_;
+    const cli::Technique *previousLeft = splitLeft_, *previousRight = splitRight_;
     const auto restore = [&] {
         mode_ = previousMode;
         slot_ = previousSlot;

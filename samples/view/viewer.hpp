@@ -74,7 +74,7 @@ private:
     void setView(ViewMode mode, const std::string& slot = {}) override;
     void setSplit(const std::string& left, const std::string& right) override;
     // setView and setSplit: the view and the split's sides change together or not at all.
-    void showView(ViewMode mode, const std::string& slot, const std::string& left, const std::string& right);
+    void showView(ViewMode mode, const std::string& slot, const cli::Technique* left, const cli::Technique* right);
     void loadGraph(const std::filesystem::path& file) override;
     void saveGraph(const std::filesystem::path& file) override;
     void writeReport() override;
@@ -103,8 +103,10 @@ private:
     std::vector<std::string> baseOutputs_;
     std::string finalSlot_;
     ViewMode mode_ = ViewMode::Final;
-    std::string slot_;                                            // ViewMode::Slot
-    std::string splitLeft_ = "unwarped", splitRight_ = "warped";  // technique names
+    std::string slot_;  // ViewMode::Slot
+    // The split's sides (with the built-in graph).
+    const cli::Technique* splitLeft_ = cli::parseTechniques("unwarped", "split").front();
+    const cli::Technique* splitRight_ = cli::parseTechniques("warped", "split").front();
     float divider_ = 0.5f;
 
     bool quit_ = false;

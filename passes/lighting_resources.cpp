@@ -64,7 +64,7 @@ LightingResources::Bindings LightingResources::bind(const NodeSetup& setup, cons
     bound.sampler = sampler_.get();
     bound.material = settings.material;
     bound.form = settings.variantForm();
-    bound.pipeline = &pipeline(context, setup.compiler(), bound.material, bound.form);
+    bound.pipeline = &pipeline(context, setup.compiler(), bound.material, bound.form, warping);
 
     bound.environment = setup.frameInputs().environment;
     if (!bound.environment) {
@@ -96,12 +96,14 @@ LightingResources::Bindings LightingResources::bind(const NodeSetup& setup, cons
 }
 
 const ComputePipeline& LightingResources::pipeline(const Context& context, ShaderCompiler& compiler, ShadingModel material,
-                                                   EnvironmentForm form) {
-    std::unique_ptr<ComputePipeline>& variant = pipelines_[{material, form}];
+                                                   EnvironmentForm form, bool warping) {
+    std::unique_ptr<ComputePipeline>& variant = pipelines_[{material, form, warping}];
     if (!variant)
         variant = std::make_unique<ComputePipeline>(
             context, compiler, "lighting.comp",
-            ShaderDefines{{"LW_MATERIAL", std::to_string(int(material))}, {"LW_FORM", std::to_string(int(form))}},
+            ShaderDefines{{"LW_MATERIAL", std::to_string(int(material))},
+                          {"LW_FORM", std::to_string(int(form))},
+                          {"LW_WARP", warping ? "1" : "0"}},
             HostBlockLayouts{lightingConstantsLayout(),
                              {{"FrameData", frameDataLayout()}, {"EnvironmentSamples", environmentSamplesLayout()}}});
     return *variant;

@@ -11,6 +11,7 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <tuple>
 #include <unordered_map>
 #include <utility>
 #include <vector>
@@ -73,9 +74,10 @@ public:
     // (scene, environment, extent or graph changed) restarts the accumulation: this does.
     Bindings bind(const NodeSetup& setup, const LightingNodeSettings& settings, bool warping);
 
-    // lighting.comp compiled for (material, form) (LW_MATERIAL, LW_FORM).
-    const ComputePipeline& pipeline(const Context& context, ShaderCompiler& compiler, ShadingModel material,
-                                    EnvironmentForm form);
+    // lighting.comp compiled for (material, form, warping) (LW_MATERIAL, LW_FORM, LW_WARP): Shade's
+    // variant carries no warp code, which lavapipe would run even where it is switched off.
+    const ComputePipeline& pipeline(const Context& context, ShaderCompiler& compiler, ShadingModel material, EnvironmentForm form,
+                                    bool warping);
     // The tables of `environment`, one per map (EnvironmentMap::id()).
     const EnvironmentSampling& environmentSampling(const Context& context, const EnvironmentMap& environment);
     // environmentCosinePower(exponent) of `environment` as half floats, one per map and exponent
@@ -113,7 +115,7 @@ private:
     };
     const Image& flatCurvature(const Context& context, const std::string& name);
 
-    std::map<std::pair<ShadingModel, EnvironmentForm>, std::unique_ptr<ComputePipeline>> pipelines_;
+    std::map<std::tuple<ShadingModel, EnvironmentForm, bool>, std::unique_ptr<ComputePipeline>> pipelines_;
     std::unique_ptr<Sampler> sampler_;
     std::unique_ptr<EnvironmentMap> fallbackSky_;
     std::unique_ptr<Image> flatCurvature_;

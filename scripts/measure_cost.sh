@@ -22,7 +22,7 @@ for copy in "ab":
         params = {"lights": []}
         for setting in settings.split(","):
             key, value = setting.split("=")
-            params[key] = int(value) if value.isdigit() else value
+            params[key] = int(value) if value.lstrip("-").isdigit() else {"true": True, "false": False}.get(value, value)
         node = name + "_" + copy
         nodes.append({"name": node, "type": "WarpedLighting", "params": params})
         connections += [f"gbuffer.{slot} -> {node}.{slot}" for slot in ("normal", "depth", "albedo")]

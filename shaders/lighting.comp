@@ -9,10 +9,12 @@
 // through the pixel (alpha 0); surfaces have alpha 1.
 #include "include/lighting.glsl"
 
-// Compiled once per material and form (LightingPass::setup): LW_MATERIAL is an LW_MATERIAL_*,
-// LW_FORM an LW_FORM_* (lw::EnvironmentForm), so that each variant carries only its own code.
-#if !defined(LW_MATERIAL) || !defined(LW_FORM)
-#error "lighting.comp needs LW_MATERIAL and LW_FORM"
+// Compiled once per material, form and node (LightingPass::setup): LW_MATERIAL is an
+// LW_MATERIAL_*, LW_FORM an LW_FORM_* (lw::EnvironmentForm), LW_WARP 1 for WarpedLighting and 0
+// for Shade, so that each variant carries only its own code (lavapipe runs both sides of every
+// branch, taken or not: Shade with the warp's code costs twice as much).
+#if !defined(LW_MATERIAL) || !defined(LW_FORM) || !defined(LW_WARP)
+#error "lighting.comp needs LW_MATERIAL, LW_FORM and LW_WARP"
 #endif
 
 layout(local_size_x = 8, local_size_y = 8) in;
@@ -281,7 +283,7 @@ void main() {
         lw_store(pixel, vec4(params.environmentIntensity * lw_environment(environment, viewToWorld, ray, 0.0), 0.0));
         return;
     }
-    const bool warpOn = params.warp != 0;
+    const bool warpOn = LW_WARP != 0 && params.warp != 0;
     const vec4 curvatureTexel = warpOn ? texelFetch(curvature, pixel, 0) : vec4(0.0);
     const LwSurface s = lw_makeSurface(params.view, imagePixel, depth, texelFetch(normals, pixel, 0).xyz,
                                        texelFetch(albedos, pixel, 0).rgb, warpOn, curvatureTexel, params.sigma,

@@ -150,6 +150,37 @@ TEST(Cli, WritesAovsAndAReport) {
     EXPECT_TRUE(report["passes"].contains("gbuffer"));
 }
 
+// A render runs what its outputs need and nothing else: without --compare the default graph's
+// unwarped Shade is culled (it is there only for the panels), and a graph of the user's need
+// not have one. With --compare it runs.
+TEST(Cli, RenderRunsOnlyWhatItsOutputsNeed) {
+    const fs::path dir = test::makeTempDir("lightwarp-culled");
+    const std::string small = "render --validation --frames 1 --width 48 --height 32 --model sphere";
+    const auto passesOf = [&](const std::string& options) {
+        const fs::path report = dir / "report.json";
+        fs::remove(report);
+        const RunResult result =
+            runLightwarp(small + options + " --out " + (dir / "out.png").string() + " --report " + report.string());
+        EXPECT_EQ(result.exitCode, 0) << options << ": " << result.output;
+        std::ifstream file(report);
+        return file ? nlohmann::json::parse(file)["passes"] : nlohmann::json::object();
+    };
+    const nlohmann::json plain = passesOf("");
+    EXPECT_TRUE(plain.contains("lighting")) << plain.dump();
+    EXPECT_FALSE(plain.contains("unwarped")) << plain.dump();
+    EXPECT_TRUE(passesOf(" --compare").contains("unwarped"));
+
+    const fs::path graph = dir / "graph.json";
+    std::ofstream(graph) << R"({"lightwarp_graph": "1.0",
+        "nodes": [{"name": "g", "type": "GBuffer", "params": {}}, {"name": "s", "type": "Shade", "params": {}},
+                  {"name": "t", "type": "ToneMap", "params": {}}],
+        "connections": ["g.normal -> s.normal", "g.depth -> s.depth", "g.albedo -> s.albedo", "s.color -> t.color"],
+        "outputs": ["t.color"]})";
+    const nlohmann::json own = passesOf(" --graph " + graph.string());
+    EXPECT_TRUE(own.contains("s")) << own.dump();
+    EXPECT_EQ(loadImageRGBA32F(dir / "out.png").width, 48u);
+}
+
 // Caching is the only difference between these two renders of the default graph: the images
 // (the tone-mapped PNG, the linear color and the curvature) are bit-identical; with caching
 // the report names the passes the last frame kept (the G-buffer and the analysis, not the

@@ -35,6 +35,9 @@ ImageRGBA32F labelledSideBySide(const std::vector<std::pair<const ImageRGBA32F*,
 }  // namespace
 
 std::vector<std::string> compareSlots(std::span<const Technique* const> techniques) {
+    // Without techniques nothing is compared: the unwarped node is neither needed nor, in a
+    // graph of the user's, there.
+    if (techniques.empty()) return {};
     std::vector<std::string> slots{kUnwarpedLinear};
     for (const Technique* technique : techniques) {
         slots.push_back(technique->display);

@@ -56,10 +56,7 @@ bool LightingPass::changesGraph(const ParamInfo& param) const {
 
 void LightingPass::setup(NodeSetup& setup, const Node& node) {
     RenderGraph& graph = setup.graph();
-    Build build{.bound = resources_.bind(setup, settings_, warping_),
-                .historyExtent = graph.outputExtent(),
-                .inputs = &setup.frameInputs(),
-                .nodeLabel = node.label()};
+    Build build{.bound = resources_.bind(setup, settings_, warping_), .inputs = &setup.frameInputs(), .nodeLabel = node.label()};
     const LightingResources::Bindings& bound = build.bound;
     controlExponent_ = bound.controlExponent;
 
@@ -70,14 +67,10 @@ void LightingPass::setup(NodeSetup& setup, const Node& node) {
     };
     const ExternalState sampled{VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, VK_ACCESS_2_SHADER_SAMPLED_READ_BIT,
                                 VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
-    const ExternalState kept{VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT,
-                             VK_ACCESS_2_SHADER_STORAGE_READ_BIT | VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT, VK_IMAGE_LAYOUT_GENERAL};
     const std::string environment = import("environment", bound.environment->image(), sampled);
     const std::string residual = import("environment_residual", bound.residual->image(), sampled);
     const std::string filtered = import("environment_filtered", *bound.filtered, sampled);
     const std::string residualFiltered = import("environment_residual_filtered", *bound.residualFiltered, sampled);
-    const std::string historyIn = import("history_in", *bound.history, kept);
-    const std::string historyOut = setup.scoped("history");
     const std::string litSphere = bound.litSphere ? import("lit_sphere", *bound.litSphere, sampled) : std::string();
     const std::string curvature = warping_ ? setup.input("curvature") : import("flat_curvature", *bound.flatCurvature, sampled);
     const std::string normal = setup.input("normal");
@@ -93,10 +86,10 @@ void LightingPass::setup(NodeSetup& setup, const Node& node) {
         build.residual = builder.readImage(residual, ResourceUse::SampledRead);
         build.filtered = builder.readImage(filtered, ResourceUse::SampledRead);
         build.residualFiltered = builder.readImage(residualFiltered, ResourceUse::SampledRead);
-        build.history = builder.modifyImage(historyIn, historyOut, ResourceUse::StorageReadWrite);
         if (!litSphere.empty()) build.litSphere = builder.readImage(litSphere, ResourceUse::SampledRead);
         build.output =
-            builder.createImage(output, {ImageSize::relative(1.0f), VK_FORMAT_R32G32B32A32_SFLOAT}, ResourceUse::StorageWrite);
+            builder.createImage(output, {ImageSize::relative(1.0f), VK_FORMAT_R32G32B32A32_SFLOAT, 1, /*keepContent=*/true},
+                                ResourceUse::StorageReadWrite);
         return [this, build](PassContext& ctx) { record(ctx, build); };
     });
 }
@@ -126,10 +119,10 @@ void LightingPass::record(PassContext& ctx, const Build& build) {
     const glm::uvec2 image = inputs.window.image({extent.width, extent.height});
     constants.view = ViewUniforms::from(inputs.camera, image.x, image.y);
     header.pixelOrigin = inputs.window.origin;
-    // A resize without a rebuild leaves the history at its old size: no accumulation then.
-    const bool accumulate = settings.accumulate && extent == build.historyExtent;
+    // New memory (a compile, a resize) holds no running mean to continue.
+    if (!ctx.keptFromLastFrame(build.output)) resources_.accumulation().reset();
     const ProgressiveAccumulation::Frame frame = resources_.accumulation().next(
-        accumulate, accumulationKey(constants.view, view, settings.parametersText, inputs, bound.environment->id()),
+        settings.accumulate, accumulationKey(constants.view, view, settings.parametersText, inputs, bound.environment->id()),
         inputs.frameNumber + settings.seedOffset);
     header.accumulationIndex = frame.index;
     header.environmentLightBegin = static_cast<int32_t>(settings.lights.size());
@@ -184,11 +177,10 @@ void LightingPass::record(PassContext& ctx, const Build& build) {
         ctx.sampledImage("environment", build.environment, environmentTexels),
         ctx.sampledImage("residual", split ? build.residual : build.environment, environmentTexels),
         ctx.sampledImage("filtered", split ? build.residualFiltered : build.filtered, environmentTexels),
-        ctx.storageImage("color", build.output),
+        ctx.storageImage("color", build.output),  // read back while accumulating
         DescriptorResource::buffer("frameData", buffer.handle()),
         DescriptorResource::buffer("environmentTables", (split ? bound.residualSampling : bound.sampling)->tables.handle()),
-        DescriptorResource::buffer("environmentSamples", poolBuffer.handle()),
-        ctx.storageImage("history", build.history)};
+        DescriptorResource::buffer("environmentSamples", poolBuffer.handle())};
     if (bound.litSphere) resources.push_back(ctx.sampledImage("litSphere", build.litSphere, bound.litSphereSampler->handle()));
     bound.pipeline->dispatch(ctx.cmd(), ctx.descriptors(), resources, constants, extent.width, extent.height);
 }

@@ -48,9 +48,10 @@ private:
         LightingResources::Bindings bound;
         ImageHandle normal, depth, albedo, curvature;
         ImageHandle environment, residual, filtered, residualFiltered;
-        ImageHandle history, output;
+        // The color, which is also the accumulation's running mean: a graph history
+        // (TransientImageDesc::keepContent), read back by the next frame.
+        ImageHandle output;
         ImageHandle litSphere;  // the lit_sphere material's picture; none for the others
-        Extent historyExtent;
         const FrameInputs* inputs = nullptr;
         std::string nodeLabel;
     };

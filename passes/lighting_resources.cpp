@@ -85,8 +85,6 @@ LightingResources::Bindings LightingResources::bind(const NodeSetup& setup, cons
     bound.residualFiltered = controlVariate ? &filteredMap(context, *bound.residual, filterExponent) : &bound.residual->image();
 
     accumulation_.reset();
-    const Extent extent = setup.graph().outputExtent();
-    bound.history = &accumulation_.history(context, extent.width, extent.height, setup.scoped("history"));
     if (!warping) bound.flatCurvature = &flatCurvature(context, setup.scoped("flat curvature"));
     if (settings.material == ShadingModel::LitSphere) {
         bound.litSphere = &litSpheres_.picture(context, settings.litSphere, true, settings.nodeLabel + ": lit_sphere");

@@ -2,8 +2,8 @@
 // What the lighting pass keeps across frames and graph rebuilds, in one cache: the shader
 // variants, the sampler, a fallback sky (when FrameInputs has no environment), per
 // environment its sampling tables, split and cosine-power maps, per frame slot its frame and
-// pool buffers, the sample pool and the progressive accumulation (its history images and
-// reset rule) and, for Shade, a 1x1 flat curvature image bound to the binding the shader
+// pool buffers, the sample pool and the progressive accumulation's reset rule (its running
+// mean is the pass's output, a graph history) and, for Shade, a 1x1 flat curvature image bound to the binding the shader
 // never reads with warping off. Everything is made on first use and kept for the cache's
 // lifetime: a rebuilt graph may be declared while frames that use the previous one's are in
 // flight.
@@ -63,7 +63,6 @@ public:
         // read them: the maps themselves stand in, and the convolution is not made.
         const Image* filtered = nullptr;
         const Image* residualFiltered = nullptr;
-        const Image* history = nullptr;        // the accumulation's, of the graph's output extent
         const Image* flatCurvature = nullptr;  // Shade's stand-in for the curvature; null when warping
         // The lit_sphere material's picture and its sampler; null for the other materials.
         const Image* litSphere = nullptr;

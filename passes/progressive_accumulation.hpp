@@ -1,19 +1,14 @@
 #pragma once
 // Progressive accumulation for a node whose per-pixel result is a Monte Carlo estimate
-// (docs/lighting.md, "Progressive accumulation"): a history image with the running mean of
-// the frames since the last reset, and the reset rule. Frame k of an accumulation renders
+// (docs/lighting.md, "Progressive accumulation"): the reset rule and the frame index and seed
+// it gives; the running mean of the frames since the last reset is the node's output, a graph
+// history (TransientImageDesc::keepContent). Frame k of an accumulation renders
 // the k-th block of its sample sequence with the scramble fixed at the reset, so K frames of
 // N samples are one estimate of K N samples; the mean is exact (equal weights).
 #include <cstdint>
-#include <map>
 #include <string>
-#include <utility>
-
-#include "lightwarp/resources.hpp"
 
 namespace lw {
-
-class Context;
 
 class ProgressiveAccumulation {
 public:
@@ -23,7 +18,7 @@ public:
     };
 
     // Restarts on the next frame: the owner's graph was rebuilt (scene, environment, graph
-    // or output extent changed).
+    // or output extent changed) or its output is new memory.
     void reset() { accumulated_ = 0; }
 
     // The frame to render. `key` describes everything the image depends on besides the
@@ -32,16 +27,10 @@ public:
     // is index -1 with seed `frameNumber`, reproducible alone.
     Frame next(bool enabled, const std::string& key, uint64_t frameNumber);
 
-    // The RGBA32F storage history of a width x height image, in GENERAL layout, made on
-    // first use and kept for this object's lifetime (frames in flight may still use one of
-    // another size).
-    const Image& history(const Context& context, uint32_t width, uint32_t height, const std::string& name);
-
 private:
     std::string key_;
     int32_t accumulated_ = 0;
     uint32_t seed_ = 0;
-    std::map<std::pair<uint32_t, uint32_t>, Image> histories_;
 };
 
 }  // namespace lw

@@ -24,7 +24,10 @@ layout(set = 0, binding = 1) uniform sampler2D depths;      // linear view depth
 layout(set = 0, binding = 2) uniform sampler2D albedos;     // rgb linear base color
 layout(set = 0, binding = 3) uniform sampler2D curvature;   // kappa_u, kappa_v, u.x, u.y; read only when warping
 layout(set = 0, binding = 4) uniform sampler2D environment; // lat-long, full mip chain
-layout(set = 0, binding = 5, rgba32f) uniform writeonly image2D color;
+// The result, which while accumulating is also the running mean of the frames since the last
+// reset (lw::ProgressiveAccumulation): the graph keeps it from frame to frame, and it is read
+// back only while accumulationIndex > 0.
+layout(set = 0, binding = 5, rgba32f) uniform image2D color;
 
 // Host-written each frame (one buffer per frame in flight): lw::LightingFrameHeader, then
 // the lights (lw::GpuLight).
@@ -32,7 +35,7 @@ layout(set = 0, binding = 6, std430) readonly buffer FrameData {
     mat4 viewToWorld;       // rotation part used
     float controlExponent;  // lw::controlExponent of the material (0: no control variate): `filtered` is its map
     int warpWeight;         // LW_WARP_WEIGHT_*
-    int accumulationIndex;  // frames accumulated in `history` before this one; -1: accumulation off
+    int accumulationIndex;  // frames accumulated in `color` before this one; -1: accumulation off
     int environmentLightBegin;  // lights[begin .. lightCount - 1] are the environment's, their children after them
     ivec2 pixelOrigin;      // the output's first pixel in the image (a tile of a still; else 0)
     ivec2 padding;
@@ -64,10 +67,6 @@ struct LwEnvironmentSample {
 layout(set = 0, binding = 11, std430) readonly buffer EnvironmentSamples {
     LwEnvironmentSample samples[];
 } environmentSamples;
-
-// The running mean of the frames accumulated since the last reset (lw::ProgressiveAccumulation),
-// read and written only while accumulationIndex >= 0.
-layout(set = 0, binding = 8, rgba32f) uniform image2D history;
 
 // What the sampled forms integrate: the residual min(L, T) of the environment while its excess
 // is carried by lights (env_lights > 0, appended to `lights`), else the environment itself.
@@ -261,12 +260,9 @@ vec3 lw_light(LwSurface s, LwMaterial m, int i) {
 // of the frames since the reset: mean_k = mean_(k-1) + (value - mean_(k-1)) / (k + 1).
 void lw_store(ivec2 pixel, vec4 value) {
     const int index = frameData.accumulationIndex;
-    if (index >= 0) {
-        if (index > 0) {
-            const vec4 previous = imageLoad(history, pixel);
-            value = previous + (value - previous) / float(index + 1);
-        }
-        imageStore(history, pixel, value);
+    if (index > 0) {
+        const vec4 previous = imageLoad(color, pixel);
+        value = previous + (value - previous) / float(index + 1);
     }
     imageStore(color, pixel, value);
 }

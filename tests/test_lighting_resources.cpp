@@ -178,8 +178,6 @@ TEST_F(LightingResourcesTest, ABuildBindsOneVariantPerMaterialAndFormAndRestarts
     EXPECT_EQ(mirror.filtered, &environment.image()) << "only the MIS form binds a cosine-power map";
     EXPECT_EQ(mirror.residualFiltered, &mirror.residual->image());
     ASSERT_NE(mirror.flatCurvature, nullptr);
-    EXPECT_EQ(mirror.history->desc().width, 8u);
-    EXPECT_EQ(mirror.history->desc().height, 6u);
 
     settings.form = int(EnvironmentForm::Mis);
     const LightingResources::Bindings again = resources.bind(setup, settings, /*warping=*/false);
@@ -188,7 +186,6 @@ TEST_F(LightingResourcesTest, ABuildBindsOneVariantPerMaterialAndFormAndRestarts
                                                           {mirror.sampler, again.sampler},
                                                           {mirror.sampling, again.sampling},
                                                           {mirror.residualSampling, again.residualSampling},
-                                                          {mirror.history, again.history},
                                                           {mirror.flatCurvature, again.flatCurvature}})
         EXPECT_EQ(made, kept) << "a rebuild reuses what the last one made";
 
@@ -213,7 +210,6 @@ TEST_F(LightingResourcesTest, ABuildBindsOneVariantPerMaterialAndFormAndRestarts
     inputs.environment = nullptr;
     settings.material = ShadingModel::Mirror;
     const LightingResources::Bindings resized = resources.bind(setup, settings, /*warping=*/false);
-    EXPECT_EQ(resized.history->desc().width, 10u) << "a history per output extent";
     EXPECT_NE(resized.environment, &environment) << "without an environment, the fallback sky";
     EXPECT_EQ(resources.bind(setup, settings, /*warping=*/false).environment, resized.environment);
     EXPECT_EQ(resized.pipeline, mirror.pipeline);

@@ -337,6 +337,75 @@ TEST_F(GraphTest, CachedPassesKeepTheirOutputsUntilTheirStateOrInputsChange) {
     expectResult(liveA, liveB);
 }
 
+// A history (keepContent) holds what its pass left last frame, with caching or without, while
+// frames overlap (three in flight, read after write across frames: the barriers are proven by
+// the values and by synchronization validation); new memory (a recompile after a resize)
+// starts it again and says so.
+TEST_F(GraphTest, AHistoryKeepsWhatItsPassLeftUntilItsMemoryIsNew) {
+    std::vector<bool> kept;  // keptFromLastFrame, per recorded frame
+    graph->addPass("history", PassQueue::Compute, [&](PassBuilder& b) {
+        const ImageHandle value =
+            b.createImage("h", {ImageSize::relative(1.0f), kFormat, 1, /*keepContent=*/true}, ResourceUse::StorageReadWrite);
+        return [this, value, &kept](PassContext& ctx) {
+            kept.push_back(ctx.keptFromLastFrame(value));
+            const Extent extent = ctx.outputExtent();
+            if (kept.back())
+                accumulatePipeline.dispatch(ctx.cmd(), ctx.descriptors(), {ctx.storageImage("value", value)}, scale, extent.width,
+                                            extent.height);
+            else
+                fillPipeline.dispatch(ctx.cmd(), ctx.descriptors(), {ctx.storageImage("target", value)}, fillA, extent.width,
+                                      extent.height);
+        };
+    });
+    addCombine("copy", "h", "h", "r", 0.0f);  // r = h, h's last use
+    // After it, a transient as large as h: it would share h's memory if h were not kept.
+    graph->addPass("scratch", PassQueue::Compute, [&](PassBuilder& b) {
+        b.readImage("r", ResourceUse::StorageRead);  // orders it after h's last use
+        const ImageHandle image = b.createImage("s", {ImageSize::relative(1.0f), kFormat}, ResourceUse::StorageWrite);
+        return [this, image](PassContext& ctx) {
+            fillPipeline.dispatch(ctx.cmd(), ctx.descriptors(), {ctx.storageImage("target", image)}, fillB,
+                                  ctx.outputExtent().width, ctx.outputExtent().height);
+        };
+    });
+    addCombine("final", "s", "r", "result", 0.0f);  // result = h
+    graph->markOutput("result");
+    // After k frames from a fresh start: fill * scale^(k-1) + scale^(k-2) + ... + 1.
+    const auto expectFrames = [&](int frames) {
+        expectImage("result", [&](int x, int y, int c) {
+            double value = fillA.at(x, y, c);
+            for (int k = 1; k < frames; ++k) value = value * scale + 1.0;
+            return value;
+        });
+    };
+    for (const bool caching : {true, false}) {
+        SCOPED_TRACE(caching ? "caching" : "not caching");
+        graph->setCaching(caching);
+        graph->setOutputExtent({width, height});
+        graph->compile();
+        EXPECT_FALSE(graph->sharesMemory("h", "s"));
+        kept.clear();
+        {
+            FrameLoop loop(context(), 3);
+            for (int frame = 0; frame < 5; ++frame) loop.renderFrame(*graph);
+            loop.finish();
+        }
+        EXPECT_EQ(kept, (std::vector<bool>{false, true, true, true, true}));
+        expectFrames(5);
+        // A resize recompiles into new memory: the history starts again.
+        width += 3;
+        graph->setOutputExtent({width, height});
+        graph->compile();
+        kept.clear();
+        {
+            FrameLoop loop(context(), 3);
+            for (int frame = 0; frame < 2; ++frame) loop.renderFrame(*graph);
+            loop.finish();
+        }
+        EXPECT_EQ(kept, (std::vector<bool>{false, true}));
+        expectFrames(2);
+    }
+}
+
 TEST_F(GraphTest, RecordingAGraphWhoseDeclarationsChangedIsAnError) {
     addFill("fill", "a", fillA);
     graph->markOutput("a");

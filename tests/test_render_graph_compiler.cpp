@@ -689,6 +689,39 @@ TEST(RenderGraphCompiler, AReaderOrderedOnlyBeforeAModifierIsStillCulled) {
     EXPECT_EQ(compiled.passes[1].name, "bump");
 }
 
+// A history (keepContent) outlives the frame whether the graph caches or not: persistent, in a
+// block of its own though a transient of a disjoint lifetime could share it, brought from
+// UNDEFINED once per allocation and ending each frame in the layout its first use expects. The
+// same graph without keepContent shares the memory and keeps nothing.
+TEST(RenderGraphCompiler, AHistoryIsPersistentAndNeverSharesItsMemory) {
+    for (const bool keep : {true, false})
+        for (const bool caching : {true, false}) {
+            SCOPED_TRACE(std::string(keep ? "history" : "plain") + (caching ? ", caching" : ", not caching"));
+            UseDeclaration history = create("h");
+            history.use = ResourceUse::StorageReadWrite;
+            std::get<TransientImageDesc>(history.created).keepContent = keep;
+            GraphDeclaration graph;
+            graph.caching = caching;
+            graph.passes = {computePass("early", {create("s")}), computePass("copy", {read("s"), create("t")}),
+                            computePass("history", {read("t"), history}), computePass("final", {read("h"), create("out")})};
+            graph.outputs = {"out"};
+            const CompiledGraph plan = compileGraph(graph, fakeDevice());
+            const PhysicalResource& h = plan.physicalOf("h");
+            const PhysicalResource& s = plan.physicalOf("s");
+            EXPECT_EQ(h.history, keep);
+            EXPECT_EQ(h.persistent, keep);
+            EXPECT_EQ(h.block == s.block, !keep) << "s lives before h: only a history keeps its memory to itself";
+            const uint32_t index = uint32_t(&h - plan.physical.data());
+            const auto prologue = std::find_if(plan.persistentPrologue.begin(), plan.persistentPrologue.end(),
+                                               [&](const PlannedBarrier& b) { return b.physical == index; });
+            ASSERT_EQ(prologue != plan.persistentPrologue.end(), keep);
+            if (!keep) continue;
+            EXPECT_EQ(prologue->oldLayout, VK_IMAGE_LAYOUT_UNDEFINED);
+            EXPECT_EQ(prologue->newLayout, VK_IMAGE_LAYOUT_GENERAL);
+            EXPECT_EQ(h.layoutAfterFrame, VK_IMAGE_LAYOUT_GENERAL) << "the next frame's first use finds it as it expects";
+        }
+}
+
 TEST(RenderGraphCompiler, ImagesSizedRelativeToAnotherFollowItWhereverItIsDeclared) {
     auto half = [](std::string name, std::string of) {
         return UseDeclaration{Kind::Create,

@@ -354,7 +354,8 @@ FrameSignal RenderGraph::record(VkCommandBuffer cmd, DescriptorArena& arena, Gpu
         for (const PlannedBarrier& barrier : barriers)
             batch.add(barrier, allocation_->image[barrier.physical], allocation_->buffer[barrier.physical]);
     };
-    if (!prologueRecorded_) {
+    const bool freshMemory = !prologueRecorded_;
+    if (freshMemory) {
         addBarriers(plan.persistentPrologue);
         prologueRecorded_ = true;
     }
@@ -381,7 +382,7 @@ FrameSignal RenderGraph::record(VkCommandBuffer cmd, DescriptorArena& arena, Gpu
         if (profiler) profiler->beginPass(cmd, frame, position);
         batch.record(cmd);
         context_.beginLabel(cmd, pass.name);
-        PassContext passContext(*this, pass.declared, cmd, context_, arena, declaration_.outputExtent, frame);
+        PassContext passContext(*this, pass.declared, cmd, context_, arena, declaration_.outputExtent, frame, freshMemory);
         try {
             if (executes_[pass.declared] && lastRuns_[pass.declared]) executes_[pass.declared](passContext);
         } catch (const Error& error) {
@@ -605,6 +606,12 @@ void PassContext::requireOutputExtent(ImageHandle handle, const std::string& who
         throw Error(who + ": input '" + nameOf(declared(handle)) + "' is " + std::to_string(input.width()) + "x" +
                     std::to_string(input.height()) + " but the graph's output extent is " + std::to_string(outputExtent_.width) +
                     "x" + std::to_string(outputExtent_.height));
+}
+
+bool PassContext::keptFromLastFrame(ImageHandle handle) const {
+    declared(handle);
+    // Persistent for caching alone is no promise: a cached pass's outputs may be rewritten.
+    return !freshMemory_ && graph_.compiled_->physical[physicalOf(handle)].history;
 }
 
 DescriptorResource PassContext::storageImage(const std::string& shaderName, ImageHandle handle) const {

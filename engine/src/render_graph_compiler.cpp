@@ -517,14 +517,19 @@ private:
     }
 
     // 5b. With caching, what a cacheable pass writes and another pass or the application
-    // reads outlives the frame: it is never aliased, and each frame ends in the state the
-    // first use of the next one expects (an output's: readable by transfers).
+    // reads outlives the frame, and so does a history (keepContent) always: it is never
+    // aliased, and each frame ends in the state the first use of the next one expects (an
+    // output's: readable by transfers).
     void markPersistent() {
-        if (!decl_.caching) return;
-        // Per physical resource: its first use in the frame, and whether a pass other than
-        // its writers reads it.
+        // Per physical resource: its first use in the frame, whether a pass other than its
+        // writers reads it, and whether it was created as a history (keepContent).
         std::vector<std::optional<ResolvedUse>> firstUse(graph_.physical.size());
         std::vector<bool> readByOther(graph_.physical.size(), false);
+        for (const PassDeclaration& declared : decl_.passes)
+            for (const UseDeclaration& use : declared.uses)
+                if (const auto* image = std::get_if<TransientImageDesc>(&use.created);
+                    image && use.kind == Kind::Create && image->keepContent)
+                    graph_.physical[graph_.resources[graph_.resourceByName.at(use.resource)].physical].history = true;
         for (uint32_t p : order_)
             for (size_t u = 0; u < pass(p).uses.size(); ++u) {
                 const ResolvedUse& use = graph_.uses[p][u];
@@ -538,7 +543,8 @@ private:
             PhysicalResource& physical = graph_.physical[i];
             const bool cacheableWriter =
                 std::any_of(physical.writers.begin(), physical.writers.end(), [&](uint32_t p) { return pass(p).cacheable; });
-            if (!physical.transient() || !firstUse[i] || !cacheableWriter || !(physical.output || readByOther[i])) continue;
+            const bool cachedForOthers = decl_.caching && cacheableWriter && (physical.output || readByOther[i]);
+            if (!physical.transient() || !firstUse[i] || !(cachedForOthers || physical.history)) continue;
             physical.persistent = true;
             const ResolvedUse& first = *firstUse[i];
             frameStart_[i] = physical.output ? ExternalState{defaultStages(kOutputFinalUse, PassQueue::Transfer),

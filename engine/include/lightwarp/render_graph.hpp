@@ -112,6 +112,9 @@ public:
     // Throws lw::Error naming `who` and the image unless it has the graph's output extent:
     // for per-pixel inputs that may have been imported at another size.
     void requireOutputExtent(ImageHandle image, const std::string& who) const;
+    // Whether `image` holds what this frame's passes left in it last frame: a history
+    // (TransientImageDesc::keepContent) outside the first frame of its allocation.
+    bool keptFromLastFrame(ImageHandle image) const;
     // Descriptor for a shader variable, checked against the declared use and format.
     DescriptorResource storageImage(const std::string& shaderName, ImageHandle image) const;
     DescriptorResource sampledImage(const std::string& shaderName, ImageHandle image, VkSampler sampler) const;
@@ -120,8 +123,15 @@ public:
 private:
     friend class RenderGraph;
     PassContext(RenderGraph& graph, uint32_t pass, VkCommandBuffer cmd, const Context& context, DescriptorArena& arena,
-                Extent extent, uint32_t frame)
-        : graph_(graph), pass_(pass), cmd_(cmd), context_(context), arena_(arena), outputExtent_(extent), frame_(frame) {}
+                Extent extent, uint32_t frame, bool freshMemory)
+        : graph_(graph),
+          pass_(pass),
+          cmd_(cmd),
+          context_(context),
+          arena_(arena),
+          outputExtent_(extent),
+          frame_(frame),
+          freshMemory_(freshMemory) {}
     // The declaration behind a handle; throws unless this pass declared it in the graph's
     // current declaration.
     template <typename Resource>
@@ -136,6 +146,7 @@ private:
     DescriptorArena& arena_;
     Extent outputExtent_;
     uint32_t frame_;
+    bool freshMemory_;  // the first frame of the graph's allocation
 };
 
 // What a submitter signals on the graph's timeline semaphore when the recorded frame

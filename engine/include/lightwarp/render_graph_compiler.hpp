@@ -71,6 +71,11 @@ struct TransientImageDesc {
     ImageSize size;
     VkFormat format = VK_FORMAT_R16G16B16A16_SFLOAT;
     uint32_t mipLevels = 1;
+    // A history: the content its passes leave is there for them in the next frame (progressive
+    // accumulation reads its running mean back), caching or not. It is persistent and never
+    // aliased; in the first frame of each allocation (a compile, a resize) it is undefined
+    // (PassContext::keptFromLastFrame).
+    bool keepContent = false;
 };
 
 struct TransientBufferDesc {
@@ -176,9 +181,11 @@ struct PhysicalResource {
     bool isImage = true;
     int import = -1;  // index into GraphDeclaration::imports, -1 for a transient
     bool output = false;
-    // A cacheable pass writes it and another pass or the application reads it: its content
-    // is kept across frames (never aliased), and every frame ends in the state it starts in.
+    // A cacheable pass writes it and another pass or the application reads it, or it was
+    // created with keepContent: its content is kept across frames (never aliased), and every
+    // frame ends in the state it starts in.
     bool persistent = false;
+    bool history = false;       // created with TransientImageDesc::keepContent (so also persistent)
     ImageDesc image;            // images: resolved extent, format, every usage any live pass needs
     BufferDesc buffer;          // buffers
     int first = -1, last = -1;  // positions in the execution order (-1: unused; outputs: last = passes.size())

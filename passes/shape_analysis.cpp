@@ -14,15 +14,13 @@ namespace {
 
 // Formats of docs/shape_analysis.md ("Formats": why the intermediates stay fp32).
 constexpr VkFormat kTensorFormat = VK_FORMAT_R32G32B32A32_SFLOAT;  // xx, xy, yy, signed depth
-constexpr VkFormat kCurvatureFormat = VK_FORMAT_R32G32B32A32_SFLOAT;
+// The node's output: rgba16f (8 bytes per pixel less than the tensors' fp32), whose rounding of
+// 2^-11 relative per value stays far below what the warp resolves (docs/shape_analysis.md).
+constexpr VkFormat kCurvatureFormat = VK_FORMAT_R16G16B16A16_SFLOAT;
 
 // Push-constant blocks of shaders/curvature_*.comp.
 struct ThresholdConstants {
     float depthThreshold;
-};
-struct TensorConstants {  // curvature_tensor.comp and curvature_diffuse.comp
-    float depthThreshold;
-    uint32_t outputCurvature;
 };
 struct BlendConstants {
     float depthThreshold;
@@ -31,7 +29,6 @@ struct BlendConstants {
     int32_t upperLevel;
 };
 HostLayout thresholdConstantsLayout() { return LW_HOST_LAYOUT(ThresholdConstants, depthThreshold); }
-HostLayout tensorConstantsLayout() { return LW_HOST_LAYOUT(TensorConstants, depthThreshold, outputCurvature); }
 HostLayout blendConstantsLayout() { return LW_HOST_LAYOUT(BlendConstants, depthThreshold, upperWeight, lowerLevel, upperLevel); }
 
 }  // namespace
@@ -92,14 +89,18 @@ void ShapeAnalysis::checkInputs(const PassContext& ctx, ImageHandle normal, Imag
 
 void ShapeAnalysis::createPipelines(NodeSetup& setup) {
     if (!nearest_.handle()) nearest_ = Sampler(setup.context(), false, false, name() + "/nearest");
-    static constexpr const char* kShaders[KernelCount] = {"curvature_diffuse.comp", "curvature_tensor.comp",
+    // The tensor and diffusion kernels write a tensor, or with LW_CURVATURE_RESULT the curvature
+    // (its format: kCurvatureFormat).
+    static constexpr const char* kShaders[KernelCount] = {"curvature_diffuse.comp",    "curvature_diffuse.comp",
+                                                          "curvature_tensor.comp",     "curvature_tensor.comp",
                                                           "curvature_downsample.comp", "curvature_upsample_blend.comp"};
-    const HostBlockLayouts layouts[KernelCount] = {
-        {tensorConstantsLayout()}, {tensorConstantsLayout()}, {thresholdConstantsLayout()}, {blendConstantsLayout()}};
+    const ShaderDefines curvatureResult{{"LW_CURVATURE_RESULT", "1"}};
     for (int kernel = 0; kernel < KernelCount; ++kernel)
         if (!pipelines_[kernel])
-            pipelines_[kernel] =
-                std::make_unique<ComputePipeline>(setup.context(), setup.compiler(), kShaders[kernel], layouts[kernel]);
+            pipelines_[kernel] = std::make_unique<ComputePipeline>(
+                setup.context(), setup.compiler(), kShaders[kernel],
+                kernel == DiffuseToCurvature || kernel == TensorToCurvature ? curvatureResult : ShaderDefines{},
+                HostBlockLayouts{kernel == UpsampleBlend ? blendConstantsLayout() : thresholdConstantsLayout()});
 }
 
 void ShapeAnalysis::setup(NodeSetup& setup) {
@@ -122,11 +123,11 @@ std::string ShapeAnalysis::addTensorPass(NodeSetup& setup, const std::string& re
         return [this, normalImage, depthImage, resultImage, outputCurvature](PassContext& ctx) {
             const Image& target = ctx.image(resultImage);
             checkInputs(ctx, normalImage, depthImage);
-            pipelines_[Tensor]->dispatch(
+            pipelines_[outputCurvature ? TensorToCurvature : Tensor]->dispatch(
                 ctx.cmd(), ctx.descriptors(),
                 {ctx.sampledImage("normal", normalImage, nearest_.handle()),
                  ctx.sampledImage("depth", depthImage, nearest_.handle()), ctx.storageImage("result", resultImage)},
-                TensorConstants{depthThreshold(), outputCurvature ? 1u : 0u}, target.width(), target.height());
+                ThresholdConstants{depthThreshold()}, target.width(), target.height());
         };
     });
     return result;
@@ -147,10 +148,10 @@ void ShapeAnalysis::setupDiffusion(NodeSetup& setup) {
                 smoothed, {ImageSize::relative(1.0f), last ? kCurvatureFormat : kTensorFormat}, ResourceUse::StorageWrite);
             return [this, source, result, last](PassContext& ctx) {
                 const Image& target = ctx.image(result);
-                pipelines_[Diffuse]->dispatch(
+                pipelines_[last ? DiffuseToCurvature : Diffuse]->dispatch(
                     ctx.cmd(), ctx.descriptors(),
                     {ctx.sampledImage("sourceTensor", source, nearest_.handle()), ctx.storageImage("result", result)},
-                    TensorConstants{depthThreshold(), last ? 1u : 0u}, target.width(), target.height());
+                    ThresholdConstants{depthThreshold()}, target.width(), target.height());
             };
         });
         tensor = smoothed;

@@ -51,7 +51,7 @@ private:
     // The G-buffer inputs must have the graph's output extent.
     void checkInputs(const PassContext& ctx, ImageHandle normal, ImageHandle depth) const;
 
-    enum Kernel { Diffuse, Tensor, Downsample, UpsampleBlend, KernelCount };
+    enum Kernel { Diffuse, DiffuseToCurvature, Tensor, TensorToCurvature, Downsample, UpsampleBlend, KernelCount };
     std::array<std::unique_ptr<ComputePipeline>, KernelCount> pipelines_;
     Sampler nearest_;
 };

@@ -11,12 +11,15 @@ layout(local_size_x = 8, local_size_y = 8) in;
 // The finite-difference tensor on the first pass, the previous pass's output after.
 layout(set = 0, binding = 0) uniform sampler2D sourceTensor;
 // (xx, xy, yy, signed depth), fp32 so that k passes do not accumulate k roundings; with
-// outputCurvature (kappa_u, kappa_v, u.x, u.y).
+// LW_CURVATURE_RESULT (the last pass) the node's output, (kappa_u, kappa_v, u.x, u.y) in rgba16f.
+#ifdef LW_CURVATURE_RESULT
+layout(set = 0, binding = 1, rgba16f) uniform writeonly image2D result;
+#else
 layout(set = 0, binding = 1, rgba32f) uniform writeonly image2D result;
+#endif
 
 layout(push_constant) uniform Params {
     float depthThreshold;
-    uint outputCurvature;
 } params;
 
 void main() {
@@ -43,5 +46,9 @@ void main() {
         // A full centre always counts itself; a partial one without full neighbour stays as it is.
         if (weightSum > 0.0) centre = vec4(sum / weightSum, centreDepth);
     }
-    imageStore(result, p, params.outputCurvature != 0u ? curvatureOf(centre) : centre);
+#ifdef LW_CURVATURE_RESULT
+    imageStore(result, p, curvatureOf(centre));
+#else
+    imageStore(result, p, centre);
+#endif
 }

@@ -13,7 +13,7 @@ layout(set = 0, binding = 0) uniform sampler2D baseTensor;
 // upperTensor not when upperWeight is 0 (bind any tensor level there).
 layout(set = 0, binding = 1) uniform sampler2D lowerTensor;
 layout(set = 0, binding = 2) uniform sampler2D upperTensor;
-layout(set = 0, binding = 3, rgba32f) uniform writeonly image2D curvature;
+layout(set = 0, binding = 3, rgba16f) uniform writeonly image2D curvature;  // the node's output
 
 // From lw::levelBlend(sigma, topPyramidLevel(width, height)).
 layout(push_constant) uniform Params {

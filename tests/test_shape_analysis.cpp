@@ -35,6 +35,9 @@ using test::Seeded;
 
 // The node's default, as the shader sees it (a float push constant).
 const double kThreshold = double(0.03f);
+// What storing a value in the curvature image's rgba16f may change it by, relative: one unit in
+// the last place (2^-10), since Vulkan lets the conversion round to nearest or toward zero.
+const double kHalfRounding = std::ldexp(1.0, -10);
 
 // The G-buffer as the GPU reads it: the normal is stored as RGBA16F.
 GBufferView quantized(const GBufferView& g) { return test::halfPrecisionNormals(g); }
@@ -168,18 +171,26 @@ protected:
                 continue;
             }
             ASSERT_GE(gpu[p].z, 0.0f) << i << "," << j;
-            ASSERT_NEAR(std::hypot(gpu[p].z, gpu[p].w), 1.0, 1e-5) << i << "," << j;
+            ASSERT_NEAR(std::hypot(gpu[p].z, gpu[p].w), 1.0, 1e-5 + kHalfRounding) << i << "," << j;
             ASSERT_GE(std::abs(gpu[p].x), std::abs(gpu[p].y)) << i << "," << j;
             const SymmetricTensor want = tensorFromSample(cpu[p]);
-            const double error = test::frobenius(test::difference(tensorFromSample(sample(gpu[p])), want)) /
-                                 std::max(test::frobenius(want), floor);
-            worst = std::max(worst, error);
-            ASSERT_LT(error, 1e-3) << i << "," << j << ": gpu (" << gpu[p].x << ", " << gpu[p].y << ", " << gpu[p].z << ", "
-                                   << gpu[p].w << ") reference (" << cpu[p].kappaU << ", " << cpu[p].kappaV << ", " << cpu[p].ux
-                                   << ", " << cpu[p].uy << ")";
+            const double norm = std::max(test::frobenius(want), floor);
+            const double error = test::frobenius(test::difference(tensorFromSample(sample(gpu[p])), want)) / norm;
+            // The curvature image is rgba16f: each of kappa_u, kappa_v, u.x, u.y is rounded by up
+            // to kHalfRounding relative, so each product kappa u_a u_b of the reconstructed tensor
+            // by up to 3 of it (first order). Its entries' products sum to at most
+            // |kappa_u| + |kappa_v| (xx, yy) and half that (xy): in the Frobenius norm (xy twice)
+            // at most 3 sqrt(2.5) kHalfRounding (|kappa_u| + |kappa_v|).
+            const double storage =
+                1.01 * 3.0 * std::sqrt(2.5) * kHalfRounding * (std::abs(cpu[p].kappaU) + std::abs(cpu[p].kappaV)) / norm;
+            worst = std::max(worst, error / (1e-3 + storage));
+            ASSERT_LT(error, 1e-3 + storage)
+                << i << "," << j << ": gpu (" << gpu[p].x << ", " << gpu[p].y << ", " << gpu[p].z << ", " << gpu[p].w
+                << ") reference (" << cpu[p].kappaU << ", " << cpu[p].kappaV << ", " << cpu[p].ux << ", " << cpu[p].uy << ")";
         }
         RecordProperty(what, std::to_string(worst));
-        std::printf("%-28s worst relative tensor error %.2e, %zu flagged pixels\n", what.c_str(), worst, flagged);
+        std::printf("%-28s worst relative tensor error %.2f of its tolerance, %zu flagged pixels\n", what.c_str(), worst,
+                    flagged);
     }
 };
 

@@ -312,6 +312,37 @@ TEST(View, SplitBetweenTwoTechniquesShowsTheirRenderedPanels) {
     EXPECT_GT(rightToCavity, std::max(0.002, 3 * scaling)) << "the sides are swapped";
 }
 
+// The strengths reported by `auto warped strength S (...)` lines, in order.
+std::vector<double> autoStrengths(const std::string& log) {
+    std::vector<double> strengths;
+    const std::string marker = "auto warped strength ";
+    for (size_t at = log.find(marker); at != std::string::npos; at = log.find(marker, at + 1))
+        strengths.push_back(std::stod(log.substr(at + marker.size())));
+    return strengths;
+}
+
+// `lighting.strength=auto` in the viewer: chosen once the camera rests, as `render --frames 4`
+// chooses it for the same view, and kept while nothing changes (no flicker); a drag makes a new
+// view, chosen again once it rests; a value set by hand ends the auto, and `auto` set again
+// chooses anew.
+TEST(View, AutoStrengthIsChosenAtRestAsRenderChoosesIt) {
+    REQUIRE_XVFB();
+    const fs::path dir = test::makeTempDir("view_auto");
+    std::ofstream(dir / "script.txt") << "at 8 drag left 100 100 160 100\n"
+                                      << "at 14 set lighting.strength=0.5\n"
+                                      << "at 18 set lighting.strength=auto\n"
+                                      << "at 24 quit\n";
+    ASSERT_NO_FATAL_FAILURE(runScript(dir, "--no-ui --width 320 --height 240 --set lighting.strength=auto"));
+    const std::vector<double> viewer = autoStrengths(readText(dir / "log.txt"));
+    renderHeadless("--width 320 --height 240 --frames 4 --set lighting.strength=auto", dir / "render.png");
+    const std::vector<double> render = autoStrengths(readText(dir / "render.png.log"));
+    ASSERT_EQ(render.size(), 1u) << readText(dir / "render.png.log");
+    ASSERT_EQ(viewer.size(), 3u) << "at rest, after the drag, after auto again: " << readText(dir / "log.txt");
+    EXPECT_NEAR(viewer[0], render[0], 1e-3) << "the viewer's search is render's";
+    EXPECT_GT(std::abs(viewer[1] - viewer[0]), 1e-3) << "the orbited view has a strength of its own";
+    EXPECT_NEAR(viewer[2], viewer[1], 1e-3) << "the same view, the same choice";
+}
+
 // Techniques the split cannot show: an unknown name ends the script with the registry's
 // names; a graph of the user's keeps unwarped | final and says it cannot pick techniques.
 TEST(View, SplitTechniqueErrorsNameTheProblem) {

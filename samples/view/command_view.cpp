@@ -31,6 +31,9 @@ constexpr const char* kHelp =
     "  --report FILE     where the 'write profile report' button writes (default lightwarp_view_report.json)\n"
     "  --report-frames N frames in that report (default 100)\n"
     "  --save-graph FILE where Ctrl+S saves the graph (default lightwarp_view_graph.json)\n"
+    "  --matched         every technique's strength auto (--set NODE.PARAM=auto: one), chosen as `render`\n"
+    "                    chooses it, with trials of 4 frames, once the camera rests (docs/viewer.md)\n"
+    "  --target-contrast G   the local contrast gain an auto strength reaches (default 1.2)\n"
     "  --validation      run under the Khronos validation layer; any message fails the run (exit 1)\n";
 
 std::string glfwLastError;
@@ -86,9 +89,10 @@ bool hasDisplay() {
 
 int runView(const Arguments& args) {
     std::set<std::string> valueOptions = sceneValueOptions();
-    valueOptions.insert({"--frames", "--screenshot", "--script", "--report", "--report-frames", "--save-graph"});
+    valueOptions.insert(
+        {"--frames", "--screenshot", "--script", "--report", "--report-frames", "--save-graph", "--target-contrast"});
     std::set<std::string> flags = sceneFlags();
-    flags.insert({"--help", "--validation", "--no-ui"});
+    flags.insert({"--help", "--validation", "--no-ui", "--matched"});
     OptionReader options("view", args, valueOptions, flags);
     if (options.flag("--help")) {
         std::printf("%s%s", kHelp, sceneOptionsHelp);
@@ -114,7 +118,7 @@ int runView(const Arguments& args) {
 
     GlfwSession glfw;
     Window window(options.positiveInt("--width", 800), options.positiveInt("--height", 600));
-    HostInputs host;
+    HostInputs host{.choosesAutoStrengths = true};  // at rest (Viewer::chooseAutoStrengthsAtRest)
     ContextOptions& presentation = host.context;
     uint32_t extensionCount = 0;
     const char** extensions = glfwGetRequiredInstanceExtensions(&extensionCount);

@@ -13,6 +13,7 @@
 #include "lightwarp/profile_report.hpp"
 #include "lightwarp/readback.hpp"
 #include "lightwarp/timing_stats.hpp"
+#include "matched_strength.hpp"
 #include "techniques.hpp"
 
 namespace lw::view {
@@ -23,6 +24,8 @@ using cli::DefaultSlots;
 
 constexpr uint32_t kFramesInFlight = 2;
 constexpr size_t kFrameHistory = 240;  // the frame-time graph: about the last 4 to 10 seconds
+// Frames per trial render of an auto strength's search: `render --frames 4` chooses the same.
+constexpr uint32_t kStrengthTrialFrames = 4;
 
 std::string lowerExtension(const fs::path& path) {
     std::string extension = path.extension().string();
@@ -163,7 +166,8 @@ void Viewer::applyScriptEvent(const ScriptEvent& event) {
         const std::string node = a[0].substr(0, dot), param = a[0].substr(dot + 1, equals - dot - 1);
         const std::string text = a[0].substr(equals + 1);
         if (Node* target = setup_.nodes.findNode(node); !target) throw Error("no node '" + node + "' in the graph");
-        if (setup_.setParamFromText(node, param, text)) rebuild();
+        if (setup_.setParamOrAuto(node, param, text)) rebuild();
+        strengthsView_.reset();
     } else if (event.command == "resize") {
         glfwSetWindowSize(window_, static_cast<int>(parseFloat(a[0], "resize")), static_cast<int>(parseFloat(a[1], "resize")));
     } else if (event.command == "view") {
@@ -228,6 +232,7 @@ double Viewer::imageLeft() const {
 bool Viewer::drawFrame() {
     resizeIfNeeded();
     if (!presenter_.usable()) return false;
+    chooseAutoStrengthsAtRest();
 
     ui_.draw({.setup = setup_,
               .mode = mode_,
@@ -275,6 +280,25 @@ void Viewer::recordFrameTime() {
         if (frameMs_.size() > kFrameHistory) frameMs_.erase(frameMs_.begin());
     }
     lastPresent_ = now;
+}
+
+void Viewer::chooseAutoStrengthsAtRest() {
+    const ViewState view{setup_.inputs.camera, setup_.width, setup_.height};
+    const bool resting = previousFrameView_ == view;
+    previousFrameView_ = view;
+    if (setup_.autoStrengths.empty() || !resting || strengthsView_ == view) return;
+    loop_.finish();  // the trials declare the nodes' passes into a graph of their own
+    try {
+        cli::GraphRunner trials(setup_);
+        const std::optional<std::vector<cli::StrengthChoice>> choices =
+            cli::chooseStrengths(trials, setup_, kStrengthTrialFrames, [&] { return glfwWindowShouldClose(window_) != 0; });
+        if (choices) report(cli::choicesText(*choices), false);
+    } catch (const Error& error) {
+        setup_.autoStrengths.clear();  // not again every frame
+        report(error.what(), true);
+    }
+    rebuild();  // the nodes again for the viewer's graph
+    strengthsView_ = view;
 }
 
 void Viewer::writeLinearImage(const fs::path& file) {
@@ -335,6 +359,7 @@ void Viewer::rebuild() {
     setup_.build(*next);
     next->compile();
     graph_ = std::move(next);
+    strengthsView_.reset();  // a new graph (scene, map, parameter, size): choose again
     buildMs_.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
 }
 
@@ -390,7 +415,8 @@ void Viewer::saveGraph(const fs::path& file) {
 
 void Viewer::applyParameter(const std::string& node, const std::string& param, const nlohmann::json& value) {
     try {
-        if (setup_.setParam(node, param, value)) rebuild();
+        if (setup_.setParamOrAuto(node, param, value)) rebuild();
+        strengthsView_.reset();
     } catch (const Error& error) {
         report(error.what(), true);
     }

@@ -66,6 +66,11 @@ private:
     double imageLeft() const;
     void recordFrameTime();
     void writeLinearImage(const std::filesystem::path& file);
+    // `auto` strengths (RenderSetup::autoStrengths: --set, the script, the panel) are chosen
+    // for the view once the camera rests (chooseStrengths, trials of kStrengthTrialFrames
+    // frames) and kept until the view, a parameter or the graph changes: never while the
+    // camera moves, so the image does not flicker.
+    void chooseAutoStrengthsAtRest();
 
     // Graph changes. Each keeps the last good graph running when it throws.
     void rebuild();
@@ -128,6 +133,13 @@ private:
     std::vector<float> frameMs_;      // wall time between presents, the last few seconds
     std::vector<double> allFrameMs_;  // the whole run, for the summary
     std::vector<double> buildMs_;     // each graph build (declare + compile), in order
+    struct ViewState {
+        Camera camera;
+        uint32_t width = 0, height = 0;
+        bool operator==(const ViewState&) const = default;
+    };
+    std::optional<ViewState> previousFrameView_;
+    std::optional<ViewState> strengthsView_;  // where the auto strengths were chosen; none: choose again
 
     // Last: made once the presenter's render pass exists, and stopped (the device idle)
     // before the graph, the swapchain and the frame loop go.

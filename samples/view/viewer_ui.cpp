@@ -206,6 +206,17 @@ void ViewerUi::drawPanel(const ViewerState& state) {
     if (ImGui::Button("screenshot")) controls_.onKey(GLFW_KEY_P, 0);
     ImGui::SameLine();
     if (ImGui::Button("reload shaders")) controls_.onKey(GLFW_KEY_R, 0);
+    // `auto` on the strengths of what is shown (the split's sides, else the warp), chosen once
+    // the camera rests; a value typed into a strength ends it.
+    if (ImGui::Button("match strengths (auto)")) {
+        const std::vector<std::string> shown = state.mode == ViewMode::Split && state.splitChoosable
+                                                   ? std::vector<std::string>{state.splitLeft, state.splitRight}
+                                                   : std::vector<std::string>{"warped"};
+        for (const cli::Technique& technique : cli::techniques())
+            if (technique.strengthNode && std::find(shown.begin(), shown.end(), technique.name) != shown.end())
+                for (const char* param : technique.strengthParams)
+                    if (param) controls_.applyParameter(technique.strengthNode, param, "auto");
+    }
     if (graphPath_.empty()) graphPath_ = state.graphFile.string();
     ImGui::InputText("graph file", &graphPath_);
     try {

@@ -25,6 +25,7 @@ struct Camera {
     glm::mat4 view() const;
     // Named apart from the `projection` member, which says which kind this is.
     glm::mat4 projectionMatrix(float aspect) const;
+    bool operator==(const Camera&) const = default;
 };
 
 // A camera on the +Z side of the bounds' center, looking at it, that keeps the whole

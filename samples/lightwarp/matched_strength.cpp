@@ -119,6 +119,9 @@ double parseTargetContrast(const std::string& text) {
 std::optional<std::vector<StrengthChoice>> chooseStrengths(GraphRunner& runner, RenderSetup& setup, uint32_t frames,
                                                            const std::function<bool()>& stopRequested) {
     std::vector<Search> searches;
+    // The trials read the unwarped image and each technique's linear one; what renders after
+    // them needs only the graph's own outputs (a plain render: no unwarped pass).
+    const std::vector<SlotRef> outputs = setup.nodes.outputs();
     std::vector<std::string> slots{"unwarped.color"};
     for (const Technique* technique : setup.autoStrengths) {
         Search& search = searches.emplace_back();
@@ -148,10 +151,13 @@ std::optional<std::vector<StrengthChoice>> chooseStrengths(GraphRunner& runner, 
     }
     std::vector<StrengthChoice> choices;
     for (const Search& search : searches) {
-        if (setStrength(setup, *search.technique, search.chosen->strength)) runner.invalidate();
+        setStrength(setup, *search.technique, search.chosen->strength);
         choices.push_back(*search.chosen);
         choices.back().renders = search.trials;
     }
+    setup.nodes.clearOutputs();
+    for (const SlotRef& output : outputs) setup.nodes.addOutput(output.text());
+    runner.invalidate();
     ++setup.inputs.accumulationEpoch;
     return choices;
 }

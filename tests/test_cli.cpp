@@ -258,7 +258,7 @@ TEST(Cli, ProfileSweepWritesAConsistentReport) {
     ASSERT_EQ(result.exitCode, 0) << result.output;
     std::ifstream file(dir / "report.json");
     const nlohmann::json report = nlohmann::json::parse(file);
-    EXPECT_EQ(report["schema_version"], "2.0");
+    EXPECT_EQ(report["schema_version"], "2.1");
     EXPECT_EQ(report["sweep"], "lights");
     EXPECT_EQ(report["resolution"], nlohmann::json::array({64, 48}));
     EXPECT_GT(report["copy_floor_ms"].get<double>(), 0.0);
@@ -269,6 +269,8 @@ TEST(Cli, ProfileSweepWritesAConsistentReport) {
         for (const auto& point : series["points"]) {
             EXPECT_GT(point["total_ms"].get<double>(), 0.0);
             EXPECT_NEAR(point["fps"].get<double>(), 1000.0 / point["total_ms"].get<double>(), 1e-6);
+            // At least the final RGBA8 image and the lighting's RGBA32F color: 20 bytes a pixel.
+            EXPECT_GT(point["graph_bytes_per_pixel"].get<double>(), 20.0);
             for (const auto& [name, stats] : point["passes"].items()) {
                 EXPECT_GT(stats["median_ms"].get<double>(), 0.0) << name;
                 EXPECT_LE(stats["min_ms"].get<double>(), stats["median_ms"].get<double>()) << name;

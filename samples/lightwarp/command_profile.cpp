@@ -20,6 +20,10 @@
 namespace lw::cli {
 namespace {
 
+// Device memory per pixel the default graph should fit in (issue 25 item 4: 7680x4320 untiled
+// on a 2 GiB heap).
+constexpr double kGraphBytesPerPixelGoal = 40;
+
 namespace fs = std::filesystem;
 
 constexpr const char* kHelp =
@@ -163,6 +167,20 @@ public:
         return run(graph);
     }
 
+    // Device memory per pixel of the graph as `render` plans it (caching: what cached passes
+    // write for others is kept, not aliased), compiled and not run.
+    double cachingBytesPerPixel(const NodeGraph& nodes, const std::string& output) {
+        NodeGraph configured = NodeGraph::fromJson(nodes.toJson(), "profile graph");
+        configured.clearOutputs();
+        configured.addOutput(output);
+        RenderGraph graph(*setup_.context);
+        graph.setCaching(true);
+        graph.setOutputExtent({setup_.width, setup_.height});
+        configured.build(graph, *setup_.context, *setup_.compiler, setup_.inputs);
+        graph.compile();
+        return double(graph.statistics().allocatedBytes) / (double(setup_.width) * setup_.height);
+    }
+
     // A full-resolution rgba16f copy: the cheapest pass a frame can have.
     double copyFloorMs() {
         if (!copyPipeline_) copyPipeline_ = std::make_unique<ComputePipeline>(*setup_.context, *setup_.compiler, "copy.comp");
@@ -209,6 +227,7 @@ private:
         result.capture.width = setup_.width;
         result.capture.height = setup_.height;
         result.passes = graph.orderedPasses();
+        result.point.graphBytesPerPixel = double(graph.statistics().allocatedBytes) / (double(setup_.width) * setup_.height);
         if (result.capture.frames.empty()) throw Error("the device reports no timestamps: nothing to profile");
         std::vector<double> totals;
         for (const FrameTiming& frame : result.capture.frames) totals.push_back(frame.frameGpuMs);
@@ -405,6 +424,13 @@ int runProfile(const Arguments& args) {
                         defaults.point.frame.median / report.copyFloorMs),
                  defaults.point.frame.median <= bound});
             progress("default graph " + format("%.2f ms", defaults.point.frame.median));
+            // Issue 25's memory goal, for the graph `render` runs (caching) at the base resolution.
+            const double cached = profiler.cachingBytesPerPixel(setup.nodes, DefaultSlots::finalColor);
+            report.targets.push_back(
+                {format("default graph within %g bytes of device memory per pixel (caching, as render plans it)",
+                        kGraphBytesPerPixelGoal),
+                 format("%.1f bytes per pixel (%.1f without caching)", cached, defaults.point.graphBytesPerPixel.value_or(0.0)),
+                 cached <= kGraphBytesPerPixelGoal});
         }
 
         for (double value : values) {

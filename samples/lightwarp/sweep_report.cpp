@@ -143,6 +143,7 @@ nlohmann::ordered_json SweepReport::toJson() const {
             p["total_ms"] = point.frame.median;
             p["fps"] = point.fps();
             p["frame"] = statsJson(point.frame);
+            if (point.graphBytesPerPixel) p["graph_bytes_per_pixel"] = *point.graphBytesPerPixel;
             p["passes"] = nlohmann::ordered_json::object();
             for (const PassTiming& pass : point.passes) {
                 p["passes"][pass.name] = statsJson(pass.stats);

@@ -26,6 +26,9 @@ struct SweepPoint {
     double value = 0;
     TimingStats frame;  // GPU time of whole frames
     std::vector<PassTiming> passes;
+    // The measured graph's allocated device memory (it does not cache); none for a series made
+    // from another's passes (resolution, triangles: one per node).
+    std::optional<double> graphBytesPerPixel;
     double fps() const { return frame.median > 0 ? 1000.0 / frame.median : 0; }
 };
 
@@ -42,7 +45,7 @@ struct SweepTarget {
 };
 
 struct SweepReport {
-    std::string schemaVersion = "2.0";  // docs/profile_report.md: "MAJOR.MINOR"
+    std::string schemaVersion = "2.1";  // docs/profile_report.md: "MAJOR.MINOR"
     DeviceDescription device;
     uint32_t width = 0, height = 0;
     std::string sweep;

@@ -51,6 +51,7 @@ GpuLight toViewSpace(const EnvironmentLight& light, float intensity, const glm::
 
 bool LightingPass::changesGraph(const ParamInfo& param) const {
     if (param.name == "exponent") return settings_.controlExponent() != controlExponent_;
+    if (param.name == "env_samples") return (settings_.environmentSamples > 0) != environment_;
     return param.changesGraph;
 }
 
@@ -59,6 +60,7 @@ void LightingPass::setup(NodeSetup& setup, const Node& node) {
     Build build{.bound = resources_.bind(setup, settings_, warping_), .inputs = &setup.frameInputs(), .nodeLabel = node.label()};
     const LightingResources::Bindings& bound = build.bound;
     controlExponent_ = bound.controlExponent;
+    environment_ = bound.environmentTerm;
 
     const auto import = [&](const std::string& part, const Image& image, const ExternalState& state) {
         const std::string name = setup.scoped(part);

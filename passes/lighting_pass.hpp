@@ -38,7 +38,8 @@ public:
     // The owning node's Node::parameterSet: parses the settings anew.
     void parameterSet(const Node& node) { settings_ = lightingNodeSettings(node, warping_); }
     // The owning node's Node::changesGraph: also `exponent`, when it moves the control variate to
-    // another map (controlExponent) than the graph was set up with.
+    // another map (controlExponent) than the graph was set up with, and `env_samples`, when it
+    // turns the environment term on or off (the shader variant has it or not).
     bool changesGraph(const ParamInfo& param) const;
 
 private:
@@ -62,6 +63,7 @@ private:
     const bool warping_;
     LightingNodeSettings settings_;
     int controlExponent_ = -1;  // the bindings' controlExponent of the last setup (-1: none yet)
+    bool environment_ = false;  // the last setup's variant has the environment term (env_samples > 0)
     LightingResources resources_;
 };
 

@@ -64,7 +64,8 @@ LightingResources::Bindings LightingResources::bind(const NodeSetup& setup, cons
     bound.sampler = sampler_.get();
     bound.material = settings.material;
     bound.form = settings.variantForm();
-    bound.pipeline = &pipeline(context, setup.compiler(), bound.material, bound.form, warping);
+    bound.environmentTerm = settings.environmentSamples > 0;
+    bound.pipeline = &pipeline(context, setup.compiler(), bound.material, bound.form, warping, bound.environmentTerm);
 
     bound.environment = setup.frameInputs().environment;
     if (!bound.environment) {
@@ -94,14 +95,15 @@ LightingResources::Bindings LightingResources::bind(const NodeSetup& setup, cons
 }
 
 const ComputePipeline& LightingResources::pipeline(const Context& context, ShaderCompiler& compiler, ShadingModel material,
-                                                   EnvironmentForm form, bool warping) {
-    std::unique_ptr<ComputePipeline>& variant = pipelines_[{material, form, warping}];
+                                                   EnvironmentForm form, bool warping, bool environmentTerm) {
+    std::unique_ptr<ComputePipeline>& variant = pipelines_[{material, form, warping, environmentTerm}];
     if (!variant)
         variant = std::make_unique<ComputePipeline>(
             context, compiler, "lighting.comp",
             ShaderDefines{{"LW_MATERIAL", std::to_string(int(material))},
                           {"LW_FORM", std::to_string(int(form))},
-                          {"LW_WARP", warping ? "1" : "0"}},
+                          {"LW_WARP", warping ? "1" : "0"},
+                          {"LW_ENVIRONMENT", environmentTerm ? "1" : "0"}},
             HostBlockLayouts{lightingConstantsLayout(),
                              {{"FrameData", frameDataLayout()}, {"EnvironmentSamples", environmentSamplesLayout()}}});
     return *variant;

@@ -47,9 +47,10 @@ public:
     // What one graph build binds besides the G-buffer and its output, all owned by the cache.
     struct Bindings {
         // The variant the pipeline is compiled for and the m of the cosine-power maps: the
-        // settings' when the graph was built (a change of either rebuilds it).
+        // settings' when the graph was built (a change of any rebuilds it).
         ShadingModel material = ShadingModel::Lambert;
         EnvironmentForm form = EnvironmentForm::Forward;
+        bool environmentTerm = false;  // env_samples > 0
         int controlExponent = 0;
         const ComputePipeline* pipeline = nullptr;
         const Sampler* sampler = nullptr;  // nearest, clamped: the G-buffer
@@ -73,10 +74,11 @@ public:
     // (scene, environment, extent or graph changed) restarts the accumulation: this does.
     Bindings bind(const NodeSetup& setup, const LightingNodeSettings& settings, bool warping);
 
-    // lighting.comp compiled for (material, form, warping) (LW_MATERIAL, LW_FORM, LW_WARP): Shade's
-    // variant carries no warp code, which lavapipe would run even where it is switched off.
+    // lighting.comp compiled for (material, form, warping, environment term) (LW_MATERIAL, LW_FORM,
+    // LW_WARP, LW_ENVIRONMENT): Shade's variant carries no warp code, and one for env_samples 0 no
+    // environment term, which lavapipe would run even where it is switched off.
     const ComputePipeline& pipeline(const Context& context, ShaderCompiler& compiler, ShadingModel material, EnvironmentForm form,
-                                    bool warping);
+                                    bool warping, bool environmentTerm);
     // The tables of `environment`, one per map (EnvironmentMap::id()).
     const EnvironmentSampling& environmentSampling(const Context& context, const EnvironmentMap& environment);
     // environmentCosinePower(exponent) of `environment` as half floats, one per map and exponent
@@ -114,7 +116,7 @@ private:
     };
     const Image& flatCurvature(const Context& context, const std::string& name);
 
-    std::map<std::tuple<ShadingModel, EnvironmentForm, bool>, std::unique_ptr<ComputePipeline>> pipelines_;
+    std::map<std::tuple<ShadingModel, EnvironmentForm, bool, bool>, std::unique_ptr<ComputePipeline>> pipelines_;
     std::unique_ptr<Sampler> sampler_;
     std::unique_ptr<EnvironmentMap> fallbackSky_;
     std::unique_ptr<Image> flatCurvature_;

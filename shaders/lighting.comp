@@ -11,10 +11,11 @@
 
 // Compiled once per material, form and node (LightingPass::setup): LW_MATERIAL is an
 // LW_MATERIAL_*, LW_FORM an LW_FORM_* (lw::EnvironmentForm), LW_WARP 1 for WarpedLighting and 0
-// for Shade, so that each variant carries only its own code (lavapipe runs both sides of every
-// branch, taken or not: Shade with the warp's code costs twice as much).
-#if !defined(LW_MATERIAL) || !defined(LW_FORM) || !defined(LW_WARP)
-#error "lighting.comp needs LW_MATERIAL, LW_FORM and LW_WARP"
+// for Shade, LW_ENVIRONMENT 1 when env_samples > 0, so that each variant carries only its own
+// code (lavapipe runs both sides of every branch, taken or not: Shade with the warp's code cost
+// twice as much, delta lights with the environment's code 1.7 times).
+#if !defined(LW_MATERIAL) || !defined(LW_FORM) || !defined(LW_WARP) || !defined(LW_ENVIRONMENT)
+#error "lighting.comp needs LW_MATERIAL, LW_FORM, LW_WARP and LW_ENVIRONMENT"
 #endif
 
 layout(local_size_x = 8, local_size_y = 8) in;
@@ -294,7 +295,7 @@ void main() {
 
     vec3 radiance = vec3(0.0);
     [[dont_unroll]] for (int i = 0; i < params.lightCount; ++i) radiance += lw_light(s, m, i);
-    if (params.environmentSamples > 0) {
+    if (LW_ENVIRONMENT != 0 && params.environmentSamples > 0) {
         const uvec2 scramble = lw_pixelScramble(uvec2(imagePixel), params.seed);
         const uint block = uint(max(frameData.accumulationIndex, 0));
         const int count = params.environmentSamples;

@@ -568,7 +568,19 @@ TEST_F(LightingTest, GpuMatchesTheCppReferenceForEveryMaterial) {
         checked +=
             matchingPixels(gpu, settings, chain, frame, std::string("Shade mis ") + material + " " + std::to_string(exponent));
     }
-    EXPECT_EQ(checked, 36u * 24 * 16);
+    // Delta lights only (env_samples 0): the variants compiled without the environment term.
+    for (const char* node : {"WarpedLighting", "Shade"})
+        for (const char* material : {"lambert", "glossy", "mirror", "toon"}) {
+            const bool warping = std::string(node) == "WarpedLighting";
+            nlohmann::json params = {
+                {"lights", testLights()}, {"env_samples", 0}, {"material", material}, {"exponent", 24.0}, {"bands", 4}};
+            if (warping) params["strength"] = 1.5;
+            const std::vector<glm::vec4> gpu = run(node, params, frame, &environment, seed + 5);
+            LightingSettings settings = settingsFor(params, seed + 5, frame.frame.width, frame.frame.height, &sampling);
+            settings.warp.enabled = warping;
+            checked += matchingPixels(gpu, settings, chain, frame, std::string(node) + " delta lights " + material);
+        }
+    EXPECT_EQ(checked, 44u * 24 * 16);
 }
 
 // The lit_sphere material (docs/lighting.md) on a picture linear in uv, (u, v, 1/4) with u, v in
@@ -638,6 +650,12 @@ TEST_F(LightingTest, AnExponentThatChangesTheControlVariatesMapRebuildsTheGraph)
                       for (const double exponent : {40.0, 32.0, 100.0}) rebuilds.push_back(node.setParam("exponent", exponent));
                   });
     EXPECT_EQ(rebuilds, (std::vector<bool>{false, false, true, false, false, false}));
+    // The environment term is compiled in or out (LW_ENVIRONMENT): env_samples crossing 0 rebuilds.
+    rebuilds.clear();
+    runFrames("WarpedLighting", {{"env_samples", 8}}, frame, &environment, seed, 2, [&](uint32_t, FrameInputs&, Node& node) {
+        for (const int samples : {4, 0}) rebuilds.push_back(node.setParam("env_samples", samples));
+    });
+    EXPECT_EQ(rebuilds, (std::vector<bool>{false, true}));
 }
 
 // Progressive accumulation: K frames with a still camera are the mean of the K per-frame

@@ -237,24 +237,49 @@ vec3 lw_misEnvironment(LwSurface s, LwMaterial m, sampler2D environment, mat3 vi
     return sum;
 }
 
-// Light i's reflected radiance. An environment light whose widened glossy lobe reaches it with a
+// The lights' reflected radiance. An environment light whose widened glossy lobe reaches it with a
 // share above LW_REFINE_SHARE of its peak is weighed as its children instead
 // (lw::kEnvironmentLightChildren, docs/lighting.md "Refined lights"), fully from twice that share
-// on and blended below, so that the image stays continuous where the refinement starts.
-vec3 lw_light(LwSurface s, LwMaterial m, int i) {
-    const LwLight light = frameData.lights[i];
-    vec3 l;
-    const vec3 incident = lw_lightIrradiance(light, s.p, l);
-    float share;
-    const vec3 reflected = lw_warpedReflectance(s, m, l, light.spread, share) * incident;
-    if (!(share > LW_REFINE_SHARE)) return reflected;
-    const int first = params.lightCount + LW_LIGHT_CHILDREN * (i - frameData.environmentLightBegin);
-    vec3 refined = vec3(0.0);
-    [[dont_unroll]] for (int j = first; j < first + LW_LIGHT_CHILDREN; ++j) {
-        const LwLight child = frameData.lights[j];  // directional, as the environment's lights
-        refined += lw_warpedReflectance(s, m, child.vector, child.spread) * child.radiance;
+// on and blended below, so that the image stays continuous where the refinement starts. The
+// lights to refine are noted, LW_REFINE_BATCH at a time, and refined after the loop over the
+// lights: lavapipe runs both sides of a branch, so refining inside that loop cost every light's
+// children, while a loop runs only as long as its longest lane. Only glossy refines (the share is
+// 0 otherwise, and the compiler drops the rest).
+const int LW_REFINE_BATCH = 16;
+vec3 lw_lights(LwSurface s, LwMaterial m) {
+    vec3 radiance = vec3(0.0);
+    int refine[LW_REFINE_BATCH];
+    float refinedWeight[LW_REFINE_BATCH];  // how much of the light the children replace
+    vec3 alone[LW_REFINE_BATCH];           // the light's own reflected radiance
+    int i = 0;
+    [[dont_unroll]] while (i < params.lightCount) {
+        int count = 0;
+        [[dont_unroll]] for (; i < params.lightCount && count < LW_REFINE_BATCH; ++i) {
+            const LwLight light = frameData.lights[i];
+            vec3 l;
+            const vec3 incident = lw_lightIrradiance(light, s.p, l);
+            float share;
+            const vec3 reflected = lw_warpedReflectance(s, m, l, light.spread, share) * incident;
+            if (share > LW_REFINE_SHARE) {
+                refine[count] = i;
+                refinedWeight[count] = min(share / LW_REFINE_SHARE - 1.0, 1.0);
+                alone[count] = reflected;
+                ++count;
+            } else {
+                radiance += reflected;
+            }
+        }
+        [[dont_unroll]] for (int k = 0; k < count; ++k) {
+            const int first = params.lightCount + LW_LIGHT_CHILDREN * (refine[k] - frameData.environmentLightBegin);
+            vec3 refined = vec3(0.0);
+            [[dont_unroll]] for (int j = first; j < first + LW_LIGHT_CHILDREN; ++j) {
+                const LwLight child = frameData.lights[j];  // directional, as the environment's lights
+                refined += lw_warpedReflectance(s, m, child.vector, child.spread) * child.radiance;
+            }
+            radiance += mix(alone[k], refined, refinedWeight[k]);
+        }
     }
-    return mix(reflected, refined, min(share / LW_REFINE_SHARE - 1.0, 1.0));
+    return radiance;
 }
 
 // Writes `value` (this frame's estimate) to `color`, or, while accumulating, the running mean
@@ -293,8 +318,7 @@ void main() {
     return;
 #endif
 
-    vec3 radiance = vec3(0.0);
-    [[dont_unroll]] for (int i = 0; i < params.lightCount; ++i) radiance += lw_light(s, m, i);
+    vec3 radiance = lw_lights(s, m);
     if (LW_ENVIRONMENT != 0 && params.environmentSamples > 0) {
         const uvec2 scramble = lw_pixelScramble(uvec2(imagePixel), params.seed);
         const uint block = uint(max(frameData.accumulationIndex, 0));

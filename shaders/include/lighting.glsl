@@ -83,7 +83,7 @@ float lw_widenedExponent(float exponent, float spread) {
 // J(l) (exact) or the brightness weight Phi(l) / Phi(W^-1(l)) (docs/warp.md); a glossy lobe weighs
 // a source of `spread` around l with lw_widenedExponent(n, spread J(l)), and `share` is then that
 // lobe's value at W^-1(l) over its peak (else 0), which decides whether a light is refined
-// (lighting.comp's lw_light).
+// (lighting.comp's lw_lights).
 vec3 lw_warpedReflectance(LwSurface s, LwMaterial m, vec3 l, float spread, out float share) {
     LwMaterial widened = m;
     const bool widen = m.kind == LW_MATERIAL_GLOSSY && spread > 0.0;

@@ -286,7 +286,17 @@ void Viewer::chooseAutoStrengthsAtRest() {
     const ViewState view{setup_.inputs.camera, setup_.width, setup_.height};
     const bool resting = previousFrameView_ == view;
     previousFrameView_ = view;
-    if (setup_.autoStrengths.empty() || !resting || strengthsView_ == view) return;
+    if (setup_.autoStrengths.empty() || !resting || strengthsView_ == view) {
+        strengthSearchShown_ = false;
+        return;
+    }
+    // The search holds the window for a while (trial renders): one frame says so first.
+    if (!strengthSearchShown_) {
+        ui_.showStatus("choosing the auto strengths for this view...", false);
+        strengthSearchShown_ = true;
+        return;
+    }
+    strengthSearchShown_ = false;
     loop_.finish();  // the trials declare the nodes' passes into a graph of their own
     try {
         cli::GraphRunner trials(setup_);

@@ -140,6 +140,7 @@ private:
     };
     std::optional<ViewState> previousFrameView_;
     std::optional<ViewState> strengthsView_;  // where the auto strengths were chosen; none: choose again
+    bool strengthSearchShown_ = false;        // the status line announced the search, which runs next frame
 
     // Last: made once the presenter's render pass exists, and stopped (the device idle)
     // before the graph, the swapchain and the frame loop go.

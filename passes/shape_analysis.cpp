@@ -15,7 +15,8 @@ namespace {
 // Formats of docs/shape_analysis.md ("Formats": why the intermediates stay fp32).
 constexpr VkFormat kTensorFormat = VK_FORMAT_R32G32B32A32_SFLOAT;  // xx, xy, yy, signed depth
 // The node's output: rgba16f (8 bytes per pixel less than the tensors' fp32), whose rounding of
-// 2^-11 relative per value stays far below what the warp resolves (docs/shape_analysis.md).
+// at most one ulp (2^-10 relative) per value stays far below what the warp resolves
+// (docs/shape_analysis.md).
 constexpr VkFormat kCurvatureFormat = VK_FORMAT_R16G16B16A16_SFLOAT;
 
 // Push-constant blocks of shaders/curvature_*.comp.

@@ -157,28 +157,16 @@ public:
 
     Measurement measure(const NodeGraph& nodes, const std::string& output) {
         throwIfInterrupted();
-        NodeGraph configured = NodeGraph::fromJson(nodes.toJson(), "profile graph");
-        configured.clearOutputs();
-        configured.addOutput(output);
-        RenderGraph graph(*setup_.context);
-        graph.setCaching(false);  // every pass of every frame is timed
-        graph.setOutputExtent({setup_.width, setup_.height});
-        configured.build(graph, *setup_.context, *setup_.compiler, setup_.inputs);
-        return run(graph);
+        const Declared declared = declare(nodes, output, false);  // every pass of every frame is timed
+        return run(*declared.graph);
     }
 
     // Device memory per pixel of the graph as `render` plans it (caching: what cached passes
     // write for others is kept, not aliased), compiled and not run.
     double cachingBytesPerPixel(const NodeGraph& nodes, const std::string& output) {
-        NodeGraph configured = NodeGraph::fromJson(nodes.toJson(), "profile graph");
-        configured.clearOutputs();
-        configured.addOutput(output);
-        RenderGraph graph(*setup_.context);
-        graph.setCaching(true);
-        graph.setOutputExtent({setup_.width, setup_.height});
-        configured.build(graph, *setup_.context, *setup_.compiler, setup_.inputs);
-        graph.compile();
-        return double(graph.statistics().allocatedBytes) / (double(setup_.width) * setup_.height);
+        const Declared declared = declare(nodes, output, true);
+        declared.graph->compile();
+        return bytesPerPixel(*declared.graph);
     }
 
     // A full-resolution rgba16f copy: the cheapest pass a frame can have.
@@ -211,6 +199,26 @@ public:
 
 private:
     // Throws Interrupted, with nothing in flight, when a signal arrives.
+    // `nodes` with `output` as its only output, declared at the setup's resolution; the graph's
+    // passes use the nodes, so it goes first.
+    struct Declared {
+        NodeGraph nodes;
+        std::unique_ptr<RenderGraph> graph;
+    };
+    Declared declare(const NodeGraph& nodes, const std::string& output, bool caching) {
+        Declared declared{NodeGraph::fromJson(nodes.toJson(), "profile graph"), std::make_unique<RenderGraph>(*setup_.context)};
+        declared.nodes.clearOutputs();
+        declared.nodes.addOutput(output);
+        declared.graph->setCaching(caching);
+        declared.graph->setOutputExtent({setup_.width, setup_.height});
+        declared.nodes.build(*declared.graph, *setup_.context, *setup_.compiler, setup_.inputs);
+        return declared;
+    }
+
+    double bytesPerPixel(const RenderGraph& graph) const {
+        return double(graph.statistics().allocatedBytes) / (double(setup_.width) * setup_.height);
+    }
+
     Measurement run(RenderGraph& graph) {
         throwIfInterrupted();
         FrameLoop loop(*setup_.context);
@@ -227,7 +235,7 @@ private:
         result.capture.width = setup_.width;
         result.capture.height = setup_.height;
         result.passes = graph.orderedPasses();
-        result.point.graphBytesPerPixel = double(graph.statistics().allocatedBytes) / (double(setup_.width) * setup_.height);
+        result.point.graphBytesPerPixel = bytesPerPixel(graph);
         if (result.capture.frames.empty()) throw Error("the device reports no timestamps: nothing to profile");
         std::vector<double> totals;
         for (const FrameTiming& frame : result.capture.frames) totals.push_back(frame.frameGpuMs);

@@ -47,13 +47,18 @@ struct LightingFrameHeader {
     // The output's first pixel in the image (ImageWindow::origin; 0 but in a tile of a still):
     // the view and the sampling pattern follow the image's pixel.
     glm::ivec2 pixelOrigin{0};
-    glm::ivec2 padding{0};
+    float scalingEnhancement = 0.0f;   // `scaling`: the radiance scaling per light's e (its variant only)
+    int32_t scalingInvert = 0;         // `scaling_invert`
+    float litSphereTransition = 0.0f;  // `transition`: the lit-sphere pair's mixing strength (its variant only)
+    // The lights are an array of 16-byte-aligned structs (std430).
+    float padding0 = 0.0f, padding1 = 0.0f, padding2 = 0.0f;
 };
 // The FrameData block: the header, then the lights from sizeof(LightingFrameHeader) on.
 inline const HostLayout& frameDataLayout() {
-    static const HostLayout layout = LW_HOST_LAYOUT(LightingFrameHeader, viewToWorld, controlExponent, warpWeight,
-                                                    accumulationIndex, environmentLightBegin, pixelOrigin, padding)
-                                         .runtimeArray("lights", sizeof(LightingFrameHeader), gpuLightLayout());
+    static const HostLayout layout =
+        LW_HOST_LAYOUT(LightingFrameHeader, viewToWorld, controlExponent, warpWeight, accumulationIndex, environmentLightBegin,
+                       pixelOrigin, scalingEnhancement, scalingInvert, litSphereTransition, padding0, padding1, padding2)
+            .runtimeArray("lights", sizeof(LightingFrameHeader), gpuLightLayout());
     return layout;
 }
 

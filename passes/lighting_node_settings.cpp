@@ -16,6 +16,7 @@ constexpr std::array<const char*, 5> kMaterialNames{"lambert", "glossy", "mirror
 constexpr std::array<const char*, 2> kProfileNames{"compress", "signed"};                                  // WarpProfile
 constexpr std::array<const char*, 2> kWarpWeightNames{"brightness", "jacobian"};                           // WarpWeight
 constexpr std::array<const char*, 4> kFormNames{"forward", "jacobian", "mis", "auto"};  // EnvironmentForm, then kMaterialForm
+constexpr std::array<const char*, 2> kLitSpheresNames{"convex", "pair"};                // LightingNodeSettings::litSpherePair
 // An enum parameter's value is its index among the choices: each name at its enum's value.
 static_assert(std::string_view(kMaterialNames[int(ShadingModel::Lambert)]) == "lambert" &&
               std::string_view(kMaterialNames[int(ShadingModel::Glossy)]) == "glossy" &&
@@ -137,6 +138,31 @@ std::vector<ParamInfo> shadingParams() {
          "material lit_sphere: a square lit-sphere (MatCap) image file, read at n.xy / 2 + 1/2; empty: the procedural "
          "clay sphere",
          true},
+        {"lit_spheres",
+         ParamType::Enum,
+         "convex",
+         std::nullopt,
+         std::nullopt,
+         {kLitSpheresNames.begin(), kLitSpheresNames.end()},
+         "material lit_sphere: the `lit_sphere` picture alone, or MeshLab's pair, it on convex regions and "
+         "`lit_sphere_concave` on concave ones, mixed by the `curvature` input (which must then be connected)",
+         true},
+        {"lit_sphere_concave",
+         ParamType::Path,
+         "",
+         std::nullopt,
+         std::nullopt,
+         {},
+         "lit_spheres pair: the concave regions' lit-sphere image file; empty: the procedural concave clay sphere",
+         true},
+        {"transition",
+         ParamType::Float,
+         0.5,
+         0.0,
+         1.0,
+         {},
+         "lit_spheres pair: the strength e of the curvature c_t that mixes the pair, smoothstep(0.3, 0.7, c_t / 2 + 1/2) of "
+         "the convex picture (c_t as the radiance scaling's beta at enhancement e)"},
         {"exponent",
          ParamType::Float,
          32.0,
@@ -175,6 +201,32 @@ std::vector<ParamInfo> shadingParams() {
          "progressive accumulation: while the camera, the parameters, the scene and the environment stay the same, "
          "frame k continues the sample sequence and the output is the mean of the frames since the last change "
          "(false: every frame alone, seeded by the frame number)"},
+        {"scaling",
+         ParamType::Float,
+         0.0,
+         0.0,
+         1.0,
+         {},
+         "radiance scaling (I3D 2010) of every light and environment direction by the `curvature` input: its "
+         "enhancement e, sigma(s, c) on each direction's shading value s with c = tanh(15 e c0 / 3.11622) / 2, c0 the "
+         "mean curvature times max(scale, 1); 0: off. Turning it on or off rebuilds the graph; on, `curvature` must "
+         "be connected"},
+        {"scaling_invert",
+         ParamType::Bool,
+         false,
+         std::nullopt,
+         std::nullopt,
+         {},
+         "flip the curvature of the radiance scaling and of the lit-sphere pair's mix"},
+        {"scale",
+         ParamType::Float,
+         2.0,
+         0.0,
+         256.0,
+         {},
+         "sigma in pixels normalizing the curvature, c = kappa max(sigma, 1), for the warp and the radiance scaling: set "
+         "it to the ShapeAnalysis scale"},
+        targetContrastParam(),
     };
 }
 
@@ -210,14 +262,6 @@ std::vector<ParamInfo> warpParams() {
          "weight of warped light: brightness (Phi(l') / Phi(W^-1 l'), keeps an average surface's brightness) or "
          "jacobian (J = dl/dl', the exact change of variables, which darkens point-lit images)"},
         {"warp", ParamType::Bool, true, std::nullopt, std::nullopt, {}, "apply the warp (false: exactly the Shade node)"},
-        {"scale",
-         ParamType::Float,
-         2.0,
-         0.0,
-         256.0,
-         {},
-         "sigma in pixels normalizing the curvature, c = kappa max(sigma, 1): set it to the ShapeAnalysis scale"},
-        targetContrastParam(),
     };
 }
 
@@ -255,14 +299,17 @@ LightingNodeSettings lightingNodeSettings(const Node& node, bool warping) {
     settings.exponent = node.param<float>("exponent");
     settings.bands = node.param<int32_t>("bands");
     settings.litSphere = node.param<std::string>("lit_sphere");
+    settings.litSpherePair = node.enumIndex("lit_spheres") == 1;
+    settings.litSphereConcave = node.param<std::string>("lit_sphere_concave");
+    settings.transition = node.param<float>("transition");
     settings.form = static_cast<int>(node.enumIndex("form"));
     settings.seedOffset = static_cast<uint32_t>(node.param<int32_t>("seed"));
     settings.accumulate = node.param<bool>("accumulate");
+    settings.scale = node.param<float>("scale");
+    settings.scaling = node.param<float>("scaling");
+    settings.scalingInvert = node.param<bool>("scaling_invert");
     if (warping)
-        settings.warp = WarpSettings{node.param<bool>("warp"),
-                                     node.param<float>("strength"),
-                                     node.param<float>("sensitivity"),
-                                     node.param<float>("scale"),
+        settings.warp = WarpSettings{node.param<bool>("warp"), node.param<float>("strength"), node.param<float>("sensitivity"),
                                      static_cast<WarpProfile>(node.enumIndex("profile")),
                                      static_cast<WarpWeight>(node.enumIndex("warp_weight"))};
     settings.parametersText = node.params().dump();

@@ -48,10 +48,10 @@ EnvironmentForm environmentForm(int requested, ShadingModel material);
 
 // Parses the `lights` parameter; throws lw::Error naming the node, the parameter and the entry.
 std::vector<WorldLight> parseLights(const nlohmann::json& lights, const std::string& node);
-// Parameters both nodes share: lights, env_samples, env_lights, env_intensity, material, exponent, bands, form, seed,
-// accumulate.
+// Parameters both nodes share: lights, env_samples, env_lights, env_intensity, material, lit_sphere, exponent, bands,
+// form, seed, accumulate, lit_spheres, lit_sphere_concave, transition, scaling, scaling_invert, scale, target_contrast.
 std::vector<ParamInfo> shadingParams();
-// The WarpedLighting parameters: strength, sensitivity, profile, warp_weight, warp, scale.
+// The WarpedLighting parameters: strength, sensitivity, profile, warp_weight, warp.
 std::vector<ParamInfo> warpParams();
 
 // warpParams, typed.
@@ -59,7 +59,6 @@ struct WarpSettings {
     bool enabled = false;      // `warp`
     float strength = 0.0f;     // `strength`: alpha
     float sensitivity = 0.0f;  // `sensitivity`: c0
-    float scale = 0.0f;        // `scale`: sigma in pixels
     WarpProfile profile = WarpProfile::Signed;
     WarpWeight weight = WarpWeight::Brightness;  // `warp_weight`
 };
@@ -74,10 +73,16 @@ struct LightingNodeSettings {
     ShadingModel material = ShadingModel::Lambert;
     float exponent = 0.0f;
     int32_t bands = 0;
-    std::string litSphere;     // `lit_sphere`: the lit_sphere material's picture (empty: procedural)
-    int form = kMaterialForm;  // `form`'s index: an EnvironmentForm or kMaterialForm
-    uint32_t seedOffset = 0;   // `seed`
+    std::string litSphere;         // `lit_sphere`: the lit_sphere material's picture (empty: procedural)
+    bool litSpherePair = false;    // `lit_spheres` = pair: litSphere on convex regions, litSphereConcave on concave ones
+    std::string litSphereConcave;  // `lit_sphere_concave` (empty: procedural)
+    float transition = 0.0f;       // `transition`: the pair's mixing strength
+    int form = kMaterialForm;      // `form`'s index: an EnvironmentForm or kMaterialForm
+    uint32_t seedOffset = 0;       // `seed`
     bool accumulate = false;
+    float scale = 0.0f;                // `scale`: sigma of the curvature input, pixels
+    float scaling = 0.0f;              // `scaling`: the radiance scaling per light's enhancement (0: off)
+    bool scalingInvert = false;        // `scaling_invert`
     std::optional<WarpSettings> warp;  // WarpedLighting's; none for Shade
     // Every parameter as JSON text: what the accumulation's key holds of them.
     std::string parametersText;

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "lightwarp/environment_map.hpp"
+#include "lightwarp/error.hpp"
 
 namespace lw {
 namespace {
@@ -52,6 +53,7 @@ GpuLight toViewSpace(const EnvironmentLight& light, float intensity, const glm::
 bool LightingPass::changesGraph(const ParamInfo& param) const {
     if (param.name == "exponent") return settings_.controlExponent() != controlExponent_;
     if (param.name == "env_samples") return (settings_.environmentSamples > 0) != environment_;
+    if (param.name == "scaling") return (settings_.scaling > 0.0f) != scaling_;
     return param.changesGraph;
 }
 
@@ -61,6 +63,7 @@ void LightingPass::setup(NodeSetup& setup, const Node& node) {
     const LightingResources::Bindings& bound = build.bound;
     controlExponent_ = bound.controlExponent;
     environment_ = bound.environmentTerm;
+    scaling_ = bound.scaling;
 
     const auto import = [&](const std::string& part, const Image& image, const ExternalState& state) {
         const std::string name = setup.scoped(part);
@@ -74,7 +77,13 @@ void LightingPass::setup(NodeSetup& setup, const Node& node) {
     const std::string filtered = import("environment_filtered", *bound.filtered, sampled);
     const std::string residualFiltered = import("environment_residual_filtered", *bound.residualFiltered, sampled);
     const std::string litSphere = bound.litSphere ? import("lit_sphere", *bound.litSphere, sampled) : std::string();
-    const std::string curvature = warping_ ? setup.input("curvature") : import("flat_curvature", *bound.flatCurvature, sampled);
+    const std::string litSphereConcave =
+        bound.litSphereConcave ? import("lit_sphere_concave", *bound.litSphereConcave, sampled) : std::string();
+    const std::string curvature =
+        bound.flatCurvature ? import("flat_curvature", *bound.flatCurvature, sampled) : setup.input("curvature");
+    if (curvature.empty())
+        throw Error(node.label() + ": " + (bound.scaling ? "`scaling` > 0" : "`lit_spheres` = pair") +
+                    " needs the `curvature` input (a ShapeAnalysis output)");
     const std::string normal = setup.input("normal");
     const std::string depth = setup.input("depth");
     const std::string albedo = setup.input("albedo");
@@ -89,6 +98,7 @@ void LightingPass::setup(NodeSetup& setup, const Node& node) {
         build.filtered = builder.readImage(filtered, ResourceUse::SampledRead);
         build.residualFiltered = builder.readImage(residualFiltered, ResourceUse::SampledRead);
         if (!litSphere.empty()) build.litSphere = builder.readImage(litSphere, ResourceUse::SampledRead);
+        if (!litSphereConcave.empty()) build.litSphereConcave = builder.readImage(litSphereConcave, ResourceUse::SampledRead);
         build.output =
             builder.createImage(output, {ImageSize::relative(1.0f), VK_FORMAT_R32G32B32A32_SFLOAT, 1, /*keepContent=*/true},
                                 ResourceUse::StorageReadWrite);
@@ -100,7 +110,7 @@ void LightingPass::record(PassContext& ctx, const Build& build) {
     const LightingNodeSettings& settings = settings_;
     const LightingResources::Bindings& bound = build.bound;
     for (const ImageHandle input : {build.normal, build.depth, build.albedo}) ctx.requireOutputExtent(input, build.nodeLabel);
-    if (warping_) ctx.requireOutputExtent(build.curvature, build.nodeLabel);  // Shade binds a 1x1 stand-in
+    if (!bound.flatCurvature) ctx.requireOutputExtent(build.curvature, build.nodeLabel);  // else a 1x1 stand-in
     const Extent extent = ctx.outputExtent();
     const FrameInputs& inputs = *build.inputs;
     const glm::mat4 view = inputs.camera.view();
@@ -117,6 +127,9 @@ void LightingPass::record(PassContext& ctx, const Build& build) {
     header.viewToWorld = glm::mat4(glm::transpose(glm::mat3(view)));
     if (settings.warp) header.warpWeight = static_cast<int32_t>(settings.warp->weight);
     header.controlExponent = static_cast<float>(bound.controlExponent);
+    header.scalingEnhancement = settings.scaling;
+    header.scalingInvert = settings.scalingInvert ? 1 : 0;
+    header.litSphereTransition = settings.transition;
     LightingConstants constants;
     const glm::uvec2 image = inputs.window.image({extent.width, extent.height});
     constants.view = ViewUniforms::from(inputs.camera, image.x, image.y);
@@ -145,11 +158,11 @@ void LightingPass::record(PassContext& ctx, const Build& build) {
     constants.exponent = settings.exponent;
     constants.bands = settings.bands;
     constants.environmentIntensity = settings.environmentIntensity;
+    constants.sigma = settings.scale;
     if (const std::optional<WarpSettings>& warp = settings.warp) {
         constants.warp = warp->enabled ? 1 : 0;
         constants.alpha = warp->strength;
         constants.c0 = warp->sensitivity;
-        constants.sigma = warp->scale;
         constants.profile = static_cast<int32_t>(warp->profile);
     }
     // The frame's environment sample pool, in view space (none for the forward form and the mirror).
@@ -184,6 +197,8 @@ void LightingPass::record(PassContext& ctx, const Build& build) {
         DescriptorResource::buffer("environmentTables", (split ? bound.residualSampling : bound.sampling)->tables.handle()),
         DescriptorResource::buffer("environmentSamples", poolBuffer.handle())};
     if (bound.litSphere) resources.push_back(ctx.sampledImage("litSphere", build.litSphere, bound.litSphereSampler->handle()));
+    if (bound.litSphereConcave)
+        resources.push_back(ctx.sampledImage("litSphereConcave", build.litSphereConcave, bound.litSphereSampler->handle()));
     bound.pipeline->dispatch(ctx.cmd(), ctx.descriptors(), resources, constants, extent.width, extent.height);
 }
 

@@ -32,14 +32,16 @@ public:
     explicit LightingPass(bool warping) : warping_(warping) {}
 
     // Declares the pass reading setup.input("normal" | "depth" | "albedo"), and
-    // setup.input("curvature") when warping, and writing setup.output("color"). The settings
+    // setup.input("curvature") when warping, scaling or mixing a lit-sphere pair (an lw::Error naming the node when Shade's
+    // optional input is then unconnected), and writing setup.output("color"). The settings
     // are read when the pass records, so a parameter that changes no resource needs no rebuild.
     void setup(NodeSetup& setup, const Node& node);
     // The owning node's Node::parameterSet: parses the settings anew.
     void parameterSet(const Node& node) { settings_ = lightingNodeSettings(node, warping_); }
     // The owning node's Node::changesGraph: also `exponent`, when it moves the control variate to
-    // another map (controlExponent) than the graph was set up with, and `env_samples`, when it
-    // turns the environment term on or off (the shader variant has it or not).
+    // another map (controlExponent) than the graph was set up with, and `env_samples` and
+    // `scaling`, when they turn the environment term or the radiance scaling on or off (the
+    // shader variant has it or not).
     bool changesGraph(const ParamInfo& param) const;
 
 private:
@@ -52,7 +54,8 @@ private:
         // The color, which is also the accumulation's running mean: a graph history
         // (TransientImageDesc::keepContent), read back by the next frame.
         ImageHandle output;
-        ImageHandle litSphere;  // the lit_sphere material's picture; none for the others
+        ImageHandle litSphere;         // the lit_sphere material's picture; none for the others
+        ImageHandle litSphereConcave;  // its pair's concave picture; none without the pair
         const FrameInputs* inputs = nullptr;
         std::string nodeLabel;
     };
@@ -64,6 +67,7 @@ private:
     LightingNodeSettings settings_;
     int controlExponent_ = -1;  // the bindings' controlExponent of the last setup (-1: none yet)
     bool environment_ = false;  // the last setup's variant has the environment term (env_samples > 0)
+    bool scaling_ = false;      // the last setup's variant scales radiance per light (scaling > 0)
     LightingResources resources_;
 };
 

@@ -65,7 +65,10 @@ LightingResources::Bindings LightingResources::bind(const NodeSetup& setup, cons
     bound.material = settings.material;
     bound.form = settings.variantForm();
     bound.environmentTerm = settings.environmentSamples > 0;
-    bound.pipeline = &pipeline(context, setup.compiler(), bound.material, bound.form, warping, bound.environmentTerm);
+    bound.scaling = settings.scaling > 0.0f;
+    bound.litSpherePair = settings.material == ShadingModel::LitSphere && settings.litSpherePair;
+    bound.pipeline = &pipeline(context, setup.compiler(),
+                               {bound.material, bound.form, warping, bound.environmentTerm, bound.scaling, bound.litSpherePair});
 
     bound.environment = setup.frameInputs().environment;
     if (!bound.environment) {
@@ -86,27 +89,32 @@ LightingResources::Bindings LightingResources::bind(const NodeSetup& setup, cons
     bound.residualFiltered = controlVariate ? &filteredMap(context, *bound.residual, filterExponent) : &bound.residual->image();
 
     accumulation_.reset();
-    if (!warping) bound.flatCurvature = &flatCurvature(context, setup.scoped("flat curvature"));
+    if (!warping && !bound.scaling && !bound.litSpherePair)
+        bound.flatCurvature = &flatCurvature(context, setup.scoped("flat curvature"));
     if (settings.material == ShadingModel::LitSphere) {
         bound.litSphere = &litSpheres_.picture(context, settings.litSphere, true, settings.nodeLabel + ": lit_sphere");
+        if (bound.litSpherePair)
+            bound.litSphereConcave =
+                &litSpheres_.picture(context, settings.litSphereConcave, false, settings.nodeLabel + ": lit_sphere_concave");
         bound.litSphereSampler = &litSpheres_.sampler(context);
     }
     return bound;
 }
 
-const ComputePipeline& LightingResources::pipeline(const Context& context, ShaderCompiler& compiler, ShadingModel material,
-                                                   EnvironmentForm form, bool warping, bool environmentTerm) {
-    std::unique_ptr<ComputePipeline>& variant = pipelines_[{material, form, warping, environmentTerm}];
-    if (!variant)
-        variant = std::make_unique<ComputePipeline>(
+const ComputePipeline& LightingResources::pipeline(const Context& context, ShaderCompiler& compiler, const Variant& variant) {
+    std::unique_ptr<ComputePipeline>& pipeline = pipelines_[variant];
+    if (!pipeline)
+        pipeline = std::make_unique<ComputePipeline>(
             context, compiler, "lighting.comp",
-            ShaderDefines{{"LW_MATERIAL", std::to_string(int(material))},
-                          {"LW_FORM", std::to_string(int(form))},
-                          {"LW_WARP", warping ? "1" : "0"},
-                          {"LW_ENVIRONMENT", environmentTerm ? "1" : "0"}},
+            ShaderDefines{{"LW_MATERIAL", std::to_string(int(variant.material))},
+                          {"LW_FORM", std::to_string(int(variant.form))},
+                          {"LW_WARP", variant.warping ? "1" : "0"},
+                          {"LW_ENVIRONMENT", variant.environmentTerm ? "1" : "0"},
+                          {"LW_SCALING", variant.scaling ? "1" : "0"},
+                          {"LW_LIT_SPHERE_PAIR", variant.litSpherePair ? "1" : "0"}},
             HostBlockLayouts{lightingConstantsLayout(),
                              {{"FrameData", frameDataLayout()}, {"EnvironmentSamples", environmentSamplesLayout()}}});
-    return *variant;
+    return *pipeline;
 }
 
 const LightingResources::EnvironmentSampling& LightingResources::environmentSampling(const Context& context,

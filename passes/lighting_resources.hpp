@@ -51,6 +51,8 @@ public:
         ShadingModel material = ShadingModel::Lambert;
         EnvironmentForm form = EnvironmentForm::Forward;
         bool environmentTerm = false;  // env_samples > 0
+        bool scaling = false;          // scaling > 0: the curvature is read for the radiance scaling per light
+        bool litSpherePair = false;    // the lit_sphere material's pair, mixed by the curvature
         int controlExponent = 0;
         const ComputePipeline* pipeline = nullptr;
         const Sampler* sampler = nullptr;  // nearest, clamped: the G-buffer
@@ -64,9 +66,10 @@ public:
         // read them: the maps themselves stand in, and the convolution is not made.
         const Image* filtered = nullptr;
         const Image* residualFiltered = nullptr;
-        const Image* flatCurvature = nullptr;  // Shade's stand-in for the curvature; null when warping
+        const Image* flatCurvature = nullptr;  // Shade's stand-in for the curvature; null when warping or scaling
         // The lit_sphere material's picture and its sampler; null for the other materials.
         const Image* litSphere = nullptr;
+        const Image* litSphereConcave = nullptr;  // the pair's concave picture; null without the pair
         const Sampler* litSphereSampler = nullptr;
     };
 
@@ -74,11 +77,18 @@ public:
     // (scene, environment, extent or graph changed) restarts the accumulation: this does.
     Bindings bind(const NodeSetup& setup, const LightingNodeSettings& settings, bool warping);
 
-    // lighting.comp compiled for (material, form, warping, environment term) (LW_MATERIAL, LW_FORM,
-    // LW_WARP, LW_ENVIRONMENT): Shade's variant carries no warp code, and one for env_samples 0 no
-    // environment term, which lavapipe would run even where it is switched off.
-    const ComputePipeline& pipeline(const Context& context, ShaderCompiler& compiler, ShadingModel material, EnvironmentForm form,
-                                    bool warping, bool environmentTerm);
+    // lighting.comp compiled for (material, form, warping, environment term, scaling, lit-sphere
+    // pair) (LW_MATERIAL, LW_FORM, LW_WARP, LW_ENVIRONMENT, LW_SCALING, LW_LIT_SPHERE_PAIR):
+    // Shade's variant carries no warp code, one for
+    // env_samples 0 no environment term, which lavapipe would run even where it is switched off,
+    // and one without radiance scaling none of its arithmetic.
+    struct Variant {
+        ShadingModel material = ShadingModel::Lambert;
+        EnvironmentForm form = EnvironmentForm::Forward;
+        bool warping = false, environmentTerm = false, scaling = false, litSpherePair = false;
+        auto operator<=>(const Variant&) const = default;
+    };
+    const ComputePipeline& pipeline(const Context& context, ShaderCompiler& compiler, const Variant& variant);
     // The tables of `environment`, one per map (EnvironmentMap::id()).
     const EnvironmentSampling& environmentSampling(const Context& context, const EnvironmentMap& environment);
     // environmentCosinePower(exponent) of `environment` as half floats, one per map and exponent
@@ -116,7 +126,7 @@ private:
     };
     const Image& flatCurvature(const Context& context, const std::string& name);
 
-    std::map<std::tuple<ShadingModel, EnvironmentForm, bool, bool>, std::unique_ptr<ComputePipeline>> pipelines_;
+    std::map<Variant, std::unique_ptr<ComputePipeline>> pipelines_;
     std::unique_ptr<Sampler> sampler_;
     std::unique_ptr<EnvironmentMap> fallbackSky_;
     std::unique_ptr<Image> flatCurvature_;

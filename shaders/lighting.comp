@@ -11,19 +11,24 @@
 
 // Compiled once per material, form and node (LightingPass::setup): LW_MATERIAL is an
 // LW_MATERIAL_*, LW_FORM an LW_FORM_* (lw::EnvironmentForm), LW_WARP 1 for WarpedLighting and 0
-// for Shade, LW_ENVIRONMENT 1 when env_samples > 0, so that each variant carries only its own
+// for Shade, LW_ENVIRONMENT 1 when env_samples > 0, LW_SCALING 1 when `scaling` > 0 (radiance
+// scaling per light, lighting.glsl's lw_scaled), LW_LIT_SPHERE_PAIR 1 for the lit_sphere material's
+// convex/concave pair, so that each variant carries only its own
 // code (lavapipe runs both sides of every branch, taken or not: Shade with the warp's code cost
 // twice as much, delta lights with the environment's code 1.7 times).
-#if !defined(LW_MATERIAL) || !defined(LW_FORM) || !defined(LW_WARP) || !defined(LW_ENVIRONMENT)
-#error "lighting.comp needs LW_MATERIAL, LW_FORM, LW_WARP and LW_ENVIRONMENT"
+#if !defined(LW_MATERIAL) || !defined(LW_FORM) || !defined(LW_WARP) || !defined(LW_ENVIRONMENT) || !defined(LW_SCALING) || \
+    !defined(LW_LIT_SPHERE_PAIR)
+#error "lighting.comp needs LW_MATERIAL, LW_FORM, LW_WARP, LW_ENVIRONMENT, LW_SCALING and LW_LIT_SPHERE_PAIR"
 #endif
+// The curvature is read by the warp, the radiance scaling and the lit-sphere pair's mix.
+#define LW_READS_CURVATURE (LW_SCALING != 0 || LW_LIT_SPHERE_PAIR != 0)
 
 layout(local_size_x = 8, local_size_y = 8) in;
 
 layout(set = 0, binding = 0) uniform sampler2D normals;     // xyz view-space normal, w coverage
 layout(set = 0, binding = 1) uniform sampler2D depths;      // linear view depth, 0 = background
 layout(set = 0, binding = 2) uniform sampler2D albedos;     // rgb linear base color
-layout(set = 0, binding = 3) uniform sampler2D curvature;   // kappa_u, kappa_v, u.x, u.y; read only when warping
+layout(set = 0, binding = 3) uniform sampler2D curvature;   // kappa_u, kappa_v, u.x, u.y; read when warping or scaling
 layout(set = 0, binding = 4) uniform sampler2D environment; // lat-long, full mip chain
 // The result, which while accumulating is also the running mean of the frames since the last
 // reset (lw::ProgressiveAccumulation): the graph keeps it from frame to frame, and it is read
@@ -39,8 +44,11 @@ layout(set = 0, binding = 6, std430) readonly buffer FrameData {
     int accumulationIndex;  // frames accumulated in `color` before this one; -1: accumulation off
     int environmentLightBegin;  // lights[begin .. lightCount - 1] are the environment's, their children after them
     ivec2 pixelOrigin;      // the output's first pixel in the image (a tile of a still; else 0)
-    ivec2 padding;
-    LwLight lights[];       // at byte 96
+    float scalingEnhancement;  // `scaling`: e of the radiance scaling per light (LW_SCALING)
+    int scalingInvert;         // `scaling_invert`: 1 flips its curvature and the lit-sphere pair's
+    float litSphereTransition; // `transition`: the lit-sphere pair's mixing strength (LW_LIT_SPHERE_PAIR)
+    float padding0, padding1, padding2;
+    LwLight lights[];       // at byte 112
 } frameData;
 
 // The importance-sampling tables of the environment's level 0 (lw::EnvironmentDistribution,
@@ -81,6 +89,9 @@ layout(set = 0, binding = 10) uniform sampler2D filtered;
 #if LW_MATERIAL == LW_MATERIAL_LIT_SPHERE
 // The lit_sphere material's picture (lw::uploadLitSphere): row 0 at the top, clamped at the edges.
 layout(set = 0, binding = 12) uniform sampler2D litSphere;
+#if LW_LIT_SPHERE_PAIR
+layout(set = 0, binding = 13) uniform sampler2D litSphereConcave;  // the pair's, read where the surface is concave
+#endif
 #endif
 
 // lw::LightingConstants (passes/lighting_blocks.hpp), 128 bytes.
@@ -282,6 +293,16 @@ vec3 lw_lights(LwSurface s, LwMaterial m) {
     return radiance;
 }
 
+// The RadianceScaling node's `analysis` curvature (docs/techniques.md) at strength e: the tanh
+// of the mean curvature times max(sigma, 1), times the interior weight 1/2 (the analysis is
+// renormalized at contours), negated by `scaling_invert`. At the enhancement `scaling` it is the
+// radiance scaling's beta, at `transition` the lit-sphere pair's c_t.
+float lw_scalingCurvature(vec4 tensor, float strength) {
+    const float c0 = lw_radianceCurvatureFromAnalysis(tensor.x, tensor.y, params.sigma);
+    const float c = lw_radianceWeightedCurvature(lw_radianceCurvature(c0, strength), 1.0);
+    return frameData.scalingInvert != 0 ? -c : c;
+}
+
 // Writes `value` (this frame's estimate) to `color`, or, while accumulating, the running mean
 // of the frames since the reset: mean_k = mean_(k-1) + (value - mean_(k-1)) / (k + 1).
 void lw_store(ivec2 pixel, vec4 value) {
@@ -306,15 +327,25 @@ void main() {
         return;
     }
     const bool warpOn = LW_WARP != 0 && params.warp != 0;
-    const vec4 curvatureTexel = warpOn ? texelFetch(curvature, pixel, 0) : vec4(0.0);
-    const LwSurface s = lw_makeSurface(params.view, imagePixel, depth, texelFetch(normals, pixel, 0).xyz,
+    const vec4 curvatureTexel = warpOn || LW_READS_CURVATURE ? texelFetch(curvature, pixel, 0) : vec4(0.0);
+    LwSurface s = lw_makeSurface(params.view, imagePixel, depth, texelFetch(normals, pixel, 0).xyz,
                                        texelFetch(albedos, pixel, 0).rgb, warpOn, curvatureTexel, params.sigma,
                                        params.alpha, params.c0, params.profile, frameData.warpWeight);
+#if LW_SCALING
+    s.scalingDecay = exp(-lw_scalingCurvature(curvatureTexel, frameData.scalingEnhancement));
+#endif
     const LwMaterial m = LwMaterial(LW_MATERIAL, params.exponent, params.bands);
 #if LW_MATERIAL == LW_MATERIAL_LIT_SPHERE
     // A lit sphere is a view-space environment seen in a mirror sphere: the picture at m, the
     // normal that reflects the eye to the (warped) mirror direction. Unwarped m is n.
-    lw_store(pixel, vec4(s.albedo * lw_litSphere(litSphere, s), 1.0));
+    const vec2 uv = lw_litSphereUv(s);
+    vec3 picture = textureLod(litSphere, uv, 0.0).rgb;
+#if LW_LIT_SPHERE_PAIR
+    // MeshLab's pair: the concave picture mixed towards the convex one by the curvature.
+    const float convexShare = lw_radianceSphereTransition(lw_scalingCurvature(curvatureTexel, frameData.litSphereTransition));
+    picture = mix(textureLod(litSphereConcave, uv, 0.0).rgb, picture, convexShare);
+#endif
+    lw_store(pixel, vec4(lw_litSphereRadiance(picture, s), 1.0));
     return;
 #endif
 

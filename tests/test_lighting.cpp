@@ -462,6 +462,7 @@ protected:
             params.value("profile", "signed") == std::string("compress") ? WarpProfile::Compress : WarpProfile::Signed;
         settings.warp.weight =
             params.value("warp_weight", "brightness") == std::string("jacobian") ? WarpWeight::Jacobian : WarpWeight::Brightness;
+        settings.scaling = {double(float(params.value("scaling", 0.0))), params.value("scaling_invert", false)};
         const std::string form = params.value("form", "auto");
         settings.form = form == "forward"    ? EnvironmentForm::Forward
                         : form == "jacobian" ? EnvironmentForm::Jacobian
@@ -482,10 +483,15 @@ TEST(LightingNodes, AreRegisteredWithTheirSlotsAndParameters) {
              {"lights", "env_samples", "env_intensity", "material", "exponent", "bands", "form", "accumulate"})
             EXPECT_NE(info->param(param), nullptr) << info->type << " " << param;
     }
-    EXPECT_EQ(Shade::typeInfo().input("curvature"), nullptr);
-    EXPECT_NE(WarpedLighting::typeInfo().input("curvature"), nullptr);
-    for (const char* param : {"strength", "sensitivity", "profile", "warp", "scale"})
+    ASSERT_NE(Shade::typeInfo().input("curvature"), nullptr);
+    EXPECT_TRUE(Shade::typeInfo().input("curvature")->optional) << "read only by the radiance scaling";
+    ASSERT_NE(WarpedLighting::typeInfo().input("curvature"), nullptr);
+    EXPECT_FALSE(WarpedLighting::typeInfo().input("curvature")->optional);
+    for (const char* param : {"strength", "sensitivity", "profile", "warp"})
         EXPECT_NE(WarpedLighting::typeInfo().param(param), nullptr) << param;
+    for (const NodeTypeInfo* info : {&Shade::typeInfo(), &WarpedLighting::typeInfo()})
+        for (const char* param : {"scaling", "scaling_invert", "scale"})
+            EXPECT_NE(info->param(param), nullptr) << info->type << " " << param;
     // A bad light is reported when it is set (the lights are parsed then, not per frame),
     // naming the node and the parameter, and the previous value stays.
     std::unique_ptr<Node> node = NodeRegistry::instance().create("Shade", "shade");
@@ -580,7 +586,205 @@ TEST_F(LightingTest, GpuMatchesTheCppReferenceForEveryMaterial) {
             settings.warp.enabled = warping;
             checked += matchingPixels(gpu, settings, chain, frame, std::string(node) + " delta lights " + material);
         }
-    EXPECT_EQ(checked, 44u * 24 * 16);
+    // The radiance scaling per light (`scaling`, LW_SCALING): the lights, the split's lights and
+    // the sampled residual, warped and not, both signs.
+    for (const char* node : {"WarpedLighting", "Shade"})
+        for (const char* material : {"lambert", "glossy", "mirror", "toon"}) {
+            const bool warping = std::string(node) == "WarpedLighting";
+            nlohmann::json params = {{"lights", testLights()},
+                                     {"env_samples", 9},
+                                     {"material", material},
+                                     {"exponent", 24.0},
+                                     {"bands", 4},
+                                     {"env_lights", 6},
+                                     {"env_intensity", 0.8},
+                                     {"scaling", 0.7},
+                                     {"scale", 3.0},
+                                     {"scaling_invert", std::string(material) == "glossy"}};
+            if (warping) params["strength"] = 1.5;
+            const std::vector<glm::vec4> gpu = run(node, params, frame, &spotted, seed + 9);
+            LightingSettings settings = settingsFor(params, seed + 9, frame.frame.width, frame.frame.height, &sampling);
+            settings.warp.enabled = warping;
+            split.apply(settings, testCamera(), 0.8f);
+            checked += matchingPixels(gpu, settings, spottedChain, frame, std::string(node) + " scaling " + material);
+        }
+    EXPECT_EQ(checked, 52u * 24 * 16);
+}
+
+// sigma(s, beta) of I3D 2010 in its quotient form, alpha = 0.1 (the twins evaluate 1 + ...).
+double papersScalingFunction(double s, double beta) {
+    const double alpha = 0.1, decay = std::exp(-beta);
+    return (alpha * decay + s * (1.0 - alpha - alpha * decay)) / (alpha + s * (decay - alpha - alpha * decay));
+}
+
+// beta of the radiance scaling per light at a curvature texel, written out from docs/lighting.md.
+double papersScalingCurvature(glm::vec4 curvature, double enhancement, double scale, bool invert) {
+    const double c0 = (double(curvature.x) + double(curvature.y)) * std::max(scale, 1.0);
+    const double c = std::clamp(std::tanh(c0 * 15.0 * enhancement / 3.11622), -1.0, 1.0) / 2.0;
+    return invert ? -c : c;
+}
+
+// Radiance scaling per light (docs/lighting.md, "Radiance scaling per light") under the delta
+// lights, against I3D 2010's formula written out here in double apart from the twins: per light,
+// its reflected radiance times sigma(s, beta) in the quotient form, s the light's shading value
+// (max(n.l, 0) for Lambert, the toon response, the Phong lobe (r.l)^n for glossy) and beta from
+// the curvature texel. Random curvatures of both signs, a random enhancement and scale, with and
+// without invert. The shading value n.l for glossy, no factor 1/2 in beta, the scale ignored or
+// the sum scaled instead of each light each fail; the unscaled image differs from it.
+TEST_F(LightingTest, RadianceScalingPerLightIsThePapersFormulaPerDeltaLight) {
+    const uint32_t seed = test::testSeed();
+    std::mt19937 rng(seed ^ 0x5ca1edu);
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    const GpuFrame frame(context(), makeFrame(24, 16, seed, false));
+    const SyntheticFrame& f = frame.frame;
+    for (const char* material : {"lambert", "glossy", "toon"}) {
+        for (const bool invert : {false, true}) {
+            const double enhancement = double(float(0.2 + 0.8 * unit(rng)));
+            const double scale = double(float(unit(rng) < 0.3 ? 0.5 : 1.0 + 3.0 * unit(rng)));
+            const nlohmann::json params = {
+                {"lights", testLights()}, {"env_samples", 0}, {"material", material},    {"exponent", 24.0}, {"bands", 4},
+                {"scaling", enhancement}, {"scale", scale},   {"scaling_invert", invert}};
+            const std::vector<glm::vec4> gpu = run("Shade", params, frame, nullptr, seed);
+            const LightingSettings settings = settingsFor(params, seed, f.width, f.height);
+            const std::string what = std::string(material) + (invert ? " inverted" : "") + ", e " + std::to_string(enhancement) +
+                                     ", scale " + std::to_string(scale);
+            size_t checked = 0, changed = 0;
+            for (size_t i = 0; i < gpu.size(); ++i) {
+                if (!(f.depth[i] > 0.0f)) continue;
+                const glm::ivec2 pixel(int(i % f.width), int(i / f.width));
+                const glm::dvec3 n = glm::normalize(glm::dvec3(glm::vec3(f.normal[i])));
+                const glm::dvec3 p(settings.view.viewPosition(pixel, f.depth[i]));
+                const glm::dvec3 eye(settings.view.toEye(pixel, f.depth[i]));
+                const glm::dvec3 r = 2.0 * glm::dot(n, eye) * n - eye;
+                const glm::dvec3 albedo(glm::vec3(f.albedo[i]));
+                const double beta = papersScalingCurvature(f.curvature[i], enhancement, scale, invert);
+                glm::dvec3 scaled(0.0), plain(0.0);
+                bool nearBandEdge = false;
+                for (const GpuLight& light : settings.lights) {
+                    glm::dvec3 l(light.vector), irradiance(light.radiance);
+                    if (light.type == LightType::Point) {
+                        const glm::dvec3 d = glm::dvec3(light.vector) - p;
+                        l = glm::normalize(d);
+                        irradiance /= glm::dot(d, d);
+                    }
+                    const double cosine = glm::dot(n, l);
+                    double shading = std::max(cosine, 0.0);
+                    glm::dvec3 reflected = albedo / kPi * shading;
+                    if (std::string(material) == "toon") {
+                        const double bands = 4.0 * std::clamp(cosine, 0.0, 1.0);
+                        nearBandEdge = nearBandEdge || (cosine > -1e-4 && cosine < 1.0 &&
+                                                        std::abs(4.0 * cosine - std::round(4.0 * cosine)) < 1e-4);
+                        shading = std::ceil(bands) / 4.0;
+                        reflected = albedo / kPi * shading;
+                    } else if (std::string(material) == "glossy") {
+                        const double toMirror = glm::dot(r, l);
+                        shading = toMirror > 0.0 ? std::pow(toMirror, 24.0) : 0.0;
+                        reflected = albedo * (26.0 / (2.0 * kPi) * shading * std::max(cosine, 0.0));
+                    }
+                    scaled += reflected * irradiance * papersScalingFunction(shading, beta);
+                    plain += reflected * irradiance;
+                }
+                if (nearBandEdge) continue;  // float n.l may fall in the other band
+                ++checked;
+                for (int c = 0; c < 3; ++c)
+                    ASSERT_NEAR(gpu[i][c], scaled[c], 1e-4 * std::max(1.0, std::abs(scaled[c])))
+                        << what << ", pixel (" << pixel.x << ", " << pixel.y << ") channel " << c << ", beta " << beta;
+                changed += std::abs(scaled.g - plain.g) > 0.01 * plain.g;
+            }
+            EXPECT_GT(checked, gpu.size() / 2) << what;
+            EXPECT_GT(changed, checked / 4) << what << ": the scaling changes the image";
+        }
+    }
+}
+
+// Radiance scaling per light under a constant environment L (the whole map sampled, forward
+// form): Lambert's reflected radiance is then albedo L 2 Integral_0^1 mu sigma(mu, beta) d mu for
+// every normal (the hemisphere about n sees L everywhere), by Simpson's rule here, and the
+// mirror's is albedo L sigma(1, beta) = albedo L e^beta exactly. A constant curvature gives one
+// beta, of either sign (invert). The Lambert estimate is a mean over 64 frames of 16 cosine samples,
+// checked as the mean over the covered pixels within 0.4 %, while the scaling moves it by 6 % or more.
+TEST_F(LightingTest, RadianceScalingPerLightIntegratesAConstantEnvironmentAnalytically) {
+    const uint32_t seed = test::testSeed();
+    SyntheticFrame synthetic = makeFrame(24, 16, seed, false);
+    const float kappa = 0.08f;  // 1/pixel: c0 = 2 kappa max(2, 1) = 0.32, beta = tanh(0.32 * 15 / 3.11622) / 2 = 0.456
+    for (glm::vec4& curvature : synthetic.curvature) curvature = {kappa, kappa, 1.0f, 0.0f};
+    const GpuFrame frame(context(), synthetic);
+    const SyntheticFrame& f = frame.frame;
+    const glm::vec3 value(0.7f, 0.5f, 0.25f);
+    const EnvironmentMap environment(context(), compiler(), constantEnvironment(64, value), "constant");
+    const glm::dvec3 stored(glm::unpackHalf1x16(glm::packHalf1x16(value.x)), glm::unpackHalf1x16(glm::packHalf1x16(value.y)),
+                            glm::unpackHalf1x16(glm::packHalf1x16(value.z)));
+    for (const bool invert : {false, true}) {
+        const double beta = papersScalingCurvature(f.curvature[0], 0.6, 2.0, invert);
+        // 2 Integral_0^1 mu sigma(mu, beta) d mu, Simpson's rule on 2000 intervals.
+        constexpr int kIntervals = 2000;
+        double integral = 0.0;
+        for (int k = 0; k <= kIntervals; ++k) {
+            const double mu = double(k) / kIntervals;
+            const double weight = k == 0 || k == kIntervals ? 1.0 : (k % 2 == 1 ? 4.0 : 2.0);
+            integral += weight * mu * papersScalingFunction(mu, beta);
+        }
+        integral *= 2.0 / (3.0 * kIntervals);
+        ASSERT_GT(std::abs(integral - 1.0), 0.06) << "beta " << beta;
+        const nlohmann::json base = {{"lights", nlohmann::json::array()},
+                                     {"env_samples", 16},
+                                     {"env_lights", 0},
+                                     {"form", "forward"},
+                                     {"scaling", 0.6},
+                                     {"scale", 2.0},
+                                     {"scaling_invert", invert}};
+        nlohmann::json lambert = base, mirror = base;
+        lambert["material"] = "lambert";
+        mirror["material"] = "mirror";
+        const std::vector<glm::vec4> diffuse = runFrames("Shade", lambert, frame, &environment, seed, 64).back();
+        const std::vector<glm::vec4> mirrored = run("Shade", mirror, frame, &environment, seed);
+        glm::dvec3 ratio(0.0);
+        size_t covered = 0;
+        for (size_t i = 0; i < diffuse.size(); ++i) {
+            if (!(f.depth[i] > 0.0f)) continue;
+            ++covered;
+            const glm::dvec3 albedo(glm::vec3(f.albedo[i]));
+            ratio += glm::dvec3(glm::vec3(diffuse[i])) / (albedo * stored);
+            for (int c = 0; c < 3; ++c)
+                ASSERT_NEAR(mirrored[i][c], albedo[c] * stored[c] * std::exp(beta), 1e-5)
+                    << "mirror, pixel " << i << ", beta " << beta;
+        }
+        ASSERT_GT(covered, diffuse.size() / 2);
+        ratio /= double(covered);
+        for (int c = 0; c < 3; ++c)
+            EXPECT_NEAR(ratio[c], integral, 0.004 * integral) << "Lambert, channel " << c << ", beta " << beta;
+    }
+}
+
+// `scaling` turns the radiance scaling's variant on and off, so crossing 0 rebuilds the graph and
+// a change within (0, 1] does not; Shade with the scaling on and no `curvature` input is an
+// lw::Error naming the node when the graph is set up.
+TEST_F(LightingTest, ScalingCrossingZeroRebuildsTheGraphAndNeedsTheCurvature) {
+    std::unique_ptr<Node> node = NodeRegistry::instance().create("Shade", "plain");
+    EXPECT_TRUE(node->setParam("scaling", 0.5)) << "0 -> 0.5 turns it on";
+    const GpuFrame frame(context(), makeFrame(8, 8, test::testSeed(), false));
+    FrameInputs inputs;
+    inputs.camera = testCamera();
+    RenderGraph graph(context());
+    graph.setOutputExtent({8, 8});
+    const ExternalState sampled{VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, VK_ACCESS_2_SHADER_SAMPLED_READ_BIT,
+                                VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+    for (const auto& [name, image] : {std::pair<const char*, const Image*>{"gb.normal", &frame.normal},
+                                      {"gb.depth", &frame.depth},
+                                      {"gb.albedo", &frame.albedo}})
+        graph.importImage(name, *image, sampled, sampled);
+    NodeSetup setup(graph, context(), compiler(), inputs, "plain",
+                    [](const std::string& slot) { return slot == "curvature" ? std::string() : "gb." + slot; });
+    try {
+        node->setup(setup);
+        ADD_FAILURE() << "no error for the scaling without a curvature input";
+    } catch (const Error& error) {
+        const std::string message = error.what();
+        EXPECT_NE(message.find("node 'plain' (Shade)"), std::string::npos) << message;
+        EXPECT_NE(message.find("curvature"), std::string::npos) << message;
+    }
+    EXPECT_FALSE(node->setParam("scaling", 0.8)) << "within (0, 1]: a push constant";
+    EXPECT_TRUE(node->setParam("scaling", 0.0)) << "0.8 -> 0 turns it off";
 }
 
 // The lit_sphere material (docs/lighting.md) on a picture linear in uv, (u, v, 1/4) with u, v in
@@ -634,6 +838,78 @@ TEST_F(LightingTest, LitSphereMaterialReadsThePictureAtTheWarpedMirrorNormal) {
     ASSERT_EQ(halves, picture.texels);
     settings.litSphere = &picture;
     EXPECT_EQ(matchingPixels(warped, settings, chain, frame, "lit_sphere warped"), warped.size());
+}
+
+// The lit_sphere material's convex/concave pair (`lit_spheres` = pair, MeshLab's) on two pictures
+// linear in uv, convex (u, v, 1/4) and concave (1 - u, 1/2, v) (exact in half floats, reproduced
+// exactly by bilinear filtering), on random curvatures of both signs: unwarped (Shade, reading its
+// optional `curvature`) each pixel must be albedo times mix(concave, convex, smoothstep(0.3, 0.7,
+// c_t / 2 + 1/2)) at uv = n.xy / 2 + 1/2, c_t the analysis curvature at `transition`, written out
+// here in double; warped, with the radiance scaling on too (sigma(|colour|, beta)), it must be
+// shadePixel's. Pixels of the convex picture alone, the concave one alone and mixes all occur.
+// Swapped pictures, the enhancement in place of the transition or a flipped invert fail.
+TEST_F(LightingTest, LitSpherePairMixesThePicturesByTheCurvature) {
+    const uint32_t seed = test::testSeed();
+    std::mt19937 rng(seed ^ 0x11f5u);
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    const GpuFrame frame(context(), makeFrame(24, 16, seed, false));
+    const SyntheticFrame& f = frame.frame;
+    const EnvironmentMap environment(context(), compiler(), makeRandomEnvironment(64, seed + 1), "random");
+    const MipChain chain = readBackMipChain(context(), environment.image());
+    constexpr uint32_t kSize = 64;
+    const auto convexPicture = [](double u, double v) { return glm::dvec3(u, v, 0.25); };
+    const auto concavePicture = [](double u, double v) { return glm::dvec3(1.0 - u, 0.5, v); };
+    ImageRGBA32F convex{kSize, kSize, {}, 0}, concave{kSize, kSize, {}, 0};
+    for (uint32_t y = 0; y < kSize; ++y)
+        for (uint32_t x = 0; x < kSize; ++x) {
+            const double u = (x + 0.5) / kSize, v = 1.0 - (y + 0.5) / kSize;  // v up, row 0 at the top
+            for (const auto& [picture, colour] : {std::pair{&convex, convexPicture(u, v)}, {&concave, concavePicture(u, v)}})
+                picture->texels.insert(picture->texels.end(), {float(colour.x), float(colour.y), float(colour.z), 1.0f});
+        }
+    const std::filesystem::path folder = test::makeTempDir("lw_lit_sphere_pair");
+    writeImage(folder / "convex.exr", kSize, kSize, 4, convex.texels, ImageEncoding::Float32);
+    writeImage(folder / "concave.exr", kSize, kSize, 4, concave.texels, ImageEncoding::Float32);
+    const double transition = double(float(0.4 + 0.6 * unit(rng)));
+    const bool invert = unit(rng) < 0.5;
+    const nlohmann::json params = {{"material", "lit_sphere"},
+                                   {"lit_sphere", (folder / "convex.exr").string()},
+                                   {"lit_sphere_concave", (folder / "concave.exr").string()},
+                                   {"lit_spheres", "pair"},
+                                   {"transition", transition},
+                                   {"scaling_invert", invert},
+                                   {"scale", 2.0}};
+    const std::vector<glm::vec4> shade = run("Shade", params, frame, &environment, seed);
+    const ViewUniforms view = ViewUniforms::from(testCamera(), f.width, f.height);
+    const double lowest = 0.5 / kSize, highest = 1.0 - lowest;
+    size_t convexOnly = 0, concaveOnly = 0, mixed = 0;
+    for (size_t i = 0; i < shade.size(); ++i) {
+        if (!(f.depth[i] > 0.0f)) continue;
+        const glm::ivec2 pixel(int(i % f.width), int(i / f.width));
+        const glm::dvec3 n = glm::normalize(glm::dvec3(glm::vec3(f.normal[i])));
+        const double facing = std::abs(glm::dot(n, glm::dvec3(view.toEye(pixel, f.depth[i]))));
+        const glm::dvec2 uv = glm::clamp(glm::dvec2(n.x, n.y) * 0.5 + 0.5, glm::dvec2(lowest), glm::dvec2(highest));
+        const double ct = papersScalingCurvature(f.curvature[i], transition, 2.0, invert);
+        const double t = std::clamp((ct / 2.0 + 0.5 - 0.3) / 0.4, 0.0, 1.0);
+        const double share = t * t * (3.0 - 2.0 * t);
+        convexOnly += share == 1.0, concaveOnly += share == 0.0, mixed += share > 0.0 && share < 1.0;
+        const glm::dvec3 expected =
+            glm::dvec3(glm::vec3(f.albedo[i])) * glm::mix(concavePicture(uv.x, uv.y), convexPicture(uv.x, uv.y), share);
+        for (int c = 0; c < 3; ++c)
+            ASSERT_NEAR(shade[i][c], expected[c], 1e-4 + 1e-6 / std::max(facing, 1e-3))
+                << "pixel (" << pixel.x << ", " << pixel.y << ") channel " << c << ", c_t " << ct << ", transition " << transition
+                << (invert ? ", inverted" : "");
+    }
+    EXPECT_GT(convexOnly, 0u);
+    EXPECT_GT(concaveOnly, 0u);
+    EXPECT_GT(mixed, 0u);
+    nlohmann::json warping = params;
+    warping.update({{"strength", 1.5}, {"sensitivity", 0.3}, {"scaling", 0.6}});
+    const std::vector<glm::vec4> warped = run("WarpedLighting", warping, frame, &environment, seed);
+    LightingSettings settings = settingsFor(warping, seed, f.width, f.height);
+    settings.litSphere = &convex;
+    settings.litSphereConcave = &concave;
+    settings.transition = transition;
+    EXPECT_EQ(matchingPixels(warped, settings, chain, frame, "lit_sphere pair warped and scaled"), warped.size());
 }
 
 // The glossy control variate's map is bound when the graph is set up, for controlExponent of the

@@ -7,6 +7,7 @@
 #include <glm/gtc/packing.hpp>
 
 #include "lightwarp/error.hpp"
+#include "lightwarp/radiance_scaling.hpp"
 #include "lightwarp/resources.hpp"
 
 namespace lw::reference {
@@ -74,13 +75,27 @@ Surface makeSurface(const ViewUniforms& view, glm::ivec2 pixel, float depth, glm
     return s;
 }
 
+double scalingCurvature(const ScalingParams& scaling, glm::vec4 curvature, double sigma) {
+    const double c0 = radianceCurvatureFromAnalysis(double(curvature.x), double(curvature.y), sigma);
+    const double c = radianceWeightedCurvature(radianceCurvature(c0, scaling.enhancement), 1.0);
+    return scaling.invert ? -c : c;
+}
+
+glm::dvec3 scaled(const Surface& s, const glm::dvec3& value, double shading) {
+    return s.scaled ? value * radianceScalingFunctionOfDecay(shading, s.scalingDecay) : value;
+}
+
 glm::dvec3 reflectance(const Surface& s, const MaterialParams& m, const glm::dvec3& l) {
     const double cosTheta = glm::dot(s.n, l);
-    if (m.kind == ShadingModel::Toon) return lambertBrdf(s.albedo) * toonResponse(cosTheta, m.bands);
+    if (m.kind == ShadingModel::Toon) {
+        const double toon = toonResponse(cosTheta, m.bands);
+        return scaled(s, lambertBrdf(s.albedo) * toon, toon);
+    }
     if (m.kind == ShadingModel::Mirror) return glm::dvec3(0.0);
     const double response = std::max(cosTheta, 0.0);
-    if (m.kind == ShadingModel::Glossy) return phongBrdf(s.albedo, m.exponent, s.r, l) * response;
-    return lambertBrdf(s.albedo) * response;
+    if (m.kind == ShadingModel::Glossy)
+        return scaled(s, phongBrdf(s.albedo, m.exponent, s.r, l) * response, phongLobe(m.exponent, s.r, l));
+    return scaled(s, lambertBrdf(s.albedo) * response, response);
 }
 
 double widenedExponent(double exponent, double spread) { return exponent / (1.0 + 0.5 * exponent * spread); }
@@ -192,8 +207,10 @@ glm::dvec3 forwardEnvironment(const Surface& s, const MaterialParams& m, const M
     double jacobian;
     if (m.kind == ShadingModel::Mirror) {
         const glm::dvec2 uv = latLongUv(viewToWorld * warpDirection(s, s.r, jacobian));
-        if (sensitivity) sensitivity->perSubTexel = s.albedo * subTexelSlope(environment, uv, 0.0);
-        return s.albedo * environment.sampleLod(uv, 0.0);
+        // Its one direction is the lobe's peak: shading value 1.
+        const glm::dvec3 albedo = scaled(s, s.albedo, 1.0);
+        if (sensitivity) sensitivity->perSubTexel = albedo * subTexelSlope(environment, uv, 0.0);
+        return albedo * environment.sampleLod(uv, 0.0);
     }
     const ImageRGBA32F& top = environment.level(0);
     const uint32_t first = accumulationIndex * static_cast<uint32_t>(count);
@@ -377,7 +394,11 @@ glm::dvec4 shadePixel(const LightingSettings& settings, const MipChain& environm
         if (sensitivity) sensitivity->perSubTexel = settings.environmentIntensity * subTexelSlope(environment, uv, 0.0);
         return {background, 0.0};
     }
-    const Surface s = makeSurface(settings.view, pixel, depth, normal, albedo, settings.warp, curvature);
+    Surface s = makeSurface(settings.view, pixel, depth, normal, albedo, settings.warp, curvature);
+    if (settings.scaling.enhancement > 0.0) {
+        s.scaled = true;
+        s.scalingDecay = std::exp(-scalingCurvature(settings.scaling, curvature, settings.warp.sigma));
+    }
     if (settings.material.kind == ShadingModel::LitSphere) {
         if (!settings.litSphere) throw Error("shadePixel: the lit_sphere material needs its picture");
         double jacobian;
@@ -387,9 +408,30 @@ glm::dvec4 shadePixel(const LightingSettings& settings, const MipChain& environm
         const ImageRGBA32F& picture = *settings.litSphere;
         const BilinearFootprint f =
             bilinearFootprint(picture.width, picture.height, {0.5 + 0.5 * m.x, 0.5 - 0.5 * m.y}, /*repeatU=*/false);
-        const glm::dvec3 value = s.albedo * bilinearAt(f, [&](uint32_t x, uint32_t y) { return texelOf(picture, x, y); });
+        glm::dvec3 colour = bilinearAt(f, [&](uint32_t x, uint32_t y) { return texelOf(picture, x, y); });
+        glm::dvec3 pictureSlope = footprintSlope(picture, f);
+        if (const ImageRGBA32F* concave = settings.litSphereConcave) {
+            const double convexShare = radianceSphereTransition(
+                scalingCurvature({settings.transition, settings.scaling.invert}, curvature, settings.warp.sigma));
+            const BilinearFootprint g = bilinearFootprint(concave->width, concave->height, {0.5 + 0.5 * m.x, 0.5 - 0.5 * m.y},
+                                                          /*repeatU=*/false);
+            colour =
+                glm::mix(bilinearAt(g, [&](uint32_t x, uint32_t y) { return texelOf(*concave, x, y); }), colour, convexShare);
+            pictureSlope = glm::mix(footprintSlope(*concave, g), pictureSlope, convexShare);
+        }
+        const glm::dvec3 value = scaled(s, s.albedo * colour, glm::length(colour));
         if (magnitude) *magnitude = value;
-        if (sensitivity) sensitivity->perSubTexel = glm::abs(s.albedo) * footprintSlope(picture, f);
+        if (sensitivity) {
+            const glm::dvec3 slope = pictureSlope;
+            sensitivity->perSubTexel = glm::abs(s.albedo) * slope;
+            if (s.scaled) {
+                // sigma is at most e^|beta| and its slope in s at most e^|beta| / alpha (alpha = 0.1;
+                // measured 0.94 of that for |beta| <= 1/2); |colour| moves at most by the channels' sum.
+                const double bound = 1.0 / std::min(s.scalingDecay, 1.0 / s.scalingDecay);
+                sensitivity->perSubTexel =
+                    glm::abs(s.albedo) * (bound * slope + glm::length(colour) * bound / 0.1 * (slope.x + slope.y + slope.z));
+            }
+        }
         return {value, 1.0};
     }
     glm::dvec3 radiance =

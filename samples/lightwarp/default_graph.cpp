@@ -23,6 +23,9 @@ NodeGraph defaultGraph() {
         graph.connect(std::string("gbuffer.") + slot, std::string("unwarped.") + slot);
     }
     graph.connect("shape.curvature", "lighting.curvature");
+    // Read only by what the unwarped image shares with the warped one's material (the lit-sphere
+    // pair) or by a radiance scaling set on it: otherwise the analysis is not run for it.
+    graph.connect("shape.curvature", "unwarped.curvature");
     graph.connect("lighting.color", "tonemap.color");
     graph.connect("unwarped.color", "unwarped_tonemap.color");
     graph.connect("shape.curvature", "curvature_view.curvature");

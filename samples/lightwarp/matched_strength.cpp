@@ -128,7 +128,8 @@ std::optional<std::vector<StrengthChoice>> chooseStrengths(GraphRunner& runner, 
         search.technique = technique;
         search.target = setup.nodes.node(technique->strengthNode).param<double>("target_contrast");
         search.largest = paramBound(setup, *technique, true);
-        search.strength = std::max(paramBound(setup, *technique, false), 1e-3 * search.largest);
+        const double first = technique->firstStrength > 0.0 ? technique->firstStrength : paramBound(setup, *technique, false);
+        search.strength = std::max(first, 1e-3 * search.largest);
         search.below = search.best = {technique, search.target, 0.0, 1.0, 1.0, false, 0};
         search.belowExcess = excess(1.0, 1.0, search.target);
         slots.push_back(technique->linear);

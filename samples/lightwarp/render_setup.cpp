@@ -12,6 +12,13 @@
 namespace lw::cli {
 namespace {
 
+// What the lighting followers keep as their own: what makes a technique's enhancement (the
+// radiance scaling's, so that the unwarped image stays unscaled, and each strength node's target)
+// and the curvature's scale, which a reader takes from its analysis (followAnalysisScale).
+bool notFollowedParam(const std::string& param) {
+    return param == "scaling" || param == "scaling_invert" || param == "target_contrast" || param == "scale";
+}
+
 // "node.param" of an assignment "node.param=value" (the whole text when it has no '=').
 std::string assignedName(const std::string& assignment) { return assignment.substr(0, assignment.find('=')); }
 
@@ -43,9 +50,10 @@ bool followAnalysisScale(NodeGraph& nodes, const std::set<std::string>& explicit
         Node& reader = nodes.node(connection.to.node);
         const Node& analysis = nodes.node(connection.from.node);
         if (analysis.typeInfo().type != "ShapeAnalysis") continue;
-        const char* param = reader.typeInfo().type == "WarpedLighting"    ? "scale"
-                            : reader.typeInfo().type == "RadianceScaling" ? "analysis_scale"
-                                                                          : nullptr;
+        const std::string& type = reader.typeInfo().type;
+        const char* param = type == "WarpedLighting" || type == "Shade" ? "scale"
+                            : type == "RadianceScaling"                 ? "analysis_scale"
+                                                                        : nullptr;
         if (param && !explicitParams.contains(reader.name() + "." + param))
             rebuild = reader.setParam(param, analysis.params().at("scale")) || rebuild;
     }
@@ -142,9 +150,7 @@ RenderSetup RenderSetup::fromOptions(const OptionReader& options, bool validatio
     }
     followAnalysisScale(setup.nodes, setup.explicitParams);
     if (!ownGraph) {
-        setup.unwarpedFollows = true;
-        for (const std::string& name : setup.explicitParams)
-            if (name.rfind("unwarped.", 0) == 0) setup.pinnedUnwarpedParams.insert(name.substr(9));
+        setup.lightingFollowers = true;
         for (const ParamInfo& param : setup.nodes.node("unwarped").typeInfo().params)
             setup.followLighting("lighting", param.name);
     }
@@ -231,16 +237,14 @@ bool RenderSetup::afterParamSet(const std::string& node, const std::string& para
 }
 
 bool RenderSetup::followLighting(const std::string& node, const std::string& param) {
-    if (!unwarpedFollows) return false;
-    if (node == "unwarped") {
-        pinnedUnwarpedParams.insert(param);
-        return false;
-    }
-    Node& unwarped = nodes.node("unwarped");
-    const std::vector<ParamInfo>& shared = unwarped.typeInfo().params;
-    const bool follows = node == "lighting" && !pinnedUnwarpedParams.contains(param) &&
-                         std::any_of(shared.begin(), shared.end(), [&](const ParamInfo& info) { return info.name == param; });
-    return follows && unwarped.setParam(param, nodes.node("lighting").params().at(param));
+    if (!lightingFollowers || node != "lighting" || notFollowedParam(param)) return false;
+    const nlohmann::json& value = nodes.node("lighting").params().at(param);
+    bool rebuild = false;
+    for (const std::unique_ptr<Node>& follower : nodes.nodes())
+        if (follower->typeInfo().type == "Shade" && follower->typeInfo().param(param) &&
+            !explicitParams.contains(follower->name() + "." + param))
+            rebuild = follower->setParam(param, value) || rebuild;
+    return rebuild;
 }
 
 }  // namespace lw::cli

@@ -72,13 +72,14 @@ struct RenderSetup {
     bool zUp = false;
     // How models are loaded (`--no-vertex-colors`), for every model: later ones included.
     ModelOptions modelOptions;
-    // A comparison is fair only under the same light: in the default graph the unwarped
-    // baseline (Shade "unwarped") takes every shading parameter of the warped node
-    // ("lighting": lights, env_*, material, ...), at start-up and on every setParam, but the
-    // pinned ones, set on it explicitly (`--set unwarped.<param>=`, setParam on "unwarped").
-    // False for a graph of the user's.
-    bool unwarpedFollows = false;
-    std::set<std::string> pinnedUnwarpedParams;
+    // A comparison is fair only under the same light: in the default graph its Shade nodes (the
+    // unwarped baseline "unwarped", the `radiance_scaling_per_light` technique's) take every
+    // shading parameter of the warped node ("lighting": lights, env_*, material, ...), at
+    // start-up and on every setParam, but those set on them explicitly (explicitParams:
+    // `--set unwarped.<param>=`, setParam on "unwarped") and those that make a technique's
+    // enhancement or read their analysis (notFollowedParam: the radiance scaling's,
+    // target_contrast, scale). False for a graph of the user's.
+    bool lightingFollowers = false;
     // The techniques compared side by side (`--techniques`, `--compare`: techniques.hpp), in
     // panel order; empty when nothing is compared.
     std::vector<const Technique*> techniques;
@@ -101,10 +102,10 @@ struct RenderSetup {
     void setModel(Scene model, std::string name);
     // (Re)declares the node graph's passes into `graph` at the chosen resolution.
     void build(RenderGraph& graph) const;
-    // Node::setParam / setParamFromText of `node`, and while unwarpedFollows the same value on
-    // "unwarped" when `node` is "lighting" (an unwarped parameter set here is pinned from then
-    // on); a WarpedLighting node follows its analysis' scale (followAnalysisScale). True when
-    // the graph must be rebuilt.
+    // Node::setParam / setParamFromText of `node`, and while lightingFollowers the same value on
+    // the Shade nodes when `node` is "lighting" (a parameter of theirs set here is pinned from
+    // then on); a node reading an analysis' curvature follows its scale (followAnalysisScale).
+    // True when the graph must be rebuilt.
     bool setParam(const std::string& node, const std::string& param, const nlohmann::json& value);
     // Adds `technique` to autoStrengths (once); throws lw::Error when the graph lacks its node.
     void addAutoStrength(const Technique& technique);
@@ -117,7 +118,7 @@ struct RenderSetup {
 private:
     // After `node`.`param` was set: the rules above. True when the graph must be rebuilt.
     bool afterParamSet(const std::string& node, const std::string& param);
-    // The unwarped rule alone. True when the graph must be rebuilt.
+    // The lighting followers' rule alone. True when the graph must be rebuilt.
     bool followLighting(const std::string& node, const std::string& param);
 };
 

@@ -10,6 +10,9 @@
 namespace lw::cli {
 namespace {
 
+// The per-light radiance scaling's enhancement: the RadianceScaling node's default, MeshLab's.
+constexpr double kDefaultScaling = 0.5;
+
 constexpr Technique kTechniques[] = {
     {"unwarped", "the same lights without the warp (Shade)", DefaultSlots::unwarpedColor, "unwarped.color"},
     {"warped", "light warping (WarpedLighting)", "warped_tonemap.color", DefaultSlots::color, "lighting", {"strength"}},
@@ -19,6 +22,14 @@ constexpr Technique kTechniques[] = {
      "radiance_scaling.color",
      "radiance_scaling",
      {"enhancement"}},
+    {"radiance_scaling_per_light",
+     "radiance scaling, I3D 2010's versatile form: every light and environment direction of the unwarped shading "
+     "scaled by the analysis' curvature (Shade, `scaling`)",
+     "radiance_scaling_per_light_tonemap.color",
+     "radiance_scaling_per_light.color",
+     "radiance_scaling_per_light",
+     {"scaling"},
+     kDefaultScaling},
     {"cavity",
      "Blender Workbench's screen-space cavity on the unwarped image (ScreenCavity)",
      "cavity_tonemap.color",
@@ -87,6 +98,18 @@ void addTechniques(NodeGraph& graph, std::span<const Technique* const> chosen) {
         graph.connect("unwarped.color", "radiance_scaling.color");
         graph.connect(DefaultSlots::unwarpedExposure, "radiance_scaling.exposure");
         addPanelToneMap(graph, "radiance_scaling", "radiance_scaling.color");
+    }
+    if (wanted("radiance_scaling_per_light")) {
+        // The paper's "versatile" form: the scaling inside the lighting, per light and per
+        // environment direction, on the unwarped shading of the same lights (the node follows
+        // `lighting`'s parameters as `unwarped` does, render_setup.hpp) and the same analysis.
+        Node& shade = graph.addNode("Shade", "radiance_scaling_per_light");
+        shade.setParam("scaling", kDefaultScaling);
+        shade.setParam("scale", graph.node("shape").params().at("scale"));
+        for (const char* slot : {"normal", "depth", "albedo"})
+            graph.connect(std::string("gbuffer.") + slot, std::string("radiance_scaling_per_light.") + slot);
+        graph.connect(DefaultSlots::curvature, "radiance_scaling_per_light.curvature");
+        addPanelToneMap(graph, "radiance_scaling_per_light", "radiance_scaling_per_light.color");
     }
     if (wanted("lit_sphere")) {
         // The spheres are pictures, shown as they are (EV 0, clamped) rather than at the unwarped

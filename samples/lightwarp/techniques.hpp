@@ -23,6 +23,9 @@ struct Technique {
     // which `auto` chooses (matched_strength.hpp); no node for a technique without one.
     const char* strengthNode = nullptr;
     std::array<const char*, 2> strengthParams{};
+    // The `auto` search's first strength: the parameter's default, or this where that default
+    // is 0, "off" (Shade's `scaling`).
+    double firstStrength = 0.0;
 };
 
 // Every technique, in the order --help lists them.
@@ -39,8 +42,9 @@ std::vector<const Technique*> parseTechniques(const std::string& list, const std
 // Adds to the built-in graph, once, what `chosen` needs beyond its own nodes, and connects every
 // panel's ToneMap but the curvature legend's and the lit spheres' to the unwarped image's
 // exposure. Nodes added: `radiance_scaling` (RadianceScaling on the analysis, `shape.curvature`,
-// at its scale), `lit_sphere` (RadianceScaling's lit_sphere display on the same analysis) and
-// `cavity` (ScreenCavity on `unwarped.color`), each with a `<name>_tonemap`.
+// at its scale), `radiance_scaling_per_light` (a Shade scaling each light by the same analysis,
+// following `lighting` as `unwarped` does), `lit_sphere` (RadianceScaling's lit_sphere display on
+// the same analysis) and `cavity` (ScreenCavity on `unwarped.color`), each with a `<name>_tonemap`.
 void addTechniques(NodeGraph& graph, std::span<const Technique* const> chosen);
 
 }  // namespace lw::cli

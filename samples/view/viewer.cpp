@@ -408,8 +408,8 @@ void Viewer::loadGraph(const fs::path& file) {
         mode_ = previousMode;
         throw;
     }
-    setup_.unwarpedFollows = false;  // a graph of the user's: its nodes are its own
-    setup_.techniques.clear();       // and it may lack the techniques' nodes
+    setup_.lightingFollowers = false;  // a graph of the user's: its nodes are its own
+    setup_.techniques.clear();         // and it may lack the techniques' nodes
     report("loaded " + file.string(), false);
 }
 

@@ -6,9 +6,16 @@
 #ifndef LW_LIGHTING_GLSL
 #define LW_LIGHTING_GLSL
 
+#include "radiance_scaling.glsl"
 #include "shading.glsl"
 #include "shared_constants.h"
 #include "view.glsl"
+
+// 1: every direction's reflected light is radiance-scaled (lw_scaled); the including shader
+// may define it (lighting.comp's variant for `scaling` > 0).
+#ifndef LW_SCALING
+#define LW_SCALING 0
+#endif
 
 // std430 twin of lw::GpuLight: `vector` is the unit direction toward a directional light or
 // the view-space position of a point light; `radiance` is the irradiance it delivers at
@@ -37,6 +44,7 @@ struct LwSurface {
     vec2 lambda;    // (1, 1) exactly: no warp
     bool warped;    // lambda != (1, 1)
     int weight;     // LW_WARP_WEIGHT_*: how a warped light is weighted (docs/warp.md)
+    float scalingDecay;  // e^-beta of the radiance scaling (LW_SCALING), beta its curvature; 1: none
 };
 
 // The warp applies only when some lambda differs from 1, so that lambda == (1, 1) (alpha = 0,
@@ -58,19 +66,37 @@ LwSurface lw_makeSurface(LwView view, ivec2 pixel, float depth, vec3 normal, vec
     }
     s.warped = s.lambda != vec2(1.0);
     s.weight = weight;
+    s.scalingDecay = 1.0;
     return s;
+}
+
+// Radiance scaling per direction (I3D 2010's "versatile" form, docs/lighting.md "Radiance
+// scaling per light"): `value`, light reflected from one direction, times sigma(shading, beta),
+// `shading` that direction's shading value in [0, 1] (the material's response over its peak).
+// Without LW_SCALING, `value` itself.
+vec3 lw_scaled(LwSurface s, vec3 value, float shading) {
+#if LW_SCALING
+    return value * lw_radianceScalingFunctionOfDecay(shading, s.scalingDecay);
+#else
+    return value;
+#endif
 }
 
 // rho(e, l) times the cosine response for direction l: the cosine <n.l> for Lambert and
 // glossy (normalized Phong around r), the quantized toon response, 0 for the mirror (a delta
-// BRDF reflects nothing from other delta directions).
+// BRDF reflects nothing from other delta directions); radiance-scaled (lw_scaled) with the
+// shading value max(n.l, 0) for Lambert, the toon response, the Phong lobe (r.l)^n for glossy.
 vec3 lw_reflectance(LwSurface s, LwMaterial m, vec3 l) {
     const float cosTheta = dot(s.n, l);
-    if (m.kind == LW_MATERIAL_TOON) return lw_lambertBrdf(s.albedo) * lw_toonResponse(cosTheta, m.bands);
+    if (m.kind == LW_MATERIAL_TOON) {
+        const float toon = lw_toonResponse(cosTheta, m.bands);
+        return lw_scaled(s, lw_lambertBrdf(s.albedo) * toon, toon);
+    }
     if (m.kind == LW_MATERIAL_MIRROR) return vec3(0.0);
     const float response = max(cosTheta, 0.0);
-    if (m.kind == LW_MATERIAL_GLOSSY) return lw_phongBrdf(s.albedo, m.exponent, s.r, l) * response;
-    return lw_lambertBrdf(s.albedo) * response;
+    if (m.kind == LW_MATERIAL_GLOSSY)
+        return lw_scaled(s, lw_phongBrdf(s.albedo, m.exponent, s.r, l) * response, lw_phongLobe(m.exponent, s.r, l));
+    return lw_scaled(s, lw_lambertBrdf(s.albedo) * response, response);
 }
 
 // lw::reference::widenedExponent: the Phong exponent that weighs a source of mean squared angular spread
@@ -188,15 +214,21 @@ vec3 lw_environment(sampler2D environment, mat3 viewToWorld, vec3 d, float lod) 
     return textureLod(environment, lw_latLongUv(viewToWorld * d), lod).rgb;
 }
 
-// The lit_sphere material's picture (row 0 at the top) at m = +-normalize(W(r) + e), the normal
-// that mirrors e to the warped mirror direction W(r), on n's side of the eye: exactly n when
-// unwarped (r + e = 2 (n.e) n, so the sign is that of n.e), read at uv = m.xy / 2 + 1/2. Where
-// W(r) is -e (n.e = 0 unwarped: no such normal), n.
-vec3 lw_litSphere(sampler2D picture, LwSurface s) {
+// Where the lit_sphere material reads its picture (row 0 at the top): at m = +-normalize(W(r) + e),
+// the normal that mirrors e to the warped mirror direction W(r), on n's side of the eye: exactly n
+// when unwarped (r + e = 2 (n.e) n, so the sign is that of n.e), uv = m.xy / 2 + 1/2 (image
+// coordinates). Where W(r) is -e (n.e = 0 unwarped: no such normal), n.
+vec2 lw_litSphereUv(LwSurface s) {
     float jacobian;
     const vec3 halfway = lw_warpDirection(s, s.r, jacobian) + s.e;
     const vec3 m = dot(halfway, halfway) > 1e-12 ? (dot(s.n, s.e) < 0.0 ? -1.0 : 1.0) * normalize(halfway) : s.n;
-    return textureLod(picture, vec2(0.5 + 0.5 * m.x, 0.5 - 0.5 * m.y), 0.0).rgb;
+    return vec2(0.5 + 0.5 * m.x, 0.5 - 0.5 * m.y);
+}
+
+// What the lit_sphere material reflects of its picture's colour there: albedo times it,
+// radiance-scaled with MeshLab's lit-sphere shading value, the colour's length.
+vec3 lw_litSphereRadiance(vec3 colour, LwSurface s) {
+    return lw_scaled(s, s.albedo * colour, length(colour));
 }
 
 // The (F) form, L' = Integral rho(e, l) <n.l> L_i(W(l)) dl, estimated with `count` directions
@@ -206,8 +238,8 @@ vec3 lw_litSphere(sampler2D picture, LwSurface s) {
 vec3 lw_forwardEnvironment(LwSurface s, LwMaterial m, sampler2D environment, mat3 viewToWorld, int count,
                            uvec2 scramble, uint block) {
     float jacobian;
-    if (m.kind == LW_MATERIAL_MIRROR) {
-        return s.albedo * lw_environment(environment, viewToWorld, lw_warpDirection(s, s.r, jacobian), 0.0);
+    if (m.kind == LW_MATERIAL_MIRROR) {  // its one direction, at the lobe's peak: shading value 1
+        return lw_scaled(s, s.albedo * lw_environment(environment, viewToWorld, lw_warpDirection(s, s.r, jacobian), 0.0), 1.0);
     }
     const int levels = textureQueryLevels(environment);
     const float lodBase = lw_environmentLodBase(textureSize(environment, 0), count * int(block + 1u));

@@ -38,11 +38,14 @@ float lw_radianceDirectionalCurvatureFromAnalysis(vec4 tensor, vec2 t, float ana
     return 2.0 * (tensor.x * along * along + tensor.y * across * across) * max(analysisScale, 1.0);
 }
 
-// 1 + (1 - e^-beta) (s - alpha) / (the denominator): exactly 1 at beta = 0.
-float lw_radianceScalingFunction(float s, float beta) {
+// 1 + (1 - e^-beta) (s - alpha) / (the denominator): exactly 1 at beta = 0; decay = e^-beta.
+float lw_radianceScalingFunctionOfDecay(float s, float decay) {
     const float alpha = 0.1;
-    const float decay = exp(-beta);
     return 1.0 + (1.0 - decay) * (s - alpha) / (alpha + s * (decay - alpha - alpha * decay));
+}
+
+float lw_radianceScalingFunction(float s, float beta) {
+    return lw_radianceScalingFunctionOfDecay(s, exp(-beta));
 }
 
 float lw_radianceExposedShading(float luminance, float exposureScale) {

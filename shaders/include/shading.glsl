@@ -15,12 +15,16 @@ vec3 lw_mirror(vec3 d, vec3 n) {
     return 2.0 * dot(n, d) * n - d;
 }
 
-// Normalized Phong BRDF albedoSpec (n + 2) / (2 pi) (r.l)^n where r.l > 0, around the mirror direction r.
-vec3 lw_phongBrdf(vec3 albedoSpec, float exponent, vec3 mirrorDirection, vec3 l) {
+// The Phong lobe over its peak, (r.l)^n where r.l > 0, else 0, around the mirror direction r.
+float lw_phongLobe(float exponent, vec3 mirrorDirection, vec3 l) {
     // The test keeps exponent 0 at zero beyond the lobe's hemisphere; pow(0, 0) is undefined in GLSL.
     float cosToMirror = dot(mirrorDirection, l);
-    float lobe = cosToMirror > 0.0 ? pow(cosToMirror, exponent) : 0.0;
-    return albedoSpec * ((exponent + 2.0) / (2.0 * LW_PI) * lobe);
+    return cosToMirror > 0.0 ? pow(cosToMirror, exponent) : 0.0;
+}
+
+// Normalized Phong BRDF albedoSpec (n + 2) / (2 pi) lw_phongLobe(n, r, l).
+vec3 lw_phongBrdf(vec3 albedoSpec, float exponent, vec3 mirrorDirection, vec3 l) {
+    return albedoSpec * ((exponent + 2.0) / (2.0 * LW_PI) * lw_phongLobe(exponent, mirrorDirection, l));
 }
 
 // Toon replacement for the cosine n.l: ceil(bands clamp(n.l, 0, 1)) / bands.

@@ -90,12 +90,17 @@ T radianceDirectionalCurvatureFromAnalysis(T kappaU, T kappaV, T ux, T uy, T tx,
 // alpha - alpha e^-beta)), alpha = 0.1: 1 for beta = 0, e^beta at s = 1, e^-beta at s = 0.
 // Evaluated as 1 + (1 - e^-beta) (s - alpha) / (the denominator), the same function (the
 // numerator minus the denominator is (1 - e^-beta) (s - alpha)), so that beta = 0 gives exactly
-// 1 whatever the precision of the division: flat pixels keep their colour bit for bit.
+// 1 whatever the precision of the division: flat pixels keep their colour bit for bit. The
+// OfDecay form takes e^-beta, which a pixel's many shading values share (the lighting pass's
+// radiance scaling per light).
+template <std::floating_point T>
+T radianceScalingFunctionOfDecay(T s, T decay) {
+    const T alpha = T(0.1);
+    return T(1) + (T(1) - decay) * (s - alpha) / (alpha + s * (decay - alpha - alpha * decay));
+}
 template <std::floating_point T>
 T radianceScalingFunction(T s, T beta) {
-    const T alpha = T(0.1);
-    const T decay = std::exp(-beta);
-    return T(1) + (T(1) - decay) * (s - alpha) / (alpha + s * (decay - alpha - alpha * decay));
+    return radianceScalingFunctionOfDecay(s, std::exp(-beta));
 }
 
 // The `radiance` display's shading value: the luminance of the input radiance at the

@@ -26,14 +26,19 @@ glm::vec<3, T> mirror(const glm::vec<3, T>& d, const glm::vec<3, T>& n) {
     return T(2) * glm::dot(n, d) * n - d;
 }
 
-// Normalized Phong BRDF albedoSpec (n + 2) / (2 pi) (r.l)^n where r.l > 0, around the mirror direction r.
+// The Phong lobe over its peak, (r.l)^n where r.l > 0, else 0, around the mirror direction r.
+template <std::floating_point T>
+T phongLobe(T exponent, const glm::vec<3, T>& mirrorDirection, const glm::vec<3, T>& l) {
+    // The test, not max(c, 0), keeps exponent 0 at zero beyond the lobe's hemisphere (pow(0, 0) = 1).
+    const T cosToMirror = glm::dot(mirrorDirection, l);
+    return cosToMirror > T(0) ? std::pow(cosToMirror, exponent) : T(0);
+}
+
+// Normalized Phong BRDF albedoSpec (n + 2) / (2 pi) phongLobe(n, r, l).
 template <std::floating_point T>
 glm::vec<3, T> phongBrdf(const glm::vec<3, T>& albedoSpec, T exponent, const glm::vec<3, T>& mirrorDirection,
                          const glm::vec<3, T>& l) {
-    // The test, not max(c, 0), keeps exponent 0 at zero beyond the lobe's hemisphere (pow(0, 0) = 1).
-    const T cosToMirror = glm::dot(mirrorDirection, l);
-    const T lobe = cosToMirror > T(0) ? std::pow(cosToMirror, exponent) : T(0);
-    return albedoSpec * ((exponent + T(2)) / (T(2) * std::numbers::pi_v<T>)*lobe);
+    return albedoSpec * ((exponent + T(2)) / (T(2) * std::numbers::pi_v<T>)*phongLobe(exponent, mirrorDirection, l));
 }
 
 // Toon replacement for the cosine n.l: ceil(bands clamp(n.l, 0, 1)) / bands, i.e. 0 when unlit and

@@ -28,7 +28,7 @@ namespace reference {
 
 struct WarpParams {
     bool enabled = false;  // false: the curvature is not read, lambda = (1, 1)
-    double sigma = 2.0;
+    double sigma = 2.0;    // the curvature's scale (`scale`), also the radiance scaling's
     double alpha = 1.0;
     double c0 = 0.25;
     WarpProfile profile = WarpProfile::Signed;
@@ -45,14 +45,32 @@ struct Surface {
     glm::dvec2 lambda{1.0};
     bool warped = false;
     WarpWeight weight = WarpWeight::Brightness;
+    // The radiance scaling per light (`scaling`; scaledBy): sigma(shading, beta) on every
+    // direction's reflected light, e^-beta here.
+    bool scaled = false;
+    double scalingDecay = 1.0;
 };
+
+// The radiance scaling per light (`scaling`, `scaling_invert`): enhancement 0 is off.
+struct ScalingParams {
+    double enhancement = 0.0;
+    bool invert = false;
+};
+// beta of the radiance scaling per light at a curvature texel: the RadianceScaling node's
+// `analysis` source, radianceWeightedCurvature(radianceCurvature((kappa_u + kappa_v) max(sigma,
+// 1), e), 1), negated by `invert`.
+double scalingCurvature(const ScalingParams& scaling, glm::vec4 curvature, double sigma);
+// `value`, light reflected from one direction whose shading value is `shading`, times
+// sigma(shading, beta) when s is scaled.
+glm::dvec3 scaled(const Surface& s, const glm::dvec3& value, double shading);
 
 // lw_makeSurface: position, eye vector, normal (e when the normal is zero), mirror direction
 // and the warp: lambda from the curvature, skipped unless some lambda differs from 1.
 Surface makeSurface(const ViewUniforms& view, glm::ivec2 pixel, float depth, glm::vec3 normal, glm::vec3 albedo,
                     const WarpParams& warp, glm::vec4 curvature);
 
-// rho(e, l) times the cosine response (toon: the quantized response; mirror: 0).
+// rho(e, l) times the cosine response (toon: the quantized response; mirror: 0), scaled with
+// the shading value max(n.l, 0) (Lambert), the toon response or the Phong lobe (r.l)^n.
 glm::dvec3 reflectance(const Surface& s, const MaterialParams& m, const glm::dvec3& l);
 // The Phong exponent that weighs a source of directions spread around l (mean squared angular
 // distance `spread`) as the exponent-n lobe weighs the whole source, to second order: the lobe
@@ -217,6 +235,13 @@ struct LightingSettings {
     uint32_t accumulationIndex = 0;
     // The lit_sphere material's picture as the GPU holds it (half floats); required by it.
     const ImageRGBA32F* litSphere = nullptr;
+    // The radiance scaling per light, by the curvature texel at warp.sigma.
+    ScalingParams scaling;
+    // The lit_sphere material's pair (`lit_spheres` = pair): its concave picture, mixed in by
+    // radianceSphereTransition of scalingCurvature at `transition` (with scaling.invert); null: the
+    // convex picture alone.
+    const ImageRGBA32F* litSphereConcave = nullptr;
+    double transition = 0.5;
 };
 
 // What lighting.comp writes at one pixel: RGB radiance, alpha 1 for a surface, 0 for the

@@ -386,6 +386,45 @@ TEST(Cli, CompareShadesTheUnwarpedPanelWithTheWarpedNodesParameters) {
     result = runLightwarpToFile(common + " --set unwarped.env_intensity=2", dir / "log.txt");
     ASSERT_EQ(result.exitCode, 0) << result.output;
     EXPECT_GT(differingTexels(), 100u) << "its own --set wins";
+    // The per-light radiance scaling's Shade follows too, but for its scaling: at 0 it is the
+    // unwarped image bit for bit, at 0.5 not; lighting's scaling reaches neither.
+    const std::string perLight = common + " --techniques unwarped,warped,radiance_scaling_per_light" +
+                                 " --aov radiance_scaling_per_light.color=" + (dir / "per_light.exr").string() +
+                                 " --set lighting.scaling_invert=true";
+    const auto differingFromUnwarped = [&] {
+        const ImageRGBA32F scaled = loadImageRGBA32F(dir / "per_light.exr"), unwarped = loadImageRGBA32F(dir / "unwarped.exr");
+        size_t differing = 0;
+        for (size_t i = 0; i < scaled.texels.size(); ++i) differing += scaled.texels[i] != unwarped.texels[i];
+        return differing;
+    };
+    result = runLightwarpToFile(perLight + " --set radiance_scaling_per_light.scaling=0", dir / "log.txt");
+    ASSERT_EQ(result.exitCode, 0) << result.output;
+    EXPECT_EQ(differingFromUnwarped(), 0u) << "the per-light scaling's Shade followed every shading parameter";
+    EXPECT_EQ(differingTexels(), 0u) << "lighting's scaling_invert did not reach unwarped";
+    result = runLightwarpToFile(perLight, dir / "log.txt");
+    ASSERT_EQ(result.exitCode, 0) << result.output;
+    EXPECT_GT(differingFromUnwarped(), 100u) << "its own scaling, 0.5";
+}
+
+// The gallery's looks set the material and the environment on `lighting`, and every Shade of the
+// built-in graph follows: with its scaling at 0 (`--set`), the per-light radiance scaling's
+// picture is the unwarped one's bit for bit in each look.
+TEST(Cli, GalleryLooksReachEveryShadeNode) {
+    const fs::path out = test::makeTempDir("lightwarp-gallery-follow") / "site";
+    const RunResult result = runLightwarpToFile(
+        "gallery --validation --width 48 --height 36 --models sphere --looks lambert,glossy --techniques "
+        "unwarped,radiance_scaling_per_light --set radiance_scaling_per_light.scaling=0 --out " +
+            out.string(),
+        out.parent_path() / "log.txt");
+    ASSERT_EQ(result.exitCode, 0) << result.output;
+    for (const char* look : {"lambert", "glossy"}) {
+        const std::string stem = std::string("sphere_") + look + "_";
+        const ImageRGBA32F unwarped = loadImageRGBA32F(out / (stem + "unwarped.png"));
+        const ImageRGBA32F scaled = loadImageRGBA32F(out / (stem + "radiance_scaling_per_light.png"));
+        EXPECT_EQ(scaled.texels, unwarped.texels) << look;
+    }
+    const ImageRGBA32F lambert = loadImageRGBA32F(out / "sphere_lambert_unwarped.png");
+    EXPECT_NE(lambert.texels, loadImageRGBA32F(out / "sphere_glossy_unwarped.png").texels) << "the looks differ";
 }
 
 TEST(Cli, CompareReportMatchesTheImagesWritten) {

@@ -32,7 +32,7 @@ namespace fs = std::filesystem;
 constexpr const char* kHelp =
     "usage: lightwarp gallery --out DIR [--models DIR|FILE|NAME]... [--techniques LIST] [--matched [--target-contrast G]]\n"
     "                         [--looks LIST] [--lit-sphere FILE] [--env FILE] [--up [MODEL=]y|z]... [--width W --height H]\n"
-    "                         [--frames N] [--device NAME] [--no-vertex-colors] [--validation]\n"
+    "                         [--frames N] [--device NAME] [--no-vertex-colors] [--set node.param=value]... [--validation]\n"
     "  Renders every .gltf/.glb/.ply/.obj/.stl of the --models folders (and the files or built-in models\n"
     "  named) under the looks (default lambert, glossy, mirror, toon), writing for each model and look\n"
     "  DIR/<model>_<look>_<technique>.png (each technique's picture, full size) and DIR/<model>_<look>.png\n"
@@ -53,6 +53,9 @@ constexpr const char* kHelpAfterTechniques =
     "             or one model's, named by its file or built-in name: --up nefertiti.glb=z\n"
     "  --width W --height H   picture size (default 400x300); --frames N (default 1)\n"
     "  --no-vertex-colors     ignore PLY/OBJ vertex colours (default: they are the albedo)\n"
+    "  --set node.param=value a node parameter, as for render (repeatable; e.g. cavity.ridge=0.5 or\n"
+    "             radiance_scaling_per_light.scaling=auto); each look then sets lighting.material and\n"
+    "             lighting.env_samples (and the Shade nodes follow them)\n"
     "  SIGINT/SIGTERM stops at the next frame: index.html lists the pictures written so far (exit 128+signal)\n";
 
 // The looks: the built-in light rig under the materials; the "delta lights" looks switch the
@@ -171,7 +174,7 @@ std::string galleryTechniques(const std::string& list) {
 int runGallery(const Arguments& args) {
     OptionReader options("gallery", args,
                          {"--out", "--models", "--techniques", "--target-contrast", "--looks", "--lit-sphere", "--env", "--width",
-                          "--height", "--frames", "--device", "--up"},
+                          "--height", "--frames", "--device", "--up", "--set"},
                          {"--help", "--validation", "--no-vertex-colors", "--matched"});
     if (options.flag("--help")) {
         std::printf("%s%s%s", kHelp, techniquesHelp(13).c_str(), kHelpAfterTechniques);
@@ -206,13 +209,14 @@ int runGallery(const Arguments& args) {
         if (const auto value = options.value(name)) sceneArgs.insert(sceneArgs.end(), {name, *value});
     for (const char* name : {"--no-vertex-colors", "--matched"})
         if (options.flag(name)) sceneArgs.push_back(name);
+    for (const std::string& assignment : options.values("--set")) sceneArgs.insert(sceneArgs.end(), {"--set", assignment});
     std::set<std::string> sceneOptions = sceneValueOptions(), flags = sceneFlags();
     sceneOptions.insert({"--techniques", "--target-contrast"});
     flags.insert("--matched");
     RenderSetup setup = RenderSetup::fromOptions(OptionReader("gallery", sceneArgs, sceneOptions, flags),
                                                  options.flag("--validation"), HostInputs{.choosesAutoStrengths = true});
     const nlohmann::json environmentSamples = setup.nodes.node("lighting").params().at("env_samples");
-    for (const char* node : {"lighting", "unwarped"}) setup.nodes.node(node).setParam("lit_sphere", litSphere);
+    setup.setParam("lighting", "lit_sphere", litSphere);  // and on the Shade nodes that follow it
     const std::vector<std::string> slots = compareSlots(setup.techniques);
 
     GalleryPage page;
@@ -242,10 +246,9 @@ int runGallery(const Arguments& args) {
         for (const Look* lookPointer : looks) {
             const Look& look = *lookPointer;
             if ((page.interrupted = interruptRequested())) break;
-            for (const char* node : {"lighting", "unwarped"}) {
-                setup.nodes.node(node).setParam("material", look.material);
-                setup.nodes.node(node).setParam("env_samples", look.environment ? environmentSamples : nlohmann::json(0));
-            }
+            // On `lighting`, and so on the Shade nodes that follow it (unwarped, the per-light scaling).
+            setup.setParam("lighting", "material", look.material);
+            setup.setParam("lighting", "env_samples", look.environment ? environmentSamples : nlohmann::json(0));
             const MatchedRender render = renderMatched(setup, frames, slots);
             const RenderResult& result = render.result;
             if ((page.interrupted = result.interrupted)) break;

@@ -119,8 +119,13 @@ std::string ShapeAnalysis::addTensorPass(NodeSetup& setup, const std::string& re
         b.cacheWhileUnchanged(parameterState());
         const ImageHandle normalImage = b.readImage(normal, ResourceUse::SampledRead);
         const ImageHandle depthImage = b.readImage(depth, ResourceUse::SampledRead);
-        const ImageHandle resultImage = b.createImage(
-            result, {ImageSize::relative(1.0f), outputCurvature ? kCurvatureFormat : kTensorFormat}, ResourceUse::StorageWrite);
+        // The node's own intermediates are remade rather than kept by a caching graph: its passes
+        // change together (one parameter state), so only the curvature need outlive the frame.
+        const ImageHandle resultImage =
+            b.createImage(result,
+                          {ImageSize::relative(1.0f), outputCurvature ? kCurvatureFormat : kTensorFormat, 1, false,
+                           /*recomputed=*/!outputCurvature},
+                          ResourceUse::StorageWrite);
         return [this, normalImage, depthImage, resultImage, outputCurvature](PassContext& ctx) {
             const Image& target = ctx.image(resultImage);
             checkInputs(ctx, normalImage, depthImage);
@@ -146,7 +151,8 @@ void ShapeAnalysis::setupDiffusion(NodeSetup& setup) {
             b.cacheWhileUnchanged(parameterState());
             const ImageHandle source = b.readImage(tensor, ResourceUse::SampledRead);
             const ImageHandle result = b.createImage(
-                smoothed, {ImageSize::relative(1.0f), last ? kCurvatureFormat : kTensorFormat}, ResourceUse::StorageWrite);
+                smoothed, {ImageSize::relative(1.0f), last ? kCurvatureFormat : kTensorFormat, 1, false, /*recomputed=*/!last},
+                ResourceUse::StorageWrite);
             return [this, source, result, last](PassContext& ctx) {
                 const Image& target = ctx.image(result);
                 pipelines_[last ? DiffuseToCurvature : Diffuse]->dispatch(
@@ -174,7 +180,8 @@ void ShapeAnalysis::setupPyramid(NodeSetup& setup) {
         setup.graph().addPass(setup.scoped("downsample" + suffix), PassQueue::Compute, [&](PassBuilder& b) {
             b.cacheWhileUnchanged(parameterState());
             const ImageHandle fineImage = b.readImage(fine, ResourceUse::SampledRead);
-            const ImageHandle coarseImage = b.createImage(coarse, {size, kTensorFormat}, ResourceUse::StorageWrite);
+            const ImageHandle coarseImage =
+                b.createImage(coarse, {size, kTensorFormat, 1, false, /*recomputed=*/true}, ResourceUse::StorageWrite);
             return [this, fineImage, coarseImage](PassContext& ctx) {
                 const Image& target = ctx.image(coarseImage);
                 pipelines_[Downsample]->dispatch(

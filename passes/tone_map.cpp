@@ -51,13 +51,14 @@ struct ExposureConstants {
 struct ToneMapConstants {
     int32_t toneOperator;
     uint32_t opaque;
+    float evOffset;  // added to the record's EV: the `exposure` parameter when the record is another node's
 };
 HostBlockLayouts meterLayouts() { return {LW_HOST_LAYOUT(MeterConstants, tileSize), {}}; }
 HostBlockLayouts exposureLayouts() {
     return {LW_HOST_LAYOUT(ExposureConstants, automatic, key, compensation, partialCount), {{"Exposure", exposureBlockLayout()}}};
 }
 HostBlockLayouts toneMapLayouts() {
-    return {LW_HOST_LAYOUT(ToneMapConstants, toneOperator, opaque), {{"Exposure", exposureBlockLayout()}}};
+    return {LW_HOST_LAYOUT(ToneMapConstants, toneOperator, opaque, evOffset), {{"Exposure", exposureBlockLayout()}}};
 }
 
 // Choices of the enum parameters; code reads them by index (Node::enumIndex).
@@ -90,7 +91,7 @@ const NodeTypeInfo& ToneMap::typeInfo() {
           20.0,
           {},
           "EV: in auto mode a compensation added to the metered exposure, in manual mode the exposure "
-          "(radiance is scaled by 2^EV)"},
+          "(radiance is scaled by 2^EV); with an `exposure` input, an offset added to its EV"},
          {"exposure_mode",
           ParamType::Enum,
           "auto",
@@ -185,14 +186,17 @@ void ToneMap::setup(NodeSetup& setup) {
         const BufferHandle exposure = builder.readBuffer(applied, ResourceUse::StorageRead);
         const ImageHandle display =
             builder.createImage(output, {ImageSize::relative(1.0f), VK_FORMAT_R8G8B8A8_UNORM}, ResourceUse::StorageWrite);
-        return [this, radiance, exposure, display, applied, nodeLabel = label()](PassContext& ctx) {
+        const bool connected = !shared.empty();
+        return [this, radiance, exposure, display, applied, connected, nodeLabel = label()](PassContext& ctx) {
             ctx.requireOutputExtent(radiance, nodeLabel);
             if (ctx.buffer(exposure).size() < sizeof(ExposureRecord))
                 throw Error(nodeLabel + ": exposure input '" + applied + "' holds " +
                             std::to_string(ctx.buffer(exposure).size()) + " bytes, not an exposure record (" +
                             std::to_string(sizeof(ExposureRecord)) + ")");
+            // The node's own record already holds its `exposure`; a connected one does not.
             const ToneMapConstants constants{static_cast<int32_t>(enumIndex("operator")),
-                                             enumIndex("background") == kOpaque ? 1u : 0u};
+                                             enumIndex("background") == kOpaque ? 1u : 0u,
+                                             connected ? static_cast<float>(param<double>("exposure")) : 0.0f};
             toneMap_->dispatch(ctx.cmd(), ctx.descriptors(),
                                {ctx.sampledImage("radiance", radiance, sampler_->handle()), ctx.storageImage("display", display),
                                 ctx.storageBuffer("exposure", exposure)},

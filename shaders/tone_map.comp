@@ -19,6 +19,7 @@ layout(set = 0, binding = 2, std430) readonly buffer Exposure {
 layout(push_constant) uniform Params {
     int toneOperator;  // LW_TONE_*
     uint opaque;       // != 0: alpha 1
+    float evOffset;    // added to the record's EV (a connected record: the node's `exposure`)
 } params;
 
 void main() {
@@ -26,5 +27,5 @@ void main() {
     if (any(greaterThanEqual(p, imageSize(display)))) return;
     const vec4 hdr = texelFetch(radiance, p, 0);
     const float alpha = params.opaque != 0u ? 1.0 : clamp(hdr.a, 0.0, 1.0);
-    imageStore(display, p, vec4(lw_toneMap(hdr.rgb, exp2(exposure.record.ev), params.toneOperator), alpha));
+    imageStore(display, p, vec4(lw_toneMap(hdr.rgb, exp2(exposure.record.ev + params.evOffset), params.toneOperator), alpha));
 }

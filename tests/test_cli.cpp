@@ -500,6 +500,52 @@ TEST(Cli, AutoStrengthTakesEachNodesTargetContrast) {
     EXPECT_LE(std::abs(luminance - 1), 0.05);
 }
 
+// --compensate-luminance: the cavity, which brightens as it enhances, reaches the target gain
+// (the luminance bound no longer stops it), measured again here on the linear images, and its
+// panel is the one its ToneMap gives with the reported offset: the same render with the chosen
+// strength and `--set cavity_tonemap.exposure=` that offset is the same picture bit for bit.
+// Without an auto strength the option is a one-line error.
+TEST(Cli, CompensatedLuminanceReachesTheGainAndOffsetsThePanel) {
+    const fs::path dir = test::makeTempDir("lightwarp-compensated");
+    const std::string render =
+        "render --validation --frames 2 --width 200 --height 150 --model bumpy --techniques unwarped,cavity ";
+    const RunResult result = runLightwarpToFile(
+        render + "--matched --compensate-luminance --out " + (dir / "c.png").string() +
+            " --aov unwarped.color=" + (dir / "unwarped.exr").string() + " --aov cavity.color=" + (dir / "cavity.exr").string() +
+            " --aov cavity_tonemap.color=" + (dir / "panel.exr").string() + " --report " + (dir / "report.json").string(),
+        dir / "log.txt");
+    ASSERT_EQ(result.exitCode, 0) << result.output;
+    const nlohmann::json cavity =
+        nlohmann::json::parse(readText(dir / "report.json")).at("matched").at("techniques").at("cavity");
+    ASSERT_TRUE(cavity.at("reached").get<bool>()) << cavity;
+    const auto [gain, luminance] =
+        contrastAndLuminanceRatios(loadImageRGBA32F(dir / "cavity.exr"), loadImageRGBA32F(dir / "unwarped.exr"));
+    EXPECT_NEAR(gain, 1.2, 0.005 * 1.2) << cavity;
+    EXPECT_NEAR(cavity.at("luminance_ratio").get<double>(), luminance, 1e-4);
+    const double offset = cavity.at("compensation_ev").get<double>();
+    EXPECT_NEAR(offset, -std::log2(cavity.at("luminance_ratio").get<double>()), 1e-12);
+    EXPECT_LT(offset, 0.0) << "the cavity brightens";
+    char strength[32], ev[32];
+    std::snprintf(strength, sizeof strength, "%.17g", cavity.at("strength").get<double>());
+    std::snprintf(ev, sizeof ev, "%.17g", offset);
+    const RunResult fixed = runLightwarpToFile(
+        render + "--set cavity.ridge=" + strength + " --set cavity.valley=" + strength + " --set cavity_tonemap.exposure=" + ev +
+            " --out " + (dir / "fixed.png").string() + " --aov cavity_tonemap.color=" + (dir / "fixed_panel.exr").string(),
+        dir / "log.txt");
+    ASSERT_EQ(fixed.exitCode, 0) << fixed.output;
+    EXPECT_EQ(loadImageRGBA32F(dir / "panel.exr").texels, loadImageRGBA32F(dir / "fixed_panel.exr").texels);
+    const RunResult plain =
+        runLightwarpToFile(render + "--set cavity.ridge=" + strength + " --set cavity.valley=" + strength + " --out " +
+                               (dir / "plain.png").string() + " --aov cavity_tonemap.color=" + (dir / "plain_panel.exr").string(),
+                           dir / "log.txt");
+    ASSERT_EQ(plain.exitCode, 0) << plain.output;
+    EXPECT_NE(loadImageRGBA32F(dir / "panel.exr").texels, loadImageRGBA32F(dir / "plain_panel.exr").texels)
+        << "the offset shows in the panel";
+    expectOneLineError(runLightwarp(render + "--compensate-luminance --out " + (dir / "x.png").string()),
+                       "--compensate-luminance needs --matched or an auto strength");
+    EXPECT_FALSE(fs::exists(dir / "x.png"));
+}
+
 // The lit_sphere technique shows its sphere file as it is: a constant-colour picture at
 // enhancement 0 (sigma = 1) comes out over the model as that colour, sRGB-encoded (EV 0,
 // clamped), and is not measured; an unusable file is one line naming it, before any output.

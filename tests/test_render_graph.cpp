@@ -337,6 +337,57 @@ TEST_F(GraphTest, CachedPassesKeepTheirOutputsUntilTheirStateOrInputsChange) {
     expectResult(liveA, liveB);
 }
 
+// A recomputed image (TransientImageDesc::recomputed) is not kept for its reader when the graph
+// caches: it shares its memory with a later transient, which overwrites it every frame. So when
+// only its reader's state changes, its writer runs again: the reader must see the writer's
+// values of that frame, not the other transient's (three frames in flight, read after write).
+TEST_F(GraphTest, ARecomputedImageIsRemadeWhenItsReaderRuns) {
+    Fill liveA = fillA;
+    uint64_t stateA = 1, stateReader = 1;
+    graph->addPass("fillA", PassQueue::Compute, [&](PassBuilder& b) {
+        b.cacheWhileUnchanged([&stateA] { return stateA; });
+        const ImageHandle image =
+            b.createImage("a", {ImageSize::relative(1.0f), kFormat, 1, false, /*recomputed=*/true}, ResourceUse::StorageWrite);
+        return [this, image, &liveA](PassContext& ctx) {
+            fillPipeline.dispatch(ctx.cmd(), ctx.descriptors(), {ctx.storageImage("target", image)}, liveA,
+                                  ctx.outputExtent().width, ctx.outputExtent().height);
+        };
+    });
+    graph->addPass("reader", PassQueue::Compute, [&](PassBuilder& b) {  // ra = a * scale + a
+        b.cacheWhileUnchanged([&stateReader] { return stateReader; });
+        const ImageHandle first = b.readImage("a", ResourceUse::StorageRead);
+        const ImageHandle result = b.createImage("ra", {ImageSize::relative(1.0f), kFormat}, ResourceUse::StorageWrite);
+        return [this, first, result](PassContext& ctx) {
+            combinePipeline.dispatch(
+                ctx.cmd(), ctx.descriptors(),
+                {ctx.storageImage("first", first), ctx.storageImage("second", first), ctx.storageImage("result", result)}, scale,
+                ctx.outputExtent().width, ctx.outputExtent().height);
+        };
+    });
+    addFill("scratch", "s", fillB);                  // not cacheable: rewrites its memory every frame
+    addCombine("final", "s", "ra", "result", 0.0f);  // result = ra, after a's last use
+    graph->markOutput("result");
+    graph->compile();
+    EXPECT_TRUE(graph->sharesMemory("a", "s")) << "a recomputed image is not kept";
+    FrameLoop loop(context(), 3);
+    const auto expectResult = [&](const Fill& a) {
+        loop.finish();
+        expectImage("result", [&](int x, int y, int c) { return a.at(x, y, c) * scale + a.at(x, y, c); });
+    };
+    loop.renderFrame(*graph);
+    expectResult(fillA);
+    liveA = {1, 2, 3, 4};  // behind fillA's back: seen only when it runs again
+    for (int frame = 0; frame < 3; ++frame) loop.renderFrame(*graph);
+    EXPECT_EQ(graph->skippedPasses(), (std::vector<std::string>{"fillA", "reader"}));
+    expectResult(fillA);  // ra kept
+    stateReader = 2;
+    loop.renderFrame(*graph);
+    EXPECT_TRUE(graph->skippedPasses().empty()) << "the reader ran, so its recomputed input's writer did";
+    expectResult(liveA);
+    for (int frame = 0; frame < 3; ++frame) loop.renderFrame(*graph);
+    expectResult(liveA);
+}
+
 // A history (keepContent) holds what its pass left last frame, with caching or without, while
 // frames overlap (three in flight, read after write across frames: the barriers are proven by
 // the values and by synchronization validation); new memory (a recompile after a resize)

@@ -781,6 +781,15 @@ TEST(RenderGraphCompiler, DeclarationErrorsNameThePassAndTheResource) {
                                        TransientImageDesc{ImageSize::relative(1.0f), VK_FORMAT_R8G8B8A8_UNORM}}})};
     graph.outputs = {"a"};
     EXPECT_EQ(compileError(graph), "pass 'p' uses 'a' as storage write, but this device has no storage images of format rgba8");
+    graph.passes = {
+        computePass("p", {{Kind::Create,
+                           "a",
+                           {},
+                           ResourceUse::StorageWrite,
+                           0,
+                           TransientImageDesc{ImageSize::relative(1.0f), VK_FORMAT_R16G16B16A16_SFLOAT, 1, true, true}}})};
+    graph.outputs = {"a"};
+    EXPECT_EQ(compileError(graph), "pass 'p' creates 'a' both kept (keepContent) and recomputed");
     graph.passes = {computePass("p", {{Kind::Create, "b", {}, ResourceUse::StorageWrite, 0, TransientBufferDesc{0}}})};
     graph.outputs = {"b"};
     EXPECT_EQ(compileError(graph), "pass 'p' creates buffer 'b' of size 0");
@@ -809,19 +818,38 @@ TEST(RenderGraphCompiler, DeclarationErrorsNameThePassAndTheResource) {
 namespace lw {
 namespace {
 
-// The random graph made to cache, with about 60% of its passes cacheable.
+// The random graph made to cache, with about 60% of its passes cacheable and about 20% of its
+// images recomputed (TransientImageDesc::recomputed).
 GraphDeclaration randomCachingGraph(uint32_t seed) {
     GraphDeclaration declaration = RandomGraph(seed).make();
     declaration.caching = true;
     std::mt19937 random(seed ^ 0x5bd1e995u);
-    for (PassDeclaration& pass : declaration.passes) pass.cacheable = std::bernoulli_distribution(0.6)(random);
+    for (PassDeclaration& pass : declaration.passes) {
+        pass.cacheable = std::bernoulli_distribution(0.6)(random);
+        for (UseDeclaration& use : pass.uses)
+            if (auto* image = std::get_if<TransientImageDesc>(&use.created); image && use.kind == Kind::Create)
+                image->recomputed = std::bernoulli_distribution(0.2)(random);
+    }
     return declaration;
+}
+
+// The first names of the memory that is recomputed and not a graph output (whose memory is kept).
+std::set<std::string> recomputedRoots(const GraphDeclaration& declaration, const std::map<std::string, std::string>& root) {
+    std::set<std::string> recomputed, outputs;
+    for (const std::string& output : declaration.outputs) outputs.insert(root.at(output));
+    for (const PassDeclaration& pass : declaration.passes)
+        for (const UseDeclaration& use : pass.uses)
+            if (const auto* image = std::get_if<TransientImageDesc>(&use.created);
+                image && use.kind == Kind::Create && image->recomputed && !outputs.contains(use.resource))
+                recomputed.insert(use.resource);
+    return recomputed;
 }
 
 // Written from the declaration alone: the memory a name lives in is the first name of its
 // modify() chain; a pass must run when its inputs changed, when it reads an import, and
-// then, transitively, whatever reads what a running pass writes and every other writer of
-// the same memory. A closure by breadth-first search from the changed passes.
+// then, transitively, whatever reads what a running pass writes, every other writer of
+// the same memory, and the writer of a recomputed name a running pass reads (not kept, so
+// remade). A closure by breadth-first search from the changed passes.
 std::set<uint32_t> expectedRuns(const GraphDeclaration& declaration, const CompiledGraph& plan,
                                 const std::vector<bool>& inputsChanged) {
     std::map<std::string, std::string> root;  // name -> first name of its memory
@@ -866,6 +894,7 @@ std::set<uint32_t> expectedRuns(const GraphDeclaration& declaration, const Compi
                                              [&](const std::string& name) { return imported.contains(root.at(name)); });
         if (inputsChanged[p] || readsImport) mark(p);
     }
+    const std::set<std::string> recomputed = recomputedRoots(declaration, root);
     while (!queue.empty()) {
         const uint32_t q = queue.back();
         queue.pop_back();
@@ -874,6 +903,9 @@ std::set<uint32_t> expectedRuns(const GraphDeclaration& declaration, const Compi
                 if (writerOf.contains(name) && writerOf[name] == q) mark(p);
         for (const std::string& name : writesOf[q])
             for (uint32_t p : memoryWriters[root.at(name)]) mark(p);
+        for (const std::string& name : readsOf[q])
+            if (recomputed.contains(root.at(name)) && writerOf.contains(name) && !writesOf[q].contains(name))
+                mark(writerOf[name]);
     }
     return runs;
 }
@@ -948,7 +980,13 @@ TEST(RenderGraphCaching, PersistentResourcesAreWhatCachedPassesLeaveAndKeepTheir
                     if (plan.resources[plan.uses[pass.declared][u].resource].physical == i &&
                         declaration.passes[pass.declared].uses[u].kind == Kind::Read && !writers.contains(pass.declared))
                         otherReader = true;
-            EXPECT_EQ(physical.persistent, cacheableWriter && (otherReader || physical.output)) << physical.name;
+            bool recomputed = false;  // as declared by the use that creates it
+            for (const PassDeclaration& pass : declaration.passes)
+                for (const UseDeclaration& use : pass.uses)
+                    if (const auto* image = std::get_if<TransientImageDesc>(&use.created);
+                        image && use.kind == Kind::Create && use.resource == physical.name)
+                        recomputed = image->recomputed;
+            EXPECT_EQ(physical.persistent, cacheableWriter && ((otherReader && !recomputed) || physical.output)) << physical.name;
             if (!physical.persistent) continue;
             ++persistent;
             EXPECT_EQ(plan.blocks[physical.block].occupants.size(), 1u) << physical.name << " shares its memory";

@@ -359,8 +359,8 @@ TEST_F(ToneMapTest, AConnectedExposureOverridesTheMeasurement) {
     const HdrInput inputA = upload(width, height, a, VK_FORMAT_R32G32B32A32_SFLOAT, "a");
     const HdrInput inputB = upload(width, height, b, VK_FORMAT_R32G32B32A32_SFLOAT, "b");
     std::unique_ptr<Node> shared = NodeRegistry::instance().create("ToneMap", "shared");
-    // The receiving node's own parameters move its own metering further from A's: they must
-    // not apply either.
+    // The receiving node's own metering parameters move its own metering further from A's: they
+    // must not apply; its `exposure` is an offset on A's EV.
     const double away = stops > 0 ? -1.0 : 1.0;
     node->setParam("key", 0.18 * std::exp2(away));
     node->setParam("exposure", 1.5 * away);
@@ -376,8 +376,8 @@ TEST_F(ToneMapTest, AConnectedExposureOverridesTheMeasurement) {
     const ReferenceExposure reference = meteredExposure(inputA.texels, 0.18, 0.0);
     ASSERT_GT(std::abs(meteredExposure(inputB.texels, 0.18 * std::exp2(away), 1.5 * away).ev - reference.ev), 3.0);
     expectExposure(readExposure(graph, "shared"), reference);
-    expectExposure(readExposure(graph, "tonemap"), reference);  // passed on as applied
-    expectBytes(graph, inputB, reference.ev, ToneOperator::Aces, /*opaque=*/true);
+    expectExposure(readExposure(graph, "tonemap"), reference);  // passed on as received
+    expectBytes(graph, inputB, reference.ev + 1.5 * away, ToneOperator::Aces, /*opaque=*/true);
 }
 
 TEST_F(ToneMapTest, ParameterChangesApplyNextFrameWithoutRecompiling) {

@@ -237,6 +237,9 @@ private:
         physical.name = use.resource;
         if (const auto* image = std::get_if<TransientImageDesc>(&use.created)) {
             physical.image = {0, 0, image->format, 0, image->mipLevels};  // sized by resolveSizes
+            if (image->keepContent && image->recomputed)
+                throw Error("pass '" + pass(p).name + "' creates '" + use.resource + "' both kept (keepContent) and recomputed");
+            physical.recomputed = image->recomputed;
         } else {
             physical.isImage = false;
             physical.buffer = {std::get<TransientBufferDesc>(use.created).size, 0};
@@ -517,7 +520,8 @@ private:
     }
 
     // 5b. With caching, what a cacheable pass writes and another pass or the application
-    // reads outlives the frame, and so does a history (keepContent) always: it is never
+    // reads outlives the frame (unless it is recomputed: its writers run again when a reader
+    // runs, passesToRun), and so does a history (keepContent) always: it is never
     // aliased, and each frame ends in the state the first use of the next one expects (an
     // output's: readable by transfers).
     void markPersistent() {
@@ -543,7 +547,8 @@ private:
             PhysicalResource& physical = graph_.physical[i];
             const bool cacheableWriter =
                 std::any_of(physical.writers.begin(), physical.writers.end(), [&](uint32_t p) { return pass(p).cacheable; });
-            const bool cachedForOthers = decl_.caching && cacheableWriter && (physical.output || readByOther[i]);
+            const bool cachedForOthers =
+                decl_.caching && cacheableWriter && (physical.output || (readByOther[i] && !physical.recomputed));
             if (!physical.transient() || !firstUse[i] || !(cachedForOthers || physical.history)) continue;
             physical.persistent = true;
             const ResolvedUse& first = *firstUse[i];
@@ -769,6 +774,16 @@ std::vector<bool> passesToRun(const GraphDeclaration& declaration, const Compile
                 const std::vector<uint32_t>& others = plan.physical[resource.physical].writers;
                 const bool chainRuns = std::any_of(others.begin(), others.end(), [&](uint32_t w) { return runs[w]; });
                 if (changedInput || chainRuns) runs[p] = grew = true;
+            }
+            // A running pass's recomputed input is not kept: its writer makes it again (and its
+            // chain's other writers then run by the rule above).
+            if (!runs[p]) continue;
+            for (size_t u = 0; u < plan.uses[p].size(); ++u) {
+                const CompiledResource& resource = plan.resources[plan.uses[p][u].resource];
+                const PhysicalResource& physical = plan.physical[resource.physical];
+                const bool reads = declaration.passes[p].uses[u].kind != UseDeclaration::Kind::Create;
+                if (reads && physical.transient() && !physical.persistent && resource.writer >= 0 && !runs[resource.writer])
+                    runs[resource.writer] = grew = true;
             }
         }
     }

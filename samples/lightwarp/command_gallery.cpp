@@ -48,6 +48,8 @@ constexpr const char* kHelpAfterTechniques =
     "  --lit-sphere FILE  the lit_sphere look's picture, a square MatCap (default: the procedural clay sphere)\n"
     "  --matched  every technique's strength auto for each model and look: the same local contrast gain\n"
     "             against unwarped (--target-contrast, default 1.2; as render's, docs/techniques.md)\n"
+    "  --compensate-luminance  with --matched: the gain alone is sought, each picture at the unwarped\n"
+    "             one's mean luminance (as render's)\n"
     "  --env      lat-long environment map (default: the procedural sky)\n"
     "  --up       the models' up axis (default y, as glTF says; z: turned to +Y up, as for render),\n"
     "             or one model's, named by its file or built-in name: --up nefertiti.glb=z\n"
@@ -175,7 +177,7 @@ int runGallery(const Arguments& args) {
     OptionReader options("gallery", args,
                          {"--out", "--models", "--techniques", "--target-contrast", "--looks", "--lit-sphere", "--env", "--width",
                           "--height", "--frames", "--device", "--up", "--set"},
-                         {"--help", "--validation", "--no-vertex-colors", "--matched"});
+                         {"--help", "--validation", "--no-vertex-colors", "--matched", "--compensate-luminance"});
     if (options.flag("--help")) {
         std::printf("%s%s%s", kHelp, techniquesHelp(13).c_str(), kHelpAfterTechniques);
         return 0;
@@ -207,12 +209,12 @@ int runGallery(const Arguments& args) {
                         "--techniques", techniqueList};
     for (const char* name : {"--env", "--device", "--target-contrast"})
         if (const auto value = options.value(name)) sceneArgs.insert(sceneArgs.end(), {name, *value});
-    for (const char* name : {"--no-vertex-colors", "--matched"})
+    for (const char* name : {"--no-vertex-colors", "--matched", "--compensate-luminance"})
         if (options.flag(name)) sceneArgs.push_back(name);
     for (const std::string& assignment : options.values("--set")) sceneArgs.insert(sceneArgs.end(), {"--set", assignment});
     std::set<std::string> sceneOptions = sceneValueOptions(), flags = sceneFlags();
     sceneOptions.insert({"--techniques", "--target-contrast"});
-    flags.insert("--matched");
+    flags.insert({"--matched", "--compensate-luminance"});
     RenderSetup setup = RenderSetup::fromOptions(OptionReader("gallery", sceneArgs, sceneOptions, flags),
                                                  options.flag("--validation"), HostInputs{.choosesAutoStrengths = true});
     const nlohmann::json environmentSamples = setup.nodes.node("lighting").params().at("env_samples");

@@ -45,7 +45,10 @@ constexpr const char* kHelpMatched =
     "  --matched         every compared technique at the same enhancement: their strengths auto\n"
     "  --target-contrast G   what an auto strength reaches (--set lighting.strength=auto, --matched): the\n"
     "                    local contrast gain against unwarped at r = 5 (default 1.2), mean luminance kept\n"
-    "                    within 5 %; chosen once for the view, reported (\"matched\" section, summary line)\n";
+    "                    within 5 %; chosen once for the view, reported (\"matched\" section, summary line)\n"
+    "  --compensate-luminance  with auto strengths: the target gain alone is sought, and each such panel\n"
+    "                    is shown at the unwarped image's mean luminance (its exposure offset by\n"
+    "                    -log2 of its luminance ratio, reported as compensation_ev)\n";
 constexpr const char* kHelpAfterTechniques =
     "  --report FILE     profiler JSON (per-pass GPU times) for the frames rendered\n"
     "  --frames N        frames to render (default 5); timings are over all of them. SIGINT/SIGTERM\n"
@@ -96,7 +99,7 @@ int runRender(const Arguments& args) {
     valueOptions.insert(
         {"--out", "--report", "--frames", "--aov", "--bit-depth", "--tile", "--tile-apron", "--techniques", "--target-contrast"});
     std::set<std::string> flags = sceneFlags();
-    flags.insert({"--help", "--compare", "--matched", "--validation", "--no-cache"});
+    flags.insert({"--help", "--compare", "--matched", "--compensate-luminance", "--validation", "--no-cache"});
     OptionReader options("render", args, valueOptions, flags);
     if (options.flag("--help")) {
         std::printf("%s%s%s%s%s", kHelp, techniquesHelp(20).c_str(), kHelpMatched, kHelpAfterTechniques, sceneOptionsHelp);

@@ -20,9 +20,14 @@ constexpr double kGainTolerance = 0.005;
 // How far a trial is from being the choice: h = max(log(gain / target), |luminance ratio - 1| -
 // tolerance). h < 0 while the gain is below the target and the luminance within its tolerance;
 // the strength is the first root of h, where the first of the two is reached. Both grow with
-// the strength from h(0) < 0 (strength 0 changes nothing: gain 1, luminance 1).
-double excess(double gain, double luminanceRatio, double target) {
-    return std::max(std::log(gain / target), std::abs(luminanceRatio - 1.0) - kLuminanceTolerance);
+// the strength from h(0) < 0 (strength 0 changes nothing: gain 1, luminance 1). With the
+// luminance compensated (the panel scaled to the unwarped mean) the bound is the largest
+// compensation, |log2(luminance ratio)| <= kLargestCompensationEv: the gain is a ratio of
+// log-luminance deviations, which a constant factor does not change.
+double excess(double gain, double luminanceRatio, double target, bool compensated) {
+    const double luminanceExcess = compensated ? std::abs(std::log2(luminanceRatio)) - kLargestCompensationEv
+                                               : std::abs(luminanceRatio - 1.0) - kLuminanceTolerance;
+    return std::max(std::log(gain / target), luminanceExcess);
 }
 
 struct Search {
@@ -61,10 +66,11 @@ bool setStrength(RenderSetup& setup, const Technique& technique, double strength
 // default until h > 0 brackets the root, then regula falsi with the Illinois rule (it keeps the
 // bracket, so a noisy or flat stretch cannot throw it out). Chooses a trial within the
 // tolerances, or at the end the trial of the largest gain with h <= 0 (the target not reached).
-void advance(Search& search, double gain, double luminanceRatio, double target) {
-    const double h = excess(gain, luminanceRatio, target);
+void advance(Search& search, double gain, double luminanceRatio, double target, bool compensated) {
+    const double h = excess(gain, luminanceRatio, target, compensated);
     const StrengthChoice trial{search.technique, search.target, search.strength, gain, luminanceRatio, false, ++search.trials};
-    const bool luminanceWithin = std::abs(luminanceRatio - 1.0) <= kLuminanceTolerance;
+    const bool luminanceWithin = compensated ? std::abs(std::log2(luminanceRatio)) <= kLargestCompensationEv
+                                             : std::abs(luminanceRatio - 1.0) <= kLuminanceTolerance;
     if ((h <= 0 && h > -kGainTolerance) || (h > 0 && h < kGainTolerance && luminanceWithin)) {
         search.chosen = trial;
         search.chosen->reached = std::abs(std::log(gain / target)) < kGainTolerance && luminanceWithin;
@@ -131,7 +137,7 @@ std::optional<std::vector<StrengthChoice>> chooseStrengths(GraphRunner& runner, 
         const double first = technique->firstStrength > 0.0 ? technique->firstStrength : paramBound(setup, *technique, false);
         search.strength = std::max(first, 1e-3 * search.largest);
         search.below = search.best = {technique, search.target, 0.0, 1.0, 1.0, false, 0};
-        search.belowExcess = excess(1.0, 1.0, search.target);
+        search.belowExcess = excess(1.0, 1.0, search.target, setup.compensateLuminance);
         slots.push_back(technique->linear);
     }
     const auto searching = [](const Search& s) { return !s.chosen; };
@@ -147,7 +153,7 @@ std::optional<std::vector<StrengthChoice>> chooseStrengths(GraphRunner& runner, 
             if (!searching(search)) continue;
             const ImageComparison measures =
                 compareImages(trial.images.at(search.technique->linear), unwarped, std::span(&kContrastRadius, 1));
-            advance(search, measures.contrast.front().ratio, measures.luminanceRatio, search.target);
+            advance(search, measures.contrast.front().ratio, measures.luminanceRatio, search.target, setup.compensateLuminance);
         }
     }
     std::vector<StrengthChoice> choices;
@@ -155,6 +161,12 @@ std::optional<std::vector<StrengthChoice>> chooseStrengths(GraphRunner& runner, 
         setStrength(setup, *search.technique, search.chosen->strength);
         choices.push_back(*search.chosen);
         choices.back().renders = search.trials;
+        if (setup.compensateLuminance && choices.back().luminanceRatio > 0.0) {
+            // The panel's ToneMap offsets the unwarped EV it takes (a push constant: no rebuild).
+            choices.back().compensationEv = -std::log2(choices.back().luminanceRatio);
+            setup.nodes.node(SlotRef::parse(search.technique->display, "technique panel").node)
+                .setParam("exposure", choices.back().compensationEv);
+        }
     }
     setup.nodes.clearOutputs();
     for (const SlotRef& output : outputs) setup.nodes.addOutput(output.text());
@@ -191,7 +203,8 @@ nlohmann::ordered_json toJson(std::span<const StrengthChoice> choices, double ta
                                                   {"contrast_ratio", choice.gain},
                                                   {"luminance_ratio", choice.luminanceRatio},
                                                   {"reached", choice.reached},
-                                                  {"trial_renders", choice.renders}};
+                                                  {"trial_renders", choice.renders},
+                                                  {"compensation_ev", choice.compensationEv}};
     }
     return {{"target_contrast", targetContrast}, {"radius", kContrastRadius}, {"techniques", techniquesJson}};
 }
@@ -204,11 +217,13 @@ std::string strengthText(const StrengthChoice& choice) {
 
 std::string choicesText(std::span<const StrengthChoice> choices) {
     std::string text;
-    char buffer[160];
+    char buffer[200], compensation[48] = "";
     for (const StrengthChoice& choice : choices) {
-        std::snprintf(buffer, sizeof buffer, "%s%s %s %.3f (r5 x%.3f, luminance x%.3f%s)", text.empty() ? "" : ", ",
+        if (choice.compensationEv != 0.0)
+            std::snprintf(compensation, sizeof compensation, ", compensated %+.3f EV", choice.compensationEv);
+        std::snprintf(buffer, sizeof buffer, "%s%s %s %.3f (r5 x%.3f, luminance x%.3f%s%s)", text.empty() ? "" : ", ",
                       choice.technique->name, "strength", choice.strength, choice.gain, choice.luminanceRatio,
-                      choice.reached ? "" : ", target not reached");
+                      choice.compensationEv != 0.0 ? compensation : "", choice.reached ? "" : ", target not reached");
         text += buffer;
     }
     return "auto " + text;

@@ -118,6 +118,7 @@ RenderSetup RenderSetup::fromOptions(const OptionReader& options, bool validatio
         setup.addAutoStrength(*technique);
         return true;
     };
+    setup.compensateLuminance = options.flag("--compensate-luminance");
     if (options.flag("--matched")) {
         if (setup.techniques.empty()) throw Error("--matched needs --compare or --techniques");
         for (const Technique* technique : setup.techniques)
@@ -148,6 +149,8 @@ RenderSetup RenderSetup::fromOptions(const OptionReader& options, bool validatio
             node.setParam(ref.slot, value);
         setup.explicitParams.insert(name);
     }
+    if (setup.compensateLuminance && setup.autoStrengths.empty())
+        throw Error("--compensate-luminance needs --matched or an auto strength (--set NODE.PARAM=auto)");
     followAnalysisScale(setup.nodes, setup.explicitParams);
     if (!ownGraph) {
         setup.lightingFollowers = true;

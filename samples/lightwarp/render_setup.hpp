@@ -87,6 +87,10 @@ struct RenderSetup {
     // chosen for the view to reach targetContrast before rendering (matched_strength.hpp).
     std::vector<const Technique*> autoStrengths;
     double targetContrast = kDefaultTargetContrast;
+    // `--compensate-luminance`: an auto strength seeks the target gain alone, and its panel's
+    // ToneMap then offsets the unwarped exposure by -log2(luminance ratio), so that the panel
+    // shows the technique at the unwarped image's mean luminance (matched_strength.hpp).
+    bool compensateLuminance = false;
     // The "node.param" names set explicitly (--set, setParam): followAnalysisScale spares them.
     std::set<std::string> explicitParams;
     // The graph records only the passes whose inputs changed (RenderGraph::setCaching): with a

@@ -76,6 +76,12 @@ struct TransientImageDesc {
     // aliased; in the first frame of each allocation (a compile, a resize) it is undefined
     // (PassContext::keptFromLastFrame).
     bool keepContent = false;
+    // Remade rather than kept: a pass's intermediate that a caching graph does not keep for its
+    // readers (which would cost its memory in every frame, unaliased). Instead a frame in which
+    // one of its readers runs runs its writers again (passesToRun). For what the writer's own
+    // node reads right after it (the shape analysis's levels), whose passes change together;
+    // not with keepContent, and not for an output, which is kept anyway.
+    bool recomputed = false;
 };
 
 struct TransientBufferDesc {
@@ -181,11 +187,12 @@ struct PhysicalResource {
     bool isImage = true;
     int import = -1;  // index into GraphDeclaration::imports, -1 for a transient
     bool output = false;
-    // A cacheable pass writes it and another pass or the application reads it, or it was
-    // created with keepContent: its content is kept across frames (never aliased), and every
-    // frame ends in the state it starts in.
+    // A cacheable pass writes it and another pass or the application reads it (but for a
+    // recomputed one), or it was created with keepContent: its content is kept across frames
+    // (never aliased), and every frame ends in the state it starts in.
     bool persistent = false;
     bool history = false;       // created with TransientImageDesc::keepContent (so also persistent)
+    bool recomputed = false;    // created with TransientImageDesc::recomputed
     ImageDesc image;            // images: resolved extent, format, every usage any live pass needs
     BufferDesc buffer;          // buffers
     int first = -1, last = -1;  // positions in the execution order (-1: unused; outputs: last = passes.size())
@@ -246,8 +253,10 @@ CompiledGraph compileGraph(const GraphDeclaration& declaration, const DeviceSupp
 // declared pass, says that the pass's own inputs changed (its state, or it is not
 // cacheable, or the graph does not cache). A live pass runs when its inputs changed, when it
 // reads an import (whose content the graph cannot see) or a resource that a running pass
-// writes, or when another writer of the same physical resource runs (a modify() chain
-// rewrites its memory from the first writer on). Every pass runs when the graph does not cache.
+// writes, when another writer of the same physical resource runs (a modify() chain
+// rewrites its memory from the first writer on), or when a running pass reads a recomputed
+// resource it writes (TransientImageDesc::recomputed: not kept, so remade). Every pass runs
+// when the graph does not cache.
 std::vector<bool> passesToRun(const GraphDeclaration& declaration, const CompiledGraph& plan,
                               const std::vector<bool>& inputsChanged);
 

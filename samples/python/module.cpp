@@ -193,7 +193,8 @@ SessionOptions sessionOptions(const py::object& model, const py::object& env, ui
                               const py::object& camera, const py::object& eye, const py::object& target, const py::object& fov,
                               const py::object& orthoHeight, const py::object& up, const py::object& params,
                               const py::object& graph, bool vertexColors, const py::object& compare, bool matched,
-                              const py::object& targetContrast, bool validation, const py::object& device) {
+                              bool compensateLuminance, const py::object& targetContrast, bool validation,
+                              const py::object& device) {
     SessionOptions options;
     options.validation = validation;
     options.host.shaderPaths = moduleShaderPaths;
@@ -236,6 +237,7 @@ SessionOptions sessionOptions(const py::object& model, const py::object& env, ui
         add("--techniques", list);
     }
     if (matched) args.push_back("--matched");
+    if (compensateLuminance) args.push_back("--compensate-luminance");
     if (!targetContrast.is_none()) add("--target-contrast", number(targetContrast.cast<double>()));
     if (!params.is_none())
         for (const auto& [name, value] : params.cast<py::dict>())
@@ -317,7 +319,7 @@ py::dict cameraDict(const Camera& camera) {
 }
 
 constexpr const char* kRenderDoc =
-    R"(render(model="default", env=None, width=800, height=600, frames=1, *, camera=None, eye=None, target=None, fov=None, ortho_height=None, up=None, params=None, graph=None, aovs=(), compare=False, matched=False, target_contrast=None, vertex_colors=True, validation=False, device=None) -> Result
+    R"(render(model="default", env=None, width=800, height=600, frames=1, *, camera=None, eye=None, target=None, fov=None, ortho_height=None, up=None, params=None, graph=None, aovs=(), compare=False, matched=False, compensate_luminance=False, target_contrast=None, vertex_colors=True, validation=False, device=None) -> Result
 
 Render a model headless, as `lightwarp render` does with the same options, and return
 the images as numpy arrays.
@@ -334,10 +336,13 @@ graph   a graph file path or a dict in the graph-file format
 aovs    names as --aov takes them: normal, depth, albedo, color, curvature or node.slot
 compare True: unwarped | warped | curvature side by side in Result.image, each
         measured against unwarped in Result.compare; or a list of technique names
-        (--techniques: unwarped, warped, radiance_scaling, cavity, curvature)
+        (--techniques: unwarped, warped, radiance_scaling, radiance_scaling_per_light,
+        cavity, lit_sphere, curvature)
 matched every compared technique's strength auto (--matched); a strength set to
         "auto" in params is chosen too, to reach target_contrast (--target-contrast,
         default 1.2), reported in Result.report["matched"]
+compensate_luminance  with auto strengths: the gain alone is sought and each panel is
+        shown at the unwarped image's mean luminance (--compensate-luminance)
 validation  run under the Khronos validation layer; any message raises lightwarp.Error
 
 Raises lightwarp.Error with the line the CLI prints; KeyboardInterrupt stops at the next frame.)";
@@ -393,17 +398,18 @@ PYBIND11_MODULE(lightwarp, m) {
         .def(py::init([](const py::object& model, const py::object& env, uint32_t width, uint32_t height,
                          const py::object& camera, const py::object& eye, const py::object& target, const py::object& fov,
                          const py::object& orthoHeight, const py::object& up, const py::object& params, const py::object& graph,
-                         bool vertexColors, const py::object& compare, bool matched, const py::object& targetContrast,
-                         bool validation, const py::object& device) {
+                         bool vertexColors, const py::object& compare, bool matched, bool compensateLuminance,
+                         const py::object& targetContrast, bool validation, const py::object& device) {
                  return openSession(sessionOptions(model, env, width, height, camera, eye, target, fov, orthoHeight, up, params,
-                                                   graph, vertexColors, compare, matched, targetContrast, validation, device));
+                                                   graph, vertexColors, compare, matched, compensateLuminance, targetContrast,
+                                                   validation, device));
              }),
              py::arg("model") = "default", py::arg("env") = py::none(), py::arg("width") = 800, py::arg("height") = 600,
              py::kw_only(), py::arg("camera") = py::none(), py::arg("eye") = py::none(), py::arg("target") = py::none(),
              py::arg("fov") = py::none(), py::arg("ortho_height") = py::none(), py::arg("up") = py::none(),
              py::arg("params") = py::none(), py::arg("graph") = py::none(), py::arg("vertex_colors") = true,
-             py::arg("compare") = false, py::arg("matched") = false, py::arg("target_contrast") = py::none(),
-             py::arg("validation") = false, py::arg("device") = py::none(),
+             py::arg("compare") = false, py::arg("matched") = false, py::arg("compensate_luminance") = false,
+             py::arg("target_contrast") = py::none(), py::arg("validation") = false, py::arg("device") = py::none(),
              "Session(model=\"default\", env=None, width=800, height=600, *, the options of render() but frames and aovs)")
         .def(
             "render",
@@ -456,11 +462,11 @@ PYBIND11_MODULE(lightwarp, m) {
         [](const py::object& model, const py::object& env, uint32_t width, uint32_t height, uint32_t frames,
            const py::object& camera, const py::object& eye, const py::object& target, const py::object& fov,
            const py::object& orthoHeight, const py::object& up, const py::object& params, const py::object& graph,
-           const std::vector<std::string>& aovs, const py::object& compare, bool matched, const py::object& targetContrast,
-           bool vertexColors, bool validation, const py::object& device) {
-            std::unique_ptr<Session> session =
-                openSession(sessionOptions(model, env, width, height, camera, eye, target, fov, orthoHeight, up, params, graph,
-                                           vertexColors, compare, matched, targetContrast, validation, device));
+           const std::vector<std::string>& aovs, const py::object& compare, bool matched, bool compensateLuminance,
+           const py::object& targetContrast, bool vertexColors, bool validation, const py::object& device) {
+            std::unique_ptr<Session> session = openSession(
+                sessionOptions(model, env, width, height, camera, eye, target, fov, orthoHeight, up, params, graph, vertexColors,
+                               compare, matched, compensateLuminance, targetContrast, validation, device));
             PyResult result = renderSession(*session, frames, aovs, false);
             session->close();
             return result;
@@ -470,8 +476,8 @@ PYBIND11_MODULE(lightwarp, m) {
         py::arg("target") = py::none(), py::arg("fov") = py::none(), py::arg("ortho_height") = py::none(),
         py::arg("up") = py::none(), py::arg("params") = py::none(), py::arg("graph") = py::none(),
         py::arg("aovs") = std::vector<std::string>{}, py::arg("compare") = false, py::arg("matched") = false,
-        py::arg("target_contrast") = py::none(), py::arg("vertex_colors") = true, py::arg("validation") = false,
-        py::arg("device") = py::none(), kRenderDoc);
+        py::arg("compensate_luminance") = false, py::arg("target_contrast") = py::none(), py::arg("vertex_colors") = true,
+        py::arg("validation") = false, py::arg("device") = py::none(), kRenderDoc);
 
     m.def("nodes", &nodeTypes, "nodes() -> list of dicts: every node type with its slots and parameters (`graph --nodes`)");
     m.def("_validation_messages", &lw::cli::validationMessagesSeen, "validation messages seen by this process (tests)");

@@ -25,7 +25,7 @@ SlotRef parameterName(const std::string& name) {
 Session::Session(SessionOptions options) : validation_(options.validation) {
     std::set<std::string> valueOptions = cli::sceneValueOptions(), flags = cli::sceneFlags();
     valueOptions.insert({"--techniques", "--target-contrast"});
-    flags.insert({"--compare", "--matched"});
+    flags.insert({"--compare", "--matched", "--compensate-luminance"});
     const cli::OptionReader reader(kRenderCommand, options.arguments, valueOptions, flags);
     validationMessagesBefore_ = cli::validationMessagesSeen();
     options.host.choosesAutoStrengths = true;

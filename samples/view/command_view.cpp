@@ -34,6 +34,8 @@ constexpr const char* kHelp =
     "  --matched         every technique's strength auto (--set NODE.PARAM=auto: one), chosen as `render`\n"
     "                    chooses it, with trials of 4 frames, once the camera rests (docs/viewer.md)\n"
     "  --target-contrast G   the local contrast gain an auto strength reaches (default 1.2)\n"
+    "  --compensate-luminance  with auto strengths: the gain alone is sought, each side shown at the\n"
+    "                    unwarped image's mean luminance (as `render`)\n"
     "  --validation      run under the Khronos validation layer; any message fails the run (exit 1)\n";
 
 std::string glfwLastError;
@@ -92,7 +94,7 @@ int runView(const Arguments& args) {
     valueOptions.insert(
         {"--frames", "--screenshot", "--script", "--report", "--report-frames", "--save-graph", "--target-contrast"});
     std::set<std::string> flags = sceneFlags();
-    flags.insert({"--help", "--validation", "--no-ui", "--matched"});
+    flags.insert({"--help", "--validation", "--no-ui", "--matched", "--compensate-luminance"});
     OptionReader options("view", args, valueOptions, flags);
     if (options.flag("--help")) {
         std::printf("%s%s", kHelp, sceneOptionsHelp);

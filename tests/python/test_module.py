@@ -1,5 +1,6 @@
 """The lightwarp Python module against the CLI it wraps, and its own promises (docs/python.md)."""
 import ast
+import math
 import os
 import pathlib
 import shutil
@@ -156,6 +157,20 @@ def test_an_auto_strength_is_chosen_per_render_and_kept_while_accumulating():
         assert session.get("lighting.strength") == chosen["strength"]
         session.set("lighting.strength", 0.5)
         assert "matched" not in session.render(frames=1).report, "a value ends the auto"
+
+
+def test_compensated_luminance_reaches_the_gain_of_a_technique_that_brightens():
+    # The cavity brightens as it enhances: compensated, it reaches the target, and its panel's
+    # ToneMap takes the offset -log2(luminance ratio), as `render --compensate-luminance` does.
+    result = lightwarp.render("bumpy", frames=2, width=200, height=150, compare=["unwarped", "cavity"], matched=True,
+                              compensate_luminance=True, validation=True)
+    cavity = result.report["matched"]["techniques"]["cavity"]
+    assert cavity["reached"], cavity
+    assert abs(result.compare["cavity"]["local_contrast"][1]["ratio"] / 1.2 - 1) < 0.005
+    assert cavity["compensation_ev"] == pytest.approx(-math.log2(cavity["luminance_ratio"]), abs=1e-12)
+    assert cavity["compensation_ev"] < 0
+    with pytest.raises(lightwarp.Error, match="--compensate-luminance needs --matched"):
+        lightwarp.render("bumpy", width=64, height=48, compare=["unwarped", "cavity"], compensate_luminance=True)
 
 
 def test_camera_options_and_graph_dict_equal_the_cli(cli, tmp_path):

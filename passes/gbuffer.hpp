@@ -14,7 +14,9 @@ class GBufferNode : public Node {
 public:
     static constexpr VkFormat kNormalFormat = VK_FORMAT_R16G16B16A16_SFLOAT;
     static constexpr VkFormat kDepthFormat = VK_FORMAT_R32_SFLOAT;
-    static constexpr VkFormat kAlbedoFormat = VK_FORMAT_R16G16B16A16_SFLOAT;
+    // sRGB-encoded 8 bits, decoded to linear when read: the albedo is a [0, 1] reflectance made
+    // of 8-bit sRGB textures and colours, and half floats held it in twice the memory.
+    static constexpr VkFormat kAlbedoFormat = VK_FORMAT_R8G8B8A8_SRGB;
     static constexpr VkFormat kZBufferFormat = VK_FORMAT_D32_SFLOAT;
 
     static const NodeTypeInfo& typeInfo();

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <memory>
 #include <numbers>
@@ -22,6 +23,7 @@
 #include "lightwarp/frame_inputs.hpp"
 #include "lightwarp/gpu_scene.hpp"
 #include "lightwarp/node_graph.hpp"
+#include "lightwarp/readback.hpp"
 #include "lightwarp/render_graph.hpp"
 
 namespace lw {
@@ -283,7 +285,7 @@ struct GBufferImages {
 struct Tolerances {
     double normal = 1e-3;  // per component
     double relativeDepth = 1e-4;
-    double albedo = 1e-2;  // per channel, covers 8-bit filter weights and halfs
+    double albedo = 1e-2;  // per channel, covers 8-bit filter weights and the sRGB8 storage (at most 4.3e-3)
     // How far from the pixel center the rasterizer may effectively sample: it snaps
     // vertices to a sub-pixel grid (lavapipe: 1/256 px) and interpolates in float.
     double sampleOffset = 1.0 / 128;  // pixels
@@ -330,7 +332,12 @@ protected:
                 for (int c = 0; c < 4; ++c) values[i][c] = glm::unpackHalf1x16(raw[i * 4 + size_t(c)]);
             return values;
         };
-        return {halfs(read("gbuffer.normal")), halfs(read("gbuffer.albedo")), fromBytes<float>(read("gbuffer.depth"))};
+        // The albedo is sRGB-encoded 8 bits: decoded as a sampler decodes it.
+        const ImageRGBA32F albedo =
+            readImageRGBA32F(context(), graph->image("gbuffer.albedo"), graph->finalLayout("gbuffer.albedo"));
+        std::vector<glm::vec4> albedos(albedo.texels.size() / 4);
+        std::memcpy(albedos.data(), albedo.texels.data(), albedo.texels.size() * sizeof(float));
+        return {halfs(read("gbuffer.normal")), albedos, fromBytes<float>(read("gbuffer.depth"))};
     }
 
     // Changes the node's `cull` between frames; returns whether that asks for a rebuild.

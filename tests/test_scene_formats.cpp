@@ -524,7 +524,9 @@ TEST_F(SceneFormatsRender, VertexColoursReachTheAlbedo) {
     // Right of the centre more red, above it more green.
     EXPECT_GT(albedoAt(colored.albedo, cx + 20, cy).r, centre.r + 0.1f);
     EXPECT_GT(albedoAt(colored.albedo, cx, cy - 20).g, centre.g + 0.1f);
-    EXPECT_LT(glm::length(albedoAt(plain.albedo, cx, cy) - glm::vec3(0.8f)), 1e-3f) << "the default material";
+    // The sRGB8 albedo holds 0.8 as code 231, which decodes to 0.7991 (the codes 231 and 232 lie
+    // 7.8e-3 apart there): within 1.7e-3 per channel.
+    EXPECT_LT(glm::length(albedoAt(plain.albedo, cx, cy) - glm::vec3(0.8f)), std::sqrt(3.0f) * 1.7e-3f) << "the default material";
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 #include "lightwarp/readback.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 
 #include <glm/gtc/packing.hpp>
@@ -12,7 +13,7 @@ namespace lw {
 
 std::vector<float> texelsToRGBA32F(VkFormat format, std::span<const std::byte> texels, size_t texelCount) {
     uint32_t channels = 0;
-    enum class Kind { Float32, Float16, Unorm8 } kind;
+    enum class Kind { Float32, Float16, Unorm8, Srgb8 } kind;
     switch (format) {
         case VK_FORMAT_R32_SFLOAT: channels = 1, kind = Kind::Float32; break;
         case VK_FORMAT_R32G32_SFLOAT: channels = 2, kind = Kind::Float32; break;
@@ -22,8 +23,8 @@ std::vector<float> texelsToRGBA32F(VkFormat format, std::span<const std::byte> t
         case VK_FORMAT_R16G16B16A16_SFLOAT: channels = 4, kind = Kind::Float16; break;
         case VK_FORMAT_R8_UNORM: channels = 1, kind = Kind::Unorm8; break;
         case VK_FORMAT_R8G8_UNORM: channels = 2, kind = Kind::Unorm8; break;
-        case VK_FORMAT_R8G8B8A8_UNORM:
-        case VK_FORMAT_R8G8B8A8_SRGB: channels = 4, kind = Kind::Unorm8; break;
+        case VK_FORMAT_R8G8B8A8_UNORM: channels = 4, kind = Kind::Unorm8; break;  // the codes as they are
+        case VK_FORMAT_R8G8B8A8_SRGB: channels = 4, kind = Kind::Srgb8; break;    // decoded, as a sampler reads it
         default: throw Error(std::string("cannot read back images of format ") + formatName(format));
     }
     if (texels.size() < texelCount * formatTexelSize(format)) throw Error("readback: too few bytes for the image");
@@ -40,6 +41,8 @@ std::vector<float> texelsToRGBA32F(VkFormat format, std::span<const std::byte> t
                 value[c] = glm::unpackHalf1x16(half);
             } else {
                 value[c] = std::to_integer<uint8_t>(texels[at]) / 255.0f;
+                if (kind == Kind::Srgb8 && c < 3)
+                    value[c] = value[c] <= 0.04045f ? value[c] / 12.92f : std::pow((value[c] + 0.055f) / 1.055f, 2.4f);
             }
         }
         std::copy(value, value + 4, rgba.begin() + t * 4);

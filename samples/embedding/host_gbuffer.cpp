@@ -68,7 +68,9 @@ VkRenderingAttachmentInfo cleared(const Image& image, VkImageLayout layout, VkCl
 GBufferTargets::GBufferTargets(const Device& device, uint32_t width, uint32_t height)
     : normal(device, width, height, VK_FORMAT_R16G16B16A16_SFLOAT, kImportedUsage),
       depth(device, width, height, VK_FORMAT_R32_SFLOAT, kImportedUsage),
-      albedo(device, width, height, VK_FORMAT_R16G16B16A16_SFLOAT, kImportedUsage),
+      // sRGB-encoded 8 bits, as lightwarp's GBuffer node holds it (its readers sample it, decoded);
+      // no storage use, which sRGB formats rarely support.
+      albedo(device, width, height, VK_FORMAT_R8G8B8A8_SRGB, kImportedUsage & ~VkImageUsageFlags(VK_IMAGE_USAGE_STORAGE_BIT)),
       zbuffer(device, width, height, VK_FORMAT_D32_SFLOAT, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT) {}
 
 GBufferRenderer::GBufferRenderer(const Device& device, lw::ShaderCompiler& compiler, const lw::Scene& scene)
@@ -135,8 +137,7 @@ GBufferRenderer::GBufferRenderer(const Device& device, lw::ShaderCompiler& compi
     VkPipelineDynamicStateCreateInfo dynamicState{VK_STRUCTURE_TYPE_PIPELINE_DYNAMIC_STATE_CREATE_INFO};
     dynamicState.dynamicStateCount = uint32_t(dynamic.size());
     dynamicState.pDynamicStates = dynamic.data();
-    const std::array<VkFormat, 3> colorFormats{VK_FORMAT_R16G16B16A16_SFLOAT, VK_FORMAT_R32_SFLOAT,
-                                               VK_FORMAT_R16G16B16A16_SFLOAT};
+    const std::array<VkFormat, 3> colorFormats{VK_FORMAT_R16G16B16A16_SFLOAT, VK_FORMAT_R32_SFLOAT, VK_FORMAT_R8G8B8A8_SRGB};
     VkPipelineRenderingCreateInfo rendering{VK_STRUCTURE_TYPE_PIPELINE_RENDERING_CREATE_INFO};
     rendering.colorAttachmentCount = uint32_t(colorFormats.size());
     rendering.pColorAttachmentFormats = colorFormats.data();

@@ -13,7 +13,7 @@ const lw::NodeTypeInfo& ImportedGBufferNode::typeInfo() {
         {},
         {{"normal", lw::SlotKind::Image, "rgba16f view-space normal, w = coverage"},
          {"depth", lw::SlotKind::Image, "r32f linear view depth"},
-         {"albedo", lw::SlotKind::Image, "rgba16f linear albedo, a = roughness"}},
+         {"albedo", lw::SlotKind::Image, "rgba8 sRGB (read decoded) linear albedo, a = roughness"}},
         {},
     };
     return info;

@@ -28,7 +28,7 @@ layout(local_size_x = 8, local_size_y = 8) in;
 layout(set = 0, binding = 0) uniform sampler2D normals;     // xyz view-space normal, w coverage
 layout(set = 0, binding = 1) uniform sampler2D depths;      // linear view depth, 0 = background
 layout(set = 0, binding = 2) uniform sampler2D albedos;     // rgb linear base color
-layout(set = 0, binding = 3) uniform sampler2D curvature;   // kappa_u, kappa_v, u.x, u.y; read when warping or scaling
+layout(set = 0, binding = 3) uniform sampler2D curvature;   // kappa_u, kappa_v, u.x, u.y; read when LW_WARP or LW_READS_CURVATURE
 layout(set = 0, binding = 4) uniform sampler2D environment; // lat-long, full mip chain
 // The result, which while accumulating is also the running mean of the frames since the last
 // reset (lw::ProgressiveAccumulation): the graph keeps it from frame to frame, and it is read
@@ -329,8 +329,8 @@ void main() {
     const bool warpOn = LW_WARP != 0 && params.warp != 0;
     const vec4 curvatureTexel = warpOn || LW_READS_CURVATURE ? texelFetch(curvature, pixel, 0) : vec4(0.0);
     LwSurface s = lw_makeSurface(params.view, imagePixel, depth, texelFetch(normals, pixel, 0).xyz,
-                                       texelFetch(albedos, pixel, 0).rgb, warpOn, curvatureTexel, params.sigma,
-                                       params.alpha, params.c0, params.profile, frameData.warpWeight);
+                                 texelFetch(albedos, pixel, 0).rgb, warpOn, curvatureTexel, params.sigma, params.alpha,
+                                 params.c0, params.profile, frameData.warpWeight);
 #if LW_SCALING
     s.scalingDecay = exp(-lw_scalingCurvature(curvatureTexel, frameData.scalingEnhancement));
 #endif

@@ -405,29 +405,30 @@ glm::dvec4 shadePixel(const LightingSettings& settings, const MipChain& environm
         const glm::dvec3 halfway = warpDirection(s, s.r, jacobian) + s.e;
         const glm::dvec3 m =
             glm::dot(halfway, halfway) > 1e-12 ? (glm::dot(s.n, s.e) < 0.0 ? -1.0 : 1.0) * glm::normalize(halfway) : s.n;
-        const ImageRGBA32F& picture = *settings.litSphere;
-        const BilinearFootprint f =
-            bilinearFootprint(picture.width, picture.height, {0.5 + 0.5 * m.x, 0.5 - 0.5 * m.y}, /*repeatU=*/false);
-        glm::dvec3 colour = bilinearAt(f, [&](uint32_t x, uint32_t y) { return texelOf(picture, x, y); });
-        glm::dvec3 pictureSlope = footprintSlope(picture, f);
+        const glm::dvec2 uv{0.5 + 0.5 * m.x, 0.5 - 0.5 * m.y};
+        // A picture's colour at uv and how far the sampler's sub-texel rounding moves it.
+        const auto lookup = [&](const ImageRGBA32F& picture, glm::dvec3& slope) {
+            const BilinearFootprint f = bilinearFootprint(picture.width, picture.height, uv, /*repeatU=*/false);
+            slope = footprintSlope(picture, f);
+            return bilinearAt(f, [&](uint32_t x, uint32_t y) { return texelOf(picture, x, y); });
+        };
+        glm::dvec3 slope;
+        glm::dvec3 colour = lookup(*settings.litSphere, slope);
         if (const ImageRGBA32F* concave = settings.litSphereConcave) {
             const double convexShare = radianceSphereTransition(
                 scalingCurvature({settings.transition, settings.scaling.invert}, curvature, settings.warp.sigma));
-            const BilinearFootprint g = bilinearFootprint(concave->width, concave->height, {0.5 + 0.5 * m.x, 0.5 - 0.5 * m.y},
-                                                          /*repeatU=*/false);
-            colour =
-                glm::mix(bilinearAt(g, [&](uint32_t x, uint32_t y) { return texelOf(*concave, x, y); }), colour, convexShare);
-            pictureSlope = glm::mix(footprintSlope(*concave, g), pictureSlope, convexShare);
+            glm::dvec3 concaveSlope;
+            colour = glm::mix(lookup(*concave, concaveSlope), colour, convexShare);
+            slope = glm::mix(concaveSlope, slope, convexShare);
         }
         const glm::dvec3 value = scaled(s, s.albedo * colour, glm::length(colour));
         if (magnitude) *magnitude = value;
         if (sensitivity) {
-            const glm::dvec3 slope = pictureSlope;
             sensitivity->perSubTexel = glm::abs(s.albedo) * slope;
             if (s.scaled) {
                 // sigma is at most e^|beta| and its slope in s at most e^|beta| / alpha (alpha = 0.1;
                 // measured 0.94 of that for |beta| <= 1/2); |colour| moves at most by the channels' sum.
-                const double bound = 1.0 / std::min(s.scalingDecay, 1.0 / s.scalingDecay);
+                const double bound = std::max(s.scalingDecay, 1.0 / s.scalingDecay);  // e^|beta|
                 sensitivity->perSubTexel =
                     glm::abs(s.albedo) * (bound * slope + glm::length(colour) * bound / 0.1 * (slope.x + slope.y + slope.z));
             }

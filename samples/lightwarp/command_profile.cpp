@@ -198,7 +198,6 @@ public:
     }
 
 private:
-    // Throws Interrupted, with nothing in flight, when a signal arrives.
     // `nodes` with `output` as its only output, declared at the setup's resolution; the graph's
     // passes use the nodes, so it goes first.
     struct Declared {
@@ -219,6 +218,7 @@ private:
         return double(graph.statistics().allocatedBytes) / (double(setup_.width) * setup_.height);
     }
 
+    // Throws Interrupted, with nothing in flight, when a signal arrives.
     Measurement run(RenderGraph& graph) {
         throwIfInterrupted();
         FrameLoop loop(*setup_.context);

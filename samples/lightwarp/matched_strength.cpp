@@ -24,10 +24,13 @@ constexpr double kGainTolerance = 0.005;
 // luminance compensated (the panel scaled to the unwarped mean) the bound is the largest
 // compensation, |log2(luminance ratio)| <= kLargestCompensationEv: the gain is a ratio of
 // log-luminance deviations, which a constant factor does not change.
+// The luminance's part of h: <= 0 while the luminance is within its bound.
+double luminanceExcess(double luminanceRatio, bool compensated) {
+    return compensated ? std::abs(std::log2(luminanceRatio)) - kLargestCompensationEv
+                       : std::abs(luminanceRatio - 1.0) - kLuminanceTolerance;
+}
 double excess(double gain, double luminanceRatio, double target, bool compensated) {
-    const double luminanceExcess = compensated ? std::abs(std::log2(luminanceRatio)) - kLargestCompensationEv
-                                               : std::abs(luminanceRatio - 1.0) - kLuminanceTolerance;
-    return std::max(std::log(gain / target), luminanceExcess);
+    return std::max(std::log(gain / target), luminanceExcess(luminanceRatio, compensated));
 }
 
 struct Search {
@@ -69,8 +72,7 @@ bool setStrength(RenderSetup& setup, const Technique& technique, double strength
 void advance(Search& search, double gain, double luminanceRatio, double target, bool compensated) {
     const double h = excess(gain, luminanceRatio, target, compensated);
     const StrengthChoice trial{search.technique, search.target, search.strength, gain, luminanceRatio, false, ++search.trials};
-    const bool luminanceWithin = compensated ? std::abs(std::log2(luminanceRatio)) <= kLargestCompensationEv
-                                             : std::abs(luminanceRatio - 1.0) <= kLuminanceTolerance;
+    const bool luminanceWithin = luminanceExcess(luminanceRatio, compensated) <= 0;
     if ((h <= 0 && h > -kGainTolerance) || (h > 0 && h < kGainTolerance && luminanceWithin)) {
         search.chosen = trial;
         search.chosen->reached = std::abs(std::log(gain / target)) < kGainTolerance && luminanceWithin;

@@ -45,7 +45,7 @@ struct Surface {
     glm::dvec2 lambda{1.0};
     bool warped = false;
     WarpWeight weight = WarpWeight::Brightness;
-    // The radiance scaling per light (`scaling`; scaledBy): sigma(shading, beta) on every
+    // The radiance scaling per light (`scaling`, reference::scaled): sigma(shading, beta) on every
     // direction's reflected light, e^-beta here.
     bool scaled = false;
     double scalingDecay = 1.0;
